@@ -1,0 +1,91 @@
+//! The `ptkit` command line: one module per subcommand, each with its clap `Args`
+//! and a `run` returning the process exit code.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+pub mod common;
+
+mod bench;
+mod check;
+mod classify;
+mod compare;
+mod convert;
+mod fuzz;
+mod info;
+mod integrate;
+mod render;
+mod report;
+
+/// Exit code for "no GPU adapter" (DESIGN.md "GPU").
+pub const EXIT_NO_ADAPTER: u8 = 2;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "ptkit",
+    version,
+    about = "GPU Projected Tetrahedra volume rendering, checked pixel by pixel against a CPU oracle",
+    long_about = "ptkit renders unstructured tetrahedral meshes with the GPU Projected Tetrahedra \
+algorithm (Marroquim et al., SIBGRAPI 2006) and checks the GPU pipeline against an f64 CPU oracle. \
+Run `ptkit check` with no arguments to gate the built-in shaders against the oracle."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a mesh to EXR/PNG with the GPU pipeline or the CPU oracle.
+    Render(render::Args),
+    /// Run the GPU pipeline against the oracle (levels L1 and L2) and gate on tolerances.
+    Check(check::Args),
+    /// Compare two images: max-abs, RMSE, PSNR, FLIP, difference maps.
+    Compare(compare::Args),
+    /// Error-metric report of the integration methods on real data.
+    Report(report::Args),
+    /// Fuzz degenerate tetrahedra through both paths.
+    Fuzz(fuzz::Args),
+    /// Print the 81-row classification table, or classify one projected tet.
+    Classify(classify::Args),
+    /// Integrate ray segments read as JSON lines from stdin.
+    Integrate(integrate::Args),
+    /// Describe a mesh: counts, bounds, scalar range, volumes, GPU memory.
+    Info(info::Args),
+    /// Convert a mesh between formats (.off, .vtk, .vtu).
+    Convert(convert::Args),
+    /// Benchmark the pipeline stages on a mesh.
+    Bench(bench::Args),
+}
+
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(a) => render::run(a),
+        Command::Check(a) => check::run(a),
+        Command::Compare(a) => compare::run(a),
+        Command::Report(a) => report::run(a),
+        Command::Fuzz(a) => fuzz::run(a),
+        Command::Classify(a) => classify::run(a),
+        Command::Integrate(a) => integrate::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Convert(a) => convert::run(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            if e.downcast_ref::<crate::gpu::NoAdapter>().is_some() {
+                ExitCode::from(EXIT_NO_ADAPTER)
+            } else {
+                ExitCode::FAILURE
+            }
+        }
+    }
+}
+
+/// For subcommands whose issue has not landed yet.
+pub(crate) fn not_yet(name: &str) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("`ptkit {name}` is not yet implemented")
+}
