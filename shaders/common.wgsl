@@ -1,0 +1,64 @@
+// Shared declarations of ptkit's GPU passes. The Rust side concatenates this file in
+// front of each pass's source (WGSL has no #include).
+//
+// Every struct here has a `#[repr(C)]` bytemuck twin in Rust; a naga test checks
+// sizes and offsets. Keep both in sync.
+
+// The camera, DESIGN.md "Camera". Rust twin: `ptkit::gpu::layout::CameraUniform`.
+// Screen space: x right, y down, pixel centres at +0.5; depth in world units.
+struct Camera {
+    eye: vec4<f32>,
+    right: vec4<f32>,
+    up: vec4<f32>,
+    forward: vec4<f32>,
+    // x: width / 2, y: height / 2 (pixels), z: pixel scale (pixels per world unit,
+    // orthographic; focal length in pixels, perspective), w: 0 orthographic, 1 perspective.
+    viewport: vec4<f32>,
+}
+
+// One row of the 81-row classification table. Rust twin: `ptkit::table::TableRow`.
+struct TableRow {
+    // Vertex permutation into basis-graph order: the thick vertex is the crossing of
+    // segments v[order.x]'v[order.z]' and v[order.y]'v[order.w]'.
+    order: vec4<u32>,
+    // 0: degenerate (discard), 1..4: Shirley–Tuchman class.
+    class_id: u32,
+    // Triangles in the fan: 3, 4, 2, 1 for classes 1..4; 0 when degenerate.
+    n_tri: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// The per-tet record of DESIGN.md "Pass 1". Rust twin: `ptkit::table_path::TetRecordGpu`.
+struct TetRecord {
+    // Screen position (pixels) of the thick vertex.
+    thick_vertex: vec2<f32>,
+    // Scalars where the ray through the thick vertex enters and leaves the tet.
+    s_front: f32,
+    s_back: f32,
+    // Length of that ray inside the tet, world units, >= 0.
+    thickness: f32,
+    // Centroid depth: the visibility-order key (larger is farther).
+    depth_key: f32,
+    // 0: discarded (degenerate projection; emits no fragments), 1..4: class.
+    class_id: u32,
+    // Row of the 81-row table, 0..80.
+    row: u32,
+    // Local vertex indices (0..3) of the fan's outer vertices. Triangle i < n_tri is
+    // (thick vertex, v[fan[i]], v[fan[(i + 1) % 4]]); outer vertices carry thickness 0
+    // and s_front = s_back = their own scalar.
+    fan: vec4<u32>,
+}
+
+// World point -> (x_px, y_px, depth). Mirrors `ptkit_reference::Camera::project`.
+fn project(cam: Camera, p: vec3<f32>) -> vec3<f32> {
+    let d = p - cam.eye.xyz;
+    let x = dot(d, cam.right.xyz);
+    let y = dot(d, cam.up.xyz);
+    let f = dot(d, cam.forward.xyz);
+    let s = cam.viewport.z;
+    if cam.viewport.w == 0.0 {
+        return vec3<f32>(cam.viewport.x + x * s, cam.viewport.y - y * s, f);
+    }
+    return vec3<f32>(cam.viewport.x + s * x / f, cam.viewport.y - s * y / f, length(d));
+}
