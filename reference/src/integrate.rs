@@ -1,1 +1,211 @@
-//! (to be written)
+//! Segment integration (DESIGN.md "Integration methods"): one ray segment
+//! (l, s_front, s_back) becomes premultiplied RGBA `[C_r, C_g, C_b, α]` in f64, and
+//! segments composite front to back or back to front.
+//!
+//! Emission model: C = ∫₀ˡ k(s(t))·τ(s(t))·e^{−∫₀ᵗ τ} dt, α = 1 − e^{−∫₀ˡ τ}. When k and τ
+//! are linear along the segment, integrating by parts gives exactly
+//! C = k_f·(1 − Ψ) + k_b·(Ψ − ζ), α = 1 − ζ (docs/integration.md).
+
+use crate::method::Method;
+use crate::preint::PreIntTable;
+use crate::psi::{psi_with_complement, PsiLookup, PsiTable};
+use crate::tf::TransferFunction;
+use thiserror::Error;
+
+/// Premultiplied (C_r, C_g, C_b, α).
+pub type Rgba = [f64; 4];
+
+/// Where partial pre-integration gets Ψ.
+#[derive(Clone, Copy, Debug)]
+pub enum PsiSource<'a> {
+    /// The closed forms of [`crate::psi`], f64.
+    Exact,
+    /// A γ-indexed table read the way the GPU (Bilinear) or VTK (Floor) reads it.
+    Table(&'a PsiTable, PsiLookup),
+}
+
+/// A method together with the tables it reads.
+#[derive(Clone, Copy, Debug)]
+pub enum Integrator<'a> {
+    AverageColour,
+    AverageScalar,
+    PartialPre(PsiSource<'a>),
+    PreIntegrated(&'a PreIntTable),
+    Exact,
+}
+
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+pub enum IntegrateError {
+    #[error("method pre-integrated needs a pre-integration table (none was built)")]
+    MissingPreIntTable,
+}
+
+impl<'a> Integrator<'a> {
+    /// The integrator for `method`; `psi` is used by partial pre-integration only,
+    /// `preint` by pre-integration only.
+    pub fn new(
+        method: Method,
+        psi: PsiSource<'a>,
+        preint: Option<&'a PreIntTable>,
+    ) -> Result<Self, IntegrateError> {
+        Ok(match method {
+            Method::AverageColour => Integrator::AverageColour,
+            Method::AverageScalar => Integrator::AverageScalar,
+            Method::PartialPre => Integrator::PartialPre(psi),
+            Method::PreIntegrated => {
+                Integrator::PreIntegrated(preint.ok_or(IntegrateError::MissingPreIntTable)?)
+            }
+            Method::Exact => Integrator::Exact,
+        })
+    }
+
+    pub fn method(&self) -> Method {
+        match self {
+            Integrator::AverageColour => Method::AverageColour,
+            Integrator::AverageScalar => Method::AverageScalar,
+            Integrator::PartialPre(_) => Method::PartialPre,
+            Integrator::PreIntegrated(_) => Method::PreIntegrated,
+            Integrator::Exact => Method::Exact,
+        }
+    }
+
+    /// (C, α) of one segment of length `l` whose scalar runs linearly from `s_front`
+    /// to `s_back`. Never negative; α ∈ [0, 1].
+    pub fn segment(&self, tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -> Rgba {
+        let l = l.max(0.0);
+        if l == 0.0 {
+            return [0.0; 4];
+        }
+        match *self {
+            Integrator::AverageColour => {
+                let (kf, tf_) = tf.eval(s_front);
+                let (kb, tb) = tf.eval(s_back);
+                let alpha = -(-0.5 * (tf_ + tb) * l).exp_m1();
+                let k = [0.5 * (kf[0] + kb[0]), 0.5 * (kf[1] + kb[1]), 0.5 * (kf[2] + kb[2])];
+                [k[0] * alpha, k[1] * alpha, k[2] * alpha, alpha]
+            }
+            Integrator::AverageScalar => {
+                let (k, tau) = tf.eval(0.5 * (s_front + s_back));
+                let alpha = -(-tau * l).exp_m1();
+                [k[0] * alpha, k[1] * alpha, k[2] * alpha, alpha]
+            }
+            Integrator::PartialPre(source) => {
+                let (kf, tf_) = tf.eval(s_front);
+                let (kb, tb) = tf.eval(s_back);
+                linear_piece(kf, tf_ * l, kb, tb * l, source)
+            }
+            Integrator::PreIntegrated(table) => table.lookup(s_front, s_back, l),
+            Integrator::Exact => exact_segment(tf, l, s_front, s_back),
+        }
+    }
+
+    /// Composites a front-to-back list of segments (l, s_front, s_back).
+    pub fn ray(&self, tf: &TransferFunction, segments: &[[f64; 3]]) -> Rgba {
+        let mut acc = [0.0; 4];
+        for s in segments {
+            acc = front_to_back(acc, self.segment(tf, s[0], s[1], s[2]));
+        }
+        acc
+    }
+}
+
+/// (C, α) of a piece on which k and τ are linear: partial pre-integration with Ψ from
+/// `source`. Clamped to non-negative colour (a table Ψ may fall below ζ; the GPU clamps
+/// the same way).
+pub fn linear_piece(kf: [f64; 3], d_f: f64, kb: [f64; 3], d_b: f64, source: PsiSource) -> Rgba {
+    let half = 0.5 * (d_f + d_b);
+    let alpha = -(-half).exp_m1();
+    let (one_minus_psi, psi_minus_zeta) = match source {
+        PsiSource::Exact => {
+            let (_, c) = psi_with_complement(d_f, d_b);
+            // Ψ − ζ = (1 − ζ) − (1 − Ψ): both precise, and their difference is at least a
+            // third of either for short pieces, so no cancellation.
+            (c, (alpha - c).max(0.0))
+        }
+        PsiSource::Table(table, mode) => {
+            let p = table.lookup(d_f, d_b, mode);
+            (1.0 - p, p - (-half).exp())
+        }
+    };
+    let mut out = [0.0, 0.0, 0.0, alpha];
+    for i in 0..3 {
+        out[i] = (kf[i] * one_minus_psi + kb[i] * psi_minus_zeta).max(0.0);
+    }
+    out
+}
+
+/// The exact integral: split at every TF node strictly between the end scalars (on each
+/// piece k and τ are linear in t), exact Ψ per piece, pieces composited front to back.
+/// The transmittance is kept as a running optical depth so α = 1 − e^{−Σ} stays exact
+/// for very short segments.
+pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -> Rgba {
+    let pts = tf.points();
+    let (lo, hi) = if s_front <= s_back {
+        (s_front, s_back)
+    } else {
+        (s_back, s_front)
+    };
+    // Nodes strictly inside (lo, hi): indices [first, end).
+    let first = pts.partition_point(|p| p.s <= lo);
+    let end = pts.partition_point(|p| p.s < hi);
+    let (k0, t0) = tf.eval(s_front);
+    let (k1, t1) = tf.eval(s_back);
+    if first >= end {
+        return linear_piece(k0, t0 * l, k1, t1 * l, PsiSource::Exact);
+    }
+    let ds = s_back - s_front;
+    let mut acc = [0.0; 3];
+    let mut depth = 0.0; // optical depth in front of the current piece
+    let mut prev = (s_front, k0, t0);
+    let mut emit = |prev: (f64, [f64; 3], f64), next: (f64, [f64; 3], f64), depth: &mut f64| {
+        let lp = l * ((next.0 - prev.0) / ds).abs();
+        let piece = linear_piece(prev.1, prev.2 * lp, next.1, next.2 * lp, PsiSource::Exact);
+        let trans = (-*depth).exp();
+        for i in 0..3 {
+            acc[i] += trans * piece[i];
+        }
+        *depth += 0.5 * (prev.2 + next.2) * lp;
+    };
+    let mut visit = |i: usize, depth: &mut f64| {
+        let p = &pts[i];
+        let next = (p.s, p.k, p.tau);
+        emit(prev, next, depth);
+        prev = next;
+    };
+    if s_front <= s_back {
+        for i in first..end {
+            visit(i, &mut depth);
+        }
+    } else {
+        for i in (first..end).rev() {
+            visit(i, &mut depth);
+        }
+    }
+    emit(prev, (s_back, k1, t1), &mut depth);
+    [acc[0], acc[1], acc[2], -(-depth).exp_m1()]
+}
+
+/// One front-to-back step: `acc` is what lies in front, `seg` the next segment behind
+/// it. C_acc += (1 − A)·C, A += (1 − A)·α.
+pub fn front_to_back(acc: Rgba, seg: Rgba) -> Rgba {
+    let t = 1.0 - acc[3];
+    [
+        acc[0] + t * seg[0],
+        acc[1] + t * seg[1],
+        acc[2] + t * seg[2],
+        acc[3] + t * seg[3],
+    ]
+}
+
+/// One back-to-front step (the GPU's blend, src = One, dst = OneMinusSrcAlpha):
+/// `behind` is what was composited so far, `seg` the next segment in front of it.
+/// I ← C + (1 − α)·I.
+pub fn back_to_front(behind: Rgba, seg: Rgba) -> Rgba {
+    let t = 1.0 - seg[3];
+    [
+        seg[0] + t * behind[0],
+        seg[1] + t * behind[1],
+        seg[2] + t * behind[2],
+        seg[3] + t * behind[3],
+    ]
+}

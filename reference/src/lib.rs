@@ -14,6 +14,7 @@ pub mod tf;
 // The oracle proper.
 pub mod classify;
 pub mod integrate;
+pub mod preint;
 pub mod psi;
 pub mod raycast;
 pub mod record;

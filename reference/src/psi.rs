@@ -1,1 +1,346 @@
-//! (to be written)
+//! Ψ(D_f, D_b) = ∫₀¹ exp(−D_f·t − (D_b−D_f)·t²/2) dt, the mean transmittance to the
+//! front of a segment whose extinction varies linearly (Moreland & Angel 2004), exact in
+//! f64, and the γ-indexed 2-D Ψ table the GPU samples.
+//!
+//! Branches (δ = D_b − D_f; docs/integration.md derives each):
+//! * |δ| ≤ 1: the δ-series Σₙ (−δ/2)ⁿ/n! · M₂ₙ(D_f), M_m(a) = ∫₀¹ tᵐ e^{−at} dt, with
+//!   M from a positive-term series and the (positive-term) downward recurrence. It covers
+//!   the homogeneous limit and D → 0, and is conditioned to within e^{|δ|} for every D_f.
+//! * δ > 1: Ψ = √π/(2σ)·[erfcx(D_f/2σ) − ζ·erfcx(D_b/2σ)], σ = √(δ/2).
+//! * δ < −1: Ψ = 1/σ·[F(D_f/2σ) − ζ·F(D_b/2σ)], σ = √(−δ/2), F = Dawson's integral.
+//!
+//! ζ = e^{−(D_f+D_b)/2}. Neither closed form ever builds e^{x²}·erf(x).
+
+use std::f64::consts::PI;
+
+const FRAC_2_SQRT_PI: f64 = std::f64::consts::FRAC_2_SQRT_PI;
+
+/// |δ| at or below which the δ-series is used.
+pub const SERIES_DELTA: f64 = 1.0;
+/// D_f above which M₂ₙ(D_f) comes from the incomplete-gamma form instead of the series.
+const M_LARGE_A: f64 = 100.0;
+/// Both D at or below this: 1 − Ψ is summed directly (it would cancel otherwise).
+const SMALL_D: f64 = 0.5;
+
+/// erfcx(x) = e^{x²}·erfc(x) for x ≥ 0 (and any x via the reflection for x < 0).
+pub fn erfcx(x: f64) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
+    if x < 0.0 {
+        // erfcx(−x) = 2e^{x²} − erfcx(x); overflows to +∞ for large |x| as it should.
+        return 2.0 * (x * x).exp() - erfcx(-x);
+    }
+    if x < 0.8 {
+        // erfc = 1 − erf with erf's Maclaurin series: no cancellation below 0.8
+        // (erfc(0.8) ≈ 0.26).
+        let x2 = x * x;
+        let mut term = x; // x^{2n+1} (−1)^n / n!
+        let mut sum = x;
+        let mut n = 0.0;
+        loop {
+            n += 1.0;
+            term *= -x2 / n;
+            let add = term / (2.0 * n + 1.0);
+            sum += add;
+            if add.abs() <= 1e-17 * sum.abs() {
+                break;
+            }
+        }
+        return x2.exp() * (1.0 - FRAC_2_SQRT_PI * sum);
+    }
+    if x > 5e7 {
+        // The continued fraction's first term, to working precision.
+        return 1.0 / (PI.sqrt() * x) * (1.0 - 0.5 / (x * x));
+    }
+    // Laplace's continued fraction erfcx(x) = 1/√π · 1/(x + (1/2)/(x + 1/(x + (3/2)/(x + …)))),
+    // evaluated backward. The term count was fixed by comparing with 40-digit values:
+    // 320 terms reach 2e-16 at x = 1 and the count needed falls like 1/x².
+    let n = (40.0 + 420.0 / (x * x)).ceil() as usize;
+    let mut f = x;
+    for k in (1..=n).rev() {
+        f = x + (k as f64 * 0.5) / f;
+    }
+    1.0 / (PI.sqrt() * f)
+}
+
+/// Dawson's integral F(x) = e^{−x²}∫₀ˣ e^{t²} dt.
+pub fn dawson(x: f64) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
+    if x < 0.0 {
+        return -dawson(-x);
+    }
+    if x < 0.5 {
+        // Maclaurin series Σ (−2x²)ⁿ x/(2n+1)!!; terms alternate and shrink fast here.
+        let x2 = x * x;
+        let mut term = x;
+        let mut sum = x;
+        let mut n = 0.0;
+        loop {
+            n += 1.0;
+            term *= -2.0 * x2 / (2.0 * n + 1.0);
+            sum += term;
+            if term.abs() <= 1e-17 * sum.abs() {
+                break;
+            }
+        }
+        return sum;
+    }
+    if x >= 7.0 {
+        // Asymptotic series 1/(2x)·Σ (2k−1)!!/(2x²)ᵏ; its smallest term is ~e^{−x²} < 1e-21.
+        let r = 1.0 / (2.0 * x * x);
+        let mut term = 1.0;
+        let mut sum = 1.0;
+        let mut k = 0.0;
+        loop {
+            k += 1.0;
+            let next = term * (2.0 * k - 1.0) * r;
+            if next >= term || next <= 1e-18 * sum {
+                break;
+            }
+            term = next;
+            sum += term;
+        }
+        return sum / (2.0 * x);
+    }
+    // Rybicki's sampling formula F(x) = lim_{h→0} 1/√π Σ_{n odd} e^{−(x−nh)²}/n, shifted
+    // so the largest Gaussians sit near the centre of the sum. Its error is of order
+    // e^{−(π/2h)²} ≈ 1e-27 for h = 0.2.
+    const H: f64 = 0.2;
+    const HALF_TERMS: i32 = 40;
+    let n0 = 2.0 * (x / (2.0 * H)).round();
+    let xp = x - n0 * H;
+    let mut sum = 0.0;
+    let mut m = -HALF_TERMS + 1;
+    while m < HALF_TERMS {
+        let d = xp - m as f64 * H;
+        sum += (-d * d).exp() / (m as f64 + n0);
+        m += 2;
+    }
+    sum / PI.sqrt()
+}
+
+/// M_m(a) = ∫₀¹ tᵐ e^{−at} dt for m = 0..=top, a ≥ 0: the top value from a
+/// positive series (or the incomplete-gamma form for large a), the rest from the
+/// downward recurrence M_{m−1} = (a·M_m + e^{−a})/m, whose two terms are both positive,
+/// so relative errors never grow.
+fn moments(a: f64, top: usize, out: &mut [f64]) {
+    let ea = (-a).exp();
+    let m = top as f64;
+    let mt = if a <= M_LARGE_A {
+        // e^{−a} Σ_k a^k m!/(m+k+1)!
+        let mut term = 1.0 / (m + 1.0);
+        let mut sum = term;
+        let mut k = 0.0;
+        loop {
+            term *= a / (m + k + 2.0);
+            k += 1.0;
+            sum += term;
+            if term <= 1e-17 * sum {
+                break;
+            }
+        }
+        ea * sum
+    } else {
+        // m!/a^{m+1} · (1 − e^{−a} Σ_{j≤m} a^j/j!); the Poisson tail is < 1e-13 here.
+        let mut fact_over_pow = 1.0 / a;
+        let mut q_term = ea;
+        let mut q = ea;
+        for j in 1..=top {
+            fact_over_pow *= j as f64 / a;
+            q_term *= a / j as f64;
+            q += q_term;
+        }
+        fact_over_pow * (1.0 - q)
+    };
+    out[top] = mt;
+    for j in (1..=top).rev() {
+        out[j - 1] = (a * out[j] + ea) / j as f64;
+    }
+}
+
+/// Number of δ-series terms: (|δ|/2)ⁿ/n! < 1e-17 (relative to Ψ, since M₂ₙ ≤ M₀ and
+/// Ψ ≥ e^{−|δ|/2}·M₀).
+fn series_terms(delta: f64) -> usize {
+    let h = 0.5 * delta.abs();
+    let mut c = 1.0;
+    let mut n = 0;
+    while c >= 1e-17 && n < 40 {
+        n += 1;
+        c *= h / n as f64;
+    }
+    n
+}
+
+/// Ψ and 1 − Ψ by the δ-series (|δ| ≤ SERIES_DELTA).
+fn psi_series(a: f64, delta: f64) -> (f64, f64) {
+    let n = series_terms(delta);
+    let mut m = [0.0f64; 82];
+    moments(a, 2 * n, &mut m);
+    // c_n = (−δ/2)ⁿ/n!
+    let mut c = 1.0;
+    let mut tail = 0.0; // Σ_{n≥1} c_n M_{2n}
+    for j in 1..=n {
+        c *= -0.5 * delta / j as f64;
+        tail += c * m[2 * j];
+    }
+    let psi = m[0] + tail;
+    let one_minus = if a <= SMALL_D {
+        // 1 − M₀(a) = Σ_{k≥1} (−1)^{k+1} a^k/(k+1)!, summed without forming 1 − M₀.
+        let mut term = 1.0;
+        let mut s = 0.0;
+        let mut k = 0.0;
+        loop {
+            k += 1.0;
+            term *= -a / (k + 1.0);
+            s -= term;
+            if term.abs() <= 1e-18 * s.abs() || term == 0.0 {
+                break;
+            }
+        }
+        s - tail
+    } else {
+        1.0 - psi
+    };
+    (psi, one_minus)
+}
+
+/// Exact Ψ(D_f, D_b) for D_f, D_b ≥ 0 (negative inputs are treated as 0, +∞ gives 0).
+pub fn psi(d_f: f64, d_b: f64) -> f64 {
+    psi_with_complement(d_f, d_b).0
+}
+
+/// (Ψ, 1 − Ψ), the second computed without cancellation for short segments (both D
+/// small), where C = k_f·(1 − Ψ) + k_b·(Ψ − ζ) needs it.
+pub fn psi_with_complement(d_f: f64, d_b: f64) -> (f64, f64) {
+    let a = d_f.max(0.0);
+    let b = d_b.max(0.0);
+    if a == 0.0 && b == 0.0 {
+        return (1.0, 0.0);
+    }
+    if a.is_infinite() || b.is_infinite() {
+        return (0.0, 1.0);
+    }
+    let delta = b - a;
+    if delta == 0.0 {
+        // Homogeneous segment: (1 − e^{−D})/D.
+        let p = -(-a).exp_m1() / a;
+        let c = if a <= SMALL_D { psi_series(a, 0.0).1 } else { 1.0 - p };
+        return (p, c);
+    }
+    if delta.abs() <= SERIES_DELTA {
+        return psi_series(a, delta);
+    }
+    let zeta = (-0.5 * (a + b)).exp();
+    let p = if delta > 0.0 {
+        let sigma = (0.5 * delta).sqrt();
+        let r = 0.5 / sigma;
+        0.5 * PI.sqrt() / sigma * (erfcx(a * r) - zeta * erfcx(b * r))
+    } else {
+        let sigma = (-0.5 * delta).sqrt();
+        let r = 0.5 / sigma;
+        (dawson(a * r) - zeta * dawson(b * r)) / sigma
+    };
+    // Here max(D) > 1, so Ψ < 0.86 and 1 − Ψ does not cancel.
+    let p = p.clamp(zeta, 1.0);
+    (p, 1.0 - p)
+}
+
+/// How a Ψ table is read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PsiLookup {
+    /// Manual bilinear interpolation between the four surrounding nodes (the GPU path).
+    Bilinear,
+    /// VTK's lookup: the nearest node at or below the coordinate on each axis.
+    Floor,
+}
+
+/// The γ-indexed Ψ table: γ = D/(D+1) per axis, nodes γᵢ = i/(N−1), the γ = 1 nodes
+/// holding the D → ∞ limit 0. `data[i_b·N + i_f]` (D_f fastest), f32 as uploaded as an
+/// R32Float 2-D texture with x = D_f axis and y = D_b axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PsiTable {
+    pub n: usize,
+    pub data: Vec<f32>,
+}
+
+/// γ = D/(D+1), mapping [0, ∞] onto [0, 1].
+pub fn gamma_of(d: f64) -> f64 {
+    if d.is_infinite() {
+        1.0
+    } else {
+        let d = d.max(0.0);
+        d / (d + 1.0)
+    }
+}
+
+/// D of a γ node; γ = 1 is D = ∞.
+pub fn d_of_gamma(g: f64) -> f64 {
+    if g >= 1.0 {
+        f64::INFINITY
+    } else {
+        g / (1.0 - g)
+    }
+}
+
+impl PsiTable {
+    /// Builds an `n`×`n` table (n ≥ 2) from exact Ψ.
+    pub fn build(n: usize) -> PsiTable {
+        use rayon::prelude::*;
+        let n = n.max(2);
+        let d: Vec<f64> = (0..n)
+            .map(|i| d_of_gamma(i as f64 / (n - 1) as f64))
+            .collect();
+        let data = (0..n * n)
+            .into_par_iter()
+            .map(|idx| {
+                let (ib, i_f) = (idx / n, idx % n);
+                psi(d[i_f], d[ib]) as f32
+            })
+            .collect();
+        PsiTable { n, data }
+    }
+
+    /// Value at node (i_f, i_b).
+    pub fn node(&self, i_f: usize, i_b: usize) -> f64 {
+        self.data[i_b * self.n + i_f] as f64
+    }
+
+    /// Ψ(d_f, d_b) read from the table; coordinates clamp to it.
+    pub fn lookup(&self, d_f: f64, d_b: f64, mode: PsiLookup) -> f64 {
+        let last = (self.n - 1) as f64;
+        let xf = (gamma_of(d_f) * last).clamp(0.0, last);
+        let xb = (gamma_of(d_b) * last).clamp(0.0, last);
+        match mode {
+            PsiLookup::Floor => self.node(xf.floor() as usize, xb.floor() as usize),
+            PsiLookup::Bilinear => {
+                let i0 = (xf.floor() as usize).min(self.n - 2);
+                let j0 = (xb.floor() as usize).min(self.n - 2);
+                let (wf, wb) = (xf - i0 as f64, xb - j0 as f64);
+                let lo = self.node(i0, j0) * (1.0 - wf) + self.node(i0 + 1, j0) * wf;
+                let hi = self.node(i0, j0 + 1) * (1.0 - wf) + self.node(i0 + 1, j0 + 1) * wf;
+                lo * (1.0 - wb) + hi * wb
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn design_check_values() {
+        for (f, b, v) in [
+            (0.0, 0.0, 1.0),
+            (1.0, 1.0, 0.632121),
+            (1.0, 3.0, 0.507071),
+            (3.0, 1.0, 0.370808),
+            (10.0, 0.0, 0.115705),
+        ] {
+            assert!((psi(f, b) - v).abs() < 5e-7, "Ψ({f},{b}) = {}", psi(f, b));
+        }
+    }
+}

@@ -1,1 +1,368 @@
-//! (to be written)
+//! The oracle's tiled ray caster: every pixel-centre ray is clipped exactly against the
+//! face planes of every tet whose screen bounding box covers the pixel, and the
+//! resulting segments are integrated and composited in exact per-ray depth order or in
+//! a given global visibility order (to reproduce the GPU's sort, DESIGN.md L2/L3).
+
+use crate::camera::{Camera, Ray};
+use crate::clip::Segment;
+use crate::image::Image;
+use crate::integrate::{back_to_front, front_to_back, IntegrateError, Integrator, PsiSource, Rgba};
+use crate::mesh::{cross, dot, sub, TetMesh};
+use crate::method::Method;
+use crate::preint::PreIntTable;
+use crate::tf::TransferFunction;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Tile edge in pixels.
+pub const TILE: u32 = 16;
+
+/// In which order a pixel's segments are composited.
+#[derive(Clone, Copy, Debug)]
+pub enum RayOrder<'a> {
+    /// Sorted by entry depth along the ray (segments of a conforming mesh do not
+    /// overlap, so this is the exact visibility order per ray).
+    Exact,
+    /// A global back-to-front tet order (first entry drawn first, i.e. farthest), as
+    /// the GPU draws: the pixel's segments are composited in that order, back to front.
+    /// Tets missing from the list are not drawn.
+    Given(&'a [u32]),
+}
+
+pub struct RenderSettings<'a> {
+    pub method: Method,
+    pub psi: PsiSource<'a>,
+    pub preint: Option<&'a PreIntTable>,
+    pub order: RayOrder<'a>,
+}
+
+impl<'a> RenderSettings<'a> {
+    /// Exact order, exact integral.
+    pub fn exact() -> Self {
+        RenderSettings {
+            method: Method::Exact,
+            psi: PsiSource::Exact,
+            preint: None,
+            order: RayOrder::Exact,
+        }
+    }
+}
+
+/// A tet prepared for clipping: the four inward face normals and heights, computed
+/// once with exactly the arithmetic of [`crate::clip::clip_ray_tet`] so the segments
+/// (and its shared-face tie-break) are bit-identical to it.
+#[derive(Clone, Copy, Debug)]
+pub struct TetPlanes {
+    n: [[f64; 3]; 4],
+    h: [f64; 4],
+    base: [[f64; 3]; 4],
+    s: [f64; 4],
+    lex_pos: [bool; 4],
+}
+
+impl TetPlanes {
+    /// `None` for a zero-volume tet (some vertex lies in the opposite face's plane).
+    pub fn new(p: &[[f64; 3]; 4], s: &[f64; 4]) -> Option<TetPlanes> {
+        let mut t = TetPlanes {
+            n: [[0.0; 3]; 4],
+            h: [0.0; 4],
+            base: [[0.0; 3]; 4],
+            s: *s,
+            lex_pos: [false; 4],
+        };
+        for i in 0..4 {
+            let (j, k, l) = ((i + 1) % 4, (i + 2) % 4, (i + 3) % 4);
+            let mut n = cross(sub(p[k], p[j]), sub(p[l], p[j]));
+            let mut hi = dot(n, sub(p[i], p[j]));
+            if hi == 0.0 {
+                return None;
+            }
+            if hi < 0.0 {
+                n = [-n[0], -n[1], -n[2]];
+                hi = -hi;
+            }
+            t.n[i] = n;
+            t.h[i] = hi;
+            t.base[i] = p[j];
+            t.lex_pos[i] = n[0] > 0.0 || (n[0] == 0.0 && (n[1] > 0.0 || (n[1] == 0.0 && n[2] > 0.0)));
+        }
+        Some(t)
+    }
+
+    /// The exact segment of `ray` inside the tet, as `clip_ray_tet` computes it.
+    pub fn clip(&self, ray: &Ray) -> Option<Segment> {
+        let mut t_lo = f64::NEG_INFINITY;
+        let mut t_hi = f64::INFINITY;
+        let mut a = [0.0; 4];
+        let mut b = [0.0; 4];
+        for i in 0..4 {
+            let ai = dot(self.n[i], sub(ray.origin, self.base[i]));
+            let bi = dot(self.n[i], ray.dir);
+            a[i] = ai;
+            b[i] = bi;
+            if bi == 0.0 {
+                if !(ai > 0.0 || (ai == 0.0 && self.lex_pos[i])) {
+                    return None;
+                }
+            } else {
+                let t = -ai / bi;
+                if bi > 0.0 {
+                    t_lo = t_lo.max(t);
+                } else {
+                    t_hi = t_hi.min(t);
+                }
+                if !(t_lo < t_hi) {
+                    return None;
+                }
+            }
+        }
+        if !(t_lo < t_hi) || !t_lo.is_finite() || !t_hi.is_finite() {
+            return None;
+        }
+        let scalar = |t: f64| -> f64 {
+            (0..4)
+                .map(|i| ((a[i] + b[i] * t) / self.h[i]).clamp(0.0, 1.0) * self.s[i])
+                .sum()
+        };
+        Some(Segment {
+            t_front: t_lo,
+            t_back: t_hi,
+            s_front: scalar(t_lo),
+            s_back: scalar(t_hi),
+        })
+    }
+}
+
+/// Cuts a segment to the part at depth ≥ 0 (in front of the eye / image plane).
+fn clip_to_eye(seg: Segment) -> Option<Segment> {
+    if seg.t_back <= 0.0 {
+        return None;
+    }
+    if seg.t_front >= 0.0 {
+        return Some(seg);
+    }
+    let w = -seg.t_front / (seg.t_back - seg.t_front);
+    Some(Segment {
+        t_front: 0.0,
+        t_back: seg.t_back,
+        s_front: seg.s_front + (seg.s_back - seg.s_front) * w,
+        s_back: seg.s_back,
+    })
+}
+
+/// Inclusive pixel range [x0, x1] × [y0, y1] whose centres may see the tet, or `None`
+/// when it is off screen. Conservative: padded by a pixel, and the whole screen when
+/// a vertex is at or behind the eye (perspective).
+fn pixel_bbox(cam: &Camera, p: &[[f64; 3]; 4]) -> Option<[u32; 4]> {
+    let (w, h) = (cam.width as f64, cam.height as f64);
+    if !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0) {
+        return Some([0, cam.width - 1, 0, cam.height - 1]);
+    }
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for &v in p {
+        let q = cam.project(v);
+        for a in 0..2 {
+            lo[a] = lo[a].min(q[a]);
+            hi[a] = hi[a].max(q[a]);
+        }
+    }
+    // Centre x + 0.5 ∈ [lo, hi] ⇔ x ∈ [lo − 0.5, hi − 0.5]; one pixel of slack covers
+    // projection rounding (the clip decides exactly).
+    let x0 = (lo[0] - 1.5).ceil().max(0.0);
+    let y0 = (lo[1] - 1.5).ceil().max(0.0);
+    let x1 = (hi[0] + 0.5).floor().min(w - 1.0);
+    let y1 = (hi[1] + 0.5).floor().min(h - 1.0);
+    if !(x0 <= x1 && y0 <= y1) {
+        return None;
+    }
+    Some([x0 as u32, x1 as u32, y0 as u32, y1 as u32])
+}
+
+struct Prepared {
+    planes: Vec<TetPlanes>,
+    ids: Vec<u32>,
+    bbox: Vec<[u32; 4]>,
+}
+
+fn prepare(mesh: &TetMesh, cam: &Camera) -> Prepared {
+    let per: Vec<Option<(TetPlanes, u32, [u32; 4])>> = (0..mesh.num_tets())
+        .into_par_iter()
+        .map(|t| {
+            let p = mesh.tet_positions(t);
+            let planes = TetPlanes::new(&p, &mesh.tet_scalars(t))?;
+            let bb = pixel_bbox(cam, &p)?;
+            Some((planes, t as u32, bb))
+        })
+        .collect();
+    let mut out = Prepared {
+        planes: Vec::new(),
+        ids: Vec::new(),
+        bbox: Vec::new(),
+    };
+    for (planes, id, bb) in per.into_iter().flatten() {
+        out.planes.push(planes);
+        out.ids.push(id);
+        out.bbox.push(bb);
+    }
+    out
+}
+
+/// Every tet's segment on the centre ray of pixel (x, y), unsorted: (tet index,
+/// segment). For looking at one ray.
+pub fn pixel_segments(mesh: &TetMesh, cam: &Camera, x: u32, y: u32) -> Vec<(u32, Segment)> {
+    let ray = cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5);
+    (0..mesh.num_tets())
+        .filter_map(|t| {
+            let planes = TetPlanes::new(&mesh.tet_positions(t), &mesh.tet_scalars(t))?;
+            let seg = clip_to_eye(planes.clip(&ray)?)?;
+            Some((t as u32, seg))
+        })
+        .collect()
+}
+
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum RenderError {
+    #[error(transparent)]
+    Integrate(#[from] IntegrateError),
+    #[error("given visibility order names tet {tet} at position {position}, but the mesh has {tets} tets")]
+    OrderOutOfRange {
+        tet: u32,
+        position: usize,
+        tets: usize,
+    },
+    #[error("image size {0}×{1} is empty")]
+    EmptyImage(u32, u32),
+}
+
+/// Renders `mesh` as the oracle sees it: premultiplied linear RGBA f32.
+/// `progress(done, total)` is called after each tile.
+pub fn render(
+    mesh: &TetMesh,
+    cam: &Camera,
+    tf: &TransferFunction,
+    settings: &RenderSettings,
+    progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+) -> Result<Image, RenderError> {
+    let integrator = Integrator::new(settings.method, settings.psi, settings.preint)?;
+    if cam.width == 0 || cam.height == 0 {
+        return Err(RenderError::EmptyImage(cam.width, cam.height));
+    }
+    let rank: Option<Vec<u32>> = match settings.order {
+        RayOrder::Exact => None,
+        RayOrder::Given(order) => {
+            let mut rank = vec![u32::MAX; mesh.num_tets()];
+            for (position, &tet) in order.iter().enumerate() {
+                let slot = rank.get_mut(tet as usize).ok_or(RenderError::OrderOutOfRange {
+                    tet,
+                    position,
+                    tets: mesh.num_tets(),
+                })?;
+                *slot = position as u32;
+            }
+            Some(rank)
+        }
+    };
+    let prep = prepare(mesh, cam);
+    let tiles_x = cam.width.div_ceil(TILE) as usize;
+    let tiles_y = cam.height.div_ceil(TILE) as usize;
+    let n_tiles = tiles_x * tiles_y;
+    // Bin the tets into the tiles their pixel boxes meet (counting sort).
+    let tile_range = |bb: &[u32; 4]| {
+        let (tx0, tx1) = ((bb[0] / TILE) as usize, (bb[1] / TILE) as usize);
+        let (ty0, ty1) = ((bb[2] / TILE) as usize, (bb[3] / TILE) as usize);
+        (tx0, tx1, ty0, ty1)
+    };
+    let mut start = vec![0usize; n_tiles + 1];
+    for bb in &prep.bbox {
+        let (tx0, tx1, ty0, ty1) = tile_range(bb);
+        for ty in ty0..=ty1 {
+            for tx in tx0..=tx1 {
+                start[ty * tiles_x + tx + 1] += 1;
+            }
+        }
+    }
+    for i in 0..n_tiles {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut binned = vec![0u32; start[n_tiles]];
+    for (k, bb) in prep.bbox.iter().enumerate() {
+        let (tx0, tx1, ty0, ty1) = tile_range(bb);
+        for ty in ty0..=ty1 {
+            for tx in tx0..=tx1 {
+                let tile = ty * tiles_x + tx;
+                binned[fill[tile]] = k as u32;
+                fill[tile] += 1;
+            }
+        }
+    }
+    let done = AtomicUsize::new(0);
+    let tiles: Vec<(usize, Vec<[f32; 4]>)> = (0..n_tiles)
+        .into_par_iter()
+        .map(|tile| {
+            let (tx, ty) = ((tile % tiles_x) as u32, (tile / tiles_x) as u32);
+            let x0 = tx * TILE;
+            let y0 = ty * TILE;
+            let x1 = (x0 + TILE).min(cam.width);
+            let y1 = (y0 + TILE).min(cam.height);
+            let cands = &binned[start[tile]..start[tile + 1]];
+            let mut segs: Vec<(u32, Segment)> = Vec::new();
+            let mut px = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    let ray = cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5);
+                    segs.clear();
+                    for &k in cands {
+                        let bb = &prep.bbox[k as usize];
+                        if x < bb[0] || x > bb[1] || y < bb[2] || y > bb[3] {
+                            continue;
+                        }
+                        if let Some(seg) = prep.planes[k as usize].clip(&ray).and_then(clip_to_eye) {
+                            segs.push((prep.ids[k as usize], seg));
+                        }
+                    }
+                    let c = composite(&integrator, tf, &mut segs, rank.as_deref());
+                    px.push([c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]);
+                }
+            }
+            if let Some(p) = progress {
+                p(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
+            }
+            (tile, px)
+        })
+        .collect();
+    let mut img = Image::new(cam.width, cam.height);
+    for (tile, px) in tiles {
+        let (tx, ty) = ((tile % tiles_x) as u32, (tile / tiles_x) as u32);
+        let x0 = tx * TILE;
+        let y0 = ty * TILE;
+        let w = (x0 + TILE).min(cam.width) - x0;
+        for (i, v) in px.into_iter().enumerate() {
+            img.set(x0 + i as u32 % w, y0 + i as u32 / w, v);
+        }
+    }
+    Ok(img)
+}
+
+/// Integrates and composites one pixel's segments (reordered in place).
+fn composite(
+    integrator: &Integrator,
+    tf: &TransferFunction,
+    segs: &mut [(u32, Segment)],
+    rank: Option<&[u32]>,
+) -> Rgba {
+    let seg_rgba = |s: &Segment| integrator.segment(tf, s.length(), s.s_front, s.s_back);
+    match rank {
+        None => {
+            segs.sort_unstable_by(|a, b| a.1.t_front.total_cmp(&b.1.t_front).then(a.0.cmp(&b.0)));
+            segs.iter().fold([0.0; 4], |acc, (_, s)| front_to_back(acc, seg_rgba(s)))
+        }
+        Some(rank) => {
+            segs.sort_unstable_by_key(|(t, _)| rank[*t as usize]);
+            segs.iter()
+                .filter(|(t, _)| rank[*t as usize] != u32::MAX)
+                .fold([0.0; 4], |acc, (_, s)| back_to_front(acc, seg_rgba(s)))
+        }
+    }
+}
