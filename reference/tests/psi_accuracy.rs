@@ -46,19 +46,17 @@ fn gk15(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
     (k * h, ((k - g) * h).abs())
 }
 
-/// Adaptive GK15 to a relative tolerance.
-fn quad(f: &dyn Fn(f64) -> f64, a: f64, b: f64, rel: f64) -> f64 {
-    let mut stack = vec![(a, b)];
-    let (total, _) = gk15(f, a, b);
+/// Adaptive GK15 over the pieces between `breaks`, to a relative tolerance of the total.
+/// An interval is accepted once its K15 − G7 estimate is below `rel`·|total| (the
+/// total estimated from the pieces first, so a peak no node sees cannot make it 0), or
+/// once the estimate is at rounding level.
+fn quad(f: &dyn Fn(f64) -> f64, breaks: &[f64], rel: f64) -> f64 {
+    let total: f64 = breaks.windows(2).map(|w| gk15(f, w[0], w[1]).0).sum();
+    let mut stack: Vec<(f64, f64)> = breaks.windows(2).map(|w| (w[0], w[1])).collect();
     let mut sum = 0.0;
     while let Some((x0, x1)) = stack.pop() {
         let (v, e) = gk15(f, x0, x1);
-        // Accept at the requested share of the tolerance, or once K15 and G7 agree to
-        // rounding (the estimate cannot go lower), or on a vanishing interval.
-        if e <= rel * total.abs() * (x1 - x0) / (b - a)
-            || e <= 4.0 * f64::EPSILON * v.abs()
-            || x1 - x0 < 1e-15
-        {
+        if e <= rel * total.abs() || e <= 8.0 * f64::EPSILON * v.abs() || x1 - x0 < 1e-15 * x1.abs().max(1e-3) {
             sum += v;
         } else {
             let m = 0.5 * (x0 + x1);
@@ -71,7 +69,8 @@ fn quad(f: &dyn Fn(f64) -> f64, a: f64, b: f64, rel: f64) -> f64 {
 
 fn psi_quad(df: f64, db: f64) -> f64 {
     let f = move |t: f64| (-df * t - (db - df) * t * t * 0.5).exp();
-    quad(&f, 0.0, 1.0, 1e-15)
+    let breaks = [0.0, 1e-12, 1e-10, 1e-8, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.25, 0.5, 0.75, 1.0];
+    quad(&f, &breaks, 1e-16)
 }
 
 /// `shared/reference/NAME` in the nearest ancestor of this crate that has it (the
@@ -192,11 +191,11 @@ fn special_functions_at_known_points() {
     for &x in &[0.1, 0.49, 0.5, 0.51, 0.79, 0.8, 0.81, 1.0, 2.0, 3.5, 6.99, 7.0, 7.01, 12.0] {
         // erfcx(x) = 2/√π ∫₀^∞ e^{−t²−2xt} dt
         let fe = move |t: f64| (-t * t - 2.0 * x * t).exp();
-        let want = std::f64::consts::FRAC_2_SQRT_PI * quad(&fe, 0.0, 40.0, 1e-16);
+        let want = std::f64::consts::FRAC_2_SQRT_PI * quad(&fe, &[0.0, 0.01, 0.1, 1.0, 2.0, 4.0, 8.0, 16.0, 40.0], 1e-17);
         assert!((erfcx(x) - want).abs() / want < 3e-15, "erfcx({x})");
         // F(x) = ∫₀ˣ e^{−u(2x−u)} du (u = x − t keeps the exponent free of cancellation)
         let fd = move |u: f64| (-u * (2.0 * x - u)).exp();
-        let want = quad(&fd, 0.0, x, 1e-16);
+        let want = quad(&fd, &[0.0, 0.01 * x, 0.1 * x, 0.5 * x, x], 1e-17);
         assert!((dawson(x) - want).abs() / want < 3e-15, "dawson({x}) = {} vs {want}", dawson(x));
     }
 }

@@ -1,0 +1,234 @@
+//! Segment integration against closed forms and brute-force quadrature of the
+//! emission–absorption ODE.
+
+use proptest::prelude::*;
+use ptkit_reference::integrate::{back_to_front, front_to_back, exact_segment, Integrator, PsiSource};
+use ptkit_reference::preint::PreIntTable;
+use ptkit_reference::psi::{PsiLookup, PsiTable};
+use ptkit_reference::{Method, TfPoint, TransferFunction};
+
+fn constant_tf(k: [f64; 3], tau: f64) -> TransferFunction {
+    TransferFunction::new(vec![
+        TfPoint { s: 0.0, k, tau },
+        TfPoint { s: 0.4, k, tau },
+        TfPoint { s: 1.0, k, tau },
+    ])
+    .unwrap()
+}
+
+/// Brute force: RK4 on dC/dt = T·k(s(t))·τ(s(t)), dT/dt = −τ(s(t))·T along each segment
+/// (front to back), with the steps aligned to the TF's kinks so RK4 keeps its order.
+fn ode_ray(tf: &TransferFunction, segments: &[[f64; 3]], steps_per_piece: usize) -> [f64; 4] {
+    let mut c = [0.0f64; 3];
+    let mut t = 1.0f64;
+    for &[l, sf, sb] in segments {
+        let mut cuts = vec![0.0];
+        for n in tf.nodes_between(sf, sb) {
+            cuts.push(l * (n - sf) / (sb - sf));
+        }
+        cuts.push(l);
+        let s_at = |x: f64| if l > 0.0 { sf + (sb - sf) * x / l } else { sf };
+        // State y = (C_r, C_g, C_b, T).
+        let f = |x: f64, y: [f64; 4]| -> [f64; 4] {
+            let (k, tau) = tf.eval(s_at(x));
+            [y[3] * k[0] * tau, y[3] * k[1] * tau, y[3] * k[2] * tau, -tau * y[3]]
+        };
+        for w in cuts.windows(2) {
+            let h = (w[1] - w[0]) / steps_per_piece as f64;
+            for i in 0..steps_per_piece {
+                let x = w[0] + h * i as f64;
+                let y = [c[0], c[1], c[2], t];
+                let add = |y: [f64; 4], k: [f64; 4], s: f64| [y[0] + s * k[0], y[1] + s * k[1], y[2] + s * k[2], y[3] + s * k[3]];
+                let k1 = f(x, y);
+                let k2 = f(x + h / 2.0, add(y, k1, h / 2.0));
+                let k3 = f(x + h / 2.0, add(y, k2, h / 2.0));
+                let k4 = f(x + h, add(y, k3, h));
+                for j in 0..3 {
+                    c[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+                }
+                t += h / 6.0 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]);
+            }
+        }
+    }
+    [c[0], c[1], c[2], 1.0 - t]
+}
+
+#[test]
+fn constant_tf_closed_form_for_every_method() {
+    let k = [0.9, 0.4, 0.1];
+    let tau = 2.5;
+    let tf = constant_tf(k, tau);
+    let psi_table = PsiTable::build(512);
+    let preint = PreIntTable::build(&tf, 16, 32, 4.0);
+    let exact_psi = [PsiSource::Exact];
+    for &l in &[1e-9, 1e-4, 0.01, 0.3, 1.0, 3.9] {
+        let alpha = 1.0 - (-tau * l).exp();
+        for (sf, sb) in [(0.1, 0.9), (0.5, 0.5), (0.95, 0.05)] {
+            let mut integrators = vec![Integrator::AverageColour, Integrator::AverageScalar, Integrator::Exact];
+            integrators.extend(exact_psi.iter().map(|&p| Integrator::PartialPre(p)));
+            for ig in integrators {
+                let r = ig.segment(&tf, l, sf, sb);
+                assert!((r[3] - alpha).abs() <= 1e-15 * alpha.max(1e-300) * 4.0 + 1e-17, "{:?} α", ig.method());
+                for i in 0..3 {
+                    assert!((r[i] - k[i] * alpha).abs() <= 4e-16 * alpha + 1e-300, "{:?} C", ig.method());
+                }
+            }
+            // Tables: f32 entries, interpolated.
+            for ig in [
+                Integrator::PartialPre(PsiSource::Table(&psi_table, PsiLookup::Bilinear)),
+                Integrator::PreIntegrated(&preint),
+            ] {
+                let r = ig.segment(&tf, l, sf, sb);
+                assert!((r[3] - alpha).abs() < 1e-6, "{:?}", ig.method());
+            }
+        }
+    }
+}
+
+#[test]
+fn pre_integration_table_nodes_hold_the_exact_integral() {
+    let tf = TransferFunction::new(vec![
+        TfPoint { s: 0.0, k: [1.0, 0.0, 0.0], tau: 0.0 },
+        TfPoint { s: 0.3, k: [0.0, 1.0, 0.0], tau: 8.0 },
+        TfPoint { s: 1.0, k: [0.0, 0.0, 1.0], tau: 1.0 },
+    ])
+    .unwrap();
+    let t = PreIntTable::build(&tf, 11, 5, 2.0);
+    assert_eq!(t.data.len(), 11 * 11 * 5);
+    for &(i_f, i_b, j) in &[(0, 10, 4), (3, 7, 2), (10, 0, 1), (5, 5, 3), (2, 9, 0)] {
+        let (sf, sb, l) = (i_f as f64 / 10.0, i_b as f64 / 10.0, 2.0 * j as f64 / 4.0);
+        let want = exact_segment(&tf, l, sf, sb);
+        let got = t.lookup(sf, sb, l);
+        let node = t.data[(j * 11 + i_b) * 11 + i_f];
+        for c in 0..4 {
+            assert_eq!(node[c], want[c] as f32);
+            assert!((got[c] - want[c]).abs() < 1e-7);
+        }
+    }
+    // Clamped beyond l_max and the scalar domain.
+    assert_eq!(t.lookup(-1.0, 2.0, 9.0), t.lookup(0.0, 1.0, 2.0));
+}
+
+#[test]
+fn psi_table_layout_and_lookups() {
+    let t = PsiTable::build(512);
+    assert_eq!(t.data.len(), 512 * 512);
+    // γ = 1 row and column: D → ∞.
+    assert_eq!(t.node(511, 0), 0.0);
+    assert_eq!(t.node(0, 511), 0.0);
+    assert_eq!(t.node(0, 0), 1.0);
+    // Node (i_f, i_b) = (1, 2) sits at D_f = γ/(1−γ) with γ = 1/511, D_b with γ = 2/511,
+    // stored at index i_b·N + i_f.
+    let d = |i: f64| (i / 511.0) / (1.0 - i / 511.0);
+    let want = ptkit_reference::psi::psi(d(1.0), d(2.0)) as f32;
+    assert_eq!(t.data[2 * 512 + 1], want);
+    assert_eq!(t.lookup(d(1.0), d(2.0), PsiLookup::Bilinear), want as f64);
+    // Floor takes the node below; bilinear interpolates between neighbours.
+    let mid = d(1.5);
+    assert_eq!(t.lookup(mid, d(2.0), PsiLookup::Floor), t.node(1, 2));
+    let bl = t.lookup(mid, d(2.0), PsiLookup::Bilinear);
+    assert!((bl - 0.5 * (t.node(1, 2) + t.node(2, 2))).abs() < 1e-12);
+    assert_eq!(t.lookup(f64::INFINITY, 0.0, PsiLookup::Bilinear), 0.0);
+    // Interpolation error over a sweep of D (printed for the note).
+    for n in [512, 1024] {
+        let t = if n == 512 { t.clone() } else { PsiTable::build(1024) };
+        let mut worst = 0.0f64;
+        for i in 0..200 {
+            for j in 0..200 {
+                let (df, db) = (10f64.powf(-3.0 + 6.0 * i as f64 / 199.0), 10f64.powf(-3.0 + 6.0 * j as f64 / 199.0));
+                let e = (t.lookup(df, db, PsiLookup::Bilinear) - ptkit_reference::psi::psi(df, db)).abs();
+                worst = worst.max(e);
+            }
+        }
+        println!("Ψ table {n}²: bilinear max abs error {worst:.3e} over D ∈ [1e-3, 1e3]²");
+        assert!(worst < 2e-4);
+    }
+}
+
+#[test]
+fn compositing_orders_agree() {
+    let segs = [[0.2, 0.1, 0.3, 0.5], [0.05, 0.0, 0.6, 0.9], [0.3, 0.3, 0.3, 0.4]];
+    let ftb = segs.iter().fold([0.0; 4], |a, &s| front_to_back(a, s));
+    let btf = segs.iter().rev().fold([0.0; 4], |a, &s| back_to_front(a, s));
+    for c in 0..4 {
+        assert!((ftb[c] - btf[c]).abs() < 1e-15);
+    }
+    // Hand value: α = 1 − (0.5·0.1·0.6).
+    assert!((ftb[3] - (1.0 - 0.5 * 0.1 * 0.6)).abs() < 1e-15);
+}
+
+fn tf_from(raw: &[(f64, [f64; 3], f64)]) -> TransferFunction {
+    let mut s = 0.0;
+    let pts = raw
+        .iter()
+        .map(|&(ds, k, tau)| {
+            s += ds;
+            TfPoint { s, k, tau }
+        })
+        .collect();
+    TransferFunction::new(pts).unwrap()
+}
+
+#[test]
+fn short_segments_across_many_nodes() {
+    // A 256-node table TF with spiky τ, crossed by rays of 1e-7 … 1e-2 world units: many
+    // pieces per segment, each tiny. This is where float integrators go negative.
+    let base = tf_from(&[
+        (0.0, [1.0, 0.2, 0.0], 0.0),
+        (0.1, [0.0, 1.0, 0.3], 400.0),
+        (0.05, [0.5, 0.0, 1.0], 0.0),
+        (0.3, [1.0, 1.0, 1.0], 50.0),
+        (0.55, [0.0, 0.1, 1.0], 1000.0),
+    ]);
+    let tf = base.table_tf(256).unwrap();
+    let mut worst_rel = 0.0f64;
+    for &l in &[1e-7, 1e-5, 1e-3, 1e-2] {
+        for (sf, sb) in [(0.0, 1.0), (1.0, 0.0), (0.12, 0.16), (0.149, 0.151), (0.7, 0.2)] {
+            let r = exact_segment(&tf, l, sf, sb);
+            let want = ode_ray(&tf, &[[l, sf, sb]], 8);
+            for c in 0..4 {
+                assert!(r[c] >= 0.0, "negative component {c} for l = {l}, {sf}→{sb}");
+                let rel = (r[c] - want[c]).abs() / want[c].max(1e-300);
+                worst_rel = worst_rel.max(rel);
+                assert!(rel < 1e-10, "l = {l}, {sf}→{sb}, c{c}: {} vs {}", r[c], want[c]);
+            }
+        }
+    }
+    println!("short segments: max rel error vs RK4 {worst_rel:.3e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn exact_ray_matches_the_ode(
+        raw in prop::collection::vec((0.01f64..0.5, prop::array::uniform3(0.0f64..1.0), 0.0f64..20.0), 2..9),
+        segs in prop::collection::vec((0.0f64..0.6, -0.2f64..4.5, -0.2f64..4.5), 1..6),
+    ) {
+        let tf = tf_from(&raw);
+        let segs: Vec<[f64; 3]> = segs.iter().map(|&(l, a, b)| [l, a, b]).collect();
+        let got = Integrator::Exact.ray(&tf, &segs);
+        let want = ode_ray(&tf, &segs, 64);
+        for c in 0..4 {
+            prop_assert!(got[c] >= 0.0 && got[c] <= 1.0 + 1e-12 || c < 3 && got[c] >= 0.0);
+            prop_assert!((got[c] - want[c]).abs() < 1e-9, "c{}: {} vs {}", c, got[c], want[c]);
+        }
+    }
+
+    #[test]
+    fn methods_agree_with_exact_on_constant_tf(l in 0.0f64..5.0, tau in 0.0f64..50.0, sf in -1.0f64..2.0, sb in -1.0f64..2.0) {
+        let tf = constant_tf([0.3, 0.6, 0.9], tau);
+        let e = Integrator::Exact.segment(&tf, l, sf, sb);
+        for m in [Method::AverageColour, Method::AverageScalar, Method::PartialPre] {
+            let r = Integrator::new(m, PsiSource::Exact, None).unwrap().segment(&tf, l, sf, sb);
+            for c in 0..4 {
+                prop_assert!((r[c] - e[c]).abs() < 1e-14, "{:?}", m);
+            }
+        }
+    }
+}
+
+#[test]
+fn pre_integrated_without_a_table_is_an_error() {
+    assert!(Integrator::new(Method::PreIntegrated, PsiSource::Exact, None).is_err());
+}
