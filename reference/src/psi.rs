@@ -122,21 +122,41 @@ pub fn dawson(x: f64) -> f64 {
     sum / PI.sqrt()
 }
 
+/// 1/j for j < INV_LEN: the series below multiply by these instead of dividing (the
+/// divisions dominated the exact ray caster's profile).
+const INV_LEN: usize = 512;
+static INV: [f64; INV_LEN] = {
+    let mut t = [0.0; INV_LEN];
+    let mut j = 1;
+    while j < INV_LEN {
+        t[j] = 1.0 / j as f64;
+        j += 1;
+    }
+    t
+};
+
+fn inv(j: usize) -> f64 {
+    if j < INV_LEN {
+        INV[j]
+    } else {
+        1.0 / j as f64
+    }
+}
+
 /// M_m(a) = ∫₀¹ tᵐ e^{−at} dt for m = 0..=top, a ≥ 0: the top value from a
 /// positive series (or the incomplete-gamma form for large a), the rest from the
 /// downward recurrence M_{m−1} = (a·M_m + e^{−a})/m, whose two terms are both positive,
 /// so relative errors never grow.
 fn moments(a: f64, top: usize, out: &mut [f64]) {
     let ea = (-a).exp();
-    let m = top as f64;
     let mt = if a <= M_LARGE_A {
         // e^{−a} Σ_k a^k m!/(m+k+1)!
-        let mut term = 1.0 / (m + 1.0);
+        let mut term = inv(top + 1);
         let mut sum = term;
-        let mut k = 0.0;
+        let mut k = 0;
         loop {
-            term *= a / (m + k + 2.0);
-            k += 1.0;
+            term *= a * inv(top + k + 2);
+            k += 1;
             sum += term;
             if term <= 1e-17 * sum {
                 break;
@@ -157,7 +177,7 @@ fn moments(a: f64, top: usize, out: &mut [f64]) {
     };
     out[top] = mt;
     for j in (1..=top).rev() {
-        out[j - 1] = (a * out[j] + ea) / j as f64;
+        out[j - 1] = (a * out[j] + ea) * inv(j);
     }
 }
 
@@ -169,7 +189,7 @@ fn series_terms(delta: f64) -> usize {
     let mut n = 0;
     while c >= 1e-17 && n < 40 {
         n += 1;
-        c *= h / n as f64;
+        c *= h * inv(n);
     }
     n
 }
@@ -178,12 +198,12 @@ fn series_terms(delta: f64) -> usize {
 fn psi_series(a: f64, delta: f64) -> (f64, f64) {
     let n = series_terms(delta);
     let mut m = [0.0f64; 82];
-    moments(a, 2 * n, &mut m);
+    moments(a, 2 * n, &mut m[..2 * n + 1]);
     // c_n = (−δ/2)ⁿ/n!
     let mut c = 1.0;
     let mut tail = 0.0; // Σ_{n≥1} c_n M_{2n}
     for j in 1..=n {
-        c *= -0.5 * delta / j as f64;
+        c *= -0.5 * delta * inv(j);
         tail += c * m[2 * j];
     }
     let psi = m[0] + tail;
@@ -191,10 +211,10 @@ fn psi_series(a: f64, delta: f64) -> (f64, f64) {
         // 1 − M₀(a) = Σ_{k≥1} (−1)^{k+1} a^k/(k+1)!, summed without forming 1 − M₀.
         let mut term = 1.0;
         let mut s = 0.0;
-        let mut k = 0.0;
+        let mut k = 0;
         loop {
-            k += 1.0;
-            term *= -a / (k + 1.0);
+            k += 1;
+            term *= -a * inv(k + 1);
             s -= term;
             if term.abs() <= 1e-18 * s.abs() || term == 0.0 {
                 break;
