@@ -143,13 +143,10 @@ fn inv(j: usize) -> f64 {
     }
 }
 
-/// M_m(a) = ∫₀¹ tᵐ e^{−at} dt for m = 0..=top, a ≥ 0: the top value from a
-/// positive series (or the incomplete-gamma form for large a), the rest from the
-/// downward recurrence M_{m−1} = (a·M_m + e^{−a})/m, whose two terms are both positive,
-/// so relative errors never grow.
-fn moments(a: f64, top: usize, out: &mut [f64]) {
-    let ea = (-a).exp();
-    let mt = if a <= M_LARGE_A {
+/// M_top(a) = ∫₀¹ t^top e^{−at} dt for a ≥ 0: a positive series, or the
+/// incomplete-gamma form for large a.
+fn top_moment(a: f64, top: usize, ea: f64) -> f64 {
+    if a <= M_LARGE_A {
         // e^{−a} Σ_k a^k m!/(m+k+1)!
         let mut term = inv(top + 1);
         let mut sum = term;
@@ -174,10 +171,6 @@ fn moments(a: f64, top: usize, out: &mut [f64]) {
             q += q_term;
         }
         fact_over_pow * (1.0 - q)
-    };
-    out[top] = mt;
-    for j in (1..=top).rev() {
-        out[j - 1] = (a * out[j] + ea) * inv(j);
     }
 }
 
@@ -194,19 +187,28 @@ fn series_terms(delta: f64) -> usize {
     n
 }
 
-/// Ψ and 1 − Ψ by the δ-series (|δ| ≤ SERIES_DELTA).
+/// Ψ and 1 − Ψ by the δ-series (|δ| ≤ SERIES_DELTA): Ψ = Σₙ cₙ·M₂ₙ(a), cₙ = (−δ/2)ⁿ/n!.
+/// The even moments come from M_top by the two-step downward recurrence
+/// M_{m−2} = [a²·M_m + e^{−a}·(a + m)] / (m(m−1)), whose terms are all positive, so the
+/// relative error does not grow (and the dependency chain is one FMA per step).
 fn psi_series(a: f64, delta: f64) -> (f64, f64) {
     let n = series_terms(delta);
-    let mut m = [0.0f64; 82];
-    moments(a, 2 * n, &mut m[..2 * n + 1]);
-    // c_n = (−δ/2)ⁿ/n!
-    let mut c = 1.0;
-    let mut tail = 0.0; // Σ_{n≥1} c_n M_{2n}
+    let ea = (-a).exp();
+    let mut c = [0.0f64; 41];
+    c[0] = 1.0;
     for j in 1..=n {
-        c *= -0.5 * delta * inv(j);
-        tail += c * m[2 * j];
+        c[j] = c[j - 1] * (-0.5 * delta) * inv(j);
     }
-    let psi = m[0] + tail;
+    let mut m = top_moment(a, 2 * n, ea);
+    let mut tail = 0.0; // Σ_{n≥1} c_n M_{2n}
+    let a2 = a * a;
+    for j in (0..n).rev() {
+        tail += c[j + 1] * m;
+        let mm = 2 * j + 2;
+        let r = inv(mm) * inv(mm - 1);
+        m = m * (a2 * r) + ea * (a + mm as f64) * r;
+    }
+    let psi = m + tail;
     let one_minus = if a <= SMALL_D {
         // 1 − M₀(a) = Σ_{k≥1} (−1)^{k+1} a^k/(k+1)!, summed without forming 1 − M₀.
         let mut term = 1.0;

@@ -186,9 +186,9 @@ struct Prepared {
 }
 
 fn prepare(mesh: &TetMesh, cam: &Camera) -> Prepared {
-    let per: Vec<Option<(TetPlanes, u32, [u32; 4])>> = (0..mesh.num_tets())
+    let per: Vec<(TetPlanes, u32, [u32; 4])> = (0..mesh.num_tets())
         .into_par_iter()
-        .map(|t| {
+        .filter_map(|t| {
             let p = mesh.tet_positions(t);
             let planes = TetPlanes::new(&p, &mesh.tet_scalars(t))?;
             let bb = pixel_bbox(cam, &p)?;
@@ -196,11 +196,11 @@ fn prepare(mesh: &TetMesh, cam: &Camera) -> Prepared {
         })
         .collect();
     let mut out = Prepared {
-        planes: Vec::new(),
-        ids: Vec::new(),
-        bbox: Vec::new(),
+        planes: Vec::with_capacity(per.len()),
+        ids: Vec::with_capacity(per.len()),
+        bbox: Vec::with_capacity(per.len()),
     };
-    for (planes, id, bb) in per.into_iter().flatten() {
+    for (planes, id, bb) in per {
         out.planes.push(planes);
         out.ids.push(id);
         out.bbox.push(bb);
