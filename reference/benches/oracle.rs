@@ -24,13 +24,26 @@ fn chamber_sized_grid() -> TetMesh {
                     lo[2] + (hi[2] - lo[2]) * k as f64 / n[2] as f64,
                 ];
                 pos.push([p[0] as f32, p[1] as f32, p[2] as f32]);
-                let s = 0.5 + 0.25 * (0.4 * p[0]).sin() * (0.5 * p[1]).cos() + 0.2 * (0.3 * p[2]).sin();
+                let s =
+                    0.5 + 0.25 * (0.4 * p[0]).sin() * (0.5 * p[1]).cos() + 0.2 * (0.3 * p[2]).sin();
                 sc.push(s as f32);
             }
         }
     }
-    let even: [[usize; 4]; 5] = [[1, 2, 4, 7], [0, 1, 2, 4], [3, 1, 2, 7], [5, 1, 4, 7], [6, 2, 4, 7]];
-    let odd: [[usize; 4]; 5] = [[0, 3, 5, 6], [1, 0, 3, 5], [2, 0, 3, 6], [4, 0, 5, 6], [7, 3, 5, 6]];
+    let even: [[usize; 4]; 5] = [
+        [1, 2, 4, 7],
+        [0, 1, 2, 4],
+        [3, 1, 2, 7],
+        [5, 1, 4, 7],
+        [6, 2, 4, 7],
+    ];
+    let odd: [[usize; 4]; 5] = [
+        [0, 3, 5, 6],
+        [1, 0, 3, 5],
+        [2, 0, 3, 6],
+        [4, 0, 5, 6],
+        [7, 3, 5, 6],
+    ];
     let mut tets = Vec::new();
     for k in 0..n[2] {
         for j in 0..n[1] {
@@ -68,7 +81,9 @@ fn bench(c: &mut Criterion) {
     c.bench_function("render_exact_512_chamber_grid", |b| {
         b.iter(|| render(&mesh, &cam, &tf, &settings, None).expect("render"))
     });
-    c.bench_function("preint_table_64x64x32", |b| b.iter(|| PreIntTable::build(&tf, 64, 32, 4.0)));
+    c.bench_function("preint_table_64x64x32", |b| {
+        b.iter(|| PreIntTable::build(&tf, 64, 32, 4.0))
+    });
 }
 
 criterion_group!(benches, bench);

@@ -81,7 +81,11 @@ impl<'a> Integrator<'a> {
                 let (kf, tf_) = tf.eval(s_front);
                 let (kb, tb) = tf.eval(s_back);
                 let alpha = -(-0.5 * (tf_ + tb) * l).exp_m1();
-                let k = [0.5 * (kf[0] + kb[0]), 0.5 * (kf[1] + kb[1]), 0.5 * (kf[2] + kb[2])];
+                let k = [
+                    0.5 * (kf[0] + kb[0]),
+                    0.5 * (kf[1] + kb[1]),
+                    0.5 * (kf[2] + kb[2]),
+                ];
                 [k[0] * alpha, k[1] * alpha, k[2] * alpha, alpha]
             }
             Integrator::AverageScalar => {

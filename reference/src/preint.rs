@@ -28,7 +28,11 @@ impl PreIntTable {
     pub fn build(tf: &TransferFunction, n_s: usize, n_l: usize, l_max: f64) -> PreIntTable {
         let (n_s, n_l) = (n_s.max(2), n_l.max(2));
         let (s0, s1) = tf.domain();
-        let l_max = if l_max.is_finite() { l_max.max(0.0) } else { 0.0 };
+        let l_max = if l_max.is_finite() {
+            l_max.max(0.0)
+        } else {
+            0.0
+        };
         let data = (0..n_s * n_s * n_l)
             .into_par_iter()
             .map(|idx| {

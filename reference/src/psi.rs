@@ -249,7 +249,11 @@ pub fn psi_with_complement(d_f: f64, d_b: f64) -> (f64, f64) {
     if delta == 0.0 {
         // Homogeneous segment: (1 − e^{−D})/D.
         let p = -(-a).exp_m1() / a;
-        let c = if a <= SMALL_D { psi_series(a, 0.0).1 } else { 1.0 - p };
+        let c = if a <= SMALL_D {
+            psi_series(a, 0.0).1
+        } else {
+            1.0 - p
+        };
         return (p, c);
     }
     if delta.abs() <= SERIES_DELTA {

@@ -84,12 +84,15 @@ impl TetPlanes {
             t.n[i] = n;
             t.h[i] = hi;
             t.base[i] = p[j];
-            t.lex_pos[i] = n[0] > 0.0 || (n[0] == 0.0 && (n[1] > 0.0 || (n[1] == 0.0 && n[2] > 0.0)));
+            t.lex_pos[i] =
+                n[0] > 0.0 || (n[0] == 0.0 && (n[1] > 0.0 || (n[1] == 0.0 && n[2] > 0.0)));
         }
         Some(t)
     }
 
     /// The exact segment of `ray` inside the tet, as `clip_ray_tet` computes it.
+    // `!(t_lo < t_hi)` also rejects NaN, as clip_ray_tet does.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn clip(&self, ray: &Ray) -> Option<Segment> {
         let mut t_lo = f64::NEG_INFINITY;
         let mut t_hi = f64::INFINITY;
@@ -253,11 +256,13 @@ pub fn render(
         RayOrder::Given(order) => {
             let mut rank = vec![u32::MAX; mesh.num_tets()];
             for (position, &tet) in order.iter().enumerate() {
-                let slot = rank.get_mut(tet as usize).ok_or(RenderError::OrderOutOfRange {
-                    tet,
-                    position,
-                    tets: mesh.num_tets(),
-                })?;
+                let slot = rank
+                    .get_mut(tet as usize)
+                    .ok_or(RenderError::OrderOutOfRange {
+                        tet,
+                        position,
+                        tets: mesh.num_tets(),
+                    })?;
                 *slot = position as u32;
             }
             Some(rank)
@@ -318,7 +323,8 @@ pub fn render(
                         if x < bb[0] || x > bb[1] || y < bb[2] || y > bb[3] {
                             continue;
                         }
-                        if let Some(seg) = prep.planes[k as usize].clip(&ray).and_then(clip_to_eye) {
+                        if let Some(seg) = prep.planes[k as usize].clip(&ray).and_then(clip_to_eye)
+                        {
                             segs.push((prep.ids[k as usize], seg));
                         }
                     }
@@ -356,7 +362,8 @@ fn composite(
     match rank {
         None => {
             segs.sort_unstable_by(|a, b| a.1.t_front.total_cmp(&b.1.t_front).then(a.0.cmp(&b.0)));
-            segs.iter().fold([0.0; 4], |acc, (_, s)| front_to_back(acc, seg_rgba(s)))
+            segs.iter()
+                .fold([0.0; 4], |acc, (_, s)| front_to_back(acc, seg_rgba(s)))
         }
         Some(rank) => {
             segs.sort_unstable_by_key(|(t, _)| rank[*t as usize]);

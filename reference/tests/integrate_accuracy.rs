@@ -2,7 +2,9 @@
 //! emission–absorption ODE.
 
 use proptest::prelude::*;
-use ptkit_reference::integrate::{back_to_front, front_to_back, exact_segment, Integrator, PsiSource};
+use ptkit_reference::integrate::{
+    back_to_front, exact_segment, front_to_back, Integrator, PsiSource,
+};
 use ptkit_reference::preint::PreIntTable;
 use ptkit_reference::psi::{PsiLookup, PsiTable};
 use ptkit_reference::{Method, TfPoint, TransferFunction};
@@ -40,7 +42,14 @@ fn ode_ray(tf: &TransferFunction, segments: &[[f64; 3]], steps_per_piece: usize)
             for i in 0..steps_per_piece {
                 let x = w[0] + h * i as f64;
                 let y = [c[0], c[1], c[2], t];
-                let add = |y: [f64; 4], k: [f64; 4], s: f64| [y[0] + s * k[0], y[1] + s * k[1], y[2] + s * k[2], y[3] + s * k[3]];
+                let add = |y: [f64; 4], k: [f64; 4], s: f64| {
+                    [
+                        y[0] + s * k[0],
+                        y[1] + s * k[1],
+                        y[2] + s * k[2],
+                        y[3] + s * k[3],
+                    ]
+                };
                 let k1 = f(x, y);
                 let k2 = f(x + h / 2.0, add(y, k1, h / 2.0));
                 let k3 = f(x + h / 2.0, add(y, k2, h / 2.0));
@@ -66,13 +75,25 @@ fn constant_tf_closed_form_for_every_method() {
     for &l in &[1e-9, 1e-4, 0.01, 0.3, 1.0, 3.9] {
         let alpha = -(-tau * l).exp_m1();
         for (sf, sb) in [(0.1, 0.9), (0.5, 0.5), (0.95, 0.05)] {
-            let mut integrators = vec![Integrator::AverageColour, Integrator::AverageScalar, Integrator::Exact];
+            let mut integrators = vec![
+                Integrator::AverageColour,
+                Integrator::AverageScalar,
+                Integrator::Exact,
+            ];
             integrators.extend(exact_psi.iter().map(|&p| Integrator::PartialPre(p)));
             for ig in integrators {
                 let r = ig.segment(&tf, l, sf, sb);
-                assert!((r[3] - alpha).abs() <= 1e-15 * alpha.max(1e-300) * 4.0 + 1e-17, "{:?} α", ig.method());
+                assert!(
+                    (r[3] - alpha).abs() <= 1e-15 * alpha.max(1e-300) * 4.0 + 1e-17,
+                    "{:?} α",
+                    ig.method()
+                );
                 for i in 0..3 {
-                    assert!((r[i] - k[i] * alpha).abs() <= 4e-16 * alpha + 1e-300, "{:?} C", ig.method());
+                    assert!(
+                        (r[i] - k[i] * alpha).abs() <= 4e-16 * alpha + 1e-300,
+                        "{:?} C",
+                        ig.method()
+                    );
                 }
             }
             // Ψ table: bilinear in γ, error below 6e-6 for D ≤ 10 (measured below).
@@ -88,7 +109,10 @@ fn constant_tf_closed_form_for_every_method() {
             let lj = 4.0 * j / 31.0;
             let r = Integrator::PreIntegrated(&preint).segment(&tf, lj, sf, sb);
             let aj = -(-tau * lj).exp_m1();
-            assert!((r[3] - aj).abs() < 1e-7 && (r[0] - k[0] * aj).abs() < 1e-7, "pre-integrated at l = {lj}");
+            assert!(
+                (r[3] - aj).abs() < 1e-7 && (r[0] - k[0] * aj).abs() < 1e-7,
+                "pre-integrated at l = {lj}"
+            );
         }
     }
 }
@@ -96,9 +120,21 @@ fn constant_tf_closed_form_for_every_method() {
 #[test]
 fn pre_integration_table_nodes_hold_the_exact_integral() {
     let tf = TransferFunction::new(vec![
-        TfPoint { s: 0.0, k: [1.0, 0.0, 0.0], tau: 0.0 },
-        TfPoint { s: 0.3, k: [0.0, 1.0, 0.0], tau: 8.0 },
-        TfPoint { s: 1.0, k: [0.0, 0.0, 1.0], tau: 1.0 },
+        TfPoint {
+            s: 0.0,
+            k: [1.0, 0.0, 0.0],
+            tau: 0.0,
+        },
+        TfPoint {
+            s: 0.3,
+            k: [0.0, 1.0, 0.0],
+            tau: 8.0,
+        },
+        TfPoint {
+            s: 1.0,
+            k: [0.0, 0.0, 1.0],
+            tau: 1.0,
+        },
     ])
     .unwrap();
     let t = PreIntTable::build(&tf, 11, 5, 2.0);
@@ -140,7 +176,11 @@ fn psi_table_layout_and_lookups() {
     // Interpolation error over a sweep of D (printed for the note). Near γ = 1 the last
     // cell interpolates towards the D = ∞ node, so large D are reported separately.
     for n in [512, 1024] {
-        let t = if n == 512 { t.clone() } else { PsiTable::build(1024) };
+        let t = if n == 512 {
+            t.clone()
+        } else {
+            PsiTable::build(1024)
+        };
         let worst = |hi: f64, mode: PsiLookup| {
             let mut w = 0.0f64;
             for i in 0..200 {
@@ -153,7 +193,10 @@ fn psi_table_layout_and_lookups() {
             }
             w
         };
-        let (w10, w1000) = (worst(1.0, PsiLookup::Bilinear), worst(3.0, PsiLookup::Bilinear));
+        let (w10, w1000) = (
+            worst(1.0, PsiLookup::Bilinear),
+            worst(3.0, PsiLookup::Bilinear),
+        );
         let f10 = worst(1.0, PsiLookup::Floor);
         println!("Ψ table {n}²: bilinear max abs error {w10:.3e} on D ∈ [1e-3, 10]², {w1000:.3e} on [1e-3, 1e3]²; floor {f10:.3e} on [1e-3, 10]²");
         // Bilinear error ≤ h²/8·|Ψ''| with h = 1/(N−1) in γ; |∂²Ψ/∂γ²| stays below ~8
@@ -166,9 +209,16 @@ fn psi_table_layout_and_lookups() {
 
 #[test]
 fn compositing_orders_agree() {
-    let segs = [[0.2, 0.1, 0.3, 0.5], [0.05, 0.0, 0.6, 0.9], [0.3, 0.3, 0.3, 0.4]];
+    let segs = [
+        [0.2, 0.1, 0.3, 0.5],
+        [0.05, 0.0, 0.6, 0.9],
+        [0.3, 0.3, 0.3, 0.4],
+    ];
     let ftb = segs.iter().fold([0.0; 4], |a, &s| front_to_back(a, s));
-    let btf = segs.iter().rev().fold([0.0; 4], |a, &s| back_to_front(a, s));
+    let btf = segs
+        .iter()
+        .rev()
+        .fold([0.0; 4], |a, &s| back_to_front(a, s));
     for c in 0..4 {
         assert!((ftb[c] - btf[c]).abs() < 1e-15);
     }
@@ -202,14 +252,25 @@ fn short_segments_across_many_nodes() {
     let tf = base.table_tf(256).unwrap();
     let mut worst_rel = 0.0f64;
     for &l in &[1e-7, 1e-5, 1e-3, 1e-2] {
-        for (sf, sb) in [(0.0, 1.0), (1.0, 0.0), (0.12, 0.16), (0.149, 0.151), (0.7, 0.2)] {
+        for (sf, sb) in [
+            (0.0, 1.0),
+            (1.0, 0.0),
+            (0.12, 0.16),
+            (0.149, 0.151),
+            (0.7, 0.2),
+        ] {
             let r = exact_segment(&tf, l, sf, sb);
             let want = ode_ray(&tf, &[[l, sf, sb]], 64);
             for c in 0..4 {
                 assert!(r[c] >= 0.0, "negative component {c} for l = {l}, {sf}→{sb}");
                 let rel = (r[c] - want[c]).abs() / want[c].max(1e-300);
                 worst_rel = worst_rel.max(rel);
-                assert!(rel < 1e-10, "l = {l}, {sf}→{sb}, c{c}: {} vs {}", r[c], want[c]);
+                assert!(
+                    rel < 1e-10,
+                    "l = {l}, {sf}→{sb}, c{c}: {} vs {}",
+                    r[c],
+                    want[c]
+                );
             }
         }
     }
@@ -229,7 +290,8 @@ proptest! {
         let got = Integrator::Exact.ray(&tf, &segs);
         let want = ode_ray(&tf, &segs, 512);
         for c in 0..4 {
-            prop_assert!(got[c] >= 0.0 && got[c] <= 1.0 + 1e-12 || c < 3 && got[c] >= 0.0);
+            // k ∈ [0, 1]³, so every component, colour included, lies in [0, α] ⊂ [0, 1].
+            prop_assert!(got[c] >= 0.0 && got[c] <= got[3] + 1e-12 && got[3] <= 1.0);
             prop_assert!((got[c] - want[c]).abs() < 1e-9, "c{}: {} vs {}", c, got[c], want[c]);
         }
     }

@@ -56,7 +56,10 @@ fn quad(f: &dyn Fn(f64) -> f64, breaks: &[f64], rel: f64) -> f64 {
     let mut sum = 0.0;
     while let Some((x0, x1)) = stack.pop() {
         let (v, e) = gk15(f, x0, x1);
-        if e <= rel * total.abs() || e <= 8.0 * f64::EPSILON * v.abs() || x1 - x0 < 1e-15 * x1.abs().max(1e-3) {
+        if e <= rel * total.abs()
+            || e <= 8.0 * f64::EPSILON * v.abs()
+            || x1 - x0 < 1e-15 * x1.abs().max(1e-3)
+        {
             sum += v;
         } else {
             let m = 0.5 * (x0 + x1);
@@ -69,7 +72,9 @@ fn quad(f: &dyn Fn(f64) -> f64, breaks: &[f64], rel: f64) -> f64 {
 
 fn psi_quad(df: f64, db: f64) -> f64 {
     let f = move |t: f64| (-df * t - (db - df) * t * t * 0.5).exp();
-    let breaks = [0.0, 1e-12, 1e-10, 1e-8, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.25, 0.5, 0.75, 1.0];
+    let breaks = [
+        0.0, 1e-12, 1e-10, 1e-8, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.25, 0.5, 0.75, 1.0,
+    ];
     quad(&f, &breaks, 1e-16)
 }
 
@@ -161,7 +166,10 @@ fn matches_adaptive_quadrature_on_a_wide_grid() {
         max_abs = max_abs.max((got - want).abs());
         max_rel = max_rel.max(rel);
         n += 1;
-        assert!(rel < 1e-12, "Ψ({df:e},{db:e}) = {got:e}, quadrature {want:e}");
+        assert!(
+            rel < 1e-12,
+            "Ψ({df:e},{db:e}) = {got:e}, quadrature {want:e}"
+        );
     };
     for &df in &g {
         for &db in &g {
@@ -188,29 +196,49 @@ fn special_functions_at_known_points() {
     assert!((dawson(x) * 2.0 * x - (1.0 + 0.5 / (x * x))).abs() < 1e-15);
     // erfcx and Dawson against quadrature of their integral forms across the branch
     // switches (0.5, 0.8, 7).
-    for &x in &[0.1, 0.49, 0.5, 0.51, 0.79, 0.8, 0.81, 1.0, 2.0, 3.5, 6.99, 7.0, 7.01, 12.0] {
+    for &x in &[
+        0.1, 0.49, 0.5, 0.51, 0.79, 0.8, 0.81, 1.0, 2.0, 3.5, 6.99, 7.0, 7.01, 12.0,
+    ] {
         // erfcx(x) = 2/√π ∫₀^∞ e^{−t²−2xt} dt
         let fe = move |t: f64| (-t * t - 2.0 * x * t).exp();
-        let want = std::f64::consts::FRAC_2_SQRT_PI * quad(&fe, &[0.0, 0.01, 0.1, 1.0, 2.0, 4.0, 8.0, 16.0, 40.0], 1e-17);
+        let want = std::f64::consts::FRAC_2_SQRT_PI
+            * quad(
+                &fe,
+                &[0.0, 0.01, 0.1, 1.0, 2.0, 4.0, 8.0, 16.0, 40.0],
+                1e-17,
+            );
         assert!((erfcx(x) - want).abs() / want < 3e-15, "erfcx({x})");
         // F(x) = ∫₀ˣ e^{−u(2x−u)} du (u = x − t keeps the exponent free of cancellation)
         let fd = move |u: f64| (-u * (2.0 * x - u)).exp();
         let want = quad(&fd, &[0.0, 0.01 * x, 0.1 * x, 0.5 * x, x], 1e-17);
-        assert!((dawson(x) - want).abs() / want < 3e-15, "dawson({x}) = {} vs {want}", dawson(x));
+        assert!(
+            (dawson(x) - want).abs() / want < 3e-15,
+            "dawson({x}) = {} vs {want}",
+            dawson(x)
+        );
     }
 }
 
 #[test]
 fn complement_is_accurate_for_tiny_depths() {
     // 1 − Ψ = ∫₀¹ (1 − e^{−φ}), φ = a·t + δ·t²/2: ∫φ − ∫φ²/2 + O(D³).
-    for &(a, b) in &[(1e-12, 3e-12), (2e-9, 0.0), (0.0, 1e-10), (1e-6, 1e-6), (1e-5, 3e-6)] {
+    for &(a, b) in &[
+        (1e-12, 3e-12),
+        (2e-9, 0.0),
+        (0.0, 1e-10),
+        (1e-6, 1e-6),
+        (1e-5, 3e-6),
+    ] {
         let (_, c) = psi_with_complement(a, b);
         let d = b - a;
         let first = a / 2.0 + d / 6.0;
         let second = (a * a / 3.0 + a * d / 4.0 + d * d / 20.0) / 2.0;
         let want = first - second;
         let bound = 4.0 * f64::EPSILON * first + a.max(b).powi(3);
-        assert!((c - want).abs() <= bound, "1−Ψ({a},{b}) = {c:e} vs {want:e}");
+        assert!(
+            (c - want).abs() <= bound,
+            "1−Ψ({a},{b}) = {c:e} vs {want:e}"
+        );
     }
 }
 

@@ -6,14 +6,30 @@ use ptkit_reference::raycast::{pixel_segments, render, RayOrder, RenderSettings,
 use ptkit_reference::{Camera, Method, Projection, TetMesh, TfPoint, TransferFunction};
 
 fn constant_tf(k: [f64; 3], tau: f64) -> TransferFunction {
-    TransferFunction::new(vec![TfPoint { s: 0.0, k, tau }, TfPoint { s: 10.0, k, tau }]).unwrap()
+    TransferFunction::new(vec![
+        TfPoint { s: 0.0, k, tau },
+        TfPoint { s: 10.0, k, tau },
+    ])
+    .unwrap()
 }
 
 fn ramp_tf() -> TransferFunction {
     TransferFunction::new(vec![
-        TfPoint { s: 0.0, k: [1.0, 0.0, 0.0], tau: 0.5 },
-        TfPoint { s: 0.5, k: [0.0, 1.0, 0.0], tau: 4.0 },
-        TfPoint { s: 1.0, k: [0.0, 0.0, 1.0], tau: 1.0 },
+        TfPoint {
+            s: 0.0,
+            k: [1.0, 0.0, 0.0],
+            tau: 0.5,
+        },
+        TfPoint {
+            s: 0.5,
+            k: [0.0, 1.0, 0.0],
+            tau: 4.0,
+        },
+        TfPoint {
+            s: 1.0,
+            k: [0.0, 0.0, 1.0],
+            tau: 1.0,
+        },
     ])
     .unwrap()
 }
@@ -42,8 +58,20 @@ fn grid_5tet(n: [usize; 3], lo: [f64; 3], hi: [f64; 3], f: impl Fn([f64; 3]) -> 
         for j in 0..n[1] {
             for i in 0..n[0] {
                 let v = |b: usize| vid(i + (b & 1), j + ((b >> 1) & 1), k + ((b >> 2) & 1));
-                let even: [[usize; 4]; 5] = [[1, 2, 4, 7], [0, 1, 2, 4], [3, 1, 2, 7], [5, 1, 4, 7], [6, 2, 4, 7]];
-                let odd: [[usize; 4]; 5] = [[0, 3, 5, 6], [1, 0, 3, 5], [2, 0, 3, 6], [4, 0, 5, 6], [7, 3, 5, 6]];
+                let even: [[usize; 4]; 5] = [
+                    [1, 2, 4, 7],
+                    [0, 1, 2, 4],
+                    [3, 1, 2, 7],
+                    [5, 1, 4, 7],
+                    [6, 2, 4, 7],
+                ];
+                let odd: [[usize; 4]; 5] = [
+                    [0, 3, 5, 6],
+                    [1, 0, 3, 5],
+                    [2, 0, 3, 6],
+                    [4, 0, 5, 6],
+                    [7, 3, 5, 6],
+                ];
                 let split = if (i + j + k) % 2 == 0 { even } else { odd };
                 for t in split {
                     tets.push(t.map(v));
@@ -55,12 +83,24 @@ fn grid_5tet(n: [usize; 3], lo: [f64; 3], hi: [f64; 3], f: impl Fn([f64; 3]) -> 
 }
 
 fn top_camera(w: u32, h: u32, half_height: f64) -> Camera {
-    Camera::look_at([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], w, h, Projection::Orthographic { half_height })
+    Camera::look_at(
+        [0.0, 0.0, 5.0],
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        w,
+        h,
+        Projection::Orthographic { half_height },
+    )
 }
 
 fn unit_tet(scalars: [f32; 4]) -> TetMesh {
     TetMesh::new(
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
         scalars.to_vec(),
         vec![[0, 1, 2, 3]],
     )
@@ -78,13 +118,31 @@ fn single_tet_constant_tf_closed_form() {
     // Pixel (px, py) looks down −z at x = (px + 0.5 − 32)/32, y = (31.5 − py)/32, and sees
     // the tet over z ∈ [0, 1 − x − y] when x, y ≥ 0 and x + y ≤ 1.
     let mut inside = 0;
-    for &(px, py) in &[(32, 31), (40, 20), (33, 5), (60, 30), (34, 28), (20, 20), (50, 10), (63, 0), (32, 32)] {
+    for &(px, py) in &[
+        (32, 31),
+        (40, 20),
+        (33, 5),
+        (60, 30),
+        (34, 28),
+        (20, 20),
+        (50, 10),
+        (63, 0),
+        (32, 32),
+    ] {
         let (x, y) = ((px as f64 + 0.5 - 32.0) / 32.0, (31.5 - py as f64) / 32.0);
-        let l = if x >= 0.0 && y >= 0.0 && x + y <= 1.0 { 1.0 - x - y } else { 0.0 };
+        let l = if x >= 0.0 && y >= 0.0 && x + y <= 1.0 {
+            1.0 - x - y
+        } else {
+            0.0
+        };
         let alpha = 1.0 - (-tau * l).exp();
         let got = img.get(px, py);
         inside += (l > 0.0) as usize;
-        assert!((got[3] as f64 - alpha).abs() < 1e-6, "({px},{py}): α {} vs {alpha}", got[3]);
+        assert!(
+            (got[3] as f64 - alpha).abs() < 1e-6,
+            "({px},{py}): α {} vs {alpha}",
+            got[3]
+        );
         for c in 0..3 {
             assert!((got[c] as f64 - k[c] * alpha).abs() < 1e-6);
         }
@@ -100,10 +158,20 @@ fn split_tet_equals_the_union() {
     // The unit tet with the linear field s = 0.2 + 0.3x + 0.5y + 0.6z, and the same tet cut
     // in two through edge v0v1 and the midpoint m of v2v3 (the field continuous across).
     let s = |p: [f32; 3]| 0.2 + 0.3 * p[0] + 0.5 * p[1] + 0.6 * p[2];
-    let pos = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.5, 0.5]];
+    let pos = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.5, 0.5],
+    ];
     let sc: Vec<f32> = pos.iter().map(|&p| s(p)).collect();
-    let whole = TetMesh::new(pos[..4].to_vec(), sc[..4].to_vec(), vec![[0, 1, 2, 3]]).unwrap().0;
-    let split = TetMesh::new(pos.clone(), sc.clone(), vec![[0, 1, 2, 4], [0, 1, 4, 3]]).unwrap().0;
+    let whole = TetMesh::new(pos[..4].to_vec(), sc[..4].to_vec(), vec![[0, 1, 2, 3]])
+        .unwrap()
+        .0;
+    let split = TetMesh::new(pos.clone(), sc.clone(), vec![[0, 1, 2, 4], [0, 1, 4, 3]])
+        .unwrap()
+        .0;
     let tf = ramp_tf();
     for persp in [false, true] {
         let cam = Camera::fit(whole.bounds(), 30.0, 25.0, 1.0, 48, 40, persp);
@@ -123,31 +191,56 @@ fn split_tet_equals_the_union() {
 #[test]
 fn slab_of_constant_tau() {
     let (tau, depth) = (1.7, 0.8);
-    let mesh = grid_5tet([3, 3, 2], [-1.0, -1.0, -0.4], [1.0, 1.0, 0.4], |p| 0.3 * p[0] + 0.1);
+    let mesh = grid_5tet([3, 3, 2], [-1.0, -1.0, -0.4], [1.0, 1.0, 0.4], |p| {
+        0.3 * p[0] + 0.1
+    });
     let tf = constant_tf([0.3, 0.6, 0.9], tau);
     let cam = top_camera(32, 32, 1.25);
     let img = render(&mesh, &cam, &tf, &RenderSettings::exact(), None).unwrap();
-    let want = 1.0 - (-tau * depth as f64).exp();
+    let want = 1.0 - (-tau * depth).exp();
     for y in 6..26 {
         for x in 6..26 {
             let p = img.get(x, y);
-            assert!((p[3] as f64 - want).abs() < 1e-6, "({x},{y}) α {} vs {want}", p[3]);
+            assert!(
+                (p[3] as f64 - want).abs() < 1e-6,
+                "({x},{y}) α {} vs {want}",
+                p[3]
+            );
             assert!((p[0] as f64 - 0.3 * want).abs() < 1e-6);
         }
     }
     // Perspective: the centre ray crosses the slab perpendicularly; an off-centre ray
     // through the slab at angle θ sees depth/cos θ.
-    let cam = Camera::look_at([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], 32, 32, Projection::Perspective { fov_y_deg: 20.0 });
+    let cam = Camera::look_at(
+        [0.0, 0.0, 5.0],
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        32,
+        32,
+        Projection::Perspective { fov_y_deg: 20.0 },
+    );
     let img = render(&mesh, &cam, &tf, &RenderSettings::exact(), None).unwrap();
     for &(x, y) in &[(16u32, 16u32), (10, 20), (22, 12)] {
         let r = cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5);
-        let l = depth as f64 / r.dir[2].abs();
+        let l = depth / r.dir[2].abs();
         let want = 1.0 - (-tau * l).exp();
-        assert!((img.get(x, y)[3] as f64 - want).abs() < 1e-6, "persp ({x},{y})");
+        assert!(
+            (img.get(x, y)[3] as f64 - want).abs() < 1e-6,
+            "persp ({x},{y})"
+        );
     }
     // Every method agrees on a constant TF.
-    for m in [Method::AverageColour, Method::AverageScalar, Method::PartialPre] {
-        let s = RenderSettings { method: m, psi: PsiSource::Exact, preint: None, order: RayOrder::Exact };
+    for m in [
+        Method::AverageColour,
+        Method::AverageScalar,
+        Method::PartialPre,
+    ] {
+        let s = RenderSettings {
+            method: m,
+            psi: PsiSource::Exact,
+            preint: None,
+            order: RayOrder::Exact,
+        };
         let other = render(&mesh, &cam, &tf, &s, None).unwrap();
         for (p, q) in other.pixels.iter().zip(&img.pixels) {
             assert!((p[3] - q[3]).abs() < 1e-6);
@@ -165,7 +258,12 @@ fn given_order_reproduces_exact_order_when_centroids_sort_exactly() {
     for i in 0..4 {
         let z = -1.5 + i as f32 * 0.8;
         let base = pos.len() as u32;
-        pos.extend([[-1.0, -1.0, z], [1.2, -0.8, z], [-0.7, 1.1, z], [0.1, 0.0, z + 0.6]]);
+        pos.extend([
+            [-1.0, -1.0, z],
+            [1.2, -0.8, z],
+            [-0.7, 1.1, z],
+            [0.1, 0.0, z + 0.6],
+        ]);
         sc.extend([0.1 * i as f32, 0.3, 0.9, 0.5]);
         tets.push([base, base + 1, base + 2, base + 3]);
     }
@@ -176,36 +274,76 @@ fn given_order_reproduces_exact_order_when_centroids_sort_exactly() {
     // Camera looks down −z: the lowest z is farthest, drawn first.
     let order = [0u32, 1, 2, 3];
     let given = |o: &[u32]| {
-        let s = RenderSettings { method: Method::Exact, psi: PsiSource::Exact, preint: None, order: RayOrder::Given(o) };
+        let s = RenderSettings {
+            method: Method::Exact,
+            psi: PsiSource::Exact,
+            preint: None,
+            order: RayOrder::Given(o),
+        };
         render(&mesh, &cam, &tf, &s, None).unwrap()
     };
     let g = given(&order);
-    let worst = exact.pixels.iter().zip(&g.pixels).flat_map(|(p, q)| (0..4).map(move |c| (p[c] - q[c]).abs())).fold(0.0f32, f32::max);
+    let worst = exact
+        .pixels
+        .iter()
+        .zip(&g.pixels)
+        .flat_map(|(p, q)| (0..4).map(move |c| (p[c] - q[c]).abs()))
+        .fold(0.0f32, f32::max);
     assert!(worst < 1e-6, "{worst}");
     let rev = given(&[3, 2, 1, 0]);
-    let worst = exact.pixels.iter().zip(&rev.pixels).map(|(p, q)| (p[0] - q[0]).abs()).fold(0.0f32, f32::max);
+    let worst = exact
+        .pixels
+        .iter()
+        .zip(&rev.pixels)
+        .map(|(p, q)| (p[0] - q[0]).abs())
+        .fold(0.0f32, f32::max);
     assert!(worst > 1e-3, "reversed order should differ");
     // A bad order is an error, not a panic.
-    let s = RenderSettings { method: Method::Exact, psi: PsiSource::Exact, preint: None, order: RayOrder::Given(&[9]) };
+    let s = RenderSettings {
+        method: Method::Exact,
+        psi: PsiSource::Exact,
+        preint: None,
+        order: RayOrder::Given(&[9]),
+    };
     assert!(render(&mesh, &cam, &tf, &s, None).is_err());
 }
 
 #[test]
 fn zero_volume_tets_contribute_nothing_and_progress_reports() {
     let mesh = TetMesh::new(
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+        ],
         vec![0.0; 4],
         vec![[0, 1, 2, 3]],
     )
     .unwrap()
     .0;
-    let cam = Camera::fit(([0.0, 0.0, -0.5], [1.0, 1.0, 0.5]), 20.0, 30.0, 1.0, 20, 20, false);
+    let cam = Camera::fit(
+        ([0.0, 0.0, -0.5], [1.0, 1.0, 0.5]),
+        20.0,
+        30.0,
+        1.0,
+        20,
+        20,
+        false,
+    );
     let calls = std::sync::atomic::AtomicUsize::new(0);
     let progress = |done: usize, total: usize| {
         assert!(done >= 1 && done <= total && total == 4);
         calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     };
-    let img = render(&mesh, &cam, &constant_tf([1.0; 3], 100.0), &RenderSettings::exact(), Some(&progress)).unwrap();
+    let img = render(
+        &mesh,
+        &cam,
+        &constant_tf([1.0; 3], 100.0),
+        &RenderSettings::exact(),
+        Some(&progress),
+    )
+    .unwrap();
     assert!(img.pixels.iter().all(|p| *p == [0.0; 4]));
     assert_eq!(calls.load(std::sync::atomic::Ordering::Relaxed), 4);
     assert!(pixel_segments(&mesh, &cam, 10, 10).is_empty());
@@ -223,11 +361,24 @@ fn prepared_planes_clip_exactly_like_clip_ray_tet() {
                 *c = rng.random_range(-1.0..1.0);
             }
         }
-        let s = [rng.random::<f64>(), rng.random(), rng.random(), rng.random()];
-        let d = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0f64..1.0)];
+        let s = [
+            rng.random::<f64>(),
+            rng.random(),
+            rng.random(),
+            rng.random(),
+        ];
+        let d = [
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0f64..1.0),
+        ];
         let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         let ray = ptkit_reference::Ray {
-            origin: [rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5)],
+            origin: [
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-0.5..0.5),
+            ],
             dir: [d[0] / n, d[1] / n, d[2] / n],
         };
         let want = clip_ray_tet(&ray, &p, &s);
