@@ -1,7 +1,19 @@
-//! Mesh readers and writers. (API fixed by the skeleton; bodies to be written.)
+//! Mesh readers and writers (.off, VTK legacy, VTK XML, PLOT3D), built-in meshes and
+//! the splitting of non-tet cells. Specs and formats are described in `docs/formats.md`.
 
 use ptkit_reference::{TetMesh, ValidationReport};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+mod cells;
+mod grid;
+mod off;
+mod plot3d;
+mod text;
+mod vtk_legacy;
+mod vtu;
+
+pub use cells::{split_cell_count, CellType};
+pub use grid::structured_tets;
 
 /// How a hexahedron (PLOT3D cell, VTK hexahedron/voxel) becomes tets.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -40,17 +52,152 @@ pub struct LoadedMesh {
     pub scalar_name: String,
     /// A human-readable description of the source (path or built-in name).
     pub source: String,
+    /// Cells of the file that are not volume cells (vertices, lines, triangles, …)
+    /// and were skipped.
+    pub skipped_cells: usize,
+    /// Cells of the file before splitting (tets, hexes, … ; skipped ones included).
+    pub source_cells: usize,
+    /// Remarks on what the reader did (blanked points, trailing bytes, …).
+    pub notes: Vec<String>,
+}
+
+/// The data-set folder: `PTKIT_DATASETS` if set; else the first `shared/datasets`
+/// found beside the current directory or one of its ancestors (`../shared/datasets`
+/// for a checkout next to `shared/`), then the same search from this crate's source
+/// tree (so worktrees one level deeper find it too).
+pub fn datasets_dir() -> Option<PathBuf> {
+    if let Some(d) = std::env::var_os("PTKIT_DATASETS") {
+        let p = PathBuf::from(d);
+        return p.is_dir().then_some(p);
+    }
+    let starts = [
+        std::env::current_dir().ok(),
+        Some(PathBuf::from(env!("CARGO_MANIFEST_DIR"))),
+    ];
+    for start in starts.into_iter().flatten() {
+        for dir in start.ancestors().skip(1) {
+            let p = dir.join("shared/datasets");
+            if p.is_dir() {
+                return Some(p);
+            }
+        }
+    }
+    None
 }
 
 /// Reads a mesh from a spec: a file path (format from extension/content) or a
 /// built-in name. See `docs/formats.md`.
 pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
-    let _ = (spec, opts);
-    anyhow::bail!("mesh reading is not yet implemented")
+    if let Some(rest) = spec.strip_prefix("builtin:") {
+        return crate::synth::builtin(rest, opts);
+    }
+    if let Some(name) = spec.strip_prefix("nasa:") {
+        let file = match name {
+            "bluntfin" => "bluntfinxyz.bin",
+            "comb" => "combxyz.bin",
+            "post" => "postxyz.bin",
+            _ => anyhow::bail!(
+                "unknown NASA data set `{name}` in `{spec}` (expected bluntfin, comb or post)"
+            ),
+        };
+        let dir = datasets_dir().ok_or_else(|| {
+            anyhow::anyhow!(
+                "`{spec}`: data-set folder not found (set PTKIT_DATASETS or place it at ../shared/datasets)"
+            )
+        })?;
+        let mut m = plot3d::read(&dir.join(file), opts)?;
+        m.source = format!("{spec} ({})", dir.join(file).display());
+        return Ok(m);
+    }
+    let path = Path::new(spec);
+    let data = std::fs::read(path)
+        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    let head = &data[..data.len().min(256)];
+    let starts = |m: &[u8]| head.windows(m.len()).any(|w| w == m);
+    let mut loaded = match ext.as_str() {
+        "vtk" => {
+            if !head.starts_with(b"# vtk DataFile") {
+                anyhow::bail!(
+                    "{}: byte 0: not a legacy VTK file (expected `# vtk DataFile Version`)",
+                    path.display()
+                );
+            }
+            vtk_legacy::read(path, &data, opts)?
+        }
+        "vtu" => {
+            if !starts(b"<VTKFile") {
+                anyhow::bail!(
+                    "{}: not a VTK XML file (no `<VTKFile` element in the first bytes)",
+                    path.display()
+                );
+            }
+            vtu::read(path, &data, opts)?
+        }
+        "off" => off::read(path, &data)?,
+        _ if head.starts_with(b"# vtk DataFile") => vtk_legacy::read(path, &data, opts)?,
+        _ if starts(b"<VTKFile") => vtu::read(path, &data, opts)?,
+        "bin" | "xyz" | "x" | "p3d" => plot3d::read(path, opts)?,
+        _ => anyhow::bail!(
+            "{}: unknown mesh format (expected .off, .vtk, .vtu or a PLOT3D xyz .bin; built-ins are `builtin:NAME`, NASA sets `nasa:NAME`)",
+            path.display()
+        ),
+    };
+    loaded.source = path.display().to_string();
+    Ok(loaded)
 }
 
-/// Writes a mesh; the format follows the extension (.off, .vtk, .vtu).
+/// Writes a mesh; the format follows the extension (.off, .vtk, .vtu). The file is
+/// written to a temporary name first, so an error leaves no partial output.
 pub fn write_mesh(path: &Path, mesh: &TetMesh, scalar_name: &str) -> anyhow::Result<()> {
-    let _ = (path, mesh, scalar_name);
-    anyhow::bail!("mesh writing is not yet implemented")
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    let bytes = match ext.as_str() {
+        "off" => off::write(mesh),
+        "vtk" => vtk_legacy::write(mesh, scalar_name),
+        "vtu" => vtu::write(mesh, scalar_name),
+        _ => anyhow::bail!(
+            "{}: cannot write this format (expected .off, .vtk or .vtu)",
+            path.display()
+        ),
+    };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".ptkit-tmp");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, &bytes)
+        .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        anyhow::anyhow!("{}: cannot write: {e}", path.display())
+    })?;
+    Ok(())
+}
+
+/// Validates and wraps; `what` names the source in errors.
+pub(crate) fn finish(
+    what: &str,
+    positions: Vec<[f32; 3]>,
+    scalars: Vec<f32>,
+    tets: Vec<[u32; 4]>,
+    scalar_name: String,
+) -> anyhow::Result<LoadedMesh> {
+    let source_cells = tets.len();
+    let (mesh, report) =
+        TetMesh::new(positions, scalars, tets).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
+    Ok(LoadedMesh {
+        mesh,
+        report,
+        scalar_name,
+        source: what.to_string(),
+        skipped_cells: 0,
+        source_cells,
+        notes: Vec::new(),
+    })
 }

@@ -1,0 +1,326 @@
+//! VTK cells to tets, and data arrays to the per-vertex scalar.
+//!
+//! Non-tet cells are split conformingly by the minimum-vertex-index rule (Dompierre et
+//! al. 1999): every quadrilateral face is cut along the diagonal through its smallest
+//! global vertex index, which both cells sharing the face agree on; the cell is then
+//! the cone from its smallest-index vertex `v` over the (triangulated) faces that do
+//! not contain `v`. Faces through `v` are cut through `v` by the cone, which is the
+//! same diagonal the rule picks, so the split conforms across cells.
+
+use super::{grid::oriented, CellDataMode, LoadedMesh, ReadOptions};
+
+/// VTK cell type numbers this reader knows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CellType {
+    Tet,
+    Voxel,
+    Hex,
+    Wedge,
+    Pyramid,
+    /// Not a volume cell (vertex, line, triangle, polygon, …): skipped.
+    Skipped,
+}
+
+impl CellType {
+    /// The cell kind for a VTK type id and how many corner nodes it uses; quadratic
+    /// and higher-order cells are read by their corner nodes, which VTK stores first.
+    pub fn from_vtk(t: u8) -> Option<(CellType, usize)> {
+        Some(match t {
+            10 | 24 | 71 => (CellType::Tet, 4),
+            11 => (CellType::Voxel, 8),
+            12 | 25 | 29 | 33 | 72 => (CellType::Hex, 8),
+            13 | 26 | 32 | 73 => (CellType::Wedge, 6),
+            14 | 27 | 74 => (CellType::Pyramid, 5),
+            1..=9 | 21 | 22 | 23 | 28 | 30 | 31 | 34 | 35 | 36 | 37 | 68 | 69 | 70 => {
+                (CellType::Skipped, 0)
+            }
+            _ => return None,
+        })
+    }
+}
+
+/// Tets made from one cell of each kind (for counting).
+pub fn split_cell_count(t: CellType) -> usize {
+    match t {
+        CellType::Tet => 1,
+        CellType::Voxel | CellType::Hex => 6,
+        CellType::Wedge => 3,
+        CellType::Pyramid => 2,
+        CellType::Skipped => 0,
+    }
+}
+
+// Faces as outward counter-clockwise loops of local corners (VTK ordering).
+const HEX_FACES: [&[usize]; 6] = [
+    &[0, 3, 2, 1],
+    &[4, 5, 6, 7],
+    &[0, 1, 5, 4],
+    &[1, 2, 6, 5],
+    &[2, 3, 7, 6],
+    &[3, 0, 4, 7],
+];
+const WEDGE_FACES: [&[usize]; 5] = [&[0, 1, 2], &[3, 5, 4], &[0, 3, 4, 1], &[1, 4, 5, 2], &[2, 5, 3, 0]];
+const PYRAMID_FACES: [&[usize]; 5] = [&[0, 3, 2, 1], &[0, 1, 4], &[1, 2, 4], &[2, 3, 4], &[3, 0, 4]];
+
+/// Appends the tets of one cell (global vertex ids `v`, corners only).
+pub fn split_cell(kind: CellType, v: &[u32], positions: &[[f32; 3]], out: &mut Vec<[u32; 4]>) {
+    let faces: &[&[usize]] = match kind {
+        CellType::Tet => {
+            out.push([v[0], v[1], v[2], v[3]]);
+            return;
+        }
+        CellType::Voxel => {
+            // Voxel corners are in x-fastest lattice order; reorder to hex order.
+            let h = [v[0], v[1], v[3], v[2], v[4], v[5], v[7], v[6]];
+            split_cell(CellType::Hex, &h, positions, out);
+            return;
+        }
+        CellType::Hex => &HEX_FACES,
+        CellType::Wedge => &WEDGE_FACES,
+        CellType::Pyramid => &PYRAMID_FACES,
+        CellType::Skipped => return,
+    };
+    let apex = v.iter().copied().min().unwrap_or(0);
+    for f in faces {
+        if f.iter().any(|&l| v[l] == apex) {
+            continue;
+        }
+        if f.len() == 3 {
+            out.push(oriented(positions, [apex, v[f[0]], v[f[1]], v[f[2]]]));
+        } else {
+            // Rotate so the smallest index comes first; cut along its diagonal.
+            let r = (0..4).min_by_key(|&i| v[f[i]]).unwrap_or(0);
+            let q = [v[f[r]], v[f[(r + 1) % 4]], v[f[(r + 2) % 4]], v[f[(r + 3) % 4]]];
+            out.push(oriented(positions, [apex, q[0], q[1], q[2]]));
+            out.push(oriented(positions, [apex, q[0], q[2], q[3]]));
+        }
+    }
+}
+
+/// A named data array: `ncomp` components per tuple, values as f64.
+#[derive(Clone, Debug)]
+pub struct DataArray {
+    pub name: String,
+    pub ncomp: usize,
+    pub values: Vec<f64>,
+}
+
+impl DataArray {
+    /// The scalar of tuple `i`: the value, or the magnitude of a vector.
+    pub fn scalar(&self, i: usize) -> f64 {
+        if self.ncomp == 1 {
+            self.values[i]
+        } else {
+            let t = &self.values[i * self.ncomp..(i + 1) * self.ncomp];
+            t.iter().map(|x| x * x).sum::<f64>().sqrt()
+        }
+    }
+}
+
+/// An unstructured grid as a VTK file holds it.
+pub struct Unstructured {
+    pub points: Vec<[f32; 3]>,
+    /// `offsets[c]..offsets[c+1]` indexes `connectivity` for cell c.
+    pub offsets: Vec<usize>,
+    pub connectivity: Vec<i64>,
+    pub types: Vec<u8>,
+    pub point_data: Vec<DataArray>,
+    pub cell_data: Vec<DataArray>,
+}
+
+/// Splits, picks the scalar and validates.
+pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+    let ncells = u.types.len();
+    let npts = u.points.len();
+    if u.offsets.len() != ncells + 1 {
+        anyhow::bail!("{what}: {} cell types but {} cells in the connectivity", ncells, u.offsets.len().saturating_sub(1));
+    }
+    for (i, p) in u.points.iter().enumerate() {
+        if !p.iter().all(|c| c.is_finite()) {
+            anyhow::bail!("{what}: point {i}: non-finite coordinate {p:?}");
+        }
+    }
+    for a in u.point_data.iter() {
+        if a.values.len() != npts * a.ncomp {
+            anyhow::bail!("{what}: point array `{}` has {} values, expected {}×{}", a.name, a.values.len(), npts, a.ncomp);
+        }
+    }
+    for a in u.cell_data.iter() {
+        if a.values.len() != ncells * a.ncomp {
+            anyhow::bail!("{what}: cell array `{}` has {} values, expected {}×{}", a.name, a.values.len(), ncells, a.ncomp);
+        }
+    }
+    // Which array: by name (point data first), else the first point array, else the
+    // first cell array, else zero.
+    enum Pick<'a> {
+        Point(&'a DataArray),
+        Cell(&'a DataArray),
+        Zero,
+    }
+    let pick = match &opts.scalar {
+        Some(n) => {
+            if let Some(a) = u.point_data.iter().find(|a| &a.name == n) {
+                Pick::Point(a)
+            } else if let Some(a) = u.cell_data.iter().find(|a| &a.name == n) {
+                Pick::Cell(a)
+            } else {
+                let names: Vec<String> = u
+                    .point_data
+                    .iter()
+                    .map(|a| format!("`{}` (point)", a.name))
+                    .chain(u.cell_data.iter().map(|a| format!("`{}` (cell)", a.name)))
+                    .collect();
+                anyhow::bail!("{what}: no array named `{n}`; arrays: {}", if names.is_empty() { "none".into() } else { names.join(", ") });
+            }
+        }
+        None => match (u.point_data.first(), u.cell_data.first()) {
+            (Some(a), _) => Pick::Point(a),
+            (None, Some(a)) => Pick::Cell(a),
+            _ => Pick::Zero,
+        },
+    };
+    let per_cell = matches!(pick, Pick::Cell(_)) && opts.cell_data == CellDataMode::PerCell;
+
+    let mut corner_ids = [0u32; 8];
+    let mut tets: Vec<[u32; 4]> = Vec::with_capacity(ncells * 2);
+    let mut positions: Vec<[f32; 3]>;
+    let mut cell_of_tet: Vec<u32> = Vec::new();
+    let mut skipped = 0usize;
+    let mut reduced = false;
+    let mut dup_points: Vec<[f32; 3]> = Vec::new();
+    let mut dup_scalars: Vec<f32> = Vec::new();
+    let track_cells = matches!(pick, Pick::Cell(_));
+    for c in 0..ncells {
+        let (lo, hi) = (u.offsets[c], u.offsets[c + 1]);
+        if lo > hi || hi > u.connectivity.len() {
+            anyhow::bail!("{what}: cell {c}: offsets {lo}..{hi} outside the connectivity (length {})", u.connectivity.len());
+        }
+        let (kind, corners) = CellType::from_vtk(u.types[c])
+            .ok_or_else(|| anyhow::anyhow!("{what}: cell {c}: unknown VTK cell type {}", u.types[c]))?;
+        if kind == CellType::Skipped {
+            skipped += 1;
+            reduced = true;
+            continue;
+        }
+        if hi - lo < corners {
+            anyhow::bail!("{what}: cell {c}: type {} needs at least {corners} nodes, has {}", u.types[c], hi - lo);
+        }
+        if hi - lo > corners {
+            reduced = true;
+        }
+        for k in 0..corners {
+            let i = u.connectivity[lo + k];
+            if i < 0 || i as u64 >= npts as u64 {
+                anyhow::bail!("{what}: cell {c}: point index {i} out of range (0..{npts})");
+            }
+            corner_ids[k] = i as u32;
+        }
+        let before = tets.len();
+        if per_cell {
+            // Each cell gets its own copies of its corners, so the scalar is constant on it.
+            let base = dup_points.len() as u32;
+            let mut local = [0u32; 8];
+            for k in 0..corners {
+                dup_points.push(u.points[corner_ids[k] as usize]);
+                local[k] = base + k as u32;
+            }
+            let value = match pick {
+                Pick::Cell(a) => a.scalar(c) as f32,
+                _ => 0.0,
+            };
+            dup_scalars.extend(std::iter::repeat_n(value, corners));
+            // Split with global ids to keep the conforming diagonals, then relabel.
+            let mut tmp: Vec<[u32; 4]> = Vec::with_capacity(6);
+            split_cell(kind, &corner_ids[..corners], &u.points, &mut tmp);
+            for t in tmp {
+                tets.push(t.map(|g| {
+                    let k = corner_ids[..corners].iter().position(|&x| x == g).unwrap_or(0);
+                    local[k]
+                }));
+            }
+        } else {
+            split_cell(kind, &corner_ids[..corners], &u.points, &mut tets);
+        }
+        if track_cells {
+            cell_of_tet.extend(std::iter::repeat_n(c as u32, tets.len() - before));
+        }
+    }
+    let scalar_name;
+    let mut scalars: Vec<f32>;
+    if per_cell {
+        positions = dup_points;
+        scalars = dup_scalars;
+        scalar_name = match pick {
+            Pick::Cell(a) => a.name.clone(),
+            _ => String::new(),
+        };
+    } else {
+        positions = u.points;
+        match pick {
+            Pick::Point(a) => {
+                scalar_name = a.name.clone();
+                scalars = (0..npts).map(|i| a.scalar(i) as f32).collect();
+            }
+            Pick::Cell(a) => {
+                // Volume-weighted average of the cell values around each point.
+                scalar_name = a.name.clone();
+                let mut sum = vec![0f64; npts];
+                let mut w = vec![0f64; npts];
+                for (t, tet) in tets.iter().enumerate() {
+                    let p = tet.map(|v| {
+                        let q = positions[v as usize];
+                        [q[0] as f64, q[1] as f64, q[2] as f64]
+                    });
+                    let vol = ptkit_reference::mesh::signed_volume(&p).abs();
+                    let val = a.scalar(cell_of_tet[t] as usize);
+                    for &v in tet {
+                        sum[v as usize] += vol * val;
+                        w[v as usize] += vol;
+                    }
+                }
+                scalars = (0..npts)
+                    .map(|i| if w[i] > 0.0 { (sum[i] / w[i]) as f32 } else { 0.0 })
+                    .collect();
+            }
+            Pick::Zero => {
+                scalar_name = "(none)".into();
+                scalars = vec![0.0; npts];
+            }
+        }
+    }
+    if reduced && !per_cell {
+        // Drop points no tet uses (mid-edge nodes, points of skipped cells).
+        let mut map = vec![u32::MAX; positions.len()];
+        let mut next = 0u32;
+        for t in tets.iter_mut() {
+            for v in t.iter_mut() {
+                let m = &mut map[*v as usize];
+                if *m == u32::MAX {
+                    *m = next;
+                    next += 1;
+                }
+                *v = *m;
+            }
+        }
+        let mut np = vec![[0f32; 3]; next as usize];
+        let mut ns = vec![0f32; next as usize];
+        for (old, &new) in map.iter().enumerate() {
+            if new != u32::MAX {
+                np[new as usize] = positions[old];
+                ns[new as usize] = scalars[old];
+            }
+        }
+        positions = np;
+        scalars = ns;
+    }
+    if let Some((i, s)) = scalars.iter().enumerate().find(|(_, s)| !s.is_finite()) {
+        anyhow::bail!("{what}: array `{scalar_name}`: value {s} at vertex {i} is not finite");
+    }
+    let mut m = super::finish(what, positions, scalars, tets, scalar_name)?;
+    m.source_cells = ncells;
+    m.skipped_cells = skipped;
+    if skipped > 0 {
+        m.notes.push(format!("{skipped} non-volume cells skipped"));
+    }
+    Ok(m)
+}

@@ -1,0 +1,418 @@
+//! VTK legacy `.vtk` UNSTRUCTURED_GRID: ASCII and BINARY (big-endian), 4.x
+//! `CELLS n size` and 5.x `OFFSETS`/`CONNECTIVITY`, POINT_DATA/CELL_DATA SCALARS,
+//! VECTORS/NORMALS (by magnitude), FIELD arrays.
+
+use super::cells::{assemble, DataArray, Unstructured};
+use super::text::Cursor;
+use super::{LoadedMesh, ReadOptions};
+use ptkit_reference::TetMesh;
+use std::path::Path;
+
+fn type_size(ty: &str) -> Option<usize> {
+    Some(match ty {
+        "unsigned_char" | "char" => 1,
+        "unsigned_short" | "short" => 2,
+        "unsigned_int" | "int" | "float" | "vtktypeint32" | "vtktypeuint32" => 4,
+        "unsigned_long" | "long" | "double" | "vtktypeint64" | "vtktypeuint64" | "vtkidtype" => 8,
+        _ => return None,
+    })
+}
+
+struct Reader<'a> {
+    c: Cursor<'a>,
+    binary: bool,
+}
+
+impl<'a> Reader<'a> {
+    /// The next non-blank line, split into tokens.
+    fn line(&mut self) -> Option<(usize, Vec<&'a str>)> {
+        loop {
+            self.c.skip_ws();
+            if self.c.pos >= self.c.data.len() {
+                return None;
+            }
+            let line = self.c.line;
+            let l = self.c.rest_of_line();
+            let s = std::str::from_utf8(l).unwrap_or("\u{fffd}");
+            let toks: Vec<&str> = s.split_ascii_whitespace().collect();
+            if !toks.is_empty() {
+                return Some((line, toks));
+            }
+        }
+    }
+
+    fn err_at(&self, line: usize, msg: impl std::fmt::Display) -> anyhow::Error {
+        anyhow::anyhow!("{}:{line}: {msg}", self.c.file.display())
+    }
+
+    /// `n` values of type `ty` as f64 (after the section's header line).
+    fn values(&mut self, n: usize, ty: &str, what: &str) -> anyhow::Result<Vec<f64>> {
+        let ty = &ty.to_ascii_lowercase();
+        let size = type_size(ty).ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
+        if self.binary {
+            let bytes = n.checked_mul(size).ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
+            let start = self.c.pos;
+            if self.c.data.len() - start < bytes {
+                anyhow::bail!(
+                    "{}: byte {start}: {what}: truncated binary data (need {bytes} bytes, {} left)",
+                    self.c.file.display(),
+                    self.c.data.len() - start
+                );
+            }
+            let b = &self.c.data[start..start + bytes];
+            self.c.pos += bytes;
+            let mut out = Vec::with_capacity(n);
+            for ch in b.chunks_exact(size) {
+                out.push(be_value(ty, ch));
+            }
+            Ok(out)
+        } else {
+            if n > self.c.data.len() {
+                return Err(self.c.err(format!("{what}: count {n} is larger than the file")));
+            }
+            let mut out = Vec::with_capacity(n);
+            for _ in 0..n {
+                out.push(self.c.f64(what)?);
+            }
+            Ok(out)
+        }
+    }
+
+    fn ints(&mut self, n: usize, ty: &str, what: &str) -> anyhow::Result<Vec<i64>> {
+        let ty = &ty.to_ascii_lowercase();
+        if self.binary {
+            let size = type_size(ty).ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
+            let bytes = n.checked_mul(size).ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
+            let start = self.c.pos;
+            if self.c.data.len() - start < bytes {
+                anyhow::bail!(
+                    "{}: byte {start}: {what}: truncated binary data (need {bytes} bytes, {} left)",
+                    self.c.file.display(),
+                    self.c.data.len() - start
+                );
+            }
+            let b = &self.c.data[start..start + bytes];
+            self.c.pos += bytes;
+            Ok(b.chunks_exact(size).map(|ch| be_int(ty, ch)).collect())
+        } else {
+            if n > self.c.data.len() {
+                return Err(self.c.err(format!("{what}: count {n} is larger than the file")));
+            }
+            let mut out = Vec::with_capacity(n);
+            for _ in 0..n {
+                out.push(self.c.i64(what)?);
+            }
+            Ok(out)
+        }
+    }
+}
+
+fn be_int(ty: &str, b: &[u8]) -> i64 {
+    match (ty, b.len()) {
+        ("char", 1) => b[0] as i8 as i64,
+        (_, 1) => b[0] as i64,
+        ("short", 2) => i16::from_be_bytes([b[0], b[1]]) as i64,
+        (_, 2) => u16::from_be_bytes([b[0], b[1]]) as i64,
+        ("int" | "vtktypeint32", 4) => i32::from_be_bytes([b[0], b[1], b[2], b[3]]) as i64,
+        (_, 4) => u32::from_be_bytes([b[0], b[1], b[2], b[3]]) as i64,
+        _ => {
+            let a: [u8; 8] = [b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]];
+            // Out-of-range unsigned values become negative and are rejected as indices.
+            i64::from_be_bytes(a)
+        }
+    }
+}
+
+fn be_value(ty: &str, b: &[u8]) -> f64 {
+    match ty {
+        "float" => f32::from_be_bytes([b[0], b[1], b[2], b[3]]) as f64,
+        "double" => f64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
+        "unsigned_long" | "vtktypeuint64" => u64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f64,
+        _ => be_int(ty, b) as f64,
+    }
+}
+
+/// Legacy names encode spaces and other bytes as `%XX`.
+fn decode_name(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' && i + 2 < b.len() {
+            let hex = |c: u8| (c as char).to_digit(16);
+            if let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2])) {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn encode_name(s: &str) -> String {
+    let mut out = String::new();
+    for ch in s.chars() {
+        if ch.is_ascii_whitespace() || ch == '%' {
+            out.push_str(&format!("%{:02X}", ch as u32));
+        } else {
+            out.push(ch);
+        }
+    }
+    if out.is_empty() {
+        out.push_str("scalar");
+    }
+    out
+}
+
+fn parse_count(r: &Reader, line: usize, tok: Option<&&str>, what: &str) -> anyhow::Result<usize> {
+    let t = tok.ok_or_else(|| r.err_at(line, format!("missing {what}")))?;
+    let v: i64 = t.parse().map_err(|_| r.err_at(line, format!("expected {what} (an integer), found `{t}`")))?;
+    if v < 0 {
+        return Err(r.err_at(line, format!("{what} is negative ({v})")));
+    }
+    if v as u64 > r.c.data.len() as u64 {
+        return Err(r.err_at(line, format!("{what} = {v} is larger than the file ({} bytes)", r.c.data.len())));
+    }
+    Ok(v as usize)
+}
+
+pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+    let mut r = Reader { c: Cursor::new(path, data), binary: false };
+    let header = std::str::from_utf8(r.c.rest_of_line()).unwrap_or("").to_string();
+    let version: f64 = header
+        .trim()
+        .strip_prefix("# vtk DataFile Version")
+        .and_then(|v| v.trim().parse().ok())
+        .ok_or_else(|| anyhow::anyhow!("{}:1: expected `# vtk DataFile Version x.y`, found `{}`", path.display(), header.trim()))?;
+    r.c.rest_of_line(); // title
+    match r.line() {
+        Some((_, t)) if t[0].eq_ignore_ascii_case("ASCII") => {}
+        Some((_, t)) if t[0].eq_ignore_ascii_case("BINARY") => r.binary = true,
+        Some((l, t)) => return Err(r.err_at(l, format!("expected ASCII or BINARY, found `{}`", t[0]))),
+        None => return Err(r.c.err("unexpected end of file, expected ASCII or BINARY")),
+    }
+    match r.line() {
+        Some((_, t)) if t.len() >= 2 && t[0] == "DATASET" && t[1] == "UNSTRUCTURED_GRID" => {}
+        Some((l, t)) => {
+            return Err(r.err_at(l, format!("expected `DATASET UNSTRUCTURED_GRID`, found `{}`", t.join(" "))))
+        }
+        None => return Err(r.c.err("unexpected end of file, expected DATASET")),
+    }
+    let mut points: Option<Vec<[f32; 3]>> = None;
+    let mut offsets: Option<Vec<usize>> = None;
+    let mut conn: Vec<i64> = Vec::new();
+    let mut types: Option<Vec<u8>> = None;
+    let mut point_data = Vec::new();
+    let mut cell_data = Vec::new();
+    // 0: none yet, 1: point data, 2: cell data
+    let mut section = 0u8;
+    let mut section_n = 0usize;
+    while let Some((line, t)) = r.line() {
+        match t[0] {
+            "POINTS" => {
+                let n = parse_count(&r, line, t.get(1), "the point count")?;
+                let ty = t.get(2).copied().unwrap_or("float");
+                let v = r.values(n.checked_mul(3).ok_or_else(|| r.err_at(line, "point count overflows"))?, ty, "POINTS")?;
+                points = Some(v.chunks_exact(3).map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect());
+            }
+            "METADATA" => {
+                // Skip to the blank line that ends the block.
+                loop {
+                    if r.c.pos >= r.c.data.len() {
+                        break;
+                    }
+                    let l = r.c.rest_of_line();
+                    if l.iter().all(|b| b.is_ascii_whitespace()) {
+                        break;
+                    }
+                }
+            }
+            "CELLS" => {
+                let a = parse_count(&r, line, t.get(1), "the cell count")?;
+                let b = parse_count(&r, line, t.get(2), "the cell list size")?;
+                let save = (r.c.pos, r.c.line);
+                let next = r.line();
+                if let Some((l2, t2)) = next.filter(|(_, t2)| t2[0] == "OFFSETS") {
+                    // 5.x: a = number of offsets (cells + 1), b = connectivity length.
+                    let ty = t2.get(1).copied().unwrap_or("vtktypeint64");
+                    let off = r.ints(a, ty, "OFFSETS")?;
+                    match r.line() {
+                        Some((_, t3)) if t3[0] == "CONNECTIVITY" => {
+                            let ty = t3.get(1).copied().unwrap_or("vtktypeint64");
+                            conn = r.ints(b, ty, "CONNECTIVITY")?;
+                        }
+                        _ => return Err(r.err_at(l2, "expected CONNECTIVITY after OFFSETS")),
+                    }
+                    let mut o = Vec::with_capacity(off.len().max(1));
+                    for (i, &x) in off.iter().enumerate() {
+                        if x < 0 || x as usize > conn.len() || (i > 0 && (x as usize) < o[i - 1]) {
+                            return Err(r.err_at(l2, format!("offset {i} = {x} is out of order or outside the connectivity (length {})", conn.len())));
+                        }
+                        o.push(x as usize);
+                    }
+                    if o.is_empty() {
+                        o.push(0);
+                    }
+                    offsets = Some(o);
+                } else {
+                    (r.c.pos, r.c.line) = save;
+                    let ty = if r.binary { "int" } else { "vtktypeint64" };
+                    let list = r.ints(b, ty, "CELLS")?;
+                    let mut o = Vec::with_capacity(a + 1);
+                    o.push(0usize);
+                    conn = Vec::with_capacity(b.saturating_sub(a));
+                    let mut i = 0usize;
+                    for cell in 0..a {
+                        let k = *list.get(i).ok_or_else(|| r.err_at(line, format!("cell {cell}: list ends early (size {b})")))?;
+                        if k < 0 || (i + 1 + k as usize) > list.len() {
+                            return Err(r.err_at(line, format!("cell {cell}: node count {k} runs past the list (size {b})")));
+                        }
+                        conn.extend_from_slice(&list[i + 1..i + 1 + k as usize]);
+                        i += 1 + k as usize;
+                        o.push(conn.len());
+                    }
+                    if i != list.len() {
+                        return Err(r.err_at(line, format!("CELLS size {b} does not match the {i} numbers its {a} cells use")));
+                    }
+                    offsets = Some(o);
+                }
+                let _ = version;
+            }
+            "CELL_TYPES" => {
+                let n = parse_count(&r, line, t.get(1), "the cell-type count")?;
+                let v = r.ints(n, "int", "CELL_TYPES")?;
+                let mut ty = Vec::with_capacity(n);
+                for (i, x) in v.into_iter().enumerate() {
+                    if !(0..=255).contains(&x) {
+                        return Err(r.err_at(line, format!("cell {i}: cell type {x} out of range")));
+                    }
+                    ty.push(x as u8);
+                }
+                types = Some(ty);
+            }
+            "POINT_DATA" | "CELL_DATA" => {
+                section = if t[0] == "POINT_DATA" { 1 } else { 2 };
+                section_n = parse_count(&r, line, t.get(1), "the data count")?;
+            }
+            "SCALARS" | "VECTORS" | "NORMALS" | "TENSORS" | "TEXTURE_COORDINATES" | "COLOR_SCALARS" => {
+                if section == 0 {
+                    return Err(r.err_at(line, format!("{} before POINT_DATA or CELL_DATA", t[0])));
+                }
+                let name = decode_name(t.get(1).ok_or_else(|| r.err_at(line, "missing array name"))?);
+                let (ncomp, ty) = match t[0] {
+                    "SCALARS" => {
+                        let ty = t.get(2).copied().unwrap_or("float");
+                        let nc = match t.get(3) {
+                            Some(x) => parse_count(&r, line, Some(x), "the component count")?.max(1),
+                            None => 1,
+                        };
+                        // Optional LOOKUP_TABLE line.
+                        let save = (r.c.pos, r.c.line);
+                        match r.line() {
+                            Some((_, t2)) if t2[0] == "LOOKUP_TABLE" => {}
+                            _ => (r.c.pos, r.c.line) = save,
+                        }
+                        (nc, ty)
+                    }
+                    "VECTORS" | "NORMALS" => (3, t.get(2).copied().unwrap_or("float")),
+                    "TENSORS" => (9, t.get(2).copied().unwrap_or("float")),
+                    "TEXTURE_COORDINATES" => (
+                        parse_count(&r, line, t.get(2), "the dimension")?,
+                        t.get(3).copied().unwrap_or("float"),
+                    ),
+                    _ => (
+                        parse_count(&r, line, t.get(2), "the component count")?,
+                        if r.binary { "unsigned_char" } else { "float" },
+                    ),
+                };
+                let n = section_n.checked_mul(ncomp).ok_or_else(|| r.err_at(line, "array size overflows"))?;
+                let values = r.values(n, ty, &format!("array `{name}`"))?;
+                let a = DataArray { name, ncomp, values };
+                if section == 1 { point_data.push(a) } else { cell_data.push(a) }
+            }
+            "LOOKUP_TABLE" => {
+                let n = parse_count(&r, line, t.get(2), "the table size")?;
+                let ty = if r.binary { "unsigned_char" } else { "float" };
+                r.values(n.saturating_mul(4), ty, "LOOKUP_TABLE")?;
+            }
+            "FIELD" => {
+                let n = parse_count(&r, line, t.get(2), "the field array count")?;
+                for _ in 0..n {
+                    let (l, ft) = r.line().ok_or_else(|| r.c.err("unexpected end of file in FIELD"))?;
+                    if ft[0] == "NULL_ARRAY" {
+                        continue;
+                    }
+                    let name = decode_name(ft[0]);
+                    let nc = parse_count(&r, l, ft.get(1), "the component count")?;
+                    let nt = parse_count(&r, l, ft.get(2), "the tuple count")?;
+                    let ty = ft.get(3).copied().unwrap_or("float");
+                    let total = nc.checked_mul(nt).ok_or_else(|| r.err_at(l, "array size overflows"))?;
+                    let values = r.values(total, ty, &format!("field array `{name}`"))?;
+                    // VTK 5+ may follow an array with a METADATA block.
+                    let save = (r.c.pos, r.c.line);
+                    match r.line() {
+                        Some((_, t2)) if t2[0] == "METADATA" => loop {
+                            if r.c.pos >= r.c.data.len() {
+                                break;
+                            }
+                            let l = r.c.rest_of_line();
+                            if l.iter().all(|b| b.is_ascii_whitespace()) {
+                                break;
+                            }
+                        },
+                        _ => (r.c.pos, r.c.line) = save,
+                    }
+                    let a = DataArray { name, ncomp: nc.max(1), values };
+                    match section {
+                        1 if nt == section_n => point_data.push(a),
+                        2 if nt == section_n => cell_data.push(a),
+                        _ => {} // data-set level field data (time, …): not a mesh attribute
+                    }
+                }
+            }
+            other => return Err(r.err_at(line, format!("unknown keyword `{other}`"))),
+        }
+    }
+    let points = points.ok_or_else(|| anyhow::anyhow!("{}: no POINTS section", path.display()))?;
+    let offsets = offsets.ok_or_else(|| anyhow::anyhow!("{}: no CELLS section", path.display()))?;
+    let types = types.ok_or_else(|| anyhow::anyhow!("{}: no CELL_TYPES section", path.display()))?;
+    if types.len() + 1 != offsets.len() {
+        anyhow::bail!("{}: CELLS has {} cells but CELL_TYPES {}", path.display(), offsets.len() - 1, types.len());
+    }
+    let u = Unstructured { points, offsets, connectivity: conn, types, point_data, cell_data };
+    assemble(&path.display().to_string(), u, opts)
+}
+
+/// Legacy BINARY (big-endian) version 4.2, tets only, float32 points and scalar:
+/// every bit survives a round trip.
+pub fn write(mesh: &TetMesh, scalar_name: &str) -> Vec<u8> {
+    let (nv, nt) = (mesh.num_vertices(), mesh.num_tets());
+    let mut b = Vec::with_capacity(nv * 16 + nt * 21 + 256);
+    b.extend_from_slice(b"# vtk DataFile Version 4.2\nptkit tet mesh\nBINARY\nDATASET UNSTRUCTURED_GRID\n");
+    b.extend_from_slice(format!("POINTS {nv} float\n").as_bytes());
+    for p in &mesh.positions {
+        for c in p {
+            b.extend_from_slice(&c.to_be_bytes());
+        }
+    }
+    b.extend_from_slice(format!("\nCELLS {nt} {}\n", nt * 5).as_bytes());
+    for t in &mesh.tets {
+        b.extend_from_slice(&4i32.to_be_bytes());
+        for &v in t {
+            b.extend_from_slice(&(v as i32).to_be_bytes());
+        }
+    }
+    b.extend_from_slice(format!("\nCELL_TYPES {nt}\n").as_bytes());
+    for _ in 0..nt {
+        b.extend_from_slice(&10i32.to_be_bytes());
+    }
+    b.extend_from_slice(format!("\nPOINT_DATA {nv}\nSCALARS {} float 1\nLOOKUP_TABLE default\n", encode_name(scalar_name)).as_bytes());
+    for s in &mesh.scalars {
+        b.extend_from_slice(&s.to_be_bytes());
+    }
+    b.push(b'\n');
+    b
+}
