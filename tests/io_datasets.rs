@@ -107,15 +107,16 @@ fn unstructured_files_read_with_exact_counts() {
     let u = dir.join("unstructured");
     let cases = [
         ("can.vtu", 6_724, 4_800 * 6, 4_800, "DISPL"),
-        ("kiefer.vtu", 0, 56_786, 56_786, "Equivalent (von-Mises) Stress (psi)"),
-        ("notch_disp.vtu", 0, 2_188 * 6 + 4 * 3, 2_192, "Nodal Displacement"),
+        // Quadratic cells keep only their corner nodes; the distinct corner ids
+        // (16,468 of 102,578 points; 3,537 of 12,717) were counted with a separate
+        // Python zlib/base64 decoder.
+        ("kiefer.vtu", 16_468, 56_786, 56_786, "Equivalent (von-Mises) Stress (psi)"),
+        ("notch_disp.vtu", 3_537, 2_188 * 6 + 4 * 3, 2_192, "Nodal Displacement"),
         ("AngularSector.vtk", 10_141, 7_632 * 6 + 144 * 2, 7_776, ""),
     ];
     for (f, nv, nt, ncells, scalar) in cases {
         let m = read_mesh(u.join(f).to_str().unwrap(), &ReadOptions::default()).unwrap();
-        if nv > 0 {
-            assert_eq!(m.mesh.num_vertices(), nv, "{f}");
-        }
+        assert_eq!(m.mesh.num_vertices(), nv, "{f}");
         assert_eq!(m.mesh.num_tets(), nt, "{f}");
         assert_eq!(m.source_cells, ncells, "{f}");
         assert_eq!(m.skipped_cells, 0, "{f}");
@@ -140,4 +141,26 @@ fn bluntfin_collapsed_edges() {
     sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
     sorted.dedup();
     assert_eq!(sorted.len(), 40_960 - 39, "no other coincident points");
+}
+
+#[test]
+fn kiefer_cell_data_per_cell_and_averaged() {
+    let Some(dir) = datasets_dir() else { return };
+    let f = dir.join("unstructured/kiefer.vtu");
+    let per = ReadOptions { cell_data: CellDataMode::PerCell, ..Default::default() };
+    let m = read_mesh(f.to_str().unwrap(), &per).unwrap();
+    // One private copy of the 4 corners per cell.
+    assert_eq!(m.mesh.num_vertices(), 56_786 * 4);
+    assert_eq!(m.mesh.num_tets(), 56_786);
+    for t in &m.mesh.tets {
+        let s = t.map(|v| m.mesh.scalars[v as usize]);
+        assert!(s.iter().all(|&x| x == s[0]));
+    }
+    // The README's RangeMin/RangeMax of the cell array.
+    let (lo, hi) = m.mesh.scalar_range();
+    assert_eq!((lo as f32, hi as f32), (0.014034999534487724f32, 23.268999099731445f32));
+    // Averages lie inside the cell range.
+    let a = read_mesh(f.to_str().unwrap(), &ReadOptions::default()).unwrap();
+    let (alo, ahi) = a.mesh.scalar_range();
+    assert!(alo >= lo && ahi <= hi && alo < ahi);
 }
