@@ -16,6 +16,7 @@ pub fn read(path: &Path, data: &[u8]) -> anyhow::Result<LoadedMesh> {
     let mut positions = Vec::with_capacity(nv);
     let mut scalars = Vec::with_capacity(nv);
     for v in 0..nv {
+        c.skip_ws();
         let line = c.line;
         let p = [c.f32("x")?, c.f32("y")?, c.f32("z")?];
         let s = c.f32("scalar")?;
@@ -27,6 +28,7 @@ pub fn read(path: &Path, data: &[u8]) -> anyhow::Result<LoadedMesh> {
     }
     let mut tets = Vec::with_capacity(nt);
     for t in 0..nt {
+        c.skip_ws();
         let line = c.line;
         let mut q = [0u32; 4];
         for slot in &mut q {
