@@ -2,6 +2,7 @@
 
 use super::common::MeshArgs;
 use crate::io::LoadedMesh;
+use crate::io::face_counts;
 use rayon::prelude::*;
 use std::process::ExitCode;
 
@@ -42,41 +43,6 @@ pub struct MeshInfo {
     pub gpu_bytes: u64,
     pub gpu_bytes_per_tet: f64,
     pub notes: Vec<String>,
-}
-
-/// Counts faces by how many tets share them: (boundary = 1, interior = 2, > 2).
-pub fn face_counts(tets: &[[u32; 4]]) -> (usize, usize, usize) {
-    let mut faces: Vec<[u32; 3]> = Vec::with_capacity(tets.len() * 4);
-    for t in tets {
-        for skip in 0..4 {
-            let mut f = [0u32; 3];
-            let mut k = 0;
-            for (i, &v) in t.iter().enumerate() {
-                if i != skip {
-                    f[k] = v;
-                    k += 1;
-                }
-            }
-            f.sort_unstable();
-            faces.push(f);
-        }
-    }
-    faces.par_sort_unstable();
-    let (mut b, mut i, mut n) = (0, 0, 0);
-    let mut at = 0;
-    while at < faces.len() {
-        let mut end = at + 1;
-        while end < faces.len() && faces[end] == faces[at] {
-            end += 1;
-        }
-        match end - at {
-            1 => b += 1,
-            2 => i += 1,
-            _ => n += 1,
-        }
-        at = end;
-    }
-    (b, i, n)
 }
 
 pub fn describe(m: &LoadedMesh) -> MeshInfo {

@@ -201,3 +201,39 @@ pub(crate) fn finish(
         notes: Vec::new(),
     })
 }
+
+/// Counts faces by how many tets share them: (boundary = 1, interior = 2, > 2).
+pub fn face_counts(tets: &[[u32; 4]]) -> (usize, usize, usize) {
+    let mut faces: Vec<[u32; 3]> = Vec::with_capacity(tets.len() * 4);
+    for t in tets {
+        for skip in 0..4 {
+            let mut f = [0u32; 3];
+            let mut k = 0;
+            for (i, &v) in t.iter().enumerate() {
+                if i != skip {
+                    f[k] = v;
+                    k += 1;
+                }
+            }
+            f.sort_unstable();
+            faces.push(f);
+        }
+    }
+    rayon::slice::ParallelSliceMut::par_sort_unstable(&mut faces[..]);
+    let (mut b, mut i, mut n) = (0, 0, 0);
+    let mut at = 0;
+    while at < faces.len() {
+        let mut end = at + 1;
+        while end < faces.len() && faces[end] == faces[at] {
+            end += 1;
+        }
+        match end - at {
+            1 => b += 1,
+            2 => i += 1,
+            _ => n += 1,
+        }
+        at = end;
+    }
+    (b, i, n)
+}
+
