@@ -18,7 +18,11 @@ fn lattice(n: usize) -> Vec<[f32; 3]> {
     for k in 0..n {
         for j in 0..n {
             for i in 0..n {
-                p.push([(-1.0 + h * i as f64) as f32, (-1.0 + h * j as f64) as f32, (-1.0 + h * k as f64) as f32]);
+                p.push([
+                    (-1.0 + h * i as f64) as f32,
+                    (-1.0 + h * j as f64) as f32,
+                    (-1.0 + h * k as f64) as f32,
+                ]);
             }
         }
     }
@@ -26,7 +30,9 @@ fn lattice(n: usize) -> Vec<[f32; 3]> {
 }
 
 fn ml_scalars(p: &[[f32; 3]]) -> Vec<f32> {
-    p.iter().map(|q| marschner_lobb(q[0] as f64, q[1] as f64, q[2] as f64) as f32).collect()
+    p.iter()
+        .map(|q| marschner_lobb(q[0] as f64, q[1] as f64, q[2] as f64) as f32)
+        .collect()
 }
 
 /// The Marschner–Lobb signal sampled on an n³ lattice over [−1,1]³.
@@ -35,7 +41,13 @@ pub fn marschner_lobb_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMe
     let p = lattice(n);
     let s = ml_scalars(&p);
     let (tets, _) = structured_tets([n; 3], &p, split, |_| true);
-    crate::io::finish(&format!("builtin:marschner-lobb:{n}"), p, s, tets, "marschner-lobb".into())
+    crate::io::finish(
+        &format!("builtin:marschner-lobb:{n}"),
+        p,
+        s,
+        tets,
+        "marschner-lobb".into(),
+    )
 }
 
 /// An irregular mesh: the n³ lattice with every interior vertex moved by a
@@ -45,7 +57,7 @@ pub fn jittered_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMesh> {
     check_n(n)?;
     let mut p = lattice(n);
     let h = 2.0 / (n - 1) as f64;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5054_4b49_54);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x0050_544b_4954);
     for k in 1..n - 1 {
         for j in 1..n - 1 {
             for i in 1..n - 1 {
@@ -58,14 +70,25 @@ pub fn jittered_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMesh> {
     }
     let s = ml_scalars(&p);
     let (tets, _) = structured_tets([n; 3], &p, split, |_| true);
-    crate::io::finish(&format!("builtin:jittered:{n}"), p, s, tets, "marschner-lobb".into())
+    crate::io::finish(
+        &format!("builtin:jittered:{n}"),
+        p,
+        s,
+        tets,
+        "marschner-lobb".into(),
+    )
 }
 
 /// One tet: the unit corner tet with scalars 0, 0.25, 0.5, 1.
 pub fn single_tet() -> anyhow::Result<LoadedMesh> {
     crate::io::finish(
         "builtin:tet",
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
         vec![0.0, 0.25, 0.5, 1.0],
         vec![[0, 1, 2, 3]],
         "scalar".into(),
@@ -83,13 +106,21 @@ fn check_n(n: usize) -> anyhow::Result<()> {
 pub fn builtin(rest: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
     let (name, n) = match rest.split_once(':') {
         Some((a, b)) => {
-            let n: usize = b.parse().map_err(|_| anyhow::anyhow!("builtin:{rest}: `{b}` is not a grid size"))?;
+            let n: usize = b
+                .parse()
+                .map_err(|_| anyhow::anyhow!("builtin:{rest}: `{b}` is not a grid size"))?;
             (a, Some(n))
         }
         None => (rest, None),
     };
-    if opts.scalar.as_deref().is_some_and(|s| s != "marschner-lobb" && s != "scalar") {
-        anyhow::bail!("builtin:{rest}: has only one scalar (`marschner-lobb`, or `scalar` for builtin:tet)");
+    if opts
+        .scalar
+        .as_deref()
+        .is_some_and(|s| s != "marschner-lobb" && s != "scalar")
+    {
+        anyhow::bail!(
+            "builtin:{rest}: has only one scalar (`marschner-lobb`, or `scalar` for builtin:tet)"
+        );
     }
     let mut m = match name {
         "marschner-lobb" => marschner_lobb_mesh(n.unwrap_or(41), opts.split)?,

@@ -92,7 +92,11 @@ fn pwl(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     ys[i - 1] + w * (ys[i] - ys[i - 1])
 }
 
-fn parse_ours(v: serde_json::Value, range: (f64, f64), what: &str) -> anyhow::Result<TransferFunction> {
+fn parse_ours(
+    v: serde_json::Value,
+    range: (f64, f64),
+    what: &str,
+) -> anyhow::Result<TransferFunction> {
     let f: TfFile = serde_json::from_value(v).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
     let scale = match f.tau_mode {
         TauMode::Extinction => {
@@ -113,29 +117,46 @@ fn parse_ours(v: serde_json::Value, range: (f64, f64), what: &str) -> anyhow::Re
         .points
         .iter()
         .map(|p| TfPoint {
-            s: if f.normalized { rescale(p.s, range) } else { p.s },
+            s: if f.normalized {
+                rescale(p.s, range)
+            } else {
+                p.s
+            },
             k: [p.r, p.g, p.b],
             tau: p.tau * scale,
         })
         .collect();
-    let pts = if f.normalized { collapse_if_constant(pts, range) } else { pts };
+    let pts = if f.normalized {
+        collapse_if_constant(pts, range)
+    } else {
+        pts
+    };
     build(pts, what)
 }
 
-fn parse_paraview(v: serde_json::Value, range: (f64, f64), unit_distance: f64, what: &str) -> anyhow::Result<TransferFunction> {
-    let p: ParaViewPreset = serde_json::from_value(v).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
+fn parse_paraview(
+    v: serde_json::Value,
+    range: (f64, f64),
+    unit_distance: f64,
+    what: &str,
+) -> anyhow::Result<TransferFunction> {
+    let p: ParaViewPreset =
+        serde_json::from_value(v).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
     let what = match &p.name {
         Some(n) => format!("{what} (preset `{n}`)"),
         None => what.to_string(),
     };
-    if p.rgb_points.is_empty() || p.rgb_points.len() % 4 != 0 {
-        anyhow::bail!("{what}: RGBPoints must hold x,r,g,b quadruples (has {} numbers)", p.rgb_points.len());
+    if p.rgb_points.is_empty() || !p.rgb_points.len().is_multiple_of(4) {
+        anyhow::bail!(
+            "{what}: RGBPoints must hold x,r,g,b quadruples (has {} numbers)",
+            p.rgb_points.len()
+        );
     }
     let cx: Vec<f64> = p.rgb_points.chunks(4).map(|c| c[0]).collect();
     let cr: Vec<[f64; 3]> = p.rgb_points.chunks(4).map(|c| [c[1], c[2], c[3]]).collect();
     let (ox, oy): (Vec<f64>, Vec<f64>) = match &p.points {
         Some(o) => {
-            if o.is_empty() || o.len() % 4 != 0 {
+            if o.is_empty() || !o.len().is_multiple_of(4) {
                 anyhow::bail!("{what}: opacity Points must hold x,opacity,midpoint,sharpness quadruples (has {} numbers)", o.len());
             }
             o.chunks(4).map(|c| (c[0], c[1])).unzip()
@@ -201,7 +222,11 @@ fn builtin_points(name: &str) -> Option<Vec<(f64, [f64; 3], f64)>> {
         // transparent between: a stress case for the TF-node splitting of segments.
         "peaks" => {
             let mut v = vec![(0.0, [0.0; 3], 0.0)];
-            for (c, k) in [(0.25, [0.2, 0.4, 1.0]), (0.5, [0.2, 1.0, 0.3]), (0.75, [1.0, 0.5, 0.1])] {
+            for (c, k) in [
+                (0.25, [0.2, 0.4, 1.0]),
+                (0.5, [0.2, 1.0, 0.3]),
+                (0.75, [1.0, 0.5, 0.1]),
+            ] {
                 v.push((c - 0.02, k, 0.0));
                 v.push((c, k, 8.0));
                 v.push((c + 0.02, k, 0.0));
@@ -217,20 +242,36 @@ fn builtin_points(name: &str) -> Option<Vec<(f64, [f64; 3], f64)>> {
 /// file (`FILE.json` or `FILE.json#Name` to pick from a preset list). `scalar_range`
 /// places built-ins and normalised files; `unit_distance` converts opacities of
 /// built-ins and ParaView presets to τ (τ = opacity / unit_distance).
-pub fn load_tf(spec: &str, scalar_range: (f64, f64), unit_distance: f64) -> anyhow::Result<TransferFunction> {
-    if !(scalar_range.0.is_finite() && scalar_range.1.is_finite() && scalar_range.0 <= scalar_range.1) {
+pub fn load_tf(
+    spec: &str,
+    scalar_range: (f64, f64),
+    unit_distance: f64,
+) -> anyhow::Result<TransferFunction> {
+    if !(scalar_range.0.is_finite()
+        && scalar_range.1.is_finite()
+        && scalar_range.0 <= scalar_range.1)
+    {
         anyhow::bail!("TF `{spec}`: bad scalar range {scalar_range:?}");
     }
     if !(unit_distance.is_finite() && unit_distance > 0.0) {
-        anyhow::bail!("TF `{spec}`: unit distance must be positive and finite, got {unit_distance}");
+        anyhow::bail!(
+            "TF `{spec}`: unit distance must be positive and finite, got {unit_distance}"
+        );
     }
     if let Some(name) = spec.strip_prefix("builtin:") {
         let p = builtin_points(name).ok_or_else(|| {
-            anyhow::anyhow!("unknown built-in TF `{spec}` (expected builtin:{})", BUILTIN_NAMES.join(", builtin:"))
+            anyhow::anyhow!(
+                "unknown built-in TF `{spec}` (expected builtin:{})",
+                BUILTIN_NAMES.join(", builtin:")
+            )
         })?;
         let pts = p
             .into_iter()
-            .map(|(s, k, o)| TfPoint { s: rescale(s, scalar_range), k, tau: o / unit_distance })
+            .map(|(s, k, o)| TfPoint {
+                s: rescale(s, scalar_range),
+                k,
+                tau: o / unit_distance,
+            })
             .collect();
         return build(collapse_if_constant(pts, scalar_range), spec);
     }
@@ -238,8 +279,10 @@ pub fn load_tf(spec: &str, scalar_range: (f64, f64), unit_distance: f64) -> anyh
         Some((f, n)) if Path::new(f).is_file() => (f, Some(n)),
         _ => (spec, None),
     };
-    let text = std::fs::read_to_string(file).map_err(|e| anyhow::anyhow!("{file}: cannot read: {e}"))?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{file}: line {}, column {}: {e}", e.line(), e.column()))?;
+    let text =
+        std::fs::read_to_string(file).map_err(|e| anyhow::anyhow!("{file}: cannot read: {e}"))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{file}: line {}, column {}: {e}", e.line(), e.column()))?;
     parse_value(v, pick, scalar_range, unit_distance, file)
 }
 
@@ -254,15 +297,24 @@ pub fn parse_value(
     match v {
         serde_json::Value::Array(list) => {
             let found = match pick {
-                Some(n) => list.into_iter().find(|p| p.get("Name").and_then(|x| x.as_str()) == Some(n)),
+                Some(n) => list
+                    .into_iter()
+                    .find(|p| p.get("Name").and_then(|x| x.as_str()) == Some(n)),
                 None => list.into_iter().find(|p| p.get("RGBPoints").is_some()),
             };
-            let p = found.ok_or_else(|| anyhow::anyhow!("{what}: no preset {}", pick.map_or("with RGBPoints".to_string(), |n| format!("named `{n}`"))))?;
+            let p = found.ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{what}: no preset {}",
+                    pick.map_or("with RGBPoints".to_string(), |n| format!("named `{n}`"))
+                )
+            })?;
             parse_paraview(p, scalar_range, unit_distance, what)
         }
         v if v.get("RGBPoints").is_some() => parse_paraview(v, scalar_range, unit_distance, what),
         v if v.get("points").is_some() => parse_ours(v, scalar_range, what),
-        _ => anyhow::bail!("{what}: neither a ptkit TF (`points`) nor a ParaView preset (`RGBPoints`)"),
+        _ => anyhow::bail!(
+            "{what}: neither a ptkit TF (`points`) nor a ParaView preset (`RGBPoints`)"
+        ),
     }
 }
 
@@ -275,8 +327,15 @@ pub fn diagonal(bounds: ([f64; 3], [f64; 3])) -> f64 {
 /// The default TF: `builtin:rainbow` with unit distance = diagonal / 4, so a ray along
 /// the whole bounding-box diagonal through scalar s has optical depth 4·opacity(s)
 /// (0.4 to 4).
-pub fn default_tf(scalar_range: (f64, f64), bounds: ([f64; 3], [f64; 3])) -> anyhow::Result<TransferFunction> {
-    load_tf("builtin:rainbow", scalar_range, default_unit_distance(bounds))
+pub fn default_tf(
+    scalar_range: (f64, f64),
+    bounds: ([f64; 3], [f64; 3]),
+) -> anyhow::Result<TransferFunction> {
+    load_tf(
+        "builtin:rainbow",
+        scalar_range,
+        default_unit_distance(bounds),
+    )
 }
 
 /// Diagonal / 4 (or 1 for a degenerate box).

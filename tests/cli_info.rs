@@ -21,7 +21,11 @@ fn have_datasets() -> bool {
 
 fn info_json(spec: &str) -> serde_json::Value {
     let out = ptkit().args(["info", spec, "--json"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -71,19 +75,41 @@ fn convert_round_trips_and_writes_nothing_on_error() {
     let dir = std::env::temp_dir().join(format!("ptkit-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let vtu = dir.join("j.vtu");
-    let st = ptkit().args(["convert", "builtin:jittered:5"]).arg(&vtu).status().unwrap();
+    let st = ptkit()
+        .args(["convert", "builtin:jittered:5"])
+        .arg(&vtu)
+        .status()
+        .unwrap();
     assert!(st.success());
     let off = dir.join("j.off");
-    assert!(ptkit().arg("convert").arg(&vtu).arg(&off).status().unwrap().success());
+    assert!(ptkit()
+        .arg("convert")
+        .arg(&vtu)
+        .arg(&off)
+        .status()
+        .unwrap()
+        .success());
     let a = info_json(vtu.to_str().unwrap());
     let b = info_json(off.to_str().unwrap());
-    for k in ["vertices", "tets", "bounds_min", "bounds_max", "scalar_range", "volume_total"] {
+    for k in [
+        "vertices",
+        "tets",
+        "bounds_min",
+        "bounds_max",
+        "scalar_range",
+        "volume_total",
+    ] {
         assert_eq!(a[k], b[k], "{k}");
     }
     let bad = dir.join("bad.off");
     std::fs::write(&bad, "4 1\n0 0 0 0\n").unwrap();
     let out_path = dir.join("never.vtk");
-    let out = ptkit().arg("convert").arg(&bad).arg(&out_path).output().unwrap();
+    let out = ptkit()
+        .arg("convert")
+        .arg(&bad)
+        .arg(&out_path)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("bad.off"));
     assert!(!out_path.exists());

@@ -17,7 +17,10 @@ fn err_of(name: &str, bytes: &[u8]) -> String {
         Ok(_) => panic!("{name}: bad input was accepted"),
         Err(e) => {
             let s = format!("{e:#}");
-            assert!(s.contains(p.to_str().unwrap()), "{name}: error does not name the file: {s}");
+            assert!(
+                s.contains(p.to_str().unwrap()),
+                "{name}: error does not name the file: {s}"
+            );
             s
         }
     }
@@ -28,13 +31,28 @@ const TET_OFF: &str = "4 1\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n0 1 2 3\n";
 #[test]
 fn off_errors_name_line_and_element() {
     let e = err_of("trunc.off", &TET_OFF.as_bytes()[..TET_OFF.len() - 3]);
-    assert!(e.contains(":6:") && e.contains("unexpected end of file"), "{e}");
-    let e = err_of("nan.off", TET_OFF.replace("1 0 0 1", "1 NaN 0 1").as_bytes());
+    assert!(
+        e.contains(":6:") && e.contains("unexpected end of file"),
+        "{e}"
+    );
+    let e = err_of(
+        "nan.off",
+        TET_OFF.replace("1 0 0 1", "1 NaN 0 1").as_bytes(),
+    );
     assert!(e.contains(":3:") && e.contains("vertex 1"), "{e}");
-    let e = err_of("inf.off", TET_OFF.replace("0 0 1 3", "0 0 1 inf").as_bytes());
+    let e = err_of(
+        "inf.off",
+        TET_OFF.replace("0 0 1 3", "0 0 1 inf").as_bytes(),
+    );
     assert!(e.contains(":5:") && e.contains("vertex 3"), "{e}");
-    let e = err_of("range.off", TET_OFF.replace("0 1 2 3\n", "0 1 2 4\n").as_bytes());
-    assert!(e.contains(":6:") && e.contains("tet 0") && e.contains("out of range"), "{e}");
+    let e = err_of(
+        "range.off",
+        TET_OFF.replace("0 1 2 3\n", "0 1 2 4\n").as_bytes(),
+    );
+    assert!(
+        e.contains(":6:") && e.contains("tet 0") && e.contains("out of range"),
+        "{e}"
+    );
     let e = err_of("neg.off", b"-4 1\n");
     assert!(e.contains(":1:") && e.contains("negative"), "{e}");
     let e = err_of("huge.off", b"99999999999999999999 1\n");
@@ -66,24 +84,58 @@ fn legacy_vtk_errors() {
     .is_ok());
     let e = err_of("magic.vtk", b"# not vtk\n");
     assert!(e.contains("byte 0"), "{e}");
-    let e = err_of("trunc.vtk", good_vtk()[..good_vtk().len() - 6].as_bytes());
-    assert!(e.contains("unexpected end of file") && e.contains(":14:"), "{e}");
-    let e = err_of("nan.vtk", good_vtk().replace("0 0 0 1 0 0", "0 0 0 nan 0 0").as_bytes());
+    let e = err_of("trunc.vtk", &good_vtk().as_bytes()[..good_vtk().len() - 6]);
+    assert!(
+        e.contains("unexpected end of file") && e.contains(":14:"),
+        "{e}"
+    );
+    let e = err_of(
+        "nan.vtk",
+        good_vtk()
+            .replace("0 0 0 1 0 0", "0 0 0 nan 0 0")
+            .as_bytes(),
+    );
     assert!(e.contains("point 1") && e.contains("non-finite"), "{e}");
-    let e = err_of("range.vtk", good_vtk().replace("4 0 1 2 3", "4 0 1 2 9").as_bytes());
+    let e = err_of(
+        "range.vtk",
+        good_vtk().replace("4 0 1 2 3", "4 0 1 2 9").as_bytes(),
+    );
     assert!(e.contains("cell 0") && e.contains("out of range"), "{e}");
-    let e = err_of("neg.vtk", good_vtk().replace("POINTS 4", "POINTS -4").as_bytes());
+    let e = err_of(
+        "neg.vtk",
+        good_vtk().replace("POINTS 4", "POINTS -4").as_bytes(),
+    );
     assert!(e.contains(":5:") && e.contains("negative"), "{e}");
-    let e = err_of("over.vtk", good_vtk().replace("POINTS 4", "POINTS 18446744073709551615").as_bytes());
+    let e = err_of(
+        "over.vtk",
+        good_vtk()
+            .replace("POINTS 4", "POINTS 18446744073709551615")
+            .as_bytes(),
+    );
     assert!(e.contains(":5:"), "{e}");
-    let e = err_of("size.vtk", good_vtk().replace("CELLS 1 5", "CELLS 1 6").as_bytes());
+    let e = err_of(
+        "size.vtk",
+        good_vtk().replace("CELLS 1 5", "CELLS 1 6").as_bytes(),
+    );
     assert!(e.contains(":7:") || e.contains(":9:"), "{e}");
-    let e = err_of("type.vtk", good_vtk().replace("CELL_TYPES 1\n10", "CELL_TYPES 1\n99").as_bytes());
+    let e = err_of(
+        "type.vtk",
+        good_vtk()
+            .replace("CELL_TYPES 1\n10", "CELL_TYPES 1\n99")
+            .as_bytes(),
+    );
     assert!(e.contains("cell 0") && e.contains("99"), "{e}");
-    let e = err_of("nanscalar.vtk", good_vtk().replace("default\n0 1 2 3", "default\n0 1 inf 3").as_bytes());
+    let e = err_of(
+        "nanscalar.vtk",
+        good_vtk()
+            .replace("default\n0 1 2 3", "default\n0 1 inf 3")
+            .as_bytes(),
+    );
     assert!(e.contains("vertex 2") && e.contains("not finite"), "{e}");
     // Binary section cut short: the byte offset is named.
-    let mut b = b"# vtk DataFile Version 4.2\nt\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n".to_vec();
+    let mut b =
+        b"# vtk DataFile Version 4.2\nt\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n"
+            .to_vec();
     b.extend([0u8; 20]);
     let e = err_of("trunc-bin.vtk", &b);
     assert!(e.contains("byte 77") && e.contains("truncated"), "{e}");
@@ -108,17 +160,43 @@ fn vtu_errors() {
     assert!(read_mesh(p.to_str().unwrap(), &ReadOptions::default()).is_ok());
     let e = err_of("magic.vtu", b"<html></html>");
     assert!(e.contains("VTKFile"), "{e}");
-    let e = err_of("trunc.vtu", good_vtu()[..300].as_bytes());
+    let e = err_of("trunc.vtu", &good_vtu().as_bytes()[..300]);
     assert!(e.contains(":"), "{e}");
-    let e = err_of("nan.vtu", good_vtu().replace("0 0 0 1 0 0", "0 0 0 NaN 0 0").as_bytes());
+    let e = err_of(
+        "nan.vtu",
+        good_vtu()
+            .replace("0 0 0 1 0 0", "0 0 0 NaN 0 0")
+            .as_bytes(),
+    );
     assert!(e.contains("point 1"), "{e}");
-    let e = err_of("range.vtu", good_vtu().replace(">0 1 2 3<", ">0 1 2 7<").as_bytes());
+    let e = err_of(
+        "range.vtu",
+        good_vtu().replace(">0 1 2 3<", ">0 1 2 7<").as_bytes(),
+    );
     assert!(e.contains("cell 0") && e.contains("out of range"), "{e}");
-    let e = err_of("neg.vtu", good_vtu().replace("NumberOfPoints=\"4\"", "NumberOfPoints=\"-4\"").as_bytes());
+    let e = err_of(
+        "neg.vtu",
+        good_vtu()
+            .replace("NumberOfPoints=\"4\"", "NumberOfPoints=\"-4\"")
+            .as_bytes(),
+    );
     assert!(e.contains(":2:") && e.contains("negative"), "{e}");
-    let e = err_of("over.vtu", good_vtu().replace("NumberOfPoints=\"4\"", "NumberOfPoints=\"6148914691236517206\"").as_bytes());
+    let e = err_of(
+        "over.vtu",
+        good_vtu()
+            .replace(
+                "NumberOfPoints=\"4\"",
+                "NumberOfPoints=\"6148914691236517206\"",
+            )
+            .as_bytes(),
+    );
     assert!(e.contains("overflows") || e.contains("larger than"), "{e}");
-    let e = err_of("count.vtu", good_vtu().replace(">4</DataArray>", ">5</DataArray>").as_bytes());
+    let e = err_of(
+        "count.vtu",
+        good_vtu()
+            .replace(">4</DataArray>", ">5</DataArray>")
+            .as_bytes(),
+    );
     assert!(e.contains("connectivity") && e.contains(":4:"), "{e}");
     // A binary header claiming more bytes than there are.
     let bad = good_vtu().replace(
@@ -129,8 +207,14 @@ fn vtu_errors() {
     assert!(e.contains(":3:") && e.contains("truncated"), "{e}");
     // Appended offset past the end.
     let bad = good_vtu()
-        .replace(r#"format="ascii">0 0 0 1 0 0 0 1 0 0 0 1</DataArray>"#, r#"format="appended" offset="999"/>"#)
-        .replace("</VTKFile>", "<AppendedData encoding=\"raw\">_AAAA</AppendedData></VTKFile>");
+        .replace(
+            r#"format="ascii">0 0 0 1 0 0 0 1 0 0 0 1</DataArray>"#,
+            r#"format="appended" offset="999"/>"#,
+        )
+        .replace(
+            "</VTKFile>",
+            "<AppendedData encoding=\"raw\">_AAAA</AppendedData></VTKFile>",
+        );
     let e = err_of("off.vtu", bad.as_bytes());
     assert!(e.contains("offset 999"), "{e}");
 }
@@ -164,7 +248,9 @@ fn plot3d_errors() {
 
 #[test]
 fn failed_write_leaves_no_file() {
-    let m = read_mesh("builtin:tet", &ReadOptions::default()).unwrap().mesh;
+    let m = read_mesh("builtin:tet", &ReadOptions::default())
+        .unwrap()
+        .mesh;
     let p = tmp("out.ply");
     assert!(write_mesh(&p, &m, "s").is_err());
     assert!(!p.exists());
@@ -175,8 +261,17 @@ fn failed_write_leaves_no_file() {
 
 #[test]
 fn unknown_specs_are_explained() {
-    for s in ["builtin:nope", "builtin:marschner-lobb:1", "builtin:marschner-lobb:x", "nasa:fuel", "mesh.ply"] {
+    for s in [
+        "builtin:nope",
+        "builtin:marschner-lobb:1",
+        "builtin:marschner-lobb:x",
+        "nasa:fuel",
+        "mesh.ply",
+    ] {
         let e = format!("{:#}", read_mesh(s, &ReadOptions::default()).unwrap_err());
-        assert!(e.contains(s.split(':').next_back().unwrap()) || e.contains(s), "{s}: {e}");
+        assert!(
+            e.contains(s.split(':').next_back().unwrap()) || e.contains(s),
+            "{s}: {e}"
+        );
     }
 }

@@ -19,7 +19,13 @@ const BOX: ([f64; 3], [f64; 3]) = ([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]);
 
 #[test]
 fn sizes() {
-    assert_eq!("640x480".parse::<Size>(), Ok(Size { width: 640, height: 480 }));
+    assert_eq!(
+        "640x480".parse::<Size>(),
+        Ok(Size {
+            width: 640,
+            height: 480
+        })
+    );
     for bad in ["0x10", "10x0", "-5x5", "5", "axb", "100000x10", "5x5x5"] {
         assert!(bad.parse::<Size>().is_err(), "{bad}");
         assert!(parse(&["--size", bad]).is_err(), "{bad}");
@@ -33,7 +39,18 @@ fn fit_camera_defaults_and_flags() {
     assert_eq!((c.width, c.height), (512, 512));
     assert!(c.is_orthographic());
     assert_eq!(c, ptkit::Camera::fit(BOX, 30.0, 20.0, 1.0, 512, 512, false));
-    let t = parse(&["--size", "300x200", "--azimuth", "-90", "--elevation", "10", "--zoom", "2", "--perspective"]).unwrap();
+    let t = parse(&[
+        "--size",
+        "300x200",
+        "--azimuth",
+        "-90",
+        "--elevation",
+        "10",
+        "--zoom",
+        "2",
+        "--perspective",
+    ])
+    .unwrap();
     let c = t.cam.camera(BOX).unwrap();
     assert_eq!(c, ptkit::Camera::fit(BOX, -90.0, 10.0, 2.0, 300, 200, true));
     assert!(parse(&["--zoom", "0"]).unwrap().cam.camera(BOX).is_err());
@@ -53,10 +70,21 @@ fn camera_file_round_trip_and_validation() {
     let mut bad = c;
     bad.up = [0.0, 0.0, 1.0];
     std::fs::write(&p, serde_json::to_string(&bad).unwrap()).unwrap();
-    let e = format!("{:#}", parse(&["--camera", p.to_str().unwrap()]).unwrap().cam.camera(BOX).unwrap_err());
+    let e = format!(
+        "{:#}",
+        parse(&["--camera", p.to_str().unwrap()])
+            .unwrap()
+            .cam
+            .camera(BOX)
+            .unwrap_err()
+    );
     assert!(e.contains("cam.json"), "{e}");
     std::fs::write(&p, "{\"eye\": [0,0").unwrap();
-    assert!(parse(&["--camera", p.to_str().unwrap()]).unwrap().cam.camera(BOX).is_err());
+    assert!(parse(&["--camera", p.to_str().unwrap()])
+        .unwrap()
+        .cam
+        .camera(BOX)
+        .is_err());
 }
 
 #[test]
@@ -69,5 +97,9 @@ fn tf_args() {
     let t = parse(&["--tf", "builtin:grey-ramp", "--unit-distance", "0.5"]).unwrap();
     assert_eq!(t.tf.load((0.0, 2.0), BOX).unwrap().eval(2.0).1, 2.0);
     assert_eq!(parse(&[]).unwrap().tf.tf_table_size, 256);
-    assert!(parse(&["--tf-table-size", "1"]).unwrap().tf.load((0.0, 1.0), BOX).is_err());
+    assert!(parse(&["--tf-table-size", "1"])
+        .unwrap()
+        .tf
+        .load((0.0, 1.0), BOX)
+        .is_err());
 }

@@ -17,7 +17,11 @@ fn datasets_dir() -> Option<PathBuf> {
 }
 
 fn opts(scalar: Option<&str>, split: HexSplit) -> ReadOptions {
-    ReadOptions { scalar: scalar.map(String::from), split, cell_data: CellDataMode::Average }
+    ReadOptions {
+        scalar: scalar.map(String::from),
+        split,
+        cell_data: CellDataMode::Average,
+    }
 }
 
 fn all_positive(m: &ptkit::TetMesh) -> bool {
@@ -64,16 +68,29 @@ fn comb_matches_the_readme_ranges() {
     }
     let m = read_mesh("nasa:comb", &ReadOptions::default()).unwrap();
     let (lo, hi) = m.mesh.scalar_range();
-    assert!((lo - 0.197813).abs() < 1e-6 && (hi - 0.710419).abs() < 1e-6, "{lo} {hi}");
+    assert!(
+        (lo - 0.197813).abs() < 1e-6 && (hi - 0.710419).abs() < 1e-6,
+        "{lo} {hi}"
+    );
     let (b0, b1) = m.mesh.bounds();
     assert_eq!(b0[0], 0.0);
     assert!((b1[0] - 16.51).abs() < 1e-5);
-    let vol: f64 = (0..m.mesh.num_tets()).map(|t| m.mesh.signed_volume(t)).sum();
+    let vol: f64 = (0..m.mesh.num_tets())
+        .map(|t| m.mesh.signed_volume(t))
+        .sum();
     assert!((vol - 1061.70).abs() < 0.01, "{vol}");
-    let v = read_mesh("nasa:comb", &opts(Some("velocity-magnitude"), HexSplit::Five)).unwrap();
+    let v = read_mesh(
+        "nasa:comb",
+        &opts(Some("velocity-magnitude"), HexSplit::Five),
+    )
+    .unwrap();
     let (lo, hi) = v.mesh.scalar_range();
     assert!(lo.abs() < 1e-6 && (hi - 1528.94).abs() < 0.01, "{lo} {hi}");
-    let e = read_mesh("nasa:comb", &opts(Some("momentum-magnitude"), HexSplit::Five)).unwrap();
+    let e = read_mesh(
+        "nasa:comb",
+        &opts(Some("momentum-magnitude"), HexSplit::Five),
+    )
+    .unwrap();
     assert!((e.mesh.scalar_range().1 - 446.74).abs() < 0.01);
     assert!(read_mesh("nasa:comb", &opts(Some("pressure"), HexSplit::Five)).is_err());
 }
@@ -85,15 +102,32 @@ fn bluntfin_and_post_ranges() {
     }
     let b = read_mesh("nasa:bluntfin", &ReadOptions::default()).unwrap();
     let (lo, hi) = b.mesh.scalar_range();
-    assert!((lo - 0.1926).abs() < 1e-4 && (hi - 4.9775).abs() < 1e-4, "{lo} {hi}");
-    assert!(b.notes.iter().any(|n| n.contains("484 trailing bytes")), "{:?}", b.notes);
+    assert!(
+        (lo - 0.1926).abs() < 1e-4 && (hi - 4.9775).abs() < 1e-4,
+        "{lo} {hi}"
+    );
+    assert!(
+        b.notes.iter().any(|n| n.contains("484 trailing bytes")),
+        "{:?}",
+        b.notes
+    );
     let e = read_mesh("nasa:bluntfin", &opts(Some("energy"), HexSplit::Five)).unwrap();
     let (lo, hi) = e.mesh.scalar_range();
-    assert!((lo - 0.769).abs() < 1e-3 && (hi - 25.16).abs() < 1e-2, "{lo} {hi}");
+    assert!(
+        (lo - 0.769).abs() < 1e-3 && (hi - 25.16).abs() < 1e-2,
+        "{lo} {hi}"
+    );
     let p = read_mesh("nasa:post", &ReadOptions::default()).unwrap();
     let (lo, hi) = p.mesh.scalar_range();
-    assert!((lo + 0.54).abs() < 0.01 && (hi - 4.40).abs() < 0.01, "{lo} {hi}");
-    assert!(p.notes.iter().any(|n| n.starts_with("IBLANK read")), "{:?}", p.notes);
+    assert!(
+        (lo + 0.54).abs() < 0.01 && (hi - 4.40).abs() < 0.01,
+        "{lo} {hi}"
+    );
+    assert!(
+        p.notes.iter().any(|n| n.starts_with("IBLANK read")),
+        "{:?}",
+        p.notes
+    );
     let d = read_mesh("nasa:post", &opts(Some("density"), HexSplit::Five)).unwrap();
     assert_eq!(d.mesh.scalar_range(), (1.0, 1.0));
 }
@@ -110,8 +144,20 @@ fn unstructured_files_read_with_exact_counts() {
         // Quadratic cells keep only their corner nodes; the distinct corner ids
         // (16,468 of 102,578 points; 3,537 of 12,717) were counted with a separate
         // Python zlib/base64 decoder.
-        ("kiefer.vtu", 16_468, 56_786, 56_786, "Equivalent (von-Mises) Stress (psi)"),
-        ("notch_disp.vtu", 3_537, 2_188 * 6 + 4 * 3, 2_192, "Nodal Displacement"),
+        (
+            "kiefer.vtu",
+            16_468,
+            56_786,
+            56_786,
+            "Equivalent (von-Mises) Stress (psi)",
+        ),
+        (
+            "notch_disp.vtu",
+            3_537,
+            2_188 * 6 + 4 * 3,
+            2_192,
+            "Nodal Displacement",
+        ),
         ("AngularSector.vtk", 10_141, 7_632 * 6 + 144 * 2, 7_776, ""),
     ];
     for (f, nv, nt, ncells, scalar) in cases {
@@ -123,7 +169,15 @@ fn unstructured_files_read_with_exact_counts() {
         if !scalar.is_empty() {
             assert_eq!(m.scalar_name, scalar, "{f}");
         }
-        eprintln!("{f}: {} vertices, {} tets, scalar `{}` {:?}, reoriented {}, zero {}", m.mesh.num_vertices(), nt, m.scalar_name, m.mesh.scalar_range(), m.report.reoriented, m.report.zero_volume);
+        eprintln!(
+            "{f}: {} vertices, {} tets, scalar `{}` {:?}, reoriented {}, zero {}",
+            m.mesh.num_vertices(),
+            nt,
+            m.scalar_name,
+            m.mesh.scalar_range(),
+            m.report.reoriented,
+            m.report.zero_volume
+        );
     }
 }
 
@@ -135,7 +189,9 @@ fn bluntfin_collapsed_edges() {
     let m = read_mesh("nasa:bluntfin", &ReadOptions::default()).unwrap();
     let p = &m.mesh.positions;
     let id = |i: usize, j: usize, k: usize| i + 40 * (j + 32 * k);
-    let collapsed: Vec<usize> = (0..40).filter(|&i| p[id(i, 0, 0)] == p[id(i, 1, 0)]).collect();
+    let collapsed: Vec<usize> = (0..40)
+        .filter(|&i| p[id(i, 0, 0)] == p[id(i, 1, 0)])
+        .collect();
     assert_eq!(collapsed, (1..40).collect::<Vec<_>>());
     let mut sorted = p.clone();
     sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
@@ -147,7 +203,10 @@ fn bluntfin_collapsed_edges() {
 fn kiefer_cell_data_per_cell_and_averaged() {
     let Some(dir) = datasets_dir() else { return };
     let f = dir.join("unstructured/kiefer.vtu");
-    let per = ReadOptions { cell_data: CellDataMode::PerCell, ..Default::default() };
+    let per = ReadOptions {
+        cell_data: CellDataMode::PerCell,
+        ..Default::default()
+    };
     let m = read_mesh(f.to_str().unwrap(), &per).unwrap();
     // One private copy of the 4 corners per cell.
     assert_eq!(m.mesh.num_vertices(), 56_786 * 4);
@@ -158,7 +217,10 @@ fn kiefer_cell_data_per_cell_and_averaged() {
     }
     // The README's RangeMin/RangeMax of the cell array.
     let (lo, hi) = m.mesh.scalar_range();
-    assert_eq!((lo as f32, hi as f32), (0.014034999534487724f32, 23.268999099731445f32));
+    assert_eq!(
+        (lo as f32, hi as f32),
+        (0.014034999534487724f64 as f32, 23.268999099731445f64 as f32)
+    );
     // Averages lie inside the cell range.
     let a = read_mesh(f.to_str().unwrap(), &ReadOptions::default()).unwrap();
     let (alo, ahi) = a.mesh.scalar_range();

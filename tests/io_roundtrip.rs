@@ -22,7 +22,9 @@ fn bits(m: &TetMesh) -> (Vec<[u32; 3]>, Vec<u32>, Vec<[u32; 4]>) {
 #[test]
 fn off_vtk_vtu_round_trips_are_bit_exact() {
     // Jittered coordinates and awkward scalars (subnormal, negative zero, large).
-    let mut src = read_mesh("builtin:jittered:6", &ReadOptions::default()).unwrap().mesh;
+    let mut src = read_mesh("builtin:jittered:6", &ReadOptions::default())
+        .unwrap()
+        .mesh;
     src.scalars[0] = 1.0e-40;
     src.scalars[1] = -0.0;
     src.scalars[2] = 3.402_823e38;
@@ -38,7 +40,11 @@ fn off_vtk_vtu_round_trips_are_bit_exact() {
         // And again from the written file: a fixed point.
         let p2 = tmp(&format!("rt2.{ext}"));
         write_mesh(&p2, &back.mesh, &back.scalar_name).unwrap();
-        assert_eq!(std::fs::read(&p).unwrap(), std::fs::read(&p2).unwrap(), "{ext}");
+        assert_eq!(
+            std::fs::read(&p).unwrap(),
+            std::fs::read(&p2).unwrap(),
+            "{ext}"
+        );
     }
 }
 
@@ -55,10 +61,23 @@ struct Small {
 
 fn small() -> Small {
     let mut pts = Vec::new();
-    for c in [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1], [0, 0, 2]] {
+    for c in [
+        [0, 0, 0],
+        [1, 0, 0],
+        [1, 1, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+        [1, 0, 1],
+        [1, 1, 1],
+        [0, 1, 1],
+        [0, 0, 2],
+    ] {
         pts.extend(c.map(|x| x as f32));
     }
-    let ps = pts.chunks(3).map(|p| p[0] + 2.0 * p[1] + 4.0 * p[2]).collect();
+    let ps = pts
+        .chunks(3)
+        .map(|p| p[0] + 2.0 * p[1] + 4.0 * p[2])
+        .collect();
     Small {
         pts,
         conn: vec![0, 1, 2, 3, 4, 5, 6, 7, 4, 5, 7, 8, 0, 1, 2],
@@ -75,7 +94,13 @@ fn le<T: Copy>(v: &[T], f: impl Fn(T) -> Vec<u8>) -> Vec<u8> {
 
 /// Header + payload as VTK writes it: uncompressed `[n]`, or zlib `[nb, bs, last, c…]`.
 fn pack(raw: &[u8], zlib: bool, u64h: bool) -> (Vec<u8>, Vec<u8>) {
-    let h = |x: usize| if u64h { (x as u64).to_le_bytes().to_vec() } else { (x as u32).to_le_bytes().to_vec() };
+    let h = |x: usize| {
+        if u64h {
+            (x as u64).to_le_bytes().to_vec()
+        } else {
+            (x as u32).to_le_bytes().to_vec()
+        }
+    };
     if !zlib {
         return (h(raw.len()), raw.to_vec());
     }
@@ -98,12 +123,70 @@ fn pack(raw: &[u8], zlib: bool, u64h: bool) -> (Vec<u8>, Vec<u8>) {
 
 fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
     let arrays: Vec<(&str, &str, usize, Vec<u8>, String)> = vec![
-        ("Points", "Float32", 3, le(&s.pts, |x: f32| x.to_le_bytes().to_vec()), s.pts.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ")),
-        ("connectivity", "Int64", 1, le(&s.conn, |x: i64| x.to_le_bytes().to_vec()), s.conn.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ")),
-        ("offsets", "Int32", 1, le(&s.offs, |x: i64| (x as i32).to_le_bytes().to_vec()), s.offs.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ")),
-        ("types", "UInt8", 1, s.types.clone(), s.types.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ")),
-        ("f", "Float32", 1, le(&s.ps, |x: f32| x.to_le_bytes().to_vec()), s.ps.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ")),
-        ("c", "Float64", 1, le(&s.cs, |x: f64| x.to_le_bytes().to_vec()), s.cs.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ")),
+        (
+            "Points",
+            "Float32",
+            3,
+            le(&s.pts, |x: f32| x.to_le_bytes().to_vec()),
+            s.pts
+                .iter()
+                .map(|x| format!("{x:?}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
+        (
+            "connectivity",
+            "Int64",
+            1,
+            le(&s.conn, |x: i64| x.to_le_bytes().to_vec()),
+            s.conn
+                .iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
+        (
+            "offsets",
+            "Int32",
+            1,
+            le(&s.offs, |x: i64| (x as i32).to_le_bytes().to_vec()),
+            s.offs
+                .iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
+        (
+            "types",
+            "UInt8",
+            1,
+            s.types.clone(),
+            s.types
+                .iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
+        (
+            "f",
+            "Float32",
+            1,
+            le(&s.ps, |x: f32| x.to_le_bytes().to_vec()),
+            s.ps.iter()
+                .map(|x| format!("{x:?}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
+        (
+            "c",
+            "Float64",
+            1,
+            le(&s.cs, |x: f64| x.to_le_bytes().to_vec()),
+            s.cs.iter()
+                .map(|x| format!("{x:?}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
     ];
     let b64 = base64::engine::general_purpose::STANDARD;
     let mut appended: Vec<u8> = Vec::new();
@@ -114,7 +197,11 @@ fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
             "ascii" => format!("<DataArray {attrs} format=\"ascii\">\n{text}\n</DataArray>"),
             "binary" => {
                 let (h, d) = pack(raw, zlib, u64h);
-                let body = if zlib { format!("{}{}", b64.encode(&h), b64.encode(&d)) } else { b64.encode([h, d].concat()) };
+                let body = if zlib {
+                    format!("{}{}", b64.encode(&h), b64.encode(&d))
+                } else {
+                    b64.encode([h, d].concat())
+                };
                 format!("<DataArray {attrs} format=\"binary\">\n  {body}\n</DataArray>")
             }
             _ => {
@@ -134,7 +221,11 @@ fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
         };
         tags.push(tag);
     }
-    let comp = if zlib { r#" compressor="vtkZLibDataCompressor""# } else { "" };
+    let comp = if zlib {
+        r#" compressor="vtkZLibDataCompressor""#
+    } else {
+        ""
+    };
     let ht = if u64h { "UInt64" } else { "UInt32" };
     let mut x = format!(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"{ht}\"{comp}>\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"9\" NumberOfCells=\"3\">\n<PointData>{}</PointData>\n<CellData>{}</CellData>\n<Points>{}</Points>\n<Cells>{}{}{}</Cells>\n</Piece>\n</UnstructuredGrid>\n",
@@ -177,11 +268,16 @@ fn every_vtu_encoding_reads_the_same() {
                 let p = tmp(&format!("enc-{format}-{zlib}-{u64h}.vtu"));
                 std::fs::write(&p, vtu(&s, format, zlib, u64h)).unwrap();
                 let what = format!("{format} zlib={zlib} u64={u64h}");
-                let m = read_mesh(p.to_str().unwrap(), &ReadOptions::default()).unwrap_or_else(|e| panic!("{what}: {e:#}"));
+                let m = read_mesh(p.to_str().unwrap(), &ReadOptions::default())
+                    .unwrap_or_else(|e| panic!("{what}: {e:#}"));
                 assert_eq!(m.scalar_name, "f");
                 check_small(&m, &what);
                 // Cell data per cell: hex 8 + tet 4 private vertices.
-                let o = ReadOptions { scalar: Some("c".into()), cell_data: CellDataMode::PerCell, split: HexSplit::Five };
+                let o = ReadOptions {
+                    scalar: Some("c".into()),
+                    cell_data: CellDataMode::PerCell,
+                    split: HexSplit::Five,
+                };
                 let c = read_mesh(p.to_str().unwrap(), &o).unwrap();
                 assert_eq!(c.mesh.num_vertices(), 12, "{what}");
                 assert_eq!(c.mesh.scalar_range(), (0.0, 10.0), "{what}");
@@ -195,7 +291,10 @@ fn cell_data_average_is_volume_weighted() {
     let s = small();
     let p = tmp("avg.vtu");
     std::fs::write(&p, vtu(&s, "ascii", false, false)).unwrap();
-    let o = ReadOptions { scalar: Some("c".into()), ..Default::default() };
+    let o = ReadOptions {
+        scalar: Some("c".into()),
+        ..Default::default()
+    };
     let m = read_mesh(p.to_str().unwrap(), &o).unwrap();
     let at = |q: [f32; 3]| m.mesh.scalars[m.mesh.positions.iter().position(|p| *p == q).unwrap()];
     // Point 0 only touches the hex (value 0); point 8 only the tet (10). Point 4 is in
@@ -205,8 +304,16 @@ fn cell_data_average_is_volume_weighted() {
     assert_eq!(at([0.0, 0.0, 2.0]), 10.0);
     let v4 = at([0.0, 0.0, 1.0]) as f64;
     let hex_vol: f64 = (0..m.mesh.num_tets())
-        .filter(|&t| m.mesh.tets[t].iter().any(|&v| m.mesh.positions[v as usize] == [0.0, 0.0, 1.0]))
-        .filter(|&t| !m.mesh.tets[t].iter().any(|&v| m.mesh.positions[v as usize] == [0.0, 0.0, 2.0]))
+        .filter(|&t| {
+            m.mesh.tets[t]
+                .iter()
+                .any(|&v| m.mesh.positions[v as usize] == [0.0, 0.0, 1.0])
+        })
+        .filter(|&t| {
+            !m.mesh.tets[t]
+                .iter()
+                .any(|&v| m.mesh.positions[v as usize] == [0.0, 0.0, 2.0])
+        })
         .map(|t| m.mesh.signed_volume(t))
         .sum();
     let expect = (10.0 / 6.0) / (hex_vol + 1.0 / 6.0);
@@ -216,22 +323,46 @@ fn cell_data_average_is_volume_weighted() {
 fn legacy(s: &Small, binary: bool, v5: bool) -> Vec<u8> {
     let mut b: Vec<u8> = Vec::new();
     let ver = if v5 { "5.1" } else { "4.2" };
-    b.extend(format!("# vtk DataFile Version {ver}\nsmall\n{}\nDATASET UNSTRUCTURED_GRID\nPOINTS 9 float\n", if binary { "BINARY" } else { "ASCII" }).bytes());
+    b.extend(
+        format!(
+            "# vtk DataFile Version {ver}\nsmall\n{}\nDATASET UNSTRUCTURED_GRID\nPOINTS 9 float\n",
+            if binary { "BINARY" } else { "ASCII" }
+        )
+        .bytes(),
+    );
     let floats = |b: &mut Vec<u8>, v: &[f32]| {
         if binary {
             v.iter().for_each(|x| b.extend(x.to_be_bytes()));
             b.push(b'\n');
         } else {
-            b.extend(v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ").bytes());
+            b.extend(
+                v.iter()
+                    .map(|x| format!("{x:?}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+                    .bytes(),
+            );
             b.push(b'\n');
         }
     };
     let ints = |b: &mut Vec<u8>, v: &[i64], eight: bool| {
         if binary {
-            v.iter().for_each(|&x| if eight { b.extend(x.to_be_bytes()) } else { b.extend((x as i32).to_be_bytes()) });
+            v.iter().for_each(|&x| {
+                if eight {
+                    b.extend(x.to_be_bytes())
+                } else {
+                    b.extend((x as i32).to_be_bytes())
+                }
+            });
             b.push(b'\n');
         } else {
-            b.extend(v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ").bytes());
+            b.extend(
+                v.iter()
+                    .map(|x| x.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+                    .bytes(),
+            );
             b.push(b'\n');
         }
     };
@@ -243,14 +374,28 @@ fn legacy(s: &Small, binary: bool, v5: bool) -> Vec<u8> {
         ints(&mut b, &s.conn, true);
     } else {
         b.extend(b"CELLS 3 18\n");
-        ints(&mut b, &[8, 0, 1, 2, 3, 4, 5, 6, 7, 4, 4, 5, 7, 8, 3, 0, 1, 2], false);
+        ints(
+            &mut b,
+            &[8, 0, 1, 2, 3, 4, 5, 6, 7, 4, 4, 5, 7, 8, 3, 0, 1, 2],
+            false,
+        );
     }
     b.extend(b"CELL_TYPES 3\n");
-    ints(&mut b, &s.types.iter().map(|&t| t as i64).collect::<Vec<_>>(), false);
+    ints(
+        &mut b,
+        &s.types.iter().map(|&t| t as i64).collect::<Vec<_>>(),
+        false,
+    );
     b.extend(b"CELL_DATA 3\nFIELD FieldData 1\nc 1 3 float\n");
     floats(&mut b, &s.cs.iter().map(|&x| x as f32).collect::<Vec<_>>());
     b.extend(b"POINT_DATA 9\nVECTORS v float\n");
-    floats(&mut b, &s.ps.iter().flat_map(|&x| [0.0, -x, 0.0]).collect::<Vec<_>>());
+    floats(
+        &mut b,
+        &s.ps
+            .iter()
+            .flat_map(|&x| [0.0, -x, 0.0])
+            .collect::<Vec<_>>(),
+    );
     b.extend(b"SCALARS f%20x float 1\nLOOKUP_TABLE default\n");
     floats(&mut b, &s.ps);
     b
@@ -264,14 +409,21 @@ fn legacy_ascii_binary_v4_v5_read_the_same() {
             let p = tmp(&format!("small-{binary}-{v5}.vtk"));
             std::fs::write(&p, legacy(&s, binary, v5)).unwrap();
             let what = format!("binary={binary} v5={v5}");
-            let o = ReadOptions { scalar: Some("f x".into()), ..Default::default() };
+            let o = ReadOptions {
+                scalar: Some("f x".into()),
+                ..Default::default()
+            };
             let m = read_mesh(p.to_str().unwrap(), &o).unwrap_or_else(|e| panic!("{what}: {e:#}"));
             check_small(&m, &what);
             // VECTORS by magnitude: |(0, −f, 0)| = f.
             let v = read_mesh(p.to_str().unwrap(), &ReadOptions::default()).unwrap();
             assert_eq!(v.scalar_name, "v");
             assert_eq!(v.mesh.scalars, m.mesh.scalars, "{what}");
-            let c = ReadOptions { scalar: Some("c".into()), cell_data: CellDataMode::PerCell, ..Default::default() };
+            let c = ReadOptions {
+                scalar: Some("c".into()),
+                cell_data: CellDataMode::PerCell,
+                ..Default::default()
+            };
             let c = read_mesh(p.to_str().unwrap(), &c).unwrap();
             assert_eq!(c.mesh.scalar_range(), (0.0, 10.0), "{what}");
         }

@@ -5,7 +5,10 @@ use ptkit::io::{read_mesh, HexSplit, ReadOptions};
 use ptkit::synth::marschner_lobb;
 
 fn six() -> ReadOptions {
-    ReadOptions { split: HexSplit::Six, ..Default::default() }
+    ReadOptions {
+        split: HexSplit::Six,
+        ..Default::default()
+    }
 }
 
 #[test]
@@ -15,7 +18,9 @@ fn marschner_lobb_grid_counts_volume_and_faces() {
         assert_eq!(m.mesh.num_vertices(), 41 * 41 * 41);
         assert_eq!(m.mesh.num_tets(), 40 * 40 * 40 * per);
         assert_eq!(m.report, Default::default());
-        let vol: f64 = (0..m.mesh.num_tets()).map(|t| m.mesh.signed_volume(t)).sum();
+        let vol: f64 = (0..m.mesh.num_tets())
+            .map(|t| m.mesh.signed_volume(t))
+            .sum();
         assert!((vol - 8.0).abs() < 1e-9, "{vol}");
         // Conforming: the only unshared faces are the cube's 6·40²·2 boundary triangles.
         let (b, _, n) = face_counts(&m.mesh.tets);
@@ -47,7 +52,9 @@ fn jittered_mesh_is_irregular_positive_and_conforming() {
         let m = read_mesh("builtin:jittered:9", &opts).unwrap();
         assert_eq!(m.report, Default::default());
         assert!((0..m.mesh.num_tets()).all(|t| m.mesh.signed_volume(t) > 0.0));
-        let vol: f64 = (0..m.mesh.num_tets()).map(|t| m.mesh.signed_volume(t)).sum();
+        let vol: f64 = (0..m.mesh.num_tets())
+            .map(|t| m.mesh.signed_volume(t))
+            .sum();
         assert!((vol - 8.0).abs() < 1e-5, "{vol}");
         let (b, _, n) = face_counts(&m.mesh.tets);
         assert_eq!((b, n), (6 * 8 * 8 * 2, 0));
@@ -79,7 +86,8 @@ fn shuffled_hex_grid_splits_conformingly() {
     let mut perm: Vec<usize> = (0..n * n * n).collect();
     // A fixed scramble (multiplicative step coprime to 64).
     perm.sort_by_key(|&i| (i * 37 + 11) % 64);
-    let id = |i: usize, j: usize, k: usize| perm.iter().position(|&p| p == i + n * (j + n * k)).unwrap();
+    let id =
+        |i: usize, j: usize, k: usize| perm.iter().position(|&p| p == i + n * (j + n * k)).unwrap();
     let mut pts = vec![String::new(); n * n * n];
     for k in 0..n {
         for j in 0..n {
@@ -92,8 +100,20 @@ fn shuffled_hex_grid_splits_conformingly() {
     for k in 0..n - 1 {
         for j in 0..n - 1 {
             for i in 0..n - 1 {
-                let c = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)];
-                conn.push(c.map(|(a, b, d)| id(i + a, j + b, k + d).to_string()).join(" "));
+                let c = [
+                    (0, 0, 0),
+                    (1, 0, 0),
+                    (1, 1, 0),
+                    (0, 1, 0),
+                    (0, 0, 1),
+                    (1, 0, 1),
+                    (1, 1, 1),
+                    (0, 1, 1),
+                ];
+                conn.push(
+                    c.map(|(a, b, d)| id(i + a, j + b, k + d).to_string())
+                        .join(" "),
+                );
             }
         }
     }
@@ -111,7 +131,9 @@ fn shuffled_hex_grid_splits_conformingly() {
     let m = read_mesh(p.to_str().unwrap(), &ReadOptions::default()).unwrap();
     assert_eq!(m.mesh.num_tets(), 27 * 6);
     assert!((0..m.mesh.num_tets()).all(|t| m.mesh.signed_volume(t) > 0.0));
-    let vol: f64 = (0..m.mesh.num_tets()).map(|t| m.mesh.signed_volume(t)).sum();
+    let vol: f64 = (0..m.mesh.num_tets())
+        .map(|t| m.mesh.signed_volume(t))
+        .sum();
     assert!((vol - 27.0).abs() < 1e-12);
     let (b, _, nm) = face_counts(&m.mesh.tets);
     assert_eq!((b, nm), (6 * 9 * 2, 0));

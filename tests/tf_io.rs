@@ -35,15 +35,31 @@ fn paraview_preset_merges_colour_and_opacity_nodes() {
     let tf = load_tf(&fx("paraview-preset.json"), (0.0, 1.0), 2.0).unwrap();
     let p = tf.points();
     // Nodes 10, 15, 20 in data units; colour at 15 is the midpoint; τ = opacity / 2.
-    assert_eq!(p.iter().map(|q| q.s).collect::<Vec<_>>(), vec![10.0, 15.0, 20.0]);
+    assert_eq!(
+        p.iter().map(|q| q.s).collect::<Vec<_>>(),
+        vec![10.0, 15.0, 20.0]
+    );
     assert_eq!(p[1].k, [0.5, 0.0, 0.5]);
-    assert_eq!(p.iter().map(|q| q.tau).collect::<Vec<_>>(), vec![0.0, 0.4, 0.1]);
+    assert_eq!(
+        p.iter().map(|q| q.tau).collect::<Vec<_>>(),
+        vec![0.0, 0.4, 0.1]
+    );
     // Picked by name, flagged normalised: rescaled to the range; default opacity ramp.
-    let n = load_tf(&format!("{}#Normalised", fx("paraview-preset.json")), (100.0, 300.0), 4.0).unwrap();
+    let n = load_tf(
+        &format!("{}#Normalised", fx("paraview-preset.json")),
+        (100.0, 300.0),
+        4.0,
+    )
+    .unwrap();
     let p = n.points();
     assert_eq!((p[0].s, p[1].s), (100.0, 300.0));
     assert_eq!((p[0].tau, p[1].tau), (0.0, 0.25));
-    assert!(load_tf(&format!("{}#Nope", fx("paraview-preset.json")), (0.0, 1.0), 1.0).is_err());
+    assert!(load_tf(
+        &format!("{}#Nope", fx("paraview-preset.json")),
+        (0.0, 1.0),
+        1.0
+    )
+    .is_err());
 }
 
 #[test]
@@ -58,7 +74,13 @@ fn builtins_rescale_to_the_range() {
     assert_eq!(peaks.eval(0.5).1, 8.0);
     assert_eq!(peaks.eval(0.4).1, 0.0);
     // A constant field still gets a valid (constant) TF.
-    assert_eq!(load_tf("builtin:rainbow", (2.0, 2.0), 1.0).unwrap().points().len(), 1);
+    assert_eq!(
+        load_tf("builtin:rainbow", (2.0, 2.0), 1.0)
+            .unwrap()
+            .points()
+            .len(),
+        1
+    );
     assert!(load_tf("builtin:nope", (0.0, 1.0), 1.0).is_err());
 }
 
@@ -71,7 +93,10 @@ fn default_tf_has_optical_depth_four_along_the_diagonal_at_full_opacity() {
 }
 
 fn bad(v: serde_json::Value) -> String {
-    format!("{:#}", parse_value(v, None, (0.0, 1.0), 1.0, "t.json").unwrap_err())
+    format!(
+        "{:#}",
+        parse_value(v, None, (0.0, 1.0), 1.0, "t.json").unwrap_err()
+    )
 }
 
 fn pt(s: f64, tau: f64) -> serde_json::Value {
@@ -88,20 +113,31 @@ fn validation_errors_are_clear() {
     assert!(bad(json!({"points": [pt(0.0, 1.0)], "tau_mode": "opacity_per_unit_distance", "unit_distance": 0.0})).contains("positive"));
     assert!(bad(json!({"points": [{"s": 0.0, "r": 1.0}]})).contains("missing field"));
     assert!(bad(json!({"RGBPoints": [0.0, 1.0, 1.0]})).contains("quadruples"));
-    assert!(bad(json!({"RGBPoints": [1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]})).contains("not greater"));
-    assert!(bad(json!({"RGBPoints": [0.0, 1.0, 1.0, 1.0], "Points": [0.0, -0.5, 0.5, 0.0]})).contains("negative"));
+    assert!(
+        bad(json!({"RGBPoints": [1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]})).contains("not greater")
+    );
+    assert!(
+        bad(json!({"RGBPoints": [0.0, 1.0, 1.0, 1.0], "Points": [0.0, -0.5, 0.5, 0.0]}))
+            .contains("negative")
+    );
     assert!(bad(json!({"colours": []})).contains("neither"));
     assert!(load_tf("/no/such/tf.json", (0.0, 1.0), 1.0).is_err());
     let dir = std::env::temp_dir().join(format!("ptkit-tf-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("broken.json");
     std::fs::write(&p, "{\n \"points\": [\n").unwrap();
-    let e = format!("{:#}", load_tf(p.to_str().unwrap(), (0.0, 1.0), 1.0).unwrap_err());
+    let e = format!(
+        "{:#}",
+        load_tf(p.to_str().unwrap(), (0.0, 1.0), 1.0).unwrap_err()
+    );
     assert!(e.contains("broken.json") && e.contains("line 3"), "{e}");
     // JSON has no NaN literal; an out-of-range number (infinite) is refused by name.
     let p = dir.join("inf.json");
     std::fs::write(&p, r#"{"points":[{"s":1e400,"r":0,"g":0,"b":0,"tau":0}]}"#).unwrap();
-    let e = format!("{:#}", load_tf(p.to_str().unwrap(), (0.0, 1.0), 1.0).unwrap_err());
+    let e = format!(
+        "{:#}",
+        load_tf(p.to_str().unwrap(), (0.0, 1.0), 1.0).unwrap_err()
+    );
     assert!(e.contains("inf.json") && e.contains("line 1"), "{e}");
     assert!(load_tf("builtin:rainbow", (0.0, 1.0), 0.0).is_err());
     assert!(load_tf("builtin:rainbow", (1.0, 0.0), 1.0).is_err());

@@ -61,12 +61,17 @@ impl TfArgs {
         mesh_bounds: ([f64; 3], [f64; 3]),
     ) -> anyhow::Result<crate::TransferFunction> {
         if self.tf_table_size < 2 {
-            anyhow::bail!("--tf-table-size {} is too small (need at least 2)", self.tf_table_size);
+            anyhow::bail!(
+                "--tf-table-size {} is too small (need at least 2)",
+                self.tf_table_size
+            );
         }
         let spec = self.tf.as_deref().unwrap_or("builtin:rainbow");
         let d = match self.unit_distance {
             Some(d) => d,
-            None if spec.starts_with("builtin:") => crate::tf_io::default_unit_distance(mesh_bounds),
+            None if spec.starts_with("builtin:") => {
+                crate::tf_io::default_unit_distance(mesh_bounds)
+            }
             None => 1.0,
         };
         crate::tf_io::load_tf(spec, scalar_range, d)
@@ -90,13 +95,21 @@ impl std::str::FromStr for Size {
             .split_once(['x', 'X'])
             .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 512x512"))?;
         let side = |v: &str| -> Result<u32, String> {
-            let n: u32 = v.trim().parse().map_err(|_| format!("`{s}`: `{v}` is not a positive integer"))?;
+            let n: u32 = v
+                .trim()
+                .parse()
+                .map_err(|_| format!("`{s}`: `{v}` is not a positive integer"))?;
             if n == 0 || n > MAX_SIDE {
-                return Err(format!("`{s}`: each side must be 1..={MAX_SIDE} pixels, got {n}"));
+                return Err(format!(
+                    "`{s}`: each side must be 1..={MAX_SIDE} pixels, got {n}"
+                ));
             }
             Ok(n)
         };
-        Ok(Size { width: side(w)?, height: side(h)? })
+        Ok(Size {
+            width: side(w)?,
+            height: side(h)?,
+        })
     }
 }
 
@@ -130,7 +143,12 @@ impl CameraArgs {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
             let mut c: crate::Camera = serde_json::from_str(&text).map_err(|e| {
-                anyhow::anyhow!("{}: line {}, column {}: {e}", path.display(), e.line(), e.column())
+                anyhow::anyhow!(
+                    "{}: line {}, column {}: {e}",
+                    path.display(),
+                    e.line(),
+                    e.column()
+                )
             })?;
             if let Some(s) = self.size {
                 c.width = s.width;
@@ -151,8 +169,19 @@ impl CameraArgs {
         if !lo.iter().chain(&hi).all(|c| c.is_finite()) {
             anyhow::bail!("cannot fit a camera to non-finite bounds {bounds:?}");
         }
-        let s = self.size.unwrap_or(Size { width: 512, height: 512 });
-        let c = crate::Camera::fit(bounds, self.azimuth, self.elevation, self.zoom, s.width, s.height, self.perspective);
+        let s = self.size.unwrap_or(Size {
+            width: 512,
+            height: 512,
+        });
+        let c = crate::Camera::fit(
+            bounds,
+            self.azimuth,
+            self.elevation,
+            self.zoom,
+            s.width,
+            s.height,
+            self.perspective,
+        );
         validate_camera(&c)?;
         Ok(c)
     }
@@ -162,7 +191,11 @@ impl CameraArgs {
 /// a non-empty image and a positive projection.
 pub fn validate_camera(c: &crate::Camera) -> anyhow::Result<()> {
     if c.width == 0 || c.height == 0 || c.width > MAX_SIDE || c.height > MAX_SIDE {
-        anyhow::bail!("camera image {}x{} is impossible (each side 1..={MAX_SIDE})", c.width, c.height);
+        anyhow::bail!(
+            "camera image {}x{} is impossible (each side 1..={MAX_SIDE})",
+            c.width,
+            c.height
+        );
     }
     let v = [c.eye, c.forward, c.up, c.right];
     if !v.iter().flatten().all(|x| x.is_finite()) {
@@ -175,17 +208,26 @@ pub fn validate_camera(c: &crate::Camera) -> anyhow::Result<()> {
             anyhow::bail!("camera `{n}` is not of unit length");
         }
     }
-    if dot(c.forward, c.up).abs() > tol || dot(c.forward, c.right).abs() > tol || dot(c.up, c.right).abs() > tol {
+    if dot(c.forward, c.up).abs() > tol
+        || dot(c.forward, c.right).abs() > tol
+        || dot(c.up, c.right).abs() > tol
+    {
         anyhow::bail!("camera frame is not orthogonal");
     }
     let f = c.forward;
     let u = c.up;
-    let x = [f[1] * u[2] - f[2] * u[1], f[2] * u[0] - f[0] * u[2], f[0] * u[1] - f[1] * u[0]];
+    let x = [
+        f[1] * u[2] - f[2] * u[1],
+        f[2] * u[0] - f[0] * u[2],
+        f[0] * u[1] - f[1] * u[0],
+    ];
     if dot(x, c.right) < 1.0 - tol {
         anyhow::bail!("camera `right` must equal forward × up");
     }
     match c.projection {
-        crate::Projection::Orthographic { half_height } if !(half_height.is_finite() && half_height > 0.0) => {
+        crate::Projection::Orthographic { half_height }
+            if !(half_height.is_finite() && half_height > 0.0) =>
+        {
             anyhow::bail!("orthographic half_height must be positive, got {half_height}")
         }
         crate::Projection::Perspective { fov_y_deg } if !(fov_y_deg > 0.0 && fov_y_deg < 180.0) => {

@@ -1,8 +1,8 @@
 //! `ptkit info MESH`: what a mesh is made of and what it will cost on the GPU.
 
 use super::common::MeshArgs;
-use crate::io::LoadedMesh;
 use crate::io::face_counts;
+use crate::io::LoadedMesh;
 use rayon::prelude::*;
 use std::process::ExitCode;
 
@@ -47,12 +47,20 @@ pub struct MeshInfo {
 
 pub fn describe(m: &LoadedMesh) -> MeshInfo {
     let mesh = &m.mesh;
-    let vols: Vec<f64> = (0..mesh.num_tets()).into_par_iter().map(|t| mesh.signed_volume(t)).collect();
-    let (vmin, vmax) = vols.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let vols: Vec<f64> = (0..mesh.num_tets())
+        .into_par_iter()
+        .map(|t| mesh.signed_volume(t))
+        .collect();
+    let (vmin, vmax) = vols
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     let (lo, hi) = mesh.bounds();
     let (s0, s1) = mesh.scalar_range();
     let (b, i, n) = face_counts(&mesh.tets);
-    let bytes = BYTES_PER_VERTEX * mesh.num_vertices() as u64 + BYTES_PER_TET * mesh.num_tets() as u64;
+    let bytes =
+        BYTES_PER_VERTEX * mesh.num_vertices() as u64 + BYTES_PER_TET * mesh.num_tets() as u64;
     MeshInfo {
         source: m.source.clone(),
         vertices: mesh.num_vertices(),
@@ -87,14 +95,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!("mesh              {}", i.source);
     println!("vertices          {}", i.vertices);
     println!("tets              {}", i.tets);
-    println!("source cells      {} ({} skipped: not volume cells or blanked)", i.source_cells, i.skipped_cells);
-    println!("bounds            [{}, {}, {}] – [{}, {}, {}]", i.bounds_min[0], i.bounds_min[1], i.bounds_min[2], i.bounds_max[0], i.bounds_max[1], i.bounds_max[2]);
-    println!("scalar            `{}` in [{}, {}]", i.scalar_name, i.scalar_range[0], i.scalar_range[1]);
-    println!("tet volume        min {:.6e}  max {:.6e}  total {:.6e}", i.volume_min, i.volume_max, i.volume_total);
+    println!(
+        "source cells      {} ({} skipped: not volume cells or blanked)",
+        i.source_cells, i.skipped_cells
+    );
+    println!(
+        "bounds            [{}, {}, {}] – [{}, {}, {}]",
+        i.bounds_min[0],
+        i.bounds_min[1],
+        i.bounds_min[2],
+        i.bounds_max[0],
+        i.bounds_max[1],
+        i.bounds_max[2]
+    );
+    println!(
+        "scalar            `{}` in [{}, {}]",
+        i.scalar_name, i.scalar_range[0], i.scalar_range[1]
+    );
+    println!(
+        "tet volume        min {:.6e}  max {:.6e}  total {:.6e}",
+        i.volume_min, i.volume_max, i.volume_total
+    );
     println!("inverted tets     {} (re-oriented)", i.reoriented_tets);
     println!("zero-volume tets  {}", i.zero_volume_tets);
-    println!("faces             {} boundary, {} interior, {} non-manifold (shared by > 2 tets)", i.boundary_faces, i.interior_faces, i.non_manifold_faces);
-    println!("GPU memory        {} bytes ({:.2} bytes per tet: 16 per vertex + 16 per tet)", i.gpu_bytes, i.gpu_bytes_per_tet);
+    println!(
+        "faces             {} boundary, {} interior, {} non-manifold (shared by > 2 tets)",
+        i.boundary_faces, i.interior_faces, i.non_manifold_faces
+    );
+    println!(
+        "GPU memory        {} bytes ({:.2} bytes per tet: 16 per vertex + 16 per tet)",
+        i.gpu_bytes, i.gpu_bytes_per_tet
+    );
     for n in &i.notes {
         println!("note              {n}");
     }

@@ -59,8 +59,20 @@ const HEX_FACES: [&[usize]; 6] = [
     &[2, 3, 7, 6],
     &[3, 0, 4, 7],
 ];
-const WEDGE_FACES: [&[usize]; 5] = [&[0, 1, 2], &[3, 5, 4], &[0, 3, 4, 1], &[1, 4, 5, 2], &[2, 5, 3, 0]];
-const PYRAMID_FACES: [&[usize]; 5] = [&[0, 3, 2, 1], &[0, 1, 4], &[1, 2, 4], &[2, 3, 4], &[3, 0, 4]];
+const WEDGE_FACES: [&[usize]; 5] = [
+    &[0, 1, 2],
+    &[3, 5, 4],
+    &[0, 3, 4, 1],
+    &[1, 4, 5, 2],
+    &[2, 5, 3, 0],
+];
+const PYRAMID_FACES: [&[usize]; 5] = [
+    &[0, 3, 2, 1],
+    &[0, 1, 4],
+    &[1, 2, 4],
+    &[2, 3, 4],
+    &[3, 0, 4],
+];
 
 /// Appends the tets of one cell (global vertex ids `v`, corners only).
 pub fn split_cell(kind: CellType, v: &[u32], positions: &[[f32; 3]], out: &mut Vec<[u32; 4]>) {
@@ -90,7 +102,12 @@ pub fn split_cell(kind: CellType, v: &[u32], positions: &[[f32; 3]], out: &mut V
         } else {
             // Rotate so the smallest index comes first; cut along its diagonal.
             let r = (0..4).min_by_key(|&i| v[f[i]]).unwrap_or(0);
-            let q = [v[f[r]], v[f[(r + 1) % 4]], v[f[(r + 2) % 4]], v[f[(r + 3) % 4]]];
+            let q = [
+                v[f[r]],
+                v[f[(r + 1) % 4]],
+                v[f[(r + 2) % 4]],
+                v[f[(r + 3) % 4]],
+            ];
             out.push(oriented(positions, [apex, q[0], q[1], q[2]]));
             out.push(oriented(positions, [apex, q[0], q[2], q[3]]));
         }
@@ -133,7 +150,11 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
     let ncells = u.types.len();
     let npts = u.points.len();
     if u.offsets.len() != ncells + 1 {
-        anyhow::bail!("{what}: {} cell types but {} cells in the connectivity", ncells, u.offsets.len().saturating_sub(1));
+        anyhow::bail!(
+            "{what}: {} cell types but {} cells in the connectivity",
+            ncells,
+            u.offsets.len().saturating_sub(1)
+        );
     }
     for (i, p) in u.points.iter().enumerate() {
         if !p.iter().all(|c| c.is_finite()) {
@@ -142,12 +163,24 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
     }
     for a in u.point_data.iter() {
         if a.values.len() != npts * a.ncomp {
-            anyhow::bail!("{what}: point array `{}` has {} values, expected {}×{}", a.name, a.values.len(), npts, a.ncomp);
+            anyhow::bail!(
+                "{what}: point array `{}` has {} values, expected {}×{}",
+                a.name,
+                a.values.len(),
+                npts,
+                a.ncomp
+            );
         }
     }
     for a in u.cell_data.iter() {
         if a.values.len() != ncells * a.ncomp {
-            anyhow::bail!("{what}: cell array `{}` has {} values, expected {}×{}", a.name, a.values.len(), ncells, a.ncomp);
+            anyhow::bail!(
+                "{what}: cell array `{}` has {} values, expected {}×{}",
+                a.name,
+                a.values.len(),
+                ncells,
+                a.ncomp
+            );
         }
     }
     // Which array: by name (point data first), else the first point array, else the
@@ -170,7 +203,14 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
                     .map(|a| format!("`{}` (point)", a.name))
                     .chain(u.cell_data.iter().map(|a| format!("`{}` (cell)", a.name)))
                     .collect();
-                anyhow::bail!("{what}: no array named `{n}`; arrays: {}", if names.is_empty() { "none".into() } else { names.join(", ") });
+                anyhow::bail!(
+                    "{what}: no array named `{n}`; arrays: {}",
+                    if names.is_empty() {
+                        "none".into()
+                    } else {
+                        names.join(", ")
+                    }
+                );
             }
         }
         None => match (u.point_data.first(), u.cell_data.first()) {
@@ -193,17 +233,25 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
     for c in 0..ncells {
         let (lo, hi) = (u.offsets[c], u.offsets[c + 1]);
         if lo > hi || hi > u.connectivity.len() {
-            anyhow::bail!("{what}: cell {c}: offsets {lo}..{hi} outside the connectivity (length {})", u.connectivity.len());
+            anyhow::bail!(
+                "{what}: cell {c}: offsets {lo}..{hi} outside the connectivity (length {})",
+                u.connectivity.len()
+            );
         }
-        let (kind, corners) = CellType::from_vtk(u.types[c])
-            .ok_or_else(|| anyhow::anyhow!("{what}: cell {c}: unknown VTK cell type {}", u.types[c]))?;
+        let (kind, corners) = CellType::from_vtk(u.types[c]).ok_or_else(|| {
+            anyhow::anyhow!("{what}: cell {c}: unknown VTK cell type {}", u.types[c])
+        })?;
         if kind == CellType::Skipped {
             skipped += 1;
             reduced = true;
             continue;
         }
         if hi - lo < corners {
-            anyhow::bail!("{what}: cell {c}: type {} needs at least {corners} nodes, has {}", u.types[c], hi - lo);
+            anyhow::bail!(
+                "{what}: cell {c}: type {} needs at least {corners} nodes, has {}",
+                u.types[c],
+                hi - lo
+            );
         }
         if hi - lo > corners {
             reduced = true;
@@ -234,7 +282,10 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
             split_cell(kind, &corner_ids[..corners], &u.points, &mut tmp);
             for t in tmp {
                 tets.push(t.map(|g| {
-                    let k = corner_ids[..corners].iter().position(|&x| x == g).unwrap_or(0);
+                    let k = corner_ids[..corners]
+                        .iter()
+                        .position(|&x| x == g)
+                        .unwrap_or(0);
                     local[k]
                 }));
             }
@@ -279,7 +330,13 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
                     }
                 }
                 scalars = (0..npts)
-                    .map(|i| if w[i] > 0.0 { (sum[i] / w[i]) as f32 } else { 0.0 })
+                    .map(|i| {
+                        if w[i] > 0.0 {
+                            (sum[i] / w[i]) as f32
+                        } else {
+                            0.0
+                        }
+                    })
                     .collect();
             }
             Pick::Zero => {

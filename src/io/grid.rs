@@ -17,11 +17,30 @@ const CORNER: [[usize; 3]; 8] = [
 ];
 
 /// Even-parity 5-tet split (README): its face diagonals match the odd split's.
-const FIVE_EVEN: [[usize; 4]; 5] = [[0, 1, 3, 4], [1, 2, 3, 6], [1, 4, 5, 6], [3, 4, 6, 7], [1, 3, 4, 6]];
-const FIVE_ODD: [[usize; 4]; 5] = [[0, 1, 2, 5], [0, 2, 3, 7], [0, 4, 5, 7], [2, 5, 6, 7], [0, 2, 7, 5]];
+const FIVE_EVEN: [[usize; 4]; 5] = [
+    [0, 1, 3, 4],
+    [1, 2, 3, 6],
+    [1, 4, 5, 6],
+    [3, 4, 6, 7],
+    [1, 3, 4, 6],
+];
+const FIVE_ODD: [[usize; 4]; 5] = [
+    [0, 1, 2, 5],
+    [0, 2, 3, 7],
+    [0, 4, 5, 7],
+    [2, 5, 6, 7],
+    [0, 2, 7, 5],
+];
 /// Six tets around the 0–6 diagonal; every cell uses the same diagonals, so faces
 /// conform without parity.
-const SIX: [[usize; 4]; 6] = [[0, 1, 2, 6], [0, 2, 3, 6], [0, 3, 7, 6], [0, 7, 4, 6], [0, 4, 5, 6], [0, 5, 1, 6]];
+const SIX: [[usize; 4]; 6] = [
+    [0, 1, 2, 6],
+    [0, 2, 3, 6],
+    [0, 3, 7, 6],
+    [0, 7, 4, 6],
+    [0, 4, 5, 6],
+    [0, 5, 1, 6],
+];
 
 /// Tets of an `nx×ny×nz` point grid (i fastest). `keep(cell_corner_ids)` may drop a
 /// cell (blanked points). Each tet is written with positive volume when the grid is

@@ -110,8 +110,8 @@ pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
         return Ok(m);
     }
     let path = Path::new(spec);
-    let data = std::fs::read(path)
-        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+    let data =
+        std::fs::read(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -236,4 +236,3 @@ pub fn face_counts(tets: &[[u32; 4]]) -> (usize, usize, usize) {
     }
     (b, i, n)
 }
-

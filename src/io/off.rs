@@ -21,7 +21,10 @@ pub fn read(path: &Path, data: &[u8]) -> anyhow::Result<LoadedMesh> {
         let p = [c.f32("x")?, c.f32("y")?, c.f32("z")?];
         let s = c.f32("scalar")?;
         if !p.iter().all(|x| x.is_finite()) || !s.is_finite() {
-            anyhow::bail!("{}:{line}: vertex {v}: non-finite value ({p:?}, {s})", path.display());
+            anyhow::bail!(
+                "{}:{line}: vertex {v}: non-finite value ({p:?}, {s})",
+                path.display()
+            );
         }
         positions.push(p);
         scalars.push(s);
@@ -46,7 +49,13 @@ pub fn read(path: &Path, data: &[u8]) -> anyhow::Result<LoadedMesh> {
     if !c.at_end() {
         return Err(c.err(format!("unexpected data after {nv} vertices and {nt} tets")));
     }
-    super::finish(&path.display().to_string(), positions, scalars, tets, "scalar".into())
+    super::finish(
+        &path.display().to_string(),
+        positions,
+        scalars,
+        tets,
+        "scalar".into(),
+    )
 }
 
 /// Floats are printed in Rust's shortest round-trip form, so reading gives back

@@ -50,12 +50,15 @@ fn read_dims(path: &Path, b: &[u8]) -> anyhow::Result<([usize; 3], usize)> {
         .checked_mul(d[1] as usize)
         .and_then(|n| n.checked_mul(d[2] as usize))
         .filter(|&n| n <= u32::MAX as usize)
-        .ok_or_else(|| anyhow::anyhow!("{}: byte 0: dimensions {:?} overflow", path.display(), d))?;
+        .ok_or_else(|| {
+            anyhow::anyhow!("{}: byte 0: dimensions {:?} overflow", path.display(), d)
+        })?;
     Ok((d.map(|x| x as usize), n))
 }
 
 pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
-    let xyz = std::fs::read(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+    let xyz =
+        std::fs::read(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
     let (dims, n) = read_dims(path, &xyz)?;
     let plain = 12 + 12 * n as u128;
     let blanked = 12 + 16 * n as u128;
@@ -78,9 +81,17 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
     let mut positions = Vec::with_capacity(n);
     for p in 0..n {
         let at = |c: usize| 12 + 4 * (c * n + p);
-        let v = [be_f32(&xyz, at(0)), be_f32(&xyz, at(1)), be_f32(&xyz, at(2))];
+        let v = [
+            be_f32(&xyz, at(0)),
+            be_f32(&xyz, at(1)),
+            be_f32(&xyz, at(2)),
+        ];
         if !v.iter().all(|c| c.is_finite()) {
-            anyhow::bail!("{}: byte {}: point {p}: non-finite coordinate {v:?}", path.display(), at(0));
+            anyhow::bail!(
+                "{}: byte {}: point {p}: non-finite coordinate {v:?}",
+                path.display(),
+                at(0)
+            );
         }
         positions.push(v);
     }
@@ -109,10 +120,17 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
     }
 
     let qp = q_path(path).ok_or_else(|| {
-        anyhow::anyhow!("{}: cannot derive the Q file name (no `xyz` in the file name)", path.display())
+        anyhow::anyhow!(
+            "{}: cannot derive the Q file name (no `xyz` in the file name)",
+            path.display()
+        )
     })?;
     let q = std::fs::read(&qp).map_err(|e| {
-        anyhow::anyhow!("{}: cannot read the Q file {}: {e}", path.display(), qp.display())
+        anyhow::anyhow!(
+            "{}: cannot read the Q file {}: {e}",
+            path.display(),
+            qp.display()
+        )
     })?;
     let (qdims, qn) = read_dims(&qp, &q)?;
     if qdims != dims {
@@ -180,7 +198,9 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
         iblank.is_empty() || c.iter().all(|&v| iblank[v as usize] != 0)
     });
     if has_iblank {
-        notes.push(format!("{dropped} cells dropped for having a blanked (0) corner"));
+        notes.push(format!(
+            "{dropped} cells dropped for having a blanked (0) corner"
+        ));
     }
     let cells = (dims[0] - 1) * (dims[1] - 1) * (dims[2] - 1);
     let mut m = super::finish(&path.display().to_string(), positions, scalars, tets, name)?;

@@ -11,7 +11,12 @@ pub struct Cursor<'a> {
 
 impl<'a> Cursor<'a> {
     pub fn new(file: &'a Path, data: &'a [u8]) -> Self {
-        Cursor { data, pos: 0, line: 1, file }
+        Cursor {
+            data,
+            pos: 0,
+            line: 1,
+            file,
+        }
     }
 
     /// An error at the current line.
@@ -50,7 +55,8 @@ impl<'a> Cursor<'a> {
 
     pub fn str_token(&mut self, what: &str) -> anyhow::Result<&'a str> {
         let t = self.expect_token(what)?;
-        std::str::from_utf8(t).map_err(|_| self.err(format!("expected {what}, found non-UTF-8 bytes")))
+        std::str::from_utf8(t)
+            .map_err(|_| self.err(format!("expected {what}, found non-UTF-8 bytes")))
     }
 
     pub fn f64(&mut self, what: &str) -> anyhow::Result<f64> {
@@ -78,7 +84,9 @@ impl<'a> Cursor<'a> {
             return Err(self.err(format!("{what} is negative ({v})")));
         }
         if v as u64 > max as u64 {
-            return Err(self.err(format!("{what} = {v} is too large (at most {max} fit in the file)")));
+            return Err(self.err(format!(
+                "{what} = {v} is too large (at most {max} fit in the file)"
+            )));
         }
         Ok(v as usize)
     }
@@ -90,7 +98,11 @@ impl<'a> Cursor<'a> {
             self.pos += 1;
             if c == b'\n' {
                 self.line += 1;
-                let end = if self.pos >= 2 && self.data[self.pos - 2] == b'\r' { self.pos - 2 } else { self.pos - 1 };
+                let end = if self.pos >= 2 && self.data[self.pos - 2] == b'\r' {
+                    self.pos - 2
+                } else {
+                    self.pos - 1
+                };
                 return &self.data[start..end];
             }
         }

@@ -48,9 +48,12 @@ impl<'a> Reader<'a> {
     /// `n` values of type `ty` as f64 (after the section's header line).
     fn values(&mut self, n: usize, ty: &str, what: &str) -> anyhow::Result<Vec<f64>> {
         let ty = &ty.to_ascii_lowercase();
-        let size = type_size(ty).ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
+        let size = type_size(ty)
+            .ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
         if self.binary {
-            let bytes = n.checked_mul(size).ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
+            let bytes = n
+                .checked_mul(size)
+                .ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
             let start = self.c.pos;
             if self.c.data.len() - start < bytes {
                 anyhow::bail!(
@@ -68,7 +71,9 @@ impl<'a> Reader<'a> {
             Ok(out)
         } else {
             if n > self.c.data.len() {
-                return Err(self.c.err(format!("{what}: count {n} is larger than the file")));
+                return Err(self
+                    .c
+                    .err(format!("{what}: count {n} is larger than the file")));
             }
             let mut out = Vec::with_capacity(n);
             for _ in 0..n {
@@ -81,8 +86,11 @@ impl<'a> Reader<'a> {
     fn ints(&mut self, n: usize, ty: &str, what: &str) -> anyhow::Result<Vec<i64>> {
         let ty = &ty.to_ascii_lowercase();
         if self.binary {
-            let size = type_size(ty).ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
-            let bytes = n.checked_mul(size).ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
+            let size = type_size(ty)
+                .ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
+            let bytes = n
+                .checked_mul(size)
+                .ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
             let start = self.c.pos;
             if self.c.data.len() - start < bytes {
                 anyhow::bail!(
@@ -96,7 +104,9 @@ impl<'a> Reader<'a> {
             Ok(b.chunks_exact(size).map(|ch| be_int(ty, ch)).collect())
         } else {
             if n > self.c.data.len() {
-                return Err(self.c.err(format!("{what}: count {n} is larger than the file")));
+                return Err(self
+                    .c
+                    .err(format!("{what}: count {n} is larger than the file")));
             }
             let mut out = Vec::with_capacity(n);
             for _ in 0..n {
@@ -127,7 +137,9 @@ fn be_value(ty: &str, b: &[u8]) -> f64 {
     match ty {
         "float" => f32::from_be_bytes([b[0], b[1], b[2], b[3]]) as f64,
         "double" => f64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
-        "unsigned_long" | "vtktypeuint64" => u64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f64,
+        "unsigned_long" | "vtktypeuint64" => {
+            u64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f64
+        }
         _ => be_int(ty, b) as f64,
     }
 }
@@ -169,35 +181,62 @@ fn encode_name(s: &str) -> String {
 
 fn parse_count(r: &Reader, line: usize, tok: Option<&&str>, what: &str) -> anyhow::Result<usize> {
     let t = tok.ok_or_else(|| r.err_at(line, format!("missing {what}")))?;
-    let v: i64 = t.parse().map_err(|_| r.err_at(line, format!("expected {what} (an integer), found `{t}`")))?;
+    let v: i64 = t
+        .parse()
+        .map_err(|_| r.err_at(line, format!("expected {what} (an integer), found `{t}`")))?;
     if v < 0 {
         return Err(r.err_at(line, format!("{what} is negative ({v})")));
     }
     if v as u64 > r.c.data.len() as u64 {
-        return Err(r.err_at(line, format!("{what} = {v} is larger than the file ({} bytes)", r.c.data.len())));
+        return Err(r.err_at(
+            line,
+            format!(
+                "{what} = {v} is larger than the file ({} bytes)",
+                r.c.data.len()
+            ),
+        ));
     }
     Ok(v as usize)
 }
 
 pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
-    let mut r = Reader { c: Cursor::new(path, data), binary: false };
-    let header = std::str::from_utf8(r.c.rest_of_line()).unwrap_or("").to_string();
+    let mut r = Reader {
+        c: Cursor::new(path, data),
+        binary: false,
+    };
+    let header = std::str::from_utf8(r.c.rest_of_line())
+        .unwrap_or("")
+        .to_string();
     let version: f64 = header
         .trim()
         .strip_prefix("# vtk DataFile Version")
         .and_then(|v| v.trim().parse().ok())
-        .ok_or_else(|| anyhow::anyhow!("{}:1: expected `# vtk DataFile Version x.y`, found `{}`", path.display(), header.trim()))?;
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}:1: expected `# vtk DataFile Version x.y`, found `{}`",
+                path.display(),
+                header.trim()
+            )
+        })?;
     r.c.rest_of_line(); // title
     match r.line() {
         Some((_, t)) if t[0].eq_ignore_ascii_case("ASCII") => {}
         Some((_, t)) if t[0].eq_ignore_ascii_case("BINARY") => r.binary = true,
-        Some((l, t)) => return Err(r.err_at(l, format!("expected ASCII or BINARY, found `{}`", t[0]))),
+        Some((l, t)) => {
+            return Err(r.err_at(l, format!("expected ASCII or BINARY, found `{}`", t[0])))
+        }
         None => return Err(r.c.err("unexpected end of file, expected ASCII or BINARY")),
     }
     match r.line() {
         Some((_, t)) if t.len() >= 2 && t[0] == "DATASET" && t[1] == "UNSTRUCTURED_GRID" => {}
         Some((l, t)) => {
-            return Err(r.err_at(l, format!("expected `DATASET UNSTRUCTURED_GRID`, found `{}`", t.join(" "))))
+            return Err(r.err_at(
+                l,
+                format!(
+                    "expected `DATASET UNSTRUCTURED_GRID`, found `{}`",
+                    t.join(" ")
+                ),
+            ))
         }
         None => return Err(r.c.err("unexpected end of file, expected DATASET")),
     }
@@ -215,8 +254,17 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             "POINTS" => {
                 let n = parse_count(&r, line, t.get(1), "the point count")?;
                 let ty = t.get(2).copied().unwrap_or("float");
-                let v = r.values(n.checked_mul(3).ok_or_else(|| r.err_at(line, "point count overflows"))?, ty, "POINTS")?;
-                points = Some(v.chunks_exact(3).map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect());
+                let v = r.values(
+                    n.checked_mul(3)
+                        .ok_or_else(|| r.err_at(line, "point count overflows"))?,
+                    ty,
+                    "POINTS",
+                )?;
+                points = Some(
+                    v.chunks_exact(3)
+                        .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+                        .collect(),
+                );
             }
             "METADATA" => {
                 // Skip to the blank line that ends the block.
@@ -266,16 +314,28 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
                     conn = Vec::with_capacity(b.saturating_sub(a));
                     let mut i = 0usize;
                     for cell in 0..a {
-                        let k = *list.get(i).ok_or_else(|| r.err_at(line, format!("cell {cell}: list ends early (size {b})")))?;
+                        let k = *list.get(i).ok_or_else(|| {
+                            r.err_at(line, format!("cell {cell}: list ends early (size {b})"))
+                        })?;
                         if k < 0 || (i + 1 + k as usize) > list.len() {
-                            return Err(r.err_at(line, format!("cell {cell}: node count {k} runs past the list (size {b})")));
+                            return Err(r.err_at(
+                                line,
+                                format!(
+                                    "cell {cell}: node count {k} runs past the list (size {b})"
+                                ),
+                            ));
                         }
                         conn.extend_from_slice(&list[i + 1..i + 1 + k as usize]);
                         i += 1 + k as usize;
                         o.push(conn.len());
                     }
                     if i != list.len() {
-                        return Err(r.err_at(line, format!("CELLS size {b} does not match the {i} numbers its {a} cells use")));
+                        return Err(r.err_at(
+                            line,
+                            format!(
+                                "CELLS size {b} does not match the {i} numbers its {a} cells use"
+                            ),
+                        ));
                     }
                     offsets = Some(o);
                 }
@@ -297,16 +357,26 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
                 section = if t[0] == "POINT_DATA" { 1 } else { 2 };
                 section_n = parse_count(&r, line, t.get(1), "the data count")?;
             }
-            "SCALARS" | "VECTORS" | "NORMALS" | "TENSORS" | "TEXTURE_COORDINATES" | "COLOR_SCALARS" => {
+            "SCALARS"
+            | "VECTORS"
+            | "NORMALS"
+            | "TENSORS"
+            | "TEXTURE_COORDINATES"
+            | "COLOR_SCALARS" => {
                 if section == 0 {
                     return Err(r.err_at(line, format!("{} before POINT_DATA or CELL_DATA", t[0])));
                 }
-                let name = decode_name(t.get(1).ok_or_else(|| r.err_at(line, "missing array name"))?);
+                let name = decode_name(
+                    t.get(1)
+                        .ok_or_else(|| r.err_at(line, "missing array name"))?,
+                );
                 let (ncomp, ty) = match t[0] {
                     "SCALARS" => {
                         let ty = t.get(2).copied().unwrap_or("float");
                         let nc = match t.get(3) {
-                            Some(x) => parse_count(&r, line, Some(x), "the component count")?.max(1),
+                            Some(x) => {
+                                parse_count(&r, line, Some(x), "the component count")?.max(1)
+                            }
                             None => 1,
                         };
                         // Optional LOOKUP_TABLE line.
@@ -328,10 +398,20 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
                         if r.binary { "unsigned_char" } else { "float" },
                     ),
                 };
-                let n = section_n.checked_mul(ncomp).ok_or_else(|| r.err_at(line, "array size overflows"))?;
+                let n = section_n
+                    .checked_mul(ncomp)
+                    .ok_or_else(|| r.err_at(line, "array size overflows"))?;
                 let values = r.values(n, ty, &format!("array `{name}`"))?;
-                let a = DataArray { name, ncomp, values };
-                if section == 1 { point_data.push(a) } else { cell_data.push(a) }
+                let a = DataArray {
+                    name,
+                    ncomp,
+                    values,
+                };
+                if section == 1 {
+                    point_data.push(a)
+                } else {
+                    cell_data.push(a)
+                }
             }
             "LOOKUP_TABLE" => {
                 let n = parse_count(&r, line, t.get(2), "the table size")?;
@@ -341,7 +421,9 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             "FIELD" => {
                 let n = parse_count(&r, line, t.get(2), "the field array count")?;
                 for _ in 0..n {
-                    let (l, ft) = r.line().ok_or_else(|| r.c.err("unexpected end of file in FIELD"))?;
+                    let (l, ft) = r
+                        .line()
+                        .ok_or_else(|| r.c.err("unexpected end of file in FIELD"))?;
                     if ft[0] == "NULL_ARRAY" {
                         continue;
                     }
@@ -349,7 +431,9 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
                     let nc = parse_count(&r, l, ft.get(1), "the component count")?;
                     let nt = parse_count(&r, l, ft.get(2), "the tuple count")?;
                     let ty = ft.get(3).copied().unwrap_or("float");
-                    let total = nc.checked_mul(nt).ok_or_else(|| r.err_at(l, "array size overflows"))?;
+                    let total = nc
+                        .checked_mul(nt)
+                        .ok_or_else(|| r.err_at(l, "array size overflows"))?;
                     let values = r.values(total, ty, &format!("field array `{name}`"))?;
                     // VTK 5+ may follow an array with a METADATA block.
                     let save = (r.c.pos, r.c.line);
@@ -365,7 +449,11 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
                         },
                         _ => (r.c.pos, r.c.line) = save,
                     }
-                    let a = DataArray { name, ncomp: nc.max(1), values };
+                    let a = DataArray {
+                        name,
+                        ncomp: nc.max(1),
+                        values,
+                    };
                     match section {
                         1 if nt == section_n => point_data.push(a),
                         2 if nt == section_n => cell_data.push(a),
@@ -378,11 +466,24 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     }
     let points = points.ok_or_else(|| anyhow::anyhow!("{}: no POINTS section", path.display()))?;
     let offsets = offsets.ok_or_else(|| anyhow::anyhow!("{}: no CELLS section", path.display()))?;
-    let types = types.ok_or_else(|| anyhow::anyhow!("{}: no CELL_TYPES section", path.display()))?;
+    let types =
+        types.ok_or_else(|| anyhow::anyhow!("{}: no CELL_TYPES section", path.display()))?;
     if types.len() + 1 != offsets.len() {
-        anyhow::bail!("{}: CELLS has {} cells but CELL_TYPES {}", path.display(), offsets.len() - 1, types.len());
+        anyhow::bail!(
+            "{}: CELLS has {} cells but CELL_TYPES {}",
+            path.display(),
+            offsets.len() - 1,
+            types.len()
+        );
     }
-    let u = Unstructured { points, offsets, connectivity: conn, types, point_data, cell_data };
+    let u = Unstructured {
+        points,
+        offsets,
+        connectivity: conn,
+        types,
+        point_data,
+        cell_data,
+    };
     assemble(&path.display().to_string(), u, opts)
 }
 
@@ -391,7 +492,9 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
 pub fn write(mesh: &TetMesh, scalar_name: &str) -> Vec<u8> {
     let (nv, nt) = (mesh.num_vertices(), mesh.num_tets());
     let mut b = Vec::with_capacity(nv * 16 + nt * 21 + 256);
-    b.extend_from_slice(b"# vtk DataFile Version 4.2\nptkit tet mesh\nBINARY\nDATASET UNSTRUCTURED_GRID\n");
+    b.extend_from_slice(
+        b"# vtk DataFile Version 4.2\nptkit tet mesh\nBINARY\nDATASET UNSTRUCTURED_GRID\n",
+    );
     b.extend_from_slice(format!("POINTS {nv} float\n").as_bytes());
     for p in &mesh.positions {
         for c in p {
@@ -409,7 +512,13 @@ pub fn write(mesh: &TetMesh, scalar_name: &str) -> Vec<u8> {
     for _ in 0..nt {
         b.extend_from_slice(&10i32.to_be_bytes());
     }
-    b.extend_from_slice(format!("\nPOINT_DATA {nv}\nSCALARS {} float 1\nLOOKUP_TABLE default\n", encode_name(scalar_name)).as_bytes());
+    b.extend_from_slice(
+        format!(
+            "\nPOINT_DATA {nv}\nSCALARS {} float 1\nLOOKUP_TABLE default\n",
+            encode_name(scalar_name)
+        )
+        .as_bytes(),
+    );
     for s in &mesh.scalars {
         b.extend_from_slice(&s.to_be_bytes());
     }

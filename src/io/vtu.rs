@@ -20,12 +20,18 @@ struct Tag<'a> {
 
 impl Tag<'_> {
     fn attr(&self, k: &str) -> Option<&str> {
-        self.attrs.iter().find(|(n, _)| *n == k).map(|(_, v)| v.as_str())
+        self.attrs
+            .iter()
+            .find(|(n, _)| *n == k)
+            .map(|(_, v)| v.as_str())
     }
 }
 
 fn line_of(data: &[u8], at: usize) -> usize {
-    1 + data[..at.min(data.len())].iter().filter(|&&b| b == b'\n').count()
+    1 + data[..at.min(data.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
 }
 
 fn unescape(s: &str) -> String {
@@ -39,12 +45,18 @@ fn unescape(s: &str) -> String {
 /// Parses the tag starting at `at` (a `<`).
 fn parse_tag<'a>(path: &Path, xml: &'a [u8], at: usize) -> anyhow::Result<Tag<'a>> {
     let err = |msg: &str| anyhow::anyhow!("{}:{}: {msg}", path.display(), line_of(xml, at));
-    let close = xml[at..].iter().position(|&b| b == b'>').ok_or_else(|| err("unterminated tag"))? + at;
+    let close = xml[at..]
+        .iter()
+        .position(|&b| b == b'>')
+        .ok_or_else(|| err("unterminated tag"))?
+        + at;
     let inner = std::str::from_utf8(&xml[at + 1..close]).map_err(|_| err("tag is not UTF-8"))?;
     let closing = inner.starts_with('/');
     let self_closing = inner.ends_with('/');
     let body = inner.trim_start_matches('/').trim_end_matches('/');
-    let name_end = body.find(|c: char| c.is_ascii_whitespace()).unwrap_or(body.len());
+    let name_end = body
+        .find(|c: char| c.is_ascii_whitespace())
+        .unwrap_or(body.len());
     let name = &body[..name_end];
     let mut attrs = Vec::new();
     let mut rest = &body[name_end..];
@@ -56,15 +68,27 @@ fn parse_tag<'a>(path: &Path, xml: &'a [u8], at: usize) -> anyhow::Result<Tag<'a
         let eq = rest.find('=').ok_or_else(|| err("malformed attribute"))?;
         let key = rest[..eq].trim();
         let after = rest[eq + 1..].trim_start();
-        let q = after.chars().next().ok_or_else(|| err("malformed attribute"))?;
+        let q = after
+            .chars()
+            .next()
+            .ok_or_else(|| err("malformed attribute"))?;
         if q != '"' && q != '\'' {
             return Err(err("attribute value is not quoted"));
         }
-        let endq = after[1..].find(q).ok_or_else(|| err("unterminated attribute value"))? + 1;
+        let endq = after[1..]
+            .find(q)
+            .ok_or_else(|| err("unterminated attribute value"))?
+            + 1;
         attrs.push((key, unescape(&after[1..endq])));
         rest = &after[endq + 1..];
     }
-    Ok(Tag { name, attrs, end: close + 1, closing, self_closing })
+    Ok(Tag {
+        name,
+        attrs,
+        end: close + 1,
+        closing,
+        self_closing,
+    })
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -106,7 +130,11 @@ fn read_uint(h: &Header, b: &[u8]) -> u64 {
 /// Base64 that may be several independently padded pieces (VTK encodes a compressed
 /// array's header and its blocks separately).
 fn decode_b64(s: &[u8]) -> Result<Vec<u8>, String> {
-    let clean: Vec<u8> = s.iter().copied().filter(|b| !b.is_ascii_whitespace()).collect();
+    let clean: Vec<u8> = s
+        .iter()
+        .copied()
+        .filter(|b| !b.is_ascii_whitespace())
+        .collect();
     let mut out = Vec::with_capacity(clean.len() / 4 * 3);
     let engine = base64::engine::general_purpose::STANDARD;
     let mut start = 0;
@@ -140,7 +168,10 @@ fn unpack(h: &Header, b: &[u8], what: &dyn Fn(&str) -> anyhow::Error) -> anyhow:
     let hs = if h.uint64 { 8 } else { 4 };
     let need = |n: usize| -> anyhow::Result<()> {
         if b.len() < n {
-            Err(what(&format!("truncated data: need {n} bytes, have {}", b.len())))
+            Err(what(&format!(
+                "truncated data: need {n} bytes, have {}",
+                b.len()
+            )))
         } else {
             Ok(())
         }
@@ -154,15 +185,21 @@ fn unpack(h: &Header, b: &[u8], what: &dyn Fn(&str) -> anyhow::Error) -> anyhow:
         return Ok(b[hs..end].to_vec());
     }
     let nblocks = usize::try_from(read_uint(h, b)).map_err(|_| what("block count overflows"))?;
-    let head = nblocks.checked_add(3).and_then(|x| x.checked_mul(hs)).ok_or_else(|| what("block count overflows"))?;
+    let head = nblocks
+        .checked_add(3)
+        .and_then(|x| x.checked_mul(hs))
+        .ok_or_else(|| what("block count overflows"))?;
     need(head)?;
     let block = read_uint(h, &b[hs..]) as usize;
     let last = read_uint(h, &b[2 * hs..]) as usize;
     let total = if nblocks == 0 {
         0
     } else {
-        let full = (nblocks - 1).checked_mul(block).ok_or_else(|| what("size overflows"))?;
-        full.checked_add(if last == 0 { block } else { last }).ok_or_else(|| what("size overflows"))?
+        let full = (nblocks - 1)
+            .checked_mul(block)
+            .ok_or_else(|| what("size overflows"))?;
+        full.checked_add(if last == 0 { block } else { last })
+            .ok_or_else(|| what("size overflows"))?
     };
     if total > 1 << 40 {
         return Err(what("uncompressed size is implausibly large"));
@@ -170,16 +207,24 @@ fn unpack(h: &Header, b: &[u8], what: &dyn Fn(&str) -> anyhow::Error) -> anyhow:
     let mut out = Vec::with_capacity(total);
     let mut at = head;
     for k in 0..nblocks {
-        let cs = usize::try_from(read_uint(h, &b[(3 + k) * hs..])).map_err(|_| what("size overflows"))?;
+        let cs = usize::try_from(read_uint(h, &b[(3 + k) * hs..]))
+            .map_err(|_| what("size overflows"))?;
         let end = at.checked_add(cs).ok_or_else(|| what("size overflows"))?;
         need(end)?;
         let before = out.len();
         flate2::read::ZlibDecoder::new(&b[at..end])
             .read_to_end(&mut out)
             .map_err(|e| what(&format!("zlib block {k}: {e}")))?;
-        let expect = if k + 1 == nblocks && last != 0 { last } else { block };
+        let expect = if k + 1 == nblocks && last != 0 {
+            last
+        } else {
+            block
+        };
         if out.len() - before != expect {
-            return Err(what(&format!("zlib block {k} inflates to {} bytes, header says {expect}", out.len() - before)));
+            return Err(what(&format!(
+                "zlib block {k} inflates to {} bytes, header says {expect}",
+                out.len() - before
+            )));
         }
         at = end;
     }
@@ -226,7 +271,11 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     // Tags are scanned only up to the appended block: raw data may hold any byte.
     let appended_at = data.windows(13).position(|w| w == b"<AppendedData");
     let xml_end = appended_at.unwrap_or(data.len());
-    let mut header = Header { uint64: false, little: true, zlib: false };
+    let mut header = Header {
+        uint64: false,
+        little: true,
+        zlib: false,
+    };
     let mut section = Section::Other;
     let mut arrays: Vec<ArrayRef> = Vec::new();
     let (mut npoints, mut ncells) = (None::<usize>, None::<usize>);
@@ -236,7 +285,10 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     while let Some(p) = data[at..xml_end].iter().position(|&b| b == b'<') {
         let start = at + p;
         if data[start..].starts_with(b"<?") || data[start..].starts_with(b"<!") {
-            let close = data[start..].iter().position(|&b| b == b'>').unwrap_or(data.len() - start);
+            let close = data[start..]
+                .iter()
+                .position(|&b| b == b'>')
+                .unwrap_or(data.len() - start);
             at = start + close + 1;
             continue;
         }
@@ -252,24 +304,41 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             "VTKFile" => {
                 saw_vtkfile = true;
                 if tag.attr("type") != Some("UnstructuredGrid") {
-                    anyhow::bail!("{file}:{}: VTKFile type is {:?}, expected UnstructuredGrid", line_of(data, start), tag.attr("type"));
+                    anyhow::bail!(
+                        "{file}:{}: VTKFile type is {:?}, expected UnstructuredGrid",
+                        line_of(data, start),
+                        tag.attr("type")
+                    );
                 }
                 header.little = tag.attr("byte_order") != Some("BigEndian");
                 header.uint64 = tag.attr("header_type") == Some("UInt64");
                 match tag.attr("compressor") {
                     None | Some("") => {}
                     Some("vtkZLibDataCompressor") => header.zlib = true,
-                    Some(c) => anyhow::bail!("{file}:{}: unsupported compressor `{c}` (only vtkZLibDataCompressor)", line_of(data, start)),
+                    Some(c) => anyhow::bail!(
+                        "{file}:{}: unsupported compressor `{c}` (only vtkZLibDataCompressor)",
+                        line_of(data, start)
+                    ),
                 }
             }
             "Piece" => {
                 pieces += 1;
                 if pieces > 1 {
-                    anyhow::bail!("{file}:{}: more than one Piece (multi-piece files are not supported)", line_of(data, start));
+                    anyhow::bail!(
+                        "{file}:{}: more than one Piece (multi-piece files are not supported)",
+                        line_of(data, start)
+                    );
                 }
                 let num = |k: &str| -> anyhow::Result<usize> {
-                    let v = tag.attr(k).ok_or_else(|| anyhow::anyhow!("{file}:{}: Piece has no {k}", line_of(data, start)))?;
-                    let n: i64 = v.trim().parse().map_err(|_| anyhow::anyhow!("{file}:{}: {k}=\"{v}\" is not an integer", line_of(data, start)))?;
+                    let v = tag.attr(k).ok_or_else(|| {
+                        anyhow::anyhow!("{file}:{}: Piece has no {k}", line_of(data, start))
+                    })?;
+                    let n: i64 = v.trim().parse().map_err(|_| {
+                        anyhow::anyhow!(
+                            "{file}:{}: {k}=\"{v}\" is not an integer",
+                            line_of(data, start)
+                        )
+                    })?;
                     if n < 0 {
                         anyhow::bail!("{file}:{}: {k} is negative ({n})", line_of(data, start));
                     }
@@ -308,11 +377,21 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
                     anyhow::bail!("{file}:{line}: DataArray type `{ty}` is not supported");
                 }
                 let ncomp: usize = match tag.attr("NumberOfComponents") {
-                    Some(v) => v.trim().parse().ok().filter(|&n: &usize| n >= 1 && n < 1 << 16).ok_or_else(|| anyhow::anyhow!("{file}:{line}: bad NumberOfComponents=\"{v}\""))?,
+                    Some(v) => v
+                        .trim()
+                        .parse()
+                        .ok()
+                        .filter(|n: &usize| (1..1 << 16).contains(n))
+                        .ok_or_else(|| {
+                            anyhow::anyhow!("{file}:{line}: bad NumberOfComponents=\"{v}\"")
+                        })?,
                     None => 1,
                 };
                 let offset = match tag.attr("offset") {
-                    Some(v) => v.trim().parse().map_err(|_| anyhow::anyhow!("{file}:{line}: bad offset=\"{v}\""))?,
+                    Some(v) => v
+                        .trim()
+                        .parse()
+                        .map_err(|_| anyhow::anyhow!("{file}:{line}: bad offset=\"{v}\""))?,
                     None => 0,
                 };
                 arrays.push(ArrayRef {
@@ -338,15 +417,33 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     let (appended, appended_b64): (&[u8], bool) = match appended_at {
         Some(a) => {
             let tag = parse_tag(path, data, a)?;
-            let us = data[tag.end..].iter().position(|&b| b == b'_').ok_or_else(|| anyhow::anyhow!("{file}:{}: AppendedData has no `_` marker", line_of(data, a)))? + tag.end + 1;
+            let us = data[tag.end..]
+                .iter()
+                .position(|&b| b == b'_')
+                .ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "{file}:{}: AppendedData has no `_` marker",
+                        line_of(data, a)
+                    )
+                })?
+                + tag.end
+                + 1;
             let b64 = tag.attr("encoding") == Some("base64");
-            let end = data.windows(16).rposition(|w| w == b"</AppendedData>\n" || w.starts_with(b"</AppendedData>")).filter(|&e| e >= us).unwrap_or(data.len());
+            let end = data
+                .windows(16)
+                .rposition(|w| w == b"</AppendedData>\n" || w.starts_with(b"</AppendedData>"))
+                .filter(|&e| e >= us)
+                .unwrap_or(data.len());
             (&data[us..end], b64)
         }
         None => (&[], false),
     };
     // Ends of appended base64 pieces: the next larger offset.
-    let mut offs: Vec<usize> = arrays.iter().filter(|a| a.format == "appended").map(|a| a.offset).collect();
+    let mut offs: Vec<usize> = arrays
+        .iter()
+        .filter(|a| a.format == "appended")
+        .map(|a| a.offset)
+        .collect();
     offs.sort_unstable();
     offs.dedup();
 
@@ -354,10 +451,14 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
         let what = |m: &str| anyhow::anyhow!("{file}:{}: DataArray `{}`: {m}", a.line, a.name);
         let vals = match a.format.as_str() {
             "ascii" => {
-                let s = std::str::from_utf8(a.inline).map_err(|_| what("ascii data is not UTF-8"))?;
+                let s =
+                    std::str::from_utf8(a.inline).map_err(|_| what("ascii data is not UTF-8"))?;
                 let mut v = Vec::with_capacity(count);
                 for (k, t) in s.split_ascii_whitespace().enumerate() {
-                    v.push(t.parse::<f64>().map_err(|_| what(&format!("value {k}: `{t}` is not a number")))?);
+                    v.push(
+                        t.parse::<f64>()
+                            .map_err(|_| what(&format!("value {k}: `{t}` is not a number")))?,
+                    );
                 }
                 v
             }
@@ -367,10 +468,19 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             }
             "appended" => {
                 if a.offset > appended.len() {
-                    return Err(what(&format!("offset {} is past the appended data ({} bytes)", a.offset, appended.len())));
+                    return Err(what(&format!(
+                        "offset {} is past the appended data ({} bytes)",
+                        a.offset,
+                        appended.len()
+                    )));
                 }
                 let bytes = if appended_b64 {
-                    let end = offs.iter().copied().find(|&o| o > a.offset).unwrap_or(appended.len()).min(appended.len());
+                    let end = offs
+                        .iter()
+                        .copied()
+                        .find(|&o| o > a.offset)
+                        .unwrap_or(appended.len())
+                        .min(appended.len());
                     let piece = &appended[a.offset..end];
                     let piece = match piece.iter().position(|&b| b == b'<') {
                         Some(p) => &piece[..p],
@@ -387,21 +497,37 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             f => return Err(what(&format!("unknown format `{f}`"))),
         };
         if vals.len() != count {
-            return Err(what(&format!("has {} values, expected {count}", vals.len())));
+            return Err(what(&format!(
+                "has {} values, expected {count}",
+                vals.len()
+            )));
         }
         Ok(vals)
     };
-    let find = |s: Section, n: &str| arrays.iter().find(|a| a.section == s && (n.is_empty() || a.name == n));
-    let pa = find(Section::Points, "").ok_or_else(|| anyhow::anyhow!("{file}: no <Points> DataArray"))?;
-    let total = npoints.checked_mul(3).ok_or_else(|| anyhow::anyhow!("{file}: NumberOfPoints overflows"))?;
+    let find = |s: Section, n: &str| {
+        arrays
+            .iter()
+            .find(|a| a.section == s && (n.is_empty() || a.name == n))
+    };
+    let pa = find(Section::Points, "")
+        .ok_or_else(|| anyhow::anyhow!("{file}: no <Points> DataArray"))?;
+    let total = npoints
+        .checked_mul(3)
+        .ok_or_else(|| anyhow::anyhow!("{file}: NumberOfPoints overflows"))?;
     if total > data.len().saturating_mul(64) {
         anyhow::bail!("{file}: NumberOfPoints={npoints} is larger than the file could hold");
     }
     let pv = fetch(pa, total)?;
-    let points: Vec<[f32; 3]> = pv.chunks_exact(3).map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect();
-    let off_a = find(Section::Cells, "offsets").ok_or_else(|| anyhow::anyhow!("{file}: no Cells `offsets` array"))?;
-    let con_a = find(Section::Cells, "connectivity").ok_or_else(|| anyhow::anyhow!("{file}: no Cells `connectivity` array"))?;
-    let typ_a = find(Section::Cells, "types").ok_or_else(|| anyhow::anyhow!("{file}: no Cells `types` array"))?;
+    let points: Vec<[f32; 3]> = pv
+        .chunks_exact(3)
+        .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+        .collect();
+    let off_a = find(Section::Cells, "offsets")
+        .ok_or_else(|| anyhow::anyhow!("{file}: no Cells `offsets` array"))?;
+    let con_a = find(Section::Cells, "connectivity")
+        .ok_or_else(|| anyhow::anyhow!("{file}: no Cells `connectivity` array"))?;
+    let typ_a = find(Section::Cells, "types")
+        .ok_or_else(|| anyhow::anyhow!("{file}: no Cells `types` array"))?;
     if ncells > data.len().saturating_mul(64) {
         anyhow::bail!("{file}: NumberOfCells={ncells} is larger than the file could hold");
     }
@@ -411,7 +537,10 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     offsets.push(0usize);
     for (c, &o) in off.iter().enumerate() {
         if !(o >= 0.0 && o.fract() == 0.0) || (o as usize) < offsets[c] {
-            anyhow::bail!("{file}:{}: cell {c}: offset {o} is negative or decreasing", off_a.line);
+            anyhow::bail!(
+                "{file}:{}: cell {c}: offset {o} is negative or decreasing",
+                off_a.line
+            );
         }
         offsets.push(o as usize);
     }
@@ -423,7 +552,10 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     let mut types = Vec::with_capacity(ncells);
     for (c, &t) in ty.iter().enumerate() {
         if !(0.0..=255.0).contains(&t) {
-            anyhow::bail!("{file}:{}: cell {c}: cell type {t} out of range", typ_a.line);
+            anyhow::bail!(
+                "{file}:{}: cell {c}: cell type {t} out of range",
+                typ_a.line
+            );
         }
         types.push(t as u8);
     }
@@ -435,15 +567,31 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             Section::CellData => (ncells, &mut cell_data),
             _ => continue,
         };
-        let count = n.checked_mul(a.ncomp).ok_or_else(|| anyhow::anyhow!("{file}:{}: array size overflows", a.line))?;
-        dst.push(DataArray { name: a.name.clone(), ncomp: a.ncomp, values: fetch(a, count)? });
+        let count = n
+            .checked_mul(a.ncomp)
+            .ok_or_else(|| anyhow::anyhow!("{file}:{}: array size overflows", a.line))?;
+        dst.push(DataArray {
+            name: a.name.clone(),
+            ncomp: a.ncomp,
+            values: fetch(a, count)?,
+        });
     }
-    let u = Unstructured { points, offsets, connectivity: conn, types, point_data, cell_data };
+    let u = Unstructured {
+        points,
+        offsets,
+        connectivity: conn,
+        types,
+        point_data,
+        cell_data,
+    };
     assemble(&file, u, opts)
 }
 
 fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// Appended raw, UInt64 headers, little-endian, uncompressed: what ParaView writes
@@ -460,11 +608,27 @@ pub fn write(mesh: &TetMesh, scalar_name: &str) -> Vec<u8> {
         let n = (blob.len() - at - 8) as u64;
         blob[at..at + 8].copy_from_slice(&n.to_le_bytes());
     };
-    block(&mut blob, &mut |b| mesh.positions.iter().flatten().for_each(|c| b.extend_from_slice(&c.to_le_bytes())));
-    block(&mut blob, &mut |b| mesh.tets.iter().flatten().for_each(|&v| b.extend_from_slice(&(v as i64).to_le_bytes())));
-    block(&mut blob, &mut |b| (1..=nt as i64).for_each(|k| b.extend_from_slice(&(4 * k).to_le_bytes())));
+    block(&mut blob, &mut |b| {
+        mesh.positions
+            .iter()
+            .flatten()
+            .for_each(|c| b.extend_from_slice(&c.to_le_bytes()))
+    });
+    block(&mut blob, &mut |b| {
+        mesh.tets
+            .iter()
+            .flatten()
+            .for_each(|&v| b.extend_from_slice(&(v as i64).to_le_bytes()))
+    });
+    block(&mut blob, &mut |b| {
+        (1..=nt as i64).for_each(|k| b.extend_from_slice(&(4 * k).to_le_bytes()))
+    });
     block(&mut blob, &mut |b| b.extend(std::iter::repeat_n(10u8, nt)));
-    block(&mut blob, &mut |b| mesh.scalars.iter().for_each(|s| b.extend_from_slice(&s.to_le_bytes())));
+    block(&mut blob, &mut |b| {
+        mesh.scalars
+            .iter()
+            .for_each(|s| b.extend_from_slice(&s.to_le_bytes()))
+    });
     let name = xml_escape(scalar_name);
     let xml = format!(
         r#"<?xml version="1.0"?>
