@@ -275,3 +275,32 @@ fn unknown_specs_are_explained() {
         );
     }
 }
+
+/// Every prefix and many single-byte corruptions of small valid files give an error
+/// or a mesh, never a panic.
+#[test]
+fn truncations_and_corruptions_never_panic() {
+    let m = read_mesh("builtin:jittered:3", &ReadOptions::default()).unwrap().mesh;
+    for ext in ["off", "vtk", "vtu"] {
+        let p = tmp(&format!("src.{ext}"));
+        write_mesh(&p, &m, "s").unwrap();
+        let good = std::fs::read(&p).unwrap();
+        let q = tmp(&format!("cut.{ext}"));
+        let step = (good.len() / 300).max(1);
+        for cut in (0..good.len()).step_by(step) {
+            std::fs::write(&q, &good[..cut]).unwrap();
+            let r = read_mesh(q.to_str().unwrap(), &ReadOptions::default());
+            if let Err(e) = r {
+                assert!(format!("{e:#}").contains("cut."), "{ext} cut {cut}: {e:#}");
+            }
+        }
+        for at in (0..good.len()).step_by(step) {
+            for byte in [b'<', b'9', 0xff, b'-', b'\n'] {
+                let mut bad = good.clone();
+                bad[at] = byte;
+                std::fs::write(&q, &bad).unwrap();
+                let _ = read_mesh(q.to_str().unwrap(), &ReadOptions::default());
+            }
+        }
+    }
+}

@@ -429,3 +429,24 @@ fn legacy_ascii_binary_v4_v5_read_the_same() {
         }
     }
 }
+
+#[test]
+fn every_vtu_encoding_survives_corruption_without_panic() {
+    let s = small();
+    for format in ["ascii", "binary", "raw", "base64"] {
+        for zlib in [false, true] {
+            let good = vtu(&s, format, zlib && format != "ascii", true);
+            let p = tmp(&format!("corrupt-{format}-{zlib}.vtu"));
+            for at in 0..good.len() {
+                for byte in [b'"', b'<', b'A', 0] {
+                    let mut bad = good.clone();
+                    bad[at] = byte;
+                    std::fs::write(&p, &bad).unwrap();
+                    let _ = read_mesh(p.to_str().unwrap(), &ReadOptions::default());
+                }
+                std::fs::write(&p, &good[..at]).unwrap();
+                let _ = read_mesh(p.to_str().unwrap(), &ReadOptions::default());
+            }
+        }
+    }
+}

@@ -156,6 +156,9 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
             u.offsets.len().saturating_sub(1)
         );
     }
+    if npts > u32::MAX as usize {
+        anyhow::bail!("{what}: {npts} points do not fit 32-bit vertex indices");
+    }
     for (i, p) in u.points.iter().enumerate() {
         if !p.iter().all(|c| c.is_finite()) {
             anyhow::bail!("{what}: point {i}: non-finite coordinate {p:?}");

@@ -204,7 +204,7 @@ fn unpack(h: &Header, b: &[u8], what: &dyn Fn(&str) -> anyhow::Error) -> anyhow:
     if total > 1 << 40 {
         return Err(what("uncompressed size is implausibly large"));
     }
-    let mut out = Vec::with_capacity(total);
+    let mut out = Vec::with_capacity(total.min(b.len().saturating_mul(8)));
     let mut at = head;
     for k in 0..nblocks {
         let cs = usize::try_from(read_uint(h, &b[(3 + k) * hs..]))
@@ -293,6 +293,9 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             continue;
         }
         let tag = parse_tag(path, data, start)?;
+        if tag.end > xml_end {
+            anyhow::bail!("{file}:{}: tag `{}` runs into the appended data", line_of(data, start), tag.name);
+        }
         at = tag.end;
         if tag.closing {
             if matches!(tag.name, "Points" | "Cells" | "PointData" | "CellData") {
@@ -453,7 +456,7 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             "ascii" => {
                 let s =
                     std::str::from_utf8(a.inline).map_err(|_| what("ascii data is not UTF-8"))?;
-                let mut v = Vec::with_capacity(count);
+                let mut v = Vec::with_capacity(count.min(a.inline.len() / 2 + 1));
                 for (k, t) in s.split_ascii_whitespace().enumerate() {
                     v.push(
                         t.parse::<f64>()
