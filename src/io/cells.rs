@@ -233,6 +233,7 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
     let mut dup_points: Vec<[f32; 3]> = Vec::new();
     let mut dup_scalars: Vec<f32> = Vec::new();
     let track_cells = matches!(pick, Pick::Cell(_));
+    let mut cell_tets: Vec<[u32; 4]> = Vec::with_capacity(8);
     for c in 0..ncells {
         let (lo, hi) = (u.offsets[c], u.offsets[c + 1]);
         if lo > hi || hi > u.connectivity.len() {
@@ -281,9 +282,9 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
             };
             dup_scalars.extend(std::iter::repeat_n(value, corners));
             // Split with global ids to keep the conforming diagonals, then relabel.
-            let mut tmp: Vec<[u32; 4]> = Vec::with_capacity(6);
-            split_cell(kind, &corner_ids[..corners], &u.points, &mut tmp);
-            for t in tmp {
+            cell_tets.clear();
+            split_cell(kind, &corner_ids[..corners], &u.points, &mut cell_tets);
+            for t in cell_tets.iter() {
                 tets.push(t.map(|g| {
                     let k = corner_ids[..corners]
                         .iter()
