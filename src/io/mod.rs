@@ -110,13 +110,18 @@ pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
         return Ok(m);
     }
     let path = Path::new(spec);
-    let data =
-        std::fs::read(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase())
         .unwrap_or_default();
+    if matches!(ext.as_str(), "bin" | "xyz" | "x" | "p3d") {
+        let mut m = plot3d::read(path, opts)?;
+        m.source = path.display().to_string();
+        return Ok(m);
+    }
+    let data =
+        std::fs::read(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
     let head = &data[..data.len().min(256)];
     let starts = |m: &[u8]| head.windows(m.len()).any(|w| w == m);
     let mut loaded = match ext.as_str() {
@@ -141,7 +146,6 @@ pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
         "off" => off::read(path, &data)?,
         _ if head.starts_with(b"# vtk DataFile") => vtk_legacy::read(path, &data, opts)?,
         _ if starts(b"<VTKFile") => vtu::read(path, &data, opts)?,
-        "bin" | "xyz" | "x" | "p3d" => plot3d::read(path, opts)?,
         _ => anyhow::bail!(
             "{}: unknown mesh format (expected .off, .vtk, .vtu or a PLOT3D xyz .bin; built-ins are `builtin:NAME`, NASA sets `nasa:NAME`)",
             path.display()

@@ -294,7 +294,11 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
         }
         let tag = parse_tag(path, data, start)?;
         if tag.end > xml_end {
-            anyhow::bail!("{file}:{}: tag `{}` runs into the appended data", line_of(data, start), tag.name);
+            anyhow::bail!(
+                "{file}:{}: tag `{}` runs into the appended data",
+                line_of(data, start),
+                tag.name
+            );
         }
         at = tag.end;
         if tag.closing {
