@@ -450,3 +450,18 @@ fn every_vtu_encoding_survives_corruption_without_panic() {
         }
     }
 }
+
+/// The committed fixtures are the built-ins written by `ptkit convert`, bit for bit.
+#[test]
+fn committed_fixtures_match_the_builtins() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/meshes");
+    for (file, spec) in [
+        ("tet.off", "builtin:tet"),
+        ("jittered4.vtu", "builtin:jittered:4"),
+        ("ml5.vtk", "builtin:marschner-lobb:5"),
+    ] {
+        let f = read_mesh(&format!("{dir}/{file}"), &ReadOptions::default()).unwrap();
+        let b = read_mesh(spec, &ReadOptions::default()).unwrap();
+        assert_eq!(bits(&f.mesh), bits(&b.mesh), "{file}");
+    }
+}
