@@ -280,7 +280,9 @@ fn unknown_specs_are_explained() {
 /// or a mesh, never a panic.
 #[test]
 fn truncations_and_corruptions_never_panic() {
-    let m = read_mesh("builtin:jittered:3", &ReadOptions::default()).unwrap().mesh;
+    let m = read_mesh("builtin:jittered:3", &ReadOptions::default())
+        .unwrap()
+        .mesh;
     for ext in ["off", "vtk", "vtu"] {
         let p = tmp(&format!("src.{ext}"));
         write_mesh(&p, &m, "s").unwrap();
