@@ -93,12 +93,25 @@ fn le<T: Copy>(v: &[T], f: impl Fn(T) -> Vec<u8>) -> Vec<u8> {
 }
 
 /// Header + payload as VTK writes it: uncompressed `[n]`, or zlib `[nb, bs, last, c…]`.
+thread_local! {
+    /// Write the generated VTU files big-endian.
+    static BIG: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn o<const N: usize>(b: [u8; N]) -> Vec<u8> {
+    let mut v = b.to_vec();
+    if BIG.with(|c| c.get()) {
+        v.reverse();
+    }
+    v
+}
+
 fn pack(raw: &[u8], zlib: bool, u64h: bool) -> (Vec<u8>, Vec<u8>) {
     let h = |x: usize| {
         if u64h {
-            (x as u64).to_le_bytes().to_vec()
+            o((x as u64).to_le_bytes())
         } else {
-            (x as u32).to_le_bytes().to_vec()
+            o((x as u32).to_le_bytes())
         }
     };
     if !zlib {
@@ -127,7 +140,7 @@ fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
             "Points",
             "Float32",
             3,
-            le(&s.pts, |x: f32| x.to_le_bytes().to_vec()),
+            le(&s.pts, |x: f32| o(x.to_le_bytes())),
             s.pts
                 .iter()
                 .map(|x| format!("{x:?}"))
@@ -138,7 +151,7 @@ fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
             "connectivity",
             "Int64",
             1,
-            le(&s.conn, |x: i64| x.to_le_bytes().to_vec()),
+            le(&s.conn, |x: i64| o(x.to_le_bytes())),
             s.conn
                 .iter()
                 .map(|x| x.to_string())
@@ -149,7 +162,7 @@ fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
             "offsets",
             "Int32",
             1,
-            le(&s.offs, |x: i64| (x as i32).to_le_bytes().to_vec()),
+            le(&s.offs, |x: i64| o((x as i32).to_le_bytes())),
             s.offs
                 .iter()
                 .map(|x| x.to_string())
@@ -171,7 +184,7 @@ fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
             "f",
             "Float32",
             1,
-            le(&s.ps, |x: f32| x.to_le_bytes().to_vec()),
+            le(&s.ps, |x: f32| o(x.to_le_bytes())),
             s.ps.iter()
                 .map(|x| format!("{x:?}"))
                 .collect::<Vec<_>>()
@@ -181,7 +194,7 @@ fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
             "c",
             "Float64",
             1,
-            le(&s.cs, |x: f64| x.to_le_bytes().to_vec()),
+            le(&s.cs, |x: f64| o(x.to_le_bytes())),
             s.cs.iter()
                 .map(|x| format!("{x:?}"))
                 .collect::<Vec<_>>()
@@ -227,8 +240,13 @@ fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
         ""
     };
     let ht = if u64h { "UInt64" } else { "UInt32" };
+    let bo = if BIG.with(|c| c.get()) {
+        "BigEndian"
+    } else {
+        "LittleEndian"
+    };
     let mut x = format!(
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"{ht}\"{comp}>\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"9\" NumberOfCells=\"3\">\n<PointData>{}</PointData>\n<CellData>{}</CellData>\n<Points>{}</Points>\n<Cells>{}{}{}</Cells>\n</Piece>\n</UnstructuredGrid>\n",
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"{bo}\" header_type=\"{ht}\"{comp}>\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"9\" NumberOfCells=\"3\">\n<PointData>{}</PointData>\n<CellData>{}</CellData>\n<Points>{}</Points>\n<Cells>{}{}{}</Cells>\n</Piece>\n</UnstructuredGrid>\n",
         tags[4], tags[5], tags[0], tags[1], tags[2], tags[3]
     )
     .into_bytes();
@@ -259,15 +277,19 @@ fn check_small(m: &ptkit::io::LoadedMesh, what: &str) {
 #[test]
 fn every_vtu_encoding_reads_the_same() {
     let s = small();
-    for format in ["ascii", "binary", "raw", "base64"] {
+    for (format, big) in ["ascii", "binary", "raw", "base64"]
+        .into_iter()
+        .flat_map(|f| [(f, false), (f, true)])
+    {
+        BIG.with(|c| c.set(big));
         for zlib in [false, true] {
             for u64h in [false, true] {
-                if format == "ascii" && (zlib || u64h) {
+                if format == "ascii" && (zlib || u64h || big) {
                     continue;
                 }
-                let p = tmp(&format!("enc-{format}-{zlib}-{u64h}.vtu"));
+                let p = tmp(&format!("enc-{format}-{zlib}-{u64h}-{big}.vtu"));
                 std::fs::write(&p, vtu(&s, format, zlib, u64h)).unwrap();
-                let what = format!("{format} zlib={zlib} u64={u64h}");
+                let what = format!("{format} zlib={zlib} u64={u64h} big-endian={big}");
                 let m = read_mesh(p.to_str().unwrap(), &ReadOptions::default())
                     .unwrap_or_else(|e| panic!("{what}: {e:#}"));
                 assert_eq!(m.scalar_name, "f");
