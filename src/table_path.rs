@@ -1,1 +1,386 @@
-//! (to be written)
+//! CPU twin of `shaders/pass1_classify.wgsl`: the table-based per-tet computation in f64.
+//!
+//! Same stages, function names and field names as the shader (`classify`,
+//! `thick_vertex`, `s_front`, `s_back`, `thickness`), so a difference between the GPU's
+//! records and the oracle's can be split into "the table method" (this file vs. the
+//! oracle, in f64) and "f32 on the GPU" (the shader vs. this file).
+//!
+//! The method (DESIGN.md "Pass 1", the seed's first shader): the four orientation tests
+//! give a row of the 81-row table; the row reorders the vertices into basis-graph order,
+//! so the thick vertex is the crossing of v0'v2' and v1'v3'. Crossing parameters u (on
+//! v0'v2') and t (on v1'v3') place the two ends of the thick ray on the 3-D edges 02 and
+//! 13. Class 1 shows as u > 1: the ray through the crossing is outside the tet at edge
+//! 02's extension, and the true thick ray is the one through v2' itself; by similar
+//! triangles its far end lies on the face (v0, v1, v3) at screen parameter 1/u from v0
+//! towards the crossing, which under orthographic projection is exactly "thickness /= u,
+//! far scalar interpolated towards v0 by 1/u". Screen parameters become 3-D parameters
+//! by perspective-correct interpolation (identity when orthographic), so the record is
+//! exact for both projections.
+#![allow(
+    clippy::needless_range_loop,
+    reason = "keeps the code comparable to the WGSL"
+)]
+
+use crate::table::TableRow;
+use bytemuck::{Pod, Zeroable};
+use ptkit_reference::Camera;
+
+/// The per-tet record in f64: what the shader computes, before rounding to f32.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct TetRecordF64 {
+    pub thick_vertex: [f64; 2],
+    pub s_front: f64,
+    pub s_back: f64,
+    pub thickness: f64,
+    pub depth_key: f64,
+    pub class_id: u32,
+    pub row: u32,
+    pub fan: [u32; 4],
+}
+
+/// The record as the GPU writes it. Keep in sync with `TetRecord` in
+/// `shaders/common.wgsl` (48 bytes; `fan` at offset 32 by vec4 alignment).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TetRecordGpu {
+    pub thick_vertex: [f32; 2],
+    pub s_front: f32,
+    pub s_back: f32,
+    pub thickness: f32,
+    pub depth_key: f32,
+    pub class_id: u32,
+    pub row: u32,
+    pub fan: [u32; 4],
+}
+
+impl From<&TetRecordF64> for TetRecordGpu {
+    fn from(r: &TetRecordF64) -> Self {
+        TetRecordGpu {
+            thick_vertex: r.thick_vertex.map(|x| x as f32),
+            s_front: r.s_front as f32,
+            s_back: r.s_back as f32,
+            thickness: r.thickness as f32,
+            depth_key: r.depth_key as f32,
+            class_id: r.class_id,
+            row: r.row,
+            fan: r.fan,
+        }
+    }
+}
+
+/// `Camera` of `shaders/common.wgsl` as five vec4s (eye, right, up, forward, viewport),
+/// byte-compatible with the GPU host's camera uniform.
+pub type CameraWgsl = [[f32; 4]; 5];
+
+/// The camera in the layout of `Camera` in `shaders/common.wgsl`.
+pub fn camera_wgsl(cam: &Camera) -> CameraWgsl {
+    let v = |a: [f64; 3]| [a[0] as f32, a[1] as f32, a[2] as f32, 0.0];
+    [
+        v(cam.eye),
+        v(cam.right),
+        v(cam.up),
+        v(cam.forward),
+        [
+            (0.5 * cam.width as f64) as f32,
+            (0.5 * cam.height as f64) as f32,
+            cam.pixel_scale() as f32,
+            if cam.is_orthographic() { 0.0 } else { 1.0 },
+        ],
+    ]
+}
+
+/// Uniform of pass 1 (binding 0). Keep in sync with `Pass1Params` in
+/// `shaders/pass1_classify.wgsl` (96 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Pass1Params {
+    pub camera: CameraWgsl,
+    /// Offset into the visibility-order buffer of this dispatch's first tet.
+    pub first: u32,
+    /// Tets in this dispatch; record i of the output is tet `order[first + i]`.
+    pub count: u32,
+    pub _pad: [u32; 2],
+}
+
+/// Invocations per workgroup of `classify_main`.
+pub const WORKGROUP_SIZE: u32 = 64;
+
+/// WGSL of pass 1: `shaders/common.wgsl` followed by `shaders/pass1_classify.wgsl`.
+pub fn pass1_source() -> String {
+    let common = include_str!("../shaders/common.wgsl");
+    let pass1 = include_str!("../shaders/pass1_classify.wgsl");
+    format!("{common}\n{pass1}")
+}
+
+fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn lerp3(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
+    [0, 1, 2].map(|k| a[k] + t * (b[k] - a[k]))
+}
+
+fn distance3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// c1..c4 of DESIGN.md "Pass 1" on the projected points.
+pub fn orientation_tests(q: &[[f64; 2]; 4]) -> [f64; 4] {
+    [
+        cross2(sub2(q[1], q[0]), sub2(q[2], q[0])),
+        cross2(sub2(q[1], q[0]), sub2(q[3], q[0])),
+        cross2(sub2(q[2], q[0]), sub2(q[3], q[0])),
+        cross2(sub2(q[2], q[1]), sub2(q[3], q[1])),
+    ]
+}
+
+/// Row of the 81-row table: 27·t1 + 9·t2 + 3·t3 + t4, tᵢ = sign(cᵢ) + 1 (sign(0) = 0).
+pub fn table_row(c: [f64; 4]) -> u32 {
+    let t = |x: f64| -> u32 {
+        if x > 0.0 {
+            2
+        } else if x < 0.0 {
+            0
+        } else {
+            1
+        }
+    };
+    27 * t(c[0]) + 9 * t(c[1]) + 3 * t(c[2]) + t(c[3])
+}
+
+/// Screen parameter `u` along a'b' → parameter along the 3-D segment ab, for view
+/// depths `fa`, `fb` (1/f is linear in screen space under perspective).
+fn segment_parameter(u: f64, fa: f64, fb: f64, orthographic: bool) -> f64 {
+    if orthographic {
+        u
+    } else {
+        u * fa / ((1.0 - u) * fb + u * fa)
+    }
+}
+
+/// Local indices of the fan's outer vertices for a class and basis-graph order.
+pub fn fan(class_id: u32, o: [u32; 4]) -> [u32; 4] {
+    match class_id {
+        // Order (a, b, i, c): the outer triangle a, b, c around the inner vertex.
+        1 => [o[0], o[1], o[3], o[0]],
+        // Order (0, e0, d, e1) is already the cyclic order of the quadrilateral.
+        2 => o,
+        // Order (a, k, b, c): triangles (k, a, c) and (k, c, b).
+        3 => [o[0], o[3], o[2], o[2]],
+        // Order (j, k, a, b): one triangle (j = k, a, b).
+        4 => [o[2], o[3], o[3], o[3]],
+        _ => [0; 4],
+    }
+}
+
+/// The per-tet record by the table method: mirror of `classify` in the WGSL.
+pub fn classify(
+    cam: &Camera,
+    p: &[[f64; 3]; 4],
+    s: &[f64; 4],
+    table: &[TableRow; 81],
+) -> TetRecordF64 {
+    let orthographic = cam.is_orthographic();
+    let mut q = [[0.0; 2]; 4];
+    let mut f = [0.0; 4];
+    for i in 0..4 {
+        let r = cam.project(p[i]);
+        q[i] = [r[0], r[1]];
+        f[i] = cam.view_depth(p[i]);
+    }
+    let centroid = [0, 1, 2].map(|k| 0.25 * (p[0][k] + p[1][k] + p[2][k] + p[3][k]));
+    let depth_key = cam.project(centroid)[2];
+    let c = orientation_tests(&q);
+    let row = table_row(c);
+    let entry = table[row as usize];
+    let discarded = TetRecordF64 {
+        thick_vertex: q[0],
+        s_front: s[0],
+        s_back: s[0],
+        thickness: 0.0,
+        depth_key,
+        class_id: 0,
+        row,
+        fan: [0; 4],
+    };
+    let behind_eye = !orthographic && f.iter().any(|&x| x <= 0.0);
+    if entry.class_id == 0 || behind_eye {
+        return discarded;
+    }
+    // Reorder into basis-graph order.
+    let o = entry.order.map(|i| i as usize);
+    let v = o.map(|i| q[i]);
+    let pw = o.map(|i| p[i]);
+    let sv = o.map(|i| s[i]);
+    let fv = o.map(|i| f[i]);
+    let d02 = sub2(v[2], v[0]);
+    let d13 = sub2(v[3], v[1]);
+    let w = sub2(v[1], v[0]);
+    // Crossing parameters: v0' + u·d02 = v1' + t·d13.
+    let (u, t) = match entry.class_id {
+        1 | 2 => {
+            let den = cross2(d02, d13);
+            if den == 0.0 {
+                return discarded;
+            }
+            (cross2(w, d13) / den, cross2(w, d02) / den)
+        }
+        // v1' lies on v0'v2': t = 0 exactly, u its position along the edge.
+        3 => ((w[0] * d02[0] + w[1] * d02[1]) / (d02[0] * d02[0] + d02[1] * d02[1]), 0.0),
+        // v0' = v1': both segments start at the crossing.
+        _ => (0.0, 0.0),
+    };
+    // End of the thick ray on the 3-D edge 13.
+    let lt = segment_parameter(t, fv[1], fv[3], orthographic);
+    let p13 = lerp3(pw[1], pw[3], lt);
+    let s13 = sv[1] + lt * (sv[3] - sv[1]);
+    let (thick_vertex, near, s_near, far, s_far) = if u > 1.0 {
+        // Class 1: the thick vertex is v2'; the far end is on face (v0, v1, v3), at
+        // screen parameter 1/u from v0 towards the crossing.
+        let f13 = fv[1] + lt * (fv[3] - fv[1]);
+        let l = segment_parameter(1.0 / u, fv[0], f13, orthographic);
+        (
+            v[2],
+            pw[2],
+            sv[2],
+            lerp3(pw[0], p13, l),
+            sv[0] + l * (s13 - sv[0]),
+        )
+    } else {
+        let lu = segment_parameter(u, fv[0], fv[2], orthographic);
+        let thick_vertex = match entry.class_id {
+            // Classes 3 and 4 use the vertex's own position, so the fan's shared edges
+            // stay watertight with the neighbours'.
+            3 => v[1],
+            4 => v[0],
+            _ => [v[0][0] + u * d02[0], v[0][1] + u * d02[1]],
+        };
+        (
+            thick_vertex,
+            lerp3(pw[0], pw[2], lu),
+            sv[0] + lu * (sv[2] - sv[0]),
+            p13,
+            s13,
+        )
+    };
+    let thickness = distance3(near, far);
+    let (s_front, s_back) = if cam.project(near)[2] <= cam.project(far)[2] {
+        (s_near, s_far)
+    } else {
+        (s_far, s_near)
+    };
+    TetRecordF64 {
+        thick_vertex,
+        s_front,
+        s_back,
+        thickness,
+        depth_key,
+        class_id: entry.class_id,
+        row,
+        fan: fan(entry.class_id, entry.order),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    fn module() -> naga::Module {
+        let src = pass1_source();
+        let module = match naga::front::wgsl::parse_str(&src) {
+            Ok(m) => m,
+            Err(e) => panic!("{}", e.emit_to_string(&src)),
+        };
+        let mut validator = naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::empty(),
+        );
+        if let Err(e) = validator.validate(&module) {
+            panic!("{}", e.emit_to_string(&src));
+        }
+        module
+    }
+
+    /// (member name, offset) and the span of the WGSL struct `name`.
+    fn reflect(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
+        for (_, ty) in module.types.iter() {
+            if ty.name.as_deref() == Some(name) {
+                if let naga::TypeInner::Struct { members, span } = &ty.inner {
+                    let m = members
+                        .iter()
+                        .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                        .collect();
+                    return (m, *span);
+                }
+            }
+        }
+        panic!("no struct {name} in the WGSL");
+    }
+
+    #[test]
+    fn pass1_validates_and_has_its_entry_point() {
+        let m = module();
+        let ep = m
+            .entry_points
+            .iter()
+            .find(|e| e.name == "classify_main")
+            .expect("entry point");
+        assert_eq!(ep.stage, naga::ShaderStage::Compute);
+        assert_eq!(ep.workgroup_size, [WORKGROUP_SIZE, 1, 1]);
+    }
+
+    #[test]
+    fn rust_layouts_equal_naga_reflection() {
+        let m = module();
+        let (members, span) = reflect(&m, "TetRecord");
+        assert_eq!(span as usize, size_of::<TetRecordGpu>());
+        assert_eq!(size_of::<TetRecordGpu>(), 48);
+        let rust = [
+            ("thick_vertex", offset_of!(TetRecordGpu, thick_vertex)),
+            ("s_front", offset_of!(TetRecordGpu, s_front)),
+            ("s_back", offset_of!(TetRecordGpu, s_back)),
+            ("thickness", offset_of!(TetRecordGpu, thickness)),
+            ("depth_key", offset_of!(TetRecordGpu, depth_key)),
+            ("class_id", offset_of!(TetRecordGpu, class_id)),
+            ("row", offset_of!(TetRecordGpu, row)),
+            ("fan", offset_of!(TetRecordGpu, fan)),
+        ];
+        let rust: Vec<(String, u32)> = rust.iter().map(|(n, o)| (n.to_string(), *o as u32)).collect();
+        assert_eq!(members, rust);
+
+        let (members, span) = reflect(&m, "TableRow");
+        assert_eq!(span as usize, size_of::<TableRow>());
+        let rust: Vec<(String, u32)> = [
+            ("order", offset_of!(TableRow, order)),
+            ("class_id", offset_of!(TableRow, class_id)),
+            ("n_tri", offset_of!(TableRow, n_tri)),
+            ("_pad0", offset_of!(TableRow, _pad0)),
+            ("_pad1", offset_of!(TableRow, _pad1)),
+        ]
+        .iter()
+        .map(|(n, o)| (n.to_string(), *o as u32))
+        .collect();
+        assert_eq!(members, rust);
+
+        let (members, span) = reflect(&m, "Pass1Params");
+        assert_eq!(span as usize, size_of::<Pass1Params>());
+        let rust: Vec<(String, u32)> = [
+            ("camera", offset_of!(Pass1Params, camera)),
+            ("first", offset_of!(Pass1Params, first)),
+            ("count", offset_of!(Pass1Params, count)),
+            ("_pad", offset_of!(Pass1Params, _pad)),
+        ]
+        .iter()
+        .map(|(n, o)| (n.to_string(), *o as u32))
+        .collect();
+        assert_eq!(members, rust);
+
+        let (_, span) = reflect(&m, "Camera");
+        assert_eq!(span as usize, size_of::<CameraWgsl>());
+    }
+}

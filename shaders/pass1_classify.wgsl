@@ -1,0 +1,178 @@
+// Pass 1 (compute): per tet, project, classify with the 81-row table, and compute the
+// thick vertex, thickness, front and back scalars and depth key (DESIGN.md "Pass 1").
+// Concatenated after common.wgsl (`ptkit::table_path::pass1_source`). CPU twin, with the
+// same names and the derivation of every step: `src/table_path.rs`.
+
+// Rust twin: `ptkit::table_path::Pass1Params` (96 bytes).
+struct Pass1Params {
+    camera: Camera,
+    // Offset into `order` of this dispatch's first tet (chunked dispatches).
+    first: u32,
+    // Tets in this dispatch; records[i] is tet order[first + i].
+    count: u32,
+    _pad: vec2<u32>,
+}
+
+@group(0) @binding(0) var<uniform> params: Pass1Params;
+// x, y, z, scalar.
+@group(0) @binding(1) var<storage, read> vertices: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> tets: array<vec4<u32>>;
+// `ptkit::table::classification_table()`.
+@group(0) @binding(3) var<storage, read> table: array<TableRow, 81>;
+// Tet ids in visibility order.
+@group(0) @binding(4) var<storage, read> order: array<u32>;
+@group(0) @binding(5) var<storage, read_write> records: array<TetRecord>;
+
+fn cross2(a: vec2<f32>, b: vec2<f32>) -> f32 {
+    return a.x * b.y - a.y * b.x;
+}
+
+// tᵢ = sign(cᵢ) + 1; sign(0) = 0.
+fn table_row(c: vec4<f32>) -> u32 {
+    let t = vec4<u32>(sign(c) + vec4<f32>(1.0));
+    return 27u * t.x + 9u * t.y + 3u * t.z + t.w;
+}
+
+// Screen parameter along a'b' -> parameter along the 3-D segment ab (view depths fa, fb).
+fn segment_parameter(u: f32, fa: f32, fb: f32, orthographic: bool) -> f32 {
+    if orthographic {
+        return u;
+    }
+    return u * fa / ((1.0 - u) * fb + u * fa);
+}
+
+fn fan(class_id: u32, o: vec4<u32>) -> vec4<u32> {
+    switch class_id {
+        case 1u: { return vec4<u32>(o.x, o.y, o.w, o.x); }
+        case 2u: { return o; }
+        case 3u: { return vec4<u32>(o.x, o.w, o.z, o.z); }
+        case 4u: { return vec4<u32>(o.z, o.w, o.w, o.w); }
+        default: { return vec4<u32>(0u); }
+    }
+}
+
+fn view_depth(cam: Camera, p: vec3<f32>) -> f32 {
+    return dot(p - cam.eye.xyz, cam.forward.xyz);
+}
+
+// `pv[i]` = (x, y, z, scalar) of local vertex i.
+fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
+    // A `var` so it may be indexed dynamically.
+    var pv = pv_in;
+    let orthographic = cam.viewport.w == 0.0;
+    var q: array<vec2<f32>, 4>;
+    var f: array<f32, 4>;
+    var behind_eye = false;
+    for (var i = 0u; i < 4u; i++) {
+        q[i] = project(cam, pv[i].xyz).xy;
+        f[i] = view_depth(cam, pv[i].xyz);
+        behind_eye = behind_eye || (!orthographic && f[i] <= 0.0);
+    }
+    let centroid = 0.25 * (pv[0].xyz + pv[1].xyz + pv[2].xyz + pv[3].xyz);
+    let depth_key = project(cam, centroid).z;
+    let c = vec4<f32>(
+        cross2(q[1] - q[0], q[2] - q[0]),
+        cross2(q[1] - q[0], q[3] - q[0]),
+        cross2(q[2] - q[0], q[3] - q[0]),
+        cross2(q[2] - q[1], q[3] - q[1]),
+    );
+    let row = table_row(c);
+    let entry = table[row];
+    var rec: TetRecord;
+    rec.thick_vertex = q[0];
+    rec.s_front = pv[0].w;
+    rec.s_back = pv[0].w;
+    rec.thickness = 0.0;
+    rec.depth_key = depth_key;
+    rec.class_id = 0u;
+    rec.row = row;
+    rec.fan = vec4<u32>(0u);
+    if entry.class_id == 0u || behind_eye {
+        return rec;
+    }
+    // Reorder into basis-graph order.
+    let o = entry.order;
+    let v = array<vec2<f32>, 4>(q[o.x], q[o.y], q[o.z], q[o.w]);
+    let pw = array<vec3<f32>, 4>(pv[o.x].xyz, pv[o.y].xyz, pv[o.z].xyz, pv[o.w].xyz);
+    let sv = vec4<f32>(pv[o.x].w, pv[o.y].w, pv[o.z].w, pv[o.w].w);
+    let fv = vec4<f32>(f[o.x], f[o.y], f[o.z], f[o.w]);
+    let d02 = v[2] - v[0];
+    let d13 = v[3] - v[1];
+    let w = v[1] - v[0];
+    // Crossing parameters: v0' + u d02 = v1' + t d13.
+    var u = 0.0;
+    var t = 0.0;
+    if entry.class_id <= 2u {
+        let den = cross2(d02, d13);
+        if den == 0.0 {
+            return rec;
+        }
+        u = cross2(w, d13) / den;
+        t = cross2(w, d02) / den;
+    } else if entry.class_id == 3u {
+        u = dot(w, d02) / dot(d02, d02);
+    }
+    // End of the thick ray on the 3-D edge 13.
+    let lt = segment_parameter(t, fv.y, fv.w, orthographic);
+    let p13 = mix(pw[1], pw[3], lt);
+    let s13 = mix(sv.y, sv.w, lt);
+    var near: vec3<f32>;
+    var far: vec3<f32>;
+    var s_near: f32;
+    var s_far: f32;
+    if u > 1.0 {
+        // Class 1: thick vertex v2'; far end on face (v0, v1, v3) at 1/u from v0.
+        let f13 = mix(fv.y, fv.w, lt);
+        let l = segment_parameter(1.0 / u, fv.x, f13, orthographic);
+        rec.thick_vertex = v[2];
+        near = pw[2];
+        s_near = sv.z;
+        far = mix(pw[0], p13, l);
+        s_far = mix(sv.x, s13, l);
+    } else {
+        let lu = segment_parameter(u, fv.x, fv.z, orthographic);
+        if entry.class_id == 3u {
+            rec.thick_vertex = v[1];
+        } else if entry.class_id == 4u {
+            rec.thick_vertex = v[0];
+        } else {
+            rec.thick_vertex = v[0] + u * d02;
+        }
+        near = mix(pw[0], pw[2], lu);
+        s_near = mix(sv.x, sv.z, lu);
+        far = p13;
+        s_far = s13;
+    }
+    rec.thickness = distance(near, far);
+    if project(cam, near).z <= project(cam, far).z {
+        rec.s_front = s_near;
+        rec.s_back = s_far;
+    } else {
+        rec.s_front = s_far;
+        rec.s_back = s_near;
+    }
+    rec.class_id = entry.class_id;
+    rec.fan = fan(entry.class_id, o);
+    return rec;
+}
+
+// One invocation per tet. Dispatch (ceil(count / 64), 1, 1), or for more than
+// 65535 * 64 tets a 2-D grid (x, y): invocation i = gid.x + gid.y * (64 * num_workgroups.x).
+@compute @workgroup_size(64)
+fn classify_main(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = gid.x + gid.y * (64u * groups.x);
+    if i >= params.count {
+        return;
+    }
+    let tet = tets[order[params.first + i]];
+    let pv = array<vec4<f32>, 4>(
+        vertices[tet.x],
+        vertices[tet.y],
+        vertices[tet.z],
+        vertices[tet.w],
+    );
+    records[i] = classify(params.camera, pv);
+}
