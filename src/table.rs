@@ -84,8 +84,7 @@ fn orient(a: [i64; 2], b: [i64; 2], c: [i64; 2]) -> i64 {
 }
 
 fn between(p: [i64; 2], a: [i64; 2], b: [i64; 2]) -> bool {
-    orient(a, b, p) == 0
-        && (p[0] - a[0]) * (p[0] - b[0]) + (p[1] - a[1]) * (p[1] - b[1]) < 0
+    orient(a, b, p) == 0 && (p[0] - a[0]) * (p[0] - b[0]) + (p[1] - a[1]) * (p[1] - b[1]) < 0
 }
 
 /// The class and basis-graph order of an integer configuration, by the rules:
@@ -98,7 +97,8 @@ fn between(p: [i64; 2], a: [i64; 2], b: [i64; 2]) -> bool {
 /// Within each part, vertices come in increasing index so the order is canonical.
 pub fn classify_config(p: &[[i64; 2]; 4]) -> Option<(u32, [u32; 4])> {
     let all = [0usize, 1, 2, 3];
-    let rest = |x: &[usize]| -> Vec<usize> { all.iter().copied().filter(|v| !x.contains(v)).collect() };
+    let rest =
+        |x: &[usize]| -> Vec<usize> { all.iter().copied().filter(|v| !x.contains(v)).collect() };
     let pairs: Vec<[usize; 2]> = (0..4)
         .flat_map(|i| (i + 1..4).map(move |j| [i, j]))
         .filter(|&[i, j]| p[i] == p[j])
@@ -139,7 +139,10 @@ pub fn classify_config(p: &[[i64; 2]; 4]) -> Option<(u32, [u32; 4])> {
         let r = rest(&[i]);
         let (a, b, c) = (r[0], r[1], r[2]);
         let s = orient(p[a], p[b], p[c]);
-        if orient(p[a], p[b], p[i]) == s && orient(p[b], p[c], p[i]) == s && orient(p[c], p[a], p[i]) == s {
+        if orient(p[a], p[b], p[i]) == s
+            && orient(p[b], p[c], p[i]) == s
+            && orient(p[c], p[a], p[i]) == s
+        {
             return Some((1, o([a, b, i, c])));
         }
     }
@@ -261,7 +264,10 @@ mod tests {
     #[test]
     fn class1_witness_has_u_beyond_one() {
         for r in table_rows().iter().filter(|r| r.gpu.class_id == 1) {
-            let p = r.witness.expect("valid rows have witnesses").map(|v| v.map(|x| x as f64));
+            let p = r
+                .witness
+                .expect("valid rows have witnesses")
+                .map(|v| v.map(|x| x as f64));
             let o = r.gpu.order.map(|i| p[i as usize]);
             let (d02, d13, w) = (
                 [o[2][0] - o[0][0], o[2][1] - o[0][1]],
@@ -271,7 +277,11 @@ mod tests {
             let den = d02[0] * d13[1] - d02[1] * d13[0];
             let u = (w[0] * d13[1] - w[1] * d13[0]) / den;
             let t = (w[0] * d02[1] - w[1] * d02[0]) / den;
-            assert!(u > 1.0 && (0.0..=1.0).contains(&t), "row {}: u {u} t {t}", r.row);
+            assert!(
+                u > 1.0 && (0.0..=1.0).contains(&t),
+                "row {}: u {u} t {t}",
+                r.row
+            );
         }
     }
 }

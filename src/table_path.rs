@@ -230,7 +230,10 @@ pub fn classify(
             (cross2(w, d13) / den, cross2(w, d02) / den)
         }
         // v1' lies on v0'v2': t = 0 exactly, u its position along the edge.
-        3 => ((w[0] * d02[0] + w[1] * d02[1]) / (d02[0] * d02[0] + d02[1] * d02[1]), 0.0),
+        3 => (
+            (w[0] * d02[0] + w[1] * d02[1]) / (d02[0] * d02[0] + d02[1] * d02[1]),
+            0.0,
+        ),
         // v0' = v1': both segments start at the crossing.
         _ => (0.0, 0.0),
     };
@@ -350,7 +353,10 @@ mod tests {
             ("row", offset_of!(TetRecordGpu, row)),
             ("fan", offset_of!(TetRecordGpu, fan)),
         ];
-        let rust: Vec<(String, u32)> = rust.iter().map(|(n, o)| (n.to_string(), *o as u32)).collect();
+        let rust: Vec<(String, u32)> = rust
+            .iter()
+            .map(|(n, o)| (n.to_string(), *o as u32))
+            .collect();
         assert_eq!(members, rust);
 
         let (members, span) = reflect(&m, "TableRow");

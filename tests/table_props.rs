@@ -13,13 +13,13 @@
 //! |Δ| ≤ 1e-9 · (1 + extent), extent = the tet's largest coordinate magnitude, is
 //! ~10^4 times looser than that worst case and ~10^6 times tighter than a wrong formula.
 
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use ptkit::table::{self, classification_table, table_rows, TableRow, N_TRI};
 use ptkit::table_path::{self, TetRecordF64};
 use ptkit_reference::classify::{classify_projection, polygon_area2};
 use ptkit_reference::record::{tet_record, OracleRecord};
 use ptkit_reference::{Camera, Projection};
-use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
 
 fn camera() -> Camera {
     Camera::look_at(
@@ -48,7 +48,9 @@ fn signed_volume(p: &[[f64; 3]; 4]) -> f64 {
 
 /// Tets whose projection lands exactly in `row`.
 fn tet_in_row(row: usize) -> impl Strategy<Value = Case> {
-    let witness = table_rows()[row].witness.expect("valid rows have a witness");
+    let witness = table_rows()[row]
+        .witness
+        .expect("valid rows have a witness");
     (
         prop::array::uniform4(-3i64..=3),
         (-20i64..=20, -20i64..=20),
@@ -119,9 +121,24 @@ fn check_tet(
         rec.thick_vertex,
         oracle.thick_vertex
     );
-    prop_assert!(close(rec.thickness, oracle.thickness), "thickness {} vs {}", rec.thickness, oracle.thickness);
-    prop_assert!(close(rec.s_front, oracle.s_front), "s_front {} vs {}", rec.s_front, oracle.s_front);
-    prop_assert!(close(rec.s_back, oracle.s_back), "s_back {} vs {}", rec.s_back, oracle.s_back);
+    prop_assert!(
+        close(rec.thickness, oracle.thickness),
+        "thickness {} vs {}",
+        rec.thickness,
+        oracle.thickness
+    );
+    prop_assert!(
+        close(rec.s_front, oracle.s_front),
+        "s_front {} vs {}",
+        rec.s_front,
+        oracle.s_front
+    );
+    prop_assert!(
+        close(rec.s_back, oracle.s_back),
+        "s_back {} vs {}",
+        rec.s_back,
+        oracle.s_back
+    );
     prop_assert!(close(rec.depth_key, oracle.depth_key));
 
     // The fan tiles the projected hull: every triangle has the same orientation, none
@@ -140,7 +157,10 @@ fn check_tet(
     let same_side = areas.iter().all(|&a| a > bound) || areas.iter().all(|&a| a < -bound);
     prop_assert!(same_side, "fan areas {:?}", areas);
     let sum: f64 = areas.iter().map(|a| a.abs()).sum();
-    prop_assert!((sum - hull).abs() <= bound * hull.max(1.0), "fan {sum} vs hull {hull}");
+    prop_assert!(
+        (sum - hull).abs() <= bound * hull.max(1.0),
+        "fan {sum} vs hull {hull}"
+    );
     Ok((rec, oracle))
 }
 

@@ -27,7 +27,10 @@ pub enum ProjectionClass {
         apex: usize,
     },
     /// `pair` project onto one point; `others` are the two remaining vertices.
-    Class4 { pair: [usize; 2], others: [usize; 2] },
+    Class4 {
+        pair: [usize; 2],
+        others: [usize; 2],
+    },
 }
 
 impl ProjectionClass {

@@ -130,7 +130,12 @@ mod tests {
     #[test]
     fn class1_by_hand() {
         // Base triangle in z = 0, apex above its interior point (1, 1) at z = 3.
-        let p = [[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [1.0, 1.0, 3.0]];
+        let p = [
+            [0.0, 0.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [0.0, 4.0, 0.0],
+            [1.0, 1.0, 3.0],
+        ];
         let r = tet_record(&p, &[0.0, 0.0, 0.0, 6.0], &top_down());
         assert_eq!(r.class_id, 1);
         assert_eq!(r.projection.class, ProjectionClass::Class1 { inner: 3 });
@@ -145,7 +150,12 @@ mod tests {
     #[test]
     fn class2_by_hand() {
         // Two skew edges crossing over (0, 0): edge 01 at z = 0, edge 23 at z = 2.
-        let p = [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, -1.0, 2.0], [0.0, 1.0, 2.0]];
+        let p = [
+            [-1.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, -1.0, 2.0],
+            [0.0, 1.0, 2.0],
+        ];
         let r = tet_record(&p, &[1.0, 3.0, 5.0, 7.0], &top_down());
         assert_eq!(r.class_id, 2);
         assert_eq!(r.thick_vertex, [32.0, 32.0]);
@@ -156,13 +166,23 @@ mod tests {
     #[test]
     fn class3_and_class4_by_hand() {
         // Vertex 3 projects onto the middle of edge 01 and sits 2 above it.
-        let p = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [1.0, 0.0, 2.0]];
+        let p = [
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+            [1.0, 0.0, 2.0],
+        ];
         let r = tet_record(&p, &[0.0, 4.0, 0.0, 8.0], &top_down());
         assert_eq!(r.class_id, 3);
         assert!((r.thickness - 2.0).abs() < 1e-12);
         assert!((r.s_front - 8.0).abs() < 1e-12 && (r.s_back - 2.0).abs() < 1e-12);
         // Vertex 3 straight above vertex 0.
-        let p = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 5.0]];
+        let p = [
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+            [0.0, 0.0, 5.0],
+        ];
         let r = tet_record(&p, &[1.0, 0.0, 0.0, 2.0], &top_down());
         assert_eq!(r.class_id, 4);
         assert!((r.thickness - 5.0).abs() < 1e-12);
@@ -171,7 +191,12 @@ mod tests {
 
     #[test]
     fn flat_tet_is_degenerate() {
-        let p = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 2.0], [1.0, 0.0, 1.0]];
+        let p = [
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 0.0, 2.0],
+            [1.0, 0.0, 1.0],
+        ];
         let r = tet_record(&p, &[0.0; 4], &top_down());
         assert_eq!(r.class_id, 0);
         assert_eq!(r.thickness, 0.0);

@@ -1,8 +1,8 @@
 //! The oracle's direct-geometry classification: hand cases and symmetry properties.
 //! (Its agreement with the 81-row table is tested in `tests/table_props.rs` of ptkit.)
 
-use ptkit_reference::classify::{classify_projection, orient2d, polygon_area2, ProjectionClass};
 use proptest::prelude::*;
+use ptkit_reference::classify::{classify_projection, polygon_area2, ProjectionClass};
 
 #[test]
 fn hand_cases_of_each_class() {
@@ -12,19 +12,37 @@ fn hand_cases_of_each_class() {
     assert_eq!(c.hull.len(), 3);
 
     let c = classify_projection(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]);
-    assert_eq!(c.class, ProjectionClass::Class2 { diagonals: [[0, 2], [1, 3]] });
+    assert_eq!(
+        c.class,
+        ProjectionClass::Class2 {
+            diagonals: [[0, 2], [1, 3]]
+        }
+    );
     assert_eq!(c.thick_vertex, [1.0, 1.0]);
-    assert_eq!(polygon_area2(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]], &c.hull), 8.0);
+    assert_eq!(
+        polygon_area2(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]], &c.hull),
+        8.0
+    );
 
     let c = classify_projection(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [0.0, 3.0]]);
     assert_eq!(
         c.class,
-        ProjectionClass::Class3 { on_edge: 2, edge: [0, 1], apex: 3 }
+        ProjectionClass::Class3 {
+            on_edge: 2,
+            edge: [0, 1],
+            apex: 3
+        }
     );
     assert_eq!(c.thick_vertex, [1.0, 0.0]);
 
     let c = classify_projection(&[[5.0, 5.0], [2.0, 0.0], [5.0, 5.0], [0.0, 3.0]]);
-    assert_eq!(c.class, ProjectionClass::Class4 { pair: [0, 2], others: [1, 3] });
+    assert_eq!(
+        c.class,
+        ProjectionClass::Class4 {
+            pair: [0, 2],
+            others: [1, 3]
+        }
+    );
     assert_eq!(c.thick_vertex, [5.0, 5.0]);
 
     // Degenerate: all on a line; a coincident pair on the line of the others; two pairs.
@@ -44,9 +62,18 @@ fn non_representable_collinear_points_are_exactly_collinear() {
     let p = [[0.1, 0.1], [0.7, 0.7], [0.3, 0.3], [0.0, 1.0]];
     assert_eq!(
         classify_projection(&p).class,
-        ProjectionClass::Class3 { on_edge: 2, edge: [0, 1], apex: 3 }
+        ProjectionClass::Class3 {
+            on_edge: 2,
+            edge: [0, 1],
+            apex: 3
+        }
     );
-    let nudged = [p[0], p[1], [0.3, f64::from_bits(0.3f64.to_bits() + 1)], p[3]];
+    let nudged = [
+        p[0],
+        p[1],
+        [0.3, f64::from_bits(0.3f64.to_bits() + 1)],
+        p[3],
+    ];
     assert_eq!(classify_projection(&nudged).class.id(), 1);
 }
 

@@ -51,7 +51,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     if let Some(i) = args.coords.iter().position(|x| !x.is_finite()) {
-        bail!("coordinate {} is {}, expected a finite number", i, args.coords[i]);
+        bail!(
+            "coordinate {} is {}, expected a finite number",
+            i,
+            args.coords[i]
+        );
     }
     let q: [[f64; 2]; 4] = std::array::from_fn(|i| [args.coords[2 * i], args.coords[2 * i + 1]]);
     let oracle = classify_projection(&q);
@@ -84,7 +88,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "geometry": oracle,
             "agree": agree,
         });
-        println!("{}", serde_json::to_string_pretty(&out).context("writing JSON")?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).context("writing JSON")?
+        );
     } else {
         println!("tests c1..c4: {:?}", c);
         println!(
