@@ -192,7 +192,8 @@ fn pass1_on_the_gpu_equals_the_cpu_twin() {
     ];
     for (ci, cam) in cams.iter().enumerate() {
         let gpu = run_pass1(&device, &queue, cam, &vertices, &tets);
-        let (mut exact, mut near, mut worst) = (0usize, 0usize, [0.0f64; 4]);
+        let (mut exact, mut near, mut near_differ, mut worst) =
+            (0usize, 0usize, 0usize, [0.0f64; 4]);
         for (t, (tet, g)) in tets.iter().zip(&gpu).enumerate() {
             let p = tet.map(|v| {
                 let x = vertices[v as usize];
@@ -205,7 +206,8 @@ fn pass1_on_the_gpu_equals_the_cpu_twin() {
             let c = table_path::orientation_tests(&scr);
             let m = scr.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
             let eps = f32_test_error_bound(m);
-            if c.iter().any(|x| x.abs() <= eps) {
+            let near_zero = c.iter().any(|x| x.abs() <= eps);
+            if near_zero {
                 near += 1;
                 let ok = rows_within(c, eps);
                 assert!(
@@ -214,20 +216,34 @@ fn pass1_on_the_gpu_equals_the_cpu_twin() {
                     g.row
                 );
                 assert_eq!(g.class_id, classification_table()[g.row as usize].class_id);
-                continue;
+                if g.class_id != cpu.class_id {
+                    near_differ += 1;
+                }
+                if g.class_id == 0 || cpu.class_id == 0 {
+                    // Dropped or kept on one side only: the projection is an ε-sliver.
+                    let twice_area: f64 = c.iter().map(|x| x.abs()).sum::<f64>() / 2.0;
+                    assert!(
+                        twice_area <= 4.0 * eps,
+                        "cam {ci} tet {t}: area {twice_area} eps {eps}"
+                    );
+                    continue;
+                }
+            } else {
+                exact += 1;
+                assert_eq!(
+                    (g.row, g.class_id),
+                    (cpu.row, cpu.class_id),
+                    "cam {ci} tet {t}"
+                );
+                assert_eq!(g.fan, cpu.fan, "cam {ci} tet {t}");
             }
-            exact += 1;
-            assert_eq!(
-                (g.row, g.class_id),
-                (cpu.row, cpu.class_id),
-                "cam {ci} tet {t}"
-            );
-            assert_eq!(g.fan, cpu.fan, "cam {ci} tet {t}");
             if cpu.class_id == 0 {
                 continue;
             }
             // f32 vs f64: relative to the magnitudes involved; the crossing is
             // ill-conditioned by |w||d13|/|den|, so scale by that ratio.
+            // Near-degenerate tets included: min |cᵢ| is then tiny and the bound wide,
+            // so for them this is a sanity check, not a gate (docs/classification.md).
             let den = c.iter().fold(f64::INFINITY, |a, x| a.min(x.abs()));
             let cond = (4.0 * m * m / den).max(1.0);
             let u32f = f64::powi(2.0, -24);
@@ -256,7 +272,8 @@ fn pass1_on_the_gpu_equals_the_cpu_twin() {
             );
         }
         println!(
-            "camera {ci}: {exact} tets compared exactly, {near} near-degenerate accepted by rows_within; \
+            "camera {ci}: {exact} tets compared exactly, {near} near-degenerate accepted by rows_within \
+             ({near_differ} with another class than the CPU twin); \
              worst error in conditioned f32 ulps: thick vertex {:.1}, thickness {:.1}, scalars {:.1}, depth key {:.1}",
             worst[0], worst[1], worst[2], worst[3]
         );
