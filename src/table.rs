@@ -249,6 +249,37 @@ pub fn format_table() -> String {
     out
 }
 
+/// Absolute error bound of an orientation test computed in f32 by pass 1, for projected
+/// points whose coordinates are at most `max_abs` in magnitude (pixels): the f32
+/// projection puts each coordinate within a few ulps (≤ 4u·M, u = 2^-24), each
+/// difference then carries ≤ 10u·M, and the cross product of two differences of size
+/// ≤ 2M adds rounding of its own; 32u·M² covers the sum with margin.
+pub fn f32_test_error_bound(max_abs: f64) -> f64 {
+    32.0 * f64::powi(2.0, -24) * max_abs * max_abs
+}
+
+/// The rows a path may legitimately reach when tests `c` are known only within `eps`:
+/// a test with |cᵢ| ≤ eps may take any sign (−, 0, +), the others keep theirs. The
+/// consistency rule of docs/classification.md: a record whose row is in this set, with
+/// the class of that row (degenerate for invalid rows), is accepted.
+pub fn rows_within(c: [f64; 4], eps: f64) -> Vec<usize> {
+    let mut rows = vec![0usize];
+    for &ci in &c {
+        let signs: &[i32] = if ci.abs() <= eps {
+            &[-1, 0, 1]
+        } else if ci > 0.0 {
+            &[1]
+        } else {
+            &[-1]
+        };
+        rows = rows
+            .iter()
+            .flat_map(|&r| signs.iter().map(move |&s| r * 3 + (s + 1) as usize))
+            .collect();
+    }
+    rows
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -284,35 +315,4 @@ mod tests {
             );
         }
     }
-}
-
-/// Absolute error bound of an orientation test computed in f32 by pass 1, for projected
-/// points whose coordinates are at most `max_abs` in magnitude (pixels): the f32
-/// projection puts each coordinate within a few ulps (≤ 4u·M, u = 2^-24), each
-/// difference then carries ≤ 10u·M, and the cross product of two differences of size
-/// ≤ 2M adds rounding of its own; 32u·M² covers the sum with margin.
-pub fn f32_test_error_bound(max_abs: f64) -> f64 {
-    32.0 * f64::powi(2.0, -24) * max_abs * max_abs
-}
-
-/// The rows a path may legitimately reach when tests `c` are known only within `eps`:
-/// a test with |cᵢ| ≤ eps may take any sign (−, 0, +), the others keep theirs. The
-/// consistency rule of docs/classification.md: a record whose row is in this set, with
-/// the class of that row (degenerate for invalid rows), is accepted.
-pub fn rows_within(c: [f64; 4], eps: f64) -> Vec<usize> {
-    let mut rows = vec![0usize];
-    for &ci in &c {
-        let signs: &[i32] = if ci.abs() <= eps {
-            &[-1, 0, 1]
-        } else if ci > 0.0 {
-            &[1]
-        } else {
-            &[-1]
-        };
-        rows = rows
-            .iter()
-            .flat_map(|&r| signs.iter().map(move |&s| r * 3 + (s + 1) as usize))
-            .collect();
-    }
-    rows
 }

@@ -62,6 +62,19 @@ pub struct Projection2D {
 
 /// Sign (−1, 0, 1) of (b − a) × (c − a), exact for any finite f64 inputs.
 pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> i32 {
+    // Fast path with Shewchuk's static filter: (a − c) × (b − c) in floating point has
+    // the right sign whenever it exceeds ccwerrboundA · (|left| + |right|).
+    let left = (a[0] - c[0]) * (b[1] - c[1]);
+    let right = (a[1] - c[1]) * (b[0] - c[0]);
+    let det = left - right;
+    const CCW_ERR_BOUND_A: f64 = (3.0 + 16.0 * f64::EPSILON / 2.0) * f64::EPSILON / 2.0;
+    if det.abs() > CCW_ERR_BOUND_A * (left.abs() + right.abs()) {
+        return if det > 0.0 { 1 } else { -1 };
+    }
+    orient2d_exact(a, b, c)
+}
+
+fn orient2d_exact(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> i32 {
     // det = bx·cy − bx·ay − ax·cy − by·cx + by·ax + ay·cx, expanded so every term is a
     // product of two inputs; each product is split exactly into two doubles.
     let terms = [
@@ -275,5 +288,30 @@ mod tests {
         let c2 = [0.7, f64::from_bits(0.7f64.to_bits() + 1)];
         assert_eq!(orient2d(a, b, c2), 1);
         assert_eq!(orient2d(a, c2, b), -1);
+    }
+
+    #[test]
+    fn filter_agrees_with_the_exact_sign() {
+        // Nearly collinear triples on y = 0.3x + 0.1 with tiny offsets, where the filter
+        // must either be right or defer.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..20_000 {
+            let pts: Vec<[f64; 2]> = (0..3)
+                .map(|_| {
+                    let t = 100.0 * next() - 50.0;
+                    [t, 0.3 * t + 0.1 + (next() - 0.5) * 1e-13]
+                })
+                .collect();
+            assert_eq!(
+                orient2d(pts[0], pts[1], pts[2]),
+                orient2d_exact(pts[0], pts[1], pts[2])
+            );
+        }
     }
 }
