@@ -211,22 +211,25 @@ fn widen(samples: &exr::image::FlatSamples) -> Vec<f32> {
 
 /// The sRGB transfer function (IEC 61966-2-1), linear [0, 1] → encoded [0, 1].
 pub fn srgb_encode(linear: f32) -> f32 {
-    let c = linear.clamp(0.0, 1.0);
-    if c <= 0.003_130_8 {
+    // In f64 so that the end points map exactly (1.055 − 0.055 is not 1 in f32).
+    let c = f64::from(linear.clamp(0.0, 1.0));
+    let e = if c <= 0.003_130_8 {
         12.92 * c
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
+    };
+    e as f32
 }
 
 /// Inverse of [`srgb_encode`].
 pub fn srgb_decode(encoded: f32) -> f32 {
-    let e = encoded.clamp(0.0, 1.0);
-    if e <= 0.040_45 {
+    let e = f64::from(encoded.clamp(0.0, 1.0));
+    let c = if e <= 0.040_45 {
         e / 12.92
     } else {
         ((e + 0.055) / 1.055).powf(2.4)
-    }
+    };
+    c as f32
 }
 
 /// The displayed image: premultiplied colour over the background,
