@@ -367,7 +367,11 @@ pub fn heat_map(errors: &ErrorMap, scale: f32) -> image::RgbImage {
         let rgb = if e == 0.0 {
             [0, 0, 0]
         } else {
-            let t = if e.is_nan() { 1.0 } else { (e / scale).min(1.0) };
+            let t = if e.is_nan() {
+                1.0
+            } else {
+                (e / scale).min(1.0)
+            };
             lut[(t * 255.0).round() as usize]
         };
         *px = image::Rgb(rgb);

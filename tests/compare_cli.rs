@@ -57,7 +57,11 @@ fn planted_pixel_found_by_the_cli_with_value_and_position() {
     let (pa, pb) = (tmp("planted_a.exr"), tmp("planted_b.exr"));
     write_exr(&pa, &a).expect("write a");
     write_exr(&pb, &b).expect("write b");
-    let (diff, heat, flip) = (tmp("planted_diff.exr"), tmp("planted_heat.png"), tmp("planted_flip.png"));
+    let (diff, heat, flip) = (
+        tmp("planted_diff.exr"),
+        tmp("planted_heat.png"),
+        tmp("planted_flip.png"),
+    );
     for p in [&diff, &heat, &flip] {
         let _ = std::fs::remove_file(p);
     }
@@ -77,12 +81,24 @@ fn planted_pixel_found_by_the_cli_with_value_and_position() {
     assert_eq!(worst["x"], px);
     assert_eq!(worst["y"], py);
     assert_eq!(worst["error"].as_f64(), Some(expected));
-    assert_eq!(worst["b"][2].as_f64().map(|v| v as f32), Some(b.get(px, py)[2]));
-    assert_eq!(j["metrics"]["per_channel"]["b"]["max_abs"].as_f64(), Some(expected));
-    assert_eq!(j["metrics"]["per_channel"]["r"]["max_abs"].as_f64(), Some(0.0));
+    assert_eq!(
+        worst["b"][2].as_f64().map(|v| v as f32),
+        Some(b.get(px, py)[2])
+    );
+    assert_eq!(
+        j["metrics"]["per_channel"]["b"]["max_abs"].as_f64(),
+        Some(expected)
+    );
+    assert_eq!(
+        j["metrics"]["per_channel"]["r"]["max_abs"].as_f64(),
+        Some(0.0)
+    );
     assert_eq!(j["metrics"]["over_threshold"], 1);
     assert!(j["flip"]["mean"].as_f64().expect("flip mean") > 0.0);
-    assert_eq!(j["heat_scale"].as_f64().map(|s| s as f32), Some(expected as f32));
+    assert_eq!(
+        j["heat_scale"].as_f64().map(|s| s as f32),
+        Some(expected as f32)
+    );
 
     // The difference EXR holds the exact difference at that pixel and zero elsewhere.
     let d = read_exr(&diff).expect("diff exr").image;
@@ -123,10 +139,23 @@ fn fail_above_turns_the_measurement_into_a_gate() {
     write_exr(&pa, &a).expect("write");
     write_exr(&pb, &b).expect("write");
     let err = f64::from(a.get(0, 0)[3]); // alpha is the largest channel there
-    assert!(ptkit(&[os(&pa), os(&pb)]).status.success(), "measures, no gate");
-    let above = ptkit(&[os(&pa), os(&pb), os("--fail-above"), os(&(err / 2.0).to_string())]);
+    assert!(
+        ptkit(&[os(&pa), os(&pb)]).status.success(),
+        "measures, no gate"
+    );
+    let above = ptkit(&[
+        os(&pa),
+        os(&pb),
+        os("--fail-above"),
+        os(&(err / 2.0).to_string()),
+    ]);
     assert_eq!(above.status.code(), Some(1));
-    let below = ptkit(&[os(&pa), os(&pb), os("--fail-above"), os(&(err * 2.0).to_string())]);
+    let below = ptkit(&[
+        os(&pa),
+        os(&pb),
+        os("--fail-above"),
+        os(&(err * 2.0).to_string()),
+    ]);
     assert_eq!(below.status.code(), Some(0));
 }
 
@@ -148,7 +177,10 @@ fn mismatched_sizes_and_channels_are_clear_errors() {
     let out = ptkit(&[os(&p43), os(&rgb)]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("channel counts differ") && err.contains("rgb_4x3.exr"), "{err}");
+    assert!(
+        err.contains("channel counts differ") && err.contains("rgb_4x3.exr"),
+        "{err}"
+    );
 
     let out = ptkit(&[os(&p43), os(&tmp("nowhere.exr"))]);
     assert_eq!(out.status.code(), Some(1));
@@ -160,7 +192,8 @@ fn png_inputs_compare_as_linear_values() {
     // Two PNGs that differ in one pixel by one 8-bit code.
     let (pa, pb) = (tmp("a.png"), tmp("b.png"));
     let mut a = image::RgbImage::new(3, 2);
-    a.pixels_mut().for_each(|p| *p = image::Rgb([188, 188, 188]));
+    a.pixels_mut()
+        .for_each(|p| *p = image::Rgb([188, 188, 188]));
     let mut b = a.clone();
     b.put_pixel(2, 1, image::Rgb([188, 189, 188]));
     a.save(&pa).expect("save");
@@ -170,7 +203,10 @@ fn png_inputs_compare_as_linear_values() {
     let expected = f64::from(dec(189.0)) - f64::from(dec(188.0));
     assert_eq!(j["metrics"]["worst"]["x"], 2);
     assert_eq!(j["metrics"]["worst"]["y"], 1);
-    assert_eq!(j["metrics"]["per_channel"]["g"]["max_abs"].as_f64(), Some(expected));
+    assert_eq!(
+        j["metrics"]["per_channel"]["g"]["max_abs"].as_f64(),
+        Some(expected)
+    );
     assert_eq!(j["a"]["format"], "png");
     assert_eq!(j["a"]["channels"], 3);
 }

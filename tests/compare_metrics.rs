@@ -37,7 +37,10 @@ fn planted_one_pixel_error_is_found_with_its_value_and_position() {
     v[1] += 0.0625;
     b.set(px, py, v);
     let expected = f64::from(b.get(px, py)[1]) - f64::from(a.get(px, py)[1]);
-    assert!(expected > 0.06, "planted error survived f32 rounding: {expected}");
+    assert!(
+        expected > 0.06,
+        "planted error survived f32 rounding: {expected}"
+    );
 
     let m = compare(&a, &b, &no_flip()).expect("same size").metrics;
     assert_eq!((m.worst.x, m.worst.y), (px, py));
@@ -64,7 +67,11 @@ fn planted_one_pixel_error_is_found_with_its_value_and_position() {
 fn worst_pixel_is_the_largest_of_several_planted_errors() {
     let a = gradient(8, 8);
     let mut b = a.clone();
-    for (x, y, c, d) in [(1u32, 1u32, 0usize, 0.01f32), (6, 5, 3, -0.2), (2, 7, 2, 0.05)] {
+    for (x, y, c, d) in [
+        (1u32, 1u32, 0usize, 0.01f32),
+        (6, 5, 3, -0.2),
+        (2, 7, 2, 0.05),
+    ] {
         let mut v = b.get(x, y);
         v[c] += d;
         b.set(x, y, v);
@@ -79,7 +86,13 @@ fn worst_pixel_is_the_largest_of_several_planted_errors() {
         threshold: 0.02,
         ..no_flip()
     };
-    assert_eq!(compare(&a, &b, &opts).expect("same size").metrics.over_threshold, 2);
+    assert_eq!(
+        compare(&a, &b, &opts)
+            .expect("same size")
+            .metrics
+            .over_threshold,
+        2
+    );
 }
 
 #[test]
@@ -92,7 +105,10 @@ fn threshold_is_strict() {
         threshold: 0.25,
         ..no_flip()
     };
-    assert_eq!(compare(&a, &b, &opts).expect("ok").metrics.over_threshold, 1);
+    assert_eq!(
+        compare(&a, &b, &opts).expect("ok").metrics.over_threshold,
+        1
+    );
 }
 
 #[test]
@@ -242,7 +258,10 @@ fn difference_image_holds_exact_absolute_differences() {
     assert_eq!(d.get(0, 0), [0.0; 4]);
     assert_eq!(d.pixels.iter().filter(|p| **p != [0.0; 4]).count(), 1);
     let m = max_abs_map(&d);
-    assert_eq!(m.values[2 * 5 + 4], expected.iter().copied().fold(0.0, f32::max));
+    assert_eq!(
+        m.values[2 * 5 + 4],
+        expected.iter().copied().fold(0.0, f32::max)
+    );
 }
 
 #[test]
@@ -251,7 +270,12 @@ fn heat_map_scale_zero_is_black_and_scale_is_brightest() {
     assert_eq!(lut.len(), 256);
     // Magma runs from near black to a pale yellow, brightening monotonically.
     let luma = |c: [u8; 3]| 0.2126 * c[0] as f32 + 0.7152 * c[1] as f32 + 0.0722 * c[2] as f32;
-    assert!(luma(lut[0]) < 10.0 && luma(lut[255]) > 200.0, "{:?} {:?}", lut[0], lut[255]);
+    assert!(
+        luma(lut[0]) < 10.0 && luma(lut[255]) > 200.0,
+        "{:?} {:?}",
+        lut[0],
+        lut[255]
+    );
     assert!(lut.windows(2).all(|w| luma(w[1]) >= luma(w[0]) - 0.5));
 
     let map = ErrorMap {

@@ -1,8 +1,8 @@
 //! EXR and PNG files: exact floats round trip through EXR; PNG is the displayed image.
 
 use ptkit::image_io::{
-    display_rgb8, read_exr, read_image, read_png, srgb_decode, srgb_encode, write_exr,
-    write_png, Background, ImageFormat, CHECKER_LEVELS,
+    display_rgb8, read_exr, read_image, read_png, srgb_decode, srgb_encode, write_exr, write_png,
+    Background, ImageFormat, CHECKER_LEVELS,
 };
 use ptkit::Image;
 use std::path::PathBuf;
@@ -116,7 +116,8 @@ fn png_is_the_composite_over_the_background() {
     let p = back.image.get(1, 0);
     // Read back as linear: within half an 8-bit sRGB step (in linear units, at that
     // code) of the composite.
-    let half_step = |code: f32| (srgb_decode((code + 0.5) / 255.0) - srgb_decode((code - 0.5) / 255.0)) / 2.0;
+    let half_step =
+        |code: f32| (srgb_decode((code + 0.5) / 255.0) - srgb_decode((code - 0.5) / 255.0)) / 2.0;
     assert!((p[0] - 0.75).abs() <= half_step(225.0), "{p:?}");
     assert!((p[1] - 0.5).abs() <= half_step(188.0), "{p:?}");
     assert_eq!(p[3], 1.0);
@@ -165,10 +166,14 @@ fn errors_name_the_file() {
 
     let garbage_png = tmp("garbage.png");
     std::fs::write(&garbage_png, b"\x89PNG\r\n\x1a\ntruncated").expect("write");
-    let e = read_image(&garbage_png).expect_err("garbage png").to_string();
+    let e = read_image(&garbage_png)
+        .expect_err("garbage png")
+        .to_string();
     assert!(e.contains("garbage.png"), "{e}");
 
-    let e = read_image(&tmp("picture.jpg")).expect_err("jpg").to_string();
+    let e = read_image(&tmp("picture.jpg"))
+        .expect_err("jpg")
+        .to_string();
     assert!(e.contains("picture.jpg") && e.contains(".exr"), "{e}");
 
     let bad = Image {
@@ -176,6 +181,8 @@ fn errors_name_the_file() {
         height: 3,
         pixels: vec![[0.0; 4]; 4],
     };
-    let e = write_exr(&tmp("bad.exr"), &bad).expect_err("pixel count").to_string();
+    let e = write_exr(&tmp("bad.exr"), &bad)
+        .expect_err("pixel count")
+        .to_string();
     assert!(e.contains("3x3") && e.contains('4'), "{e}");
 }

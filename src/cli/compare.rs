@@ -82,6 +82,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             bail!("--heat-scale must be a finite number > 0, got {s}");
         }
     }
+    if let Some(t) = args.fail_above {
+        if !(t.is_finite() && t >= 0.0) {
+            bail!("--fail-above must be a finite number >= 0, got {t}");
+        }
+    }
     let a = load(&args.a)?;
     let b = load(&args.b)?;
     if a.channels != b.channels {
@@ -99,13 +104,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         flip: !args.no_flip,
         ..CompareOptions::default()
     };
-    let comparison = compare(&a.image, &b.image, &options).with_context(|| {
-        format!(
-            "comparing {} with {}",
-            args.a.display(),
-            args.b.display()
-        )
-    })?;
+    let comparison = compare(&a.image, &b.image, &options)
+        .with_context(|| format!("comparing {} with {}", args.a.display(), args.b.display()))?;
 
     // Everything is computed before anything is written, so an error leaves no files.
     let diff = difference_image(&a.image, &b.image)?;
@@ -140,7 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
     let failed = args
         .fail_above
-        .is_some_and(|t| !(comparison.metrics.overall.max_abs <= t));
+        .is_some_and(|t| comparison.metrics.overall.max_abs > t);
     if args.json {
         let report = Report {
             a: InputInfo {
@@ -159,9 +159,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             fail_above: args.fail_above,
             failed,
         };
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        emit(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     } else {
-        print_table(&args, &comparison, heat_scale, failed);
+        emit(&table(&args, &comparison, heat_scale, failed)?)?;
     }
     Ok(if failed {
         ExitCode::FAILURE
@@ -170,53 +170,82 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
 }
 
-fn print_table(args: &Args, c: &Comparison, heat_scale: Option<f32>, failed: bool) {
+fn table(
+    args: &Args,
+    c: &Comparison,
+    heat_scale: Option<f32>,
+    failed: bool,
+) -> Result<String, std::fmt::Error> {
+    use std::fmt::Write;
+    let mut out = String::new();
     let m = &c.metrics;
-    println!("A: {}", args.a.display());
-    println!("B: {}", args.b.display());
-    println!(
+    writeln!(out, "A: {}", args.a.display())?;
+    writeln!(out, "B: {}", args.b.display())?;
+    writeln!(
+        out,
         "{}x{} pixels, linear premultiplied RGBA",
         m.width, m.height
-    );
-    println!("{:<8} {:>14} {:>14}", "channel", "max-abs", "RMSE");
+    )?;
+    writeln!(out, "{:<8} {:>14} {:>14}", "channel", "max-abs", "RMSE")?;
     for (name, e) in CHANNELS.iter().zip(m.per_channel.to_array()) {
-        println!("{:<8} {:>14.6e} {:>14.6e}", name, e.max_abs, e.rmse);
+        writeln!(out, "{:<8} {:>14.6e} {:>14.6e}", name, e.max_abs, e.rmse)?;
     }
-    println!(
+    writeln!(
+        out,
         "{:<8} {:>14.6e} {:>14.6e}",
         "overall", m.overall.max_abs, m.overall.rmse
-    );
+    )?;
     match m.psnr_db {
-        Some(p) => println!("PSNR (peak 1): {p:.3} dB"),
-        None => println!("PSNR (peak 1): inf (identical)"),
+        Some(p) => writeln!(out, "PSNR (peak 1): {p:.3} dB")?,
+        None => writeln!(out, "PSNR (peak 1): inf (identical)")?,
     }
     let w = &m.worst;
-    println!(
+    writeln!(
+        out,
         "worst pixel: ({}, {}) error {:.6e}  A = {:?}  B = {:?}",
         w.x, w.y, w.error, w.a, w.b
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "over threshold {:.3e}: {} pixels ({:.4}%)",
         m.threshold,
         m.over_threshold,
         100.0 * m.over_threshold_fraction
-    );
+    )?;
     if m.non_finite_pixels > 0 {
-        println!("non-finite (NaN/inf) pixels: {}", m.non_finite_pixels);
+        writeln!(out, "non-finite (NaN/inf) pixels: {}", m.non_finite_pixels)?;
     }
     if let Some(f) = &c.flip {
-        println!(
-            "FLIP over {:?} ({} px/deg): mean {:.6} p50 {:.6} p95 {:.6} p99 {:.6} max {:.6}",
-            f.background, f.pixels_per_degree, f.mean, f.p50, f.p95, f.p99, f.max
-        );
+        writeln!(
+            out,
+            "FLIP over {} ({} px/deg): mean {:.6} p50 {:.6} p95 {:.6} p99 {:.6} max {:.6}",
+            format!("{:?}", f.background).to_lowercase(),
+            f.pixels_per_degree,
+            f.mean,
+            f.p50,
+            f.p95,
+            f.p99,
+            f.max
+        )?;
     }
     if let Some(s) = heat_scale {
-        println!("heat map scale: {s:.6e} = brightest colour");
+        writeln!(out, "heat map scale: {s:.6e} = brightest colour")?;
     }
     if let Some(t) = args.fail_above {
-        println!(
+        writeln!(
+            out,
             "fail-above {t:.3e}: {}",
             if failed { "FAILED" } else { "ok" }
-        );
+        )?;
+    }
+    Ok(out)
+}
+
+/// Writes to stdout; a closed pipe (`| head`) ends the output quietly instead of panicking.
+fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
 }
