@@ -294,3 +294,36 @@ fn heat_map_scale_zero_is_black_and_scale_is_brightest() {
     assert_eq!(h.get_pixel(3, 0).0, lut[255]);
     assert_eq!(h.get_pixel(2, 0).0, lut[64]); // round(255/4)
 }
+
+#[test]
+fn error_maps_for_a_failed_case_hold_the_planted_pixel() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("compare_metrics");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let a = gradient(6, 5);
+    let mut b = a.clone();
+    b.set(2, 3, [0.0; 4]);
+    let files = ptkit::compare::write_error_maps(
+        &dir.join("case1"),
+        &a,
+        &b,
+        &CompareOptions::default(),
+        0.0,
+    )
+    .expect("write");
+    assert_eq!(files.diff, dir.join("case1_diff.exr"));
+    let d = ptkit::image_io::read_exr(&files.diff).expect("diff").image;
+    assert_eq!(d.get(2, 3), a.get(2, 3));
+    assert_eq!(ptkit::image_io::read_exr(&files.b).expect("b").image, b);
+    assert_eq!(
+        files.heat_scale,
+        a.get(2, 3).iter().copied().fold(0.0, f32::max)
+    );
+    let heat = image::open(&files.heat).expect("heat").into_rgb8();
+    assert_eq!(heat.get_pixel(2, 3).0, magma()[255]);
+    assert_eq!(heat.get_pixel(0, 0).0, [0, 0, 0]);
+    assert!(files.flip.expect("flip on").exists());
+    let e =
+        ptkit::compare::write_error_maps(&dir.join("x"), &a, &Image::new(1, 1), &no_flip(), 0.0)
+            .expect_err("size");
+    assert!(e.to_string().contains("6x5 vs 1x1"), "{e}");
+}
