@@ -7,25 +7,25 @@ pub use ptkit_reference::{
     Camera, Image, Method, Projection, Ray, TetMesh, TfPoint, TransferFunction,
 };
 
-/// Mesh readers and writers (.off, VTK legacy, VTK XML, PLOT3D) and cell splitting.
-pub mod io;
-/// Meshes with no file: Marschner–Lobb, jittered grids, single tets.
-pub mod synth;
-/// Transfer-function files, ParaView presets and built-in presets.
-pub mod tf_io;
-/// EXR and PNG image files.
-pub mod image_io;
-/// Image metrics, difference images, FLIP.
-pub mod compare;
-/// The 81-row classification table (the fast path's data).
-pub mod table;
-/// CPU mirror of `shaders/pass1_classify.wgsl`: the table-based per-tet computation.
-pub mod table_path;
-/// The wgpu pipeline.
-pub mod gpu;
-/// Visibility orders.
-pub mod order;
 /// The GPU-vs-oracle gate of `ptkit check`.
 pub mod check;
 /// Command-line interface.
 pub mod cli;
+/// Image metrics, difference images, FLIP.
+pub mod compare;
+/// The wgpu pipeline.
+pub mod gpu;
+/// EXR and PNG image files.
+pub mod image_io;
+/// Mesh readers and writers (.off, VTK legacy, VTK XML, PLOT3D) and cell splitting.
+pub mod io;
+/// Visibility orders.
+pub mod order;
+/// Meshes with no file: Marschner–Lobb, jittered grids, single tets.
+pub mod synth;
+/// The 81-row classification table (the fast path's data).
+pub mod table;
+/// CPU mirror of `shaders/pass1_classify.wgsl`: the table-based per-tet computation.
+pub mod table_path;
+/// Transfer-function files, ParaView presets and built-in presets.
+pub mod tf_io;

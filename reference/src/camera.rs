@@ -160,9 +160,7 @@ impl Camera {
         let s = self.pixel_scale();
         match self.projection {
             Projection::Orthographic { .. } => [w2 + x * s, h2 - y * s, f],
-            Projection::Perspective { .. } => {
-                [w2 + s * x / f, h2 - s * y / f, dot(d, d).sqrt()]
-            }
+            Projection::Perspective { .. } => [w2 + s * x / f, h2 - s * y / f, dot(d, d).sqrt()],
         }
     }
 

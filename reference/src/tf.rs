@@ -90,7 +90,11 @@ impl TransferFunction {
         let w = (s - a.s) / (b.s - a.s);
         let lerp = |x: f64, y: f64| x + (y - x) * w;
         (
-            [lerp(a.k[0], b.k[0]), lerp(a.k[1], b.k[1]), lerp(a.k[2], b.k[2])],
+            [
+                lerp(a.k[0], b.k[0]),
+                lerp(a.k[1], b.k[1]),
+                lerp(a.k[2], b.k[2]),
+            ],
             lerp(a.tau, b.tau),
         )
     }
@@ -226,8 +230,12 @@ mod tests {
 
     #[test]
     fn table_tf_interpolates_the_texels() {
-        let tf = TransferFunction::new(vec![pt(0.0, 0.0, 0.0), pt(0.3, 1.0, 5.0), pt(1.0, 0.0, 0.0)])
-            .unwrap();
+        let tf = TransferFunction::new(vec![
+            pt(0.0, 0.0, 0.0),
+            pt(0.3, 1.0, 5.0),
+            pt(1.0, 0.0, 0.0),
+        ])
+        .unwrap();
         let t = tf.table_tf(11).unwrap();
         assert_eq!(t.points().len(), 11);
         assert_eq!(t.points()[3].tau, 5.0);
