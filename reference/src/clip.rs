@@ -62,7 +62,8 @@ pub fn clip_ray_tet(ray: &Ray, p: &[[f64; 3]; 4], s: &[f64; 4]) -> Option<Segmen
             }
         }
     }
-    if !(t_lo < t_hi) || !t_lo.is_finite() || !t_hi.is_finite() {
+    // NaN bounds fail the finiteness tests.
+    if !t_lo.is_finite() || !t_hi.is_finite() || t_lo >= t_hi {
         return None;
     }
     let scalar = |t: f64| -> f64 {
