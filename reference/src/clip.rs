@@ -62,7 +62,8 @@ pub fn clip_ray_tet(ray: &Ray, p: &[[f64; 3]; 4], s: &[f64; 4]) -> Option<Segmen
             }
         }
     }
-    if !(t_lo < t_hi) || !t_lo.is_finite() || !t_hi.is_finite() {
+    // NaN bounds fail the finiteness tests.
+    if !t_lo.is_finite() || !t_hi.is_finite() || t_lo >= t_hi {
         return None;
     }
     let scalar = |t: f64| -> f64 {
@@ -125,8 +126,18 @@ mod tests {
     #[test]
     fn ray_in_shared_face_counts_once() {
         // Two tets sharing the face x = 0; a ray in that plane.
-        let a = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]];
-        let b = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]];
+        let a = [
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0],
+        ];
+        let b = [
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [-1.0, 0.0, 0.0],
+        ];
         let ray = Ray {
             origin: [0.0, 0.25, -1.0],
             dir: [0.0, 0.0, 1.0],
