@@ -92,7 +92,6 @@ fn le<T: Copy>(v: &[T], f: impl Fn(T) -> Vec<u8>) -> Vec<u8> {
     v.iter().flat_map(|&x| f(x)).collect()
 }
 
-/// Header + payload as VTK writes it: uncompressed `[n]`, or zlib `[nb, bs, last, c…]`.
 thread_local! {
     /// Write the generated VTU files big-endian.
     static BIG: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
@@ -106,6 +105,7 @@ fn o<const N: usize>(b: [u8; N]) -> Vec<u8> {
     v
 }
 
+/// Header + payload as VTK writes it: uncompressed `[n]`, or zlib `[nb, bs, last, c…]`.
 fn pack(raw: &[u8], zlib: bool, u64h: bool) -> (Vec<u8>, Vec<u8>) {
     let h = |x: usize| {
         if u64h {
