@@ -165,13 +165,13 @@ fn parse_paraview(
         None => (vec![cx[0], cx[cx.len() - 1]], vec![0.0, 1.0]),
     };
     let check = |xs: &[f64], name: &str| -> anyhow::Result<()> {
-        for (i, w) in xs.windows(2).enumerate() {
-            if !(w[1] > w[0]) {
-                anyhow::bail!("{what}: {name} point {}: x = {} is not greater than the previous x = {} (points must be sorted and distinct)", i + 1, w[1], w[0]);
-            }
-        }
         if let Some(i) = xs.iter().position(|x| !x.is_finite()) {
             anyhow::bail!("{what}: {name} point {i}: non-finite x");
+        }
+        for (i, w) in xs.windows(2).enumerate() {
+            if w[1] <= w[0] {
+                anyhow::bail!("{what}: {name} point {}: x = {} is not greater than the previous x = {} (points must be sorted and distinct)", i + 1, w[1], w[0]);
+            }
         }
         Ok(())
     };
