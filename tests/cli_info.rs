@@ -34,10 +34,10 @@ fn info_prints_the_nasa_counts() {
     if !have_datasets() {
         return;
     }
-    for (spec, nv, nt, zeros) in [
-        ("nasa:bluntfin", 40_960u64, 187_395u64, 77u64),
-        ("nasa:comb", 47_025, 215_040, 0),
-        ("nasa:post", 109_744, 513_375, 0),
+    for (spec, nv, nt, zeros, cells) in [
+        ("nasa:bluntfin", 40_960u64, 187_395u64, 77u64, [39u64, 31, 31]),
+        ("nasa:comb", 47_025, 215_040, 0, [56, 32, 24]),
+        ("nasa:post", 109_744, 513_375, 0, [37, 75, 37]),
     ] {
         let j = info_json(spec);
         assert_eq!(j["vertices"], nv, "{spec}");
@@ -50,6 +50,9 @@ fn info_prints_the_nasa_counts() {
         let b = j["boundary_faces"].as_u64().unwrap();
         let i = j["interior_faces"].as_u64().unwrap();
         assert_eq!(b + 2 * i, 4 * nt, "{spec}");
+        // Conforming split: only the grid's outer quads, two triangles each, are unshared.
+        let [x, y, z] = cells;
+        assert_eq!(b, 2 * 2 * (x * y + x * z + y * z), "{spec}");
         if zeros == 0 {
             assert!(j["volume_min"].as_f64().unwrap() > 0.0, "{spec}");
         }
