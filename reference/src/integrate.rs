@@ -140,8 +140,9 @@ pub fn linear_piece(kf: [f64; 3], d_f: f64, kb: [f64; 3], d_b: f64, source: PsiS
 
 /// The exact integral: split at every TF node strictly between the end scalars (on each
 /// piece k and τ are linear in t), exact Ψ per piece, pieces composited front to back.
-/// The transmittance is kept as a running optical depth so α = 1 − e^{−Σ} stays exact
-/// for very short segments.
+/// The opacity comes from the summed optical depth, α = 1 − e^{−Σ}, so it stays exact
+/// for very short segments; the transmittance in front of each piece is the running
+/// product of the pieces' (1 − α), accurate to a few ulps relative.
 pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -> Rgba {
     let pts = tf.points();
     let (lo, hi) = if s_front <= s_back {
@@ -160,14 +161,15 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
     let ds = s_back - s_front;
     let mut acc = [0.0; 3];
     let mut depth = 0.0; // optical depth in front of the current piece
+    let mut trans = 1.0; // transmittance in front of the current piece
     let mut prev = (s_front, k0, t0);
     let mut emit = |prev: (f64, [f64; 3], f64), next: (f64, [f64; 3], f64), depth: &mut f64| {
         let lp = l * ((next.0 - prev.0) / ds).abs();
         let piece = linear_piece(prev.1, prev.2 * lp, next.1, next.2 * lp, PsiSource::Exact);
-        let trans = (-*depth).exp();
         for i in 0..3 {
             acc[i] += trans * piece[i];
         }
+        trans *= 1.0 - piece[3];
         *depth += 0.5 * (prev.2 + next.2) * lp;
     };
     let mut visit = |i: usize, depth: &mut f64| {

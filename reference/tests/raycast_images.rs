@@ -388,3 +388,62 @@ fn prepared_planes_clip_exactly_like_clip_ray_tet() {
     }
     assert!(hits > 1000);
 }
+
+#[test]
+fn table_methods_render_close_to_exact() {
+    use ptkit_reference::preint::PreIntTable;
+    use ptkit_reference::psi::{PsiLookup, PsiTable};
+    let mesh = grid_5tet([3, 3, 2], [-1.0, -1.0, -0.4], [1.0, 1.0, 0.4], |p| {
+        0.5 + 0.4 * p[0]
+    });
+    let tf = ramp_tf();
+    let cam = Camera::fit(mesh.bounds(), 25.0, 35.0, 1.0, 40, 40, false);
+    let exact = render(&mesh, &cam, &tf, &RenderSettings::exact(), None).unwrap();
+    let max_diff = |img: &ptkit_reference::Image| {
+        img.pixels
+            .iter()
+            .zip(&exact.pixels)
+            .flat_map(|(p, q)| (0..4).map(move |c| (p[c] - q[c]).abs()))
+            .fold(0.0f32, f32::max)
+    };
+    // The ramp TF has one interior node, so partial pre-integration with exact Ψ differs
+    // from exact only on segments crossing s = 0.5; with a Ψ table it adds ≤ 6e-6 per
+    // segment; pre-integration with a fine l axis interpolates the exact integral.
+    let psi_table = PsiTable::build(1024);
+    let preint = PreIntTable::build(&tf, 64, 64, 1.5);
+    let run = |method, psi, preint| {
+        let s = RenderSettings {
+            method,
+            psi,
+            preint,
+            order: RayOrder::Exact,
+        };
+        render(&mesh, &cam, &tf, &s, None).unwrap()
+    };
+    let pp_exact = run(Method::PartialPre, PsiSource::Exact, None);
+    let pp_table = run(
+        Method::PartialPre,
+        PsiSource::Table(&psi_table, PsiLookup::Bilinear),
+        None,
+    );
+    let pre = run(Method::PreIntegrated, PsiSource::Exact, Some(&preint));
+    let d_table = pp_table
+        .pixels
+        .iter()
+        .zip(&pp_exact.pixels)
+        .flat_map(|(p, q)| (0..4).map(move |c| (p[c] - q[c]).abs()))
+        .fold(0.0f32, f32::max);
+    assert!(d_table < 1e-4, "Ψ table vs exact Ψ: {d_table}");
+    assert!(max_diff(&pp_exact) < 0.1, "{}", max_diff(&pp_exact));
+    assert!(
+        max_diff(&pre) < 0.02,
+        "pre-integrated vs exact: {}",
+        max_diff(&pre)
+    );
+    println!(
+        "40×40 grid image, max abs vs exact: partial-pre {:.2e}, Ψ table vs exact Ψ {:.2e}, pre-integrated {:.2e}",
+        max_diff(&pp_exact),
+        d_table,
+        max_diff(&pre)
+    );
+}
