@@ -268,6 +268,31 @@ pub fn render(
             Some(rank)
         }
     };
+    Ok(shade_pixels(mesh, cam, progress, |segs| {
+        let c = composite(&integrator, tf, segs, rank.as_deref());
+        [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]
+    }))
+}
+
+/// Runs `shade` on every pixel's exact segments (tet id, segment; unsorted) and
+/// collects what it returns into an image: the ray caster without the integration,
+/// for maps other than colour (segment counts, error budgets).
+pub fn per_pixel<F>(mesh: &TetMesh, cam: &Camera, shade: F) -> Image
+where
+    F: Fn(&mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
+{
+    shade_pixels(mesh, cam, None, shade)
+}
+
+fn shade_pixels<F>(
+    mesh: &TetMesh,
+    cam: &Camera,
+    progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    shade: F,
+) -> Image
+where
+    F: Fn(&mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
+{
     let prep = prepare(mesh, cam);
     let tiles_x = cam.width.div_ceil(TILE) as usize;
     let tiles_y = cam.height.div_ceil(TILE) as usize;
@@ -328,8 +353,7 @@ pub fn render(
                             segs.push((prep.ids[k as usize], seg));
                         }
                     }
-                    let c = composite(&integrator, tf, &mut segs, rank.as_deref());
-                    px.push([c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]);
+                    px.push(shade(&mut segs));
                 }
             }
             if let Some(p) = progress {
@@ -348,7 +372,7 @@ pub fn render(
             img.set(x0 + i as u32 % w, y0 + i as u32 / w, v);
         }
     }
-    Ok(img)
+    img
 }
 
 /// Integrates and composites one pixel's segments (reordered in place).
