@@ -89,3 +89,14 @@ pub fn main() -> ExitCode {
 pub(crate) fn not_yet(name: &str) -> anyhow::Result<ExitCode> {
     anyhow::bail!("`ptkit {name}` is not yet implemented")
 }
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+pub(crate) fn progress_bar(what: &str, len: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message(what.to_string());
+    bar
+}

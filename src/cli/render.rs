@@ -1,8 +1,210 @@
+//! `ptkit render`: one image of a mesh, by the GPU pipeline or by the oracle.
+
+use super::common::{CameraArgs, MeshArgs, TfArgs};
+use crate::reference::integrate::PsiSource;
+use crate::reference::preint::PreIntTable;
+use crate::reference::psi::{PsiLookup, PsiTable};
+use crate::reference::raycast::{self, RayOrder, RenderSettings};
+use crate::{Image, Method};
+use anyhow::Context;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// The wgpu pipeline (pass 1, sort, pass 2).
+    Gpu,
+    /// The f64 oracle's ray caster.
+    Cpu,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OrderArg {
+    /// Each pixel's segments sorted by depth (the oracle only).
+    Exact,
+    /// Tets sorted by centroid depth, back to front (the seed's sort).
+    Centroid,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PsiArg {
+    /// Closed-form Ψ in f64 (the oracle only).
+    Exact,
+    /// The γ-indexed Ψ table, bilinear (what the GPU reads).
+    Table,
+    /// The Ψ table with VTK's floor lookup.
+    TableFloor,
+}
 
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+    #[command(flatten)]
+    pub tf: TfArgs,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    /// Which renderer.
+    #[arg(long, value_enum, default_value_t = Backend::Gpu)]
+    pub backend: Backend,
+    /// Integration method: average-colour, average-scalar, partial-pre, pre-integrated,
+    /// exact (the oracle only).
+    #[arg(long, default_value = "partial-pre")]
+    pub method: Method,
+    /// Visibility order. Default: centroid for the GPU, exact for the oracle.
+    #[arg(long, value_enum)]
+    pub order: Option<OrderArg>,
+    /// Where partial pre-integration gets Ψ (oracle). The GPU always reads the table.
+    /// Default: exact for the oracle.
+    #[arg(long, value_enum, default_value_t = PsiArg::Exact)]
+    pub psi: PsiArg,
+    /// Ψ table size per axis.
+    #[arg(long, default_value_t = 512)]
+    pub psi_size: usize,
+    /// Oracle: integrate the TF's control points instead of the N-texel table the GPU
+    /// sees (DESIGN.md: the table is the default, so errors are the integration's).
+    #[arg(long)]
+    pub tf_control_points: bool,
+    /// Output image, linear premultiplied RGBA f32 EXR.
+    #[arg(long, default_value = "render.exr")]
+    pub out: PathBuf,
+    /// Also write a PNG for people (composited over black, sRGB).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// GPU: also write the pass-1 per-tet records (tet-id order) as JSON lines.
+    #[arg(long)]
+    pub dump_records: Option<PathBuf>,
+    /// Print one JSON document (timings, adapter, files) on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    super::not_yet("render")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let loaded = args.mesh.load()?;
+    let mesh = &loaded.mesh;
+    let bounds = mesh.bounds();
+    let cam = args.camera.camera(bounds)?;
+    let tf = args.tf.load(mesh.scalar_range(), bounds)?;
+    let texels = args.tf.tf_table_size;
+    let t0 = Instant::now();
+    let mut summary = serde_json::json!({
+        "mesh": loaded.source,
+        "tets": mesh.num_tets(),
+        "method": args.method.name(),
+        "width": cam.width,
+        "height": cam.height,
+    });
+    let image: Image = match args.backend {
+        Backend::Gpu => {
+            if args.method == Method::Exact {
+                anyhow::bail!("--method exact is the oracle's; use --backend cpu");
+            }
+            if args.order == Some(OrderArg::Exact) {
+                anyhow::bail!("--order exact is the oracle's per-ray order; the GPU draws a global order (centroid)");
+            }
+            let ctx = crate::gpu::GpuContext::new()?;
+            eprintln!("adapter: {}", ctx.adapter);
+            let opts = crate::gpu::GpuRenderOptions {
+                tf_texels: texels,
+                psi_size: args.psi_size,
+                ..Default::default()
+            };
+            let r = crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?;
+            if let Some(path) = &args.dump_records {
+                let records = crate::gpu::dump_records(&ctx, mesh, &cam)?;
+                write_records(path, &records)?;
+            }
+            summary["adapter"] = serde_json::to_value(&r.adapter)?;
+            summary["timings"] = serde_json::to_value(r.timings)?;
+            r.image
+        }
+        Backend::Cpu => {
+            if args.dump_records.is_some() {
+                anyhow::bail!("--dump-records reads the GPU's pass-1 records; use --backend gpu");
+            }
+            let seen_tf = if args.tf_control_points {
+                tf.clone()
+            } else {
+                tf.table_tf(texels)?
+            };
+            let psi_table;
+            let psi = match args.psi {
+                PsiArg::Exact => PsiSource::Exact,
+                PsiArg::Table | PsiArg::TableFloor => {
+                    psi_table = PsiTable::build(args.psi_size);
+                    let mode = if args.psi == PsiArg::Table {
+                        PsiLookup::Bilinear
+                    } else {
+                        PsiLookup::Floor
+                    };
+                    PsiSource::Table(&psi_table, mode)
+                }
+            };
+            let preint = (args.method == Method::PreIntegrated)
+                .then(|| crate::gpu::tables::preint_for(&seen_tf, texels, mesh));
+            let order_vec;
+            let order = match args.order.unwrap_or(OrderArg::Exact) {
+                OrderArg::Exact => RayOrder::Exact,
+                OrderArg::Centroid => {
+                    order_vec = crate::order::centroid_order(mesh, &cam);
+                    RayOrder::Given(&order_vec)
+                }
+            };
+            let settings = RenderSettings {
+                method: args.method,
+                psi,
+                preint: preint.as_ref(),
+                order,
+            };
+            let bar = super::progress_bar("oracle tiles", 0);
+            let progress = |done: usize, total: usize| {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            };
+            let img = raycast::render(mesh, &cam, &seen_tf, &settings, Some(&progress))?;
+            bar.finish_and_clear();
+            img
+        }
+    };
+    summary["seconds"] = serde_json::json!(t0.elapsed().as_secs_f64());
+    crate::image_io::write_exr(&args.out, &image)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    summary["out"] = serde_json::json!(args.out);
+    if let Some(png) = &args.png {
+        crate::image_io::write_png(png, &image, crate::image_io::Background::Black)?;
+        summary["png"] = serde_json::json!(png);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        eprintln!(
+            "rendered {} ({} tets) with {} in {:.3} s -> {}",
+            loaded.source,
+            mesh.num_tets(),
+            args.method,
+            t0.elapsed().as_secs_f64(),
+            args.out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_records(path: &std::path::Path, records: &[crate::gpu::TetRecordGpu]) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::new(
+        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+    );
+    for (tet, r) in records.iter().enumerate() {
+        writeln!(
+            out,
+            "{}",
+            serde_json::json!({
+                "tet": tet, "row": r.row, "class": r.class_id, "fan": r.fan,
+                "thick_vertex": r.thick_vertex, "s_front": r.s_front, "s_back": r.s_back,
+                "thickness": r.thickness, "depth_key": r.depth_key,
+            })
+        )?;
+    }
+    Ok(())
 }

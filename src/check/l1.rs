@@ -1,0 +1,166 @@
+//! Level L1: the GPU's pass-1 records against the oracle's per-tet records.
+//!
+//! Classes must agree exactly, except for near-degenerate tets: when an orientation
+//! test lies within the f32 error bound of zero (`table::f32_test_error_bound`), the
+//! GPU's row must be one the perturbed signs can reach (`table::rows_within`), with that
+//! row's class; when only one side discards the tet, its projection must be an
+//! ε-sliver (docs/classification.md). Floats are compared in f32 ulps of the magnitudes
+//! involved, scaled by the conditioning of the diagonal crossing (docs/tolerances.md).
+
+use crate::reference::record::tet_record;
+use crate::reference::{Camera, TetMesh};
+use crate::table::{classification_table, f32_test_error_bound, rows_within};
+use crate::table_path::{orientation_tests, TetRecordGpu};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The float gate: conditioned f32 ulps. Pass 1's f32 arithmetic chains are under 30
+/// operations, each within one ulp, so 256 leaves an 8× margin.
+pub const L1_ULPS: f64 = 256.0;
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct L1Outcome {
+    pub tets: usize,
+    /// Tets whose tests are all clear of zero: class compared exactly.
+    pub exact: usize,
+    /// Near-degenerate tets judged by the consistency rule.
+    pub near_degenerate: usize,
+    /// Of those, how many took another class than the oracle (all accepted by the rule).
+    pub near_other_class: usize,
+    /// Tets that break the rules (class mismatch clear of zero, row outside the
+    /// reachable set, or a non-sliver discarded on one side only).
+    pub class_failures: usize,
+    pub first_class_failure: Option<String>,
+    /// Worst float error in conditioned ulps, and the tet it was on.
+    pub worst_ulps: f64,
+    pub worst_tet: Option<usize>,
+    /// Non-finite values in GPU records.
+    pub non_finite: usize,
+}
+
+impl L1Outcome {
+    pub fn pass(&self) -> bool {
+        self.class_failures == 0 && self.non_finite == 0 && self.worst_ulps <= L1_ULPS
+    }
+}
+
+enum TetVerdict {
+    Exact(f64),
+    Near { other_class: bool, ulps: f64 },
+    Fail(String),
+    NonFinite,
+}
+
+/// Compares the GPU records (tet-id order) with the oracle's.
+pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1Outcome {
+    let table = classification_table();
+    let verdicts: Vec<TetVerdict> = (0..mesh.num_tets())
+        .into_par_iter()
+        .map(|t| {
+            let g = &gpu[t];
+            let floats = [g.thick_vertex[0], g.thick_vertex[1], g.s_front, g.s_back, g.thickness, g.depth_key];
+            if floats.iter().any(|v| !v.is_finite()) {
+                return TetVerdict::NonFinite;
+            }
+            let p = mesh.tet_positions(t);
+            let s = mesh.tet_scalars(t);
+            let oracle = tet_record(&p, &s, cam);
+            let q = p.map(|v| cam.project(v));
+            let screen = q.map(|v| [v[0], v[1]]);
+            let c = orientation_tests(&screen);
+            let m = screen.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+            let eps = f32_test_error_bound(m);
+            let near = c.iter().any(|x| x.abs() <= eps);
+            if near {
+                let ok = rows_within(c, eps);
+                if !ok.contains(&(g.row as usize)) || g.class_id != table[g.row as usize].class_id {
+                    return TetVerdict::Fail(format!(
+                        "tet {t}: near-degenerate, GPU row {} (class {}) is not reachable: {ok:?}",
+                        g.row, g.class_id
+                    ));
+                }
+                if (g.class_id == 0) != (oracle.class_id == 0) {
+                    let twice_area: f64 = c.iter().map(|x| x.abs()).sum::<f64>() / 2.0;
+                    if twice_area > 4.0 * eps {
+                        return TetVerdict::Fail(format!(
+                            "tet {t}: discarded on one side only, but its projection is no sliver (2·area {twice_area:.3e}, ε {eps:.3e})"
+                        ));
+                    }
+                    return TetVerdict::Near { other_class: true, ulps: 0.0 };
+                }
+            } else if g.class_id != oracle.class_id {
+                return TetVerdict::Fail(format!(
+                    "tet {t}: GPU class {} (row {}), oracle class {}",
+                    g.class_id, g.row, oracle.class_id
+                ));
+            }
+            let ulps = if oracle.class_id == 0 || g.class_id != oracle.class_id {
+                0.0
+            } else {
+                float_ulps(g, &oracle, &p, &s, c, m, cam)
+            };
+            if near {
+                TetVerdict::Near { other_class: g.class_id != oracle.class_id, ulps }
+            } else {
+                TetVerdict::Exact(ulps)
+            }
+        })
+        .collect();
+    let mut out = L1Outcome {
+        tets: mesh.num_tets(),
+        ..Default::default()
+    };
+    for (t, v) in verdicts.into_iter().enumerate() {
+        match v {
+            TetVerdict::Exact(u) => {
+                out.exact += 1;
+                if u > out.worst_ulps {
+                    out.worst_ulps = u;
+                    out.worst_tet = Some(t);
+                }
+            }
+            TetVerdict::Near { other_class, .. } => {
+                // Near-degenerate floats are ill-conditioned by construction: a sanity
+                // check belongs to the fuzzer, not this gate (docs/classification.md).
+                out.near_degenerate += 1;
+                out.near_other_class += other_class as usize;
+            }
+            TetVerdict::Fail(msg) => {
+                out.class_failures += 1;
+                out.first_class_failure.get_or_insert(msg);
+            }
+            TetVerdict::NonFinite => out.non_finite += 1,
+        }
+    }
+    out
+}
+
+/// Worst of the record's float errors in conditioned f32 ulps.
+fn float_ulps(
+    g: &TetRecordGpu,
+    o: &crate::reference::record::OracleRecord,
+    p: &[[f64; 3]; 4],
+    s: &[f64; 4],
+    c: [f64; 4],
+    m: f64,
+    cam: &Camera,
+) -> f64 {
+    let u = f64::powi(2.0, -24);
+    // The crossing of the diagonals is ill-conditioned by |w||d13|/|den|, bounded by
+    // 4M²/min|cᵢ|.
+    let den = c.iter().fold(f64::INFINITY, |a, x| a.min(x.abs()));
+    let cond = (4.0 * m * m / den).max(1.0);
+    let extent = p.iter().flatten().fold(1.0f64, |a, x| a.max(x.abs()));
+    let depth_scale = cam.project([0.0; 3])[2].abs().max(extent) + extent;
+    let s_scale = s.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+    let d = |a: f32, b: f64| (a as f64 - b).abs();
+    [
+        d(g.thick_vertex[0], o.thick_vertex[0]).max(d(g.thick_vertex[1], o.thick_vertex[1]))
+            / (m.max(1.0) * cond * u),
+        d(g.thickness, o.thickness) / (depth_scale * cond * u),
+        d(g.s_front, o.s_front).max(d(g.s_back, o.s_back)) / (s_scale * cond * u),
+        d(g.depth_key, o.depth_key) / (depth_scale * u),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max)
+}

@@ -1,0 +1,209 @@
+//! Level L2: the GPU image against the oracle image with the same method, the GPU's
+//! own visibility order, the same TF table and the same Ψ / pre-integration tables.
+//!
+//! The gate is a per-pixel error budget derived from the scene (docs/tolerances.md),
+//! not a tuned number: every segment on a pixel's ray may be off by what f32 rounding
+//! and the rasterizer's sub-pixel vertex snapping do to its thickness and scalars,
+//! propagated through the integration's Lipschitz constants; blending adds rounding
+//! per segment; and a pixel whose centre lies on a projected edge may see one tet more
+//! or less on the GPU (the coverage rule), which the neighbourhood allowance covers.
+
+use crate::reference::raycast::per_pixel;
+use crate::reference::record::tet_record;
+use crate::reference::{Camera, Image, TetMesh, TransferFunction};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// f32 unit roundoff.
+const U: f64 = 1.0 / 16_777_216.0;
+/// Rasterizer sub-pixel precision: Vulkan guarantees ≥ 4 bits, lavapipe and desktop
+/// GPUs have 8. A snapped vertex moves at most half a step; we take a whole step (the
+/// barycentric evaluation at the pixel centre adds its own rounding).
+pub const SUBPIXEL_BITS: i32 = 8;
+/// Rounding ulps granted per f32 evaluation chain (projection, interpolation, table
+/// lookups, exp): each chain is under 30 operations.
+const CHAIN_ULPS: f64 = 64.0;
+
+/// The TF's constants that bound how an input error becomes an output error.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct TfBounds {
+    pub tau_max: f64,
+    pub k_max: f64,
+    /// Largest |dτ/ds| and |dk/ds| over the TF's pieces.
+    pub dtau_ds: f64,
+    pub dk_ds: f64,
+    pub s_abs: f64,
+}
+
+impl TfBounds {
+    pub fn of(tf: &TransferFunction) -> TfBounds {
+        let p = tf.points();
+        let mut b = TfBounds {
+            tau_max: 0.0,
+            k_max: 0.0,
+            dtau_ds: 0.0,
+            dk_ds: 0.0,
+            s_abs: 0.0,
+        };
+        for (i, q) in p.iter().enumerate() {
+            b.tau_max = b.tau_max.max(q.tau);
+            b.k_max = b.k_max.max(q.k.iter().fold(0.0, |a: f64, &x| a.max(x)));
+            b.s_abs = b.s_abs.max(q.s.abs());
+            if i > 0 {
+                let ds = q.s - p[i - 1].s;
+                b.dtau_ds = b.dtau_ds.max((q.tau - p[i - 1].tau).abs() / ds);
+                for c in 0..3 {
+                    b.dk_ds = b.dk_ds.max((q.k[c] - p[i - 1].k[c]).abs() / ds);
+                }
+            }
+        }
+        b
+    }
+}
+
+/// Per-tet bound on |ΔC| + |Δα| of one segment through the tet.
+///
+/// On each fan triangle the GPU interpolates (thickness, s_front, s_back) linearly
+/// from its three corners; snapping the corners by δ px moves each value by at most
+/// |∇| δ. The thickness error e_l moves α by ≤ τ_max e_l and C by ≤ 3 k_max τ_max e_l
+/// (|∂Ψ/∂D_f| ≤ 1/2, |∂Ψ/∂D_b| ≤ 1/6, |∂ζ/∂D| ≤ 1/2, each D = τ l); a scalar error e_s
+/// moves τ by L_τ e_s and k by L_k e_s.
+pub fn segment_budget(mesh: &TetMesh, cam: &Camera, t: usize, tf: &TfBounds) -> f64 {
+    let p = mesh.tet_positions(t);
+    let s = mesh.tet_scalars(t);
+    let rec = tet_record(&p, &s, cam);
+    if rec.class_id == 0 {
+        return 0.0;
+    }
+    let q = p.map(|v| cam.project(v));
+    let hull = &rec.projection.hull;
+    let tv = rec.thick_vertex;
+    // (position, thickness, s_front, s_back) at the fan's corners.
+    let thick = (tv, rec.thickness, rec.s_front, rec.s_back);
+    let corner = |v: usize| ([q[v][0], q[v][1]], 0.0, s[v], s[v]);
+    let mut g_l: f64 = 0.0;
+    let mut g_s: f64 = 0.0;
+    for i in 0..hull.len() {
+        let a = corner(hull[i]);
+        let b = corner(hull[(i + 1) % hull.len()]);
+        let area2 = (a.0[0] - tv[0]) * (b.0[1] - tv[1]) - (a.0[1] - tv[1]) * (b.0[0] - tv[0]);
+        if area2 == 0.0 {
+            // Classes 3 and 4: the hull edges through the thick vertex are no fan
+            // triangles.
+            continue;
+        }
+        let grad = |va: f64, vb: f64, vt: f64| -> f64 {
+            // ∇ of the linear interpolant through (tv, vt), (a, va), (b, vb).
+            let (ea, eb) = ([a.0[0] - tv[0], a.0[1] - tv[1]], [b.0[0] - tv[0], b.0[1] - tv[1]]);
+            let (da, db) = (va - vt, vb - vt);
+            let gx = (da * eb[1] - db * ea[1]) / area2;
+            let gy = (db * ea[0] - da * eb[0]) / area2;
+            gx.hypot(gy)
+        };
+        g_l = g_l.max(grad(a.1, b.1, thick.1));
+        g_s = g_s.max(grad(a.2, b.2, thick.2)).max(grad(a.3, b.3, thick.3));
+    }
+    let delta = f64::powi(2.0, -SUBPIXEL_BITS);
+    let extent = p.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+    let depth_scale = q.iter().fold(0.0f64, |a, v| a.max(v[2].abs())) + extent;
+    let s_scale = s.iter().fold(tf.s_abs, |a, x| a.max(x.abs()));
+    let e_l = g_l * delta + CHAIN_ULPS * U * depth_scale;
+    let e_s = g_s * delta + CHAIN_ULPS * U * s_scale;
+    let a = tf.tau_max * (1.0 + 3.0 * tf.k_max);
+    let b = rec.thickness * tf.dtau_ds * (1.0 + 3.0 * tf.k_max) + 2.0 * tf.dk_ds;
+    a * e_l + b * e_s + CHAIN_ULPS * U
+}
+
+/// The per-pixel tolerance image (channel 0) and the number of segments per pixel
+/// (channel 1).
+pub fn budget_image(mesh: &TetMesh, cam: &Camera, tf: &TransferFunction) -> Image {
+    let bounds = TfBounds::of(tf);
+    let per_tet: Vec<f64> = (0..mesh.num_tets())
+        .into_par_iter()
+        .map(|t| segment_budget(mesh, cam, t, &bounds))
+        .collect();
+    let sums = per_pixel(mesh, cam, |segs| {
+        let sum: f64 = segs.iter().map(|(t, _)| per_tet[*t as usize]).sum();
+        let max = segs.iter().map(|(t, _)| per_tet[*t as usize]).fold(0.0, f64::max);
+        [sum as f32, segs.len() as f32, max as f32, 0.0]
+    });
+    let (w, h) = (cam.width as i64, cam.height as i64);
+    let mut out = Image::new(cam.width, cam.height);
+    for y in 0..h {
+        for x in 0..w {
+            let here = sums.get(x as u32, y as u32);
+            // Coverage allowance: a tet of this or a neighbouring pixel may be seen or
+            // missed here by the GPU's coverage rule.
+            let mut allowance = 0.0f32;
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx >= 0 && ny >= 0 && nx < w && ny < h {
+                        allowance = allowance.max(sums.get(nx as u32, ny as u32)[2]);
+                    }
+                }
+            }
+            // Blending: each of the n segments rounds once per channel in f32.
+            let blend = (here[1] as f64 + 1.0) * 4.0 * U;
+            let tol = here[0] as f64 + 2.0 * allowance as f64 + blend;
+            out.set(x as u32, y as u32, [tol as f32, here[1], 0.0, 0.0]);
+        }
+    }
+    out
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct L2Outcome {
+    /// Worst per-pixel max-abs error over channels.
+    pub worst_error: f64,
+    /// Tolerance at that pixel.
+    pub tolerance_there: f64,
+    pub worst_pixel: [u32; 2],
+    /// Worst error / tolerance over all pixels (≤ 1 passes).
+    pub worst_ratio: f64,
+    pub ratio_pixel: [u32; 2],
+    pub failing_pixels: usize,
+    pub covered_pixels: usize,
+    pub max_segments: u32,
+    pub non_finite: usize,
+}
+
+impl L2Outcome {
+    pub fn pass(&self) -> bool {
+        self.failing_pixels == 0 && self.non_finite == 0
+    }
+}
+
+/// Compares `gpu` with `oracle` pixel by pixel against `budget`.
+pub fn compare_images(gpu: &Image, oracle: &Image, budget: &Image) -> L2Outcome {
+    let mut out = L2Outcome::default();
+    for y in 0..gpu.height {
+        for x in 0..gpu.width {
+            let (g, o, b) = (gpu.get(x, y), oracle.get(x, y), budget.get(x, y));
+            if g.iter().any(|v| !v.is_finite()) {
+                out.non_finite += 1;
+                continue;
+            }
+            if b[1] > 0.0 {
+                out.covered_pixels += 1;
+            }
+            out.max_segments = out.max_segments.max(b[1] as u32);
+            let err = (0..4).map(|c| (g[c] as f64 - o[c] as f64).abs()).fold(0.0, f64::max);
+            let tol = b[0] as f64;
+            if err > out.worst_error {
+                out.worst_error = err;
+                out.tolerance_there = tol;
+                out.worst_pixel = [x, y];
+            }
+            let ratio = if tol > 0.0 { err / tol } else if err > 0.0 { f64::INFINITY } else { 0.0 };
+            if ratio > out.worst_ratio {
+                out.worst_ratio = ratio;
+                out.ratio_pixel = [x, y];
+            }
+            if err > tol {
+                out.failing_pixels += 1;
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,117 @@
+//! `ptkit check`: the GPU pipeline against the oracle on levels L1 (per-tet records)
+//! and L2 (images with the same method, the GPU's order and the same tables) of
+//! DESIGN.md's verification ladder. Tolerances: docs/tolerances.md.
+
+pub mod corpus;
+pub mod l1;
+pub mod l2;
+
+use crate::gpu::{GpuContext, GpuRenderOptions};
+use crate::reference::integrate::PsiSource;
+use crate::reference::psi::{PsiLookup, PsiTable};
+use crate::reference::raycast::{self, RayOrder, RenderSettings};
+use crate::Method;
+pub use corpus::Case;
+use serde::Serialize;
+use std::path::PathBuf;
+
+#[derive(Clone, Debug)]
+pub struct CheckOptions {
+    pub methods: Vec<Method>,
+    pub psi_size: usize,
+    pub tf_texels: usize,
+    /// Where failing cases leave their images and error maps.
+    pub out_dir: PathBuf,
+}
+
+/// One line of the gate's table.
+#[derive(Clone, Debug, Serialize)]
+pub struct LevelResult {
+    pub case: String,
+    pub level: &'static str,
+    pub method: Option<Method>,
+    /// L1: worst conditioned ulps (or class failures); L2: worst error / tolerance.
+    pub worst: f64,
+    pub tolerance: f64,
+    pub pass: bool,
+    pub detail: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub l1: Option<l1::L1Outcome>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub l2: Option<l2::L2Outcome>,
+}
+
+/// Runs L1 and, per method, L2 on one case.
+pub fn run_case(ctx: &GpuContext, case: &Case, opts: &CheckOptions, psi: &PsiTable) -> anyhow::Result<Vec<LevelResult>> {
+    let mut results = Vec::new();
+    let records = crate::gpu::dump_records(ctx, &case.mesh, &case.camera)?;
+    let o1 = l1::compare_records(&case.mesh, &case.camera, &records);
+    let detail = match &o1.first_class_failure {
+        Some(f) => f.clone(),
+        None => format!(
+            "{} tets: {} exact, {} near-degenerate ({} other class)",
+            o1.tets, o1.exact, o1.near_degenerate, o1.near_other_class
+        ),
+    };
+    results.push(LevelResult {
+        case: case.name.clone(),
+        level: "L1",
+        method: None,
+        worst: if o1.class_failures > 0 { f64::INFINITY } else { o1.worst_ulps },
+        tolerance: l1::L1_ULPS,
+        pass: o1.pass(),
+        detail,
+        l1: Some(o1),
+        l2: None,
+    });
+
+    let seen_tf = case.tf.table_tf(opts.tf_texels)?;
+    let budget = l2::budget_image(&case.mesh, &case.camera, &seen_tf);
+    for &method in &opts.methods {
+        let gpu_opts = GpuRenderOptions {
+            tf_texels: opts.tf_texels,
+            psi_size: opts.psi_size,
+            ..Default::default()
+        };
+        let gpu = crate::gpu::render_gpu(ctx, &case.mesh, &case.camera, &case.tf, method, &gpu_opts)?;
+        let preint = (method == Method::PreIntegrated)
+            .then(|| crate::gpu::tables::preint_for(&seen_tf, opts.tf_texels, &case.mesh));
+        let settings = RenderSettings {
+            method,
+            psi: PsiSource::Table(psi, PsiLookup::Bilinear),
+            preint: preint.as_ref(),
+            order: RayOrder::Given(&gpu.order),
+        };
+        let oracle = raycast::render(&case.mesh, &case.camera, &seen_tf, &settings, None)?;
+        let o2 = l2::compare_images(&gpu.image, &oracle, &budget);
+        let pass = o2.pass();
+        if !pass {
+            std::fs::create_dir_all(&opts.out_dir)?;
+            let stem = opts.out_dir.join(format!("{}-{}", case.name, method.name()));
+            crate::compare::maps::write_error_maps(
+                &stem,
+                &gpu.image,
+                &oracle,
+                &crate::compare::CompareOptions::default(),
+                (o2.worst_error as f32).max(1e-6),
+            )?;
+            crate::image_io::write_exr(&opts.out_dir.join(format!("{}-{}_budget.exr", case.name, method.name())), &budget)?;
+        }
+        results.push(LevelResult {
+            case: case.name.clone(),
+            level: "L2",
+            method: Some(method),
+            worst: o2.worst_ratio,
+            tolerance: 1.0,
+            pass,
+            detail: format!(
+                "max err {:.2e} at ({}, {}) (tol there {:.2e}); {} of {} covered pixels over budget; ≤ {} segments/ray",
+                o2.worst_error, o2.worst_pixel[0], o2.worst_pixel[1], o2.tolerance_there,
+                o2.failing_pixels, o2.covered_pixels, o2.max_segments
+            ),
+            l1: None,
+            l2: Some(o2),
+        });
+    }
+    Ok(results)
+}
