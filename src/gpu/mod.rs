@@ -1,8 +1,175 @@
-//! The wgpu pipeline (to be written).
+//! The wgpu pipeline: the seed's two passes (docs/gpu.md).
+//!
+//! [`GpuMesh`] is resident; [`pass1::Pass1Output`] holds one view's records;
+//! [`pass2::Renderer::render`] turns them into an image for a TF and method, so a TF
+//! change redraws without pass 1 and without rebuilding the Ψ table.
+
+pub mod context;
+pub mod layout;
+pub mod pass1;
+pub mod pass2;
+pub mod shaders;
+pub mod tables;
+pub mod upload;
+
+pub use context::{AdapterSummary, GpuContext, TargetFormat};
+pub use layout::TetRecordGpu;
+pub use pass1::{Pass1, Pass1Output};
+pub use pass2::{PreintTable, Renderer, TfTable};
+pub use upload::GpuMesh;
+
+use ptkit_reference::{Camera, Image, Method, TetMesh, TransferFunction};
+use std::time::Instant;
 
 /// No usable GPU adapter: the CLI maps this to exit code 2.
 #[derive(Debug, thiserror::Error)]
 #[error("no GPU adapter found ({detail}). On Debian/Ubuntu without a GPU, install Mesa's software Vulkan driver: `apt-get install -y mesa-vulkan-drivers libvulkan1`")]
 pub struct NoAdapter {
     pub detail: String,
+}
+
+/// Pipelines built once per context.
+pub struct Pipelines {
+    pub pass1: Pass1,
+    pub renderer: Renderer,
+}
+
+#[derive(Clone, Debug)]
+pub struct GpuRenderOptions {
+    /// Texels of the TF table.
+    pub tf_texels: usize,
+    /// Use this visibility order (tet ids, back to front) instead of the centroid sort.
+    pub order: Option<Vec<u32>>,
+}
+
+impl Default for GpuRenderOptions {
+    fn default() -> Self {
+        GpuRenderOptions {
+            tf_texels: tables::TF_TEXELS,
+            order: None,
+        }
+    }
+}
+
+/// Wall-clock seconds per stage, each ended by a queue wait (so GPU work is counted
+/// where it was submitted).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct StageTimings {
+    pub upload: f64,
+    pub sort: f64,
+    pub pass1: f64,
+    /// TF table (and pre-integration table) creation: what a TF change costs besides
+    /// pass 2 and read-back.
+    pub tables: f64,
+    pub pass2: f64,
+    pub readback: f64,
+    /// Persistent bytes per tet of the resident mesh.
+    pub resident_bytes_per_tet: f64,
+    /// Pass-1 chunks the view needed.
+    pub chunks: usize,
+}
+
+pub struct GpuRender {
+    pub image: Image,
+    /// The visibility order that was drawn (tet ids, back to front).
+    pub order: Vec<u32>,
+    pub timings: StageTimings,
+    pub adapter: AdapterSummary,
+}
+
+/// Builds the TF table and, for pre-integration, the 3-D table.
+pub fn tf_tables(
+    ctx: &GpuContext,
+    mesh: &GpuMesh,
+    tf: &TransferFunction,
+    method: Method,
+    tf_texels: usize,
+) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
+    let table = TfTable::new(ctx, tf, tf_texels)?;
+    let preint = if method == Method::PreIntegrated {
+        Some(PreintTable::new(ctx, tf, tf_texels, mesh.max_edge)?)
+    } else {
+        None
+    };
+    Ok((table, preint))
+}
+
+/// The whole pipeline for one image: upload, sort, pass 1, pass 2, read-back.
+pub fn render_gpu(
+    ctx: &GpuContext,
+    mesh: &TetMesh,
+    cam: &Camera,
+    tf: &TransferFunction,
+    method: Method,
+    opts: &GpuRenderOptions,
+) -> anyhow::Result<GpuRender> {
+    let pipes = ctx.pipelines();
+    let mut timings = StageTimings::default();
+    let t = Instant::now();
+    let gmesh = GpuMesh::upload(ctx, mesh)?;
+    ctx.wait()?;
+    timings.upload = t.elapsed().as_secs_f64();
+    timings.resident_bytes_per_tet = gmesh.bytes_per_tet();
+
+    let t = Instant::now();
+    let order = match &opts.order {
+        Some(o) => {
+            check_order(o, mesh.tets.len())?;
+            o.clone()
+        }
+        None => crate::order::centroid_order(mesh, cam),
+    };
+    timings.sort = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let records = pipes.pass1.run(ctx, &gmesh, cam, &order)?;
+    timings.pass1 = t.elapsed().as_secs_f64();
+    timings.chunks = records.chunks.len();
+
+    let t = Instant::now();
+    let (table, preint) = tf_tables(ctx, &gmesh, tf, method, opts.tf_texels)?;
+    timings.tables = t.elapsed().as_secs_f64();
+
+    let (image, pass2, readback) =
+        pipes.renderer.render(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
+    timings.pass2 = pass2;
+    timings.readback = readback;
+    Ok(GpuRender {
+        image,
+        order,
+        timings,
+        adapter: ctx.adapter.clone(),
+    })
+}
+
+fn check_order(order: &[u32], n: usize) -> anyhow::Result<()> {
+    if order.len() != n {
+        anyhow::bail!("visibility order has {} entries, mesh has {n} tets", order.len());
+    }
+    let mut seen = vec![false; n];
+    for (i, &t) in order.iter().enumerate() {
+        match seen.get_mut(t as usize) {
+            Some(s) if !*s => *s = true,
+            _ => anyhow::bail!("visibility order entry {i}: tet {t} is out of range or repeated"),
+        }
+    }
+    Ok(())
+}
+
+/// Pass-1 records in tet-id order (pass 1 run over the identity order): the L1 check's
+/// input.
+pub fn dump_records(ctx: &GpuContext, mesh: &TetMesh, cam: &Camera) -> anyhow::Result<Vec<TetRecordGpu>> {
+    let gmesh = GpuMesh::upload(ctx, mesh)?;
+    let identity: Vec<u32> = (0..mesh.tets.len() as u32).collect();
+    read_records(ctx, &ctx.pipelines().pass1.run(ctx, &gmesh, cam, &identity)?)
+}
+
+/// All records of a pass-1 output, in its order.
+pub fn read_records(ctx: &GpuContext, out: &Pass1Output) -> anyhow::Result<Vec<TetRecordGpu>> {
+    let mut all = Vec::new();
+    for c in &out.chunks {
+        let bytes = pass2::read_buffer(ctx, &c.records)?;
+        all.extend_from_slice(&bytemuck::pod_collect_to_vec::<u8, TetRecordGpu>(&bytes));
+    }
+    Ok(all)
 }

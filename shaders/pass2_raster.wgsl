@@ -1,0 +1,178 @@
+// Pass 2 of the seed: each tet's record becomes its triangle fan (vertex pulling, no
+// vertex buffers) and every fragment integrates its ray segment (l, s_front, s_back).
+// Prepended: common.wgsl. Rust twin of Pass2Params: `ptkit::gpu::layout::Pass2Params`.
+//
+// Draw: 12 vertices per instance, one instance per record. Triangle tri = vertex / 3
+// of the fan is (thick vertex, v[fan[tri]], v[fan[(tri + 1) % 4]]); triangles past the
+// class's count, and every triangle of a discarded tet, are moved outside the clip
+// volume so they produce no fragments.
+
+struct Pass2Params {
+    camera: Camera,
+    method: u32,
+    tf_n: u32,
+    tf_s0: f32,
+    tf_s1: f32,
+    psi_n: u32,
+    pre_ns: u32,
+    pre_nl: u32,
+    pre_lmax: f32,
+}
+
+const METHOD_AVERAGE_COLOUR: u32 = 0u;
+const METHOD_AVERAGE_SCALAR: u32 = 1u;
+const METHOD_PARTIAL_PRE: u32 = 2u;
+
+@group(0) @binding(0) var<uniform> params: Pass2Params;
+@group(0) @binding(1) var<storage, read> vertices: array<vec4<f32>>;
+// The chunk's tets in record order: records[i] belongs to tets[i].
+@group(0) @binding(2) var<storage, read> tets: array<vec4<u32>>;
+@group(0) @binding(3) var<storage, read> records: array<TetRecord>;
+// The TF table: texel i = (k, tau) at scalar tf_s0 + (tf_s1 - tf_s0) * i / (tf_n - 1).
+@group(0) @binding(4) var<storage, read> tf: array<vec4<f32>>;
+// Psi table, psi_n x psi_n, x = i_f, y = i_b, nodes gamma_i = i / (psi_n - 1), gamma = D / (D + 1).
+@group(0) @binding(5) var psi_table: texture_2d<f32>;
+// Pre-integration table (C, alpha), x = s_front node, y = s_back node, z = thickness node.
+@group(0) @binding(6) var preint_table: texture_3d<f32>;
+
+struct Fragment {
+    @builtin(position) position: vec4<f32>,
+    // (s_front, s_back, thickness): screen-space linear, exact for orthographic views.
+    @location(0) @interpolate(linear) segment: vec3<f32>,
+}
+
+fn fan_size(class_id: u32) -> u32 {
+    switch class_id {
+        case 1u: { return 3u; }
+        case 2u: { return 4u; }
+        case 3u: { return 2u; }
+        case 4u: { return 1u; }
+        default: { return 0u; }
+    }
+}
+
+@vertex
+fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32) -> Fragment {
+    let rec = records[iid];
+    let tri = vid / 3u;
+    let corner = vid % 3u;
+    var out: Fragment;
+    if tri >= fan_size(rec.class_id) {
+        out.position = vec4<f32>(-2.0, -2.0, 0.5, 1.0);
+        out.segment = vec3<f32>(0.0);
+        return out;
+    }
+    var xy: vec2<f32>;
+    if corner == 0u {
+        xy = rec.thick_vertex;
+        out.segment = vec3<f32>(rec.s_front, rec.s_back, rec.thickness);
+    } else {
+        let local = select(rec.fan[(tri + 1u) % 4u], rec.fan[tri], corner == 1u);
+        let v = vertices[tets[iid][local]];
+        // The same `project` as pass 1 on the same data: edges shared by neighbouring
+        // tets get bit-identical end points, so the fans tile without cracks.
+        xy = project(params.camera, v.xyz).xy;
+        out.segment = vec3<f32>(v.w, v.w, 0.0);
+    }
+    let half = params.camera.viewport.xy;
+    out.position = vec4<f32>(xy.x / half.x - 1.0, 1.0 - xy.y / half.y, 0.5, 1.0);
+    return out;
+}
+
+// (k, tau) at scalar s: linear between texels, clamped to the domain.
+fn tf_at(s: f32) -> vec4<f32> {
+    let n = params.tf_n;
+    var u = 0.0;
+    if params.tf_s1 > params.tf_s0 {
+        u = clamp((s - params.tf_s0) / (params.tf_s1 - params.tf_s0), 0.0, 1.0) * f32(n - 1u);
+    }
+    let i = min(u32(floor(u)), n - 2u);
+    return mix(tf[i], tf[i + 1u], u - f32(i));
+}
+
+// 1 - e^{-x} without the cancellation of the direct form for small x.
+fn one_minus_exp_neg(x: f32) -> f32 {
+    if x < 1.0e-3 {
+        return x * (1.0 - x * (0.5 - x * (1.0 / 6.0)));
+    }
+    return 1.0 - exp(-x);
+}
+
+// Manual bilinear in f32 (a filtering sampler's weights have ~8 bits).
+fn psi_lookup(d_f: f32, d_b: f32) -> f32 {
+    let n = params.psi_n;
+    let last = f32(n - 1u);
+    let uf = clamp(d_f / (d_f + 1.0), 0.0, 1.0) * last;
+    let ub = clamp(d_b / (d_b + 1.0), 0.0, 1.0) * last;
+    let i = min(u32(floor(uf)), n - 2u);
+    let j = min(u32(floor(ub)), n - 2u);
+    let wf = uf - f32(i);
+    let wb = ub - f32(j);
+    let ii = i32(i);
+    let jj = i32(j);
+    let p00 = textureLoad(psi_table, vec2<i32>(ii, jj), 0).x;
+    let p10 = textureLoad(psi_table, vec2<i32>(ii + 1, jj), 0).x;
+    let p01 = textureLoad(psi_table, vec2<i32>(ii, jj + 1), 0).x;
+    let p11 = textureLoad(psi_table, vec2<i32>(ii + 1, jj + 1), 0).x;
+    return mix(mix(p00, p10, wf), mix(p01, p11, wf), wb);
+}
+
+fn scalar_coord(s: f32, n: u32) -> f32 {
+    if params.tf_s1 > params.tf_s0 {
+        return clamp((s - params.tf_s0) / (params.tf_s1 - params.tf_s0), 0.0, 1.0) * f32(n - 1u);
+    }
+    return 0.0;
+}
+
+// Manual trilinear in f32.
+fn preint_lookup(s_f: f32, s_b: f32, l: f32) -> vec4<f32> {
+    let uf = scalar_coord(s_f, params.pre_ns);
+    let ub = scalar_coord(s_b, params.pre_ns);
+    let ul = clamp(l / params.pre_lmax, 0.0, 1.0) * f32(params.pre_nl - 1u);
+    let i = min(u32(floor(uf)), params.pre_ns - 2u);
+    let j = min(u32(floor(ub)), params.pre_ns - 2u);
+    let k = min(u32(floor(ul)), params.pre_nl - 2u);
+    let w = vec3<f32>(uf - f32(i), ub - f32(j), ul - f32(k));
+    let c = vec3<i32>(i32(i), i32(j), i32(k));
+    var acc = vec4<f32>(0.0);
+    for (var corner = 0; corner < 8; corner++) {
+        let o = vec3<i32>(corner & 1, (corner >> 1u) & 1, (corner >> 2u) & 1);
+        let f = vec3<f32>(o);
+        let wt = mix(1.0 - w.x, w.x, f.x) * mix(1.0 - w.y, w.y, f.y) * mix(1.0 - w.z, w.z, f.z);
+        acc += wt * textureLoad(preint_table, c + o, 0);
+    }
+    return acc;
+}
+
+@fragment
+fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
+    let s_f = in.segment.x;
+    let s_b = in.segment.y;
+    let l = max(in.segment.z, 0.0);
+    switch params.method {
+        case METHOD_AVERAGE_COLOUR: {
+            let f = tf_at(s_f);
+            let b = tf_at(s_b);
+            let alpha = one_minus_exp_neg(0.5 * (f.w + b.w) * l);
+            return vec4<f32>(0.5 * (f.rgb + b.rgb) * alpha, alpha);
+        }
+        case METHOD_AVERAGE_SCALAR: {
+            let m = tf_at(0.5 * (s_f + s_b));
+            let alpha = one_minus_exp_neg(m.w * l);
+            return vec4<f32>(m.rgb * alpha, alpha);
+        }
+        case METHOD_PARTIAL_PRE: {
+            let f = tf_at(s_f);
+            let b = tf_at(s_b);
+            let d_f = f.w * l;
+            let d_b = b.w * l;
+            let alpha = one_minus_exp_neg(0.5 * (d_f + d_b));
+            let zeta = 1.0 - alpha;
+            let psi = psi_lookup(d_f, d_b);
+            return vec4<f32>(f.rgb * (1.0 - psi) + b.rgb * (psi - zeta), alpha);
+        }
+        default: {
+            return preint_lookup(s_f, s_b, l);
+        }
+    }
+}

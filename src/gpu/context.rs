@@ -1,0 +1,164 @@
+//! The headless wgpu context: one adapter, one device, one queue.
+//!
+//! The adapter honours `WGPU_BACKEND` (through `InstanceDescriptor::with_env`) and
+//! `WGPU_ADAPTER_NAME` (a case-insensitive substring of the adapter name; wgpu's own
+//! helper panics when nothing matches, so the match is done here and a miss is a
+//! [`NoAdapter`] error).
+
+use super::NoAdapter;
+use std::fmt;
+
+/// Which adapter produced a result. Every output that shows GPU numbers prints it.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct AdapterSummary {
+    pub name: String,
+    pub backend: String,
+    pub driver: String,
+    pub driver_info: String,
+    pub device_type: String,
+}
+
+impl fmt::Display for AdapterSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ({}, {}, driver {} {})",
+            self.name, self.backend, self.device_type, self.driver, self.driver_info
+        )
+    }
+}
+
+/// The colour format pass 2 blends into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum TargetFormat {
+    /// Adapter has FLOAT32_BLENDABLE.
+    Rgba32Float,
+    /// Fallback: half floats, 11-bit mantissa (tolerance in docs/gpu.md).
+    Rgba16Float,
+}
+
+impl TargetFormat {
+    pub fn wgpu(self) -> wgpu::TextureFormat {
+        match self {
+            TargetFormat::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
+            TargetFormat::Rgba16Float => wgpu::TextureFormat::Rgba16Float,
+        }
+    }
+
+    pub fn bytes_per_pixel(self) -> u32 {
+        match self {
+            TargetFormat::Rgba32Float => 16,
+            TargetFormat::Rgba16Float => 8,
+        }
+    }
+}
+
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter: AdapterSummary,
+    pub limits: wgpu::Limits,
+    pub target: TargetFormat,
+    pipelines: std::sync::OnceLock<super::Pipelines>,
+}
+
+fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
+    AdapterSummary {
+        name: info.name.clone(),
+        backend: format!("{:?}", info.backend),
+        driver: info.driver.clone(),
+        driver_info: info.driver_info.clone(),
+        device_type: format!("{:?}", info.device_type),
+    }
+}
+
+impl GpuContext {
+    /// Opens the adapter chosen by the environment (or wgpu's default).
+    pub fn new() -> Result<GpuContext, NoAdapter> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<GpuContext, NoAdapter> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
+            Ok(wanted) => {
+                let wanted = wanted.to_lowercase();
+                let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
+                let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+                adapters
+                    .into_iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+                    .ok_or_else(|| NoAdapter {
+                        detail: format!(
+                            "WGPU_ADAPTER_NAME={wanted:?} matches none of the adapters {names:?}"
+                        ),
+                    })?
+            }
+            Err(_) => instance
+                .request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+                    compatible_surface: None,
+                    ..Default::default()
+                })
+                .await
+                .map_err(|e| NoAdapter {
+                    detail: format!("{e} (WGPU_BACKEND={:?})", std::env::var("WGPU_BACKEND").ok()),
+                })?,
+        };
+        let info = adapter.get_info();
+        let features = adapter.features();
+        let target = if features.contains(wgpu::Features::FLOAT32_BLENDABLE) {
+            TargetFormat::Rgba32Float
+        } else {
+            TargetFormat::Rgba16Float
+        };
+        let required_features = match target {
+            TargetFormat::Rgba32Float => wgpu::Features::FLOAT32_BLENDABLE,
+            TargetFormat::Rgba16Float => wgpu::Features::empty(),
+        };
+        // Everything the adapter offers: the chunk sizes are derived from these.
+        let limits = adapter.limits();
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("ptkit"),
+                required_features,
+                required_limits: limits.clone(),
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            })
+            .await
+            .map_err(|e| NoAdapter {
+                detail: format!("adapter {} refused a device: {e}", info.name),
+            })?;
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter: summary(&info),
+            limits,
+            target,
+            pipelines: std::sync::OnceLock::new(),
+        })
+    }
+
+    /// Pass 1 and pass 2 pipelines and the Ψ table, built on first use.
+    pub fn pipelines(&self) -> &super::Pipelines {
+        self.pipelines.get_or_init(|| super::Pipelines {
+            pass1: super::pass1::Pass1::new(self),
+            renderer: super::pass2::Renderer::new(self),
+        })
+    }
+
+    /// Largest storage binding in bytes, as a host integer.
+    pub fn max_storage_binding(&self) -> u64 {
+        self.limits.max_storage_buffer_binding_size
+    }
+
+    /// Blocks until the queue is idle.
+    pub fn wait(&self) -> anyhow::Result<()> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow::anyhow!("device poll failed: {e}"))?;
+        Ok(())
+    }
+}

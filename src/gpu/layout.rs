@@ -1,0 +1,242 @@
+//! `#[repr(C)]` twins of the WGSL structs the GPU passes read. Each names its WGSL
+//! struct; `tests` below checks every size and offset against naga's reflection.
+
+use bytemuck::{Pod, Zeroable};
+use ptkit_reference::Camera;
+
+/// Keep in sync with `Camera` in `shaders/common.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct CameraUniform {
+    pub eye: [f32; 4],
+    pub right: [f32; 4],
+    pub up: [f32; 4],
+    pub forward: [f32; 4],
+    /// (width/2, height/2, pixel scale, 0 orthographic | 1 perspective).
+    pub viewport: [f32; 4],
+}
+
+fn v4(v: [f64; 3]) -> [f32; 4] {
+    [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]
+}
+
+impl CameraUniform {
+    /// f64 → f32 of the oracle's camera: the same frame and screen mapping.
+    pub fn from_camera(cam: &Camera) -> CameraUniform {
+        CameraUniform {
+            eye: v4(cam.eye),
+            right: v4(cam.right),
+            up: v4(cam.up),
+            forward: v4(cam.forward),
+            viewport: [
+                (0.5 * cam.width as f64) as f32,
+                (0.5 * cam.height as f64) as f32,
+                cam.pixel_scale() as f32,
+                if cam.is_orthographic() { 0.0 } else { 1.0 },
+            ],
+        }
+    }
+}
+
+/// TEMPORARY twin of `Pass1Params` in the pass-1 shader, until
+/// `crate::table_path::Pass1Params` lands on main.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Pass1Uniform {
+    pub camera: CameraUniform,
+    /// Offset into the bound `order` slice.
+    pub first: u32,
+    /// Records to write.
+    pub count: u32,
+    pub _pad: [u32; 2],
+}
+
+/// TEMPORARY twin of `TetRecord` in `shaders/common.wgsl`, until
+/// `crate::table_path::TetRecordGpu` lands on main.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TetRecordGpu {
+    pub thick_vertex: [f32; 2],
+    pub s_front: f32,
+    pub s_back: f32,
+    pub thickness: f32,
+    pub depth_key: f32,
+    pub class_id: u32,
+    pub row: u32,
+    pub fan: [u32; 4],
+}
+
+/// Keep in sync with `GatherParams` in `shaders/gather_tets.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GatherParams {
+    /// First tet id held by the bound page of the tet buffer.
+    pub page_first: u32,
+    /// Tets in that page.
+    pub page_len: u32,
+    /// Entries of the chunk's order slice.
+    pub count: u32,
+    pub _pad: u32,
+}
+
+/// Integration method ids shared with `shaders/pass2_raster.wgsl` (`METHOD_*`).
+pub const METHOD_AVERAGE_COLOUR: u32 = 0;
+pub const METHOD_AVERAGE_SCALAR: u32 = 1;
+pub const METHOD_PARTIAL_PRE: u32 = 2;
+pub const METHOD_PRE_INTEGRATED: u32 = 3;
+
+/// Keep in sync with `Pass2Params` in `shaders/pass2_raster.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Pass2Params {
+    pub camera: CameraUniform,
+    /// One of the `METHOD_*` ids.
+    pub method: u32,
+    /// Texels of the 1-D TF table.
+    pub tf_n: u32,
+    /// TF domain: texel 0 sits at `tf_s0`, texel `tf_n − 1` at `tf_s1`.
+    pub tf_s0: f32,
+    pub tf_s1: f32,
+    /// Ψ table side (nodes γ_i = i/(N−1) per axis).
+    pub psi_n: u32,
+    /// Pre-integration table: scalar nodes per axis, thickness nodes, thickness range.
+    pub pre_ns: u32,
+    pub pre_nl: u32,
+    pub pre_lmax: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gpu::shaders;
+    use std::mem::{offset_of, size_of};
+
+    /// (size, member offsets) of a named struct in a validated module.
+    fn reflect(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).expect("layout");
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("struct {name} not in module"));
+        match &ty.inner {
+            naga::TypeInner::Struct { members, .. } => (
+                layouter[handle].size,
+                members
+                    .iter()
+                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                    .collect(),
+            ),
+            other => panic!("{name} is not a struct: {other:?}"),
+        }
+    }
+
+    fn validated(src: &str, what: &str) -> naga::Module {
+        let module = naga::front::wgsl::parse_str(src)
+            .unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(src)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(src)));
+        module
+    }
+
+    #[test]
+    fn every_shader_parses_and_validates() {
+        for (what, src) in shaders::all_sources() {
+            validated(&src, what);
+        }
+    }
+
+    #[test]
+    fn rust_twins_match_naga_reflection() {
+        let pass2 = validated(&shaders::pass2_source(), "pass2");
+        let (size, members) = reflect(&pass2, "Camera");
+        assert_eq!(size as usize, size_of::<CameraUniform>());
+        let expect = [
+            ("eye", offset_of!(CameraUniform, eye)),
+            ("right", offset_of!(CameraUniform, right)),
+            ("up", offset_of!(CameraUniform, up)),
+            ("forward", offset_of!(CameraUniform, forward)),
+            ("viewport", offset_of!(CameraUniform, viewport)),
+        ];
+        for ((n, o), (en, eo)) in members.iter().zip(expect) {
+            assert_eq!((n.as_str(), *o as usize), (en, eo));
+        }
+
+        let (size, members) = reflect(&pass2, "Pass2Params");
+        assert_eq!(size as usize, size_of::<Pass2Params>());
+        let expect = [
+            ("camera", offset_of!(Pass2Params, camera)),
+            ("method", offset_of!(Pass2Params, method)),
+            ("tf_n", offset_of!(Pass2Params, tf_n)),
+            ("tf_s0", offset_of!(Pass2Params, tf_s0)),
+            ("tf_s1", offset_of!(Pass2Params, tf_s1)),
+            ("psi_n", offset_of!(Pass2Params, psi_n)),
+            ("pre_ns", offset_of!(Pass2Params, pre_ns)),
+            ("pre_nl", offset_of!(Pass2Params, pre_nl)),
+            ("pre_lmax", offset_of!(Pass2Params, pre_lmax)),
+        ];
+        assert_eq!(members.len(), expect.len());
+        for ((n, o), (en, eo)) in members.iter().zip(expect) {
+            assert_eq!((n.as_str(), *o as usize), (en, eo));
+        }
+
+        // The record pass 2 reads is 48 bytes, as pass 1 writes it.
+        let (size, members) = reflect(&pass2, "TetRecord");
+        assert_eq!(size, 48);
+        assert_eq!(members.last().map(|m| m.1), Some(32));
+
+        let pass1 = validated(&shaders::pass1_source(), "pass1");
+        let (size, members) = reflect(&pass1, "Pass1Params");
+        assert_eq!(size as usize, size_of::<Pass1Uniform>());
+        assert_eq!(members[1].1 as usize, offset_of!(Pass1Uniform, first));
+        assert_eq!(members[2].1 as usize, offset_of!(Pass1Uniform, count));
+        let (size, members) = reflect(&pass1, "TetRecord");
+        assert_eq!(size as usize, size_of::<TetRecordGpu>());
+        let expect = [
+            ("thick_vertex", offset_of!(TetRecordGpu, thick_vertex)),
+            ("s_front", offset_of!(TetRecordGpu, s_front)),
+            ("s_back", offset_of!(TetRecordGpu, s_back)),
+            ("thickness", offset_of!(TetRecordGpu, thickness)),
+            ("depth_key", offset_of!(TetRecordGpu, depth_key)),
+            ("class_id", offset_of!(TetRecordGpu, class_id)),
+            ("row", offset_of!(TetRecordGpu, row)),
+            ("fan", offset_of!(TetRecordGpu, fan)),
+        ];
+        for ((n, o), (en, eo)) in members.iter().zip(expect) {
+            assert_eq!((n.as_str(), *o as usize), (en, eo));
+        }
+
+        let gather = validated(&shaders::gather_source(), "gather");
+        let (size, members) = reflect(&gather, "GatherParams");
+        assert_eq!(size as usize, size_of::<GatherParams>());
+        let expect = [
+            ("page_first", offset_of!(GatherParams, page_first)),
+            ("page_len", offset_of!(GatherParams, page_len)),
+            ("count", offset_of!(GatherParams, count)),
+            ("_pad", offset_of!(GatherParams, _pad)),
+        ];
+        for ((n, o), (en, eo)) in members.iter().zip(expect) {
+            assert_eq!((n.as_str(), *o as usize), (en, eo));
+        }
+    }
+
+    #[test]
+    fn camera_uniform_is_the_f32_camera() {
+        let cam = Camera::look_at(
+            [0.0, 0.0, 10.0],
+            [0.0; 3],
+            [0.0, 1.0, 0.0],
+            100,
+            50,
+            ptkit_reference::Projection::Orthographic { half_height: 1.0 },
+        );
+        let u = CameraUniform::from_camera(&cam);
+        assert_eq!(u.viewport, [50.0, 25.0, 25.0, 0.0]);
+        assert_eq!(u.forward, [0.0, 0.0, -1.0, 0.0]);
+    }
+}

@@ -1,0 +1,28 @@
+//! WGSL sources. WGSL has no `#include`: every pass is `common.wgsl` + its own file.
+
+const COMMON: &str = include_str!("../../shaders/common.wgsl");
+const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
+const GATHER: &str = include_str!("../../shaders/gather_tets.wgsl");
+// TEMPORARY until `crate::table_path::pass1_source()` lands on main.
+const PASS1_STANDIN: &str = include_str!("../../shaders/pass1_standin_TEMPORARY.wgsl");
+
+pub fn pass1_source() -> String {
+    format!("{COMMON}\n{PASS1_STANDIN}")
+}
+
+pub fn pass2_source() -> String {
+    format!("{COMMON}\n{PASS2}")
+}
+
+pub fn gather_source() -> String {
+    GATHER.to_string()
+}
+
+/// Every shader this module owns, for the naga validation test.
+pub fn all_sources() -> Vec<(&'static str, String)> {
+    vec![
+        ("pass1", pass1_source()),
+        ("pass2_raster", pass2_source()),
+        ("gather_tets", gather_source()),
+    ]
+}

@@ -1,0 +1,98 @@
+//! The resident mesh: one vec4<f32> per vertex (x, y, z, scalar) and one vec4<u32> per
+//! tet. Nothing else stays on the GPU between views.
+
+use super::context::GpuContext;
+use anyhow::{bail, Result};
+use ptkit_reference::TetMesh;
+use wgpu::util::DeviceExt;
+
+pub struct GpuMesh {
+    pub vertices: wgpu::Buffer,
+    pub tets: wgpu::Buffer,
+    pub n_vertices: u32,
+    pub n_tets: u32,
+    /// Tets per binding page of `tets` (the whole mesh when it fits one binding).
+    pub page_tets: u32,
+    /// Longest tet edge, world units: bounds the thickness axis of the
+    /// pre-integration table.
+    pub max_edge: f32,
+}
+
+impl GpuMesh {
+    pub fn upload(ctx: &GpuContext, mesh: &TetMesh) -> Result<GpuMesh> {
+        let max_binding = ctx.max_storage_binding();
+        let vertex_bytes = mesh.positions.len() as u64 * 16;
+        let tet_bytes = mesh.tets.len() as u64 * 16;
+        if vertex_bytes > max_binding {
+            bail!(
+                "mesh has {} vertices ({vertex_bytes} bytes as vec4<f32>), more than one storage binding of adapter {} holds ({max_binding} bytes)",
+                mesh.positions.len(),
+                ctx.adapter.name
+            );
+        }
+        let max_buffer = ctx.limits.max_buffer_size;
+        if tet_bytes > max_buffer {
+            bail!(
+                "mesh has {} tets ({tet_bytes} bytes), more than the largest buffer of adapter {} ({max_buffer} bytes)",
+                mesh.tets.len(),
+                ctx.adapter.name
+            );
+        }
+        if mesh.tets.len() > u32::MAX as usize / 2 {
+            bail!("mesh has {} tets; at most 2^31 are supported", mesh.tets.len());
+        }
+        let packed: Vec<[f32; 4]> = mesh
+            .positions
+            .iter()
+            .zip(&mesh.scalars)
+            .map(|(p, s)| [p[0], p[1], p[2], *s])
+            .collect();
+        let vertices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("vertices"),
+            contents: bytemuck::cast_slice(&packed),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let tets = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("tets"),
+            contents: bytemuck::cast_slice(&mesh.tets),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        // Pages start on the adapter's storage offset alignment.
+        let align = ctx.limits.min_storage_buffer_offset_alignment.max(16) as u64;
+        let page_bytes = (max_binding / align) * align;
+        let page_tets = (page_bytes / 16).min(mesh.tets.len() as u64) as u32;
+        let max_edge = mesh
+            .tets
+            .iter()
+            .map(|t| {
+                let mut m = 0.0f32;
+                for a in 0..4 {
+                    for b in a + 1..4 {
+                        let (p, q) = (mesh.positions[t[a] as usize], mesh.positions[t[b] as usize]);
+                        let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+                        m = m.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+                    }
+                }
+                m
+            })
+            .fold(0.0f32, f32::max);
+        Ok(GpuMesh {
+            vertices,
+            tets,
+            n_vertices: mesh.positions.len() as u32,
+            n_tets: mesh.tets.len() as u32,
+            page_tets,
+            max_edge,
+        })
+    }
+
+    /// Bytes that stay on the GPU for this mesh.
+    pub fn resident_bytes(&self) -> u64 {
+        self.vertices.size() + self.tets.size()
+    }
+
+    /// Resident bytes per tet: 16·V/T + 16.
+    pub fn bytes_per_tet(&self) -> f64 {
+        self.resident_bytes() as f64 / self.n_tets as f64
+    }
+}
