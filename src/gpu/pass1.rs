@@ -116,6 +116,11 @@ impl Pass1Output {
 
 impl Pass1 {
     pub fn new(ctx: &GpuContext) -> Pass1 {
+        Self::with_chunk(ctx, MAX_CHUNK_TETS)
+    }
+
+    /// Chunks of at most `max_chunk` tets (capped by the adapter's limits).
+    pub fn with_chunk(ctx: &GpuContext, max_chunk: u32) -> Pass1 {
         let cs = wgpu::ShaderStages::COMPUTE;
         let (gather, gather_bgl) = compute_pipeline(
             ctx,
@@ -144,7 +149,8 @@ impl Pass1 {
             ],
         );
         let max_binding = ctx.max_storage_binding();
-        let chunk_tets = MAX_CHUNK_TETS
+        let chunk_tets = max_chunk
+            .clamp(1, MAX_CHUNK_TETS)
             .min((max_binding / RECORD_BYTES) as u32)
             .min(ctx.limits.max_compute_workgroups_per_dimension.saturating_mul(WORKGROUP));
         let table = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

@@ -1,0 +1,15 @@
+//! An adapter name that matches nothing is a `NoAdapter` error with the install hint.
+//! Own test binary: it sets WGPU_ADAPTER_NAME for the whole process.
+
+#[test]
+fn unmatched_adapter_name_is_no_adapter() {
+    std::env::set_var("WGPU_ADAPTER_NAME", "no-such-adapter-ptkit-test");
+    match ptkit::gpu::GpuContext::new() {
+        Ok(ctx) => panic!("got adapter {}", ctx.adapter),
+        Err(e) => {
+            let msg = e.to_string();
+            assert!(msg.contains("no-such-adapter-ptkit-test"), "{msg}");
+            assert!(msg.contains("mesa-vulkan-drivers"), "{msg}");
+        }
+    }
+}

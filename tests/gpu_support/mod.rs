@@ -1,0 +1,110 @@
+//! Shared by the tests/gpu_*.rs targets: the adapter gate and small meshes.
+#![allow(dead_code)]
+
+use ptkit::gpu::GpuContext;
+use ptkit::{Camera, Projection, TetMesh, TfPoint, TransferFunction};
+
+/// The adapter, or `None` (printed loudly) when `PTKIT_SKIP_GPU=1`. No adapter
+/// otherwise is a failure.
+pub fn gpu() -> Option<GpuContext> {
+    if std::env::var("PTKIT_SKIP_GPU").as_deref() == Ok("1") {
+        eprintln!("SKIPPED: PTKIT_SKIP_GPU=1, GPU test not run");
+        return None;
+    }
+    match GpuContext::new() {
+        Ok(ctx) => {
+            eprintln!("adapter: {} target {:?}", ctx.adapter, ctx.target);
+            Some(ctx)
+        }
+        Err(e) => panic!("{e} (set PTKIT_SKIP_GPU=1 to skip GPU tests)"),
+    }
+}
+
+/// Orthographic camera on the z axis looking down −z, `n`×`n` pixels,
+/// `n / (2·half_height)` pixels per world unit, image centre at world (0, 0).
+pub fn top_camera(n: u32, half_height: f64) -> Camera {
+    Camera::look_at(
+        [0.0, 0.0, 10.0],
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        n,
+        n,
+        Projection::Orthographic { half_height },
+    )
+}
+
+pub fn tf(points: &[(f64, [f64; 3], f64)]) -> TransferFunction {
+    TransferFunction::new(
+        points
+            .iter()
+            .map(|&(s, k, tau)| TfPoint { s, k, tau })
+            .collect(),
+    )
+    .expect("valid TF")
+}
+
+/// A pyramid-like tet: base triangle in z = z0, apex at (ax, ay, z0 + h). Vertex 3 is
+/// the apex.
+pub fn single_tet(z0: f32, apex: [f32; 2], h: f32, s_base: f32, s_apex: f32) -> TetMesh {
+    TetMesh::new(
+        vec![
+            [-1.0, -1.0, z0],
+            [1.0, -1.0, z0],
+            [0.0, 1.0, z0],
+            [apex[0], apex[1], z0 + h],
+        ],
+        vec![s_base, s_base, s_base, s_apex],
+        vec![[0, 1, 2, 3]],
+    )
+    .expect("valid tet")
+    .0
+}
+
+/// n³ cubes of the unit cube [-1, 1]³, six tets each (Freudenthal split), vertices
+/// jittered by a deterministic hash so that no projection is degenerate; scalar
+/// x + y² − z.
+pub fn jittered_grid(n: u32) -> TetMesh {
+    let m = n + 1;
+    let idx = |i: u32, j: u32, k: u32| (i * m + j) * m + k;
+    let h = 2.0 / n as f32;
+    let mut positions = Vec::with_capacity((m * m * m) as usize);
+    let mut scalars = Vec::with_capacity((m * m * m) as usize);
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                let mut hash = idx(i, j, k).wrapping_mul(2_654_435_761);
+                let mut jitter = || {
+                    hash ^= hash >> 13;
+                    hash = hash.wrapping_mul(0x5bd1_e995);
+                    ((hash >> 8) as f32 / (1u32 << 24) as f32 - 0.5) * 0.3 * h
+                };
+                let interior = |a: u32| a > 0 && a < n;
+                let p = [
+                    -1.0 + i as f32 * h + if interior(i) { jitter() } else { 0.0 },
+                    -1.0 + j as f32 * h + if interior(j) { jitter() } else { 0.0 },
+                    -1.0 + k as f32 * h + if interior(k) { jitter() } else { 0.0 },
+                ];
+                scalars.push(p[0] + p[1] * p[1] - p[2]);
+                positions.push(p);
+            }
+        }
+    }
+    let mut tets = Vec::with_capacity((6 * n * n * n) as usize);
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let c = |d: u32| idx(i + (d & 1), j + ((d >> 1) & 1), k + ((d >> 2) & 1));
+                // The six paths from corner 0 to corner 7 along the axes.
+                for (a, b) in [(1, 3), (1, 5), (2, 3), (2, 6), (4, 5), (4, 6)] {
+                    tets.push([c(0), c(a), c(b), c(7)]);
+                }
+            }
+        }
+    }
+    TetMesh::new(positions, scalars, tets).expect("valid grid").0
+}
+
+/// A camera looking at the grid from an oblique direction (no face-on views).
+pub fn oblique_camera(n: u32) -> Camera {
+    Camera::fit(([-1.0; 3], [1.0; 3]), 33.0, 21.0, 1.0, n, n, false)
+}
