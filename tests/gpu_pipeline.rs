@@ -29,7 +29,11 @@ fn single_tet_constant_tf_matches_closed_form() {
         // f32 arithmetic: a few ulps; pre-integration also carries the table's
         // trilinear error in l (nodes 2.24/31 apart on a curve with |f''| ≤ 4e^{-2l}):
         // (Δl)²/8 · 4e^{-2} ≈ 3.5e-4.
-        let tol = if method == Method::PreIntegrated { 5e-4 } else { 2e-6 };
+        let tol = if method == Method::PreIntegrated {
+            5e-4
+        } else {
+            2e-6
+        };
         for c in 0..4 {
             assert!(
                 (px[c] as f64 - want[c]).abs() < tol,
@@ -42,8 +46,15 @@ fn single_tet_constant_tf_matches_closed_form() {
     }
     // Every pixel against the exact ray/tet clip: α = 1 − e^{−τ l(p)}. Coverage on the
     // silhouette can differ only where l → 0, so the bound holds everywhere.
-    let r = gpu::render_gpu(&ctx, &mesh, &cam, &tf, Method::AverageScalar, &GpuRenderOptions::default())
-        .expect("render");
+    let r = gpu::render_gpu(
+        &ctx,
+        &mesh,
+        &cam,
+        &tf,
+        Method::AverageScalar,
+        &GpuRenderOptions::default(),
+    )
+    .expect("render");
     let p: [[f64; 3]; 4] = std::array::from_fn(|i| mesh.positions[i].map(|c| c as f64));
     let s = [0.2, 0.2, 0.2, 0.7];
     let mut covered = 0;
@@ -73,18 +84,31 @@ fn blending_is_back_to_front_in_the_given_order() {
     positions.extend(&far.positions);
     let mut scalars = near.scalars.clone();
     scalars.extend(&far.scalars);
-    let (mesh, _) = ptkit::TetMesh::new(positions, scalars, vec![[0, 1, 2, 3], [4, 5, 6, 7]]).unwrap();
+    let (mesh, _) =
+        ptkit::TetMesh::new(positions, scalars, vec![[0, 1, 2, 3], [4, 5, 6, 7]]).unwrap();
     let tf = tf(&[(0.0, [1.0, 0.0, 0.0], 1.0), (1.0, [0.0, 0.0, 1.0], 1.0)]);
     let cam = top_camera(64, 2.0);
     let a = 1.0 - (-1.0f64).exp();
-    let r = gpu::render_gpu(&ctx, &mesh, &cam, &tf, Method::AverageScalar, &GpuRenderOptions::default())
-        .expect("render");
+    let r = gpu::render_gpu(
+        &ctx,
+        &mesh,
+        &cam,
+        &tf,
+        Method::AverageScalar,
+        &GpuRenderOptions::default(),
+    )
+    .expect("render");
     assert_eq!(r.order, vec![1, 0], "far tet first");
     // I = C_near + (1 − α_near)·C_far.
     let px = r.image.get(32, 32);
     let want = [a, 0.0, (1.0 - a) * a, a + (1.0 - a) * a];
     for c in 0..4 {
-        assert!((px[c] as f64 - want[c]).abs() < 2e-6, "ch {c}: {} vs {}", px[c], want[c]);
+        assert!(
+            (px[c] as f64 - want[c]).abs() < 2e-6,
+            "ch {c}: {} vs {}",
+            px[c],
+            want[c]
+        );
     }
     // The wrong order puts blue in front: the image follows the order it is given.
     let opts = GpuRenderOptions {
@@ -93,17 +117,24 @@ fn blending_is_back_to_front_in_the_given_order() {
     };
     let r = gpu::render_gpu(&ctx, &mesh, &cam, &tf, Method::AverageScalar, &opts).expect("render");
     let px = r.image.get(32, 32);
-    assert!((px[2] as f64 - a).abs() < 2e-6 && (px[0] as f64 - (1.0 - a) * a).abs() < 2e-6, "{px:?}");
+    assert!(
+        (px[2] as f64 - a).abs() < 2e-6 && (px[0] as f64 - (1.0 - a) * a).abs() < 2e-6,
+        "{px:?}"
+    );
 }
 
 /// The CPU twin of the shader's `psi_lookup`: bilinear in γ = D/(D+1).
 fn psi_bilinear(table: &[f32], n: usize, d_f: f64, d_b: f64) -> f64 {
     let coord = |d: f64| (d / (d + 1.0)).clamp(0.0, 1.0) * (n - 1) as f64;
     let (uf, ub) = (coord(d_f), coord(d_b));
-    let (i, j) = ((uf.floor() as usize).min(n - 2), (ub.floor() as usize).min(n - 2));
+    let (i, j) = (
+        (uf.floor() as usize).min(n - 2),
+        (ub.floor() as usize).min(n - 2),
+    );
     let (wf, wb) = (uf - i as f64, ub - j as f64);
     let t = |i: usize, j: usize| table[j * n + i] as f64;
-    (t(i, j) * (1.0 - wf) + t(i + 1, j) * wf) * (1.0 - wb) + (t(i, j + 1) * (1.0 - wf) + t(i + 1, j + 1) * wf) * wb
+    (t(i, j) * (1.0 - wf) + t(i + 1, j) * wf) * (1.0 - wb)
+        + (t(i, j + 1) * (1.0 - wf) + t(i + 1, j + 1) * wf) * wb
 }
 
 #[test]
@@ -115,17 +146,33 @@ fn psi_table_lookup_on_gpu_matches_cpu() {
     let mesh = single_tet(0.0, [1.0 / 32.0, -1.0 / 32.0], 1.0, 0.0, 1.0);
     let cam = top_camera(64, 2.0);
     let tf = tf(&[(0.0, [0.0, 0.0, 1.0], 1.0), (1.0, [1.0, 0.0, 0.0], 4.0)]);
-    let r = gpu::render_gpu(&ctx, &mesh, &cam, &tf, Method::PartialPre, &GpuRenderOptions::default())
-        .expect("render");
+    let r = gpu::render_gpu(
+        &ctx,
+        &mesh,
+        &cam,
+        &tf,
+        Method::PartialPre,
+        &GpuRenderOptions::default(),
+    )
+    .expect("render");
     let (d_f, d_b) = (4.0, 1.0);
     let zeta = (-(d_f + d_b) / 2.0f64).exp();
     let psi = psi_bilinear(&table, n, d_f, d_b);
     // Table interpolation against the exact Ψ(4, 1): the table's own resolution.
-    assert!((psi - tables::psi(d_f, d_b)).abs() < 1e-5, "{psi} vs {}", tables::psi(d_f, d_b));
+    assert!(
+        (psi - tables::psi(d_f, d_b)).abs() < 1e-5,
+        "{psi} vs {}",
+        tables::psi(d_f, d_b)
+    );
     let want = [1.0 - psi, 0.0, psi - zeta, 1.0 - zeta];
     let px = r.image.get(32, 32);
     for c in 0..4 {
-        assert!((px[c] as f64 - want[c]).abs() < 3e-6, "ch {c}: {} vs {}", px[c], want[c]);
+        assert!(
+            (px[c] as f64 - want[c]).abs() < 3e-6,
+            "ch {c}: {} vs {}",
+            px[c],
+            want[c]
+        );
     }
 }
 
@@ -134,12 +181,19 @@ fn two_renders_are_identical() {
     let Some(ctx) = gpu() else { return };
     let mesh = jittered_grid(8);
     let cam = oblique_camera(96);
-    let tf = tf(&[(-1.5, [0.1, 0.2, 1.0], 0.5), (0.5, [1.0, 1.0, 0.2], 3.0), (2.5, [1.0, 0.1, 0.0], 1.0)]);
+    let tf = tf(&[
+        (-1.5, [0.1, 0.2, 1.0], 0.5),
+        (0.5, [1.0, 1.0, 0.2], 3.0),
+        (2.5, [1.0, 0.1, 0.0], 1.0),
+    ]);
     for method in Method::GPU {
         let a = gpu::render_gpu(&ctx, &mesh, &cam, &tf, method, &Default::default()).unwrap();
         let b = gpu::render_gpu(&ctx, &mesh, &cam, &tf, method, &Default::default()).unwrap();
         assert_eq!(a.order, b.order);
-        assert!(a.image.pixels.iter().any(|p| p[3] > 0.1), "{method}: image is empty");
+        assert!(
+            a.image.pixels.iter().any(|p| p[3] > 0.1),
+            "{method}: image is empty"
+        );
         assert!(a.image == b.image, "{method}: renders differ");
     }
 }
@@ -156,7 +210,10 @@ fn chunks_and_pages_do_not_change_the_image() {
     let (table, _) = gpu::tf_tables(&ctx, &gmesh, &tf, Method::PartialPre, 256).unwrap();
     let whole = pipes.pass1.run(&ctx, &gmesh, &cam, &order).unwrap();
     assert_eq!(whole.chunks.len(), 1);
-    let (reference, _, _) = pipes.renderer.render(&ctx, &gmesh, &whole, &table, Method::PartialPre, None).unwrap();
+    let (reference, _, _) = pipes
+        .renderer
+        .render(&ctx, &gmesh, &whole, &table, Method::PartialPre, None)
+        .unwrap();
 
     // 3072 tets in chunks of 500 (7 chunks), the tet buffer bound in pages of 352.
     let mut paged = GpuMesh::upload(&ctx, &mesh).unwrap();
@@ -167,7 +224,10 @@ fn chunks_and_pages_do_not_change_the_image() {
     let records_whole = gpu::read_records(&ctx, &whole).unwrap();
     let records_chunked = gpu::read_records(&ctx, &chunked).unwrap();
     assert!(records_whole == records_chunked, "records differ");
-    let (image, _, _) = pipes.renderer.render(&ctx, &paged, &chunked, &table, Method::PartialPre, None).unwrap();
+    let (image, _, _) = pipes
+        .renderer
+        .render(&ctx, &paged, &chunked, &table, Method::PartialPre, None)
+        .unwrap();
     assert!(image == reference, "chunked image differs");
 }
 
@@ -177,18 +237,31 @@ fn tf_change_reuses_pass1() {
     let mesh = jittered_grid(6);
     let cam = oblique_camera(64);
     let tf_a = tf(&[(-1.5, [0.1, 0.2, 1.0], 0.5), (2.5, [1.0, 0.1, 0.0], 2.0)]);
-    let tf_b = tf(&[(-1.5, [1.0, 1.0, 1.0], 2.0), (0.0, [0.0, 1.0, 0.0], 0.1), (2.5, [1.0, 0.0, 1.0], 1.0)]);
+    let tf_b = tf(&[
+        (-1.5, [1.0, 1.0, 1.0], 2.0),
+        (0.0, [0.0, 1.0, 0.0], 0.1),
+        (2.5, [1.0, 0.0, 1.0], 1.0),
+    ]);
     let pipes = ctx.pipelines();
     let gmesh = GpuMesh::upload(&ctx, &mesh).unwrap();
     let order = ptkit::order::centroid_order(&mesh, &cam);
     let records = pipes.pass1.run(&ctx, &gmesh, &cam, &order).unwrap();
     for method in Method::GPU {
         let (ta, pa) = gpu::tf_tables(&ctx, &gmesh, &tf_a, method, 256).unwrap();
-        let _ = pipes.renderer.render(&ctx, &gmesh, &records, &ta, method, pa.as_ref()).unwrap();
+        let _ = pipes
+            .renderer
+            .render(&ctx, &gmesh, &records, &ta, method, pa.as_ref())
+            .unwrap();
         let (tb, pb) = gpu::tf_tables(&ctx, &gmesh, &tf_b, method, 256).unwrap();
-        let (reused, _, _) = pipes.renderer.render(&ctx, &gmesh, &records, &tb, method, pb.as_ref()).unwrap();
+        let (reused, _, _) = pipes
+            .renderer
+            .render(&ctx, &gmesh, &records, &tb, method, pb.as_ref())
+            .unwrap();
         let fresh = gpu::render_gpu(&ctx, &mesh, &cam, &tf_b, method, &Default::default()).unwrap();
-        assert!(reused == fresh.image, "{method}: TF change through kept records differs");
+        assert!(
+            reused == fresh.image,
+            "{method}: TF change through kept records differs"
+        );
     }
 }
 
@@ -208,7 +281,10 @@ fn dump_records_are_in_tet_order() {
     let grid = jittered_grid(4);
     let recs = gpu::dump_records(&ctx, &grid, &oblique_camera(64)).unwrap();
     assert_eq!(recs.len(), grid.tets.len());
-    assert!(recs.iter().all(|r| r.class_id == 1 || r.class_id == 2), "oblique view: generic classes only");
+    assert!(
+        recs.iter().all(|r| r.class_id == 1 || r.class_id == 2),
+        "oblique view: generic classes only"
+    );
 }
 
 /// 10M tets: the tet buffer (160 MB) exceeds lavapipe's 128 MiB binding, so pass 1
@@ -222,10 +298,25 @@ fn ten_million_tets_render() {
     assert!(mesh.tets.len() >= 10_000_000);
     let cam = oblique_camera(512);
     let tf = tf(&[(-1.5, [0.1, 0.2, 1.0], 0.05), (2.5, [1.0, 0.1, 0.0], 0.2)]);
-    let r = gpu::render_gpu(&ctx, &mesh, &cam, &tf, Method::AverageScalar, &Default::default()).unwrap();
+    let r = gpu::render_gpu(
+        &ctx,
+        &mesh,
+        &cam,
+        &tf,
+        Method::AverageScalar,
+        &Default::default(),
+    )
+    .unwrap();
     eprintln!("10M tets on {}: {:?}", r.adapter, r.timings);
     assert!(r.timings.chunks >= 10);
-    assert!(r.timings.resident_bytes_per_tet < 20.0, "{}", r.timings.resident_bytes_per_tet);
+    assert!(
+        r.timings.resident_bytes_per_tet < 20.0,
+        "{}",
+        r.timings.resident_bytes_per_tet
+    );
     let centre = r.image.get(256, 256);
-    assert!(centre[3] > 0.1 && centre.iter().all(|c| c.is_finite()), "{centre:?}");
+    assert!(
+        centre[3] > 0.1 && centre.iter().all(|c| c.is_finite()),
+        "{centre:?}"
+    );
 }

@@ -79,7 +79,8 @@ impl GpuContext {
     }
 
     async fn new_async() -> Result<GpuContext, NoAdapter> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) => {
                 let wanted = wanted.to_lowercase();
@@ -102,7 +103,10 @@ impl GpuContext {
                 })
                 .await
                 .map_err(|e| NoAdapter {
-                    detail: format!("{e} (WGPU_BACKEND={:?})", std::env::var("WGPU_BACKEND").ok()),
+                    detail: format!(
+                        "{e} (WGPU_BACKEND={:?})",
+                        std::env::var("WGPU_BACKEND").ok()
+                    ),
                 })?,
         };
         let info = adapter.get_info();

@@ -131,7 +131,9 @@ pub fn render_gpu(
     timings.tables = t.elapsed().as_secs_f64();
 
     let (image, pass2, readback) =
-        pipes.renderer.render(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
+        pipes
+            .renderer
+            .render(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
     timings.pass2 = pass2;
     timings.readback = readback;
     Ok(GpuRender {
@@ -144,7 +146,10 @@ pub fn render_gpu(
 
 fn check_order(order: &[u32], n: usize) -> anyhow::Result<()> {
     if order.len() != n {
-        anyhow::bail!("visibility order has {} entries, mesh has {n} tets", order.len());
+        anyhow::bail!(
+            "visibility order has {} entries, mesh has {n} tets",
+            order.len()
+        );
     }
     let mut seen = vec![false; n];
     for (i, &t) in order.iter().enumerate() {
@@ -158,10 +163,17 @@ fn check_order(order: &[u32], n: usize) -> anyhow::Result<()> {
 
 /// Pass-1 records in tet-id order (pass 1 run over the identity order): the L1 check's
 /// input.
-pub fn dump_records(ctx: &GpuContext, mesh: &TetMesh, cam: &Camera) -> anyhow::Result<Vec<TetRecordGpu>> {
+pub fn dump_records(
+    ctx: &GpuContext,
+    mesh: &TetMesh,
+    cam: &Camera,
+) -> anyhow::Result<Vec<TetRecordGpu>> {
     let gmesh = GpuMesh::upload(ctx, mesh)?;
     let identity: Vec<u32> = (0..mesh.tets.len() as u32).collect();
-    read_records(ctx, &ctx.pipelines().pass1.run(ctx, &gmesh, cam, &identity)?)
+    read_records(
+        ctx,
+        &ctx.pipelines().pass1.run(ctx, &gmesh, cam, &identity)?,
+    )
 }
 
 /// All records of a pass-1 output, in its order.

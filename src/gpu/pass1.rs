@@ -16,7 +16,11 @@ pub const MAX_CHUNK_TETS: u32 = 1 << 20;
 const WORKGROUP: u32 = 64;
 const RECORD_BYTES: u64 = std::mem::size_of::<TetRecordGpu>() as u64;
 
-pub(crate) fn storage_entry(binding: u32, read_only: bool, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+pub(crate) fn storage_entry(
+    binding: u32,
+    read_only: bool,
+    vis: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: vis,
@@ -49,27 +53,35 @@ fn compute_pipeline(
     entry: &str,
     entries: &[wgpu::BindGroupLayoutEntry],
 ) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
-    let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let bgl = ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(label),
-        entries,
-    });
-    let layout = ctx.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(label),
-        bind_group_layouts: &[Some(&bgl)],
-        immediate_size: 0,
-    });
-    let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(label),
-        layout: Some(&layout),
-        module: &module,
-        entry_point: Some(entry),
-        compilation_options: Default::default(),
-        cache: None,
-    });
+    let module = ctx
+        .device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+    let bgl = ctx
+        .device
+        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries,
+        });
+    let layout = ctx
+        .device
+        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+    let pipeline = ctx
+        .device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(&layout),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        });
     (pipeline, bgl)
 }
 
@@ -110,7 +122,10 @@ pub struct Pass1Output {
 impl Pass1Output {
     /// Transient bytes held for this view (gathered tets + records).
     pub fn bytes(&self) -> u64 {
-        self.chunks.iter().map(|c| c.tets.size() + c.records.size()).sum()
+        self.chunks
+            .iter()
+            .map(|c| c.tets.size() + c.records.size())
+            .sum()
     }
 }
 
@@ -152,18 +167,26 @@ impl Pass1 {
         let chunk_tets = max_chunk
             .clamp(1, MAX_CHUNK_TETS)
             .min((max_binding / RECORD_BYTES) as u32)
-            .min(ctx.limits.max_compute_workgroups_per_dimension.saturating_mul(WORKGROUP));
-        let table = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("classification table"),
-            contents: &table_bytes(),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+            .min(
+                ctx.limits
+                    .max_compute_workgroups_per_dimension
+                    .saturating_mul(WORKGROUP),
+            );
+        let table = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("classification table"),
+                contents: &table_bytes(),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
         let iota: Vec<u32> = (0..chunk_tets).collect();
-        let identity = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("identity order"),
-            contents: bytemuck::cast_slice(&iota),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let identity = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("identity order"),
+                contents: bytemuck::cast_slice(&iota),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
         Pass1 {
             gather,
             gather_bgl,
@@ -225,7 +248,10 @@ impl Pass1 {
                     label: Some("gather"),
                     layout: &self.gather_bgl,
                     entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: params.as_entire_binding(),
+                        },
                         wgpu::BindGroupEntry {
                             binding: 1,
                             resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
@@ -234,8 +260,14 @@ impl Pass1 {
                                 size: NonZeroU64::new(page_len as u64 * 16),
                             }),
                         },
-                        wgpu::BindGroupEntry { binding: 2, resource: order_buf.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 3, resource: tets.as_entire_binding() },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: order_buf.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: tets.as_entire_binding(),
+                        },
                     ],
                 });
                 let mut pass = enc.begin_compute_pass(&Default::default());
@@ -259,12 +291,30 @@ impl Pass1 {
                 label: Some("pass1"),
                 layout: &self.classify_bgl,
                 entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: mesh.vertices.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: tets.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: self.table.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 4, resource: self.identity.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 5, resource: records.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: params.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: mesh.vertices.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: tets.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: self.table.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: self.identity.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: records.as_entire_binding(),
+                    },
                 ],
             });
             let mut pass = enc.begin_compute_pass(&Default::default());

@@ -21,11 +21,13 @@ pub struct TfTable {
 impl TfTable {
     pub fn new(ctx: &GpuContext, tf: &TransferFunction, n: usize) -> Result<TfTable> {
         let texels = tables::tf_table(tf, n)?;
-        let buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("tf table"),
-            contents: bytemuck::cast_slice(&texels),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let buffer = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("tf table"),
+                contents: bytemuck::cast_slice(&texels),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
         let (s0, s1) = tf.domain();
         Ok(TfTable {
             buffer,
@@ -73,7 +75,12 @@ fn texture_3d(ctx: &GpuContext, data: &[[f32; 4]], n: [u32; 3]) -> wgpu::Texture
 }
 
 impl PreintTable {
-    pub fn new(ctx: &GpuContext, tf: &TransferFunction, tf_texels: usize, l_max: f32) -> Result<PreintTable> {
+    pub fn new(
+        ctx: &GpuContext,
+        tf: &TransferFunction,
+        tf_texels: usize,
+        l_max: f32,
+    ) -> Result<PreintTable> {
         let (ns, nl) = (tables::PREINT_SCALARS, tables::PREINT_THICKNESSES);
         let l_max = l_max.max(f32::MIN_POSITIVE);
         let data = tables::preint_table(tf, tf_texels, ns, nl, l_max as f64)?;
@@ -112,64 +119,72 @@ impl Renderer {
             },
             count: None,
         };
-        let bgl = ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("pass2"),
-            entries: &[
-                uniform_entry(0, vs_fs),
-                storage_entry(1, true, vs),
-                storage_entry(2, true, vs),
-                storage_entry(3, true, vs),
-                storage_entry(4, true, fs),
-                texture_entry(5, wgpu::TextureViewDimension::D2),
-                texture_entry(6, wgpu::TextureViewDimension::D3),
-            ],
-        });
-        let layout = ctx.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("pass2"),
-            bind_group_layouts: &[Some(&bgl)],
-            immediate_size: 0,
-        });
-        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("pass2_raster"),
-            source: wgpu::ShaderSource::Wgsl(shaders::pass2_source().into()),
-        });
+        let bgl = ctx
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("pass2"),
+                entries: &[
+                    uniform_entry(0, vs_fs),
+                    storage_entry(1, true, vs),
+                    storage_entry(2, true, vs),
+                    storage_entry(3, true, vs),
+                    storage_entry(4, true, fs),
+                    texture_entry(5, wgpu::TextureViewDimension::D2),
+                    texture_entry(6, wgpu::TextureViewDimension::D3),
+                ],
+            });
+        let layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("pass2"),
+                bind_group_layouts: &[Some(&bgl)],
+                immediate_size: 0,
+            });
+        let module = ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("pass2_raster"),
+                source: wgpu::ShaderSource::Wgsl(shaders::pass2_source().into()),
+            });
         let blend = wgpu::BlendComponent {
             src_factor: wgpu::BlendFactor::One,
             dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
             operation: wgpu::BlendOperation::Add,
         };
-        let pipeline = ctx.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("pass2"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("raster_vs"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("raster_fs"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: ctx.target.wgpu(),
-                    blend: Some(wgpu::BlendState {
-                        color: blend,
-                        alpha: blend,
-                    }),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = ctx
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("pass2"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("raster_vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("raster_fs"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: ctx.target.wgpu(),
+                        blend: Some(wgpu::BlendState {
+                            color: blend,
+                            alpha: blend,
+                        }),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
         let psi_n = tables::PSI_SIDE as u32;
         let psi = tables::psi_table(tables::PSI_SIDE);
         let size = wgpu::Extent3d {
@@ -222,14 +237,20 @@ impl Renderer {
         let (w, h) = (cam.width, cam.height);
         let max_dim = ctx.limits.max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max_dim || h > max_dim {
-            bail!("image size {w}x{h} is outside 1..={max_dim} (adapter {})", ctx.adapter.name);
+            bail!(
+                "image size {w}x{h} is outside 1..={max_dim} (adapter {})",
+                ctx.adapter.name
+            );
         }
         let method_id = match method {
             Method::AverageColour => layout::METHOD_AVERAGE_COLOUR,
             Method::AverageScalar => layout::METHOD_AVERAGE_SCALAR,
             Method::PartialPre => layout::METHOD_PARTIAL_PRE,
             Method::PreIntegrated => layout::METHOD_PRE_INTEGRATED,
-            Method::Exact => bail!("method 'exact' is oracle-only; the GPU implements {:?}", Method::GPU.map(|m| m.name())),
+            Method::Exact => bail!(
+                "method 'exact' is oracle-only; the GPU implements {:?}",
+                Method::GPU.map(|m| m.name())
+            ),
         };
         if method == Method::PreIntegrated && preint.is_none() {
             bail!("method pre-integrated needs a pre-integration table");
@@ -276,11 +297,26 @@ impl Renderer {
                     label: Some("pass2"),
                     layout: &self.bgl,
                     entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: mesh.vertices.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 2, resource: c.tets.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 3, resource: c.records.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 4, resource: tf.buffer.as_entire_binding() },
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: params.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: mesh.vertices.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: c.tets.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: c.records.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 4,
+                            resource: tf.buffer.as_entire_binding(),
+                        },
                         wgpu::BindGroupEntry {
                             binding: 5,
                             resource: wgpu::BindingResource::TextureView(&self.psi_view),
@@ -373,9 +409,16 @@ fn f16_to_f32(h: u16) -> f32 {
     }
 }
 
-fn read_target(ctx: &GpuContext, tex: &wgpu::Texture, fmt: TargetFormat, w: u32, h: u32) -> Result<Image> {
+fn read_target(
+    ctx: &GpuContext,
+    tex: &wgpu::Texture,
+    fmt: TargetFormat,
+    w: u32,
+    h: u32,
+) -> Result<Image> {
     let bpp = fmt.bytes_per_pixel();
-    let row = (w * bpp).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let row =
+        (w * bpp).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("target read-back"),
         size: row as u64 * h as u64,

@@ -39,7 +39,10 @@ impl GpuMesh {
             );
         }
         if mesh.tets.len() > u32::MAX as usize / 2 {
-            bail!("mesh has {} tets; at most 2^31 are supported", mesh.tets.len());
+            bail!(
+                "mesh has {} tets; at most 2^31 are supported",
+                mesh.tets.len()
+            );
         }
         let packed: Vec<[f32; 4]> = mesh
             .positions
@@ -47,16 +50,20 @@ impl GpuMesh {
             .zip(&mesh.scalars)
             .map(|(p, s)| [p[0], p[1], p[2], *s])
             .collect();
-        let vertices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("vertices"),
-            contents: bytemuck::cast_slice(&packed),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
-        let tets = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("tets"),
-            contents: bytemuck::cast_slice(&mesh.tets),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let vertices = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("vertices"),
+                contents: bytemuck::cast_slice(&packed),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        let tets = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("tets"),
+                contents: bytemuck::cast_slice(&mesh.tets),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
         // Pages start on the adapter's storage offset alignment.
         let align = ctx.limits.min_storage_buffer_offset_alignment.max(16) as u64;
         let page_bytes = (max_binding / align) * align;

@@ -101,7 +101,9 @@ pub fn jittered_grid(n: u32) -> TetMesh {
             }
         }
     }
-    TetMesh::new(positions, scalars, tets).expect("valid grid").0
+    TetMesh::new(positions, scalars, tets)
+        .expect("valid grid")
+        .0
 }
 
 /// A camera looking at the grid from an oblique direction (no face-on views).

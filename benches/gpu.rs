@@ -1,0 +1,151 @@
+//! Per-stage timings of the GPU pipeline at 512×512: upload, sort, pass 1, pass 2,
+//! read-back, and a TF change (tables + pass 2 + read-back). Prints the adapter.
+//!
+//! Mesh: `PTKIT_BENCH_GRID=n` jittered n³-cube grid (6 tets per cube; default 30, i.e.
+//! 162 000 tets) until the NASA readers land.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use ptkit::gpu::{self, GpuContext, GpuMesh};
+use ptkit::{Camera, Method, TetMesh, TfPoint, TransferFunction};
+use std::time::{Duration, Instant};
+
+fn jittered_grid(n: u32) -> TetMesh {
+    let m = n + 1;
+    let idx = |i: u32, j: u32, k: u32| (i * m + j) * m + k;
+    let h = 2.0 / n as f32;
+    let (mut positions, mut scalars) = (Vec::new(), Vec::new());
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                let mut hash = idx(i, j, k).wrapping_mul(2_654_435_761);
+                let mut jitter = |a: u32| {
+                    hash ^= hash >> 13;
+                    hash = hash.wrapping_mul(0x5bd1_e995);
+                    if a > 0 && a < n {
+                        ((hash >> 8) as f32 / (1u32 << 24) as f32 - 0.5) * 0.3 * h
+                    } else {
+                        0.0
+                    }
+                };
+                let p = [
+                    -1.0 + i as f32 * h + jitter(i),
+                    -1.0 + j as f32 * h + jitter(j),
+                    -1.0 + k as f32 * h + jitter(k),
+                ];
+                scalars.push(p[0] + p[1] * p[1] - p[2]);
+                positions.push(p);
+            }
+        }
+    }
+    let mut tets = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let c = |d: u32| idx(i + (d & 1), j + ((d >> 1) & 1), k + ((d >> 2) & 1));
+                for (a, b) in [(1, 3), (1, 5), (2, 3), (2, 6), (4, 5), (4, 6)] {
+                    tets.push([c(0), c(a), c(b), c(7)]);
+                }
+            }
+        }
+    }
+    TetMesh::new(positions, scalars, tets).expect("grid").0
+}
+
+fn tf(tau: f64) -> TransferFunction {
+    let p = |s, k, tau| TfPoint { s, k, tau };
+    TransferFunction::new(vec![
+        p(-1.5, [0.1, 0.2, 1.0], 0.5 * tau),
+        p(0.5, [1.0, 1.0, 0.2], 3.0 * tau),
+        p(2.5, [1.0, 0.1, 0.0], tau),
+    ])
+    .expect("tf")
+}
+
+fn stages(c: &mut Criterion) {
+    let ctx = match GpuContext::new() {
+        Ok(ctx) => ctx,
+        Err(e) => {
+            eprintln!("SKIPPED gpu bench: {e}");
+            return;
+        }
+    };
+    let n: u32 = std::env::var("PTKIT_BENCH_GRID")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(30);
+    let mesh = jittered_grid(n);
+    let cam = Camera::fit(([-1.0; 3], [1.0; 3]), 33.0, 21.0, 1.0, 512, 512, false);
+    let pipes = ctx.pipelines();
+    let gmesh = GpuMesh::upload(&ctx, &mesh).expect("upload");
+    eprintln!(
+        "adapter: {}; {} tets, {} vertices, {:.2} resident bytes/tet, target {:?}",
+        ctx.adapter,
+        mesh.tets.len(),
+        mesh.positions.len(),
+        gmesh.bytes_per_tet(),
+        ctx.target
+    );
+    let order = ptkit::order::centroid_order(&mesh, &cam);
+    let records = pipes.pass1.run(&ctx, &gmesh, &cam, &order).expect("pass1");
+    let mut g = c.benchmark_group(format!("gpu_{}tets_512", mesh.tets.len()));
+    g.sample_size(10).measurement_time(Duration::from_secs(8));
+    g.bench_function("upload", |b| {
+        b.iter(|| {
+            let m = GpuMesh::upload(&ctx, &mesh).expect("upload");
+            ctx.wait().expect("wait");
+            m
+        })
+    });
+    g.bench_function("sort", |b| {
+        b.iter(|| ptkit::order::centroid_order(&mesh, &cam))
+    });
+    g.bench_function("pass1", |b| {
+        b.iter(|| pipes.pass1.run(&ctx, &gmesh, &cam, &order).expect("pass1"))
+    });
+    for method in Method::GPU {
+        let (table, preint) = gpu::tf_tables(&ctx, &gmesh, &tf(1.0), method, 256).expect("tables");
+        let (table, preint) = (&table, preint.as_ref());
+        let (ctx, gmesh, records) = (&ctx, &gmesh, &records);
+        let timed = |pick: fn(f64, f64) -> f64| {
+            move |iters: u64| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let (_, p2, rb) = pipes
+                        .renderer
+                        .render(ctx, gmesh, records, table, method, preint)
+                        .expect("render");
+                    total += Duration::from_secs_f64(pick(p2, rb));
+                }
+                total
+            }
+        };
+        g.bench_function(format!("pass2/{method}"), |b| {
+            b.iter_custom(timed(|p2, _| p2))
+        });
+        g.bench_function(format!("readback/{method}"), |b| {
+            b.iter_custom(timed(|_, rb| rb))
+        });
+        // A TF change: new tables, pass 2 and read-back; no pass 1, no Ψ rebuild.
+        g.bench_function(format!("tf_change/{method}"), |b| {
+            let mut k = 0u32;
+            b.iter_custom(|iters| {
+                let t = Instant::now();
+                for _ in 0..iters {
+                    k += 1;
+                    let (t2, p2) =
+                        gpu::tf_tables(ctx, gmesh, &tf(1.0 + k as f64 * 1e-3), method, 256)
+                            .expect("tables");
+                    pipes
+                        .renderer
+                        .render(ctx, gmesh, records, &t2, method, p2.as_ref())
+                        .expect("render");
+                }
+                t.elapsed()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, stages);
+criterion_main!(benches);
