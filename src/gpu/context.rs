@@ -75,10 +75,16 @@ fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
 impl GpuContext {
     /// Opens the adapter chosen by the environment (or wgpu's default).
     pub fn new() -> Result<GpuContext, NoAdapter> {
-        pollster::block_on(Self::new_async())
+        pollster::block_on(Self::new_async(None))
     }
 
-    async fn new_async() -> Result<GpuContext, NoAdapter> {
+    /// As [`GpuContext::new`], but with the Rgba16Float fallback target even where
+    /// FLOAT32_BLENDABLE exists (to test the fallback on any adapter).
+    pub fn new_half_float() -> Result<GpuContext, NoAdapter> {
+        pollster::block_on(Self::new_async(Some(TargetFormat::Rgba16Float)))
+    }
+
+    async fn new_async(force: Option<TargetFormat>) -> Result<GpuContext, NoAdapter> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
@@ -111,7 +117,9 @@ impl GpuContext {
         };
         let info = adapter.get_info();
         let features = adapter.features();
-        let target = if features.contains(wgpu::Features::FLOAT32_BLENDABLE) {
+        let target = if let Some(t) = force {
+            t
+        } else if features.contains(wgpu::Features::FLOAT32_BLENDABLE) {
             TargetFormat::Rgba32Float
         } else {
             TargetFormat::Rgba16Float
