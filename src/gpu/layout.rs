@@ -38,34 +38,6 @@ impl CameraUniform {
     }
 }
 
-/// TEMPORARY twin of `Pass1Params` in the pass-1 shader, until
-/// `crate::table_path::Pass1Params` lands on main.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct Pass1Uniform {
-    pub camera: CameraUniform,
-    /// Offset into the bound `order` slice.
-    pub first: u32,
-    /// Records to write.
-    pub count: u32,
-    pub _pad: [u32; 2],
-}
-
-/// TEMPORARY twin of `TetRecord` in `shaders/common.wgsl`, until
-/// `crate::table_path::TetRecordGpu` lands on main.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct TetRecordGpu {
-    pub thick_vertex: [f32; 2],
-    pub s_front: f32,
-    pub s_back: f32,
-    pub thickness: f32,
-    pub depth_key: f32,
-    pub class_id: u32,
-    pub row: u32,
-    pub fan: [u32; 4],
-}
-
 /// Keep in sync with `GatherParams` in `shaders/gather_tets.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -109,6 +81,7 @@ pub struct Pass2Params {
 mod tests {
     use super::*;
     use crate::gpu::shaders;
+    use crate::table_path::{Pass1Params, TetRecordGpu};
     use std::mem::{offset_of, size_of};
 
     /// (size, member offsets) of a named struct in a validated module.
@@ -192,9 +165,9 @@ mod tests {
 
         let pass1 = validated(&shaders::pass1_source(), "pass1");
         let (size, members) = reflect(&pass1, "Pass1Params");
-        assert_eq!(size as usize, size_of::<Pass1Uniform>());
-        assert_eq!(members[1].1 as usize, offset_of!(Pass1Uniform, first));
-        assert_eq!(members[2].1 as usize, offset_of!(Pass1Uniform, count));
+        assert_eq!(size as usize, size_of::<Pass1Params>());
+        assert_eq!(members[1].1 as usize, offset_of!(Pass1Params, first));
+        assert_eq!(members[2].1 as usize, offset_of!(Pass1Params, count));
         let (size, members) = reflect(&pass1, "TetRecord");
         assert_eq!(size as usize, size_of::<TetRecordGpu>());
         let expect = [

@@ -13,7 +13,7 @@ pub mod tables;
 pub mod upload;
 
 pub use context::{AdapterSummary, GpuContext, TargetFormat};
-pub use layout::TetRecordGpu;
+pub use crate::table_path::TetRecordGpu;
 pub use pass1::{Pass1, Pass1Output};
 pub use pass2::{PreintTable, Renderer, TfTable};
 pub use upload::GpuMesh;

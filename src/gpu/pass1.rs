@@ -2,7 +2,8 @@
 //! the resident tet buffer (page by page), then classify them into per-tet records.
 
 use super::context::GpuContext;
-use super::layout::{CameraUniform, GatherParams, Pass1Uniform, TetRecordGpu};
+use super::layout::GatherParams;
+use crate::table_path::{camera_wgsl, Pass1Params, TetRecordGpu};
 use super::shaders;
 use super::upload::GpuMesh;
 use anyhow::Result;
@@ -86,10 +87,8 @@ fn compute_pipeline(
 }
 
 /// The classification table as pass 1 binds it (81 rows of 32 bytes).
-fn table_bytes() -> Vec<u8> {
-    // TEMPORARY: the geometric stand-in shader ignores the table; replace with
-    // `bytemuck::cast_slice(&crate::table::classification_table())` once it lands.
-    vec![0u8; 81 * 32]
+fn table_bytes() -> &'static [u8] {
+    bytemuck::cast_slice(crate::table::classification_table())
 }
 
 /// Pipelines and constant buffers of pass 1, built once per context.
@@ -176,7 +175,7 @@ impl Pass1 {
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("classification table"),
-                contents: &table_bytes(),
+                contents: table_bytes(),
                 usage: wgpu::BufferUsages::STORAGE,
             });
         let iota: Vec<u32> = (0..chunk_tets).collect();
@@ -206,7 +205,7 @@ impl Pass1 {
         cam: &Camera,
         order: &[u32],
     ) -> Result<Pass1Output> {
-        let camera = CameraUniform::from_camera(cam);
+        let camera = camera_wgsl(cam);
         let mut chunks = Vec::new();
         for (ci, slice) in order.chunks(self.chunk_tets as usize).enumerate() {
             let n = slice.len() as u32;
@@ -279,7 +278,7 @@ impl Pass1 {
             }
             let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("pass1 params"),
-                contents: bytemuck::bytes_of(&Pass1Uniform {
+                contents: bytemuck::bytes_of(&Pass1Params {
                     camera,
                     first: 0,
                     count: n,

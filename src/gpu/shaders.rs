@@ -3,11 +3,9 @@
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
 const GATHER: &str = include_str!("../../shaders/gather_tets.wgsl");
-// TEMPORARY until `crate::table_path::pass1_source()` lands on main.
-const PASS1_STANDIN: &str = include_str!("../../shaders/pass1_standin_TEMPORARY.wgsl");
-
+/// Pass 1 is the table path's shader (`shaders/pass1_classify.wgsl`).
 pub fn pass1_source() -> String {
-    format!("{COMMON}\n{PASS1_STANDIN}")
+    crate::table_path::pass1_source()
 }
 
 pub fn pass2_source() -> String {
