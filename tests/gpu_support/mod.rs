@@ -110,3 +110,17 @@ pub fn jittered_grid(n: u32) -> TetMesh {
 pub fn oblique_camera(n: u32) -> Camera {
     Camera::fit(([-1.0; 3], [1.0; 3]), 33.0, 21.0, 1.0, n, n, false)
 }
+
+/// The CPU twin of the shader's `psi_lookup`: bilinear in γ = D/(D+1).
+pub fn psi_bilinear(table: &[f32], n: usize, d_f: f64, d_b: f64) -> f64 {
+    let coord = |d: f64| (d / (d + 1.0)).clamp(0.0, 1.0) * (n - 1) as f64;
+    let (uf, ub) = (coord(d_f), coord(d_b));
+    let (i, j) = (
+        (uf.floor() as usize).min(n - 2),
+        (ub.floor() as usize).min(n - 2),
+    );
+    let (wf, wb) = (uf - i as f64, ub - j as f64);
+    let t = |i: usize, j: usize| table[j * n + i] as f64;
+    (t(i, j) * (1.0 - wf) + t(i + 1, j) * wf) * (1.0 - wb)
+        + (t(i, j + 1) * (1.0 - wf) + t(i + 1, j + 1) * wf) * wb
+}

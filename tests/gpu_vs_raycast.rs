@@ -1,0 +1,176 @@
+//! The whole GPU pipeline (table pass 1, fans, integration, blending) against an f64
+//! per-pixel composite over the exact ray/tet clip, in the GPU's own order, with the
+//! same TF table and Ψ table: an L2-style gate that needs no oracle crate.
+
+mod gpu_support;
+
+use gpu_support::*;
+use ptkit::gpu::{self, tables};
+use ptkit::reference::clip::clip_ray_tet;
+use ptkit::{Image, Method, TetMesh, TransferFunction};
+use rayon::prelude::*;
+
+/// (C, α) of one segment, DESIGN.md's formulas in f64 on the table TF.
+/// The CPU twin of the shader's `preint_lookup`: trilinear over the 3-D table.
+struct Preint {
+    data: Vec<[f32; 4]>,
+    domain: (f64, f64),
+    l_max: f64,
+}
+
+impl Preint {
+    fn lookup(&self, s_f: f64, s_b: f64, l: f64) -> [f64; 4] {
+        let (ns, nl) = (tables::PREINT_SCALARS, tables::PREINT_THICKNESSES);
+        let sc = |s: f64| {
+            ((s - self.domain.0) / (self.domain.1 - self.domain.0)).clamp(0.0, 1.0)
+                * (ns - 1) as f64
+        };
+        let u = [
+            sc(s_f),
+            sc(s_b),
+            (l / self.l_max).clamp(0.0, 1.0) * (nl - 1) as f64,
+        ];
+        let n = [ns, ns, nl];
+        let i: [usize; 3] = std::array::from_fn(|a| (u[a].floor() as usize).min(n[a] - 2));
+        let w: [f64; 3] = std::array::from_fn(|a| u[a] - i[a] as f64);
+        let mut acc = [0.0; 4];
+        for corner in 0..8 {
+            let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+            let wt: f64 = (0..3)
+                .map(|a| if o[a] == 1 { w[a] } else { 1.0 - w[a] })
+                .product();
+            let t = self.data[(i[0] + o[0]) + ns * ((i[1] + o[1]) + ns * (i[2] + o[2]))];
+            for c in 0..4 {
+                acc[c] += wt * t[c] as f64;
+            }
+        }
+        acc
+    }
+}
+
+fn segment(
+    method: Method,
+    tf: &TransferFunction,
+    psi: &[f32],
+    pre: &Preint,
+    l: f64,
+    s_f: f64,
+    s_b: f64,
+) -> [f64; 4] {
+    let (k_f, t_f) = tf.eval(s_f);
+    let (k_b, t_b) = tf.eval(s_b);
+    match method {
+        Method::AverageColour => {
+            let a = -(-(0.5 * (t_f + t_b) * l)).exp_m1();
+            [0, 1, 2]
+                .map(|c| 0.5 * (k_f[c] + k_b[c]) * a)
+                .into_iter()
+                .chain([a])
+                .collect::<Vec<_>>()
+                .try_into()
+                .unwrap()
+        }
+        Method::AverageScalar => {
+            let (k, t) = tf.eval(0.5 * (s_f + s_b));
+            let a = -(-(t * l)).exp_m1();
+            [k[0] * a, k[1] * a, k[2] * a, a]
+        }
+        Method::PartialPre => {
+            let (d_f, d_b) = (t_f * l, t_b * l);
+            let zeta = (-(d_f + d_b) / 2.0).exp();
+            let p = psi_bilinear(psi, tables::PSI_SIDE, d_f, d_b);
+            let c = |i: usize| k_f[i] * (1.0 - p) + k_b[i] * (p - zeta);
+            [c(0), c(1), c(2), 1.0 - zeta]
+        }
+        Method::PreIntegrated => pre.lookup(s_f, s_b, l),
+        Method::Exact => unreachable!("not a GPU method"),
+    }
+}
+
+fn composite(
+    mesh: &TetMesh,
+    cam: &ptkit::Camera,
+    order: &[u32],
+    method: Method,
+    tf: &TransferFunction,
+    psi: &[f32],
+    pre: &Preint,
+) -> Vec<[f64; 4]> {
+    let (w, h) = (cam.width, cam.height);
+    (0..w * h)
+        .into_par_iter()
+        .map(|i| {
+            let ray = cam.pixel_ray((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+            let mut acc = [0.0f64; 4];
+            for &t in order {
+                let tet = mesh.tets[t as usize];
+                let p = tet.map(|v| mesh.positions[v as usize].map(|c| c as f64));
+                let s = tet.map(|v| mesh.scalars[v as usize] as f64);
+                if let Some(seg) = clip_ray_tet(&ray, &p, &s) {
+                    let c = segment(method, tf, psi, pre, seg.length(), seg.s_front, seg.s_back);
+                    // Back to front: I ← C + (1 − α)·I.
+                    for ch in 0..4 {
+                        acc[ch] = c[ch] + (1.0 - c[3]) * acc[ch];
+                    }
+                }
+            }
+            acc
+        })
+        .collect()
+}
+
+fn max_abs(a: &Image, b: &[[f64; 4]]) -> (f64, usize) {
+    let mut worst = (0.0, 0);
+    for (i, (p, q)) in a.pixels.iter().zip(b).enumerate() {
+        for c in 0..4 {
+            let d = (p[c] as f64 - q[c]).abs();
+            if d > worst.0 {
+                worst = (d, i);
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn gpu_image_matches_f64_ray_clip_composite_in_gpu_order() {
+    let Some(ctx) = gpu() else { return };
+    let mesh = jittered_grid(4);
+    let cam = oblique_camera(64);
+    let tf = tf(&[
+        (-1.5, [0.1, 0.2, 1.0], 0.5),
+        (0.5, [1.0, 1.0, 0.2], 3.0),
+        (2.5, [1.0, 0.1, 0.0], 1.0),
+    ]);
+    let table_tf = tf.table_tf(tables::TF_TEXELS).unwrap();
+    let psi = tables::psi_table(tables::PSI_SIDE);
+    let l_max = gpu::GpuMesh::upload(&ctx, &mesh).unwrap().max_edge as f64;
+    let pre = Preint {
+        data: tables::preint_table(
+            &tf,
+            tables::TF_TEXELS,
+            tables::PREINT_SCALARS,
+            tables::PREINT_THICKNESSES,
+            l_max,
+        )
+        .unwrap(),
+        domain: tf.domain(),
+        l_max,
+    };
+    for method in Method::GPU {
+        let r = gpu::render_gpu(&ctx, &mesh, &cam, &tf, method, &Default::default()).unwrap();
+        let truth = composite(&mesh, &cam, &r.order, method, &table_tf, &psi, &pre);
+        let (worst, at) = max_abs(&r.image, &truth);
+        eprintln!(
+            "{method}: max-abs {worst:.3e} at pixel {at} (adapter {})",
+            r.adapter
+        );
+        // f32 geometry and interpolation: docs/gpu.md "Tolerance of the f32 path".
+        assert!(
+            worst < 1e-4,
+            "{method}: max-abs {worst} at pixel {at}: GPU {:?} vs f64 {:?}",
+            r.image.pixels[at],
+            truth[at]
+        );
+    }
+}
