@@ -12,8 +12,8 @@ pub mod shaders;
 pub mod tables;
 pub mod upload;
 
-pub use context::{AdapterSummary, GpuContext, TargetFormat};
 pub use crate::table_path::TetRecordGpu;
+pub use context::{AdapterSummary, GpuContext, TargetFormat};
 pub use pass1::{Pass1, Pass1Output};
 pub use pass2::{PreintTable, Renderer, TfTable};
 pub use upload::GpuMesh;

@@ -3,9 +3,9 @@
 
 use super::context::GpuContext;
 use super::layout::GatherParams;
-use crate::table_path::{camera_wgsl, Pass1Params, TetRecordGpu};
 use super::shaders;
 use super::upload::GpuMesh;
+use crate::table_path::{camera_wgsl, Pass1Params, TetRecordGpu};
 use anyhow::Result;
 use ptkit_reference::Camera;
 use std::num::NonZeroU64;
