@@ -85,8 +85,15 @@ impl GpuContext {
     }
 
     async fn new_async(force: Option<TargetFormat>) -> Result<GpuContext, NoAdapter> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        // Vulkan, Metal, DX12 unless WGPU_BACKEND says otherwise: the GL backend's
+        // probing is noisy on headless machines and it is not what CI validates.
+        let instance = wgpu::Instance::new(
+            wgpu::InstanceDescriptor {
+                backends: wgpu::Backends::PRIMARY,
+                ..wgpu::InstanceDescriptor::new_without_display_handle()
+            }
+            .with_env(),
+        );
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) => {
                 let wanted = wanted.to_lowercase();
@@ -110,7 +117,7 @@ impl GpuContext {
                 .await
                 .map_err(|e| NoAdapter {
                     detail: format!(
-                        "{e} (WGPU_BACKEND={:?})",
+                        "{e} (WGPU_BACKEND={:?}; unset means vulkan, metal, dx12; WGPU_BACKEND=gl tries OpenGL)",
                         std::env::var("WGPU_BACKEND").ok()
                     ),
                 })?,
