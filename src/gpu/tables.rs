@@ -105,27 +105,42 @@ pub fn preint_table(
 ) -> anyhow::Result<Vec<[f32; 4]>> {
     const STEPS: usize = 256;
     let table_tf = tf.table_tf(tf_texels)?;
-    Ok((0..ns * ns * nl)
+    // The sub-segment scalars depend on (s_f, s_b) only, so the TF is evaluated once
+    // per pair and reused for every thickness.
+    let columns: Vec<Vec<[f32; 4]>> = (0..ns * ns)
         .into_par_iter()
-        .map(|idx| {
-            let (i_f, i_b, i_l) = (idx % ns, (idx / ns) % ns, idx / (ns * ns));
-            let s_f = tf.table_node(i_f, ns);
-            let s_b = tf.table_node(i_b, ns);
-            let l = l_max * i_l as f64 / (nl - 1) as f64;
-            let dl = l / STEPS as f64;
-            let (mut c, mut a) = ([0.0f64; 3], 0.0f64);
-            for step in 0..STEPS {
-                let t = (step as f64 + 0.5) / STEPS as f64;
-                let (k, tau) = table_tf.eval(s_f + (s_b - s_f) * t);
-                let alpha = -(-tau * dl).exp_m1();
-                for ch in 0..3 {
-                    c[ch] += (1.0 - a) * k[ch] * alpha;
-                }
-                a += (1.0 - a) * alpha;
-            }
-            [c[0] as f32, c[1] as f32, c[2] as f32, a as f32]
+        .map(|pair| {
+            let s_f = tf.table_node(pair % ns, ns);
+            let s_b = tf.table_node(pair / ns, ns);
+            let samples: Vec<([f64; 3], f64)> = (0..STEPS)
+                .map(|step| {
+                    let t = (step as f64 + 0.5) / STEPS as f64;
+                    table_tf.eval(s_f + (s_b - s_f) * t)
+                })
+                .collect();
+            (0..nl)
+                .map(|i_l| {
+                    let dl = l_max * i_l as f64 / (nl - 1) as f64 / STEPS as f64;
+                    let (mut c, mut a) = ([0.0f64; 3], 0.0f64);
+                    for &(k, tau) in &samples {
+                        let alpha = -(-tau * dl).exp_m1();
+                        for ch in 0..3 {
+                            c[ch] += (1.0 - a) * k[ch] * alpha;
+                        }
+                        a += (1.0 - a) * alpha;
+                    }
+                    [c[0] as f32, c[1] as f32, c[2] as f32, a as f32]
+                })
+                .collect()
         })
-        .collect())
+        .collect();
+    let mut out = vec![[0.0f32; 4]; ns * ns * nl];
+    for (pair, column) in columns.iter().enumerate() {
+        for (i_l, v) in column.iter().enumerate() {
+            out[i_l * ns * ns + pair] = *v;
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -150,5 +165,48 @@ mod tests {
         // Homogeneous limit (1 − e^{−D})/D at large D.
         let d: f64 = 1e4;
         assert!((psi(d, d) - (1.0 - (-d).exp()) / d).abs() < 1e-12);
+    }
+
+    #[test]
+    fn preint_table_is_the_exact_integral_of_a_linear_tf() {
+        // One linear TF piece: the exact segment is the partial-pre-integration
+        // formula with the exact Ψ (DESIGN.md "exact"). 256 midpoint steps: error
+        // O((τ l / 256)²) ≈ 1e-5 for τ l ≤ 4.
+        let tf = TransferFunction::new(vec![
+            ptkit_reference::TfPoint {
+                s: 0.0,
+                k: [1.0, 0.2, 0.0],
+                tau: 1.0,
+            },
+            ptkit_reference::TfPoint {
+                s: 1.0,
+                k: [0.0, 0.6, 1.0],
+                tau: 4.0,
+            },
+        ])
+        .unwrap();
+        let (ns, nl, l_max) = (8, 5, 1.0);
+        let t = preint_table(&tf, 256, ns, nl, l_max).unwrap();
+        let table_tf = tf.table_tf(256).unwrap();
+        let mut worst = 0.0f64;
+        for i_l in 0..nl {
+            for i_b in 0..ns {
+                for i_f in 0..ns {
+                    let (s_f, s_b) = (tf.table_node(i_f, ns), tf.table_node(i_b, ns));
+                    let l = l_max * i_l as f64 / (nl - 1) as f64;
+                    let ((k_f, t_f), (k_b, t_b)) = (table_tf.eval(s_f), table_tf.eval(s_b));
+                    let (d_f, d_b) = (t_f * l, t_b * l);
+                    let zeta = (-(d_f + d_b) / 2.0).exp();
+                    let p = psi(d_f, d_b);
+                    let got = t[i_f + ns * (i_b + ns * i_l)];
+                    for c in 0..3 {
+                        let want = k_f[c] * (1.0 - p) + k_b[c] * (p - zeta);
+                        worst = worst.max((got[c] as f64 - want).abs());
+                    }
+                    worst = worst.max((got[3] as f64 - (1.0 - zeta)).abs());
+                }
+            }
+        }
+        assert!(worst < 2e-5, "worst {worst}");
     }
 }
