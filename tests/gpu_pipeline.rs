@@ -306,3 +306,56 @@ fn ten_million_tets_render() {
         "{centre:?}"
     );
 }
+
+#[test]
+fn external_psi_and_preint_tables_are_sampled_as_given() {
+    let Some(ctx) = gpu() else { return };
+    // Apex (front, s = 1) over pixel (32, 32), base (back, s = 0), l = 1.
+    let mesh = single_tet(0.0, [1.0 / 32.0, -1.0 / 32.0], 1.0, 0.0, 1.0);
+    let cam = top_camera(64, 2.0);
+    let tf = tf(&[(0.0, [0.0, 0.0, 1.0], 1.0), (1.0, [1.0, 0.0, 0.0], 4.0)]);
+    let gmesh = GpuMesh::upload(&ctx, &mesh).unwrap();
+    let order = ptkit::order::centroid_order(&mesh, &cam);
+    let records = ctx
+        .pipelines()
+        .pass1
+        .run(&ctx, &gmesh, &cam, &order)
+        .unwrap();
+    let (table, _) = gpu::tf_tables(&ctx, &gmesh, &tf, Method::PartialPre, 256).unwrap();
+
+    // A Ψ table that is 0.25 everywhere: C = k_f·0.75 + k_b·(0.25 − ζ), ζ = e^{−5/2}.
+    let renderer = gpu::Renderer::with_psi_table(&ctx, &[0.25; 16], 4).unwrap();
+    let (image, _, _) = renderer
+        .render(&ctx, &gmesh, &records, &table, Method::PartialPre, None)
+        .unwrap();
+    let zeta = (-2.5f64).exp();
+    let want = [0.75, 0.0, 0.25 - zeta, 1.0 - zeta];
+    let px = image.get(32, 32);
+    for c in 0..4 {
+        assert!(
+            (px[c] as f64 - want[c]).abs() < 2e-6,
+            "ch {c}: {} vs {}",
+            px[c],
+            want[c]
+        );
+    }
+    assert!(gpu::Renderer::with_psi_table(&ctx, &[0.25; 15], 4).is_err());
+
+    // A pre-integration table holding one value: every covered pixel shows it.
+    let v = [0.125f32, 0.25, 0.375, 0.5];
+    let pre = gpu::PreintTable::from_data(&ctx, &vec![v; 3 * 3 * 2], 3, 2, 2.0).unwrap();
+    let (image, _, _) = ctx
+        .pipelines()
+        .renderer
+        .render(
+            &ctx,
+            &gmesh,
+            &records,
+            &table,
+            Method::PreIntegrated,
+            Some(&pre),
+        )
+        .unwrap();
+    assert_eq!(image.get(32, 32), v);
+    assert!(gpu::PreintTable::from_data(&ctx, &[v; 3], 3, 2, 2.0).is_err());
+}

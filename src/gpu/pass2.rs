@@ -84,11 +84,30 @@ impl PreintTable {
         let (ns, nl) = (tables::PREINT_SCALARS, tables::PREINT_THICKNESSES);
         let l_max = l_max.max(f32::MIN_POSITIVE);
         let data = tables::preint_table(tf, tf_texels, ns, nl, l_max as f64)?;
+        Self::from_data(ctx, &data, ns, nl, l_max)
+    }
+
+    /// Uploads a table built elsewhere (e.g. the oracle's, for an L2 check with the
+    /// same table): layout `data[(j·ns + i_b)·ns + i_f]`, scalar nodes on the TF's
+    /// domain, thickness nodes l_j = l_max·j/(nl − 1).
+    pub fn from_data(
+        ctx: &GpuContext,
+        data: &[[f32; 4]],
+        ns: usize,
+        nl: usize,
+        l_max: f32,
+    ) -> Result<PreintTable> {
+        if ns < 2 || nl < 2 || data.len() != ns * ns * nl {
+            bail!(
+                "pre-integration table has {} entries, expected {ns}×{ns}×{nl} with both sizes ≥ 2",
+                data.len()
+            );
+        }
         Ok(PreintTable {
-            view: texture_3d(ctx, &data, [ns as u32, ns as u32, nl as u32]),
+            view: texture_3d(ctx, data, [ns as u32, ns as u32, nl as u32]),
             ns: ns as u32,
             nl: nl as u32,
-            l_max,
+            l_max: l_max.max(f32::MIN_POSITIVE),
         })
     }
 }
@@ -106,6 +125,19 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(ctx: &GpuContext) -> Renderer {
+        Self::with_psi_table(ctx, &tables::psi_table(tables::PSI_SIDE), tables::PSI_SIDE)
+            .expect("the built-in Ψ table is square")
+    }
+
+    /// A renderer sampling a Ψ table built elsewhere (e.g. the oracle's, so that an L2
+    /// check uses the same table): `n`×`n`, `data[i_b·n + i_f]`, γ nodes i/(n−1).
+    pub fn with_psi_table(ctx: &GpuContext, psi: &[f32], n: usize) -> Result<Renderer> {
+        if n < 2 || psi.len() != n * n {
+            bail!(
+                "Ψ table has {} entries, expected {n}×{n} with n ≥ 2",
+                psi.len()
+            );
+        }
         let vs_fs = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let fs = wgpu::ShaderStages::FRAGMENT;
         let vs = wgpu::ShaderStages::VERTEX;
@@ -185,8 +217,7 @@ impl Renderer {
                 multiview_mask: None,
                 cache: None,
             });
-        let psi_n = tables::PSI_SIDE as u32;
-        let psi = tables::psi_table(tables::PSI_SIDE);
+        let psi_n = n as u32;
         let size = wgpu::Extent3d {
             width: psi_n,
             height: psi_n,
@@ -204,7 +235,7 @@ impl Renderer {
         });
         ctx.queue.write_texture(
             tex.as_image_copy(),
-            bytemuck::cast_slice(&psi),
+            bytemuck::cast_slice(psi),
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
                 bytes_per_row: Some(psi_n * 4),
@@ -213,14 +244,14 @@ impl Renderer {
             size,
         );
         let dummy_preint = texture_3d(ctx, &[[0.0; 4]; 8], [2, 2, 2]);
-        Renderer {
+        Ok(Renderer {
             pipeline,
             bgl,
             psi_view: tex.create_view(&Default::default()),
             psi_n,
             dummy_preint,
             target: ctx.target,
-        }
+        })
     }
 
     /// Draws every chunk of `pass1`, farthest first, and reads the target back.
