@@ -123,6 +123,19 @@ impl GpuContext {
                 })?,
         };
         let info = adapter.get_info();
+        // Pass 2 pulls records and vertices from storage buffers in the vertex stage.
+        let downlevel = adapter.get_downlevel_capabilities();
+        if !downlevel
+            .flags
+            .contains(wgpu::DownlevelFlags::VERTEX_STORAGE | wgpu::DownlevelFlags::COMPUTE_SHADERS)
+        {
+            return Err(NoAdapter {
+                detail: format!(
+                    "adapter {} ({:?}) lacks compute shaders or storage buffers in vertex shaders",
+                    info.name, info.backend
+                ),
+            });
+        }
         let features = adapter.features();
         let target = if let Some(t) = force {
             t
