@@ -39,6 +39,8 @@ struct Fragment {
     @builtin(position) position: vec4<f32>,
     // (s_front, s_back, thickness): screen-space linear, exact for orthographic views.
     @location(0) @interpolate(linear) segment: vec3<f32>,
+    // The record, for perspective views' per-fragment segment.
+    @location(1) @interpolate(flat) record: u32,
 }
 
 fn fan_size(class_id: u32) -> u32 {
@@ -57,6 +59,7 @@ fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32)
     let tri = vid / 3u;
     let corner = vid % 3u;
     var out: Fragment;
+    out.record = iid;
     if tri >= fan_size(rec.class_id) {
         out.position = vec4<f32>(-2.0, -2.0, 0.5, 1.0);
         out.segment = vec3<f32>(0.0);
@@ -144,11 +147,71 @@ fn preint_lookup(s_f: f32, s_b: f32, l: f32) -> vec4<f32> {
     return acc;
 }
 
+// Perspective views: entry and exit depths along a ray are hyperbolic in screen
+// position, so screen-linear (l, s_f, s_b) is only approximate. There the fan decides
+// coverage and the segment is clipped exactly against the tet's four face planes.
+fn perspective_segment(record: u32, pixel: vec2<f32>) -> vec3<f32> {
+    let cam = params.camera;
+    let t = tets[record];
+    var p: array<vec3<f32>, 4>;
+    var s: array<f32, 4>;
+    for (var k = 0u; k < 4u; k++) {
+        let v = vertices[t[k]];
+        p[k] = v.xyz;
+        s[k] = v.w;
+    }
+    let eye = cam.eye.xyz;
+    let dir = normalize(
+        cam.forward.xyz * cam.viewport.z + cam.right.xyz * (pixel.x - cam.viewport.x)
+            + cam.up.xyz * (cam.viewport.y - pixel.y),
+    );
+    var t_in = 0.0;
+    var t_out = 3.0e38;
+    for (var f = 0u; f < 4u; f++) {
+        let a = p[(f + 1u) % 4u];
+        let b = p[(f + 2u) % 4u];
+        let c = p[(f + 3u) % 4u];
+        var n = cross(b - a, c - a);
+        if dot(n, p[f] - a) > 0.0 {
+            n = -n;
+        }
+        let denom = dot(n, dir);
+        let num = dot(n, a - eye);
+        if denom < 0.0 {
+            t_in = max(t_in, num / denom);
+        } else if denom > 0.0 {
+            t_out = min(t_out, num / denom);
+        } else if num < 0.0 {
+            t_out = -1.0;
+        }
+    }
+    if t_out <= t_in {
+        return vec3<f32>(s[0], s[0], 0.0);
+    }
+    // Scalar gradient: s(x) = s0 + g·(x − p0).
+    let e1 = p[1] - p[0];
+    let e2 = p[2] - p[0];
+    let e3 = p[3] - p[0];
+    let det = dot(e1, cross(e2, e3));
+    if det == 0.0 {
+        return vec3<f32>(s[0], s[0], 0.0);
+    }
+    let g = ((s[1] - s[0]) * cross(e2, e3) + (s[2] - s[0]) * cross(e3, e1)
+        + (s[3] - s[0]) * cross(e1, e2)) / det;
+    let s_front = s[0] + dot(g, eye + t_in * dir - p[0]);
+    let s_back = s[0] + dot(g, eye + t_out * dir - p[0]);
+    return vec3<f32>(s_front, s_back, t_out - t_in);
+}
+
 @fragment
 fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
-    let s_f = in.segment.x;
-    let s_b = in.segment.y;
-    let l = max(in.segment.z, 0.0);
+    var seg = in.segment;
+    if params.camera.viewport.w != 0.0 {
+        seg = perspective_segment(in.record, in.position.xy);
+    }
+    let s_f = seg.x;
+    let s_b = seg.y;
+    let l = max(seg.z, 0.0);
     switch params.method {
         case METHOD_AVERAGE_COLOUR: {
             let f = tf_at(s_f);

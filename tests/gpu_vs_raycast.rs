@@ -119,14 +119,46 @@ fn composite(
         .collect()
 }
 
-fn max_abs(a: &Image, b: &[[f64; 4]]) -> (f64, usize) {
-    let mut worst = (0.0, 0);
-    for (i, (p, q)) in a.pixels.iter().zip(b).enumerate() {
-        for c in 0..4 {
-            let d = (p[c] as f64 - q[c]).abs();
-            if d > worst.0 {
-                worst = (d, i);
+/// Pixels whose centre lies within `eps` pixels of a projected tet edge: there the
+/// rasterizer's coverage rule and the f64 clip may legitimately disagree (DESIGN.md's
+/// "bounded count of pixels on projected edges").
+fn edge_pixels(mesh: &TetMesh, cam: &ptkit::Camera, eps: f64) -> Vec<bool> {
+    let (w, h) = (cam.width as usize, cam.height as usize);
+    let mut on_edge = vec![false; w * h];
+    for t in &mesh.tets {
+        let q = t.map(|v| cam.project(mesh.positions[v as usize].map(|c| c as f64)));
+        for (a, b) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+            let (pa, pb) = (q[a], q[b]);
+            let (x0, x1) = (pa[0].min(pb[0]) - 1.0, pa[0].max(pb[0]) + 1.0);
+            let (y0, y1) = (pa[1].min(pb[1]) - 1.0, pa[1].max(pb[1]) + 1.0);
+            let d = [pb[0] - pa[0], pb[1] - pa[1]];
+            let len2 = (d[0] * d[0] + d[1] * d[1]).max(1e-300);
+            for y in (y0.max(0.0) as usize)..(y1.min(h as f64) as usize) {
+                for x in (x0.max(0.0) as usize)..(x1.min(w as f64) as usize) {
+                    let c = [x as f64 + 0.5 - pa[0], y as f64 + 0.5 - pa[1]];
+                    let u = ((c[0] * d[0] + c[1] * d[1]) / len2).clamp(0.0, 1.0);
+                    let (ex, ey) = (c[0] - u * d[0], c[1] - u * d[1]);
+                    if (ex * ex + ey * ey).sqrt() < eps {
+                        on_edge[y * w + x] = true;
+                    }
+                }
             }
+        }
+    }
+    on_edge
+}
+
+/// (max-abs off projected edges, its pixel, pixels on edges above `tol`).
+fn max_abs(a: &Image, b: &[[f64; 4]], on_edge: &[bool], tol: f64) -> (f64, usize, usize) {
+    let mut worst = (0.0, 0, 0);
+    for (i, (p, q)) in a.pixels.iter().zip(b).enumerate() {
+        let d = (0..4)
+            .map(|c| (p[c] as f64 - q[c]).abs())
+            .fold(0.0, f64::max);
+        if on_edge[i] {
+            worst.2 += (d > tol) as usize;
+        } else if d > worst.0 {
+            worst = (d, i, worst.2);
         }
     }
     worst
@@ -134,9 +166,20 @@ fn max_abs(a: &Image, b: &[[f64; 4]]) -> (f64, usize) {
 
 #[test]
 fn gpu_image_matches_f64_ray_clip_composite_in_gpu_order() {
+    check_view(false);
+}
+
+/// Perspective: the fan gives coverage, the fragment clips its ray against the tet's
+/// planes in f32 (screen-linear interpolation would be off by ~2e-2 here).
+#[test]
+fn perspective_gpu_image_matches_f64_ray_clip_composite() {
+    check_view(true);
+}
+
+fn check_view(perspective: bool) {
     let Some(ctx) = gpu() else { return };
     let mesh = jittered_grid(4);
-    let cam = oblique_camera(64);
+    let cam = ptkit::Camera::fit(([-1.0; 3], [1.0; 3]), 33.0, 21.0, 1.0, 64, 64, perspective);
     let tf = tf(&[
         (-1.5, [0.1, 0.2, 1.0], 0.5),
         (0.5, [1.0, 1.0, 0.2], 3.0),
@@ -157,13 +200,21 @@ fn gpu_image_matches_f64_ray_clip_composite_in_gpu_order() {
         domain: tf.domain(),
         l_max,
     };
+    let on_edge = edge_pixels(&mesh, &cam, 0.01);
     for method in Method::GPU {
         let r = gpu::render_gpu(&ctx, &mesh, &cam, &tf, method, &Default::default()).unwrap();
         let truth = composite(&mesh, &cam, &r.order, method, &table_tf, &psi, &pre);
-        let (worst, at) = max_abs(&r.image, &truth);
+        let (worst, at, edge_misses) = max_abs(&r.image, &truth, &on_edge, 1e-4);
         eprintln!(
-            "{method}: max-abs {worst:.3e} at pixel {at} (adapter {})",
+            "{method} perspective={perspective}: max-abs {worst:.3e} at pixel {at} off edges; \
+             {edge_misses} of {} pixels within 0.01 px of a projected edge exceed 1e-4 (adapter {})",
+            on_edge.iter().filter(|&&e| e).count(),
             r.adapter
+        );
+        // Coverage may differ on edge pixels only; a handful per image, not whole seams.
+        assert!(
+            edge_misses <= 8,
+            "{method}: {edge_misses} edge pixels above 1e-4"
         );
         // f32 geometry and interpolation: docs/gpu.md "Tolerance of the f32 path".
         assert!(

@@ -157,8 +157,9 @@ impl Renderer {
                 label: Some("pass2"),
                 entries: &[
                     uniform_entry(0, vs_fs),
-                    storage_entry(1, true, vs),
-                    storage_entry(2, true, vs),
+                    // Vertices and tets are read by the fragment stage too (perspective).
+                    storage_entry(1, true, vs_fs),
+                    storage_entry(2, true, vs_fs),
                     storage_entry(3, true, vs),
                     storage_entry(4, true, fs),
                     texture_entry(5, wgpu::TextureViewDimension::D2),
