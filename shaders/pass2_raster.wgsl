@@ -5,7 +5,8 @@
 // Draw: 12 vertices per instance, one instance per record. Triangle tri = vertex / 3
 // of the fan is (thick vertex, v[fan[tri]], v[fan[(tri + 1) % 4]]); triangles past the
 // class's count, and every triangle of a discarded tet, are moved outside the clip
-// volume so they produce no fragments.
+// volume so they produce no fragments. Perspective views recompute the segment per
+// fragment (`perspective_segment`).
 
 struct Pass2Params {
     camera: Camera,
