@@ -1,8 +1,9 @@
 //! Per-stage timings of the GPU pipeline at 512×512: upload, sort, pass 1, pass 2,
 //! read-back, and a TF change (tables + pass 2 + read-back). Prints the adapter.
 //!
-//! Mesh: `PTKIT_BENCH_GRID=n` jittered n³-cube grid (6 tets per cube; default 30, i.e.
-//! 162 000 tets) until the NASA readers land.
+//! Meshes: the three NASA sets (`nasa:bluntfin`, `nasa:comb`, `nasa:post`, read from
+//! `PTKIT_DATASETS`) when present, and a jittered n³-cube grid (`PTKIT_BENCH_GRID=n`,
+//! 6 tets per cube; default 30, i.e. 162 000 tets).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use ptkit::gpu::{self, GpuContext, GpuMesh};
@@ -51,14 +52,50 @@ fn jittered_grid(n: u32) -> TetMesh {
     TetMesh::new(positions, scalars, tets).expect("grid").0
 }
 
-fn tf(tau: f64) -> TransferFunction {
+/// A three-point TF over [lo, hi]; τ scaled so a ray across the mesh's bounding
+/// radius sees optical depth of order one.
+fn tf(lo: f64, hi: f64, tau: f64) -> TransferFunction {
     let p = |s, k, tau| TfPoint { s, k, tau };
+    let mid = 0.5 * (lo + hi);
+    let hi = if hi > lo { hi } else { lo + 1.0 };
     TransferFunction::new(vec![
-        p(-1.5, [0.1, 0.2, 1.0], 0.5 * tau),
-        p(0.5, [1.0, 1.0, 0.2], 3.0 * tau),
-        p(2.5, [1.0, 0.1, 0.0], tau),
+        p(lo, [0.1, 0.2, 1.0], 0.5 * tau),
+        p(mid, [1.0, 1.0, 0.2], 3.0 * tau),
+        p(hi, [1.0, 0.1, 0.0], tau),
     ])
     .expect("tf")
+}
+
+fn bounds(mesh: &TetMesh) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in &mesh.positions {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a] as f64);
+            hi[a] = hi[a].max(p[a] as f64);
+        }
+    }
+    (lo, hi)
+}
+
+fn meshes() -> Vec<(String, TetMesh)> {
+    let mut out = Vec::new();
+    if ptkit::io::datasets_dir().is_some() {
+        for spec in ["nasa:bluntfin", "nasa:comb", "nasa:post"] {
+            match ptkit::io::read_mesh(spec, &Default::default()) {
+                Ok(m) => out.push((spec.trim_start_matches("nasa:").to_string(), m.mesh)),
+                Err(e) => eprintln!("SKIPPED {spec}: {e}"),
+            }
+        }
+    } else {
+        eprintln!("SKIPPED NASA sets: no data-set folder (PTKIT_DATASETS)");
+    }
+    let n: u32 = std::env::var("PTKIT_BENCH_GRID")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(30);
+    out.push((format!("grid{n}"), jittered_grid(n)));
+    out
 }
 
 fn stages(c: &mut Criterion) {
@@ -69,43 +106,54 @@ fn stages(c: &mut Criterion) {
             return;
         }
     };
-    let n: u32 = std::env::var("PTKIT_BENCH_GRID")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(30);
-    let mesh = jittered_grid(n);
-    let cam = Camera::fit(([-1.0; 3], [1.0; 3]), 33.0, 21.0, 1.0, 512, 512, false);
+    for (name, mesh) in meshes() {
+        bench_mesh(c, &ctx, &name, &mesh);
+    }
+}
+
+fn bench_mesh(c: &mut Criterion, ctx: &GpuContext, name: &str, mesh: &TetMesh) {
+    let b = bounds(mesh);
+    let cam = Camera::fit(b, 33.0, 21.0, 1.0, 512, 512, false);
+    let d = [0, 1, 2].map(|a| b.1[a] - b.0[a]);
+    let radius = 0.5 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    let (s_lo, s_hi) = mesh
+        .scalars
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &s| {
+            (lo.min(s as f64), hi.max(s as f64))
+        });
+    let tf = |k: f64| tf(s_lo, s_hi, k / radius.max(1e-30));
     let pipes = ctx.pipelines();
-    let gmesh = GpuMesh::upload(&ctx, &mesh).expect("upload");
+    let gmesh = GpuMesh::upload(ctx, mesh).expect("upload");
     eprintln!(
-        "adapter: {}; {} tets, {} vertices, {:.2} resident bytes/tet, target {:?}",
+        "adapter: {}; {name}: {} tets, {} vertices, {:.2} resident bytes/tet, target {:?}",
         ctx.adapter,
         mesh.tets.len(),
         mesh.positions.len(),
         gmesh.bytes_per_tet(),
         ctx.target
     );
-    let order = ptkit::order::centroid_order(&mesh, &cam);
-    let records = pipes.pass1.run(&ctx, &gmesh, &cam, &order).expect("pass1");
-    let mut g = c.benchmark_group(format!("gpu_{}tets_512", mesh.tets.len()));
+    let order = ptkit::order::centroid_order(mesh, &cam);
+    let records = pipes.pass1.run(ctx, &gmesh, &cam, &order).expect("pass1");
+    let mut g = c.benchmark_group(format!("gpu_{name}_{}tets_512", mesh.tets.len()));
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     g.bench_function("upload", |b| {
         b.iter(|| {
-            let m = GpuMesh::upload(&ctx, &mesh).expect("upload");
+            let m = GpuMesh::upload(ctx, mesh).expect("upload");
             ctx.wait().expect("wait");
             m
         })
     });
     g.bench_function("sort", |b| {
-        b.iter(|| ptkit::order::centroid_order(&mesh, &cam))
+        b.iter(|| ptkit::order::centroid_order(mesh, &cam))
     });
     g.bench_function("pass1", |b| {
-        b.iter(|| pipes.pass1.run(&ctx, &gmesh, &cam, &order).expect("pass1"))
+        b.iter(|| pipes.pass1.run(ctx, &gmesh, &cam, &order).expect("pass1"))
     });
     for method in Method::GPU {
-        let (table, preint) = gpu::tf_tables(&ctx, &gmesh, &tf(1.0), method, 256).expect("tables");
+        let (table, preint) = gpu::tf_tables(ctx, &gmesh, &tf(1.0), method, 256).expect("tables");
         let (table, preint) = (&table, preint.as_ref());
-        let (ctx, gmesh, records) = (&ctx, &gmesh, &records);
+        let (gmesh, records) = (&gmesh, &records);
         let timed = |pick: fn(f64, f64) -> f64| {
             move |iters: u64| {
                 let mut total = Duration::ZERO;
