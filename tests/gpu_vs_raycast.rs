@@ -176,18 +176,50 @@ fn perspective_gpu_image_matches_f64_ray_clip_composite() {
     check_view(true);
 }
 
+/// The Marschner–Lobb fixture (`fixtures/meshes/ml5.vtk`, a split 4³-cell grid, through
+/// the VTK reader), both projections.
+#[test]
+fn marschner_lobb_fixture_matches_f64_ray_clip_composite() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/meshes/ml5.vtk");
+    let mesh = ptkit::io::read_mesh(path, &Default::default())
+        .unwrap_or_else(|e| panic!("{path}: {e}"))
+        .mesh;
+    check_mesh(&mesh, false);
+    check_mesh(&mesh, true);
+}
+
+fn bounds(mesh: &TetMesh) -> ([f64; 3], [f64; 3]) {
+    let mut b = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in &mesh.positions {
+        for a in 0..3 {
+            b.0[a] = b.0[a].min(p[a] as f64);
+            b.1[a] = b.1[a].max(p[a] as f64);
+        }
+    }
+    b
+}
+
 fn check_view(perspective: bool) {
+    check_mesh(&jittered_grid(4), perspective);
+}
+
+fn check_mesh(mesh: &TetMesh, perspective: bool) {
     let Some(ctx) = gpu() else { return };
-    let mesh = jittered_grid(4);
-    let cam = ptkit::Camera::fit(([-1.0; 3], [1.0; 3]), 33.0, 21.0, 1.0, 64, 64, perspective);
+    let (lo, hi) = mesh
+        .scalars
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &s| {
+            (a.min(s as f64), b.max(s as f64))
+        });
+    let cam = ptkit::Camera::fit(bounds(mesh), 33.0, 21.0, 1.0, 64, 64, perspective);
     let tf = tf(&[
-        (-1.5, [0.1, 0.2, 1.0], 0.5),
-        (0.5, [1.0, 1.0, 0.2], 3.0),
-        (2.5, [1.0, 0.1, 0.0], 1.0),
+        (lo, [0.1, 0.2, 1.0], 0.5),
+        (0.5 * (lo + hi), [1.0, 1.0, 0.2], 3.0),
+        (hi.max(lo + 1e-3), [1.0, 0.1, 0.0], 1.0),
     ]);
     let table_tf = tf.table_tf(tables::TF_TEXELS).unwrap();
     let psi = tables::psi_table(tables::PSI_SIDE);
-    let l_max = gpu::GpuMesh::upload(&ctx, &mesh).unwrap().max_edge as f64;
+    let l_max = gpu::GpuMesh::upload(&ctx, mesh).unwrap().max_edge as f64;
     let pre = Preint {
         data: tables::preint_table(
             &tf,
@@ -200,10 +232,10 @@ fn check_view(perspective: bool) {
         domain: tf.domain(),
         l_max,
     };
-    let on_edge = edge_pixels(&mesh, &cam, 0.01);
+    let on_edge = edge_pixels(mesh, &cam, 0.01);
     for method in Method::GPU {
-        let r = gpu::render_gpu(&ctx, &mesh, &cam, &tf, method, &Default::default()).unwrap();
-        let truth = composite(&mesh, &cam, &r.order, method, &table_tf, &psi, &pre);
+        let r = gpu::render_gpu(&ctx, mesh, &cam, &tf, method, &Default::default()).unwrap();
+        let truth = composite(mesh, &cam, &r.order, method, &table_tf, &psi, &pre);
         let (worst, at, edge_misses) = max_abs(&r.image, &truth, &on_edge, 1e-4);
         eprintln!(
             "{method} perspective={perspective}: max-abs {worst:.3e} at pixel {at} off edges; \

@@ -68,6 +68,10 @@ impl GpuMesh {
         let align = ctx.limits.min_storage_buffer_offset_alignment.max(16) as u64;
         let page_bytes = (max_binding / align) * align;
         let page_tets = (page_bytes / 16).min(mesh.tets.len() as u64) as u32;
+        // Buffers created with contents sit in wgpu's pending writes until a submission;
+        // submit now so that they, and any dropped earlier, are settled (without it a
+        // loop of uploads with no other work never frees the dropped meshes).
+        ctx.queue.submit([]);
         let max_edge = mesh
             .tets
             .iter()
