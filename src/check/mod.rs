@@ -8,6 +8,7 @@ pub mod l2;
 
 use crate::gpu::{GpuContext, GpuRenderOptions};
 use crate::reference::integrate::PsiSource;
+use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
 use crate::reference::raycast::{self, RayOrder, RenderSettings};
 use crate::Method;
@@ -41,6 +42,28 @@ pub struct LevelResult {
     pub l2: Option<l2::L2Outcome>,
 }
 
+/// The pre-integration table both paths read: (s_f, s_b) on the TF table's nodes, l up
+/// to the mesh's longest edge (no segment through a tet is longer).
+pub fn preint_table(seen_tf: &crate::TransferFunction, mesh: &crate::TetMesh) -> PreIntTable {
+    let max_edge = (0..mesh.num_tets())
+        .map(|t| {
+            let p = mesh.tet_positions(t);
+            let mut m: f64 = 0.0;
+            for i in 0..4 {
+                for j in i + 1..4 {
+                    let d = [0, 1, 2].map(|k| p[i][k] - p[j][k]);
+                    m = m.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+                }
+            }
+            m
+        })
+        .fold(0.0, f64::max);
+    PreIntTable::build(seen_tf, seen_tf.points().len(), PREINT_L_NODES, max_edge)
+}
+
+/// Nodes of the pre-integration table's length axis.
+pub const PREINT_L_NODES: usize = 32;
+
 /// Runs L1 and, per method, L2 on one case.
 pub fn run_case(ctx: &GpuContext, case: &Case, opts: &CheckOptions, psi: &PsiTable) -> anyhow::Result<Vec<LevelResult>> {
     let mut results = Vec::new();
@@ -70,12 +93,11 @@ pub fn run_case(ctx: &GpuContext, case: &Case, opts: &CheckOptions, psi: &PsiTab
     for &method in &opts.methods {
         let gpu_opts = GpuRenderOptions {
             tf_texels: opts.tf_texels,
-            psi_size: opts.psi_size,
             ..Default::default()
         };
         let gpu = crate::gpu::render_gpu(ctx, &case.mesh, &case.camera, &case.tf, method, &gpu_opts)?;
         let preint = (method == Method::PreIntegrated)
-            .then(|| crate::gpu::tables::preint_for(&seen_tf, opts.tf_texels, &case.mesh));
+            .then(|| crate::check::preint_table(&seen_tf, &case.mesh));
         let settings = RenderSettings {
             method,
             psi: PsiSource::Table(psi, PsiLookup::Bilinear),
@@ -88,7 +110,7 @@ pub fn run_case(ctx: &GpuContext, case: &Case, opts: &CheckOptions, psi: &PsiTab
         if !pass {
             std::fs::create_dir_all(&opts.out_dir)?;
             let stem = opts.out_dir.join(format!("{}-{}", case.name, method.name()));
-            crate::compare::maps::write_error_maps(
+            crate::compare::write_error_maps(
                 &stem,
                 &gpu.image,
                 &oracle,

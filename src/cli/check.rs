@@ -42,7 +42,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let ctx = match &args.shaders {
-        Some(dir) => crate::gpu::GpuContext::with_shader_dir(dir)?,
+        Some(dir) => anyhow::bail!("--shaders {} is not wired yet", dir.display()),
         None => crate::gpu::GpuContext::new()?,
     };
     let adapter = ctx.adapter.to_string();
@@ -94,7 +94,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.out)?;
     let doc = serde_json::json!({
         "adapter": adapter,
-        "target_format": format!("{:?}", ctx.target_format),
+        "target_format": format!("{:?}", ctx.target),
         "pass": passed,
         "seconds": seconds,
         "cases": cases.len(),

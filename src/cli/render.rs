@@ -2,7 +2,6 @@
 
 use super::common::{CameraArgs, MeshArgs, TfArgs};
 use crate::reference::integrate::PsiSource;
-use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
 use crate::reference::raycast::{self, RayOrder, RenderSettings};
 use crate::{Image, Method};
@@ -107,7 +106,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             eprintln!("adapter: {}", ctx.adapter);
             let opts = crate::gpu::GpuRenderOptions {
                 tf_texels: texels,
-                psi_size: args.psi_size,
                 ..Default::default()
             };
             let r = crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?;
@@ -142,7 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 }
             };
             let preint = (args.method == Method::PreIntegrated)
-                .then(|| crate::gpu::tables::preint_for(&seen_tf, texels, mesh));
+                .then(|| crate::check::preint_table(&seen_tf, mesh));
             let order_vec;
             let order = match args.order.unwrap_or(OrderArg::Exact) {
                 OrderArg::Exact => RayOrder::Exact,
