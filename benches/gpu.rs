@@ -131,7 +131,7 @@ fn bench_mesh(c: &mut Criterion, ctx: &GpuContext, name: &str, mesh: &TetMesh) {
         mesh.tets.len(),
         mesh.positions.len(),
         gmesh.bytes_per_tet(),
-        ctx.target
+        ctx.target_format
     );
     let order = ptkit::order::centroid_order(mesh, &cam);
     let records = pipes.pass1.run(ctx, &gmesh, &cam, &order).expect("pass1");

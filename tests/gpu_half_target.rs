@@ -11,7 +11,7 @@ fn half_float_target_is_within_its_rounding() {
         return;
     }
     let ctx = GpuContext::new_half_float().unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(ctx.target, TargetFormat::Rgba16Float);
+    assert_eq!(ctx.target_format, TargetFormat::Rgba16Float);
     eprintln!("adapter: {}", ctx.adapter);
     // Base in z = 0, apex over the centre of pixel (32, 32) at height 1.
     let (mesh, _) = TetMesh::new(

@@ -219,18 +219,11 @@ fn check_mesh(mesh: &TetMesh, perspective: bool) {
     ]);
     let table_tf = tf.table_tf(tables::TF_TEXELS).unwrap();
     let psi = tables::psi_table(tables::PSI_SIDE);
-    let l_max = gpu::GpuMesh::upload(&ctx, mesh).unwrap().max_edge as f64;
+    let t = tables::preint_for(&table_tf, tables::TF_TEXELS, mesh);
     let pre = Preint {
-        data: tables::preint_table(
-            &tf,
-            tables::TF_TEXELS,
-            tables::PREINT_SCALARS,
-            tables::PREINT_THICKNESSES,
-            l_max,
-        )
-        .unwrap(),
+        data: t.data,
         domain: tf.domain(),
-        l_max,
+        l_max: t.l_max,
     };
     let on_edge = edge_pixels(mesh, &cam, 0.01);
     for method in Method::GPU {

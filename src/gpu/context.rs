@@ -58,8 +58,9 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     pub adapter: AdapterSummary,
     pub limits: wgpu::Limits,
-    pub target: TargetFormat,
+    pub target_format: TargetFormat,
     pipelines: std::sync::OnceLock<super::Pipelines>,
+    shaders: super::shaders::ShaderSet,
 }
 
 fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
@@ -168,9 +169,24 @@ impl GpuContext {
             queue,
             adapter: summary(&info),
             limits,
-            target,
+            target_format: target,
             pipelines: std::sync::OnceLock::new(),
+            shaders: super::shaders::ShaderSet::built_in(),
         })
+    }
+
+    /// As [`GpuContext::new`], with shaders read from `dir` where present
+    /// (see [`super::shaders::ShaderSet::from_dir`]).
+    pub fn with_shader_dir(dir: &std::path::Path) -> anyhow::Result<GpuContext> {
+        let shaders = super::shaders::ShaderSet::from_dir(dir)?;
+        let mut ctx = GpuContext::new()?;
+        ctx.shaders = shaders;
+        Ok(ctx)
+    }
+
+    /// The WGSL the pipelines are built from.
+    pub fn shaders(&self) -> &super::shaders::ShaderSet {
+        &self.shaders
     }
 
     /// Pass 1 and pass 2 pipelines and the Ψ table, built on first use.

@@ -40,6 +40,8 @@ pub struct GpuRenderOptions {
     pub tf_texels: usize,
     /// Use this visibility order (tet ids, back to front) instead of the centroid sort.
     pub order: Option<Vec<u32>>,
+    /// Side of the Ψ table (the oracle's `PsiTable::build(psi_size)`).
+    pub psi_size: usize,
 }
 
 impl Default for GpuRenderOptions {
@@ -47,6 +49,7 @@ impl Default for GpuRenderOptions {
         GpuRenderOptions {
             tf_texels: tables::TF_TEXELS,
             order: None,
+            psi_size: tables::PSI_SIDE,
         }
     }
 }
@@ -87,7 +90,21 @@ pub fn tf_tables(
 ) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
     let table = TfTable::new(ctx, tf, tf_texels)?;
     let preint = if method == Method::PreIntegrated {
-        Some(PreintTable::new(ctx, tf, tf_texels, mesh.max_edge)?)
+        let seen = tf.table_tf(tf_texels)?;
+        let ns = tf_texels.clamp(2, tables::PREINT_SCALARS);
+        let t = ptkit_reference::preint::PreIntTable::build(
+            &seen,
+            ns,
+            tables::PREINT_THICKNESSES,
+            mesh.max_edge,
+        );
+        Some(PreintTable::from_data(
+            ctx,
+            &t.data,
+            t.n_s,
+            t.n_l,
+            t.l_max as f32,
+        )?)
     } else {
         None
     };
@@ -130,10 +147,16 @@ pub fn render_gpu(
     let (table, preint) = tf_tables(ctx, &gmesh, tf, method, opts.tf_texels)?;
     timings.tables = t.elapsed().as_secs_f64();
 
+    let other_psi;
+    let renderer = if opts.psi_size == tables::PSI_SIDE {
+        &pipes.renderer
+    } else {
+        other_psi =
+            Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
+        &other_psi
+    };
     let (image, pass2, readback) =
-        pipes
-            .renderer
-            .render(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
+        renderer.render(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
     timings.pass2 = pass2;
     timings.readback = readback;
     Ok(GpuRender {

@@ -151,7 +151,7 @@ impl Pass1 {
         let (classify, classify_bgl) = compute_pipeline(
             ctx,
             "pass1_classify",
-            shaders::pass1_source(),
+            ctx.shaders().pass1.clone(),
             "classify_main",
             &[
                 uniform_entry(0, cs),

@@ -4,7 +4,6 @@
 use super::context::{GpuContext, TargetFormat};
 use super::layout::{self, CameraUniform, Pass2Params};
 use super::pass1::{storage_entry, uniform_entry, Pass1Output};
-use super::shaders;
 use super::tables;
 use super::upload::GpuMesh;
 use anyhow::{bail, Result};
@@ -75,18 +74,6 @@ fn texture_3d(ctx: &GpuContext, data: &[[f32; 4]], n: [u32; 3]) -> wgpu::Texture
 }
 
 impl PreintTable {
-    pub fn new(
-        ctx: &GpuContext,
-        tf: &TransferFunction,
-        tf_texels: usize,
-        l_max: f32,
-    ) -> Result<PreintTable> {
-        let (ns, nl) = (tables::PREINT_SCALARS, tables::PREINT_THICKNESSES);
-        let l_max = l_max.max(f32::MIN_POSITIVE);
-        let data = tables::preint_table(tf, tf_texels, ns, nl, l_max as f64)?;
-        Self::from_data(ctx, &data, ns, nl, l_max)
-    }
-
     /// Uploads a table built elsewhere (e.g. the oracle's, for an L2 check with the
     /// same table): layout `data[(j·ns + i_b)·ns + i_f]`, scalar nodes on the TF's
     /// domain, thickness nodes l_j = l_max·j/(nl − 1).
@@ -177,7 +164,7 @@ impl Renderer {
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("pass2_raster"),
-                source: wgpu::ShaderSource::Wgsl(shaders::pass2_source().into()),
+                source: wgpu::ShaderSource::Wgsl(ctx.shaders().pass2.clone().into()),
             });
         let blend = wgpu::BlendComponent {
             src_factor: wgpu::BlendFactor::One,
@@ -207,7 +194,7 @@ impl Renderer {
                     entry_point: Some("raster_fs"),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
-                        format: ctx.target.wgpu(),
+                        format: ctx.target_format.wgpu(),
                         blend: Some(wgpu::BlendState {
                             color: blend,
                             alpha: blend,
@@ -251,7 +238,7 @@ impl Renderer {
             psi_view: tex.create_view(&Default::default()),
             psi_n,
             dummy_preint,
-            target: ctx.target,
+            target: ctx.target_format,
         })
     }
 

@@ -79,68 +79,52 @@ fn psi_node(i: usize, n: usize) -> f64 {
     }
 }
 
-/// The Ψ table, row-major with index `i_b * n + i_f` (x axis = D_f), as f32.
+/// The Ψ table the GPU samples: the oracle's `PsiTable` (exact Ψ, γ nodes), row-major
+/// with index `i_b * n + i_f` (x axis = D_f), f32 — the same table `check` gives the
+/// oracle for L2. [`psi`] above is this module's own quadrature, kept to test it.
 pub fn psi_table(n: usize) -> Vec<f32> {
-    (0..n * n)
-        .into_par_iter()
-        .map(|idx| psi(psi_node(idx % n, n), psi_node(idx / n, n)) as f32)
-        .collect()
+    ptkit_reference::psi::PsiTable::build(n).data
+}
+
+/// Longest tet edge in f64: no chord of a tet is longer, so it bounds the thickness
+/// axis of the pre-integration table.
+pub fn max_edge(mesh: &ptkit_reference::TetMesh) -> f64 {
+    mesh.tets
+        .par_iter()
+        .map(|t| {
+            let p = t.map(|v| mesh.positions[v as usize].map(|c| c as f64));
+            let mut m = 0.0f64;
+            for a in 0..4 {
+                for b in a + 1..4 {
+                    let d = [0, 1, 2].map(|k| p[a][k] - p[b][k]);
+                    m = m.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+                }
+            }
+            m
+        })
+        .reduce(|| 0.0, f64::max)
+}
+
+/// The pre-integration table both paths use: the oracle's exact `PreIntTable` of the
+/// TF the GPU sees (`seen_tf` = `tf.table_tf(tf_texels)`), with
+/// min(`tf_texels`, [`PREINT_SCALARS`]) scalar nodes, [`PREINT_THICKNESSES`]
+/// thickness nodes and l_max = [`max_edge`].
+pub fn preint_for(
+    seen_tf: &TransferFunction,
+    tf_texels: usize,
+    mesh: &ptkit_reference::TetMesh,
+) -> ptkit_reference::preint::PreIntTable {
+    ptkit_reference::preint::PreIntTable::build(
+        seen_tf,
+        tf_texels.clamp(2, PREINT_SCALARS),
+        PREINT_THICKNESSES,
+        max_edge(mesh),
+    )
 }
 
 /// The TF table pass 2 samples: RGBA = (k, τ) at `table_node(i, n)`.
 pub fn tf_table(tf: &TransferFunction, n: usize) -> anyhow::Result<Vec<[f32; 4]>> {
     Ok(tf.sample_table(n)?)
-}
-
-/// Pre-integration table over (s_f, s_b, l): `ns` scalar nodes per axis on the TF's
-/// domain, `nl` thickness nodes l_j = l_max·j/(nl−1). Each entry composites, front to
-/// back, `STEPS` equal sub-segments of the table TF (k, τ at each sub-segment's
-/// midpoint scalar); layout x = s_f, y = s_b, z = l, RGBA = (C, α).
-pub fn preint_table(
-    tf: &TransferFunction,
-    tf_texels: usize,
-    ns: usize,
-    nl: usize,
-    l_max: f64,
-) -> anyhow::Result<Vec<[f32; 4]>> {
-    const STEPS: usize = 256;
-    let table_tf = tf.table_tf(tf_texels)?;
-    // The sub-segment scalars depend on (s_f, s_b) only, so the TF is evaluated once
-    // per pair and reused for every thickness.
-    let columns: Vec<Vec<[f32; 4]>> = (0..ns * ns)
-        .into_par_iter()
-        .map(|pair| {
-            let s_f = tf.table_node(pair % ns, ns);
-            let s_b = tf.table_node(pair / ns, ns);
-            let samples: Vec<([f64; 3], f64)> = (0..STEPS)
-                .map(|step| {
-                    let t = (step as f64 + 0.5) / STEPS as f64;
-                    table_tf.eval(s_f + (s_b - s_f) * t)
-                })
-                .collect();
-            (0..nl)
-                .map(|i_l| {
-                    let dl = l_max * i_l as f64 / (nl - 1) as f64 / STEPS as f64;
-                    let (mut c, mut a) = ([0.0f64; 3], 0.0f64);
-                    for &(k, tau) in &samples {
-                        let alpha = -(-tau * dl).exp_m1();
-                        for ch in 0..3 {
-                            c[ch] += (1.0 - a) * k[ch] * alpha;
-                        }
-                        a += (1.0 - a) * alpha;
-                    }
-                    [c[0] as f32, c[1] as f32, c[2] as f32, a as f32]
-                })
-                .collect()
-        })
-        .collect();
-    let mut out = vec![[0.0f32; 4]; ns * ns * nl];
-    for (pair, column) in columns.iter().enumerate() {
-        for (i_l, v) in column.iter().enumerate() {
-            out[i_l * ns * ns + pair] = *v;
-        }
-    }
-    Ok(out)
 }
 
 #[cfg(test)]
@@ -165,48 +149,5 @@ mod tests {
         // Homogeneous limit (1 − e^{−D})/D at large D.
         let d: f64 = 1e4;
         assert!((psi(d, d) - (1.0 - (-d).exp()) / d).abs() < 1e-12);
-    }
-
-    #[test]
-    fn preint_table_is_the_exact_integral_of_a_linear_tf() {
-        // One linear TF piece: the exact segment is the partial-pre-integration
-        // formula with the exact Ψ (DESIGN.md "exact"). 256 midpoint steps: error
-        // O((τ l / 256)²) ≈ 1e-5 for τ l ≤ 4.
-        let tf = TransferFunction::new(vec![
-            ptkit_reference::TfPoint {
-                s: 0.0,
-                k: [1.0, 0.2, 0.0],
-                tau: 1.0,
-            },
-            ptkit_reference::TfPoint {
-                s: 1.0,
-                k: [0.0, 0.6, 1.0],
-                tau: 4.0,
-            },
-        ])
-        .unwrap();
-        let (ns, nl, l_max) = (8, 5, 1.0);
-        let t = preint_table(&tf, 256, ns, nl, l_max).unwrap();
-        let table_tf = tf.table_tf(256).unwrap();
-        let mut worst = 0.0f64;
-        for i_l in 0..nl {
-            for i_b in 0..ns {
-                for i_f in 0..ns {
-                    let (s_f, s_b) = (tf.table_node(i_f, ns), tf.table_node(i_b, ns));
-                    let l = l_max * i_l as f64 / (nl - 1) as f64;
-                    let ((k_f, t_f), (k_b, t_b)) = (table_tf.eval(s_f), table_tf.eval(s_b));
-                    let (d_f, d_b) = (t_f * l, t_b * l);
-                    let zeta = (-(d_f + d_b) / 2.0).exp();
-                    let p = psi(d_f, d_b);
-                    let got = t[i_f + ns * (i_b + ns * i_l)];
-                    for c in 0..3 {
-                        let want = k_f[c] * (1.0 - p) + k_b[c] * (p - zeta);
-                        worst = worst.max((got[c] as f64 - want).abs());
-                    }
-                    worst = worst.max((got[3] as f64 - (1.0 - zeta)).abs());
-                }
-            }
-        }
-        assert!(worst < 2e-5, "worst {worst}");
     }
 }

@@ -15,7 +15,7 @@ pub struct GpuMesh {
     pub page_tets: u32,
     /// Longest tet edge, world units: bounds the thickness axis of the
     /// pre-integration table.
-    pub max_edge: f32,
+    pub max_edge: f64,
 }
 
 impl GpuMesh {
@@ -72,21 +72,7 @@ impl GpuMesh {
         // submit now so that they, and any dropped earlier, are settled (without it a
         // loop of uploads with no other work never frees the dropped meshes).
         ctx.queue.submit([]);
-        let max_edge = mesh
-            .tets
-            .iter()
-            .map(|t| {
-                let mut m = 0.0f32;
-                for a in 0..4 {
-                    for b in a + 1..4 {
-                        let (p, q) = (mesh.positions[t[a] as usize], mesh.positions[t[b] as usize]);
-                        let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-                        m = m.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
-                    }
-                }
-                m
-            })
-            .fold(0.0f32, f32::max);
+        let max_edge = super::tables::max_edge(mesh);
         Ok(GpuMesh {
             vertices,
             tets,

@@ -13,7 +13,7 @@ pub fn gpu() -> Option<GpuContext> {
     }
     match GpuContext::new() {
         Ok(ctx) => {
-            eprintln!("adapter: {} target {:?}", ctx.adapter, ctx.target);
+            eprintln!("adapter: {} target {:?}", ctx.adapter, ctx.target_format);
             Some(ctx)
         }
         Err(e) => panic!("{e} (set PTKIT_SKIP_GPU=1 to skip GPU tests)"),
