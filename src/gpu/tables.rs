@@ -69,16 +69,6 @@ pub fn psi(d_f: f64, d_b: f64) -> f64 {
     acc
 }
 
-/// D at node i of an n-node γ axis, γ = D/(D+1), γ_i = i/(n−1).
-fn psi_node(i: usize, n: usize) -> f64 {
-    let g = i as f64 / (n - 1) as f64;
-    if i == n - 1 {
-        f64::INFINITY
-    } else {
-        g / (1.0 - g)
-    }
-}
-
 /// The Ψ table the GPU samples: the oracle's `PsiTable` (exact Ψ, γ nodes), row-major
 /// with index `i_b * n + i_f` (x axis = D_f), f32 — the same table `check` gives the
 /// oracle for L2. [`psi`] above is this module's own quadrature, kept to test it.
