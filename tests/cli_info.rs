@@ -35,7 +35,13 @@ fn info_prints_the_nasa_counts() {
         return;
     }
     for (spec, nv, nt, zeros, cells) in [
-        ("nasa:bluntfin", 40_960u64, 187_395u64, 77u64, [39u64, 31, 31]),
+        (
+            "nasa:bluntfin",
+            40_960u64,
+            187_395u64,
+            77u64,
+            [39u64, 31, 31],
+        ),
         ("nasa:comb", 47_025, 215_040, 0, [56, 32, 24]),
         ("nasa:post", 109_744, 513_375, 0, [37, 75, 37]),
     ] {

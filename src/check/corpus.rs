@@ -14,7 +14,14 @@ pub struct Case {
     pub tf: TransferFunction,
     /// The table row the case was built to land in (single-tet cases).
     pub row: Option<usize>,
+    /// Thickness range of the pre-integration table; cases sharing a TF and this value
+    /// share the table. `None`: the mesh's longest edge.
+    pub preint_l_max: Option<f64>,
 }
+
+/// Longer than any edge of the single-tet cases: witnesses span 24 px (= world units)
+/// on screen and depths span 16, so no edge exceeds √(2·24² + 16²) < 37.
+pub const TET_L_MAX: f64 = 40.0;
 
 /// Image size of the single-tet cases.
 pub const TET_IMAGE: u32 = 64;
@@ -55,7 +62,11 @@ pub fn tet_tf() -> TransferFunction {
 /// Screen point → world point at depth `z` under [`tet_camera`].
 fn world(screen: [f64; 2], z: f64) -> [f32; 3] {
     let half = TET_IMAGE as f64 / 2.0;
-    [(screen[0] - half) as f32, (half - screen[1]) as f32, z as f32]
+    [
+        (screen[0] - half) as f32,
+        (half - screen[1]) as f32,
+        z as f32,
+    ]
 }
 
 fn single_tet(screen: [[f64; 2]; 4], z: [f64; 4], s: [f32; 4]) -> Option<TetMesh> {
@@ -91,7 +102,8 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
                 let s = [0.0, 0.35, 0.7, 1.0].map(|v: f32| v);
                 let mut found = None;
                 for _ in 0..64 {
-                    let z: [f64; 4] = std::array::from_fn(|_| rng.random_range(-32..=32) as f64 * 0.25);
+                    let z: [f64; 4] =
+                        std::array::from_fn(|_| rng.random_range(-32..=32) as f64 * 0.25);
                     let flipped = z.map(|v| -v);
                     found = single_tet(screen, z, s).or_else(|| single_tet(screen, flipped, s));
                     if found.is_some() {
@@ -100,11 +112,18 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
                 }
                 if let Some(mesh) = found {
                     cases.push(Case {
-                        name: format!("row{:02}-c{}-rot{}-{}", info.row, info.gpu.class_id, rot * 90, variant),
+                        name: format!(
+                            "row{:02}-c{}-rot{}-{}",
+                            info.row,
+                            info.gpu.class_id,
+                            rot * 90,
+                            variant
+                        ),
                         mesh,
                         camera: cam,
                         tf: tf.clone(),
                         row: Some(info.row),
+                        preint_l_max: Some(TET_L_MAX),
                     });
                 }
             }
@@ -131,6 +150,7 @@ pub fn degenerate_cases() -> Vec<Case> {
                 camera: cam,
                 tf: tf.clone(),
                 row: None,
+                preint_l_max: Some(TET_L_MAX),
             })
     };
     [
@@ -146,7 +166,12 @@ pub fn degenerate_cases() -> Vec<Case> {
         ),
         mk(
             "degenerate-flat-face-on",
-            [[c - 10.0, c - 8.0], [c + 9.0, c - 6.0], [c + 1.0, c + 10.0], [c - 1.0, c - 2.0]],
+            [
+                [c - 10.0, c - 8.0],
+                [c + 9.0, c - 6.0],
+                [c + 1.0, c + 10.0],
+                [c - 1.0, c - 2.0],
+            ],
             [3.0, 3.0, 3.0, 3.0],
         ),
     ]

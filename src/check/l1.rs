@@ -31,6 +31,9 @@ pub struct L1Outcome {
     /// reachable set, or a non-sliver discarded on one side only).
     pub class_failures: usize,
     pub first_class_failure: Option<String>,
+    /// Zero-volume tets: accepted when discarded or when their thickness is zero within
+    /// f32 rounding (DESIGN.md: kept, and contributing nothing).
+    pub zero_volume: usize,
     /// Worst float error in conditioned ulps, and the tet it was on.
     pub worst_ulps: f64,
     pub worst_tet: Option<usize>,
@@ -46,7 +49,8 @@ impl L1Outcome {
 
 enum TetVerdict {
     Exact(f64),
-    Near { other_class: bool, ulps: f64 },
+    ZeroVolume,
+    Near { other_class: bool },
     Fail(String),
     NonFinite,
 }
@@ -64,6 +68,18 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
             }
             let p = mesh.tet_positions(t);
             let s = mesh.tet_scalars(t);
+            if mesh.signed_volume(t) == 0.0 {
+                let depth_scale = p.iter().map(|&v| cam.project(v)[2].abs()).fold(0.0, f64::max);
+                let zero = g.class_id == 0 || (g.thickness as f64) <= L1_ULPS * f64::powi(2.0, -24) * depth_scale;
+                return if zero {
+                    TetVerdict::ZeroVolume
+                } else {
+                    TetVerdict::Fail(format!(
+                        "tet {t}: zero volume, but the GPU gives class {} with thickness {}",
+                        g.class_id, g.thickness
+                    ))
+                };
+            }
             let oracle = tet_record(&p, &s, cam);
             let q = p.map(|v| cam.project(v));
             let screen = q.map(|v| [v[0], v[1]]);
@@ -86,7 +102,7 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
                             "tet {t}: discarded on one side only, but its projection is no sliver (2·area {twice_area:.3e}, ε {eps:.3e})"
                         ));
                     }
-                    return TetVerdict::Near { other_class: true, ulps: 0.0 };
+                    return TetVerdict::Near { other_class: true };
                 }
             } else if g.class_id != oracle.class_id {
                 return TetVerdict::Fail(format!(
@@ -100,7 +116,7 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
                 float_ulps(g, &oracle, &p, &s, c, m, cam)
             };
             if near {
-                TetVerdict::Near { other_class: g.class_id != oracle.class_id, ulps }
+                TetVerdict::Near { other_class: g.class_id != oracle.class_id }
             } else {
                 TetVerdict::Exact(ulps)
             }
@@ -125,6 +141,7 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
                 out.near_degenerate += 1;
                 out.near_other_class += other_class as usize;
             }
+            TetVerdict::ZeroVolume => out.zero_volume += 1,
             TetVerdict::Fail(msg) => {
                 out.class_failures += 1;
                 out.first_class_failure.get_or_insert(msg);

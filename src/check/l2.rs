@@ -94,14 +94,19 @@ pub fn segment_budget(mesh: &TetMesh, cam: &Camera, t: usize, tf: &TfBounds) -> 
         }
         let grad = |va: f64, vb: f64, vt: f64| -> f64 {
             // ∇ of the linear interpolant through (tv, vt), (a, va), (b, vb).
-            let (ea, eb) = ([a.0[0] - tv[0], a.0[1] - tv[1]], [b.0[0] - tv[0], b.0[1] - tv[1]]);
+            let (ea, eb) = (
+                [a.0[0] - tv[0], a.0[1] - tv[1]],
+                [b.0[0] - tv[0], b.0[1] - tv[1]],
+            );
             let (da, db) = (va - vt, vb - vt);
             let gx = (da * eb[1] - db * ea[1]) / area2;
             let gy = (db * ea[0] - da * eb[0]) / area2;
             gx.hypot(gy)
         };
         g_l = g_l.max(grad(a.1, b.1, thick.1));
-        g_s = g_s.max(grad(a.2, b.2, thick.2)).max(grad(a.3, b.3, thick.3));
+        g_s = g_s
+            .max(grad(a.2, b.2, thick.2))
+            .max(grad(a.3, b.3, thick.3));
     }
     let delta = f64::powi(2.0, -SUBPIXEL_BITS);
     let extent = p.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
@@ -124,7 +129,10 @@ pub fn budget_image(mesh: &TetMesh, cam: &Camera, tf: &TransferFunction) -> Imag
         .collect();
     let sums = per_pixel(mesh, cam, |segs| {
         let sum: f64 = segs.iter().map(|(t, _)| per_tet[*t as usize]).sum();
-        let max = segs.iter().map(|(t, _)| per_tet[*t as usize]).fold(0.0, f64::max);
+        let max = segs
+            .iter()
+            .map(|(t, _)| per_tet[*t as usize])
+            .fold(0.0, f64::max);
         [sum as f32, segs.len() as f32, max as f32, 0.0]
     });
     let (w, h) = (cam.width as i64, cam.height as i64);
@@ -188,14 +196,22 @@ pub fn compare_images(gpu: &Image, oracle: &Image, budget: &Image) -> L2Outcome 
                 out.covered_pixels += 1;
             }
             out.max_segments = out.max_segments.max(b[1] as u32);
-            let err = (0..4).map(|c| (g[c] as f64 - o[c] as f64).abs()).fold(0.0, f64::max);
+            let err = (0..4)
+                .map(|c| (g[c] as f64 - o[c] as f64).abs())
+                .fold(0.0, f64::max);
             let tol = b[0] as f64;
             if err > out.worst_error {
                 out.worst_error = err;
                 out.tolerance_there = tol;
                 out.worst_pixel = [x, y];
             }
-            let ratio = if tol > 0.0 { err / tol } else if err > 0.0 { f64::INFINITY } else { 0.0 };
+            let ratio = if tol > 0.0 {
+                err / tol
+            } else if err > 0.0 {
+                f64::INFINITY
+            } else {
+                0.0
+            };
             if ratio > out.worst_ratio {
                 out.worst_ratio = ratio;
                 out.ratio_pixel = [x, y];

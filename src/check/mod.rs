@@ -12,9 +12,11 @@ use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
 use crate::reference::raycast::{self, RayOrder, RenderSettings};
 use crate::Method;
+use crate::TransferFunction;
 pub use corpus::Case;
 use serde::Serialize;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 #[derive(Clone, Debug)]
 pub struct CheckOptions {
@@ -42,45 +44,63 @@ pub struct LevelResult {
     pub l2: Option<l2::L2Outcome>,
 }
 
-/// The pre-integration table both paths read: (s_f, s_b) on the TF table's nodes, l up
-/// to the mesh's longest edge (no segment through a tet is longer).
-pub fn preint_table(seen_tf: &crate::TransferFunction, mesh: &crate::TetMesh) -> PreIntTable {
-    let max_edge = (0..mesh.num_tets())
-        .map(|t| {
-            let p = mesh.tet_positions(t);
-            let mut m: f64 = 0.0;
-            for i in 0..4 {
-                for j in i + 1..4 {
-                    let d = [0, 1, 2].map(|k| p[i][k] - p[j][k]);
-                    m = m.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
-                }
-            }
-            m
-        })
-        .fold(0.0, f64::max);
-    PreIntTable::build(seen_tf, seen_tf.points().len(), PREINT_L_NODES, max_edge)
+/// Pre-integration tables already built, by (seen TF, l_max): the single-tet corpus
+/// shares one.
+#[derive(Default)]
+pub struct PreintCache(Vec<(TransferFunction, u64, Arc<PreIntTable>)>);
+
+impl PreintCache {
+    fn get(
+        &mut self,
+        seen_tf: &TransferFunction,
+        tf_texels: usize,
+        case: &Case,
+    ) -> Arc<PreIntTable> {
+        let l_max = case
+            .preint_l_max
+            .unwrap_or_else(|| crate::gpu::tables::max_edge(&case.mesh));
+        if let Some((_, _, t)) = self
+            .0
+            .iter()
+            .find(|(tf, l, _)| tf == seen_tf && *l == l_max.to_bits())
+        {
+            return t.clone();
+        }
+        let t = Arc::new(crate::gpu::tables::preint_with_l_max(
+            seen_tf, tf_texels, l_max,
+        ));
+        self.0.push((seen_tf.clone(), l_max.to_bits(), t.clone()));
+        t
+    }
 }
 
-/// Nodes of the pre-integration table's length axis.
-pub const PREINT_L_NODES: usize = 32;
-
 /// Runs L1 and, per method, L2 on one case.
-pub fn run_case(ctx: &GpuContext, case: &Case, opts: &CheckOptions, psi: &PsiTable) -> anyhow::Result<Vec<LevelResult>> {
+pub fn run_case(
+    ctx: &GpuContext,
+    case: &Case,
+    opts: &CheckOptions,
+    psi: &PsiTable,
+    preint_cache: &mut PreintCache,
+) -> anyhow::Result<Vec<LevelResult>> {
     let mut results = Vec::new();
     let records = crate::gpu::dump_records(ctx, &case.mesh, &case.camera)?;
     let o1 = l1::compare_records(&case.mesh, &case.camera, &records);
     let detail = match &o1.first_class_failure {
         Some(f) => f.clone(),
         None => format!(
-            "{} tets: {} exact, {} near-degenerate ({} other class)",
-            o1.tets, o1.exact, o1.near_degenerate, o1.near_other_class
+            "{} tets: {} exact, {} near-degenerate ({} other class), {} zero-volume",
+            o1.tets, o1.exact, o1.near_degenerate, o1.near_other_class, o1.zero_volume
         ),
     };
     results.push(LevelResult {
         case: case.name.clone(),
         level: "L1",
         method: None,
-        worst: if o1.class_failures > 0 { f64::INFINITY } else { o1.worst_ulps },
+        worst: if o1.class_failures > 0 {
+            f64::INFINITY
+        } else {
+            o1.worst_ulps
+        },
         tolerance: l1::L1_ULPS,
         pass: o1.pass(),
         detail,
@@ -90,18 +110,23 @@ pub fn run_case(ctx: &GpuContext, case: &Case, opts: &CheckOptions, psi: &PsiTab
 
     let seen_tf = case.tf.table_tf(opts.tf_texels)?;
     let budget = l2::budget_image(&case.mesh, &case.camera, &seen_tf);
+    let preint = opts
+        .methods
+        .contains(&Method::PreIntegrated)
+        .then(|| preint_cache.get(&seen_tf, opts.tf_texels, case));
     for &method in &opts.methods {
         let gpu_opts = GpuRenderOptions {
             tf_texels: opts.tf_texels,
+            psi_size: opts.psi_size,
+            preint: preint.clone(),
             ..Default::default()
         };
-        let gpu = crate::gpu::render_gpu(ctx, &case.mesh, &case.camera, &case.tf, method, &gpu_opts)?;
-        let preint = (method == Method::PreIntegrated)
-            .then(|| crate::check::preint_table(&seen_tf, &case.mesh));
+        let gpu =
+            crate::gpu::render_gpu(ctx, &case.mesh, &case.camera, &case.tf, method, &gpu_opts)?;
         let settings = RenderSettings {
             method,
             psi: PsiSource::Table(psi, PsiLookup::Bilinear),
-            preint: preint.as_ref(),
+            preint: preint.as_deref(),
             order: RayOrder::Given(&gpu.order),
         };
         let oracle = raycast::render(&case.mesh, &case.camera, &seen_tf, &settings, None)?;
@@ -109,7 +134,9 @@ pub fn run_case(ctx: &GpuContext, case: &Case, opts: &CheckOptions, psi: &PsiTab
         let pass = o2.pass();
         if !pass {
             std::fs::create_dir_all(&opts.out_dir)?;
-            let stem = opts.out_dir.join(format!("{}-{}", case.name, method.name()));
+            let stem = opts
+                .out_dir
+                .join(format!("{}-{}", case.name, method.name()));
             crate::compare::write_error_maps(
                 &stem,
                 &gpu.image,
@@ -117,7 +144,12 @@ pub fn run_case(ctx: &GpuContext, case: &Case, opts: &CheckOptions, psi: &PsiTab
                 &crate::compare::CompareOptions::default(),
                 (o2.worst_error as f32).max(1e-6),
             )?;
-            crate::image_io::write_exr(&opts.out_dir.join(format!("{}-{}_budget.exr", case.name, method.name())), &budget)?;
+            crate::image_io::write_exr(
+                &opts
+                    .out_dir
+                    .join(format!("{}-{}_budget.exr", case.name, method.name())),
+                &budget,
+            )?;
         }
         results.push(LevelResult {
             case: case.name.clone(),

@@ -42,7 +42,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let ctx = match &args.shaders {
-        Some(dir) => anyhow::bail!("--shaders {} is not wired yet", dir.display()),
+        Some(dir) => crate::gpu::GpuContext::with_shader_dir(dir)?,
         None => crate::gpu::GpuContext::new()?,
     };
     let adapter = ctx.adapter.to_string();
@@ -51,7 +51,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Method::GPU.to_vec()
     } else {
         if let Some(m) = args.methods.iter().find(|m| !Method::GPU.contains(m)) {
-            anyhow::bail!("method {m} has no GPU implementation; choose from {:?}", Method::GPU.map(|m| m.name()));
+            anyhow::bail!(
+                "method {m} has no GPU implementation; choose from {:?}",
+                Method::GPU.map(|m| m.name())
+            );
         }
         args.methods.clone()
     };
@@ -66,7 +69,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cases.extend(corpus::single_tet_cases(1));
         cases.extend(corpus::degenerate_cases());
         if !args.quick {
-            let mut specs = vec!["builtin:marschner-lobb".to_string(), "builtin:jittered".to_string()];
+            let mut specs = vec![
+                "builtin:marschner-lobb".to_string(),
+                "builtin:jittered".to_string(),
+            ];
             if std::env::var_os("PTKIT_DATASETS").is_some() {
                 specs.extend(["nasa:bluntfin", "nasa:comb", "nasa:post"].map(String::from));
             }
@@ -83,9 +89,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let bar = super::progress_bar("check", cases.len() as u64);
     let start = std::time::Instant::now();
     let mut results: Vec<LevelResult> = Vec::new();
+    let mut preint = check::PreintCache::default();
     for case in &cases {
         bar.set_message(case.name.clone());
-        results.extend(check::run_case(&ctx, case, &opts, &psi)?);
+        results.extend(check::run_case(&ctx, case, &opts, &psi, &mut preint)?);
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -94,13 +101,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.out)?;
     let doc = serde_json::json!({
         "adapter": adapter,
-        "target_format": format!("{:?}", ctx.target),
+        "target_format": format!("{:?}", ctx.target_format),
         "pass": passed,
         "seconds": seconds,
         "cases": cases.len(),
         "results": results,
     });
-    std::fs::write(args.out.join("check.json"), serde_json::to_string_pretty(&doc)?)?;
+    std::fs::write(
+        args.out.join("check.json"),
+        serde_json::to_string_pretty(&doc)?,
+    )?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
@@ -115,7 +125,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         println!("{}", if passed { "PASS" } else { "FAIL" });
     }
-    Ok(if passed { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    Ok(if passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }
 
 fn mesh_case(spec: &str, size: u32) -> anyhow::Result<check::Case> {
@@ -131,17 +145,30 @@ fn mesh_case(spec: &str, size: u32) -> anyhow::Result<check::Case> {
         camera,
         tf,
         row: None,
+        preint_l_max: None,
     })
 }
 
 /// Single-tet cases are summarised per level and method (one line each, with the worst
 /// case named); mesh cases get a line each.
 fn print_table(results: &[LevelResult], adapter: &str) {
-    println!("{:<34} {:<5} {:<15} {:>12} {:>10} {:<5}", "case", "level", "method", "worst", "tolerance", "pass");
+    println!(
+        "{:<34} {:<5} {:<15} {:>12} {:>10} {:<5}",
+        "case", "level", "method", "worst", "tolerance", "pass"
+    );
     let tet = |r: &LevelResult| r.case.starts_with("row") || r.case.starts_with("degenerate");
     let mut groups: Vec<(String, &str, Option<Method>)> = Vec::new();
     for r in results.iter().filter(|r| tet(r)) {
-        let key = (if r.case.starts_with("row") { "single tets (50 rows)" } else { "degenerate tets" }.to_string(), r.level, r.method);
+        let key = (
+            if r.case.starts_with("row") {
+                "single tets (50 rows)"
+            } else {
+                "degenerate tets"
+            }
+            .to_string(),
+            r.level,
+            r.method,
+        );
         if !groups.contains(&key) {
             groups.push(key);
         }
@@ -149,21 +176,41 @@ fn print_table(results: &[LevelResult], adapter: &str) {
     for (name, level, method) in groups {
         let members: Vec<&LevelResult> = results
             .iter()
-            .filter(|r| tet(r) && r.level == level && r.method == method && (r.case.starts_with("row") == name.starts_with("single")))
+            .filter(|r| {
+                tet(r)
+                    && r.level == level
+                    && r.method == method
+                    && (r.case.starts_with("row") == name.starts_with("single"))
+            })
             .collect();
-        let worst = members.iter().max_by(|a, b| a.worst.total_cmp(&b.worst)).expect("non-empty group");
+        let worst = members
+            .iter()
+            .max_by(|a, b| a.worst.total_cmp(&b.worst))
+            .expect("non-empty group");
         let fails = members.iter().filter(|r| !r.pass).count();
         println!(
             "{:<34} {:<5} {:<15} {:>12.3e} {:>10.3e} {:<5}  ({} cases, {} failed; worst {})",
-            name, level, method.map_or("-".into(), |m| m.to_string()), worst.worst, worst.tolerance,
-            if fails == 0 { "ok" } else { "FAIL" }, members.len(), fails, worst.case
+            name,
+            level,
+            method.map_or("-".into(), |m| m.to_string()),
+            worst.worst,
+            worst.tolerance,
+            if fails == 0 { "ok" } else { "FAIL" },
+            members.len(),
+            fails,
+            worst.case
         );
     }
     for r in results.iter().filter(|r| !tet(r)) {
         println!(
             "{:<34} {:<5} {:<15} {:>12.3e} {:>10.3e} {:<5}  {}",
-            r.case, r.level, r.method.map_or("-".into(), |m| m.to_string()), r.worst, r.tolerance,
-            if r.pass { "ok" } else { "FAIL" }, r.detail
+            r.case,
+            r.level,
+            r.method.map_or("-".into(), |m| m.to_string()),
+            r.worst,
+            r.tolerance,
+            if r.pass { "ok" } else { "FAIL" },
+            r.detail
         );
     }
     println!("adapter: {adapter}");

@@ -58,11 +58,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         if line.trim().is_empty() {
             continue;
         }
-        let parsed: Line = serde_json::from_str(&line)
-            .with_context(|| format!("stdin line {}: expected {{\"segments\": [[l, s_front, s_back], ...]}}", n + 1))?;
+        let parsed: Line = serde_json::from_str(&line).with_context(|| {
+            format!(
+                "stdin line {}: expected {{\"segments\": [[l, s_front, s_back], ...]}}",
+                n + 1
+            )
+        })?;
         for (i, s) in parsed.segments.iter().enumerate() {
             if !s.iter().all(|v| v.is_finite()) || s[0] < 0.0 {
-                anyhow::bail!("stdin line {}: segment {i}: need finite values and l >= 0, got {s:?}", n + 1);
+                anyhow::bail!(
+                    "stdin line {}: segment {i}: need finite values and l >= 0, got {s:?}",
+                    n + 1
+                );
             }
         }
         let rgba = integrator.ray(&tf, &parsed.segments);

@@ -106,6 +106,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             eprintln!("adapter: {}", ctx.adapter);
             let opts = crate::gpu::GpuRenderOptions {
                 tf_texels: texels,
+                psi_size: args.psi_size,
                 ..Default::default()
             };
             let r = crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?;
@@ -140,7 +141,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 }
             };
             let preint = (args.method == Method::PreIntegrated)
-                .then(|| crate::check::preint_table(&seen_tf, mesh));
+                .then(|| crate::gpu::tables::preint_for(&seen_tf, texels, mesh));
             let order_vec;
             let order = match args.order.unwrap_or(OrderArg::Exact) {
                 OrderArg::Exact => RayOrder::Exact,
@@ -188,7 +189,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn write_records(path: &std::path::Path, records: &[crate::gpu::TetRecordGpu]) -> anyhow::Result<()> {
+fn write_records(
+    path: &std::path::Path,
+    records: &[crate::gpu::TetRecordGpu],
+) -> anyhow::Result<()> {
     use std::io::Write;
     let mut out = std::io::BufWriter::new(
         std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,

@@ -42,6 +42,9 @@ pub struct GpuRenderOptions {
     pub order: Option<Vec<u32>>,
     /// Side of the Ψ table (the oracle's `PsiTable::build(psi_size)`).
     pub psi_size: usize,
+    /// A pre-integration table built by the caller (`tables::preint_for`), so a caller
+    /// that also hands it to the oracle builds it once; `None` builds it here.
+    pub preint: Option<std::sync::Arc<ptkit_reference::preint::PreIntTable>>,
 }
 
 impl Default for GpuRenderOptions {
@@ -50,6 +53,7 @@ impl Default for GpuRenderOptions {
             tf_texels: tables::TF_TEXELS,
             order: None,
             psi_size: tables::PSI_SIDE,
+            preint: None,
         }
     }
 }
@@ -88,8 +92,28 @@ pub fn tf_tables(
     method: Method,
     tf_texels: usize,
 ) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
+    tf_tables_with(ctx, mesh, tf, method, tf_texels, None)
+}
+
+/// [`tf_tables`] with an optional pre-built pre-integration table.
+pub fn tf_tables_with(
+    ctx: &GpuContext,
+    mesh: &GpuMesh,
+    tf: &TransferFunction,
+    method: Method,
+    tf_texels: usize,
+    prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
+) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
     let table = TfTable::new(ctx, tf, tf_texels)?;
-    let preint = if method == Method::PreIntegrated {
+    let preint = if let (Method::PreIntegrated, Some(t)) = (method, prebuilt) {
+        Some(PreintTable::from_data(
+            ctx,
+            &t.data,
+            t.n_s,
+            t.n_l,
+            t.l_max as f32,
+        )?)
+    } else if method == Method::PreIntegrated {
         let seen = tf.table_tf(tf_texels)?;
         let ns = tf_texels.clamp(2, tables::PREINT_SCALARS);
         let t = ptkit_reference::preint::PreIntTable::build(
@@ -144,7 +168,14 @@ pub fn render_gpu(
     timings.chunks = records.chunks.len();
 
     let t = Instant::now();
-    let (table, preint) = tf_tables(ctx, &gmesh, tf, method, opts.tf_texels)?;
+    let (table, preint) = tf_tables_with(
+        ctx,
+        &gmesh,
+        tf,
+        method,
+        opts.tf_texels,
+        opts.preint.as_deref(),
+    )?;
     timings.tables = t.elapsed().as_secs_f64();
 
     let other_psi;

@@ -104,11 +104,21 @@ pub fn preint_for(
     tf_texels: usize,
     mesh: &ptkit_reference::TetMesh,
 ) -> ptkit_reference::preint::PreIntTable {
+    preint_with_l_max(seen_tf, tf_texels, max_edge(mesh))
+}
+
+/// [`preint_for`] with the thickness range given: one table can then serve several
+/// meshes (no segment is longer than a tet's longest edge).
+pub fn preint_with_l_max(
+    seen_tf: &TransferFunction,
+    tf_texels: usize,
+    l_max: f64,
+) -> ptkit_reference::preint::PreIntTable {
     ptkit_reference::preint::PreIntTable::build(
         seen_tf,
         tf_texels.clamp(2, PREINT_SCALARS),
         PREINT_THICKNESSES,
-        max_edge(mesh),
+        l_max,
     )
 }
 
