@@ -54,6 +54,20 @@ fn fan_size(class_id: u32) -> u32 {
     }
 }
 
+// Orientation of the projected hull: its first three fan vertices are distinct hull
+// corners in cycle order for classes 1-3; class 4's single triangle has T as a corner.
+fn hull_is_negative(rec: TetRecord, tet: u32) -> bool {
+    let a = project(params.camera, vertices[tets[tet][rec.fan[0]]].xyz).xy;
+    let b = project(params.camera, vertices[tets[tet][rec.fan[1]]].xyz).xy;
+    var c = rec.thick_vertex;
+    if rec.class_id != 4u {
+        c = project(params.camera, vertices[tets[tet][rec.fan[2]]].xyz).xy;
+    }
+    let e1 = b - a;
+    let e2 = c - a;
+    return e1.x * e2.y - e1.y * e2.x < 0.0;
+}
+
 @vertex
 fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32) -> Fragment {
     let rec = records[iid];
@@ -66,12 +80,20 @@ fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32)
         out.segment = vec3<f32>(0.0);
         return out;
     }
+    // Every fan triangle is emitted with the winding of the tet's projected hull made
+    // positive, so the pipeline can cull back faces: a sliver triangle that the
+    // rasterizer's sub-pixel snapping turns inside out would otherwise cover its
+    // neighbour's pixels a second time (seen on near-class-3 tets of grid meshes).
+    var k = corner;
+    if corner != 0u && hull_is_negative(rec, iid) {
+        k = 3u - corner;
+    }
     var xy: vec2<f32>;
-    if corner == 0u {
+    if k == 0u {
         xy = rec.thick_vertex;
         out.segment = vec3<f32>(rec.s_front, rec.s_back, rec.thickness);
     } else {
-        let local = select(rec.fan[(tri + 1u) % 4u], rec.fan[tri], corner == 1u);
+        let local = select(rec.fan[(tri + 1u) % 4u], rec.fan[tri], k == 1u);
         let v = vertices[tets[iid][local]];
         // The same `project` as pass 1 on the same data: edges shared by neighbouring
         // tets get bit-identical end points, so the fans tile without cracks.
@@ -212,7 +234,11 @@ fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
     }
     let s_f = seg.x;
     let s_b = seg.y;
-    let l = max(seg.z, 0.0);
+    // No ray through a tet is longer than the thick vertex's. A pixel centre the
+    // rasterizer gives to a sliver fan triangle it lies a hair outside of (sub-pixel
+    // snapping) extrapolates the thickness beyond that; the clamp bounds the error by
+    // the thickness change across the snapping distance.
+    let l = clamp(seg.z, 0.0, records[in.record].thickness);
     switch params.method {
         case METHOD_AVERAGE_COLOUR: {
             let f = tf_at(s_f);

@@ -20,9 +20,11 @@ const U: f64 = 1.0 / 16_777_216.0;
 /// GPUs have 8. A snapped vertex moves at most half a step; we take a whole step (the
 /// barycentric evaluation at the pixel centre adds its own rounding).
 pub const SUBPIXEL_BITS: i32 = 8;
-/// Rounding ulps granted per f32 evaluation chain (projection, interpolation, table
-/// lookups, exp): each chain is under 30 operations.
-const CHAIN_ULPS: f64 = 64.0;
+/// Rounding ulps granted per f32 evaluation chain: the thickness at the thick vertex is
+/// a difference of two depths, each a projection and an interpolation of a few
+/// operations (≤ 8 ulps of the depth magnitude each); interpolation, table lookups and
+/// exp add a few ulps of the result.
+const CHAIN_ULPS: f64 = 16.0;
 
 /// The TF's constants that bound how an input error becomes an output error.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -61,19 +63,22 @@ impl TfBounds {
     }
 }
 
-/// Per-tet bound on |ΔC| + |Δα| of one segment through the tet.
+/// Per-tet bounds on |ΔC| + |Δα| of one segment through the tet: `.0` from f32
+/// rounding of the segment's thickness and scalars, `.1` from coverage (the
+/// rasterizer snaps fan corners to 2^-SUBPIXEL_BITS px, so a pixel centre that close
+/// to the tet's projected outline may be covered or not; the thickness vanishes on the
+/// outline, so what is gained or lost there is at most the outline value plus
+/// |∇l|·δ).
 ///
-/// On each fan triangle the GPU interpolates (thickness, s_front, s_back) linearly
-/// from its three corners; snapping the corners by δ px moves each value by at most
-/// |∇| δ. The thickness error e_l moves α by ≤ τ_max e_l and C by ≤ 3 k_max τ_max e_l
+/// A thickness error e_l moves α by ≤ τ_max e_l and C by ≤ 3 k_max τ_max e_l
 /// (|∂Ψ/∂D_f| ≤ 1/2, |∂Ψ/∂D_b| ≤ 1/6, |∂ζ/∂D| ≤ 1/2, each D = τ l); a scalar error e_s
 /// moves τ by L_τ e_s and k by L_k e_s.
-pub fn segment_budget(mesh: &TetMesh, cam: &Camera, t: usize, tf: &TfBounds) -> f64 {
+pub fn segment_budget(mesh: &TetMesh, cam: &Camera, t: usize, tf: &TfBounds) -> (f64, f64) {
     let p = mesh.tet_positions(t);
     let s = mesh.tet_scalars(t);
     let rec = tet_record(&p, &s, cam);
     if rec.class_id == 0 {
-        return 0.0;
+        return (0.0, 0.0);
     }
     let q = p.map(|v| cam.project(v));
     let hull = &rec.projection.hull;
@@ -82,7 +87,6 @@ pub fn segment_budget(mesh: &TetMesh, cam: &Camera, t: usize, tf: &TfBounds) -> 
     let thick = (tv, rec.thickness, rec.s_front, rec.s_back);
     let corner = |v: usize| ([q[v][0], q[v][1]], 0.0, s[v], s[v]);
     let mut g_l: f64 = 0.0;
-    let mut g_s: f64 = 0.0;
     for i in 0..hull.len() {
         let a = corner(hull[i]);
         let b = corner(hull[(i + 1) % hull.len()]);
@@ -104,34 +108,31 @@ pub fn segment_budget(mesh: &TetMesh, cam: &Camera, t: usize, tf: &TfBounds) -> 
             gx.hypot(gy)
         };
         g_l = g_l.max(grad(a.1, b.1, thick.1));
-        g_s = g_s
-            .max(grad(a.2, b.2, thick.2))
-            .max(grad(a.3, b.3, thick.3));
     }
     let delta = f64::powi(2.0, -SUBPIXEL_BITS);
     let extent = p.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
     let depth_scale = q.iter().fold(0.0f64, |a, v| a.max(v[2].abs())) + extent;
     let s_scale = s.iter().fold(tf.s_abs, |a, x| a.max(x.abs()));
-    let e_l = g_l * delta + CHAIN_ULPS * U * depth_scale;
-    let e_s = g_s * delta + CHAIN_ULPS * U * s_scale;
+    let e_l = CHAIN_ULPS * U * depth_scale;
+    let e_s = CHAIN_ULPS * U * s_scale;
     let a = tf.tau_max * (1.0 + 3.0 * tf.k_max);
     let b = rec.thickness * tf.dtau_ds * (1.0 + 3.0 * tf.k_max) + 2.0 * tf.dk_ds;
-    a * e_l + b * e_s + CHAIN_ULPS * U
+    (a * e_l + b * e_s + CHAIN_ULPS * U, a * g_l * delta)
 }
 
 /// The per-pixel tolerance image (channel 0) and the number of segments per pixel
 /// (channel 1).
 pub fn budget_image(mesh: &TetMesh, cam: &Camera, tf: &TransferFunction) -> Image {
     let bounds = TfBounds::of(tf);
-    let per_tet: Vec<f64> = (0..mesh.num_tets())
+    let per_tet: Vec<(f64, f64)> = (0..mesh.num_tets())
         .into_par_iter()
         .map(|t| segment_budget(mesh, cam, t, &bounds))
         .collect();
     let sums = per_pixel(mesh, cam, |segs| {
-        let sum: f64 = segs.iter().map(|(t, _)| per_tet[*t as usize]).sum();
+        let sum: f64 = segs.iter().map(|(t, _)| per_tet[*t as usize].0).sum();
         let max = segs
             .iter()
-            .map(|(t, _)| per_tet[*t as usize])
+            .map(|(t, _)| per_tet[*t as usize].1)
             .fold(0.0, f64::max);
         [sum as f32, segs.len() as f32, max as f32, 0.0]
     });
@@ -140,8 +141,8 @@ pub fn budget_image(mesh: &TetMesh, cam: &Camera, tf: &TransferFunction) -> Imag
     for y in 0..h {
         for x in 0..w {
             let here = sums.get(x as u32, y as u32);
-            // Coverage allowance: a tet of this or a neighbouring pixel may be seen or
-            // missed here by the GPU's coverage rule.
+            // Coverage allowance: a tet of this or a neighbouring pixel whose outline
+            // passes within δ of this centre may be seen or missed here.
             let mut allowance = 0.0f32;
             for dy in -1..=1 {
                 for dx in -1..=1 {

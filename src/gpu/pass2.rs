@@ -127,7 +127,6 @@ impl Renderer {
         }
         let vs_fs = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let fs = wgpu::ShaderStages::FRAGMENT;
-        let vs = wgpu::ShaderStages::VERTEX;
         let texture_entry = |binding, dim| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: fs,
@@ -147,7 +146,8 @@ impl Renderer {
                     // Vertices and tets are read by the fragment stage too (perspective).
                     storage_entry(1, true, vs_fs),
                     storage_entry(2, true, vs_fs),
-                    storage_entry(3, true, vs),
+                    // Records too: the fragment stage clamps to the thick vertex's thickness.
+                    storage_entry(3, true, vs_fs),
                     storage_entry(4, true, fs),
                     texture_entry(5, wgpu::TextureViewDimension::D2),
                     texture_entry(6, wgpu::TextureViewDimension::D3),
@@ -184,7 +184,11 @@ impl Renderer {
                 },
                 primitive: wgpu::PrimitiveState {
                     topology: wgpu::PrimitiveTopology::TriangleList,
-                    cull_mode: None,
+                    // The vertex shader winds every fan triangle positively in pixel
+                    // coordinates (x right, y down); culling the rest drops slivers
+                    // that sub-pixel snapping turned inside out.
+                    front_face: wgpu::FrontFace::Cw,
+                    cull_mode: Some(wgpu::Face::Back),
                     ..Default::default()
                 },
                 depth_stencil: None,
