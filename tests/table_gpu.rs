@@ -1,8 +1,7 @@
 //! L1 for pass 1 alone: `shaders/pass1_classify.wgsl` run on a wgpu adapter (lavapipe
 //! in CI) against its f64 CPU twin `ptkit::table_path::classify`.
 //!
-//! Without an adapter the test says loudly that it skipped; `PTKIT_REQUIRE_GPU=1` makes
-//! that a failure. Classes must be equal except where a test lies within the f32 error
+//! No adapter is a failure; `PTKIT_SKIP_GPU=1` skips loudly (the project-wide rule). Classes must be equal except where a test lies within the f32 error
 //! bound of zero (`ptkit::table::f32_test_error_bound`): there the GPU's row must be one
 //! of `ptkit::table::rows_within`, with that row's class (docs/classification.md).
 
@@ -165,14 +164,15 @@ fn mesh(rng: &mut rand_chacha::ChaCha8Rng) -> (Vec<[f32; 4]>, Vec<[u32; 4]>) {
 
 #[test]
 fn pass1_on_the_gpu_equals_the_cpu_twin() {
-    let Some((device, queue, name)) = device() else {
-        let msg = "SKIPPED pass1_on_the_gpu_equals_the_cpu_twin: no wgpu adapter \
-                   (install lavapipe: apt-get install mesa-vulkan-drivers)";
-        if std::env::var("PTKIT_REQUIRE_GPU").as_deref() == Ok("1") {
-            panic!("{msg}");
-        }
-        eprintln!("{msg}");
+    if std::env::var("PTKIT_SKIP_GPU").as_deref() == Ok("1") {
+        eprintln!("SKIPPED pass1_on_the_gpu_equals_the_cpu_twin: PTKIT_SKIP_GPU=1");
         return;
+    }
+    let Some((device, queue, name)) = device() else {
+        panic!(
+            "no wgpu adapter (install lavapipe: apt-get install mesa-vulkan-drivers libvulkan1; \
+             PTKIT_SKIP_GPU=1 skips GPU tests)"
+        );
     };
     println!("adapter: {name}");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);

@@ -1,0 +1,159 @@
+//! The gate must catch bugs: each test plants one real shader bug in a copy of the
+//! shaders, runs `ptkit check --quick --shaders DIR`, and asserts that the gate fails
+//! at the level that isolates that bug (DESIGN.md's ladder: L1 records, L2 images).
+//! A control run with unmodified copies must pass.
+//!
+//! Needs a GPU adapter (lavapipe in CI); `PTKIT_SKIP_GPU=1` skips loudly.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const PASS1: &str = include_str!("../shaders/pass1_classify.wgsl");
+const PASS2: &str = include_str!("../shaders/pass2_raster.wgsl");
+
+fn skip() -> bool {
+    let skip = std::env::var("PTKIT_SKIP_GPU").as_deref() == Ok("1");
+    if skip {
+        eprintln!("SKIPPED: PTKIT_SKIP_GPU=1, planted-bug test not run");
+    }
+    skip
+}
+
+/// Writes the (possibly mutated) shaders into a fresh folder.
+fn shader_dir(name: &str, pass1: &str, pass2: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ptkit-planted-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("pass1_classify.wgsl"), pass1).unwrap();
+    std::fs::write(dir.join("pass2_raster.wgsl"), pass2).unwrap();
+    dir
+}
+
+fn mutate(src: &str, from: &str, to: &str) -> String {
+    assert_eq!(src.matches(from).count(), 1, "planting needs exactly one `{from}` in the shader");
+    src.replacen(from, to, 1)
+}
+
+/// Runs the quick gate; returns (exit code, failing (level, method) pairs).
+fn run_check(dir: &Path) -> (i32, Vec<(String, String)>) {
+    let out_dir = dir.join("out");
+    let out = Command::new(env!("CARGO_BIN_EXE_ptkit"))
+        .args(["check", "--quick", "--json", "--shaders"])
+        .arg(dir)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .expect("run ptkit");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
+        panic!("check printed no JSON ({e}); stderr:\n{}", String::from_utf8_lossy(&out.stderr))
+    });
+    let failing = doc["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["pass"] == false)
+        .map(|r| {
+            (
+                r["level"].as_str().unwrap().to_string(),
+                r["method"].as_str().unwrap_or("-").to_string(),
+            )
+        })
+        .collect();
+    (out.status.code().unwrap_or(-1), failing)
+}
+
+fn assert_caught(name: &str, pass1: &str, pass2: &str, level: &str, method: Option<&str>) {
+    if skip() {
+        return;
+    }
+    let dir = shader_dir(name, pass1, pass2);
+    let (code, failing) = run_check(&dir);
+    eprintln!("{name}: exit {code}, failing {:?}", failing.iter().take(8).collect::<Vec<_>>());
+    assert_ne!(code, 0, "{name}: the gate passed a planted bug");
+    assert!(
+        failing
+            .iter()
+            .any(|(l, m)| l == level && method.is_none_or(|want| m == want)),
+        "{name}: expected a failure at {level} {method:?}, got {failing:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unmodified_copies_pass() {
+    if skip() {
+        return;
+    }
+    let dir = shader_dir("control", PASS1, PASS2);
+    let (code, failing) = run_check(&dir);
+    assert_eq!(code, 0, "control run failed: {failing:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn front_and_back_scalars_swapped_is_caught_by_l1() {
+    let bug = mutate(
+        PASS1,
+        "        rec.s_front = s_near;\n        rec.s_back = s_far;",
+        "        rec.s_front = s_far;\n        rec.s_back = s_near;",
+    );
+    assert_caught("swap", &bug, PASS2, "L1", None);
+}
+
+#[test]
+fn front_and_back_scalars_swapped_is_caught_by_l2_partial_pre() {
+    // Average colour and average scalar are symmetric in the two scalars; partial
+    // pre-integration is not.
+    let bug = mutate(
+        PASS1,
+        "        rec.s_front = s_near;\n        rec.s_back = s_far;",
+        "        rec.s_front = s_far;\n        rec.s_back = s_near;",
+    );
+    assert_caught("swap-l2", &bug, PASS2, "L2", Some("partial-pre"));
+}
+
+#[test]
+fn class_1_case_dropped_is_caught_by_l1() {
+    let bug = mutate(PASS1, "if u > 1.0 {", "if false {");
+    assert_caught("class1", &bug, PASS2, "L1", None);
+}
+
+#[test]
+fn wrong_table_row_is_caught_by_l1() {
+    let bug = mutate(
+        PASS1,
+        "27u * t.x + 9u * t.y",
+        "27u * t.y + 9u * t.x",
+    );
+    assert_caught("row", &bug, PASS2, "L1", None);
+}
+
+#[test]
+fn thickness_off_by_a_factor_is_caught_by_l1_and_l2() {
+    let bug = mutate(
+        PASS1,
+        "rec.thickness = distance(near, far);",
+        "rec.thickness = 1.25 * distance(near, far);",
+    );
+    assert_caught("thickness-l1", &bug, PASS2, "L1", None);
+    assert_caught("thickness-l2", &bug, PASS2, "L2", Some("average-scalar"));
+}
+
+#[test]
+fn blend_factor_changed_is_caught_by_l2() {
+    // The source colour no longer premultiplied by α: what a blend state of
+    // (SrcAlpha, OneMinusSrcAlpha) instead of (One, OneMinusSrcAlpha) does to a
+    // straight-alpha shader, planted in the shader so it travels with --shaders.
+    let bug = mutate(
+        PASS2,
+        "return vec4<f32>(m.rgb * alpha, alpha);",
+        "return vec4<f32>(m.rgb, alpha);",
+    );
+    assert_caught("blend", PASS1, &bug, "L2", Some("average-scalar"));
+}
+
+#[test]
+fn psi_table_transposed_is_caught_by_l2() {
+    let bug = mutate(PASS2, "let psi = psi_lookup(d_f, d_b);", "let psi = psi_lookup(d_b, d_f);");
+    assert_caught("psi", PASS1, &bug, "L2", Some("partial-pre"));
+}
