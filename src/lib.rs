@@ -13,6 +13,8 @@ pub mod check;
 pub mod cli;
 /// Image metrics, difference images, FLIP.
 pub mod compare;
+/// `ptkit fuzz`: degenerate-tet families checked through the table path and the oracle.
+pub mod fuzz;
 /// The wgpu pipeline.
 pub mod gpu;
 /// EXR and PNG image files.

@@ -155,6 +155,47 @@ pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
     Ok(loaded)
 }
 
+/// A mesh file format, for [`read_mesh_bytes`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshFormat {
+    Off,
+    VtkLegacy,
+    Vtu,
+}
+
+/// Reads a mesh file already in memory (for fuzzing and embedding); `name` stands for
+/// the file in error messages. PLOT3D, which needs two files, is
+/// [`read_plot3d_bytes`].
+pub fn read_mesh_bytes(
+    name: &str,
+    data: &[u8],
+    format: MeshFormat,
+    opts: &ReadOptions,
+) -> anyhow::Result<LoadedMesh> {
+    let path = Path::new(name);
+    let mut loaded = match format {
+        MeshFormat::Off => off::read(path, data)?,
+        MeshFormat::VtkLegacy => vtk_legacy::read(path, data, opts)?,
+        MeshFormat::Vtu => vtu::read(path, data, opts)?,
+    };
+    loaded.source = name.to_string();
+    Ok(loaded)
+}
+
+/// Reads a PLOT3D whole-grid XYZ file and its Q file, both in memory.
+pub fn read_plot3d_bytes(
+    name: &str,
+    xyz: &[u8],
+    q: &[u8],
+    opts: &ReadOptions,
+) -> anyhow::Result<LoadedMesh> {
+    let path = Path::new(name);
+    let q_name = plot3d::q_path(path).unwrap_or_else(|| path.with_extension("q"));
+    let mut loaded = plot3d::read_bytes(path, xyz, opts, || Ok((q_name, q.to_vec())))?;
+    loaded.source = name.to_string();
+    Ok(loaded)
+}
+
 /// Writes a mesh; the format follows the extension (.off, .vtk, .vtu). The file is
 /// written to a temporary name first, so an error leaves no partial output.
 pub fn write_mesh(path: &Path, mesh: &TetMesh, scalar_name: &str) -> anyhow::Result<()> {

@@ -59,7 +59,33 @@ fn read_dims(path: &Path, b: &[u8]) -> anyhow::Result<([usize; 3], usize)> {
 pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
     let xyz =
         std::fs::read(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
-    let (dims, n) = read_dims(path, &xyz)?;
+    read_bytes(path, &xyz, opts, || {
+        let qp = q_path(path).ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: cannot derive the Q file name (no `xyz` in the file name)",
+                path.display()
+            )
+        })?;
+        let q = std::fs::read(&qp).map_err(|e| {
+            anyhow::anyhow!(
+                "{}: cannot read the Q file {}: {e}",
+                path.display(),
+                qp.display()
+            )
+        })?;
+        Ok((qp, q))
+    })
+}
+
+/// Reads an XYZ file already in memory; `load_q` supplies the Q file (its name for
+/// messages, and its bytes) once the grid has been read, so XYZ errors come first.
+pub fn read_bytes(
+    path: &Path,
+    xyz: &[u8],
+    opts: &ReadOptions,
+    load_q: impl FnOnce() -> anyhow::Result<(PathBuf, Vec<u8>)>,
+) -> anyhow::Result<LoadedMesh> {
+    let (dims, n) = read_dims(path, xyz)?;
     let plain = 12 + 12 * n as u128;
     let blanked = 12 + 16 * n as u128;
     let has_iblank = if xyz.len() as u128 == plain {
@@ -82,9 +108,9 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
     for p in 0..n {
         let at = |c: usize| 12 + 4 * (c * n + p);
         let v = [
-            be_f32(&xyz, at(0)),
-            be_f32(&xyz, at(1)),
-            be_f32(&xyz, at(2)),
+            be_f32(xyz, at(0)),
+            be_f32(xyz, at(1)),
+            be_f32(xyz, at(2)),
         ];
         if !v.iter().all(|c| c.is_finite()) {
             anyhow::bail!(
@@ -102,7 +128,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
         iblank.reserve(n);
         let (mut neg, mut zero) = (0usize, 0usize);
         for p in 0..n {
-            let v = be_i32(&xyz, base + 4 * p);
+            let v = be_i32(xyz, base + 4 * p);
             // 1 = field point, 0 = blanked (hole), < 0 = fringe point interpolated
             // from grid |v| of an overset set; > 1 = in the overlap of grid v.
             if v == 0 {
@@ -119,19 +145,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
         ));
     }
 
-    let qp = q_path(path).ok_or_else(|| {
-        anyhow::anyhow!(
-            "{}: cannot derive the Q file name (no `xyz` in the file name)",
-            path.display()
-        )
-    })?;
-    let q = std::fs::read(&qp).map_err(|e| {
-        anyhow::anyhow!(
-            "{}: cannot read the Q file {}: {e}",
-            path.display(),
-            qp.display()
-        )
-    })?;
+    let (qp, q) = load_q()?;
     let (qdims, qn) = read_dims(&qp, &q)?;
     if qdims != dims {
         anyhow::bail!(

@@ -1,0 +1,385 @@
+//! The checks every fuzz case meets: table path (f64 twin) and oracle side by side.
+//!
+//! Per case: no panic (caught and reported), no NaN/Inf in either record, a discarded
+//! tet has thickness exactly 0, a zero-volume tet has thickness within the length
+//! tolerance of 0, the table row of the *exact* orientation signs has the oracle's
+//! class, the twin's row differs from the exact row only in tests within ε₆₄ of zero
+//! (the consistency rule of docs/classification.md with f64's error bound), and when
+//! both paths keep the tet with one class their records agree within the conditioned
+//! tolerance of docs/fuzz.md. `NonFinite` cases instead check that NaN and Inf are
+//! rejected by [`TetMesh::new`] and by every reader.
+
+use super::families::{Case, Family};
+use crate::table::{row_of_signs, rows_within, TableRow};
+use crate::table_path::{self, TetRecordF64};
+use ptkit_reference::classify::orient2d;
+use ptkit_reference::record::{tet_record, OracleRecord};
+use ptkit_reference::{mesh::signed_volume, TetMesh};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// Unit roundoff of f64.
+const U64: f64 = 1.0 / 9_007_199_254_740_992.0;
+
+/// Ulps of the conditioned magnitude a record field may differ by between the f64 twin
+/// and the oracle. Both are < 40 f64 operations from the same projected points, each
+/// error amplified at most by the conditioning factor 4M²/min|cᵢ| (the crossing
+/// parameters divide by a test; the clip divides by a face's projected area, which is a
+/// test); 256 leaves a margin of ~6× over the longest chain and is the same figure the
+/// GPU gate uses in f32 ulps.
+pub const RECORD_ULPS: f64 = 256.0;
+
+/// Wall time after which a case counts as a hang (both paths are straight-line code:
+/// microseconds per case).
+pub const SLOW_CASE_S: f64 = 1.0;
+
+/// What a case produced.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Outcome {
+    /// The first check that failed: `kind: details`.
+    pub failure: Option<String>,
+    /// Largest |difference| / tolerance over the compared record fields (0 when the
+    /// records were not compared); > 1 fails.
+    pub disagreement: f64,
+    /// Accepted by the consistency rule although the classes differ.
+    pub near_degenerate: bool,
+    /// Both paths discarded the tet.
+    pub discarded: bool,
+}
+
+impl Outcome {
+    fn fail(&mut self, msg: String) {
+        if self.failure.is_none() {
+            self.failure = Some(msg);
+        }
+    }
+
+    /// The failure's kind (text before the first colon), for shrinking.
+    pub fn kind(&self) -> Option<&str> {
+        self.failure.as_deref().map(|f| f.split(':').next().unwrap_or(f))
+    }
+}
+
+fn panic_message(e: Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = e.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = e.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "non-string panic payload".into()
+    }
+}
+
+/// Runs `f`, turning a panic into an error message.
+pub fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(panic_message)
+}
+
+/// The tolerances of one case (docs/fuzz.md "Tolerances").
+#[derive(Clone, Copy, Debug)]
+pub struct Tolerances {
+    /// ε₆₄ = 32·2⁻⁵³·M²: the f64 error bound of an orientation test (pixels²).
+    pub eps_test: f64,
+    /// World-unit tolerance of thickness and depth key.
+    pub length: f64,
+    /// Pixel tolerance of the thick vertex.
+    pub pixels: f64,
+    /// Tolerance of s_front, s_back.
+    pub scalar: f64,
+}
+
+/// Tolerances from the projected tests `c`, the largest |screen coordinate| `m`, the
+/// largest distance of a vertex from the eye `dist` and the largest |scalar| `smax`.
+pub fn tolerances(c: [f64; 4], m: f64, dist: f64, smax: f64) -> Tolerances {
+    let eps_test = 32.0 * U64 * m * m;
+    let min_c = c
+        .iter()
+        .map(|x| x.abs())
+        .filter(|&x| x > eps_test)
+        .fold(f64::INFINITY, f64::min);
+    let cond = if min_c.is_finite() {
+        (4.0 * m * m / min_c).max(1.0)
+    } else {
+        1.0
+    };
+    let k = RECORD_ULPS * U64 * cond;
+    Tolerances {
+        eps_test,
+        length: k * dist.max(f64::MIN_POSITIVE),
+        pixels: k * m.max(1.0),
+        scalar: k * smax.max(f64::MIN_POSITIVE),
+    }
+}
+
+/// A discarded record's thick vertex is unused (no fragments) and is the projection of
+/// vertex 0, which is not finite when that vertex is on the eye plane of a perspective
+/// camera; every other field must be finite.
+fn record_finite(r: &TetRecordF64) -> bool {
+    (r.class_id == 0 || r.thick_vertex.iter().all(|x| x.is_finite()))
+        && [r.s_front, r.s_back, r.thickness, r.depth_key]
+            .iter()
+            .all(|x| x.is_finite())
+}
+
+fn oracle_finite(r: &OracleRecord) -> bool {
+    (r.class_id == 0 || r.thick_vertex.iter().all(|x| x.is_finite()))
+        && [r.t_front, r.t_back, r.thickness, r.s_front, r.s_back, r.depth_key]
+            .iter()
+            .all(|x| x.is_finite())
+}
+
+/// Checks one case; never panics (a panic inside either path becomes a failure).
+pub fn check_case(case: &Case, table: &[TableRow; 81]) -> Outcome {
+    let start = std::time::Instant::now();
+    let mut out = match guarded(|| check_inner(case, table)) {
+        Ok(o) => o,
+        Err(msg) => Outcome {
+            failure: Some(format!("panic: {msg}")),
+            ..Outcome::default()
+        },
+    };
+    let secs = start.elapsed().as_secs_f64();
+    if secs > SLOW_CASE_S {
+        out.fail(format!("slow: {secs:.2} s for one case"));
+    }
+    out
+}
+
+fn check_inner(case: &Case, table: &[TableRow; 81]) -> Outcome {
+    let mut out = Outcome::default();
+    if case.family == Family::NonFinite {
+        if let Some(f) = super::rejection::check_rejected(case) {
+            out.fail(f);
+        }
+        return out;
+    }
+    let p = case.positions.map(|v| v.map(|c| c as f64));
+    let s = case.scalars.map(|x| x as f64);
+    let cam = &case.camera;
+
+    let twin = match guarded(|| table_path::classify(cam, &p, &s, table)) {
+        Ok(r) => r,
+        Err(m) => {
+            out.fail(format!("panic: table path: {m}"));
+            return out;
+        }
+    };
+    let oracle = match guarded(|| tet_record(&p, &s, cam)) {
+        Ok(r) => r,
+        Err(m) => {
+            out.fail(format!("panic: oracle: {m}"));
+            return out;
+        }
+    };
+    if !record_finite(&twin) {
+        out.fail(format!("nonfinite: table path record {twin:?}"));
+    }
+    if !oracle_finite(&oracle) {
+        out.fail(format!("nonfinite: oracle record {oracle:?}"));
+    }
+    if out.failure.is_some() {
+        return out;
+    }
+    if twin.class_id == 0 && twin.thickness != 0.0 {
+        out.fail(format!("discard: table path discards with thickness {}", twin.thickness));
+    }
+    if oracle.class_id == 0 && oracle.thickness != 0.0 {
+        out.fail(format!("discard: oracle discards with thickness {}", oracle.thickness));
+    }
+
+    let q = p.map(|v| {
+        let r = cam.project(v);
+        [r[0], r[1]]
+    });
+    let c = table_path::orientation_tests(&q);
+    let m = q.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs()));
+    let dist = p.iter().fold(0.0f64, |a, &v| {
+        let d = [0, 1, 2].map(|k| v[k] - cam.eye[k]);
+        a.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt())
+    });
+    // Absolute rounding in world space follows the coordinates' magnitude (the clip
+    // and the projection subtract absolute positions), not only the distance to the eye.
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let dist = p
+        .iter()
+        .fold(dist.max(norm(cam.eye)), |a, &v| a.max(norm(v)));
+    let smax = s.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    let tol = tolerances(c, m, dist, smax);
+
+    if signed_volume(&p) == 0.0 {
+        for (name, l) in [("table path", twin.thickness), ("oracle", oracle.thickness)] {
+            if l > tol.length {
+                out.fail(format!(
+                    "zero-volume: {name} thickness {l:e} > tolerance {:e}",
+                    tol.length
+                ));
+            }
+        }
+    }
+
+    let behind = !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0);
+    if behind {
+        if twin.class_id != 0 || oracle.class_id != 0 {
+            out.fail(format!(
+                "behind-eye: classes {} (table) / {} (oracle), both must discard",
+                twin.class_id, oracle.class_id
+            ));
+        }
+        out.discarded = true;
+        return out;
+    }
+
+    // Exact signs of the four tests, by the oracle's predicate on the same points.
+    let exact = [
+        orient2d(q[0], q[1], q[2]),
+        orient2d(q[0], q[1], q[3]),
+        orient2d(q[0], q[2], q[3]),
+        orient2d(q[1], q[2], q[3]),
+    ];
+    let exact_row = row_of_signs(exact);
+    let exact_class = table[exact_row].class_id;
+    // A class-1/2 oracle discard with no segment is checked below; a table class of
+    // the exact signs that differs from the oracle's geometry is a table bug.
+    if exact_class != oracle.class_id && !(oracle.class_id == 0 && oracle.thickness == 0.0 && zero_segment(&oracle, exact_class)) {
+        out.fail(format!(
+            "table: row {exact_row} of the exact signs {exact:?} has class {exact_class}, the oracle's geometry says {}",
+            oracle.class_id
+        ));
+    }
+    if twin.row as usize != exact_row {
+        let off = (0..4).find(|&i| {
+            let sign = if c[i] > 0.0 {
+                1
+            } else if c[i] < 0.0 {
+                -1
+            } else {
+                0
+            };
+            sign != exact[i] && c[i].abs() > tol.eps_test
+        });
+        if let Some(i) = off {
+            out.fail(format!(
+                "class: test c{} = {:e} has the wrong sign (exact {}) beyond ε₆₄ = {:e}",
+                i + 1,
+                c[i],
+                exact[i],
+                tol.eps_test
+            ));
+        }
+        if !rows_within(c, tol.eps_test).contains(&exact_row) {
+            out.fail(format!(
+                "class: exact row {exact_row} not within ε₆₄ of the twin's tests {c:?}"
+            ));
+        }
+    }
+    if twin.class_id != oracle.class_id {
+        let one_discards = (twin.class_id == 0) != (oracle.class_id == 0);
+        if one_discards {
+            let sliver = c.iter().map(|x| x.abs()).sum::<f64>() / 2.0 <= 4.0 * tol.eps_test;
+            let kept = if twin.class_id == 0 {
+                oracle.thickness
+            } else {
+                twin.thickness
+            };
+            // A zero-volume tet with a non-zero projection: the clip finds no segment
+            // (the oracle discards), the twin finds one of length ~0. Both contribute
+            // nothing.
+            let empty = kept <= tol.length;
+            if !(sliver || empty) {
+                out.fail(format!(
+                    "class: table class {} vs oracle class {}, Σ|c|/2 = {:e} > 4ε₆₄ and thickness {kept:e} > {:e}",
+                    twin.class_id,
+                    oracle.class_id,
+                    c.iter().map(|x| x.abs()).sum::<f64>() / 2.0,
+                    tol.length
+                ));
+            }
+        }
+        out.near_degenerate = true;
+        return out;
+    }
+    if twin.class_id == 0 {
+        out.discarded = true;
+        return out;
+    }
+    // The scalars at the ends of the thick ray are interpolated at depth parameters
+    // whose absolute error is ~u·dist: relative to a thickness l that is u·dist/l, so
+    // the scalar tolerance widens by dist/l (a thin tet's scalars matter only in
+    // proportion to l, so this loses nothing that reaches an image).
+    let l = twin.thickness.max(oracle.thickness);
+    let scalar_tol = tol.scalar * (1.0 + dist / l.max(f64::MIN_POSITIVE));
+    let diffs = [
+        (
+            "thick vertex",
+            (twin.thick_vertex[0] - oracle.thick_vertex[0])
+                .abs()
+                .max((twin.thick_vertex[1] - oracle.thick_vertex[1]).abs()),
+            tol.pixels,
+        ),
+        (
+            "thickness",
+            (twin.thickness - oracle.thickness).abs(),
+            tol.length,
+        ),
+        ("s_front", (twin.s_front - oracle.s_front).abs(), scalar_tol),
+        ("s_back", (twin.s_back - oracle.s_back).abs(), scalar_tol),
+        (
+            "depth key",
+            (twin.depth_key - oracle.depth_key).abs(),
+            tol.length,
+        ),
+    ];
+    for (name, d, t) in diffs {
+        let ratio = d / t;
+        out.disagreement = out.disagreement.max(ratio);
+        if ratio > 1.0 {
+            out.fail(format!(
+                "record: {name} differs by {d:e} > tolerance {t:e} (class {})",
+                twin.class_id
+            ));
+        }
+    }
+    // Thickness 0 with s_front ≠ s_back is harmless; thickness > 0 must be ordered.
+    out
+}
+
+/// The oracle's classes 1 and 2 clip the thick ray; on a zero-volume tet the clip has
+/// no segment and the oracle discards (class 0, thickness 0) where the table keeps it.
+fn zero_segment(oracle: &OracleRecord, exact_class: u32) -> bool {
+    oracle.class_id == 0 && matches!(exact_class, 1 | 2)
+}
+
+/// Checks a case that is not in the fuzz run (a reproducer) and returns the outcome.
+pub fn replay(case: &Case) -> Outcome {
+    check_case(case, crate::table::classification_table())
+}
+
+/// Whether this case's mesh would be accepted (for reporting only).
+pub fn mesh_accepts(case: &Case) -> bool {
+    TetMesh::new(case.positions.to_vec(), case.scalars.to_vec(), vec![[0, 1, 2, 3]]).is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    #[ignore]
+    fn show_failures() {
+        let fam = std::env::var("FAM").unwrap_or("class3-exact".into());
+        let fam = Family::ALL.into_iter().find(|f| f.name() == fam).unwrap();
+        let t = crate::table::classification_table();
+        let mut shown = 0;
+        for i in 0..2000 {
+            let c = crate::fuzz::families::generate(fam, 1, i);
+            let o = check_case(&c, t);
+            if o.failure.is_some() && shown < 2 {
+                shown += 1;
+                let p = c.positions.map(|v| v.map(|x| x as f64));
+                let s = c.scalars.map(|x| x as f64);
+                println!("{:?}\n{:?}", c, o);
+                println!("{:?}", table_path::classify(&c.camera, &p, &s, t));
+                println!("{:?}", tet_record(&p, &s, &c.camera));
+            }
+        }
+    }
+}
