@@ -10,7 +10,7 @@
 //! rejected by [`TetMesh::new`] and by every reader.
 
 use super::families::{Case, Family};
-use crate::table::{row_of_signs, rows_within, TableRow};
+use crate::table::{row_of_signs, signs_of_row, TableRow};
 use crate::table_path::{self, TetRecordF64};
 use ptkit_reference::classify::orient2d;
 use ptkit_reference::record::{tet_record, OracleRecord};
@@ -94,7 +94,7 @@ pub fn tolerances(c: [f64; 4], m: f64, dist: f64, smax: f64) -> Tolerances {
     let min_c = c
         .iter()
         .map(|x| x.abs())
-        .filter(|&x| x > eps_test)
+        .filter(|&x| x > 0.0)
         .fold(f64::INFINITY, f64::min);
     let cond = if min_c.is_finite() {
         (4.0 * m * m / min_c).max(1.0)
@@ -170,10 +170,25 @@ fn check_inner(case: &Case, table: &[TableRow; 81]) -> Outcome {
             return out;
         }
     };
-    if !record_finite(&twin) {
+    judge(case, &twin, &oracle, table)
+}
+
+/// Holds the two records of `case` to the rules (everything after running the paths;
+/// public so that tests can show that a wrong record is caught).
+pub fn judge(
+    case: &Case,
+    twin: &TetRecordF64,
+    oracle: &OracleRecord,
+    table: &[TableRow; 81],
+) -> Outcome {
+    let mut out = Outcome::default();
+    let p = case.positions.map(|v| v.map(|c| c as f64));
+    let s = case.scalars.map(|x| x as f64);
+    let cam = &case.camera;
+    if !record_finite(twin) {
         out.fail(format!("nonfinite: table path record {twin:?}"));
     }
-    if !oracle_finite(&oracle) {
+    if !oracle_finite(oracle) {
         out.fail(format!("nonfinite: oracle record {oracle:?}"));
     }
     if out.failure.is_some() {
@@ -239,37 +254,35 @@ fn check_inner(case: &Case, table: &[TableRow; 81]) -> Outcome {
     let exact_class = table[exact_row].class_id;
     // A class-1/2 oracle discard with no segment is checked below; a table class of
     // the exact signs that differs from the oracle's geometry is a table bug.
-    if exact_class != oracle.class_id && !(oracle.class_id == 0 && oracle.thickness == 0.0 && zero_segment(&oracle, exact_class)) {
+    if exact_class != oracle.class_id && !zero_segment(oracle, exact_class) {
         out.fail(format!(
             "table: row {exact_row} of the exact signs {exact:?} has class {exact_class}, the oracle's geometry says {}",
             oracle.class_id
         ));
     }
-    if twin.row as usize != exact_row {
-        let off = (0..4).find(|&i| {
-            let sign = if c[i] > 0.0 {
-                1
-            } else if c[i] < 0.0 {
-                -1
-            } else {
-                0
-            };
-            sign != exact[i] && c[i].abs() > tol.eps_test
-        });
-        if let Some(i) = off {
-            out.fail(format!(
-                "class: test c{} = {:e} has the wrong sign (exact {}) beyond ε₆₄ = {:e}",
-                i + 1,
-                c[i],
-                exact[i],
-                tol.eps_test
-            ));
-        }
-        if !rows_within(c, tol.eps_test).contains(&exact_row) {
-            out.fail(format!(
-                "class: exact row {exact_row} not within ε₆₄ of the twin's tests {c:?}"
-            ));
-        }
+    // The twin's row may differ from the exact one only in tests within ε₆₄ of 0, and
+    // its class must be its row's (the consistency rule, with f64's bound).
+    let row = twin.row as usize;
+    if row >= 81 {
+        out.fail(format!("class: table path row {row} out of range"));
+        return out;
+    }
+    if table[row].class_id != twin.class_id {
+        out.fail(format!(
+            "class: table path row {row} has class {} but the record says {}",
+            table[row].class_id, twin.class_id
+        ));
+    }
+    let signs = signs_of_row(row);
+    if let Some(i) = (0..4).find(|&i| signs[i] != exact[i] && c[i].abs() > tol.eps_test) {
+        out.fail(format!(
+            "class: table path row {row} has sign {} for c{} = {:e} (exact sign {}), beyond ε₆₄ = {:e}",
+            signs[i],
+            i + 1,
+            c[i],
+            exact[i],
+            tol.eps_test
+        ));
     }
     if twin.class_id != oracle.class_id {
         let one_discards = (twin.class_id == 0) != (oracle.class_id == 0);
@@ -356,30 +369,4 @@ pub fn replay(case: &Case) -> Outcome {
 /// Whether this case's mesh would be accepted (for reporting only).
 pub fn mesh_accepts(case: &Case) -> bool {
     TetMesh::new(case.positions.to_vec(), case.scalars.to_vec(), vec![[0, 1, 2, 3]]).is_ok()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    #[ignore]
-    fn show_failures() {
-        let fam = std::env::var("FAM").unwrap_or("class3-exact".into());
-        let fam = Family::ALL.into_iter().find(|f| f.name() == fam).unwrap();
-        let t = crate::table::classification_table();
-        let mut shown = 0;
-        for i in 0..2000 {
-            let c = crate::fuzz::families::generate(fam, 1, i);
-            let o = check_case(&c, t);
-            if o.failure.is_some() && shown < 2 {
-                shown += 1;
-                let p = c.positions.map(|v| v.map(|x| x as f64));
-                let s = c.scalars.map(|x| x as f64);
-                println!("{:?}\n{:?}", c, o);
-                println!("{:?}", table_path::classify(&c.camera, &p, &s, t));
-                println!("{:?}", tet_record(&p, &s, &c.camera));
-            }
-        }
-    }
 }

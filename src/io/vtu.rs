@@ -285,10 +285,13 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     while let Some(p) = data[at..xml_end].iter().position(|&b| b == b'<') {
         let start = at + p;
         if data[start..].starts_with(b"<?") || data[start..].starts_with(b"<!") {
-            let close = data[start..]
-                .iter()
-                .position(|&b| b == b'>')
-                .unwrap_or(data.len() - start);
+            let Some(close) = data[start..xml_end].iter().position(|&b| b == b'>') else {
+                anyhow::bail!(
+                    "{file}:{}: `{}` is never closed by `>`",
+                    line_of(data, start),
+                    String::from_utf8_lossy(&data[start..start + 2])
+                );
+            };
             at = start + close + 1;
             continue;
         }

@@ -1,0 +1,88 @@
+//! Replays every reproducer under `fixtures/fuzz/`: each was a failing fuzz case (shrunk)
+//! whose cause has been fixed, so each must now pass every check.
+
+use ptkit::fuzz::checks::replay;
+use ptkit::fuzz::repro;
+use std::path::Path;
+
+#[test]
+fn reproducers_pass() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fuzz");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no reproducers in {}", dir.display());
+    for f in &files {
+        let r = repro::read(f).unwrap_or_else(|e| panic!("{e:#}"));
+        let out = replay(&r.case);
+        assert!(
+            out.failure.is_none(),
+            "{}: was `{}`, now `{}`",
+            f.display(),
+            r.failure,
+            out.failure.unwrap_or_default()
+        );
+        println!("{}: ok (was: {})", f.display(), r.failure);
+    }
+}
+
+/// Inputs that crashed a reader under cargo-fuzz (`fixtures/fuzz/parsers/<target>/`):
+/// each must now give a clean error, never a panic.
+#[test]
+fn parser_crash_inputs_are_errors() {
+    use ptkit::io::{read_mesh_bytes, read_plot3d_bytes, MeshFormat, ReadOptions};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fuzz/parsers");
+    let opts = ReadOptions::default();
+    let mut n = 0;
+    for target in ["off", "vtk_legacy", "vtu", "plot3d", "tf_json", "tf_paraview"] {
+        let Ok(dir) = std::fs::read_dir(root.join(target)) else {
+            continue;
+        };
+        for f in dir.filter_map(|e| e.ok().map(|e| e.path())) {
+            let data = std::fs::read(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+            let result = std::panic::catch_unwind(|| -> Result<(), String> {
+                let r = match target {
+                    "off" => read_mesh_bytes("x.off", &data, MeshFormat::Off, &opts).map(|_| ()),
+                    "vtk_legacy" => {
+                        read_mesh_bytes("x.vtk", &data, MeshFormat::VtkLegacy, &opts).map(|_| ())
+                    }
+                    "vtu" => read_mesh_bytes("x.vtu", &data, MeshFormat::Vtu, &opts).map(|_| ()),
+                    "plot3d" => {
+                        let k = (u16::from_be_bytes([data[0], data[1]]) as usize)
+                            .min(data.len() - 2);
+                        let (xyz, q) = data[2..].split_at(k);
+                        read_plot3d_bytes("xxyz.bin", xyz, q, &opts).map(|_| ())
+                    }
+                    _ => serde_json::from_slice::<serde_json::Value>(&data)
+                        .map_err(anyhow::Error::from)
+                        .and_then(|v| {
+                            ptkit::tf_io::parse_value(v, None, (0.0, 1.0), 1.0, "x").map(|_| ())
+                        }),
+                };
+                r.map_err(|e| format!("{e:#}"))
+            });
+            match result {
+                Err(_) => panic!("{}: the {target} reader panics", f.display()),
+                Ok(Ok(())) => panic!("{}: accepted (expected an error)", f.display()),
+                Ok(Err(e)) => println!("{}: error as expected: {e}", f.display()),
+            }
+            n += 1;
+        }
+    }
+    assert!(n > 0, "no parser crash inputs under {}", root.display());
+}
+
+/// Found by cargo-fuzz (`vtu` target): a `<?` or `<!` with no closing `>` made the VTU
+/// reader slice past the end of its input.
+#[test]
+fn vtu_unterminated_declaration_is_an_error() {
+    use ptkit::io::{read_mesh_bytes, MeshFormat, ReadOptions};
+    for input in [&b"<?xml version"[..], b"<VTKFile type=\"UnstructuredGrid\">\n<!-- x"] {
+        let e = read_mesh_bytes("x.vtu", input, MeshFormat::Vtu, &ReadOptions::default())
+            .expect_err("unterminated declaration");
+        assert!(format!("{e:#}").contains("never closed by `>`"), "{e:#}");
+    }
+}
