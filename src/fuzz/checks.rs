@@ -47,7 +47,7 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    fn fail(&mut self, msg: String) {
+    pub(crate) fn fail(&mut self, msg: String) {
         if self.failure.is_none() {
             self.failure = Some(msg);
         }
@@ -170,37 +170,30 @@ fn check_inner(case: &Case, table: &[TableRow; 81]) -> Outcome {
             return out;
         }
     };
-    judge(case, &twin, &oracle, table)
+    let mut out = judge(case, &twin, &oracle, table);
+    if out.failure.is_none() {
+        let g = geometry(case);
+        super::pixels::check(case, &twin, &oracle, &g.tol, g.sliver, &mut out);
+    }
+    out
 }
 
-/// Holds the two records of `case` to the rules (everything after running the paths;
-/// public so that tests can show that a wrong record is caught).
-pub fn judge(
-    case: &Case,
-    twin: &TetRecordF64,
-    oracle: &OracleRecord,
-    table: &[TableRow; 81],
-) -> Outcome {
-    let mut out = Outcome::default();
+/// The projected points, the f64 tests, the world magnitude and the tolerances of a
+/// case.
+pub struct Geometry {
+    pub q: [[f64; 2]; 4],
+    pub c: [f64; 4],
+    pub dist: f64,
+    pub tol: Tolerances,
+    /// An ε₆₄-sliver: Σ|cᵢ|/2 ≤ 4ε₆₄ (rule 2 of the consistency rule).
+    pub sliver: bool,
+}
+
+/// See [`Geometry`].
+pub fn geometry(case: &Case) -> Geometry {
     let p = case.positions.map(|v| v.map(|c| c as f64));
     let s = case.scalars.map(|x| x as f64);
     let cam = &case.camera;
-    if !record_finite(twin) {
-        out.fail(format!("nonfinite: table path record {twin:?}"));
-    }
-    if !oracle_finite(oracle) {
-        out.fail(format!("nonfinite: oracle record {oracle:?}"));
-    }
-    if out.failure.is_some() {
-        return out;
-    }
-    if twin.class_id == 0 && twin.thickness != 0.0 {
-        out.fail(format!("discard: table path discards with thickness {}", twin.thickness));
-    }
-    if oracle.class_id == 0 && oracle.thickness != 0.0 {
-        out.fail(format!("discard: oracle discards with thickness {}", oracle.thickness));
-    }
-
     let q = p.map(|v| {
         let r = cam.project(v);
         [r[0], r[1]]
@@ -219,6 +212,46 @@ pub fn judge(
         .fold(dist.max(norm(cam.eye)), |a, &v| a.max(norm(v)));
     let smax = s.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
     let tol = tolerances(c, m, dist, smax);
+    let sliver = c.iter().map(|x| x.abs()).sum::<f64>() / 2.0 <= 4.0 * tol.eps_test;
+    Geometry {
+        q,
+        c,
+        dist,
+        tol,
+        sliver,
+    }
+}
+
+/// Holds the two records of `case` to the rules (everything after running the paths;
+/// public so that tests can show that a wrong record is caught).
+pub fn judge(
+    case: &Case,
+    twin: &TetRecordF64,
+    oracle: &OracleRecord,
+    table: &[TableRow; 81],
+) -> Outcome {
+    let mut out = Outcome::default();
+    let p = case.positions.map(|v| v.map(|c| c as f64));
+    let cam = &case.camera;
+    if !record_finite(twin) {
+        out.fail(format!("nonfinite: table path record {twin:?}"));
+    }
+    if !oracle_finite(oracle) {
+        out.fail(format!("nonfinite: oracle record {oracle:?}"));
+    }
+    if out.failure.is_some() {
+        return out;
+    }
+    if twin.class_id == 0 && twin.thickness != 0.0 {
+        out.fail(format!("discard: table path discards with thickness {}", twin.thickness));
+    }
+    if oracle.class_id == 0 && oracle.thickness != 0.0 {
+        out.fail(format!("discard: oracle discards with thickness {}", oracle.thickness));
+    }
+
+    let Geometry {
+        q, c, dist, tol, ..
+    } = geometry(case);
 
     if signed_volume(&p) == 0.0 {
         for (name, l) in [("table path", twin.thickness), ("oracle", oracle.thickness)] {
@@ -287,7 +320,7 @@ pub fn judge(
     if twin.class_id != oracle.class_id {
         let one_discards = (twin.class_id == 0) != (oracle.class_id == 0);
         if one_discards {
-            let sliver = c.iter().map(|x| x.abs()).sum::<f64>() / 2.0 <= 4.0 * tol.eps_test;
+            let sliver = geometry(case).sliver;
             let kept = if twin.class_id == 0 {
                 oracle.thickness
             } else {

@@ -212,8 +212,8 @@ fn scalars(rng: &mut ChaCha8Rng) -> [f32; 4] {
     [0; 4].map(|_| dyadic(rng, 16, 2))
 }
 
-/// A TF over [−4, 4] with τ of order `tau` and, when `branch` is given, τ at the two
-/// ends differing by that relative amount (for Ψ's branch switch).
+/// A TF over [−4, 4] with τ of order `tau`, or, when `branch` is given, τ = `tau` at
+/// s = −4 and τ = `branch` at s = 4 (for Ψ's branch switch).
 fn tf(rng: &mut ChaCha8Rng, tau: f64, branch: Option<f64>) -> Vec<TfPoint> {
     let k = |rng: &mut ChaCha8Rng| [0; 3].map(|_| rng.random_range(0.0..1.0));
     match branch {
@@ -226,7 +226,7 @@ fn tf(rng: &mut ChaCha8Rng, tau: f64, branch: Option<f64>) -> Vec<TfPoint> {
             TfPoint {
                 s: 4.0,
                 k: k(rng),
-                tau: tau * (1.0 + rel),
+                tau: rel,
             },
         ],
         None => {
@@ -456,15 +456,39 @@ pub fn generate(family: Family, seed: u64, index: u64) -> Case {
             for v in &mut positions {
                 *v = uniform3(r, 4.0);
             }
-            tau = 10f64.powi(r.random_range(7..=30));
+            // Up to 1e36 τ·l stays finite in f32 (l < 14 here); the last decade reaches
+            // f32's overflow on the GPU (τ·l > 3.4e38).
+            tau = 10f64.powi(r.random_range(7..=38));
         }
         Family::PsiBranch => {
             for v in &mut positions {
                 *v = uniform3(r, 4.0);
             }
-            tau = 10f64.powi(r.random_range(-3..=3));
-            let rel = 10f64.powi(-r.random_range(1..=16));
-            branch = Some(if r.random_bool(0.5) { rel } else { -rel / (1.0 + rel) });
+            // (D_f, D_b) at unit length, around the switches of the exact Ψ: δ = D_b − D_f
+            // near 0 (homogeneous limit) and near ±SERIES_DELTA (series vs. erfcx /
+            // Dawson), D_f near SMALL_D and M_LARGE_A (moment recurrences).
+            let near = |r: &mut ChaCha8Rng, x: f64| {
+                let e = 10f64.powi(-r.random_range(1..=16));
+                if r.random_bool(0.5) {
+                    x * (1.0 + e)
+                } else {
+                    x * (1.0 - e)
+                }
+            };
+            let a = match r.random_range(0..4) {
+                0 => near(r, 0.5),
+                1 => near(r, 100.0),
+                _ => 10f64.powi(r.random_range(-3..=3)) * r.random_range(1.0..10.0),
+            };
+            let sd = ptkit_reference::psi::SERIES_DELTA;
+            let delta = match r.random_range(0..3) {
+                0 => 10f64.powi(-r.random_range(1..=300)),
+                _ => near(r, sd),
+            };
+            let delta = if r.random_bool(0.5) { delta } else { -delta };
+            let b = (a + delta).max(0.0);
+            tau = a;
+            branch = Some(b);
         }
         Family::BehindEye => {
             // Eye at the origin looking along −z; some vertices at z ≥ 0 (behind or on

@@ -6,6 +6,7 @@
 
 pub mod checks;
 pub mod families;
+pub mod pixels;
 pub mod rejection;
 pub mod repro;
 pub mod shrink;
