@@ -6,7 +6,7 @@ use ptkit::fuzz::{run_family, shrink};
 use ptkit::table::classification_table;
 use ptkit::table_path;
 use ptkit_reference::record::tet_record;
-use ptkit_reference::TetMesh;
+use ptkit_reference::{TetMesh, TfPoint};
 
 fn f64s(c: &Case) -> ([[f64; 3]; 4], [f64; 4]) {
     (
@@ -120,7 +120,10 @@ fn class1_case() -> Case {
         positions: [[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [1.0, 1.0, 3.0]],
         scalars: [0.0, 0.0, 0.0, 3.0],
         camera: top_camera(),
-        tf: vec![],
+        tf: vec![
+            TfPoint { s: 0.0, k: [1.0, 0.5, 0.0], tau: 0.5 },
+            TfPoint { s: 3.0, k: [0.0, 0.5, 1.0], tau: 2.0 },
+        ],
     }
 }
 
@@ -170,4 +173,21 @@ fn shrinking_keeps_the_failure_and_simplifies() {
     assert_eq!(check_case(&small, t).kind(), Some("nonfinite"));
     assert!(small.positions.iter().flatten().all(|&x| x == 0.0), "{small:?}");
     assert!(small.scalars.iter().all(|&x| x == 0.0));
+}
+
+#[test]
+fn reproducers_round_trip_including_non_finite_cases() {
+    let dir = std::env::temp_dir().join(format!("ptkit-fuzz-repro-{}", std::process::id()));
+    for f in [Family::Sliver, Family::Scales, Family::NonFinite] {
+        let case = generate(f, 5, 3);
+        let r = ptkit::fuzz::repro::Reproducer {
+            case: case.clone(),
+            failure: "kind: test".into(),
+        };
+        let path = ptkit::fuzz::repro::write(&dir, &r).expect("write");
+        let back = ptkit::fuzz::repro::read(&path).expect("read");
+        assert_eq!(format!("{:?}", back.case), format!("{case:?}"), "{}", f.name());
+        assert_eq!(back.failure, "kind: test");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

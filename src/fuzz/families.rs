@@ -244,7 +244,11 @@ fn tf(rng: &mut ChaCha8Rng, tau: f64, branch: Option<f64>) -> Vec<TfPoint> {
 
 /// Draws case `index` of `family` for run seed `seed`.
 pub fn generate(family: Family, seed: u64, index: u64) -> Case {
-    let cs = case_seed(seed, family, index);
+    generate_from_stream(family, case_seed(seed, family, index))
+}
+
+/// The case of `family` drawn from stream seed `cs` (a [`Case::seed`]).
+pub fn generate_from_stream(family: Family, cs: u64) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(cs);
     let r = &mut rng;
     let mut positions = [[0f32; 3]; 4];

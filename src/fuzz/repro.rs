@@ -28,6 +28,22 @@ pub fn write(dir: &Path, r: &Reproducer) -> anyhow::Result<PathBuf> {
 pub fn read(path: &Path) -> anyhow::Result<Reproducer> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+    // JSON has no NaN or Inf: a non-finite case stores them as null, and is rebuilt
+    // from its family and stream seed instead.
+    if let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) {
+        let has_null = v["positions"].to_string().contains("null")
+            || v["scalars"].to_string().contains("null");
+        if has_null {
+            let family: super::families::Family = serde_json::from_value(v["family"].clone())?;
+            let seed = v["seed"].as_u64().ok_or_else(|| {
+                anyhow::anyhow!("{}: `seed` is not an unsigned integer", path.display())
+            })?;
+            return Ok(Reproducer {
+                case: super::families::generate_from_stream(family, seed),
+                failure: v["failure"].as_str().unwrap_or_default().to_string(),
+            });
+        }
+    }
     serde_json::from_str(&text).map_err(|e| {
         anyhow::anyhow!(
             "{}: line {}, column {}: {e}",
