@@ -94,7 +94,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.out)?;
     let doc = serde_json::json!({
         "adapter": adapter,
-        "target_format": format!("{:?}", ctx.target),
+        "target_format": format!("{:?}", ctx.target_format),
         "pass": passed,
         "seconds": seconds,
         "cases": cases.len(),

@@ -33,11 +33,6 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.gpu {
-        anyhow::bail!(
-            "`ptkit fuzz --gpu`: the GPU pipeline (ptkit::gpu::dump_records) has not landed in this build"
-        );
-    }
     let families = if args.family.is_empty() {
         Family::ALL.to_vec()
     } else {
@@ -63,8 +58,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bar.set_message(family.name());
         stats.push(run_family(family, n, args.seed, &|k| bar.inc(k)));
     }
-    bar.finish_and_clear();
     let elapsed = start.elapsed().as_secs_f64();
+    let mut gpu_stats: Vec<FamilyStats> = Vec::new();
+    let mut gpu_elapsed = 0.0;
+    let mut adapter = String::new();
+    if args.gpu {
+        let ctx = crate::gpu::GpuContext::new()?;
+        adapter = format!("{:?}", ctx.adapter);
+        bar.set_position(0);
+        let t = std::time::Instant::now();
+        for (&family, &n) in families.iter().zip(&counts) {
+            bar.set_message(format!("GPU {}", family.name()));
+            gpu_stats.push(crate::fuzz::gpu::run_family(&ctx, family, n, args.seed, &|k| {
+                bar.inc(k)
+            })?);
+        }
+        gpu_elapsed = t.elapsed().as_secs_f64();
+    }
+    bar.finish_and_clear();
     let table = crate::table::classification_table();
     let mut written = Vec::new();
     let mut failures = Vec::new();
@@ -86,14 +97,36 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
     }
+    // GPU failures are written as found (shrinking replays the CPU paths only).
+    for st in &gpu_stats {
+        for (case, msg) in &st.failing {
+            failures.push(serde_json::json!({
+                "path": "gpu", "family": st.family, "seed": case.seed, "failure": msg,
+            }));
+            if !args.no_repro {
+                let r = repro::Reproducer {
+                    case: case.clone(),
+                    failure: msg.clone(),
+                };
+                written.push(repro::write(&args.repro_dir.join("gpu"), &r)?);
+            }
+        }
+    }
     std::panic::set_hook(hook);
-    let total_failures: u64 = stats.iter().map(|s| s.failures).sum();
+    let total_failures: u64 = stats
+        .iter()
+        .chain(&gpu_stats)
+        .map(|s| s.failures)
+        .sum();
     if args.json {
         let v = serde_json::json!({
             "seed": args.seed,
             "cases": stats.iter().map(|s| s.cases).sum::<u64>(),
             "seconds": elapsed,
             "families": stats,
+            "gpu": if args.gpu { serde_json::json!({
+                "adapter": adapter, "seconds": gpu_elapsed, "families": gpu_stats,
+            }) } else { serde_json::Value::Null },
             "failures": failures,
             "reproducers": written,
         });
@@ -101,11 +134,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         print!("{}", format_table(&stats));
         println!(
-            "seed {}, {:.1} s, {} threads",
+            "oracle + table path: seed {}, {:.1} s, {} threads",
             args.seed,
             elapsed,
             rayon::current_num_threads()
         );
+        if args.gpu {
+            println!("\nGPU ({adapter}):");
+            print!("{}", format_table(&gpu_stats));
+            println!("{gpu_elapsed:.1} s on the GPU path");
+        }
         for f in &failures {
             println!("FAIL {f}");
         }

@@ -1,0 +1,240 @@
+//! `ptkit fuzz --gpu`: fuzz cases through the wgpu pipeline.
+//!
+//! Consecutive cases that share a camera go to the GPU as one mesh (one tet per case):
+//! pass-1 records come back through [`crate::gpu::dump_records`] and are held to the
+//! f32 version of the consistency rule against the CPU twin; the mesh is rendered
+//! (partial pre-integration, the first case's TF) and every pixel must be finite with
+//! C, α ∈ [0, 1]. Non-finite cases must already be rejected by [`TetMesh::new`], so
+//! they never reach the GPU.
+
+use super::checks::{guarded, tolerances, Outcome};
+use super::families::{generate, Case, Family};
+use super::FamilyStats;
+use crate::gpu::{dump_records, render_gpu, GpuContext, GpuRenderOptions};
+use crate::table::{f32_test_error_bound, rows_within, TableRow};
+use crate::table_path::{self, TetRecordGpu};
+use ptkit_reference::{Method, TetMesh, TransferFunction};
+use rayon::prelude::*;
+
+/// Unit roundoff of f32.
+const U32: f64 = 1.0 / 16_777_216.0;
+
+/// Tets per GPU batch at most.
+pub const BATCH: usize = 16_384;
+
+fn gpu_finite(r: &TetRecordGpu) -> bool {
+    (r.class_id == 0 || r.thick_vertex.iter().all(|x| x.is_finite()))
+        && [r.s_front, r.s_back, r.thickness, r.depth_key]
+            .iter()
+            .all(|x| x.is_finite())
+}
+
+/// Holds one GPU record to the rules (docs/fuzz.md "GPU"), given the tet as the mesh
+/// stores it (re-oriented) and its camera.
+pub fn judge_gpu(
+    cam: &ptkit_reference::Camera,
+    p: &[[f64; 3]; 4],
+    s: &[f64; 4],
+    gpu: &TetRecordGpu,
+    table: &[TableRow; 81],
+) -> Outcome {
+    let mut out = Outcome::default();
+    if !gpu_finite(gpu) {
+        out.fail(format!("gpu-nonfinite: record {gpu:?}"));
+        return out;
+    }
+    if gpu.class_id == 0 && gpu.thickness != 0.0 {
+        out.fail(format!("gpu-discard: discarded with thickness {}", gpu.thickness));
+    }
+    let row = gpu.row as usize;
+    if row >= 81 || table[row].class_id != gpu.class_id {
+        out.fail(format!("gpu-class: row {row} does not give class {}", gpu.class_id));
+        return out;
+    }
+    let behind = !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0);
+    if behind {
+        if gpu.class_id != 0 {
+            out.fail(format!("gpu-behind-eye: class {} for a tet crossing the eye plane", gpu.class_id));
+        }
+        out.discarded = true;
+        return out;
+    }
+    let twin = table_path::classify(cam, p, s, table);
+    let q = p.map(|v| {
+        let r = cam.project(v);
+        [r[0], r[1]]
+    });
+    let c = table_path::orientation_tests(&q);
+    let m = q.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs()));
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let r = p.iter().fold(norm(cam.eye), |a, &v| {
+        a.max(norm(v))
+            .max(norm([v[0] - cam.eye[0], v[1] - cam.eye[1], v[2] - cam.eye[2]]))
+    });
+    let smax = s.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    // The f64 tolerances rescaled from 2⁻⁵³ to 2⁻²⁴ (the same chains, in f32).
+    let t64 = tolerances(c, m, r, smax);
+    let scale = U32 * 9_007_199_254_740_992.0;
+    let (tol_px, tol_l, tol_s) = (t64.pixels * scale, t64.length * scale, t64.scalar * scale);
+    let eps = f32_test_error_bound(m);
+    if !rows_within(c, eps).contains(&row) {
+        out.fail(format!(
+            "gpu-class: row {row} is not within ε₃₂ = {eps:e} of the tests {c:?}"
+        ));
+        return out;
+    }
+    if gpu.class_id != twin.class_id {
+        out.near_degenerate = true;
+        if (gpu.class_id == 0) != (twin.class_id == 0) {
+            let sliver = c.iter().map(|x| x.abs()).sum::<f64>() / 2.0 <= 4.0 * eps;
+            let kept = if gpu.class_id == 0 {
+                twin.thickness
+            } else {
+                gpu.thickness as f64
+            };
+            if !(sliver || kept <= tol_l) {
+                out.fail(format!(
+                    "gpu-class: GPU class {} vs twin class {}, not an ε₃₂-sliver and thickness {kept:e} > {tol_l:e}",
+                    gpu.class_id, twin.class_id
+                ));
+            }
+        }
+        return out;
+    }
+    if gpu.class_id == 0 {
+        out.discarded = true;
+        return out;
+    }
+    let l = twin.thickness.max(gpu.thickness as f64);
+    let tol_sl = tol_s * (1.0 + r / l.max(f64::MIN_POSITIVE));
+    let d = |a: f32, b: f64| (a as f64 - b).abs();
+    let diffs = [
+        (
+            "thick vertex",
+            d(gpu.thick_vertex[0], twin.thick_vertex[0]).max(d(gpu.thick_vertex[1], twin.thick_vertex[1])),
+            tol_px,
+        ),
+        ("thickness", d(gpu.thickness, twin.thickness), tol_l),
+        ("s_front", d(gpu.s_front, twin.s_front), tol_sl),
+        ("s_back", d(gpu.s_back, twin.s_back), tol_sl),
+        ("depth key", d(gpu.depth_key, twin.depth_key), tol_l),
+    ];
+    for (name, diff, tol) in diffs {
+        out.disagreement = out.disagreement.max(diff / tol);
+        if diff > tol {
+            out.fail(format!(
+                "gpu-record: {name} differs from the twin by {diff:e} > {tol:e} (class {})",
+                gpu.class_id
+            ));
+        }
+    }
+    out
+}
+
+fn mesh_of(cases: &[Case]) -> Result<TetMesh, String> {
+    let mut positions = Vec::with_capacity(4 * cases.len());
+    let mut scalars = Vec::with_capacity(4 * cases.len());
+    let mut tets = Vec::with_capacity(cases.len());
+    for (i, c) in cases.iter().enumerate() {
+        positions.extend_from_slice(&c.positions);
+        scalars.extend_from_slice(&c.scalars);
+        let b = 4 * i as u32;
+        tets.push([b, b + 1, b + 2, b + 3]);
+    }
+    TetMesh::new(positions, scalars, tets)
+        .map(|(m, _)| m)
+        .map_err(|e| e.to_string())
+}
+
+fn record(st: &mut FamilyStats, case: &Case, index: u64, out: Outcome) {
+    st.cases += 1;
+    st.near_degenerate += out.near_degenerate as u64;
+    st.discarded += out.discarded as u64;
+    if out.disagreement > st.worst_disagreement {
+        st.worst_disagreement = out.disagreement;
+        st.worst_case = Some(index);
+    }
+    if let Some(f) = out.failure {
+        st.failures += 1;
+        if st.failing.len() < 4 {
+            st.failing.push((case.clone(), f));
+        }
+    }
+}
+
+/// Runs cases `0..n` of `family` through the GPU.
+pub fn run_family(
+    ctx: &GpuContext,
+    family: Family,
+    n: u64,
+    seed: u64,
+    progress: &(dyn Fn(u64) + Sync),
+) -> anyhow::Result<FamilyStats> {
+    let table = crate::table::classification_table();
+    let cases: Vec<Case> = (0..n)
+        .into_par_iter()
+        .map(|i| generate(family, seed, i))
+        .collect();
+    let mut st = FamilyStats {
+        family: family.name().to_string(),
+        ..FamilyStats::default()
+    };
+    if family == Family::NonFinite {
+        for (i, c) in cases.iter().enumerate() {
+            let mut out = Outcome::default();
+            if mesh_of(std::slice::from_ref(c)).is_ok() {
+                out.fail("rejection: TetMesh::new accepted a non-finite case".into());
+            }
+            record(&mut st, c, i as u64, out);
+        }
+        progress(n);
+        return Ok(st);
+    }
+    let mut start = 0;
+    while start < cases.len() {
+        let cam = cases[start].camera;
+        let mut end = start + 1;
+        while end < cases.len() && end - start < BATCH && cases[end].camera == cam {
+            end += 1;
+        }
+        let group = &cases[start..end];
+        let mesh = mesh_of(group).map_err(|e| anyhow::anyhow!("fuzz batch mesh: {e}"))?;
+        let records = dump_records(ctx, &mesh, &cam)?;
+        if records.len() != group.len() {
+            anyhow::bail!("{} GPU records for {} tets", records.len(), group.len());
+        }
+        let outs: Vec<Outcome> = (0..group.len())
+            .into_par_iter()
+            .map(|t| {
+                let p = mesh.tet_positions(t);
+                let s = mesh.tet_scalars(t);
+                guarded(|| judge_gpu(&cam, &p, &s, &records[t], table)).unwrap_or_else(|m| {
+                    Outcome {
+                        failure: Some(format!("panic: GPU check: {m}")),
+                        ..Outcome::default()
+                    }
+                })
+            })
+            .collect();
+        let image_failure = match TransferFunction::new(group[0].tf.clone()) {
+            Ok(tf) => {
+                let r = render_gpu(ctx, &mesh, &cam, &tf, Method::PartialPre, &GpuRenderOptions::default())?;
+                r.image
+                    .pixels
+                    .iter()
+                    .position(|px| !px.iter().all(|x| x.is_finite() && (0.0..=1.0).contains(x)))
+                    .map(|i| format!("gpu-image: pixel {i} = {:?}", r.image.pixels[i]))
+            }
+            Err(e) => Some(format!("tf: {e}")),
+        };
+        for (k, mut out) in outs.into_iter().enumerate() {
+            if let Some(f) = &image_failure {
+                out.fail(f.clone());
+            }
+            record(&mut st, &group[k], (start + k) as u64, out);
+        }
+        progress((end - start) as u64);
+        start = end;
+    }
+    Ok(st)
+}
