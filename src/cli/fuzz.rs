@@ -133,6 +133,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print!("{}", format_table(&stats));
+        for st in &stats {
+            if !st.failure_kinds.is_empty() {
+                println!("  {} failures by kind@magnitude: {:?}", st.family, st.failure_kinds);
+            }
+        }
         println!(
             "oracle + table path: seed {}, {:.1} s, {} threads",
             args.seed,
@@ -142,6 +147,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         if args.gpu {
             println!("\nGPU ({adapter}):");
             print!("{}", format_table(&gpu_stats));
+            for st in &gpu_stats {
+                if !st.failure_kinds.is_empty() {
+                    println!("  {} failures by kind@magnitude: {:?}", st.family, st.failure_kinds);
+                }
+            }
             println!("{gpu_elapsed:.1} s on the GPU path");
         }
         for f in &failures {

@@ -300,7 +300,8 @@ pub fn judge(
         out.fail(format!("class: table path row {row} out of range"));
         return out;
     }
-    if table[row].class_id != twin.class_id {
+    // A discarded record keeps the row it computed (eye plane, zero denominator).
+    if twin.class_id != 0 && table[row].class_id != twin.class_id {
         out.fail(format!(
             "class: table path row {row} has class {} but the record says {}",
             table[row].class_id, twin.class_id

@@ -46,8 +46,10 @@ pub fn judge_gpu(
     if gpu.class_id == 0 && gpu.thickness != 0.0 {
         out.fail(format!("gpu-discard: discarded with thickness {}", gpu.thickness));
     }
+    // A discarded record keeps the row it computed (eye-plane and zero-denominator
+    // discards), so only a kept record must have its row's class.
     let row = gpu.row as usize;
-    if row >= 81 || table[row].class_id != gpu.class_id {
+    if row >= 81 || (gpu.class_id != 0 && table[row].class_id != gpu.class_id) {
         out.fail(format!("gpu-class: row {row} does not give class {}", gpu.class_id));
         return out;
     }
@@ -72,6 +74,11 @@ pub fn judge_gpu(
             .max(norm([v[0] - cam.eye[0], v[1] - cam.eye[1], v[2] - cam.eye[2]]))
     });
     let smax = s.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    // The f32 projection rounds the world coordinates (and the eye) by u₃₂·R, i.e.
+    // u₃₂·R·(px per unit) pixels, which exceeds u₃₂·M when the coordinates are large
+    // next to the view: the f32 rule uses M' = max(M, R·px per unit) where the
+    // consistency rule's ε assumes M (docs/fuzz.md "GPU").
+    let m = m.max(r * px_per_unit(cam, p));
     // The f64 tolerances rescaled from 2⁻⁵³ to 2⁻²⁴ (the same chains, in f32).
     let t64 = tolerances(c, m, r, smax);
     let scale = U32 * 9_007_199_254_740_992.0;
@@ -146,7 +153,47 @@ fn mesh_of(cases: &[Case]) -> Result<TetMesh, String> {
         .map_err(|e| e.to_string())
 }
 
-fn record(st: &mut FamilyStats, case: &Case, index: u64, out: Outcome) {
+/// Pixels per world unit at the tet: the scale itself (orthographic), or the focal
+/// length over the nearest vertex's view depth (perspective).
+fn px_per_unit(cam: &ptkit_reference::Camera, p: &[[f64; 3]; 4]) -> f64 {
+    if cam.is_orthographic() {
+        cam.pixel_scale()
+    } else {
+        let f = p
+            .iter()
+            .map(|&v| cam.view_depth(v))
+            .fold(f64::INFINITY, f64::min);
+        cam.pixel_scale() / f.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// Why a case lies outside what f32 arithmetic can resolve, if it does: world
+/// magnitude R above √(f32::MAX) (squared lengths overflow), below √(f32::MIN_POSITIVE)
+/// (they underflow), or an f32 rounding of the coordinates (u₃₂·R world units, which
+/// includes the camera eye's own rounding) of at least 1/16 pixel at the tet.
+pub fn f32_limit(case: &Case) -> Option<&'static str> {
+    let r = super::world_magnitude(case);
+    // Pixels per world unit: the scale itself (orthographic), or the focal length over
+    // the nearest vertex's view depth (perspective).
+    let p = case.positions.map(|v| v.map(|x| x as f64));
+    let resolution = U32 * r * px_per_unit(&case.camera, &p);
+    if r > (f32::MAX as f64).sqrt() {
+        Some("f32-overflow")
+    } else if r < (f32::MIN_POSITIVE as f64).sqrt() {
+        Some("f32-underflow")
+    } else if resolution >= 1.0 / 16.0 {
+        Some("f32-resolution")
+    } else {
+        None
+    }
+}
+
+fn record(st: &mut FamilyStats, case: &Case, index: u64, mut out: Outcome) {
+    if let (Some(f), Some(why)) = (&out.failure, f32_limit(case)) {
+        let kind = f.split(':').next().unwrap_or(f);
+        out.failure = Some(format!("{kind}[{why}]{}", &f[kind.len()..]));
+        st.beyond_f32 += 1;
+    }
     st.cases += 1;
     st.near_degenerate += out.near_degenerate as u64;
     st.discarded += out.discarded as u64;
@@ -156,8 +203,15 @@ fn record(st: &mut FamilyStats, case: &Case, index: u64, out: Outcome) {
     }
     if let Some(f) = out.failure {
         st.failures += 1;
+        st.count_failure(case, &f);
+        // Keep unexplained failures first: they are the ones to look at.
+        let explained = |m: &str| m.contains("[f32-");
         if st.failing.len() < 4 {
             st.failing.push((case.clone(), f));
+        } else if !explained(&f) {
+            if let Some(slot) = st.failing.iter_mut().find(|(_, m)| explained(m)) {
+                *slot = (case.clone(), f);
+            }
         }
     }
 }
@@ -216,13 +270,20 @@ pub fn run_family(
                 })
             })
             .collect();
+        // f32 allowance of the image range: the blended colour of a thin tet is a
+        // difference of terms ≤ 1 (k_f(1 − Ψ) + k_b(Ψ − ζ)), so it may land a few f32
+        // ulps of 1 outside [0, 1].
+        let slack = 4.0 * U32 as f32;
         let image_failure = match TransferFunction::new(group[0].tf.clone()) {
             Ok(tf) => {
                 let r = render_gpu(ctx, &mesh, &cam, &tf, Method::PartialPre, &GpuRenderOptions::default())?;
                 r.image
                     .pixels
                     .iter()
-                    .position(|px| !px.iter().all(|x| x.is_finite() && (0.0..=1.0).contains(x)))
+                    .position(|px| {
+                        !px.iter()
+                            .all(|x| x.is_finite() && (-slack..=1.0 + slack).contains(x))
+                    })
                     .map(|i| format!("gpu-image: pixel {i} = {:?}", r.image.pixels[i]))
             }
             Err(e) => Some(format!("tf: {e}")),

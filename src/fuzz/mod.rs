@@ -33,20 +33,48 @@ pub struct FamilyStats {
     pub worst_disagreement: f64,
     /// Index of the case with the worst disagreement.
     pub worst_case: Option<u64>,
+    /// Smallest world magnitude R (largest |p|, |p − eye|, |eye|) among failing cases:
+    /// shows whether failures are confined to f32's range limit (GPU path).
+    pub min_failing_magnitude: Option<f64>,
+    /// Failures (GPU path) of cases beyond f32's range or resolution
+    /// ([`gpu::f32_limit`]): explained, still counted as failures.
+    pub beyond_f32: u64,
+    /// Failures per kind and world-magnitude decade: "kind@1e±k" → count.
+    pub failure_kinds: std::collections::BTreeMap<String, u64>,
     /// Up to four failing cases with their first failure.
     #[serde(skip)]
     pub failing: Vec<(Case, String)>,
 }
 
 impl FamilyStats {
+    /// Counts a failure by kind and by the decade of the case's world magnitude.
+    pub fn count_failure(&mut self, case: &Case, failure: &str) {
+        let r = world_magnitude(case);
+        self.min_failing_magnitude = Some(self.min_failing_magnitude.map_or(r, |m| m.min(r)));
+        let kind = failure.split(':').next().unwrap_or(failure);
+        let decade = if r > 0.0 { r.log10().floor() as i32 } else { -400 };
+        *self
+            .failure_kinds
+            .entry(format!("{kind}@1e{decade}"))
+            .or_insert(0) += 1;
+    }
+
     fn merge(mut self, o: FamilyStats) -> FamilyStats {
         self.cases += o.cases;
         self.failures += o.failures;
         self.near_degenerate += o.near_degenerate;
+        self.beyond_f32 += o.beyond_f32;
         self.discarded += o.discarded;
         if o.worst_disagreement > self.worst_disagreement {
             self.worst_disagreement = o.worst_disagreement;
             self.worst_case = o.worst_case;
+        }
+        self.min_failing_magnitude = match (self.min_failing_magnitude, o.min_failing_magnitude) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        for (k, v) in o.failure_kinds {
+            *self.failure_kinds.entry(k).or_insert(0) += v;
         }
         for f in o.failing {
             if self.failing.len() < KEEP_FAILURES {
@@ -85,6 +113,7 @@ pub fn run_family(
                 }
                 if let Some(f) = out.failure {
                     st.failures += 1;
+                    st.count_failure(&case, &f);
                     if st.failing.len() < KEEP_FAILURES {
                         st.failing.push((case, f));
                     }
@@ -96,6 +125,16 @@ pub fn run_family(
         .reduce(FamilyStats::default, FamilyStats::merge);
     stats.family = family.name().to_string();
     stats
+}
+
+/// The largest of |pᵢ|, |pᵢ − eye| and |eye|: the magnitude f32 arithmetic must hold.
+pub fn world_magnitude(case: &Case) -> f64 {
+    let e = case.camera.eye;
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    case.positions.iter().fold(norm(e), |a, p| {
+        let p = p.map(|x| x as f64);
+        a.max(norm(p)).max(norm([p[0] - e[0], p[1] - e[1], p[2] - e[2]]))
+    })
 }
 
 /// Splits `total` cases over `families` as evenly as possible.
@@ -112,13 +151,15 @@ pub fn format_table(stats: &[FamilyStats]) -> String {
     );
     for st in stats {
         s += &format!(
-            "{:<14} {:>9} {:>8} {:>9} {:>9} {:>12.3e}\n",
+            "{:<14} {:>9} {:>8} {:>9} {:>9} {:>12.3e}{}\n",
             st.family,
             st.cases,
             st.failures,
             st.near_degenerate,
             st.discarded,
-            st.worst_disagreement
+            st.worst_disagreement,
+            st.min_failing_magnitude
+                .map_or(String::new(), |m| format!("  (failing cases: world magnitude ≥ {m:.2e})"))
         );
     }
     let total = |f: fn(&FamilyStats) -> u64| stats.iter().map(f).sum::<u64>();
