@@ -40,7 +40,10 @@ fn exact_families_land_exactly() {
         let r = tet_record(&p, &s, &c.camera);
         assert!(r.class_id == 4 || r.class_id == 0, "{c:?}");
         class4 += (r.class_id == 4) as u32;
-        assert_eq!(table_path::classify(&c.camera, &p, &s, t).class_id, r.class_id);
+        assert_eq!(
+            table_path::classify(&c.camera, &p, &s, t).class_id,
+            r.class_id
+        );
     }
     assert!(class4 > 450, "only {class4} of 500 class-4 cases");
     let mut class3 = 0;
@@ -48,7 +51,10 @@ fn exact_families_land_exactly() {
         let (p, s) = f64s(&c);
         let r = tet_record(&p, &s, &c.camera);
         class3 += (r.class_id == 3) as u32;
-        assert_eq!(table_path::classify(&c.camera, &p, &s, t).class_id, r.class_id);
+        assert_eq!(
+            table_path::classify(&c.camera, &p, &s, t).class_id,
+            r.class_id
+        );
     }
     assert!(class3 > 450, "only {class3} of 500 class-3 cases");
     for c in cases(Family::MultiZero, 300) {
@@ -86,9 +92,16 @@ fn special_families_have_their_property() {
     }
     assert!(gamma_one > 150, "{gamma_one}");
     for c in cases(Family::NonFinite, 200) {
-        let bad = c.positions.iter().flatten().chain(&c.scalars).any(|x| !x.is_finite());
+        let bad = c
+            .positions
+            .iter()
+            .flatten()
+            .chain(&c.scalars)
+            .any(|x| !x.is_finite());
         assert!(bad);
-        assert!(TetMesh::new(c.positions.to_vec(), c.scalars.to_vec(), vec![[0, 1, 2, 3]]).is_err());
+        assert!(
+            TetMesh::new(c.positions.to_vec(), c.scalars.to_vec(), vec![[0, 1, 2, 3]]).is_err()
+        );
     }
     let mut min_e = 0i32;
     let mut max_e = 0i32;
@@ -117,12 +130,25 @@ fn class1_case() -> Case {
     Case {
         family: Family::Generic,
         seed: 0,
-        positions: [[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [1.0, 1.0, 3.0]],
+        positions: [
+            [0.0, 0.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [0.0, 4.0, 0.0],
+            [1.0, 1.0, 3.0],
+        ],
         scalars: [0.0, 0.0, 0.0, 3.0],
         camera: top_camera(),
         tf: vec![
-            TfPoint { s: 0.0, k: [1.0, 0.5, 0.0], tau: 0.5 },
-            TfPoint { s: 3.0, k: [0.0, 0.5, 1.0], tau: 2.0 },
+            TfPoint {
+                s: 0.0,
+                k: [1.0, 0.5, 0.0],
+                tau: 0.5,
+            },
+            TfPoint {
+                s: 3.0,
+                k: [0.0, 0.5, 1.0],
+                tau: 2.0,
+            },
         ],
     }
 }
@@ -171,7 +197,10 @@ fn shrinking_keeps_the_failure_and_simplifies() {
     assert_eq!(kind.as_deref(), Some("nonfinite"));
     let small = shrink::shrink(&c, "nonfinite", t);
     assert_eq!(check_case(&small, t).kind(), Some("nonfinite"));
-    assert!(small.positions.iter().flatten().all(|&x| x == 0.0), "{small:?}");
+    assert!(
+        small.positions.iter().flatten().all(|&x| x == 0.0),
+        "{small:?}"
+    );
     assert!(small.scalars.iter().all(|&x| x == 0.0));
 }
 
@@ -186,7 +215,12 @@ fn reproducers_round_trip_including_non_finite_cases() {
         };
         let path = ptkit::fuzz::repro::write(&dir, &r).expect("write");
         let back = ptkit::fuzz::repro::read(&path).expect("read");
-        assert_eq!(format!("{:?}", back.case), format!("{case:?}"), "{}", f.name());
+        assert_eq!(
+            format!("{:?}", back.case),
+            format!("{case:?}"),
+            "{}",
+            f.name()
+        );
         assert_eq!(back.failure, "kind: test");
     }
     let _ = std::fs::remove_dir_all(&dir);

@@ -37,7 +37,14 @@ fn parser_crash_inputs_are_errors() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fuzz/parsers");
     let opts = ReadOptions::default();
     let mut n = 0;
-    for target in ["off", "vtk_legacy", "vtu", "plot3d", "tf_json", "tf_paraview"] {
+    for target in [
+        "off",
+        "vtk_legacy",
+        "vtu",
+        "plot3d",
+        "tf_json",
+        "tf_paraview",
+    ] {
         let Ok(dir) = std::fs::read_dir(root.join(target)) else {
             continue;
         };
@@ -51,8 +58,8 @@ fn parser_crash_inputs_are_errors() {
                     }
                     "vtu" => read_mesh_bytes("x.vtu", &data, MeshFormat::Vtu, &opts).map(|_| ()),
                     "plot3d" => {
-                        let k = (u16::from_be_bytes([data[0], data[1]]) as usize)
-                            .min(data.len() - 2);
+                        let k =
+                            (u16::from_be_bytes([data[0], data[1]]) as usize).min(data.len() - 2);
                         let (xyz, q) = data[2..].split_at(k);
                         read_plot3d_bytes("xxyz.bin", xyz, q, &opts).map(|_| ())
                     }
@@ -80,7 +87,10 @@ fn parser_crash_inputs_are_errors() {
 #[test]
 fn vtu_unterminated_declaration_is_an_error() {
     use ptkit::io::{read_mesh_bytes, MeshFormat, ReadOptions};
-    for input in [&b"<?xml version"[..], b"<VTKFile type=\"UnstructuredGrid\">\n<!-- x"] {
+    for input in [
+        &b"<?xml version"[..],
+        b"<VTKFile type=\"UnstructuredGrid\">\n<!-- x",
+    ] {
         let e = read_mesh_bytes("x.vtu", input, MeshFormat::Vtu, &ReadOptions::default())
             .expect_err("unterminated declaration");
         assert!(format!("{e:#}").contains("never closed by `>`"), "{e:#}");

@@ -69,9 +69,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let t = std::time::Instant::now();
         for (&family, &n) in families.iter().zip(&counts) {
             bar.set_message(format!("GPU {}", family.name()));
-            gpu_stats.push(crate::fuzz::gpu::run_family(&ctx, family, n, args.seed, &|k| {
-                bar.inc(k)
-            })?);
+            gpu_stats.push(crate::fuzz::gpu::run_family(
+                &ctx,
+                family,
+                n,
+                args.seed,
+                &|k| bar.inc(k),
+            )?);
         }
         gpu_elapsed = t.elapsed().as_secs_f64();
     }
@@ -113,11 +117,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     std::panic::set_hook(hook);
-    let total_failures: u64 = stats
-        .iter()
-        .chain(&gpu_stats)
-        .map(|s| s.failures)
-        .sum();
+    let total_failures: u64 = stats.iter().chain(&gpu_stats).map(|s| s.failures).sum();
     if args.json {
         let v = serde_json::json!({
             "seed": args.seed,
@@ -135,7 +135,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         print!("{}", format_table(&stats));
         for st in &stats {
             if !st.failure_kinds.is_empty() {
-                println!("  {} failures by kind@magnitude: {:?}", st.family, st.failure_kinds);
+                println!(
+                    "  {} failures by kind@magnitude: {:?}",
+                    st.family, st.failure_kinds
+                );
             }
         }
         println!(
@@ -149,7 +152,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             print!("{}", format_table(&gpu_stats));
             for st in &gpu_stats {
                 if !st.failure_kinds.is_empty() {
-                    println!("  {} failures by kind@magnitude: {:?}", st.family, st.failure_kinds);
+                    println!(
+                        "  {} failures by kind@magnitude: {:?}",
+                        st.family, st.failure_kinds
+                    );
                 }
             }
             println!("{gpu_elapsed:.1} s on the GPU path");

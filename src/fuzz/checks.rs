@@ -55,7 +55,9 @@ impl Outcome {
 
     /// The failure's kind (text before the first colon), for shrinking.
     pub fn kind(&self) -> Option<&str> {
-        self.failure.as_deref().map(|f| f.split(':').next().unwrap_or(f))
+        self.failure
+            .as_deref()
+            .map(|f| f.split(':').next().unwrap_or(f))
     }
 }
 
@@ -122,9 +124,16 @@ fn record_finite(r: &TetRecordF64) -> bool {
 
 fn oracle_finite(r: &OracleRecord) -> bool {
     (r.class_id == 0 || r.thick_vertex.iter().all(|x| x.is_finite()))
-        && [r.t_front, r.t_back, r.thickness, r.s_front, r.s_back, r.depth_key]
-            .iter()
-            .all(|x| x.is_finite())
+        && [
+            r.t_front,
+            r.t_back,
+            r.thickness,
+            r.s_front,
+            r.s_back,
+            r.depth_key,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
 }
 
 /// Checks one case; never panics (a panic inside either path becomes a failure).
@@ -243,10 +252,16 @@ pub fn judge(
         return out;
     }
     if twin.class_id == 0 && twin.thickness != 0.0 {
-        out.fail(format!("discard: table path discards with thickness {}", twin.thickness));
+        out.fail(format!(
+            "discard: table path discards with thickness {}",
+            twin.thickness
+        ));
     }
     if oracle.class_id == 0 && oracle.thickness != 0.0 {
-        out.fail(format!("discard: oracle discards with thickness {}", oracle.thickness));
+        out.fail(format!(
+            "discard: oracle discards with thickness {}",
+            oracle.thickness
+        ));
     }
 
     let Geometry {
@@ -402,5 +417,10 @@ pub fn replay(case: &Case) -> Outcome {
 
 /// Whether this case's mesh would be accepted (for reporting only).
 pub fn mesh_accepts(case: &Case) -> bool {
-    TetMesh::new(case.positions.to_vec(), case.scalars.to_vec(), vec![[0, 1, 2, 3]]).is_ok()
+    TetMesh::new(
+        case.positions.to_vec(),
+        case.scalars.to_vec(),
+        vec![[0, 1, 2, 3]],
+    )
+    .is_ok()
 }

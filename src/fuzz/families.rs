@@ -313,7 +313,11 @@ pub fn generate_from_stream(family: Family, cs: u64) -> Case {
                 *v = uniform3(r, 4.0);
             }
             let (a, b) = (r.random_range(0.05..0.9f32), r.random_range(0.05..0.9f32));
-            let (a, b) = if a + b < 0.95 { (a, b) } else { (1.0 - a, 1.0 - b) };
+            let (a, b) = if a + b < 0.95 {
+                (a, b)
+            } else {
+                (1.0 - a, 1.0 - b)
+            };
             let [p0, p1, p2] = [positions[0], positions[1], positions[2]];
             let inside = add(
                 p0,
@@ -506,7 +510,11 @@ pub fn generate_from_stream(family: Family, cs: u64) -> Case {
                 Projection::Perspective { fov_y_deg: 60.0 },
             );
             for v in &mut positions {
-                *v = [dyadic(r, 16, 2), dyadic(r, 16, 2), -dyadic(r, 16, 2).abs() - 1.0];
+                *v = [
+                    dyadic(r, 16, 2),
+                    dyadic(r, 16, 2),
+                    -dyadic(r, 16, 2).abs() - 1.0,
+                ];
             }
             let n = r.random_range(1..=4);
             for v in positions.iter_mut().take(n) {

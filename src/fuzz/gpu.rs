@@ -44,19 +44,28 @@ pub fn judge_gpu(
         return out;
     }
     if gpu.class_id == 0 && gpu.thickness != 0.0 {
-        out.fail(format!("gpu-discard: discarded with thickness {}", gpu.thickness));
+        out.fail(format!(
+            "gpu-discard: discarded with thickness {}",
+            gpu.thickness
+        ));
     }
     // A discarded record keeps the row it computed (eye-plane and zero-denominator
     // discards), so only a kept record must have its row's class.
     let row = gpu.row as usize;
     if row >= 81 || (gpu.class_id != 0 && table[row].class_id != gpu.class_id) {
-        out.fail(format!("gpu-class: row {row} does not give class {}", gpu.class_id));
+        out.fail(format!(
+            "gpu-class: row {row} does not give class {}",
+            gpu.class_id
+        ));
         return out;
     }
     let behind = !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0);
     if behind {
         if gpu.class_id != 0 {
-            out.fail(format!("gpu-behind-eye: class {} for a tet crossing the eye plane", gpu.class_id));
+            out.fail(format!(
+                "gpu-behind-eye: class {} for a tet crossing the eye plane",
+                gpu.class_id
+            ));
         }
         out.discarded = true;
         return out;
@@ -70,8 +79,11 @@ pub fn judge_gpu(
     let m = q.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs()));
     let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     let r = p.iter().fold(norm(cam.eye), |a, &v| {
-        a.max(norm(v))
-            .max(norm([v[0] - cam.eye[0], v[1] - cam.eye[1], v[2] - cam.eye[2]]))
+        a.max(norm(v)).max(norm([
+            v[0] - cam.eye[0],
+            v[1] - cam.eye[1],
+            v[2] - cam.eye[2],
+        ]))
     });
     let smax = s.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
     // The f32 projection rounds the world coordinates (and the eye) by u₃₂·R, i.e.
@@ -118,7 +130,8 @@ pub fn judge_gpu(
     let diffs = [
         (
             "thick vertex",
-            d(gpu.thick_vertex[0], twin.thick_vertex[0]).max(d(gpu.thick_vertex[1], twin.thick_vertex[1])),
+            d(gpu.thick_vertex[0], twin.thick_vertex[0])
+                .max(d(gpu.thick_vertex[1], twin.thick_vertex[1])),
             tol_px,
         ),
         ("thickness", d(gpu.thickness, twin.thickness), tol_l),
@@ -276,7 +289,14 @@ pub fn run_family(
         let slack = 4.0 * U32 as f32;
         let image_failure = match TransferFunction::new(group[0].tf.clone()) {
             Ok(tf) => {
-                let r = render_gpu(ctx, &mesh, &cam, &tf, Method::PartialPre, &GpuRenderOptions::default())?;
+                let r = render_gpu(
+                    ctx,
+                    &mesh,
+                    &cam,
+                    &tf,
+                    Method::PartialPre,
+                    &GpuRenderOptions::default(),
+                )?;
                 r.image
                     .pixels
                     .iter()

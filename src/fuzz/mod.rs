@@ -52,7 +52,11 @@ impl FamilyStats {
         let r = world_magnitude(case);
         self.min_failing_magnitude = Some(self.min_failing_magnitude.map_or(r, |m| m.min(r)));
         let kind = failure.split(':').next().unwrap_or(failure);
-        let decade = if r > 0.0 { r.log10().floor() as i32 } else { -400 };
+        let decade = if r > 0.0 {
+            r.log10().floor() as i32
+        } else {
+            -400
+        };
         *self
             .failure_kinds
             .entry(format!("{kind}@1e{decade}"))
@@ -133,14 +137,17 @@ pub fn world_magnitude(case: &Case) -> f64 {
     let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     case.positions.iter().fold(norm(e), |a, p| {
         let p = p.map(|x| x as f64);
-        a.max(norm(p)).max(norm([p[0] - e[0], p[1] - e[1], p[2] - e[2]]))
+        a.max(norm(p))
+            .max(norm([p[0] - e[0], p[1] - e[1], p[2] - e[2]]))
     })
 }
 
 /// Splits `total` cases over `families` as evenly as possible.
 pub fn split_cases(total: u64, families: usize) -> Vec<u64> {
     let f = families.max(1) as u64;
-    (0..f).map(|i| total / f + u64::from(i < total % f)).collect()
+    (0..f)
+        .map(|i| total / f + u64::from(i < total % f))
+        .collect()
 }
 
 /// The per-family table printed by `ptkit fuzz`.
@@ -158,8 +165,9 @@ pub fn format_table(stats: &[FamilyStats]) -> String {
             st.near_degenerate,
             st.discarded,
             st.worst_disagreement,
-            st.min_failing_magnitude
-                .map_or(String::new(), |m| format!("  (failing cases: world magnitude ≥ {m:.2e})"))
+            st.min_failing_magnitude.map_or(String::new(), |m| format!(
+                "  (failing cases: world magnitude ≥ {m:.2e})"
+            ))
         );
     }
     let total = |f: fn(&FamilyStats) -> u64| stats.iter().map(f).sum::<u64>();

@@ -60,8 +60,8 @@ pub fn check(
         psi_continuity(case, out);
     }
     let (tau_max, l_tau, l_k) = tf_bounds(&tf);
-    let c_twin = (twin.class_id != 0)
-        .then(|| exact_segment(&tf, twin.thickness, twin.s_front, twin.s_back));
+    let c_twin =
+        (twin.class_id != 0).then(|| exact_segment(&tf, twin.thickness, twin.s_front, twin.s_back));
     let c_oracle = (oracle.class_id != 0)
         .then(|| exact_segment(&tf, oracle.thickness, oracle.s_front, oracle.s_back));
     for (name, c) in [("table path", &c_twin), ("oracle", &c_oracle)] {
@@ -168,9 +168,8 @@ fn psi_continuity(case: &Case, out: &mut Outcome) {
             continue;
         }
         let (p1, p2) = (psi(a, a + d), psi(a2, a2 + d2));
-        let bound = (a - a2).abs() / 2.0
-            + (d - d2).abs() / 6.0
-            + 2.0 * INTEGRAL_ACCURACY * p1.max(p2);
+        let bound =
+            (a - a2).abs() / 2.0 + (d - d2).abs() / 6.0 + 2.0 * INTEGRAL_ACCURACY * p1.max(p2);
         out.disagreement = out.disagreement.max((p1 - p2).abs() / bound);
         if !(p1.is_finite() && p2.is_finite()) || (p1 - p2).abs() > bound {
             out.fail(format!(

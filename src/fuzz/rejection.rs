@@ -130,7 +130,14 @@ pub fn check_rejected(case: &Case) -> Option<String> {
                 if i == v && c == comp {
                     spelling.clone()
                 } else {
-                    format!("{:?}", if case.positions[i][c].is_finite() { case.positions[i][c] } else { 0.0 })
+                    format!(
+                        "{:?}",
+                        if case.positions[i][c].is_finite() {
+                            case.positions[i][c]
+                        } else {
+                            0.0
+                        }
+                    )
                 }
             })
         });
@@ -138,7 +145,14 @@ pub fn check_rejected(case: &Case) -> Option<String> {
             if i == v && comp == 3 {
                 spelling.clone()
             } else {
-                format!("{:?}", if case.scalars[i].is_finite() { case.scalars[i] } else { 0.0 })
+                format!(
+                    "{:?}",
+                    if case.scalars[i].is_finite() {
+                        case.scalars[i]
+                    } else {
+                        0.0
+                    }
+                )
             }
         });
         let files = [
@@ -147,14 +161,13 @@ pub fn check_rejected(case: &Case) -> Option<String> {
             ("fuzz.vtu", vtu_text(&p, &s), MeshFormat::Vtu),
         ];
         for (name, text, format) in files {
-            let r = super::checks::guarded(|| read_mesh_bytes(name, text.as_bytes(), format, &opts));
+            let r =
+                super::checks::guarded(|| read_mesh_bytes(name, text.as_bytes(), format, &opts));
             match (r, repaired) {
                 (Err(m), _) => return Some(format!("panic: {name} reader on `{spelling}`: {m}")),
-                (Ok(Ok(_)), false) => {
-                    return Some(format!(
-                        "rejection: {name} reader accepted `{spelling}` at vertex {v} component {comp}"
-                    ))
-                }
+                (Ok(Ok(_)), false) => return Some(format!(
+                    "rejection: {name} reader accepted `{spelling}` at vertex {v} component {comp}"
+                )),
                 (Ok(Err(e)), true) => {
                     return Some(format!(
                         "rejection: {name} reader rejected the repaired file: {e:#}"
@@ -174,7 +187,9 @@ pub fn check_rejected(case: &Case) -> Option<String> {
                 return Some(format!("rejection: PLOT3D reader accepted {value}"))
             }
             (Ok(Err(e)), true) => {
-                return Some(format!("rejection: PLOT3D reader rejected the repaired grid: {e:#}"))
+                return Some(format!(
+                    "rejection: PLOT3D reader rejected the repaired grid: {e:#}"
+                ))
             }
             _ => {}
         }

@@ -17,7 +17,11 @@ pub struct Reproducer {
 pub fn write(dir: &Path, r: &Reproducer) -> anyhow::Result<PathBuf> {
     std::fs::create_dir_all(dir)
         .map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", dir.display()))?;
-    let path = dir.join(format!("{}-{:016x}.json", r.case.family.name(), r.case.seed));
+    let path = dir.join(format!(
+        "{}-{:016x}.json",
+        r.case.family.name(),
+        r.case.seed
+    ));
     let text = serde_json::to_string_pretty(r)?;
     std::fs::write(&path, text + "\n")
         .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))?;

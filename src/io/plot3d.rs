@@ -107,11 +107,7 @@ pub fn read_bytes(
     let mut positions = Vec::with_capacity(n);
     for p in 0..n {
         let at = |c: usize| 12 + 4 * (c * n + p);
-        let v = [
-            be_f32(xyz, at(0)),
-            be_f32(xyz, at(1)),
-            be_f32(xyz, at(2)),
-        ];
+        let v = [be_f32(xyz, at(0)), be_f32(xyz, at(1)), be_f32(xyz, at(2))];
         if !v.iter().all(|c| c.is_finite()) {
             anyhow::bail!(
                 "{}: byte {}: point {p}: non-finite coordinate {v:?}",
