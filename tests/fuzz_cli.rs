@@ -13,7 +13,11 @@ fn ptkit(args: &[&str]) -> std::process::Output {
 fn fuzz_prints_every_family_and_succeeds() {
     let out = ptkit(&["fuzz", "--cases", "1600", "--seed", "3", "--no-repro"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for f in ptkit::fuzz::families::Family::ALL {
         let line = text
             .lines()
@@ -29,7 +33,14 @@ fn fuzz_prints_every_family_and_succeeds() {
 #[test]
 fn fuzz_json_counts_cases_per_family() {
     let out = ptkit(&[
-        "fuzz", "--cases", "300", "--family", "sliver", "--family", "class3-exact", "--json",
+        "fuzz",
+        "--cases",
+        "300",
+        "--family",
+        "sliver",
+        "--family",
+        "class3-exact",
+        "--json",
         "--no-repro",
     ]);
     assert!(out.status.success());
