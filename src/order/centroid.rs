@@ -1,4 +1,4 @@
-//! Visibility orders for the GPU path (DESIGN.md "Visibility orders").
+//! The seed's centroid sort: tets by centroid depth, back to front.
 
 use ptkit_reference::{Camera, TetMesh};
 use rayon::prelude::*;
