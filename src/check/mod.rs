@@ -25,6 +25,8 @@ pub struct CheckOptions {
     pub tf_texels: usize,
     /// Where failing cases leave their images and error maps.
     pub out_dir: PathBuf,
+    /// The visibility order the GPU draws (and the oracle reproduces for L2).
+    pub order: crate::order::Order,
 }
 
 /// One line of the gate's table.
@@ -114,11 +116,23 @@ pub fn run_case(
         .methods
         .contains(&Method::PreIntegrated)
         .then(|| preint_cache.get(&seen_tf, opts.tf_texels, case));
+    let order = (opts.order != crate::order::Order::Centroid)
+        .then(|| {
+            crate::order::visibility_order(
+                opts.order,
+                &case.mesh,
+                &case.camera,
+                &Default::default(),
+            )
+        })
+        .transpose()?
+        .map(|r| r.order);
     for &method in &opts.methods {
         let gpu_opts = GpuRenderOptions {
             tf_texels: opts.tf_texels,
             psi_size: opts.psi_size,
             preint: preint.clone(),
+            order: order.clone(),
             ..Default::default()
         };
         let gpu =

@@ -35,6 +35,10 @@ pub struct Args {
     /// Output folder for failing cases' images and error maps, and `check.json`.
     #[arg(long, default_value = "ptkit-check")]
     pub out: PathBuf,
+    /// Visibility order the GPU draws; an exact one (mpvonc on convex meshes, power on
+    /// Delaunay ones) lets L2 be read without sort effects.
+    #[arg(long, value_enum, default_value_t = crate::order::Order::Centroid)]
+    pub order: crate::order::Order,
     /// Print one JSON document on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -63,6 +67,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         psi_size: args.psi_size,
         tf_texels: args.tf_table_size,
         out_dir: args.out.clone(),
+        order: args.order,
     };
     let mut cases = Vec::new();
     if args.meshes.is_empty() {
@@ -104,6 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "target_format": format!("{:?}", ctx.target_format),
         "pass": passed,
         "seconds": seconds,
+        "order": args.order.name(),
         "cases": cases.len(),
         "results": results,
     });

@@ -24,6 +24,26 @@ pub enum OrderArg {
     Exact,
     /// Tets sorted by centroid depth, back to front (the seed's sort).
     Centroid,
+    /// The seed's layer sort: centroid depth in `--slabs` slabs, unsorted inside one.
+    Slab,
+    /// MPVO topological sort of the face adjacency, centroid fallback (docs/orders.md).
+    Mpvonc,
+    /// Power distance to each tet's circumsphere (exact for Delaunay meshes).
+    Power,
+}
+
+impl OrderArg {
+    /// The global order, `None` for the oracle's per-ray `exact`.
+    fn global(self) -> Option<crate::order::Order> {
+        use crate::order::Order;
+        match self {
+            OrderArg::Exact => None,
+            OrderArg::Centroid => Some(Order::Centroid),
+            OrderArg::Slab => Some(Order::Slab),
+            OrderArg::Mpvonc => Some(Order::Mpvonc),
+            OrderArg::Power => Some(Order::Power),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -54,6 +74,9 @@ pub struct Args {
     /// Visibility order. Default: centroid for the GPU, exact for the oracle.
     #[arg(long, value_enum)]
     pub order: Option<OrderArg>,
+    /// Slab count of `--order slab` (0: one slab per 1000 tets).
+    #[arg(long, default_value_t = 256)]
+    pub slabs: usize,
     /// Where partial pre-integration gets Ψ (oracle). The GPU always reads the table.
     /// Default: exact for the oracle.
     #[arg(long, value_enum, default_value_t = PsiArg::Exact)]
@@ -100,13 +123,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 anyhow::bail!("--method exact is the oracle's; use --backend cpu");
             }
             if args.order == Some(OrderArg::Exact) {
-                anyhow::bail!("--order exact is the oracle's per-ray order; the GPU draws a global order (centroid)");
+                anyhow::bail!("--order exact is the oracle's per-ray order; the GPU draws a global order (centroid, slab, mpvonc, power)");
             }
+            let order = args
+                .order
+                .and_then(OrderArg::global)
+                .filter(|o| *o != crate::order::Order::Centroid)
+                .map(|o| global_order(o, mesh, &cam, args.slabs, &mut summary))
+                .transpose()?;
             let ctx = crate::gpu::GpuContext::new()?;
             eprintln!("adapter: {}", ctx.adapter);
             let opts = crate::gpu::GpuRenderOptions {
                 tf_texels: texels,
                 psi_size: args.psi_size,
+                order,
                 ..Default::default()
             };
             let r = crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?;
@@ -143,10 +173,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let preint = (args.method == Method::PreIntegrated)
                 .then(|| crate::gpu::tables::preint_for(&seen_tf, texels, mesh));
             let order_vec;
-            let order = match args.order.unwrap_or(OrderArg::Exact) {
-                OrderArg::Exact => RayOrder::Exact,
-                OrderArg::Centroid => {
-                    order_vec = crate::order::centroid_order(mesh, &cam);
+            let order = match args.order.unwrap_or(OrderArg::Exact).global() {
+                None => RayOrder::Exact,
+                Some(o) => {
+                    order_vec = global_order(o, mesh, &cam, args.slabs, &mut summary)?;
                     RayOrder::Given(&order_vec)
                 }
             };
@@ -187,6 +217,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Computes a global visibility order and notes its name, cost and cycles in `summary`.
+fn global_order(
+    order: crate::order::Order,
+    mesh: &crate::TetMesh,
+    cam: &crate::Camera,
+    slabs: usize,
+    summary: &mut serde_json::Value,
+) -> anyhow::Result<Vec<u32>> {
+    let opts = crate::order::OrderOptions { slabs };
+    let r = crate::order::visibility_order(order, mesh, cam, &opts)?;
+    if r.cycles > 0 {
+        eprintln!("{order}: {} tets forced out of order (cycles or non-convex gaps)", r.cycles);
+    }
+    summary["order"] = serde_json::json!({
+        "name": order.name(), "seconds": r.seconds, "cycles": r.cycles,
+    });
+    Ok(r.order)
 }
 
 fn write_records(
