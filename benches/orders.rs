@@ -17,11 +17,17 @@ fn orders(c: &mut Criterion) {
     for spec in specs {
         let mesh = read_mesh(spec, &ReadOptions::default()).expect("mesh").mesh;
         let cam = Camera::fit(mesh.bounds(), 30.0, 20.0, 1.0, 512, 512, false);
-        let mut g = c.benchmark_group(format!("order_{}_{}tets", spec.replace(':', "_"), mesh.num_tets()));
+        let mut g = c.benchmark_group(format!(
+            "order_{}_{}tets",
+            spec.replace(':', "_"),
+            mesh.num_tets()
+        ));
         g.sample_size(10).measurement_time(Duration::from_secs(5));
         for order in Order::ALL {
             g.bench_function(order.name(), |b| {
-                b.iter(|| visibility_order(order, &mesh, &cam, &OrderOptions::default()).expect("order"))
+                b.iter(|| {
+                    visibility_order(order, &mesh, &cam, &OrderOptions::default()).expect("order")
+                })
             });
         }
         g.finish();

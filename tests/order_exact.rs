@@ -56,6 +56,7 @@ fn views(mesh: &ptkit::TetMesh, size: u32) -> Vec<Camera> {
 #[test]
 fn power_and_mpvonc_are_exact_on_the_graded_delaunay_mesh_and_centroid_is_not() {
     let mesh = graded_delaunay(150, 250, 3).unwrap();
+    eprintln!("graded Delaunay mesh: {} tets", mesh.num_tets());
     let tf = ptkit::tf_io::default_tf(mesh.scalar_range(), mesh.bounds()).unwrap();
     let opts = OrderOptions::default();
     let mut centroid_wrong = 0.0f64;

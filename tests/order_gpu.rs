@@ -38,15 +38,30 @@ fn gpu_in_an_exact_order_matches_the_per_ray_oracle() {
             ..Default::default()
         };
         let g = ptkit::gpu::render_gpu(&ctx, &mesh, &cam, &tf, method, &gopts).unwrap();
-        let cmp = ptkit::compare::compare(&g.image, &oracle, &Default::default()).unwrap();
-        cmp.metrics.overall.max_abs
+        let copts = ptkit::compare::CompareOptions {
+            threshold: 1e-4,
+            flip: false,
+            ..Default::default()
+        };
+        let m = ptkit::compare::compare(&g.image, &oracle, &copts)
+            .unwrap()
+            .metrics;
+        (m.overall.max_abs, m.over_threshold_fraction)
     };
     let (exact, centroid) = (max_err(Order::Mpvonc), max_err(Order::Centroid));
-    eprintln!("GPU vs per-ray oracle, max-abs: mpvonc {exact:.3e}, centroid {centroid:.3e}");
-    // f32 shading on a few dozen segments per ray (docs/tolerances.md: L2 ≲ 1e-4 here).
-    assert!(exact < 1e-3, "mpvonc: {exact}");
-    // The centroid order's own L3 error on this mesh is ≈ 9e-3 (tests/order_exact.rs).
-    assert!(centroid > 3e-3, "centroid: {centroid}");
+    eprintln!(
+        "GPU vs per-ray oracle (max-abs, fraction > 1e-4): mpvonc {exact:?}, centroid {centroid:?}"
+    );
+    // What is left is L2 alone: f32 shading, plus the few pixels on projected edges
+    // where rasterization coverage and the oracle's pixel-centre clip disagree (the L2
+    // gate's bounded edge-pixel count), hence a max-abs well above f32 noise on < 1 %.
+    assert!(exact.0 < 1e-3 && exact.1 < 0.01, "mpvonc: {exact:?}");
+    // The centroid order's own L3 error on this mesh: 8.9e-3 max, 19 % of pixels
+    // (tests/order_exact.rs).
+    assert!(
+        centroid.0 > 5e-3 && centroid.1 > 0.1,
+        "centroid: {centroid:?}"
+    );
 }
 
 #[test]
@@ -60,14 +75,27 @@ fn check_runs_with_an_exact_order() {
     let mesh = graded_delaunay(150, 250, 3).unwrap();
     ptkit::io::write_mesh(&file, &mesh, "scalar").unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_ptkit"))
-        .args(["check", "--order", "mpvonc", "--methods", "partial-pre", "--size", "96", "--json"])
+        .args([
+            "check",
+            "--order",
+            "mpvonc",
+            "--methods",
+            "partial-pre",
+            "--size",
+            "96",
+            "--json",
+        ])
         .arg("--out")
         .arg(dir.join("out"))
         .arg(&file)
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(doc["order"], "mpvonc");
     assert_eq!(doc["pass"], true);

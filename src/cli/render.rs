@@ -230,7 +230,10 @@ fn global_order(
     let opts = crate::order::OrderOptions { slabs };
     let r = crate::order::visibility_order(order, mesh, cam, &opts)?;
     if r.cycles > 0 {
-        eprintln!("{order}: {} tets forced out of order (cycles or non-convex gaps)", r.cycles);
+        eprintln!(
+            "{order}: {} tets forced out of order (cycles or non-convex gaps)",
+            r.cycles
+        );
     }
     summary["order"] = serde_json::json!({
         "name": order.name(), "seconds": r.seconds, "cycles": r.cycles,
