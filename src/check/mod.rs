@@ -128,13 +128,13 @@ pub fn run_case(
         .transpose()?
         .map(|r| r.order);
     for &method in &opts.methods {
-        let gpu_opts = GpuRenderOptions {
+        let mut gpu_opts = GpuRenderOptions {
             tf_texels: opts.tf_texels,
             psi_size: opts.psi_size,
             preint: preint.clone(),
-            order: order.clone(),
             ..Default::default()
         };
+        gpu_opts.order = order.clone();
         let gpu =
             crate::gpu::render_gpu(ctx, &case.mesh, &case.camera, &case.tf, method, &gpu_opts)?;
         let settings = RenderSettings {

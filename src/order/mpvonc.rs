@@ -72,8 +72,9 @@ pub fn face_adjacency(mesh: &TetMesh) -> Adjacency {
 }
 
 /// Whether the eye sees tet `t`'s face opposite local vertex `i` from outside `t`:
-/// > 0 when the eye is on the far side of the face plane from `t` (the neighbour across
-/// it is in front of `t`), < 0 on `t`'s side, 0 when the plane contains the view ray.
+/// positive when the eye is on the far side of the face plane from `t` (the neighbour
+/// across it is in front of `t`), negative on `t`'s side, zero when the plane contains
+/// the view ray.
 fn eye_side(mesh: &TetMesh, cam: &Camera, t: usize, i: usize) -> f64 {
     let p = mesh.tet_positions(t);
     let (a, b, c) = (p[(i + 1) % 4], p[(i + 2) % 4], p[(i + 3) % 4]);
