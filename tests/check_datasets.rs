@@ -22,15 +22,30 @@ fn check_passes_on_the_nasa_data_sets() {
     let out_dir = std::env::temp_dir().join(format!("ptkit-check-nasa-{}", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_ptkit"))
         .env("PTKIT_DATASETS", &dir)
-        .args(["check", "nasa:bluntfin", "nasa:comb", "nasa:post", "--size", "256", "--out"])
+        .args([
+            "check",
+            "nasa:bluntfin",
+            "nasa:comb",
+            "nasa:post",
+            "--size",
+            "256",
+            "--out",
+        ])
         .arg(&out_dir)
         .output()
         .expect("run ptkit check");
     let stdout = String::from_utf8_lossy(&out.stdout);
     println!("{stdout}");
-    assert!(out.status.success(), "check failed on the NASA sets:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "check failed on the NASA sets:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(stdout.contains("PASS"));
     for name in ["bluntfin", "comb", "post"] {
-        assert!(stdout.contains(name), "no result line for {name}:\n{stdout}");
+        assert!(
+            stdout.contains(name),
+            "no result line for {name}:\n{stdout}"
+        );
     }
 }

@@ -29,7 +29,11 @@ fn shader_dir(name: &str, pass1: &str, pass2: &str) -> PathBuf {
 }
 
 fn mutate(src: &str, from: &str, to: &str) -> String {
-    assert_eq!(src.matches(from).count(), 1, "planting needs exactly one `{from}` in the shader");
+    assert_eq!(
+        src.matches(from).count(),
+        1,
+        "planting needs exactly one `{from}` in the shader"
+    );
     src.replacen(from, to, 1)
 }
 
@@ -45,7 +49,10 @@ fn run_check(dir: &Path) -> (i32, Vec<(String, String)>) {
         .expect("run ptkit");
     let stdout = String::from_utf8_lossy(&out.stdout);
     let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
-        panic!("check printed no JSON ({e}); stderr:\n{}", String::from_utf8_lossy(&out.stderr))
+        panic!(
+            "check printed no JSON ({e}); stderr:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        )
     });
     let failing = doc["results"]
         .as_array()
@@ -68,7 +75,10 @@ fn assert_caught(name: &str, pass1: &str, pass2: &str, level: &str, method: Opti
     }
     let dir = shader_dir(name, pass1, pass2);
     let (code, failing) = run_check(&dir);
-    eprintln!("{name}: exit {code}, failing {:?}", failing.iter().take(8).collect::<Vec<_>>());
+    eprintln!(
+        "{name}: exit {code}, failing {:?}",
+        failing.iter().take(8).collect::<Vec<_>>()
+    );
     assert_ne!(code, 0, "{name}: the gate passed a planted bug");
     assert!(
         failing
@@ -120,11 +130,7 @@ fn class_1_case_dropped_is_caught_by_l1() {
 
 #[test]
 fn wrong_table_row_is_caught_by_l1() {
-    let bug = mutate(
-        PASS1,
-        "27u * t.x + 9u * t.y",
-        "27u * t.y + 9u * t.x",
-    );
+    let bug = mutate(PASS1, "27u * t.x + 9u * t.y", "27u * t.y + 9u * t.x");
     assert_caught("row", &bug, PASS2, "L1", None);
 }
 
@@ -154,6 +160,10 @@ fn blend_factor_changed_is_caught_by_l2() {
 
 #[test]
 fn psi_table_transposed_is_caught_by_l2() {
-    let bug = mutate(PASS2, "let psi = psi_lookup(d_f, d_b);", "let psi = psi_lookup(d_b, d_f);");
+    let bug = mutate(
+        PASS2,
+        "let psi = psi_lookup(d_f, d_b);",
+        "let psi = psi_lookup(d_b, d_f);",
+    );
     assert_caught("psi", PASS1, &bug, "L2", Some("partial-pre"));
 }

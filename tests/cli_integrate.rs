@@ -16,7 +16,12 @@ fn integrate(tf: &str, method: &str, input: &str) -> (bool, String, String) {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
     let out = child.wait_with_output().unwrap();
     (
         out.status.success(),
@@ -49,7 +54,10 @@ fn constant_tf_has_the_closed_form_for_every_method() {
         let c = rgba(out.lines().next().unwrap());
         let want = [0.5 * alpha, 0.25 * alpha, alpha, alpha];
         for i in 0..4 {
-            assert!((c[i] - want[i]).abs() < 1e-14, "{method}: {c:?} vs {want:?}");
+            assert!(
+                (c[i] - want[i]).abs() < 1e-14,
+                "{method}: {c:?} vs {want:?}"
+            );
         }
     }
 }

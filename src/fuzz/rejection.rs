@@ -165,9 +165,11 @@ pub fn check_rejected(case: &Case) -> Option<String> {
                 super::checks::guarded(|| read_mesh_bytes(name, text.as_bytes(), format, &opts));
             match (r, repaired) {
                 (Err(m), _) => return Some(format!("panic: {name} reader on `{spelling}`: {m}")),
-                (Ok(Ok(_)), false) => return Some(format!(
+                (Ok(Ok(_)), false) => {
+                    return Some(format!(
                     "rejection: {name} reader accepted `{spelling}` at vertex {v} component {comp}"
-                )),
+                ))
+                }
                 (Ok(Err(e)), true) => {
                     return Some(format!(
                         "rejection: {name} reader rejected the repaired file: {e:#}"
