@@ -59,6 +59,9 @@ pub struct GpuContext {
     pub adapter: AdapterSummary,
     pub limits: wgpu::Limits,
     pub target_format: TargetFormat,
+    /// The adapter offers `Features::TIMESTAMP_QUERY` (not requested: the stage
+    /// timings are wall-clock with a queue wait per stage).
+    pub adapter_has_timestamps: bool,
     pipelines: std::sync::OnceLock<super::Pipelines>,
     shaders: super::shaders::ShaderSet,
 }
@@ -170,6 +173,7 @@ impl GpuContext {
             adapter: summary(&info),
             limits,
             target_format: target,
+            adapter_has_timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
             pipelines: std::sync::OnceLock::new(),
             shaders: super::shaders::ShaderSet::built_in(),
         })

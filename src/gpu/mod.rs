@@ -5,6 +5,7 @@
 //! change redraws without pass 1 and without rebuilding the Ψ table.
 
 pub mod context;
+pub mod cull;
 pub mod layout;
 pub mod pass1;
 pub mod pass2;
@@ -45,6 +46,9 @@ pub struct GpuRenderOptions {
     /// A pre-integration table built by the caller (`tables::preint_for`), so a caller
     /// that also hands it to the oracle builds it once; `None` builds it here.
     pub preint: Option<std::sync::Arc<ptkit_reference::preint::PreIntTable>>,
+    /// Exact empty-space culling ([`cull`]): tets that see τ = 0 only are left out of
+    /// pass 1 and pass 2. Changes no pixel.
+    pub cull_empty: bool,
 }
 
 impl Default for GpuRenderOptions {
@@ -54,6 +58,7 @@ impl Default for GpuRenderOptions {
             order: None,
             psi_size: tables::PSI_SIDE,
             preint: None,
+            cull_empty: true,
         }
     }
 }
@@ -74,11 +79,17 @@ pub struct StageTimings {
     pub resident_bytes_per_tet: f64,
     /// Pass-1 chunks the view needed.
     pub chunks: usize,
+    /// Empty-space cull on the host (included in neither sort nor pass 1).
+    pub cull: f64,
+    /// Tets in the mesh, and those drawn after the cull.
+    pub tets: usize,
+    pub drawn: usize,
 }
 
 pub struct GpuRender {
     pub image: Image,
-    /// The visibility order that was drawn (tet ids, back to front).
+    /// The visibility order (tet ids, back to front) of all tets; the culled ones in it
+    /// were left out of the draw (they would have changed no pixel).
     pub order: Vec<u32>,
     pub timings: StageTimings,
     pub adapter: AdapterSummary,
@@ -163,7 +174,26 @@ pub fn render_gpu(
     timings.sort = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let records = pipes.pass1.run(ctx, &gmesh, cam, &order)?;
+    timings.tets = mesh.tets.len();
+    let culled;
+    let drawn: &[u32] = if opts.cull_empty {
+        let grid = (method == Method::PreIntegrated).then(|| cull::PreintGrid {
+            n_s: opts.preint.as_ref().map_or_else(
+                || opts.tf_texels.clamp(2, tables::PREINT_SCALARS),
+                |p| p.n_s,
+            ),
+        });
+        let space = cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?;
+        culled = cull::cull_order(mesh, &order, &space);
+        &culled
+    } else {
+        &order
+    };
+    timings.drawn = drawn.len();
+    timings.cull = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let records = pipes.pass1.run(ctx, &gmesh, cam, drawn)?;
     timings.pass1 = t.elapsed().as_secs_f64();
     timings.chunks = records.chunks.len();
 

@@ -1,0 +1,75 @@
+//! Exact empty-space culling changes no pixel: the same render with and without the
+//! cull, on a TF with zero-τ ranges, for every GPU method and both projections.
+
+use ptkit::gpu::{self, GpuContext, GpuRenderOptions};
+use ptkit::{Camera, Method, TfPoint, TransferFunction};
+
+/// τ = 0 below 0.3 and on [0.55, 0.75]; the Marschner–Lobb field spans [0, 1].
+fn gapped_tf() -> TransferFunction {
+    let p = |s, k, tau| TfPoint { s, k, tau };
+    TransferFunction::new(vec![
+        p(0.0, [0.2, 0.3, 1.0], 0.0),
+        p(0.3, [0.2, 0.3, 1.0], 0.0),
+        p(0.4, [1.0, 0.8, 0.1], 6.0),
+        p(0.5, [1.0, 0.2, 0.1], 2.0),
+        p(0.55, [1.0, 0.2, 0.1], 0.0),
+        p(0.75, [0.1, 1.0, 0.1], 0.0),
+        p(0.9, [0.1, 1.0, 0.1], 4.0),
+        p(1.0, [1.0, 1.0, 1.0], 1.0),
+    ])
+    .expect("tf")
+}
+
+#[test]
+fn culling_changes_no_pixel() {
+    if std::env::var("PTKIT_SKIP_GPU").as_deref() == Ok("1") {
+        eprintln!("SKIPPED: PTKIT_SKIP_GPU=1, GPU test not run");
+        return;
+    }
+    let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e}"));
+    eprintln!("adapter: {}", ctx.adapter);
+    let mesh = ptkit::io::read_mesh("builtin:marschner-lobb:10", &Default::default())
+        .expect("builtin mesh")
+        .mesh;
+    let tf = gapped_tf();
+    let b = mesh.bounds();
+    for perspective in [false, true] {
+        let cam = Camera::fit(b, 30.0, 20.0, 1.0, 96, 96, perspective);
+        for method in Method::GPU {
+            let render = |cull_empty| {
+                let opts = GpuRenderOptions {
+                    cull_empty,
+                    ..Default::default()
+                };
+                gpu::render_gpu(&ctx, &mesh, &cam, &tf, method, &opts).expect("render")
+            };
+            let all = render(false);
+            let culled = render(true);
+            let t = culled.timings;
+            eprintln!(
+                "{} perspective={perspective}: drew {} of {} tets",
+                method.name(),
+                t.drawn,
+                t.tets
+            );
+            assert_eq!(all.timings.drawn, mesh.tets.len());
+            // The TF's gaps cover a large part of the field: the cull must bite.
+            assert!(t.drawn < t.tets * 3 / 4, "drew {} of {}", t.drawn, t.tets);
+            assert!(t.drawn > 0);
+            let mut lit = 0;
+            for y in 0..cam.height {
+                for x in 0..cam.width {
+                    let (a, c) = (all.image.get(x, y), culled.image.get(x, y));
+                    assert_eq!(
+                        a.map(f32::to_bits),
+                        c.map(f32::to_bits),
+                        "{} perspective={perspective} pixel ({x}, {y}): {a:?} vs {c:?}",
+                        method.name()
+                    );
+                    lit += usize::from(a[3] > 0.0);
+                }
+            }
+            assert!(lit > 100, "only {lit} lit pixels");
+        }
+    }
+}
