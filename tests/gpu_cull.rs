@@ -53,8 +53,9 @@ fn culling_changes_no_pixel() {
                 t.tets
             );
             assert_eq!(all.timings.drawn, mesh.tets.len());
-            // The TF's gaps cover a large part of the field: the cull must bite.
-            assert!(t.drawn < t.tets * 3 / 4, "drew {} of {}", t.drawn, t.tets);
+            // The TF's gaps cover a large part of the field: the cull must bite (less
+            // for pre-integration, whose 3-D table blends wider scalar cells).
+            assert!(t.drawn * 10 < t.tets * 9, "drew {} of {}", t.drawn, t.tets);
             assert!(t.drawn > 0);
             let mut lit = 0;
             for y in 0..cam.height {
