@@ -2,8 +2,9 @@
 //!
 //! Every frame is the whole of `render_gpu` (upload, sort, cull, pass 1, tables,
 //! pass 2, read-back); each stage ends with a queue wait, so the times are wall-clock
-//! per stage (GPU timestamp queries are not used; the output says whether the adapter
-//! has them). The first frame builds the pipelines and is reported apart as warm-up.
+//! per stage. Where the device has timestamp queries, pass 2 is also timed on the
+//! GPU's clock (`pass2_gpu`; NaN/null otherwise). The first frame builds the pipelines
+//! and is reported apart as warm-up.
 
 use super::common::{CameraArgs, MeshArgs, TfArgs};
 use crate::gpu::{GpuContext, GpuRenderOptions, StageTimings};
@@ -55,13 +56,14 @@ fn spread(mut v: Vec<f64>) -> Spread {
     }
 }
 
-const STAGES: [(&str, fn(&StageTimings) -> f64); 8] = [
+const STAGES: [(&str, fn(&StageTimings) -> f64); 9] = [
     ("upload", |t| t.upload),
     ("sort", |t| t.sort),
     ("cull", |t| t.cull),
     ("pass1", |t| t.pass1),
     ("tables", |t| t.tables),
     ("pass2", |t| t.pass2),
+    ("pass2_gpu", |t| t.pass2_gpu.unwrap_or(f64::NAN)),
     ("readback", |t| t.readback),
     ("frame", frame_seconds),
 ];
@@ -116,7 +118,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "height": cam.height,
         "frames": args.frames,
         "adapter": ctx.adapter,
-        "timer": "wall-clock, queue wait per stage",
+        "timer": if ctx.adapter_has_timestamps {
+            "wall-clock with a queue wait per stage; pass2_gpu from timestamp queries"
+        } else {
+            "wall-clock with a queue wait per stage (no timestamp queries)"
+        },
         "adapter_has_timestamp_query": ctx.adapter_has_timestamps,
         "resident_bytes_per_tet": t.resident_bytes_per_tet,
         "chunks": t.chunks,
@@ -131,11 +137,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     println!("adapter: {}", ctx.adapter);
     println!(
-        "timer: wall-clock with a queue wait per stage (adapter timestamp queries: {})",
+        "timer: wall-clock with a queue wait per stage; {}",
         if ctx.adapter_has_timestamps {
-            "available, unused"
+            "pass2_gpu from GPU timestamp queries"
         } else {
-            "none"
+            "adapter has no timestamp queries"
         }
     );
     println!(
@@ -148,9 +154,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.method.name(),
         args.frames
     );
-    println!("{:<9} {:>10} {:>10} {:>10}", "stage", "median s", "min s", "max s");
+    println!(
+        "{:<9} {:>10} {:>10} {:>10}",
+        "stage", "median s", "min s", "max s"
+    );
     for (name, s) in &stages {
-        println!("{name:<9} {:>10.4} {:>10.4} {:>10.4}", s.median, s.min, s.max);
+        println!(
+            "{name:<9} {:>10.4} {:>10.4} {:>10.4}",
+            s.median, s.min, s.max
+        );
     }
     println!(
         "throughput: {:.3} M tets/s full frame, pass 1 {:.2} M tets/s (drawn tets); resident {:.1} bytes/tet; warm-up frame {:.3} s",

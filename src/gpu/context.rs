@@ -59,8 +59,8 @@ pub struct GpuContext {
     pub adapter: AdapterSummary,
     pub limits: wgpu::Limits,
     pub target_format: TargetFormat,
-    /// The adapter offers `Features::TIMESTAMP_QUERY` (not requested: the stage
-    /// timings are wall-clock with a queue wait per stage).
+    /// The device has `Features::TIMESTAMP_QUERY` (requested whenever the adapter
+    /// offers it): pass 2 is then also timed on the GPU's clock.
     pub adapter_has_timestamps: bool,
     pipelines: std::sync::OnceLock<super::Pipelines>,
     shaders: super::shaders::ShaderSet,
@@ -148,9 +148,14 @@ impl GpuContext {
         } else {
             TargetFormat::Rgba16Float
         };
+        let timestamps = features.contains(wgpu::Features::TIMESTAMP_QUERY);
         let required_features = match target {
             TargetFormat::Rgba32Float => wgpu::Features::FLOAT32_BLENDABLE,
             TargetFormat::Rgba16Float => wgpu::Features::empty(),
+        } | if timestamps {
+            wgpu::Features::TIMESTAMP_QUERY
+        } else {
+            wgpu::Features::empty()
         };
         // Everything the adapter offers: the chunk sizes are derived from these.
         let limits = adapter.limits();
@@ -173,7 +178,7 @@ impl GpuContext {
             adapter: summary(&info),
             limits,
             target_format: target,
-            adapter_has_timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
+            adapter_has_timestamps: timestamps,
             pipelines: std::sync::OnceLock::new(),
             shaders: super::shaders::ShaderSet::built_in(),
         })

@@ -17,6 +17,7 @@
 //! therefore come from an unculled order (or re-run pass 1 on the new TF's cull).
 
 use ptkit_reference::{TetMesh, TransferFunction};
+use rayon::prelude::*;
 
 /// Which scalar nodes a τ-zero answer must cover.
 #[derive(Clone, Copy, Debug)]
@@ -39,11 +40,7 @@ pub struct EmptySpace {
 impl EmptySpace {
     /// From the texels pass 2 reads (`tables::tf_table`), the TF's domain and, for
     /// pre-integration, the 3-D table's scalar grid.
-    pub fn new(
-        texels: &[[f32; 4]],
-        domain: (f64, f64),
-        preint: Option<PreintGrid>,
-    ) -> EmptySpace {
+    pub fn new(texels: &[[f32; 4]], domain: (f64, f64), preint: Option<PreintGrid>) -> EmptySpace {
         let mut nonzero = Vec::with_capacity(texels.len() + 1);
         let mut acc = 0u32;
         nonzero.push(0);
@@ -94,6 +91,11 @@ impl EmptySpace {
         self.s0 + (self.s1 - self.s0) * i as f64 / (n - 1) as f64
     }
 
+    /// No texel node has τ = 0: nothing can be culled.
+    pub fn culls_nothing(&self) -> bool {
+        self.nonzero.last().is_some_and(|&c| c as usize == self.n)
+    }
+
     /// True iff every fragment of a tet with vertex scalars in [lo, hi] sees τ = 0.
     pub fn is_empty(&self, lo: f64, hi: f64) -> bool {
         if self.n < 2 || !(lo <= hi) {
@@ -116,10 +118,11 @@ impl EmptySpace {
     }
 }
 
-/// The tets of `order` that can contribute, in the same order.
+/// The tets of `order` that can contribute, in the same order (rayon's indexed
+/// collect keeps it).
 pub fn cull_order(mesh: &TetMesh, order: &[u32], space: &EmptySpace) -> Vec<u32> {
     order
-        .iter()
+        .par_iter()
         .copied()
         .filter(|&t| {
             let Some(tet) = mesh.tets.get(t as usize) else {
@@ -159,6 +162,10 @@ mod tests {
         // Crossing into τ ≠ 0.
         assert!(!e.is_empty(1.5, 4.0));
         assert!(!e.is_empty(-5.0, 20.0));
+        assert!(!e.culls_nothing());
+        let full = EmptySpace::new(&texels(&[1.0, 0.5, 2.0]), (0.0, 1.0), None);
+        assert!(full.culls_nothing());
+        assert!(!full.is_empty(0.2, 0.3));
     }
 
     #[test]

@@ -16,7 +16,7 @@ pub mod upload;
 pub use crate::table_path::TetRecordGpu;
 pub use context::{AdapterSummary, GpuContext, TargetFormat};
 pub use pass1::{Pass1, Pass1Output};
-pub use pass2::{PreintTable, Renderer, TfTable};
+pub use pass2::{Pass2Times, PreintTable, Renderer, TfTable};
 pub use upload::GpuMesh;
 
 use ptkit_reference::{Camera, Image, Method, TetMesh, TransferFunction};
@@ -74,6 +74,8 @@ pub struct StageTimings {
     /// pass 2 and read-back.
     pub tables: f64,
     pub pass2: f64,
+    /// Pass 2 on the device's clock (timestamp queries), where the device has them.
+    pub pass2_gpu: Option<f64>,
     pub readback: f64,
     /// Persistent bytes per tet of the resident mesh.
     pub resident_bytes_per_tet: f64,
@@ -176,18 +178,23 @@ pub fn render_gpu(
     let t = Instant::now();
     timings.tets = mesh.tets.len();
     let culled;
-    let drawn: &[u32] = if opts.cull_empty {
+    let space = if opts.cull_empty {
         let grid = (method == Method::PreIntegrated).then(|| cull::PreintGrid {
             n_s: opts.preint.as_ref().map_or_else(
                 || opts.tf_texels.clamp(2, tables::PREINT_SCALARS),
                 |p| p.n_s,
             ),
         });
-        let space = cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?;
-        culled = cull::cull_order(mesh, &order, &space);
-        &culled
+        Some(cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?)
     } else {
-        &order
+        None
+    };
+    let drawn: &[u32] = match space {
+        Some(space) if !space.culls_nothing() => {
+            culled = cull::cull_order(mesh, &order, &space);
+            &culled
+        }
+        _ => &order,
     };
     timings.drawn = drawn.len();
     timings.cull = t.elapsed().as_secs_f64();
@@ -216,10 +223,11 @@ pub fn render_gpu(
             Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
         &other_psi
     };
-    let (image, pass2, readback) =
-        renderer.render(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
-    timings.pass2 = pass2;
-    timings.readback = readback;
+    let (image, t2) =
+        renderer.render_timed(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
+    timings.pass2 = t2.wall;
+    timings.pass2_gpu = t2.gpu;
+    timings.readback = t2.readback;
     Ok(GpuRender {
         image,
         order,

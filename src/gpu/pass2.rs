@@ -242,7 +242,8 @@ impl Renderer {
         })
     }
 
-    /// Draws every chunk of `pass1`, farthest first, and reads the target back.
+    /// Draws every chunk of `pass1`, farthest first, and reads the target back:
+    /// (image, pass-2 wall seconds, read-back wall seconds).
     pub fn render(
         &self,
         ctx: &GpuContext,
@@ -252,6 +253,21 @@ impl Renderer {
         method: Method,
         preint: Option<&PreintTable>,
     ) -> Result<(Image, f64, f64)> {
+        let (image, t) = self.render_timed(ctx, mesh, pass1, tf, method, preint)?;
+        Ok((image, t.wall, t.readback))
+    }
+
+    /// [`Renderer::render`] with pass 2 also timed on the GPU's clock where the device
+    /// has timestamp queries.
+    pub fn render_timed(
+        &self,
+        ctx: &GpuContext,
+        mesh: &GpuMesh,
+        pass1: &Pass1Output,
+        tf: &TfTable,
+        method: Method,
+        preint: Option<&PreintTable>,
+    ) -> Result<(Image, Pass2Times)> {
         let cam = &pass1.camera;
         let (w, h) = (cam.width, cam.height);
         let max_dim = ctx.limits.max_texture_dimension_2d;
@@ -348,6 +364,20 @@ impl Renderer {
                 })
             })
             .collect();
+        let stamps = ctx.adapter_has_timestamps.then(|| {
+            let set = dev.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass2 timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            });
+            let resolved = dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pass2 timestamps"),
+                size: 16,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            (set, resolved)
+        });
         let mut enc = dev.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -362,7 +392,13 @@ impl Renderer {
                     },
                 })],
                 depth_stencil_attachment: None,
-                timestamp_writes: None,
+                timestamp_writes: stamps
+                    .as_ref()
+                    .map(|(set, _)| wgpu::RenderPassTimestampWrites {
+                        query_set: set,
+                        beginning_of_pass_write_index: Some(0),
+                        end_of_pass_write_index: Some(1),
+                    }),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
@@ -374,13 +410,45 @@ impl Renderer {
                 pass.draw(0..12, 0..c.count);
             }
         }
+        if let Some((set, resolved)) = &stamps {
+            enc.resolve_query_set(set, 0..2, resolved, 0);
+        }
         ctx.queue.submit([enc.finish()]);
         ctx.wait()?;
-        let pass2_s = t0.elapsed().as_secs_f64();
+        let wall = t0.elapsed().as_secs_f64();
+        let gpu = match &stamps {
+            Some((_, resolved)) => {
+                let bytes = read_buffer(ctx, resolved)?;
+                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
+                let period_ns = ctx.queue.get_timestamp_period() as f64;
+                Some(ticks[1].saturating_sub(ticks[0]) as f64 * period_ns * 1e-9)
+            }
+            None => None,
+        };
         let t1 = std::time::Instant::now();
         let image = read_target(ctx, &target, self.target, w, h)?;
-        Ok((image, pass2_s, t1.elapsed().as_secs_f64()))
+        let readback = t1.elapsed().as_secs_f64();
+        Ok((
+            image,
+            Pass2Times {
+                wall,
+                gpu,
+                readback,
+            },
+        ))
     }
+}
+
+/// Seconds spent by one pass 2.
+#[derive(Clone, Copy, Debug)]
+pub struct Pass2Times {
+    /// Submission to queue idle, wall clock.
+    pub wall: f64,
+    /// Between the render pass's begin and end timestamps (device clock), where the
+    /// device has timestamp queries.
+    pub gpu: Option<f64>,
+    /// Target copy and map, wall clock.
+    pub readback: f64,
 }
 
 /// Copies a buffer into host memory.
