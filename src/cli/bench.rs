@@ -56,7 +56,10 @@ fn spread(mut v: Vec<f64>) -> Spread {
     }
 }
 
-const STAGES: [(&str, fn(&StageTimings) -> f64); 9] = [
+/// One stage's seconds in a frame's timings.
+type Stage = fn(&StageTimings) -> f64;
+
+const STAGES: [(&str, Stage); 9] = [
     ("upload", |t| t.upload),
     ("sort", |t| t.sort),
     ("cull", |t| t.cull),

@@ -98,7 +98,8 @@ impl EmptySpace {
 
     /// True iff every fragment of a tet with vertex scalars in [lo, hi] sees τ = 0.
     pub fn is_empty(&self, lo: f64, hi: f64) -> bool {
-        if self.n < 2 || !(lo <= hi) {
+        // NaN bounds compare false: never cull what cannot be reasoned about.
+        if self.n < 2 || lo.is_nan() || hi.is_nan() || lo > hi {
             return false;
         }
         let (mut lo, mut hi) = (lo, hi);
