@@ -74,3 +74,74 @@ fn culling_changes_no_pixel() {
         }
     }
 }
+
+/// The combustion chamber under three narrow τ peaks (transparent between, like
+/// `builtin:peaks`): most tets are culled, the image must not change.
+#[test]
+fn culling_changes_no_pixel_on_comb() {
+    if std::env::var("PTKIT_SKIP_GPU").as_deref() == Ok("1") {
+        eprintln!("SKIPPED: PTKIT_SKIP_GPU=1, GPU test not run");
+        return;
+    }
+    if ptkit::io::datasets_dir().is_none() {
+        assert!(
+            std::env::var("PTKIT_REQUIRE_DATASETS").as_deref() != Ok("1"),
+            "PTKIT_REQUIRE_DATASETS=1 but no data-set folder"
+        );
+        eprintln!("SKIPPED: no data-set folder (PTKIT_DATASETS), comb cull test not run");
+        return;
+    }
+    let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e}"));
+    let mesh = ptkit::io::read_mesh("nasa:comb", &Default::default())
+        .expect("nasa:comb")
+        .mesh;
+    let (lo, hi) = mesh.scalar_range();
+    let at = |u: f64| lo + (hi - lo) * u;
+    let mut points = vec![TfPoint {
+        s: lo,
+        k: [0.0; 3],
+        tau: 0.0,
+    }];
+    for (c, k) in [
+        (0.25, [0.2, 0.4, 1.0]),
+        (0.5, [0.2, 1.0, 0.3]),
+        (0.75, [1.0, 0.5, 0.1]),
+    ] {
+        for (du, tau) in [(-0.02, 0.0), (0.0, 8.0), (0.02, 0.0)] {
+            points.push(TfPoint {
+                s: at(c + du),
+                k,
+                tau,
+            });
+        }
+    }
+    points.push(TfPoint {
+        s: hi,
+        k: [0.0; 3],
+        tau: 0.0,
+    });
+    let tf = TransferFunction::new(points).expect("tf");
+    let cam = Camera::fit(mesh.bounds(), 33.0, 21.0, 1.0, 128, 128, false);
+    let render = |cull_empty| {
+        let opts = GpuRenderOptions {
+            cull_empty,
+            ..Default::default()
+        };
+        gpu::render_gpu(&ctx, &mesh, &cam, &tf, Method::PartialPre, &opts).expect("render")
+    };
+    let (all, culled) = (render(false), render(true));
+    eprintln!(
+        "comb: drew {} of {} tets",
+        culled.timings.drawn, culled.timings.tets
+    );
+    assert!(culled.timings.drawn * 2 < culled.timings.tets);
+    let mut lit = 0;
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let (a, c) = (all.image.get(x, y), culled.image.get(x, y));
+            assert_eq!(a.map(f32::to_bits), c.map(f32::to_bits), "pixel ({x}, {y})");
+            lit += usize::from(a[3] > 0.0);
+        }
+    }
+    assert!(lit > 100, "only {lit} lit pixels");
+}
