@@ -5,6 +5,7 @@
 //! change redraws without pass 1 and without rebuilding the Ψ table.
 
 pub mod context;
+pub mod cull;
 pub mod layout;
 pub mod pass1;
 pub mod pass2;
@@ -15,7 +16,7 @@ pub mod upload;
 pub use crate::table_path::TetRecordGpu;
 pub use context::{AdapterSummary, GpuContext, TargetFormat};
 pub use pass1::{Pass1, Pass1Output};
-pub use pass2::{PreintTable, Renderer, TfTable};
+pub use pass2::{Pass2Times, PreintTable, Renderer, TfTable};
 pub use upload::GpuMesh;
 
 use ptkit_reference::{Camera, Image, Method, TetMesh, TransferFunction};
@@ -45,6 +46,9 @@ pub struct GpuRenderOptions {
     /// A pre-integration table built by the caller (`tables::preint_for`), so a caller
     /// that also hands it to the oracle builds it once; `None` builds it here.
     pub preint: Option<std::sync::Arc<ptkit_reference::preint::PreIntTable>>,
+    /// Exact empty-space culling ([`cull`]): tets that see τ = 0 only are left out of
+    /// pass 1 and pass 2. Changes no pixel.
+    pub cull_empty: bool,
 }
 
 impl Default for GpuRenderOptions {
@@ -54,6 +58,7 @@ impl Default for GpuRenderOptions {
             order: None,
             psi_size: tables::PSI_SIDE,
             preint: None,
+            cull_empty: true,
         }
     }
 }
@@ -69,16 +74,24 @@ pub struct StageTimings {
     /// pass 2 and read-back.
     pub tables: f64,
     pub pass2: f64,
+    /// Pass 2 on the device's clock (timestamp queries), where the device has them.
+    pub pass2_gpu: Option<f64>,
     pub readback: f64,
     /// Persistent bytes per tet of the resident mesh.
     pub resident_bytes_per_tet: f64,
     /// Pass-1 chunks the view needed.
     pub chunks: usize,
+    /// Empty-space cull on the host (included in neither sort nor pass 1).
+    pub cull: f64,
+    /// Tets in the mesh, and those drawn after the cull.
+    pub tets: usize,
+    pub drawn: usize,
 }
 
 pub struct GpuRender {
     pub image: Image,
-    /// The visibility order that was drawn (tet ids, back to front).
+    /// The visibility order (tet ids, back to front) of all tets; the culled ones in it
+    /// were left out of the draw (they would have changed no pixel).
     pub order: Vec<u32>,
     pub timings: StageTimings,
     pub adapter: AdapterSummary,
@@ -163,7 +176,31 @@ pub fn render_gpu(
     timings.sort = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let records = pipes.pass1.run(ctx, &gmesh, cam, &order)?;
+    timings.tets = mesh.tets.len();
+    let culled;
+    let space = if opts.cull_empty {
+        let grid = (method == Method::PreIntegrated).then(|| cull::PreintGrid {
+            n_s: opts.preint.as_ref().map_or_else(
+                || opts.tf_texels.clamp(2, tables::PREINT_SCALARS),
+                |p| p.n_s,
+            ),
+        });
+        Some(cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?)
+    } else {
+        None
+    };
+    let drawn: &[u32] = match space {
+        Some(space) if !space.culls_nothing() => {
+            culled = cull::cull_order(mesh, &order, &space);
+            &culled
+        }
+        _ => &order,
+    };
+    timings.drawn = drawn.len();
+    timings.cull = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let records = pipes.pass1.run(ctx, &gmesh, cam, drawn)?;
     timings.pass1 = t.elapsed().as_secs_f64();
     timings.chunks = records.chunks.len();
 
@@ -186,10 +223,11 @@ pub fn render_gpu(
             Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
         &other_psi
     };
-    let (image, pass2, readback) =
-        renderer.render(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
-    timings.pass2 = pass2;
-    timings.readback = readback;
+    let (image, t2) =
+        renderer.render_timed(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
+    timings.pass2 = t2.wall;
+    timings.pass2_gpu = t2.gpu;
+    timings.readback = t2.readback;
     Ok(GpuRender {
         image,
         order,
