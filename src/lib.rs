@@ -21,6 +21,8 @@ pub mod image_io;
 pub mod io;
 /// Visibility orders.
 pub mod order;
+/// `ptkit report`: method (L4) and sort (L3) error over meshes, TFs and sweeps, with costs.
+pub mod report;
 /// Meshes with no file: Marschner–Lobb, jittered grids, single tets.
 pub mod synth;
 /// The 81-row classification table (the fast path's data).

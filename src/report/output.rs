@@ -1,0 +1,515 @@
+//! The four report files: `report.md` (linking `img/` and `charts/`), a self-contained
+//! `report.html` (images as base64 PNG, charts as inline SVG), `report.json` (everything)
+//! and `report.csv` (one line per measurement).
+
+use super::charts::{self, Series};
+use super::plan::Variant;
+use super::{Report, Row};
+use anyhow::Context;
+use base64::Engine as _;
+use std::fmt::Write as _;
+use std::path::Path;
+
+fn fmt_e(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.is_finite() {
+        format!("{v:.2e}")
+    } else {
+        "—".into()
+    }
+}
+
+fn fmt_opt(v: Option<f64>, f: impl Fn(f64) -> String) -> String {
+    v.map(f).unwrap_or_else(|| "—".into())
+}
+
+fn psnr(v: Option<f64>) -> String {
+    fmt_opt(v, |p| format!("{p:.1}"))
+}
+
+fn secs(v: f64) -> String {
+    if v < 1.0 {
+        format!("{:.1} ms", v * 1e3)
+    } else {
+        format!("{v:.2} s")
+    }
+}
+
+/// A table as rows of cells; the first row is the header.
+struct Table {
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    fn md(&self) -> String {
+        let mut s = String::new();
+        for (i, r) in self.rows.iter().enumerate() {
+            let _ = writeln!(s, "| {} |", r.join(" | "));
+            if i == 0 {
+                let _ = writeln!(s, "|{}", "---|".repeat(r.len()));
+            }
+        }
+        s
+    }
+    fn html(&self) -> String {
+        let mut s = String::from("<table>\n");
+        for (i, r) in self.rows.iter().enumerate() {
+            let tag = if i == 0 { "th" } else { "td" };
+            s.push_str("<tr>");
+            for c in r {
+                let _ = write!(s, "<{tag}>{}</{tag}>", esc(c));
+            }
+            s.push_str("</tr>\n");
+        }
+        s.push_str("</table>\n");
+        s
+    }
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A document built once and rendered both as Markdown and as HTML.
+enum Block {
+    H(u8, String),
+    P(String),
+    T(Table),
+    /// (title, svg file stem, svg text).
+    Chart(String, String, String),
+    /// Figures: (caption, relative PNG path).
+    Images(Vec<(String, String)>),
+}
+
+fn main_rows<'a>(r: &'a Report, mesh: &str, tf: &str) -> Vec<&'a Row> {
+    r.rows
+        .iter()
+        .filter(|x| x.sweep == "main" && x.m.case.mesh == mesh && x.m.case.tf.label() == tf)
+        .collect()
+}
+
+fn headline(r: &Report) -> Table {
+    let mut head = vec!["#".to_string(), "method vs exact (level)".to_string()];
+    for c in &r.main_cases {
+        head.push(format!("{} / {}: RMSE / max", c.mesh, c.tf));
+    }
+    let mut rows = vec![head];
+    for (i, v) in r.plan.main_variants().iter().enumerate() {
+        let mut line = vec![(i + 1).to_string(), format!("{} ({})", v.label(), v.level())];
+        for c in &r.main_cases {
+            let cell = main_rows(r, &c.mesh, &c.tf)
+                .into_iter()
+                .find(|x| x.m.variant == *v)
+                .map(|x| format!("{} / {}", fmt_e(x.m.rmse), fmt_e(x.m.max_abs)))
+                .unwrap_or_else(|| "—".into());
+            line.push(cell);
+        }
+        rows.push(line);
+    }
+    Table { rows }
+}
+
+fn case_table(rows: &[&Row]) -> Table {
+    let mut t = vec![vec![
+        "method".to_string(),
+        "level".into(),
+        "max-abs".into(),
+        "RMSE".into(),
+        "PSNR dB".into(),
+        "FLIP mean".into(),
+        "oracle time".into(),
+        "table build".into(),
+    ]];
+    for x in rows {
+        t.push(vec![
+            x.m.label.clone(),
+            x.m.level.clone(),
+            fmt_e(x.m.max_abs),
+            fmt_e(x.m.rmse),
+            psnr(x.m.psnr_db),
+            fmt_opt(x.m.flip_mean, |f| format!("{f:.4}")),
+            secs(x.m.oracle_s),
+            fmt_opt(x.m.table_s, secs),
+        ]);
+    }
+    Table { rows: t }
+}
+
+fn sweep_names(r: &Report) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for x in &r.rows {
+        if x.sweep != "main" && !names.contains(&x.sweep) {
+            names.push(x.sweep.clone());
+        }
+    }
+    names
+}
+
+fn sweep_series(r: &Report, sweep: &str, metric: fn(&Row) -> f64) -> Vec<Series> {
+    r.plan
+        .sweep_variants()
+        .iter()
+        .map(|v| {
+            let pts = r
+                .rows
+                .iter()
+                .filter(|x| x.sweep == sweep && x.m.variant == *v)
+                .map(|x| (x.param, metric(x)))
+                .collect();
+            (v.label(), pts)
+        })
+        .collect()
+}
+
+fn sweep_table(r: &Report, sweep: &str) -> Table {
+    let variants = r.plan.sweep_variants();
+    let mut head = vec![sweep_param_name(sweep).to_string()];
+    head.extend(variants.iter().map(|v| format!("{}: RMSE / max", v.label())));
+    let mut params: Vec<f64> = Vec::new();
+    for x in r.rows.iter().filter(|x| x.sweep == sweep) {
+        if !params.contains(&x.param) {
+            params.push(x.param);
+        }
+    }
+    let mut rows = vec![head];
+    for p in params {
+        let mut line = vec![format!("{p}")];
+        for v in &variants {
+            line.push(
+                r.rows
+                    .iter()
+                    .find(|x| x.sweep == sweep && x.param == p && x.m.variant == *v)
+                    .map(|x| format!("{} / {}", fmt_e(x.m.rmse), fmt_e(x.m.max_abs)))
+                    .unwrap_or_else(|| "—".into()),
+            );
+        }
+        rows.push(line);
+    }
+    Table { rows }
+}
+
+fn sweep_param_name(sweep: &str) -> &'static str {
+    match sweep {
+        "image size" => "image side (px)",
+        "TF sharpness" => "sharpness 1/half-width",
+        "TF table size" => "TF texels",
+        "opacity scale" => "τ scale",
+        _ => "parameter",
+    }
+}
+
+fn blocks(r: &Report) -> anyhow::Result<Vec<Block>> {
+    let p = &r.plan;
+    let mut b = Vec::new();
+    b.push(Block::H(1, "ptkit report: integration-method error and cost".into()));
+    b.push(Block::P(format!(
+        "Level L4 (method error): the oracle with exact per-ray order and method M against the oracle with the exact integral; \
+level L3 (sort error): the oracle compositing in the GPU's centroid order against exact per-ray order, both exact; \
+and the TF table's own error (exact integral of the control points against that of the {}-texel table the GPU sees). \
+The oracle integrates the TF table the GPU sees. Images {}×{} premultiplied linear RGBA, orthographic camera fitted at azimuth 30°, elevation 20°. \
+Metrics over all four channels: max-abs and RMSE of linear values, PSNR (peak 1), mean FLIP of the images over black. \
+Ψ tables: {:?} per side, read bilinear and floor; pre-integration tables (scalar nodes² × thickness nodes) {:?}, l_max = the mesh's longest edge. \
+Run time {:.0} s.",
+        p.tf_texels,
+        p.size,
+        p.size,
+        p.psi_sides,
+        p.preint_sizes,
+        r.elapsed_s
+    )));
+    b.push(Block::H(2, "Headline: each method vs exact, per data set".into()));
+    b.push(Block::T(headline(r)));
+
+    // Error per method charts, one per TF.
+    let variants = p.main_variants();
+    let labels: Vec<String> = variants.iter().map(Variant::label).collect();
+    for tf in dedup(r.main_cases.iter().map(|c| c.tf.clone())) {
+        let series: Vec<Series> = r
+            .main_cases
+            .iter()
+            .filter(|c| c.tf == tf)
+            .map(|c| {
+                let rows = main_rows(r, &c.mesh, &c.tf);
+                let pts = variants
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, v)| {
+                        rows.iter()
+                            .find(|x| x.m.variant == *v)
+                            .map(|x| (i as f64, x.m.rmse))
+                    })
+                    .collect();
+                (c.mesh.clone(), pts)
+            })
+            .collect();
+        let title = format!("RMSE per method, TF {tf}");
+        let svg = charts::per_method_chart(&title, "RMSE vs exact", &labels, &series)?;
+        b.push(Block::Chart(title, format!("per-method-{}", super::plan::slug(&tf)), svg));
+    }
+
+    // Error against table resolution on the sweep mesh.
+    let mut res_series: Vec<Series> = Vec::new();
+    for c in r.main_cases.iter().filter(|c| c.mesh == r.sweep_mesh) {
+        let rows = main_rows(r, &c.mesh, &c.tf);
+        for floor in [false, true] {
+            let pts = p
+                .psi_sides
+                .iter()
+                .filter_map(|&side| {
+                    rows.iter()
+                        .find(|x| x.m.variant == Variant::psi(side, floor))
+                        .map(|x| (side as f64, x.m.rmse))
+                })
+                .collect();
+            let how = if floor { "floor" } else { "bilinear" };
+            res_series.push((format!("Ψ table {how}, {}", c.tf), pts));
+        }
+        let pts = p
+            .preint_sizes
+            .iter()
+            .filter_map(|&(n_s, n_l)| {
+                rows.iter()
+                    .find(|x| x.m.variant == Variant::preint(n_s, n_l))
+                    .map(|x| (n_s as f64, x.m.rmse))
+            })
+            .collect();
+        res_series.push((format!("pre-integration (scalar nodes), {}", c.tf), pts));
+    }
+    let title = format!("RMSE vs table resolution ({})", r.sweep_mesh);
+    let svg = charts::line_chart(&title, "table side", "RMSE vs exact", &res_series, true)?;
+    b.push(Block::Chart(title, "table-resolution".into(), svg));
+
+    b.push(Block::H(2, "Per data set and TF".into()));
+    for c in &r.main_cases {
+        b.push(Block::H(3, format!("{} ({} tets), TF {}", c.mesh, c.tets, c.tf)));
+        let rows = main_rows(r, &c.mesh, &c.tf);
+        b.push(Block::T(case_table(&rows)));
+        let mut imgs = Vec::new();
+        if let Some(e) = &c.exact_png {
+            imgs.push(("exact (over black)".to_string(), e.clone()));
+        }
+        for x in &rows {
+            if let (Some(h), Some(s)) = (&x.m.heat, x.m.heat_scale) {
+                let cap = if x.m.max_abs == 0.0 {
+                    format!("{}: no difference", x.m.label)
+                } else {
+                    format!("{}: |error|, white = {}", x.m.label, fmt_e(s))
+                };
+                imgs.push((cap, h.clone()));
+            }
+        }
+        b.push(Block::Images(imgs));
+    }
+
+    b.push(Block::H(2, format!("Sweeps (on {})", r.sweep_mesh)));
+    b.push(Block::P(format!(
+        "Base case: TF rainbow, {}×{}, {} texels, τ scale 1. Image size: sides {:?}. TF sharpness: builtin:peaks-style bumps of half-width {:?} (sharpness = 1/half-width). TF table size: peaks (half-width 0.02) through {:?} texels. Opacity scale: τ × {:?}.",
+        p.size, p.size, p.tf_texels, p.sweep_sizes, p.sweep_half_widths, p.sweep_tf_texels, p.sweep_tau_scales
+    )));
+    for s in sweep_names(r) {
+        b.push(Block::H(3, s.clone()));
+        b.push(Block::T(sweep_table(r, &s)));
+        let series = sweep_series(r, &s, |x| x.m.rmse);
+        let title = format!("RMSE vs {}", sweep_param_name(&s));
+        let svg = charts::line_chart(&title, sweep_param_name(&s), "RMSE vs exact", &series, true)?;
+        b.push(Block::Chart(title, format!("sweep-{}", super::plan::slug(&s)), svg));
+    }
+
+    b.push(Block::H(2, "Costs".into()));
+    let mut t = vec![vec!["table".to_string(), "build time (CPU)".into()]];
+    for tb in &r.costs.table_builds {
+        t.push(vec![tb.what.clone(), secs(tb.seconds)]);
+    }
+    b.push(Block::T(Table { rows: t }));
+    // Oracle time per method, rainbow TF.
+    let mut t = vec![vec!["oracle time per image (rainbow)".to_string()]];
+    t[0].extend(r.main_cases.iter().filter(|c| c.tf == "rainbow").map(|c| c.mesh.clone()));
+    for v in &variants {
+        let mut line = vec![v.label()];
+        for c in r.main_cases.iter().filter(|c| c.tf == "rainbow") {
+            line.push(
+                main_rows(r, &c.mesh, &c.tf)
+                    .iter()
+                    .find(|x| x.m.variant == *v)
+                    .map(|x| secs(x.m.oracle_s))
+                    .unwrap_or_else(|| "—".into()),
+            );
+        }
+        t.push(line);
+    }
+    b.push(Block::T(Table { rows: t }));
+    match &r.costs.gpu {
+        Ok(g) => {
+            b.push(Block::P(format!(
+                "GPU: {} (median of {} renders; rainbow, {}×{}; Ψ table {}², pre-integration {}²×{}). \
+A TF change = the CPU tables the new TF needs (1-D TF table; for pre-integration the 3-D table) + GPU table upload + pass 2 + read-back; \
+the mesh upload, sort and pass 1 do not change.",
+                r.costs.adapter.as_deref().unwrap_or("?"),
+                p.gpu_repeats,
+                p.size,
+                p.size,
+                p.psi_sides[0],
+                p.preint_default.0,
+                p.preint_default.1
+            )));
+            let mut t = vec![vec![
+                "mesh".to_string(),
+                "method".into(),
+                "time per image".into(),
+                "pass 2".into(),
+                "CPU tables on a TF change".into(),
+                "TF change".into(),
+            ]];
+            for c in g {
+                t.push(vec![
+                    c.mesh.clone(),
+                    c.method.name().into(),
+                    secs(c.total_s),
+                    secs(c.pass2_s),
+                    secs(c.tf_tables_s),
+                    secs(c.tf_change_s),
+                ]);
+            }
+            b.push(Block::T(Table { rows: t }));
+        }
+        Err(e) => b.push(Block::P(format!("GPU timings: none ({e})."))),
+    }
+    Ok(b)
+}
+
+fn dedup(it: impl Iterator<Item = String>) -> Vec<String> {
+    let mut v: Vec<String> = Vec::new();
+    for s in it {
+        if !v.contains(&s) {
+            v.push(s);
+        }
+    }
+    v
+}
+
+fn render_md(blocks: &[Block]) -> String {
+    let mut s = String::new();
+    for b in blocks {
+        match b {
+            Block::H(l, t) => {
+                let _ = writeln!(s, "{} {t}\n", "#".repeat(*l as usize));
+            }
+            Block::P(t) => {
+                let _ = writeln!(s, "{t}\n");
+            }
+            Block::T(t) => {
+                let _ = writeln!(s, "{}", t.md());
+            }
+            Block::Chart(title, stem, _) => {
+                let _ = writeln!(s, "![{title}](charts/{stem}.svg)\n");
+            }
+            Block::Images(imgs) => {
+                for (cap, path) in imgs {
+                    let _ = writeln!(s, "![{cap}]({path}) ");
+                }
+                s.push('\n');
+            }
+        }
+    }
+    s
+}
+
+fn render_html(blocks: &[Block], out: &Path) -> anyhow::Result<String> {
+    let mut s = String::from(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ptkit report</title>\n<style>\
+body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0 1em;color:#222}\
+table{border-collapse:collapse;margin:0.5em 0;font-size:13px}td,th{border:1px solid #bbb;padding:2px 6px;text-align:left}\
+th{background:#eee}figure{display:inline-block;margin:4px;vertical-align:top;width:200px}figure img{width:192px;height:192px;image-rendering:pixelated;background:#000}\
+figcaption{font-size:11px}.chart{display:inline-block;margin:6px}</style></head><body>\n",
+    );
+    for b in blocks {
+        match b {
+            Block::H(l, t) => {
+                let _ = writeln!(s, "<h{l}>{}</h{l}>", esc(t));
+            }
+            Block::P(t) => {
+                let _ = writeln!(s, "<p>{}</p>", esc(t));
+            }
+            Block::T(t) => s.push_str(&t.html()),
+            Block::Chart(title, stem, svg) => {
+                let _ = writeln!(
+                    s,
+                    "<div class=\"chart\" id=\"chart-{stem}\" title=\"{}\">{svg}</div>",
+                    esc(title)
+                );
+            }
+            Block::Images(imgs) => {
+                s.push_str("<div>\n");
+                for (cap, path) in imgs {
+                    let bytes = std::fs::read(out.join(path))
+                        .with_context(|| format!("{}: cannot read", out.join(path).display()))?;
+                    let _ = writeln!(
+                        s,
+                        "<figure><img alt=\"{}\" src=\"data:image/png;base64,{}\"><figcaption>{}</figcaption></figure>",
+                        esc(cap),
+                        base64::engine::general_purpose::STANDARD.encode(bytes),
+                        esc(cap)
+                    );
+                }
+                s.push_str("</div>\n");
+            }
+        }
+    }
+    s.push_str("</body></html>\n");
+    Ok(s)
+}
+
+fn csv(r: &Report) -> String {
+    let mut s = String::from(
+        "sweep,param,mesh,tf,size,tf_texels,tau_scale,level,variant,max_abs,rmse,psnr_db,flip_mean,oracle_s,table_s\n",
+    );
+    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    let o = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+    for x in &r.rows {
+        let c = &x.m.case;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            q(&x.sweep),
+            x.param,
+            q(&c.mesh),
+            q(&c.tf.label()),
+            c.size,
+            c.tf_texels,
+            c.tau_scale,
+            q(&x.m.level),
+            q(&x.m.label),
+            x.m.max_abs,
+            x.m.rmse,
+            o(x.m.psnr_db),
+            o(x.m.flip_mean),
+            x.m.oracle_s,
+            o(x.m.table_s)
+        );
+    }
+    s
+}
+
+fn write(path: &Path, text: &str) -> anyhow::Result<()> {
+    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+/// Writes report.{md,html,json,csv} and charts/*.svg into `out`.
+pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
+    let blocks = blocks(r)?;
+    std::fs::create_dir_all(out.join("charts"))?;
+    for b in &blocks {
+        if let Block::Chart(_, stem, svg) = b {
+            write(&out.join(format!("charts/{stem}.svg")), svg)?;
+        }
+    }
+    write(&out.join("report.md"), &render_md(&blocks))?;
+    write(&out.join("report.html"), &render_html(&blocks, out)?)?;
+    write(&out.join("report.json"), &serde_json::to_string_pretty(r)?)?;
+    write(&out.join("report.csv"), &csv(r))?;
+    Ok(())
+}
