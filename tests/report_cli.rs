@@ -1,0 +1,116 @@
+//! `ptkit report --quick`: the four files, their sections, finite numbers, and a rerun
+//! that reuses the cache.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ptkit-report-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run_quick(out: &Path) {
+    let status = Command::new(env!("CARGO_BIN_EXE_ptkit"))
+        .args(["report", "--quick", "--out"])
+        .arg(out)
+        .status()
+        .expect("run ptkit");
+    assert!(status.success(), "ptkit report --quick failed: {status}");
+}
+
+fn cache_entries(out: &Path) -> Vec<(String, std::time::SystemTime)> {
+    let mut v: Vec<_> = std::fs::read_dir(out.join("cache"))
+        .expect("cache dir")
+        .map(|e| {
+            let e = e.expect("entry");
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                e.metadata().and_then(|m| m.modified()).expect("mtime"),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
+    let out = tmp("quick");
+    run_quick(&out);
+
+    let md = std::fs::read_to_string(out.join("report.md")).expect("report.md");
+    for section in [
+        "## Headline: each method vs exact, per data set",
+        "## Per data set and TF",
+        "## Sweeps",
+        "### image size",
+        "### TF sharpness",
+        "### TF table size",
+        "### opacity scale",
+        "## Costs",
+        "average-scalar",
+        "partial-pre (exact Ψ)",
+        "pre-integrated",
+        "exact, centroid order",
+    ] {
+        assert!(md.contains(section), "report.md lacks `{section}`");
+    }
+
+    let html = std::fs::read_to_string(out.join("report.html")).expect("report.html");
+    assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+    // Self-contained: every image is inline, no file is referenced.
+    let images = html.matches("<img ").count();
+    assert_eq!(images, html.matches("src=\"data:image/png;base64,").count());
+    let pngs = std::fs::read_dir(out.join("img")).expect("img").count();
+    assert_eq!(images, pngs, "every PNG of img/ is embedded once");
+    // Two per-method charts, the table-resolution chart, one per sweep.
+    assert_eq!(html.matches("<svg").count(), 3 + 4);
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("json"))
+            .expect("report.json parses");
+    let rows = json["rows"].as_array().expect("rows");
+    // Main: 1 mesh × 2 TFs × 11 variants; sweeps: (2 + 2 + 2 + 2) points × 5 variants.
+    assert_eq!(rows.len(), 2 * 11 + 8 * 5);
+    for r in rows {
+        for k in ["max_abs", "rmse", "oracle_s"] {
+            let v = r[k].as_f64().unwrap_or(f64::NAN);
+            assert!(v.is_finite() && v >= 0.0, "{k} = {} in {r}", r[k]);
+        }
+        assert!(r["max_abs"].as_f64() >= r["rmse"].as_f64(), "RMSE above max in {r}");
+        if let Some(p) = r["psnr_db"].as_f64() {
+            assert!(p.is_finite());
+        }
+    }
+    // The L4 methods are not exact on these TFs.
+    assert!(rows
+        .iter()
+        .filter(|r| r["level"] == "L4")
+        .all(|r| r["rmse"].as_f64().unwrap_or(0.0) > 0.0));
+    assert!(json["costs"]["table_builds"].as_array().is_some_and(|t| t.len() == 5));
+
+    let csv = std::fs::read_to_string(out.join("report.csv")).expect("report.csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    assert_eq!(header[0], "sweep");
+    let body: Vec<&str> = lines.collect();
+    assert_eq!(body.len(), rows.len());
+    let rmse_col = header.iter().position(|h| *h == "rmse").expect("rmse column");
+    for l in &body {
+        // No quoted field here contains a comma.
+        let v: f64 = l.split(',').nth(rmse_col).expect("field").parse().expect("number");
+        assert!(v.is_finite());
+    }
+
+    // A rerun measures nothing again: the cache keeps its files and their times, and
+    // the numbers are the same.
+    let before = cache_entries(&out);
+    run_quick(&out);
+    assert_eq!(before, cache_entries(&out));
+    let json2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("json"))
+            .expect("report.json parses");
+    assert_eq!(json["rows"], json2["rows"]);
+    let _ = std::fs::remove_dir_all(&out);
+}
