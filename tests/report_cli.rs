@@ -63,7 +63,9 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
     let images = html.matches("<img ").count();
     assert_eq!(images, html.matches("src=\"data:image/png;base64,").count());
     let pngs = std::fs::read_dir(out.join("img")).expect("img").count();
-    assert_eq!(images, pngs, "every PNG of img/ is embedded once");
+    let thumbs = std::fs::read_dir(out.join("thumbs")).expect("thumbs").count();
+    assert_eq!(images, pngs, "every PNG of img/ is shown once");
+    assert_eq!(images, thumbs, "every PNG of img/ has its thumbnail");
     // Two per-method charts, the table-resolution chart, one per sweep.
     assert_eq!(html.matches("<svg").count(), 3 + 4);
 
@@ -78,7 +80,10 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
             let v = r[k].as_f64().unwrap_or(f64::NAN);
             assert!(v.is_finite() && v >= 0.0, "{k} = {} in {r}", r[k]);
         }
-        assert!(r["max_abs"].as_f64() >= r["rmse"].as_f64(), "RMSE above max in {r}");
+        assert!(
+            r["max_abs"].as_f64() >= r["rmse"].as_f64(),
+            "RMSE above max in {r}"
+        );
         if let Some(p) = r["psnr_db"].as_f64() {
             assert!(p.is_finite());
         }
@@ -88,7 +93,9 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
         .iter()
         .filter(|r| r["level"] == "L4")
         .all(|r| r["rmse"].as_f64().unwrap_or(0.0) > 0.0));
-    assert!(json["costs"]["table_builds"].as_array().is_some_and(|t| t.len() == 5));
+    assert!(json["costs"]["table_builds"]
+        .as_array()
+        .is_some_and(|t| t.len() == 5));
 
     let csv = std::fs::read_to_string(out.join("report.csv")).expect("report.csv");
     let mut lines = csv.lines();
@@ -96,10 +103,18 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
     assert_eq!(header[0], "sweep");
     let body: Vec<&str> = lines.collect();
     assert_eq!(body.len(), rows.len());
-    let rmse_col = header.iter().position(|h| *h == "rmse").expect("rmse column");
+    let rmse_col = header
+        .iter()
+        .position(|h| *h == "rmse")
+        .expect("rmse column");
     for l in &body {
         // No quoted field here contains a comma.
-        let v: f64 = l.split(',').nth(rmse_col).expect("field").parse().expect("number");
+        let v: f64 = l
+            .split(',')
+            .nth(rmse_col)
+            .expect("field")
+            .parse()
+            .expect("number");
         assert!(v.is_finite());
     }
 

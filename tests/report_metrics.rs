@@ -9,7 +9,10 @@ use ptkit::Method;
 use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ptkit-report-metrics-{}-{name}", std::process::id()));
+    let d = std::env::temp_dir().join(format!(
+        "ptkit-report-metrics-{}-{name}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&d);
     d
 }

@@ -28,7 +28,8 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 
 impl Cache {
     pub fn new(dir: &Path) -> anyhow::Result<Cache> {
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create", dir.display()))?;
         Ok(Cache {
             dir: dir.to_path_buf(),
         })

@@ -11,13 +11,16 @@ pub const FLOOR: f64 = 1e-9;
 fn y_range(series: &[Series]) -> (f64, f64) {
     let ys = series
         .iter()
-        .flat_map(|(_, p)| p.iter().map(|&(_, y)| y.max(FLOOR)))
-        .filter(|y| y.is_finite());
-    let (lo, hi) = ys.fold((f64::INFINITY, 0.0f64), |(lo, hi), y| (lo.min(y), hi.max(y)));
+        .flat_map(|(_, p)| p.iter().map(|&(_, y)| y))
+        // Zeros sit on the floor without stretching the axis down to it.
+        .filter(|y| y.is_finite() && *y > 0.0);
+    let (lo, hi) = ys.fold((f64::INFINITY, 0.0f64), |(lo, hi), y| {
+        (lo.min(y), hi.max(y))
+    });
     if !(lo.is_finite() && hi > 0.0) {
         return (FLOOR, 1.0);
     }
-    (lo / 2.0, hi * 2.0)
+    ((lo / 2.0).max(FLOOR), hi * 2.0)
 }
 
 fn err(e: impl std::fmt::Display) -> anyhow::Error {
@@ -74,7 +77,7 @@ pub fn line_chart(
                     let pts: Vec<(f64, f64)> = pts
                         .iter()
                         .filter(|(x, y)| x.is_finite() && y.is_finite())
-                        .map(|&(x, y)| (x, y.max(FLOOR)))
+                        .map(|&(x, y)| (x, y.max(y0)))
                         .collect();
                     chart
                         .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
@@ -158,14 +161,19 @@ pub fn per_method_chart(
                 .filter(|(_, y)| y.is_finite())
                 .map(|&(x, y)| {
                     let left = x - 0.4 + w * si as f64;
-                    Rectangle::new([(left, y0), (left + w * 0.9, y.max(FLOOR))], colour.filled())
+                    Rectangle::new(
+                        [(left, y0), (left + w * 0.9, y.max(y0))],
+                        colour.filled(),
+                    )
                 })
                 .collect();
             chart
                 .draw_series(bars)
                 .map_err(err)?
                 .label(name.as_str())
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
+                });
         }
         chart
             .configure_series_labels()

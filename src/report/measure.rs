@@ -79,7 +79,9 @@ impl Engine {
     }
 
     fn psi_table(&mut self, side: usize) -> &PsiTable {
-        self.psi.entry(side).or_insert_with(|| PsiTable::build(side))
+        self.psi
+            .entry(side)
+            .or_insert_with(|| PsiTable::build(side))
     }
 
     /// Measures `variants` on `case`; with `images`, also writes the exact image's PNG
@@ -97,11 +99,7 @@ impl Engine {
             .iter()
             .map(|v| {
                 let m: Option<Measurement> = self.cache.get(&key(case, v, images));
-                m.filter(|m| {
-                    m.heat
-                        .as_ref()
-                        .is_none_or(|h| self.out.join(h).is_file())
-                })
+                m.filter(|m| m.heat.as_ref().is_none_or(|h| self.out.join(h).is_file()))
             })
             .collect();
         let exact_png_missing = exact_png
@@ -111,7 +109,10 @@ impl Engine {
             for _ in variants {
                 tick();
             }
-            return Ok((results.into_iter().flatten().collect(), CaseImages { exact_png }));
+            return Ok((
+                results.into_iter().flatten().collect(),
+                CaseImages { exact_png },
+            ));
         }
 
         let mesh = self.mesh(&case.mesh)?.mesh.clone();
@@ -237,7 +238,10 @@ impl Engine {
             results[i] = Some(m);
             tick();
         }
-        Ok((results.into_iter().flatten().collect(), CaseImages { exact_png }))
+        Ok((
+            results.into_iter().flatten().collect(),
+            CaseImages { exact_png },
+        ))
     }
 
     /// The exact image (exact order, exact integral of the seen TF), cached as EXR.
@@ -299,7 +303,9 @@ pub fn peaks(
     unit_distance: f64,
 ) -> anyhow::Result<TransferFunction> {
     if !(half_width > 0.0 && half_width < 0.125) {
-        anyhow::bail!("peak half-width {half_width} must lie in (0, 0.125) so the bumps do not overlap");
+        anyhow::bail!(
+            "peak half-width {half_width} must lie in (0, 0.125) so the bumps do not overlap"
+        );
     }
     let at = |t: f64| range.0 + t * (range.1 - range.0);
     let mut pts = vec![TfPoint {

@@ -99,7 +99,10 @@ fn headline(r: &Report) -> Table {
     }
     let mut rows = vec![head];
     for (i, v) in r.plan.main_variants().iter().enumerate() {
-        let mut line = vec![(i + 1).to_string(), format!("{} ({})", v.label(), v.level())];
+        let mut line = vec![
+            (i + 1).to_string(),
+            format!("{} ({})", v.label(), v.level()),
+        ];
         for c in &r.main_cases {
             let cell = main_rows(r, &c.mesh, &c.tf)
                 .into_iter()
@@ -168,7 +171,11 @@ fn sweep_series(r: &Report, sweep: &str, metric: fn(&Row) -> f64) -> Vec<Series>
 fn sweep_table(r: &Report, sweep: &str) -> Table {
     let variants = r.plan.sweep_variants();
     let mut head = vec![sweep_param_name(sweep).to_string()];
-    head.extend(variants.iter().map(|v| format!("{}: RMSE / max", v.label())));
+    head.extend(
+        variants
+            .iter()
+            .map(|v| format!("{}: RMSE / max", v.label())),
+    );
     let mut params: Vec<f64> = Vec::new();
     for x in r.rows.iter().filter(|x| x.sweep == sweep) {
         if !params.contains(&x.param) {
@@ -202,10 +209,66 @@ fn sweep_param_name(sweep: &str) -> &'static str {
     }
 }
 
-fn blocks(r: &Report) -> anyhow::Result<Vec<Block>> {
+/// Side of the images shown in the report (the full-size PNGs stay in `img/`).
+pub const THUMB_SIDE: u32 = 128;
+
+/// Writes `thumbs/NAME` for `img/NAME`: at most [`THUMB_SIDE`] per side, by block
+/// averages for an image and by the brightest pixel of each block for a heat map (so
+/// a one-pixel error stays visible). Returns its path relative to `out`.
+fn thumb(out: &Path, rel: &str, heat: bool) -> anyhow::Result<String> {
+    let name = Path::new(rel)
+        .file_name()
+        .ok_or_else(|| anyhow::anyhow!("{rel}: no file name"))?;
+    let dst_rel = format!("thumbs/{}", name.to_string_lossy());
+    let src = image::open(out.join(rel))
+        .with_context(|| format!("{}: cannot read", out.join(rel).display()))?
+        .to_rgb8();
+    let f = src.width().max(src.height()).div_ceil(THUMB_SIDE).max(1);
+    let (w, h) = (src.width().div_ceil(f), src.height().div_ceil(f));
+    let mut dst = image::RgbImage::new(w, h);
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = [0u32; 3];
+            let mut n = 0u32;
+            let mut best = [0u8; 3];
+            for yy in y * f..((y + 1) * f).min(src.height()) {
+                for xx in x * f..((x + 1) * f).min(src.width()) {
+                    let p = src.get_pixel(xx, yy).0;
+                    for c in 0..3 {
+                        sum[c] += p[c] as u32;
+                    }
+                    n += 1;
+                    let lum = |q: [u8; 3]| q.iter().map(|&v| v as u32).sum::<u32>();
+                    if lum(p) > lum(best) {
+                        best = p;
+                    }
+                }
+            }
+            let px = if heat {
+                best
+            } else {
+                let n = n.max(1);
+                [
+                    ((sum[0] + n / 2) / n) as u8,
+                    ((sum[1] + n / 2) / n) as u8,
+                    ((sum[2] + n / 2) / n) as u8,
+                ]
+            };
+            dst.put_pixel(x, y, image::Rgb(px));
+        }
+    }
+    std::fs::create_dir_all(out.join("thumbs"))?;
+    crate::image_io::save_rgb8_png(&out.join(&dst_rel), &dst)?;
+    Ok(dst_rel)
+}
+
+fn blocks(r: &Report, out: &Path) -> anyhow::Result<Vec<Block>> {
     let p = &r.plan;
     let mut b = Vec::new();
-    b.push(Block::H(1, "ptkit report: integration-method error and cost".into()));
+    b.push(Block::H(
+        1,
+        "ptkit report: integration-method error and cost".into(),
+    ));
     b.push(Block::P(format!(
         "Level L4 (method error): the oracle with exact per-ray order and method M against the oracle with the exact integral; \
 level L3 (sort error): the oracle compositing in the GPU's centroid order against exact per-ray order, both exact; \
@@ -213,7 +276,7 @@ and the TF table's own error (exact integral of the control points against that 
 The oracle integrates the TF table the GPU sees. Images {}×{} premultiplied linear RGBA, orthographic camera fitted at azimuth 30°, elevation 20°. \
 Metrics over all four channels: max-abs and RMSE of linear values, PSNR (peak 1), mean FLIP of the images over black. \
 Ψ tables: {:?} per side, read bilinear and floor; pre-integration tables (scalar nodes² × thickness nodes) {:?}, l_max = the mesh's longest edge. \
-Run time {:.0} s.",
+This run: {:.0} s (measurements found in cache/ are reused, not re-timed; a full run from scratch took ≈ 11 min on 2 loaded cores).",
         p.tf_texels,
         p.size,
         p.size,
@@ -221,7 +284,10 @@ Run time {:.0} s.",
         p.preint_sizes,
         r.elapsed_s
     )));
-    b.push(Block::H(2, "Headline: each method vs exact, per data set".into()));
+    b.push(Block::H(
+        2,
+        "Headline: each method vs exact, per data set".into(),
+    ));
     b.push(Block::T(headline(r)));
 
     // Error per method charts, one per TF.
@@ -248,7 +314,11 @@ Run time {:.0} s.",
             .collect();
         let title = format!("RMSE per method, TF {tf}");
         let svg = charts::per_method_chart(&title, "RMSE vs exact", &labels, &series)?;
-        b.push(Block::Chart(title, format!("per-method-{}", super::plan::slug(&tf)), svg));
+        b.push(Block::Chart(
+            title,
+            format!("per-method-{}", super::plan::slug(&tf)),
+            svg,
+        ));
     }
 
     // Error against table resolution on the sweep mesh.
@@ -284,13 +354,19 @@ Run time {:.0} s.",
     b.push(Block::Chart(title, "table-resolution".into(), svg));
 
     b.push(Block::H(2, "Per data set and TF".into()));
+    b.push(Block::P(format!(
+        "Images are shown at most {THUMB_SIDE}² (heat maps of |method − exact|, max over RGBA, magma scale from black = 0 to white = the stated error, keep each block's largest error; full size in img/)."
+    )));
     for c in &r.main_cases {
-        b.push(Block::H(3, format!("{} ({} tets), TF {}", c.mesh, c.tets, c.tf)));
+        b.push(Block::H(
+            3,
+            format!("{} ({} tets), TF {}", c.mesh, c.tets, c.tf),
+        ));
         let rows = main_rows(r, &c.mesh, &c.tf);
         b.push(Block::T(case_table(&rows)));
         let mut imgs = Vec::new();
         if let Some(e) = &c.exact_png {
-            imgs.push(("exact (over black)".to_string(), e.clone()));
+            imgs.push(("exact (over black)".to_string(), thumb(out, e, false)?));
         }
         for x in &rows {
             if let (Some(h), Some(s)) = (&x.m.heat, x.m.heat_scale) {
@@ -299,7 +375,7 @@ Run time {:.0} s.",
                 } else {
                     format!("{}: |error|, white = {}", x.m.label, fmt_e(s))
                 };
-                imgs.push((cap, h.clone()));
+                imgs.push((cap, thumb(out, h, true)?));
             }
         }
         b.push(Block::Images(imgs));
@@ -316,7 +392,11 @@ Run time {:.0} s.",
         let series = sweep_series(r, &s, |x| x.m.rmse);
         let title = format!("RMSE vs {}", sweep_param_name(&s));
         let svg = charts::line_chart(&title, sweep_param_name(&s), "RMSE vs exact", &series, true)?;
-        b.push(Block::Chart(title, format!("sweep-{}", super::plan::slug(&s)), svg));
+        b.push(Block::Chart(
+            title,
+            format!("sweep-{}", super::plan::slug(&s)),
+            svg,
+        ));
     }
 
     b.push(Block::H(2, "Costs".into()));
@@ -327,7 +407,12 @@ Run time {:.0} s.",
     b.push(Block::T(Table { rows: t }));
     // Oracle time per method, rainbow TF.
     let mut t = vec![vec!["oracle time per image (rainbow)".to_string()]];
-    t[0].extend(r.main_cases.iter().filter(|c| c.tf == "rainbow").map(|c| c.mesh.clone()));
+    t[0].extend(
+        r.main_cases
+            .iter()
+            .filter(|c| c.tf == "rainbow")
+            .map(|c| c.mesh.clone()),
+    );
     for v in &variants {
         let mut line = vec![v.label()];
         for c in r.main_cases.iter().filter(|c| c.tf == "rainbow") {
@@ -500,7 +585,7 @@ fn write(path: &Path, text: &str) -> anyhow::Result<()> {
 
 /// Writes report.{md,html,json,csv} and charts/*.svg into `out`.
 pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
-    let blocks = blocks(r)?;
+    let blocks = blocks(r, out)?;
     std::fs::create_dir_all(out.join("charts"))?;
     for b in &blocks {
         if let Block::Chart(_, stem, svg) = b {
