@@ -63,7 +63,9 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
     let images = html.matches("<img ").count();
     assert_eq!(images, html.matches("src=\"data:image/png;base64,").count());
     let pngs = std::fs::read_dir(out.join("img")).expect("img").count();
-    let thumbs = std::fs::read_dir(out.join("thumbs")).expect("thumbs").count();
+    let thumbs = std::fs::read_dir(out.join("thumbs"))
+        .expect("thumbs")
+        .count();
     assert_eq!(images, pngs, "every PNG of img/ is shown once");
     assert_eq!(images, thumbs, "every PNG of img/ has its thumbnail");
     // Two per-method charts, the table-resolution chart, one per sweep.

@@ -93,9 +93,22 @@ fn report_html_paints_its_images_and_charts_in_headless_chromium() {
     }
     // A page of text on white has almost no dark area and few colours: the black
     // image backgrounds, the heat maps' magma ramp and the charts' series supply both.
-    assert!((white as f64) < 0.95 * n, "page is blank ({white} white of {n})");
-    assert!(dark as f64 > 0.01 * n, "no image areas painted ({dark} dark pixels)");
-    assert!(coloured as f64 > 0.002 * n, "no colour painted ({coloured} pixels)");
-    assert!(colours.len() > 200, "only {} distinct colours", colours.len());
+    assert!(
+        (white as f64) < 0.95 * n,
+        "page is blank ({white} white of {n})"
+    );
+    assert!(
+        dark as f64 > 0.01 * n,
+        "no image areas painted ({dark} dark pixels)"
+    );
+    assert!(
+        coloured as f64 > 0.002 * n,
+        "no colour painted ({coloured} pixels)"
+    );
+    assert!(
+        colours.len() > 200,
+        "only {} distinct colours",
+        colours.len()
+    );
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -161,10 +161,7 @@ pub fn per_method_chart(
                 .filter(|(_, y)| y.is_finite())
                 .map(|&(x, y)| {
                     let left = x - 0.4 + w * si as f64;
-                    Rectangle::new(
-                        [(left, y0), (left + w * 0.9, y.max(y0))],
-                        colour.filled(),
-                    )
+                    Rectangle::new([(left, y0), (left + w * 0.9, y.max(y0))], colour.filled())
                 })
                 .collect();
             chart

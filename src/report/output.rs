@@ -184,7 +184,7 @@ fn sweep_table(r: &Report, sweep: &str) -> Table {
     }
     let mut rows = vec![head];
     for p in params {
-        let mut line = vec![format!("{p}")];
+        let mut line = vec![format!("{}", (p * 1000.0).round() / 1000.0)];
         for v in &variants {
             line.push(
                 r.rows
