@@ -276,7 +276,7 @@ and the TF table's own error (exact integral of the control points against that 
 The oracle integrates the TF table the GPU sees. Images {}×{} premultiplied linear RGBA, orthographic camera fitted at azimuth 30°, elevation 20°. \
 Metrics over all four channels: max-abs and RMSE of linear values, PSNR (peak 1), mean FLIP of the images over black. \
 Ψ tables: {:?} per side, read bilinear and floor; pre-integration tables (scalar nodes² × thickness nodes) {:?}, l_max = the mesh's longest edge. \
-This run: {:.0} s (measurements found in cache/ are reused, not re-timed; a full run from scratch took ≈ 11 min on 2 loaded cores).",
+This run: {:.0} s (measurements found in cache/ are reused and keep the timings of the run that made them).",
         p.tf_texels,
         p.size,
         p.size,
