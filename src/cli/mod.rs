@@ -85,10 +85,6 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// For subcommands whose issue has not landed yet.
-pub(crate) fn not_yet(name: &str) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`ptkit {name}` is not yet implemented")
-}
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).
 pub(crate) fn progress_bar(what: &str, len: u64) -> indicatif::ProgressBar {
