@@ -85,7 +85,6 @@ pub fn main() -> ExitCode {
     }
 }
 
-
 /// A progress bar on stderr (hidden when stderr is not a terminal).
 pub(crate) fn progress_bar(what: &str, len: u64) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(len);
