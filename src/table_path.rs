@@ -72,21 +72,10 @@ impl From<&TetRecordF64> for TetRecordGpu {
 /// byte-compatible with the GPU host's camera uniform.
 pub type CameraWgsl = [[f32; 4]; 5];
 
-/// The camera in the layout of `Camera` in `shaders/common.wgsl`.
+/// The camera in the layout of `Camera` in `shaders/common.wgsl`: the GPU host's
+/// conversion, viewed as five vec4s.
 pub fn camera_wgsl(cam: &Camera) -> CameraWgsl {
-    let v = |a: [f64; 3]| [a[0] as f32, a[1] as f32, a[2] as f32, 0.0];
-    [
-        v(cam.eye),
-        v(cam.right),
-        v(cam.up),
-        v(cam.forward),
-        [
-            (0.5 * cam.width as f64) as f32,
-            (0.5 * cam.height as f64) as f32,
-            cam.pixel_scale() as f32,
-            if cam.is_orthographic() { 0.0 } else { 1.0 },
-        ],
-    ]
+    bytemuck::cast(crate::gpu::layout::CameraUniform::from_camera(cam))
 }
 
 /// Uniform of pass 1 (binding 0). Keep in sync with `Pass1Params` in
