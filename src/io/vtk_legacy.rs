@@ -51,19 +51,7 @@ impl<'a> Reader<'a> {
         let size = type_size(ty)
             .ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
         if self.binary {
-            let bytes = n
-                .checked_mul(size)
-                .ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
-            let start = self.c.pos;
-            if self.c.data.len() - start < bytes {
-                anyhow::bail!(
-                    "{}: byte {start}: {what}: truncated binary data (need {bytes} bytes, {} left)",
-                    self.c.file.display(),
-                    self.c.data.len() - start
-                );
-            }
-            let b = &self.c.data[start..start + bytes];
-            self.c.pos += bytes;
+            let b = self.binary_block(n, size, what)?;
             let mut out = Vec::with_capacity(n);
             for ch in b.chunks_exact(size) {
                 out.push(be_value(ty, ch));
@@ -83,24 +71,29 @@ impl<'a> Reader<'a> {
         }
     }
 
+    /// The next `n` binary values of `size` bytes, bounds-checked, and the cursor past them.
+    fn binary_block(&mut self, n: usize, size: usize, what: &str) -> anyhow::Result<&[u8]> {
+        let bytes = n
+            .checked_mul(size)
+            .ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
+        let start = self.c.pos;
+        if self.c.data.len() - start < bytes {
+            anyhow::bail!(
+                "{}: byte {start}: {what}: truncated binary data (need {bytes} bytes, {} left)",
+                self.c.file.display(),
+                self.c.data.len() - start
+            );
+        }
+        self.c.pos += bytes;
+        Ok(&self.c.data[start..start + bytes])
+    }
+
     fn ints(&mut self, n: usize, ty: &str, what: &str) -> anyhow::Result<Vec<i64>> {
         let ty = &ty.to_ascii_lowercase();
         if self.binary {
             let size = type_size(ty)
                 .ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
-            let bytes = n
-                .checked_mul(size)
-                .ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
-            let start = self.c.pos;
-            if self.c.data.len() - start < bytes {
-                anyhow::bail!(
-                    "{}: byte {start}: {what}: truncated binary data (need {bytes} bytes, {} left)",
-                    self.c.file.display(),
-                    self.c.data.len() - start
-                );
-            }
-            let b = &self.c.data[start..start + bytes];
-            self.c.pos += bytes;
+            let b = self.binary_block(n, size, what)?;
             Ok(b.chunks_exact(size).map(|ch| be_int(ty, ch)).collect())
         } else {
             if n > self.c.data.len() {
