@@ -83,31 +83,20 @@ pub fn segment_budget(mesh: &TetMesh, cam: &Camera, t: usize, tf: &TfBounds) -> 
     let q = p.map(|v| cam.project(v));
     let hull = &rec.projection.hull;
     let tv = rec.thick_vertex;
-    // (position, thickness, s_front, s_back) at the fan's corners.
-    let thick = (tv, rec.thickness, rec.s_front, rec.s_back);
-    let corner = |v: usize| ([q[v][0], q[v][1]], 0.0, s[v], s[v]);
+    // Largest thickness gradient over the fan triangles (thick vertex, a, b): the
+    // thickness is rec.thickness at the thick vertex and 0 at the hull corners, so
+    // its gradient is rec.thickness / (twice the area / |b − a|).
     let mut g_l: f64 = 0.0;
     for i in 0..hull.len() {
-        let a = corner(hull[i]);
-        let b = corner(hull[(i + 1) % hull.len()]);
-        let area2 = (a.0[0] - tv[0]) * (b.0[1] - tv[1]) - (a.0[1] - tv[1]) * (b.0[0] - tv[0]);
+        let a = q[hull[i]];
+        let b = q[hull[(i + 1) % hull.len()]];
+        let area2 = ((a[0] - tv[0]) * (b[1] - tv[1]) - (a[1] - tv[1]) * (b[0] - tv[0])).abs();
         if area2 == 0.0 {
             // Classes 3 and 4: the hull edges through the thick vertex are no fan
             // triangles.
             continue;
         }
-        let grad = |va: f64, vb: f64, vt: f64| -> f64 {
-            // ∇ of the linear interpolant through (tv, vt), (a, va), (b, vb).
-            let (ea, eb) = (
-                [a.0[0] - tv[0], a.0[1] - tv[1]],
-                [b.0[0] - tv[0], b.0[1] - tv[1]],
-            );
-            let (da, db) = (va - vt, vb - vt);
-            let gx = (da * eb[1] - db * ea[1]) / area2;
-            let gy = (db * ea[0] - da * eb[0]) / area2;
-            gx.hypot(gy)
-        };
-        g_l = g_l.max(grad(a.1, b.1, thick.1));
+        g_l = g_l.max(rec.thickness * (b[0] - a[0]).hypot(b[1] - a[1]) / area2);
     }
     let delta = f64::powi(2.0, -SUBPIXEL_BITS);
     let extent = p.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
