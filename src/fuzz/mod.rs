@@ -2,7 +2,7 @@
 //!
 //! [`families`] draws cases (one named generator each), [`checks`] holds every case to
 //! the rules of docs/fuzz.md, [`shrink`] simplifies a failing case and [`repro`] writes
-//! it as a reproducer under `fixtures/fuzz/`, which `tests/fuzz_fixtures.rs` replays.
+//! it as a reproducer under `fixtures/fuzz/`, which `tests/suite/fuzz_fixtures.rs` replays.
 
 pub mod checks;
 pub mod families;

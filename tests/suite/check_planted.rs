@@ -8,8 +8,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const PASS1: &str = include_str!("../shaders/pass1_classify.wgsl");
-const PASS2: &str = include_str!("../shaders/pass2_raster.wgsl");
+const PASS1: &str = include_str!("../../shaders/pass1_classify.wgsl");
+const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
 
 fn skip() -> bool {
     let skip = std::env::var("PTKIT_SKIP_GPU").as_deref() == Ok("1");

@@ -1,8 +1,7 @@
 //! The GPU pipeline on a real adapter (lavapipe in CI) against closed forms.
 
-mod gpu_support;
 
-use gpu_support::*;
+use crate::gpu_support::*;
 use ptkit::gpu::{self, tables, GpuMesh, GpuRenderOptions, Pass1};
 use ptkit::reference::clip::clip_ray_tet;
 use ptkit::Method;

@@ -2,8 +2,6 @@
 //! MPVO is exact, and the GPU image drawn in that order against the oracle's per-ray
 //! exact order (so L2 and L3 together), with the centroid order as the contrast.
 
-#[path = "gpu_support/mod.rs"]
-mod gpu_support;
 
 use ptkit::order::delaunay::graded_delaunay;
 use ptkit::order::{visibility_order, Order, OrderOptions};
@@ -14,7 +12,7 @@ use ptkit::{Camera, Method};
 
 #[test]
 fn gpu_in_an_exact_order_matches_the_per_ray_oracle() {
-    let Some(ctx) = gpu_support::gpu() else {
+    let Some(ctx) = crate::gpu_support::gpu() else {
         return;
     };
     let mesh = graded_delaunay(150, 250, 3).unwrap();
@@ -66,7 +64,7 @@ fn gpu_in_an_exact_order_matches_the_per_ray_oracle() {
 
 #[test]
 fn check_runs_with_an_exact_order() {
-    if gpu_support::gpu().is_none() {
+    if crate::gpu_support::gpu().is_none() {
         return;
     }
     let dir = std::env::temp_dir().join(format!("ptkit-order-check-{}", std::process::id()));

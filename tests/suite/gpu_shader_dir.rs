@@ -23,7 +23,7 @@ fn shader_dir_overrides_and_validates() {
     assert!(err.contains("pass2_raster.wgsl"), "{err}");
     // A valid replacement is used as given.
     let src =
-        include_str!("../shaders/pass2_raster.wgsl").replace("0.5 * (f.rgb + b.rgb)", "f.rgb");
+        include_str!("../../shaders/pass2_raster.wgsl").replace("0.5 * (f.rgb + b.rgb)", "f.rgb");
     std::fs::write(dir.join("pass2_raster.wgsl"), &src).unwrap();
     let ctx = GpuContext::with_shader_dir(&dir).unwrap_or_else(|e| panic!("{e}"));
     assert!(

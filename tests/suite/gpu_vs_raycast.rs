@@ -2,9 +2,8 @@
 //! per-pixel composite over the exact ray/tet clip, in the GPU's own order, with the
 //! same TF table and Ψ table: an L2-style gate that needs no oracle crate.
 
-mod gpu_support;
 
-use gpu_support::*;
+use crate::gpu_support::*;
 use ptkit::gpu::{self, tables};
 use ptkit::reference::clip::clip_ray_tet;
 use ptkit::{Image, Method, TetMesh, TransferFunction};

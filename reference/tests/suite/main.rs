@@ -1,0 +1,7 @@
+//! The oracle's integration tests in one binary (one link instead of one per file).
+
+mod classify_oracle;
+mod classify_record;
+mod integrate_accuracy;
+mod psi_accuracy;
+mod raycast_images;
