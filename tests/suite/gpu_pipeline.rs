@@ -1,6 +1,5 @@
 //! The GPU pipeline on a real adapter (lavapipe in CI) against closed forms.
 
-
 use crate::gpu_support::*;
 use ptkit::gpu::{self, tables, GpuMesh, GpuRenderOptions, Pass1};
 use ptkit::reference::clip::clip_ray_tet;

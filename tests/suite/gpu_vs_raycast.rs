@@ -2,7 +2,6 @@
 //! per-pixel composite over the exact ray/tet clip, in the GPU's own order, with the
 //! same TF table and Ψ table: an L2-style gate that needs no oracle crate.
 
-
 use crate::gpu_support::*;
 use ptkit::gpu::{self, tables};
 use ptkit::reference::clip::clip_ray_tet;

@@ -2,7 +2,6 @@
 //! MPVO is exact, and the GPU image drawn in that order against the oracle's per-ray
 //! exact order (so L2 and L3 together), with the centroid order as the contrast.
 
-
 use ptkit::order::delaunay::graded_delaunay;
 use ptkit::order::{visibility_order, Order, OrderOptions};
 use ptkit::reference::integrate::PsiSource;
