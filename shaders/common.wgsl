@@ -5,7 +5,8 @@
 // sizes and offsets. Keep both in sync.
 
 // The camera, DESIGN.md "Camera". Rust twin: `ptkit::gpu::layout::CameraUniform`.
-// Screen space: x right, y down, pixel centres at +0.5; depth in world units.
+// Screen space: x right, y down, pixel centres at +0.5. Positions, `eye` and depths are
+// in the mesh frame (`ptkit::gpu::frame`): world = frame · `frame.x`.
 struct Camera {
     eye: vec4<f32>,
     right: vec4<f32>,
@@ -14,6 +15,8 @@ struct Camera {
     // x: width / 2, y: height / 2 (pixels), z: pixel scale (pixels per world unit,
     // orthographic; focal length in pixels, perspective), w: 0 orthographic, 1 perspective.
     viewport: vec4<f32>,
+    // x: world units per frame unit, a power of two (1 for world coordinates).
+    frame: vec4<f32>,
 }
 
 // One row of the 81-row classification table. Rust twin: `ptkit::table::TableRow`.

@@ -3,7 +3,7 @@
 // Concatenated after common.wgsl (`ptkit::table_path::pass1_source`). CPU twin, with the
 // same names and the derivation of every step: `src/table_path.rs`.
 
-// Rust twin: `ptkit::table_path::Pass1Params` (96 bytes).
+// Rust twin: `ptkit::table_path::Pass1Params` (112 bytes).
 struct Pass1Params {
     camera: Camera,
     // Offset into `order` of this dispatch's first tet (chunked dispatches).
@@ -69,7 +69,8 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
         behind_eye = behind_eye || (!orthographic && f[i] <= 0.0);
     }
     let centroid = 0.25 * (pv[0].xyz + pv[1].xyz + pv[2].xyz + pv[3].xyz);
-    let depth_key = project(cam, centroid).z;
+    // World units: scaling by the frame's power of two rounds nothing.
+    let depth_key = project(cam, centroid).z * cam.frame.x;
     let c = vec4<f32>(
         cross2(q[1] - q[0], q[2] - q[0]),
         cross2(q[1] - q[0], q[3] - q[0]),
@@ -143,7 +144,7 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
         far = p13;
         s_far = s13;
     }
-    rec.thickness = distance(near, far);
+    rec.thickness = distance(near, far) * cam.frame.x;
     if project(cam, near).z <= project(cam, far).z {
         rec.s_front = s_near;
         rec.s_back = s_far;

@@ -223,7 +223,8 @@ fn perspective_segment(record: u32, pixel: vec2<f32>) -> vec3<f32> {
         + (s[3] - s[0]) * cross(e1, e2)) / det;
     let s_front = s[0] + dot(g, eye + t_in * dir - p[0]);
     let s_back = s[0] + dot(g, eye + t_out * dir - p[0]);
-    return vec3<f32>(s_front, s_back, t_out - t_in);
+    // Frame units to world units (a power of two: exact).
+    return vec3<f32>(s_front, s_back, (t_out - t_in) * cam.frame.x);
 }
 
 @fragment

@@ -68,18 +68,23 @@ impl From<&TetRecordF64> for TetRecordGpu {
     }
 }
 
-/// `Camera` of `shaders/common.wgsl` as five vec4s (eye, right, up, forward, viewport),
-/// byte-compatible with the GPU host's camera uniform.
-pub type CameraWgsl = [[f32; 4]; 5];
+/// `Camera` of `shaders/common.wgsl` as six vec4s (eye, right, up, forward, viewport,
+/// frame), byte-compatible with the GPU host's camera uniform.
+pub type CameraWgsl = [[f32; 4]; 6];
 
-/// The camera in the layout of `Camera` in `shaders/common.wgsl`: the GPU host's
-/// conversion, viewed as five vec4s.
+/// The camera in the layout of `Camera` in `shaders/common.wgsl` for vertices in world
+/// coordinates: the GPU host's conversion, viewed as six vec4s.
 pub fn camera_wgsl(cam: &Camera) -> CameraWgsl {
     bytemuck::cast(crate::gpu::layout::CameraUniform::from_camera(cam))
 }
 
+/// [`camera_wgsl`] for vertices uploaded in `frame` (what `GpuMesh` holds).
+pub fn camera_wgsl_in(cam: &Camera, frame: &crate::gpu::frame::MeshFrame) -> CameraWgsl {
+    bytemuck::cast(crate::gpu::layout::CameraUniform::in_frame(cam, frame))
+}
+
 /// Uniform of pass 1 (binding 0). Keep in sync with `Pass1Params` in
-/// `shaders/pass1_classify.wgsl` (96 bytes).
+/// `shaders/pass1_classify.wgsl` (112 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Pass1Params {

@@ -1,6 +1,7 @@
 //! `ptkit fuzz --gpu`: fuzz cases through the wgpu pipeline.
 //!
-//! Consecutive cases that share a camera go to the GPU as one mesh (one tet per case):
+//! Consecutive cases that share a camera and a scale go to the GPU as one mesh (one tet
+//! per case; see [`batch_end`] for why the scale matters):
 //! pass-1 records come back through [`crate::gpu::dump_records`] and are held to the
 //! f32 version of the consistency rule against the CPU twin; the mesh is rendered
 //! (partial pre-integration, the first case's TF) and every pixel must be finite with
@@ -10,6 +11,7 @@
 use super::checks::{guarded, tolerances, Outcome};
 use super::families::{generate, Case, Family};
 use super::FamilyStats;
+use crate::gpu::frame::MeshFrame;
 use crate::gpu::{dump_records, render_gpu, GpuContext, GpuRenderOptions};
 use crate::table::{f32_test_error_bound, rows_within, TableRow};
 use crate::table_path::{self, TetRecordGpu};
@@ -180,19 +182,37 @@ fn px_per_unit(cam: &ptkit_reference::Camera, p: &[[f64; 3]; 4]) -> f64 {
     }
 }
 
-/// Why a case lies outside what f32 arithmetic can resolve, if it does: world
-/// magnitude R above √(f32::MAX) (squared lengths overflow), below √(f32::MIN_POSITIVE)
-/// (they underflow), or an f32 rounding of the coordinates (u₃₂·R world units, which
-/// includes the camera eye's own rounding) of at least 1/16 pixel at the tet.
-pub fn f32_limit(case: &Case) -> Option<&'static str> {
+/// Why a case lies outside what f32 arithmetic can resolve, if it does. The GPU holds
+/// positions in the mesh frame (`gpu::frame`), so what may overflow or underflow is the
+/// magnitude in that frame, R_f = max(|p − o|, |eye − o|, |p − eye|) / scale: above
+/// √(f32::MAX) squared lengths overflow, below √(f32::MIN_POSITIVE) they underflow
+/// (a tet far smaller than the frame's scale, or an eye 10¹⁹ frames away). Otherwise an
+/// f32 rounding of the world coordinates (u₃₂·R world units, R the world magnitude,
+/// which includes the camera eye's own rounding) of at least 1/16 pixel at the tet.
+pub fn f32_limit(case: &Case, frame: &MeshFrame) -> Option<&'static str> {
     let r = super::world_magnitude(case);
+    let o = frame.origin;
+    let e = case.camera.eye;
+    let norm = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let r_frame = case.positions.iter().fold(norm(sub(e, o)), |a, p| {
+        let p = p.map(|x| x as f64);
+        a.max(norm(sub(p, o))).max(norm(sub(p, e)))
+    }) / frame.scale;
+    // The tet's own size in the frame: what underflows when the frame is far larger.
+    let p0 = case.positions[0].map(|x| x as f64);
+    let size = case.positions[1..]
+        .iter()
+        .map(|p| norm(sub(p.map(|x| x as f64), p0)))
+        .fold(0.0, f64::max)
+        / frame.scale;
     // Pixels per world unit: the scale itself (orthographic), or the focal length over
     // the nearest vertex's view depth (perspective).
     let p = case.positions.map(|v| v.map(|x| x as f64));
     let resolution = U32 * r * px_per_unit(&case.camera, &p);
-    if r > (f32::MAX as f64).sqrt() {
+    if r_frame > (f32::MAX as f64).sqrt() {
         Some("f32-overflow")
-    } else if r < (f32::MIN_POSITIVE as f64).sqrt() {
+    } else if size > 0.0 && size < (f32::MIN_POSITIVE as f64).sqrt() {
         Some("f32-underflow")
     } else if resolution >= 1.0 / 16.0 {
         Some("f32-resolution")
@@ -201,8 +221,8 @@ pub fn f32_limit(case: &Case) -> Option<&'static str> {
     }
 }
 
-fn record(st: &mut FamilyStats, case: &Case, index: u64, mut out: Outcome) {
-    if let (Some(f), Some(why)) = (&out.failure, f32_limit(case)) {
+fn record(st: &mut FamilyStats, case: &Case, frame: &MeshFrame, index: u64, mut out: Outcome) {
+    if let (Some(f), Some(why)) = (&out.failure, f32_limit(case, frame)) {
         let kind = f.split(':').next().unwrap_or(f);
         out.failure = Some(format!("{kind}[{why}]{}", &f[kind.len()..]));
         st.beyond_f32 += 1;
@@ -229,6 +249,37 @@ fn record(st: &mut FamilyStats, case: &Case, index: u64, mut out: Outcome) {
     }
 }
 
+/// End of the batch that starts at `start`: the cases after it that share its camera,
+/// as long as the batch's bounding box stays within 16 R of every case in it (R the
+/// case's world magnitude, the scale of the check's tolerance, 256·u₃₂·R). A batch is
+/// one mesh, so one mesh frame: a 10⁻³⁰ tet batched with a 10³⁰ one would be rounded to
+/// a point in their common frame, which is a property of that made-up mesh, not of the
+/// case. Within 16 R a case's f32 positions in the frame err by at most 16·u₃₂·R.
+fn batch_end(cases: &[Case], start: usize) -> usize {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut smallest_r = f64::INFINITY;
+    let mut end = start;
+    while end < cases.len() && end - start < BATCH && cases[end].camera == cases[start].camera {
+        let c = &cases[end];
+        let (mut lo2, mut hi2) = (lo, hi);
+        for p in &c.positions {
+            for k in 0..3 {
+                lo2[k] = lo2[k].min(p[k] as f64);
+                hi2[k] = hi2[k].max(p[k] as f64);
+            }
+        }
+        let r2 = smallest_r.min(super::world_magnitude(c));
+        let side = (0..3).map(|k| hi2[k] - lo2[k]).fold(0.0, f64::max);
+        if end > start && side > 16.0 * r2 {
+            break;
+        }
+        (lo, hi, smallest_r) = (lo2, hi2, r2);
+        end += 1;
+    }
+    end
+}
+
 /// Runs cases `0..n` of `family` through the GPU.
 pub fn run_family(
     ctx: &GpuContext,
@@ -252,70 +303,91 @@ pub fn run_family(
             if mesh_of(std::slice::from_ref(c)).is_ok() {
                 out.fail("rejection: TetMesh::new accepted a non-finite case".into());
             }
-            record(&mut st, c, i as u64, out);
+            record(&mut st, c, &MeshFrame::IDENTITY, i as u64, out);
         }
         progress(n);
         return Ok(st);
     }
     let mut start = 0;
     while start < cases.len() {
-        let cam = cases[start].camera;
-        let mut end = start + 1;
-        while end < cases.len() && end - start < BATCH && cases[end].camera == cam {
-            end += 1;
-        }
+        let end = batch_end(&cases, start);
         let group = &cases[start..end];
-        let mesh = mesh_of(group).map_err(|e| anyhow::anyhow!("fuzz batch mesh: {e}"))?;
-        let records = dump_records(ctx, &mesh, &cam)?;
-        if records.len() != group.len() {
-            anyhow::bail!("{} GPU records for {} tets", records.len(), group.len());
-        }
-        let outs: Vec<Outcome> = (0..group.len())
-            .into_par_iter()
-            .map(|t| {
-                let p = mesh.tet_positions(t);
-                let s = mesh.tet_scalars(t);
-                guarded(|| judge_gpu(&cam, &p, &s, &records[t], table)).unwrap_or_else(|m| {
-                    Outcome {
-                        failure: Some(format!("panic: GPU check: {m}")),
-                        ..Outcome::default()
-                    }
-                })
-            })
-            .collect();
-        // f32 allowance of the image range: the blended colour of a thin tet is a
-        // difference of terms ≤ 1 (k_f(1 − Ψ) + k_b(Ψ − ζ)), so it may land a few f32
-        // ulps of 1 outside [0, 1].
-        let slack = 4.0 * U32 as f32;
-        let image_failure = match TransferFunction::new(group[0].tf.clone()) {
-            Ok(tf) => {
-                let r = render_gpu(
-                    ctx,
-                    &mesh,
-                    &cam,
-                    &tf,
-                    Method::PartialPre,
-                    &GpuRenderOptions::default(),
-                )?;
-                r.image
-                    .pixels
-                    .iter()
-                    .position(|px| {
-                        !px.iter()
-                            .all(|x| x.is_finite() && (-slack..=1.0 + slack).contains(x))
-                    })
-                    .map(|i| format!("gpu-image: pixel {i} = {:?}", r.image.pixels[i]))
-            }
-            Err(e) => Some(format!("tf: {e}")),
-        };
-        for (k, mut out) in outs.into_iter().enumerate() {
-            if let Some(f) = &image_failure {
-                out.fail(f.clone());
-            }
-            record(&mut st, &group[k], (start + k) as u64, out);
+        let (frame, outs) = run_batch(ctx, group, table)?;
+        for (k, out) in outs.into_iter().enumerate() {
+            record(&mut st, &group[k], &frame, (start + k) as u64, out);
         }
         progress((end - start) as u64);
         start = end;
     }
     Ok(st)
+}
+
+/// One GPU batch: cases sharing a camera as one mesh, pass-1 records judged against the
+/// twin and the rendered image checked; the mesh frame they were judged in.
+fn run_batch(
+    ctx: &GpuContext,
+    group: &[Case],
+    table: &[TableRow; 81],
+) -> anyhow::Result<(MeshFrame, Vec<Outcome>)> {
+    let cam = group[0].camera;
+    let mesh = mesh_of(group).map_err(|e| anyhow::anyhow!("fuzz batch mesh: {e}"))?;
+    let frame = MeshFrame::for_mesh(&mesh);
+    let records = dump_records(ctx, &mesh, &cam)?;
+    if records.len() != group.len() {
+        anyhow::bail!("{} GPU records for {} tets", records.len(), group.len());
+    }
+    let outs: Vec<Outcome> = (0..group.len())
+        .into_par_iter()
+        .map(|t| {
+            let p = mesh.tet_positions(t);
+            let s = mesh.tet_scalars(t);
+            guarded(|| judge_gpu(&cam, &p, &s, &records[t], table)).unwrap_or_else(|m| Outcome {
+                failure: Some(format!("panic: GPU check: {m}")),
+                ..Outcome::default()
+            })
+        })
+        .collect();
+    // f32 allowance of the image range: the blended colour of a thin tet is a
+    // difference of terms ≤ 1 (k_f(1 − Ψ) + k_b(Ψ − ζ)), so it may land a few f32
+    // ulps of 1 outside [0, 1].
+    let slack = 4.0 * U32 as f32;
+    let image_failure = match TransferFunction::new(group[0].tf.clone()) {
+        Ok(tf) => {
+            let r = render_gpu(
+                ctx,
+                &mesh,
+                &cam,
+                &tf,
+                Method::PartialPre,
+                &GpuRenderOptions::default(),
+            )?;
+            r.image
+                .pixels
+                .iter()
+                .position(|px| {
+                    !px.iter()
+                        .all(|x| x.is_finite() && (-slack..=1.0 + slack).contains(x))
+                })
+                .map(|i| format!("gpu-image: pixel {i} = {:?}", r.image.pixels[i]))
+        }
+        Err(e) => Some(format!("tf: {e}")),
+    };
+    let outs = outs
+        .into_iter()
+        .map(|mut out| {
+            if let Some(f) = &image_failure {
+                out.fail(f.clone());
+            }
+            out
+        })
+        .collect();
+    Ok((frame, outs))
+}
+
+/// A reproducer through the GPU path alone (one case, its own mesh): `Ok` with the
+/// outcome, whose `failure` is `None` when every GPU check passes.
+pub fn replay_gpu(ctx: &GpuContext, case: &Case) -> anyhow::Result<Outcome> {
+    let table = crate::table::classification_table();
+    let (_, mut outs) = run_batch(ctx, std::slice::from_ref(case), table)?;
+    Ok(outs.remove(0))
 }

@@ -1,6 +1,7 @@
 //! `#[repr(C)]` twins of the WGSL structs the GPU passes read. Each names its WGSL
 //! struct; `tests` below checks every size and offset against naga's reflection.
 
+use super::frame::MeshFrame;
 use bytemuck::{Pod, Zeroable};
 use ptkit_reference::Camera;
 
@@ -14,6 +15,8 @@ pub struct CameraUniform {
     pub forward: [f32; 4],
     /// (width/2, height/2, pixel scale, 0 orthographic | 1 perspective).
     pub viewport: [f32; 4],
+    /// x: world units per frame unit (`MeshFrame::scale`, a power of two).
+    pub frame: [f32; 4],
 }
 
 fn v4(v: [f64; 3]) -> [f32; 4] {
@@ -21,19 +24,34 @@ fn v4(v: [f64; 3]) -> [f32; 4] {
 }
 
 impl CameraUniform {
-    /// f64 → f32 of the oracle's camera: the same frame and screen mapping.
+    /// f64 → f32 of the oracle's camera: the same frame and screen mapping, for
+    /// vertices uploaded in world coordinates.
     pub fn from_camera(cam: &Camera) -> CameraUniform {
+        CameraUniform::in_frame(cam, &MeshFrame::IDENTITY)
+    }
+
+    /// The camera for vertices uploaded in `frame` (`GpuMesh::upload`): the eye mapped
+    /// like the vertices, the axes unchanged, and the orthographic pixel scale per
+    /// frame unit; a perspective focal length in pixels is scale-free.
+    pub fn in_frame(cam: &Camera, frame: &MeshFrame) -> CameraUniform {
+        let to_frame = frame.to_frame(cam.eye);
+        let pixel_scale = if cam.is_orthographic() {
+            cam.pixel_scale() * frame.scale
+        } else {
+            cam.pixel_scale()
+        };
         CameraUniform {
-            eye: v4(cam.eye),
+            eye: [to_frame[0], to_frame[1], to_frame[2], 0.0],
             right: v4(cam.right),
             up: v4(cam.up),
             forward: v4(cam.forward),
             viewport: [
                 (0.5 * cam.width as f64) as f32,
                 (0.5 * cam.height as f64) as f32,
-                cam.pixel_scale() as f32,
+                pixel_scale as f32,
                 if cam.is_orthographic() { 0.0 } else { 1.0 },
             ],
+            frame: [frame.scale as f32, 0.0, 0.0, 0.0],
         }
     }
 }
@@ -135,6 +153,7 @@ mod tests {
             ("up", offset_of!(CameraUniform, up)),
             ("forward", offset_of!(CameraUniform, forward)),
             ("viewport", offset_of!(CameraUniform, viewport)),
+            ("frame", offset_of!(CameraUniform, frame)),
         ];
         for ((n, o), (en, eo)) in members.iter().zip(expect) {
             assert_eq!((n.as_str(), *o as usize), (en, eo));

@@ -6,6 +6,7 @@
 
 pub mod context;
 pub mod cull;
+pub mod frame;
 pub mod layout;
 pub mod pass1;
 pub mod pass2;

@@ -5,7 +5,7 @@ use super::context::GpuContext;
 use super::layout::GatherParams;
 use super::shaders;
 use super::upload::GpuMesh;
-use crate::table_path::{camera_wgsl, Pass1Params, TetRecordGpu};
+use crate::table_path::{camera_wgsl_in, Pass1Params, TetRecordGpu};
 use anyhow::Result;
 use ptkit_reference::Camera;
 use std::num::NonZeroU64;
@@ -205,7 +205,7 @@ impl Pass1 {
         cam: &Camera,
         order: &[u32],
     ) -> Result<Pass1Output> {
-        let camera = camera_wgsl(cam);
+        let camera = camera_wgsl_in(cam, &mesh.frame);
         let mut chunks = Vec::new();
         for (ci, slice) in order.chunks(self.chunk_tets as usize).enumerate() {
             let n = slice.len() as u32;

@@ -296,7 +296,7 @@ impl Renderer {
         }
         let t0 = std::time::Instant::now();
         let params = Pass2Params {
-            camera: CameraUniform::from_camera(cam),
+            camera: CameraUniform::in_frame(cam, &mesh.frame),
             method: method_id,
             tf_n: tf.n,
             tf_s0: tf.domain.0,

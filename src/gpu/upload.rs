@@ -1,7 +1,8 @@
-//! The resident mesh: one vec4<f32> per vertex (x, y, z, scalar) and one vec4<u32> per
-//! tet. Nothing else stays on the GPU between views.
+//! The resident mesh: one vec4<f32> per vertex (x, y, z in the mesh frame, scalar) and
+//! one vec4<u32> per tet. Nothing else stays on the GPU between views.
 
 use super::context::GpuContext;
+use super::frame::MeshFrame;
 use anyhow::{bail, Result};
 use ptkit_reference::TetMesh;
 use wgpu::util::DeviceExt;
@@ -16,6 +17,9 @@ pub struct GpuMesh {
     /// Longest tet edge, world units: bounds the thickness axis of the
     /// pre-integration table.
     pub max_edge: f64,
+    /// Where the resident positions live (`frame` module): the GPU never holds world
+    /// coordinates.
+    pub frame: MeshFrame,
 }
 
 impl GpuMesh {
@@ -44,11 +48,15 @@ impl GpuMesh {
                 mesh.tets.len()
             );
         }
+        let frame = MeshFrame::for_mesh(mesh);
         let packed: Vec<[f32; 4]> = mesh
             .positions
             .iter()
             .zip(&mesh.scalars)
-            .map(|(p, s)| [p[0], p[1], p[2], *s])
+            .map(|(p, s)| {
+                let q = frame.to_frame(p.map(f64::from));
+                [q[0], q[1], q[2], *s]
+            })
             .collect();
         let vertices = ctx
             .device
@@ -80,6 +88,7 @@ impl GpuMesh {
             n_tets: mesh.tets.len() as u32,
             page_tets,
             max_edge,
+            frame,
         })
     }
 

@@ -138,8 +138,8 @@ fn wrong_table_row_is_caught_by_l1() {
 fn thickness_off_by_a_factor_is_caught_by_l1_and_l2() {
     let bug = mutate(
         PASS1,
-        "rec.thickness = distance(near, far);",
-        "rec.thickness = 1.25 * distance(near, far);",
+        "rec.thickness = distance(near, far) * cam.frame.x;",
+        "rec.thickness = 1.25 * distance(near, far) * cam.frame.x;",
     );
     assert_caught("thickness-l1", &bug, PASS2, "L1", None);
     assert_caught("thickness-l2", &bug, PASS2, "L2", Some("average-scalar"));

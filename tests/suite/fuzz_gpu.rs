@@ -39,3 +39,35 @@ fn fuzz_families_on_the_gpu() {
         );
     }
 }
+
+/// The GPU reproducers (`fixtures/fuzz/gpu/`): `scales` cases whose squared lengths
+/// overflowed or underflowed f32 in world units, before the mesh frame
+/// (`ptkit::gpu::frame`). Each must now pass every GPU check on its own mesh.
+#[test]
+fn gpu_reproducers_pass() {
+    use ptkit::fuzz::gpu::replay_gpu;
+    use ptkit::fuzz::repro;
+    let Some(ctx) = crate::gpu_support::gpu() else {
+        return;
+    };
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fuzz/gpu");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no reproducers in {}", dir.display());
+    for f in &files {
+        let r = repro::read(f).unwrap_or_else(|e| panic!("{e:#}"));
+        let out = replay_gpu(&ctx, &r.case).unwrap_or_else(|e| panic!("{}: {e:#}", f.display()));
+        assert!(
+            out.failure.is_none(),
+            "{}: was `{}`, now `{}`",
+            f.display(),
+            r.failure,
+            out.failure.unwrap_or_default()
+        );
+        println!("{}: ok (was: {})", f.display(), r.failure);
+    }
+}

@@ -1,0 +1,116 @@
+//! The mesh frame: where the GPU's f32 coordinates live.
+//!
+//! The GPU never sees world coordinates. The host maps each vertex to
+//! `(p − origin) / scale` in f64 and rounds once to f32, with `origin` the centre of the
+//! mesh's bounding box and `scale` the power of two nearest its largest side, so every
+//! resident coordinate is O(1) whatever the data's units. Why: pass 1 and pass 2 form
+//! squared lengths (`length`, `distance`), face normals (edge²) and triple products
+//! (edge³). In world units these overflow f32 for coordinates beyond ~1.8·10¹⁹ and
+//! underflow for tets below ~10⁻¹⁹ (issue 7's `scales` fuzz family found both); in the
+//! frame they are O(1). A mesh far from the origin also keeps f32 precision for its
+//! shape, which world coordinates would spend on the offset.
+//!
+//! The camera is mapped into the same frame on the host (`CameraUniform::in_frame`);
+//! the shaders turn frame lengths back into world units by multiplying with
+//! `camera.frame.x = scale`, a power of two, so that step rounds nothing. Records,
+//! images and everything the host reads back stay in world units.
+
+use ptkit_reference::TetMesh;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshFrame {
+    /// World position of the frame's origin.
+    pub origin: [f64; 3],
+    /// World units per frame unit: a power of two.
+    pub scale: f64,
+}
+
+impl MeshFrame {
+    /// World coordinates as they are (what tests that build their own buffers use).
+    pub const IDENTITY: MeshFrame = MeshFrame {
+        origin: [0.0; 3],
+        scale: 1.0,
+    };
+
+    /// Centre of the bounding box, and the power of two nearest its largest side
+    /// (1 for an empty or single-point mesh).
+    pub fn for_mesh(mesh: &TetMesh) -> MeshFrame {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &mesh.positions {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k] as f64);
+                hi[k] = hi[k].max(p[k] as f64);
+            }
+        }
+        if !(0..3).all(|k| lo[k].is_finite() && hi[k].is_finite()) {
+            return MeshFrame::IDENTITY;
+        }
+        let origin = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+        let side = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+        let scale = if side > 0.0 {
+            // f32 can hold it: positions are f32, so 2^-149 ≤ side ≤ 2^128.
+            2f64.powi(side.log2().round() as i32)
+        } else {
+            1.0
+        };
+        MeshFrame { origin, scale }
+    }
+
+    /// A world point in the frame, rounded once to f32.
+    pub fn to_frame(&self, p: [f64; 3]) -> [f32; 3] {
+        [0, 1, 2].map(|k| ((p[k] - self.origin[k]) / self.scale) as f32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mesh(points: &[[f32; 3]]) -> TetMesh {
+        TetMesh {
+            positions: points.to_vec(),
+            scalars: vec![0.0; points.len()],
+            tets: vec![[0, 1, 2, 3]],
+        }
+    }
+
+    #[test]
+    fn frame_is_the_bbox_centre_and_a_power_of_two() {
+        // Beyond ~1.8e19, where world-unit squared lengths overflow f32.
+        let a = 2f32.powi(66);
+        let m = mesh(&[
+            [a, 0.0, 0.0],
+            [3.0 * a, 0.0, 0.0],
+            [a, a, 0.0],
+            [a, 0.0, 0.5 * a],
+        ]);
+        let f = MeshFrame::for_mesh(&m);
+        let a = a as f64;
+        assert_eq!(f.origin, [2.0 * a, 0.5 * a, 0.25 * a]);
+        // Largest side 2a = 2^67.
+        assert_eq!(f.scale, 2.0 * a);
+        assert_eq!(f.to_frame([3.0 * a, 0.0, 0.0]), [0.5, -0.25, -0.125]);
+        // A side of 1.5 · 2^k rounds to 2^(k+1), 1.4 · 2^k to 2^k.
+        let m = mesh(&[[0.0; 3], [1.5, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        assert_eq!(MeshFrame::for_mesh(&m).scale, 2.0);
+        let m = mesh(&[
+            [0.0; 3],
+            [1.4e-30, 0.0, 0.0],
+            [0.0, 1e-30, 0.0],
+            [0.0, 0.0, 1e-30],
+        ]);
+        assert_eq!(
+            MeshFrame::for_mesh(&m).scale,
+            2f64.powi((1.4e-30f32 as f64).log2().round() as i32)
+        );
+    }
+
+    #[test]
+    fn degenerate_meshes_get_the_unit_scale() {
+        let m = mesh(&[[5.0, 5.0, 5.0]; 4]);
+        let f = MeshFrame::for_mesh(&m);
+        assert_eq!((f.origin, f.scale), ([5.0; 3], 1.0));
+        assert_eq!(MeshFrame::for_mesh(&mesh(&[])), MeshFrame::IDENTITY);
+    }
+}
