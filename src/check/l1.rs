@@ -9,7 +9,9 @@
 
 use crate::reference::record::tet_record;
 use crate::reference::{Camera, TetMesh};
-use crate::table::{classification_table, f32_test_error_bound, rows_within};
+use crate::table::{
+    classification_table, f32_projection_magnitude, f32_test_error_bound, rows_within,
+};
 use crate::table_path::{orientation_tests, TetRecordGpu};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -85,7 +87,9 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
             let screen = q.map(|v| [v[0], v[1]]);
             let c = orientation_tests(&screen);
             let m = screen.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
-            let eps = f32_test_error_bound(m);
+            // ε from M' ≥ M: the f32 projection's rounding is relative to the world
+            // magnitudes, not only to the screen's (`f32_projection_magnitude`).
+            let eps = f32_test_error_bound(f32_projection_magnitude(cam, &p));
             let near = c.iter().any(|x| x.abs() <= eps);
             if near {
                 let ok = rows_within(c, eps);

@@ -13,7 +13,9 @@ use super::families::{generate, Case, Family};
 use super::FamilyStats;
 use crate::gpu::frame::MeshFrame;
 use crate::gpu::{dump_records, render_gpu, GpuContext, GpuRenderOptions};
-use crate::table::{f32_test_error_bound, rows_within, TableRow};
+use crate::table::{
+    f32_projection_magnitude, f32_test_error_bound, px_per_unit, rows_within, TableRow,
+};
 use crate::table_path::{self, TetRecordGpu};
 use ptkit_reference::{Method, TetMesh, TransferFunction};
 use rayon::prelude::*;
@@ -88,11 +90,8 @@ pub fn judge_gpu(
         ]))
     });
     let smax = s.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
-    // The f32 projection rounds the world coordinates (and the eye) by u₃₂·R, i.e.
-    // u₃₂·R·(px per unit) pixels, which exceeds u₃₂·M when the coordinates are large
-    // next to the view: the f32 rule uses M' = max(M, R·px per unit) where the
-    // consistency rule's ε assumes M (docs/fuzz.md "GPU").
-    let m = m.max(r * px_per_unit(cam, p));
+    // M' = max(M, R·px per unit): docs/fuzz.md "GPU".
+    let m = m.max(f32_projection_magnitude(cam, p));
     // The f64 tolerances rescaled from 2⁻⁵³ to 2⁻²⁴ (the same chains, in f32).
     let t64 = tolerances(c, m, r, smax);
     let scale = U32 * 9_007_199_254_740_992.0;
@@ -166,20 +165,6 @@ fn mesh_of(cases: &[Case]) -> Result<TetMesh, String> {
     TetMesh::new(positions, scalars, tets)
         .map(|(m, _)| m)
         .map_err(|e| e.to_string())
-}
-
-/// Pixels per world unit at the tet: the scale itself (orthographic), or the focal
-/// length over the nearest vertex's view depth (perspective).
-fn px_per_unit(cam: &ptkit_reference::Camera, p: &[[f64; 3]; 4]) -> f64 {
-    if cam.is_orthographic() {
-        cam.pixel_scale()
-    } else {
-        let f = p
-            .iter()
-            .map(|&v| cam.view_depth(v))
-            .fold(f64::INFINITY, f64::min);
-        cam.pixel_scale() / f.max(f64::MIN_POSITIVE)
-    }
 }
 
 /// Why a case lies outside what f32 arithmetic can resolve, if it does. The GPU holds
