@@ -203,6 +203,7 @@ impl GpuContext {
         self.pipelines.get_or_init(|| super::Pipelines {
             pass1: super::pass1::Pass1::new(self),
             renderer: super::pass2::Renderer::new(self),
+            sort: std::sync::OnceLock::new(),
         })
     }
 

@@ -10,13 +10,15 @@ pub mod layout;
 pub mod pass1;
 pub mod pass2;
 pub mod shaders;
+pub mod sort;
 pub mod tables;
 pub mod upload;
 
 pub use crate::table_path::TetRecordGpu;
 pub use context::{AdapterSummary, GpuContext, TargetFormat};
-pub use pass1::{Pass1, Pass1Output};
+pub use pass1::{OrderSource, Pass1, Pass1Output};
 pub use pass2::{Pass2Times, PreintTable, Renderer, TfTable};
+pub use sort::SortBackend;
 pub use upload::GpuMesh;
 
 use ptkit_reference::{Camera, Image, Method, TetMesh, TransferFunction};
@@ -33,6 +35,14 @@ pub struct NoAdapter {
 pub struct Pipelines {
     pub pass1: Pass1,
     pub renderer: Renderer,
+    /// Built on first use: most runs on a software adapter never sort on the GPU.
+    pub sort: std::sync::OnceLock<sort::GpuSort>,
+}
+
+impl Pipelines {
+    pub fn gpu_sort(&self, ctx: &GpuContext) -> &sort::GpuSort {
+        self.sort.get_or_init(|| sort::GpuSort::new(ctx))
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -49,6 +59,11 @@ pub struct GpuRenderOptions {
     /// Exact empty-space culling ([`cull`]): tets that see τ = 0 only are left out of
     /// pass 1 and pass 2. Changes no pixel.
     pub cull_empty: bool,
+    /// Where the centroid sort runs when `order` is `None` (docs/orders.md).
+    pub sort: SortBackend,
+    /// Read a GPU-sorted order back into [`GpuRender::order`] (`check` replays it in
+    /// the oracle); `false` leaves that empty and keeps the order on the device.
+    pub keep_order: bool,
 }
 
 impl Default for GpuRenderOptions {
@@ -59,6 +74,8 @@ impl Default for GpuRenderOptions {
             psi_size: tables::PSI_SIDE,
             preint: None,
             cull_empty: true,
+            sort: SortBackend::Auto,
+            keep_order: true,
         }
     }
 }
@@ -86,12 +103,15 @@ pub struct StageTimings {
     /// Tets in the mesh, and those drawn after the cull.
     pub tets: usize,
     pub drawn: usize,
+    /// The centroid order came from the GPU radix sort (`sort` is then its time).
+    pub gpu_sort: bool,
 }
 
 pub struct GpuRender {
     pub image: Image,
     /// The visibility order (tet ids, back to front) of all tets; the culled ones in it
-    /// were left out of the draw (they would have changed no pixel).
+    /// were left out of the draw (they would have changed no pixel). Empty for a GPU
+    /// sort with `keep_order: false`.
     pub order: Vec<u32>,
     pub timings: StageTimings,
     pub adapter: AdapterSummary,
@@ -165,19 +185,8 @@ pub fn render_gpu(
     timings.upload = t.elapsed().as_secs_f64();
     timings.resident_bytes_per_tet = gmesh.bytes_per_tet();
 
-    let t = Instant::now();
-    let order = match &opts.order {
-        Some(o) => {
-            check_order(o, mesh.tets.len())?;
-            o.clone()
-        }
-        None => crate::order::centroid_order(mesh, cam),
-    };
-    timings.sort = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
     timings.tets = mesh.tets.len();
-    let culled;
+    let t = Instant::now();
     let space = if opts.cull_empty {
         let grid = (method == Method::PreIntegrated).then(|| cull::PreintGrid {
             n_s: opts.preint.as_ref().map_or_else(
@@ -185,23 +194,69 @@ pub fn render_gpu(
                 |p| p.n_s,
             ),
         });
-        Some(cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?)
+        Some(cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?).filter(|s| !s.culls_nothing())
     } else {
         None
     };
-    let drawn: &[u32] = match space {
-        Some(space) if !space.culls_nothing() => {
-            culled = cull::cull_order(mesh, &order, &space);
-            &culled
-        }
-        _ => &order,
+    let space_seconds = t.elapsed().as_secs_f64();
+    // `auto` falls back on the CPU for a mesh the GPU sort cannot hold; `gpu` says why.
+    let gpu_sort = opts.order.is_none()
+        && match opts.sort {
+            SortBackend::Gpu => true,
+            SortBackend::Cpu => false,
+            SortBackend::Auto => {
+                opts.sort.resolve(&ctx.adapter) == SortBackend::Gpu
+                    && sort::GpuSort::unsupported(ctx, gmesh.n_tets).is_none()
+            }
+        };
+    let (order, records) = if gpu_sort {
+        let t = Instant::now();
+        let culled = space.as_ref().map(|s| sort::culled_mask(mesh, s));
+        timings.cull = space_seconds + t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let key = crate::order::CentroidKey::new(mesh, cam);
+        let sorted = pipes.gpu_sort(ctx).centroid_order(
+            ctx,
+            &gmesh,
+            &key,
+            culled.as_ref().map(|(m, d)| (&m[..], *d)),
+        )?;
+        timings.sort = t.elapsed().as_secs_f64();
+        timings.gpu_sort = true;
+        timings.drawn = sorted.drawn as usize;
+        let t = Instant::now();
+        let drawn = OrderSource::Device {
+            buffer: sorted.drawn_buffer(),
+            count: sorted.drawn,
+        };
+        let records = pipes.pass1.run_from(ctx, &gmesh, cam, drawn)?;
+        timings.pass1 = t.elapsed().as_secs_f64();
+        let order = if opts.keep_order {
+            sorted.read_order(ctx)?
+        } else {
+            Vec::new()
+        };
+        (order, records)
+    } else {
+        let t = Instant::now();
+        let order = match &opts.order {
+            Some(o) => {
+                check_order(o, mesh.tets.len())?;
+                o.clone()
+            }
+            None => crate::order::centroid_order(mesh, cam),
+        };
+        timings.sort = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let culled = space.map(|space| cull::cull_order(mesh, &order, &space));
+        let drawn = culled.as_deref().unwrap_or(&order);
+        timings.drawn = drawn.len();
+        timings.cull = space_seconds + t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let records = pipes.pass1.run(ctx, &gmesh, cam, drawn)?;
+        timings.pass1 = t.elapsed().as_secs_f64();
+        (order, records)
     };
-    timings.drawn = drawn.len();
-    timings.cull = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let records = pipes.pass1.run(ctx, &gmesh, cam, drawn)?;
-    timings.pass1 = t.elapsed().as_secs_f64();
     timings.chunks = records.chunks.len();
 
     let t = Instant::now();

@@ -103,6 +103,18 @@ pub struct Pass1 {
     pub chunk_tets: u32,
 }
 
+/// Where pass 1 reads the visibility order from.
+#[derive(Clone, Copy)]
+pub enum OrderSource<'a> {
+    /// Tet ids in host memory, uploaded chunk by chunk.
+    Host(&'a [u32]),
+    /// The first `count` tet ids of a GPU buffer (`COPY_SRC`), e.g. the GPU sort's.
+    Device {
+        buffer: &'a wgpu::Buffer,
+        count: u32,
+    },
+}
+
 /// One chunk's output: its tets (in record order) and its records.
 pub struct Pass1Chunk {
     pub first: u32,
@@ -205,17 +217,47 @@ impl Pass1 {
         cam: &Camera,
         order: &[u32],
     ) -> Result<Pass1Output> {
+        self.run_from(ctx, mesh, cam, OrderSource::Host(order))
+    }
+
+    /// As [`Pass1::run`], with the order in host memory or already on the GPU.
+    pub fn run_from(
+        &self,
+        ctx: &GpuContext,
+        mesh: &GpuMesh,
+        cam: &Camera,
+        order: OrderSource<'_>,
+    ) -> Result<Pass1Output> {
         let camera = camera_wgsl(cam);
         let mut chunks = Vec::new();
-        for (ci, slice) in order.chunks(self.chunk_tets as usize).enumerate() {
-            let n = slice.len() as u32;
-            let first = ci as u32 * self.chunk_tets;
+        let total = match order {
+            OrderSource::Host(o) => o.len() as u32,
+            OrderSource::Device { count, .. } => count,
+        };
+        for ci in 0..total.div_ceil(self.chunk_tets) {
+            let first = ci * self.chunk_tets;
+            let n = self.chunk_tets.min(total - first);
             let dev = &ctx.device;
-            let order_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("chunk order"),
-                contents: bytemuck::cast_slice(slice),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
+            let mut enc = dev.create_command_encoder(&Default::default());
+            let order_buf = match order {
+                OrderSource::Host(o) => dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("chunk order"),
+                    contents: bytemuck::cast_slice(&o[first as usize..(first + n) as usize]),
+                    usage: wgpu::BufferUsages::STORAGE,
+                }),
+                OrderSource::Device { buffer, .. } => {
+                    // A copy, not a binding offset: chunk starts need not meet the
+                    // storage offset alignment.
+                    let b = dev.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("chunk order"),
+                        size: n as u64 * 4,
+                        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    });
+                    enc.copy_buffer_to_buffer(buffer, first as u64 * 4, &b, 0, n as u64 * 4);
+                    b
+                }
+            };
             let tets = dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("chunk tets"),
                 size: n as u64 * 16,
@@ -228,7 +270,6 @@ impl Pass1 {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            let mut enc = dev.create_command_encoder(&Default::default());
             let groups = n.div_ceil(WORKGROUP);
             let mut page_first = 0u32;
             while page_first < mesh.n_tets {

@@ -9,7 +9,7 @@ pub mod power;
 mod slab;
 mod vec3;
 
-pub use centroid::{centroid_depths, centroid_order};
+pub use centroid::{centroid_depths, centroid_keys, centroid_order, quantise_bits, CentroidKey};
 pub use mpvonc::{face_adjacency, mpvonc_order, Adjacency};
 pub use power::{power_keys, power_order};
 pub use slab::slab_order;

@@ -29,6 +29,7 @@ mod io_roundtrip;
 mod io_synth;
 mod order_exact;
 mod order_gpu;
+mod order_gpu_sort;
 mod order_table;
 mod report_cli;
 mod report_metrics;
