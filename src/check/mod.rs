@@ -27,6 +27,8 @@ pub struct CheckOptions {
     pub out_dir: PathBuf,
     /// The visibility order the GPU draws (and the oracle reproduces for L2).
     pub order: crate::order::Order,
+    /// Where the GPU's centroid sort runs (the oracle replays the order it produced).
+    pub sort: crate::gpu::SortBackend,
 }
 
 /// One line of the gate's table.
@@ -132,6 +134,7 @@ pub fn run_case(
             tf_texels: opts.tf_texels,
             psi_size: opts.psi_size,
             preint: preint.clone(),
+            sort: opts.sort,
             ..Default::default()
         };
         gpu_opts.order = order.clone();

@@ -25,6 +25,11 @@ pub struct Args {
     /// Integration method (GPU methods only).
     #[arg(long, default_value = "partial-pre")]
     pub method: Method,
+    /// Where the centroid sort runs: cpu (rayon, then uploaded), gpu (WGSL radix sort,
+    /// the order stays on the device) or auto (cpu on software adapters, gpu on
+    /// hardware ones; docs/orders.md).
+    #[arg(long, value_enum, default_value_t = crate::gpu::SortBackend::Auto)]
+    pub sort: crate::gpu::SortBackend,
     /// Draw every tet (no exact empty-space culling).
     #[arg(long)]
     pub no_cull: bool,
@@ -96,6 +101,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let opts = GpuRenderOptions {
         tf_texels: args.tf.tf_table_size,
         cull_empty: !args.no_cull,
+        sort: args.sort,
+        // A bench frame keeps a GPU-sorted order on the device, as a viewer would.
+        keep_order: false,
         ..Default::default()
     };
     let warm = crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?;
@@ -129,6 +137,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "adapter_has_timestamp_query": ctx.adapter_has_timestamps,
         "resident_bytes_per_tet": t.resident_bytes_per_tet,
         "chunks": t.chunks,
+        "sort": if t.gpu_sort { "gpu" } else { "cpu" },
         "warmup_frame_s": frame_seconds(&warm.timings),
         "stages_s": stages.iter().map(|(k, s)| (k.to_string(), serde_json::to_value(s).unwrap_or_default())).collect::<serde_json::Map<_, _>>(),
         "tets_per_s": n as f64 / frame.median,
@@ -139,6 +148,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!("adapter: {}", ctx.adapter);
+    println!(
+        "sort: {} (--sort {})",
+        if t.gpu_sort { "gpu" } else { "cpu" },
+        args.sort.name()
+    );
     println!(
         "timer: wall-clock with a queue wait per stage; {}",
         if ctx.adapter_has_timestamps {

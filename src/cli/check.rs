@@ -39,6 +39,11 @@ pub struct Args {
     /// Delaunay ones) lets L2 be read without sort effects.
     #[arg(long, value_enum, default_value_t = crate::order::Order::Centroid)]
     pub order: crate::order::Order,
+    /// Where the centroid sort runs: cpu (rayon, then uploaded), gpu (WGSL radix sort,
+    /// the order stays on the device) or auto (cpu on software adapters, gpu on
+    /// hardware ones; docs/orders.md).
+    #[arg(long, value_enum, default_value_t = crate::gpu::SortBackend::Auto)]
+    pub sort: crate::gpu::SortBackend,
     /// Print one JSON document on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -68,6 +73,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         tf_texels: args.tf_table_size,
         out_dir: args.out.clone(),
         order: args.order,
+        sort: args.sort,
     };
     let mut cases = Vec::new();
     if args.meshes.is_empty() {
@@ -110,6 +116,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "pass": passed,
         "seconds": seconds,
         "order": args.order.name(),
+        "sort": args.sort.resolve(&ctx.adapter).name(),
         "cases": cases.len(),
         "results": results,
     });

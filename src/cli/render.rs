@@ -77,6 +77,11 @@ pub struct Args {
     /// Slab count of `--order slab` (0: one slab per 1000 tets).
     #[arg(long, default_value_t = 256)]
     pub slabs: usize,
+    /// Where the centroid sort runs: cpu (rayon, then uploaded), gpu (WGSL radix sort,
+    /// the order stays on the device) or auto (cpu on software adapters, gpu on
+    /// hardware ones; docs/orders.md).
+    #[arg(long, value_enum, default_value_t = crate::gpu::SortBackend::Auto)]
+    pub sort: crate::gpu::SortBackend,
     /// Where partial pre-integration gets Ψ (oracle). The GPU always reads the table.
     /// Default: exact for the oracle.
     #[arg(long, value_enum, default_value_t = PsiArg::Exact)]
@@ -137,6 +142,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 tf_texels: texels,
                 psi_size: args.psi_size,
                 order,
+                sort: args.sort,
                 ..Default::default()
             };
             let r = crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?;

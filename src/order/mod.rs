@@ -18,7 +18,17 @@ use ptkit_reference::{Camera, TetMesh};
 use std::time::Instant;
 
 /// A visibility order the GPU can draw (and the oracle can reproduce, `RayOrder::Given`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Order {
     /// The seed's sort by centroid depth, ties by tet id.

@@ -7,6 +7,7 @@ pub mod cache;
 pub mod charts;
 pub mod costs;
 pub mod measure;
+pub mod orders;
 pub mod output;
 pub mod plan;
 
@@ -43,6 +44,8 @@ pub struct Report {
     pub main_cases: Vec<MainCase>,
     pub rows: Vec<Row>,
     pub costs: costs::Costs,
+    /// L3 per data set and visibility order.
+    pub orders: orders::OrdersSection,
     pub elapsed_s: f64,
 }
 
@@ -72,6 +75,7 @@ pub fn run(opts: &ReportOptions) -> anyhow::Result<Report> {
     let sweeps = plan.sweeps(&sweep_mesh);
     let total = plan.meshes.len() * plan.tfs.len() * main_variants.len()
         + sweeps.len() * sweep_variants.len()
+        + plan.meshes.len()
         + 1;
     let bar = if opts.progress {
         crate::cli::progress_bar("report", total as u64)
@@ -115,6 +119,8 @@ pub fn run(opts: &ReportOptions) -> anyhow::Result<Report> {
             m,
         }));
     }
+    bar.set_message("visibility orders");
+    let orders = orders::measure(plan, &mut engine, &tick)?;
     bar.set_message("costs");
     let costs = costs::measure(plan, &mut engine, opts.gpu, &tick)?;
     bar.finish_and_clear();
@@ -124,6 +130,7 @@ pub fn run(opts: &ReportOptions) -> anyhow::Result<Report> {
         main_cases,
         rows,
         costs,
+        orders,
         elapsed_s: start.elapsed().as_secs_f64(),
     };
     output::write_all(&report, &opts.out)?;

@@ -399,6 +399,19 @@ This run: {:.0} s (measurements found in cache/ are reused and keep the timings 
         ));
     }
 
+    b.push(Block::H(2, "Visibility orders (L3 per data set)".into()));
+    b.push(Block::P(format!(
+        "Each global order of `--order` (docs/orders.md): the oracle compositing in that order against its exact per-ray order, \
+both with the exact integral of the {}-texel {} table, {}×{}; wrong pixel: max-abs channel error > {:.0e}. \
+Sort time: one CPU `visibility_order` call (of the run that measured it). MPVONC cycles: tets forced out of order.",
+        p.tf_texels,
+        r.orders.tf,
+        r.orders.size,
+        r.orders.size,
+        crate::order::l3::WRONG_PIXEL
+    )));
+    b.push(Block::T(orders_table(r)));
+
     b.push(Block::H(2, "Costs".into()));
     let mut t = vec![vec!["table".to_string(), "build time (CPU)".into()]];
     for tb in &r.costs.table_builds {
@@ -464,6 +477,34 @@ the mesh upload, sort and pass 1 do not change.",
         Err(e) => b.push(Block::P(format!("GPU timings: none ({e})."))),
     }
     Ok(b)
+}
+
+fn orders_table(r: &Report) -> Table {
+    let mut t = vec![[
+        "data set",
+        "tets",
+        "order",
+        "max-abs",
+        "RMSE",
+        "wrong pixels",
+        "cycles",
+        "sort time",
+    ]
+    .map(String::from)
+    .to_vec()];
+    for o in &r.orders.rows {
+        t.push(vec![
+            o.mesh.clone(),
+            o.tets.to_string(),
+            o.order.name().into(),
+            fmt_e(o.max_abs),
+            fmt_e(o.rmse),
+            format!("{:.2}%", 100.0 * o.wrong_fraction),
+            o.cycles.to_string(),
+            secs(o.sort_s),
+        ]);
+    }
+    Table { rows: t }
 }
 
 fn dedup(it: impl Iterator<Item = String>) -> Vec<String> {
