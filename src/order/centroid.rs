@@ -103,7 +103,7 @@ impl CentroidKey {
 /// The k of [`CentroidKey`]: the largest with m·2ᵏ < 2²⁸ (0 for an all-zero mesh),
 /// clamped so 2ᵏ stays a normal f64.
 fn scale_exponent(m: f64) -> i32 {
-    if !(m > 0.0) || !m.is_finite() {
+    if m.is_nan() || m <= 0.0 || !m.is_finite() {
         return 0;
     }
     let mut k = (27 - m.log2().floor() as i32).clamp(-1000, 1000);

@@ -7,7 +7,7 @@
 
 use ptkit::gpu::{GpuContext, GpuMesh};
 use ptkit::io::{datasets_dir, read_mesh, ReadOptions};
-use ptkit::order::{centroid_order, CentroidKey};
+use ptkit::order::{centroid_depths, centroid_order, CentroidKey};
 use ptkit::Camera;
 use std::time::Instant;
 use wgpu::util::DeviceExt;
@@ -66,6 +66,23 @@ fn sort_time_table() {
         // Warm-up (and the identity check): first dispatches compile on lavapipe.
         let (cpu_order, _, _) = cpu_once(&ctx);
         assert_eq!(gpu_once().read_order(&ctx).unwrap(), cpu_order, "{spec}");
+        // How far the integer key's order is from a sort of the f64 depths (ties by id).
+        let depth = centroid_depths(&mesh, &cam);
+        let mut by_f64: Vec<u32> = (0..mesh.num_tets() as u32).collect();
+        by_f64.sort_by(|&a, &b| {
+            depth[b as usize]
+                .total_cmp(&depth[a as usize])
+                .then(a.cmp(&b))
+        });
+        let moved = by_f64
+            .iter()
+            .zip(&cpu_order)
+            .filter(|(a, b)| a != b)
+            .count();
+        eprintln!(
+            "{spec}: {moved} of {} positions differ from the f64-depth order",
+            mesh.num_tets()
+        );
         let (mut sort, mut total, mut gpu) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..reps {
             let (_, s, t) = cpu_once(&ctx);
