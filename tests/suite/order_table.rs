@@ -1,7 +1,7 @@
 //! The L3 table of docs/orders.md: per data set and order, the sort error (oracle with
 //! the order vs. oracle per-ray exact, both exact integral) and the sort's CPU time.
 //! Slow (five oracle renders per data set), so ignored by default:
-//! `cargo test --test order_table -- --ignored --nocapture` (PTKIT_ORDER_SIZE, default
+//! `cargo test --test suite order_table:: -- --ignored --nocapture` (PTKIT_ORDER_SIZE, default
 //! 256, sets the image side).
 
 use ptkit::io::{datasets_dir, read_mesh, ReadOptions};
