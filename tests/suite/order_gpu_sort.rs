@@ -246,3 +246,73 @@ fn pass1_reads_a_device_order_across_chunks() {
     assert_eq!(a.len(), mesh.num_tets());
     assert!(a == b, "records differ");
 }
+
+#[test]
+fn check_and_bench_take_the_sort_flag() {
+    if crate::gpu_support::gpu().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("ptkit-gpu-sort-cli-{}", std::process::id()));
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_ptkit"))
+            .args(args)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+        assert!(
+            out.status.success(),
+            "{args:?}: {stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_str::<serde_json::Value>(&stdout).unwrap()
+    };
+    // check: the GPU draws its own GPU-sorted order and the oracle replays it.
+    let out = dir.join("check");
+    let doc = run(&[
+        "check",
+        "--sort",
+        "gpu",
+        "--methods",
+        "partial-pre",
+        "--size",
+        "64",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+        "builtin:jittered",
+    ]);
+    assert_eq!(
+        (doc["sort"].as_str(), doc["pass"].as_bool()),
+        (Some("gpu"), Some(true))
+    );
+    let doc = run(&[
+        "bench",
+        "--sort",
+        "gpu",
+        "--frames",
+        "1",
+        "--size",
+        "64x64",
+        "--json",
+        "builtin:jittered",
+    ]);
+    assert_eq!(doc["sort"], "gpu");
+    assert!(doc["stages_s"]["sort"]["median"].as_f64().unwrap() > 0.0);
+    // auto on lavapipe (device type Cpu) is the CPU sort.
+    let doc = run(&[
+        "bench",
+        "--frames",
+        "1",
+        "--size",
+        "64x64",
+        "--json",
+        "builtin:jittered",
+    ]);
+    let expect = if doc["adapter"]["device_type"] == "Cpu" {
+        "cpu"
+    } else {
+        "gpu"
+    };
+    assert_eq!(doc["sort"], expect);
+    std::fs::remove_dir_all(&dir).ok();
+}
