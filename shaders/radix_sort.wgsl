@@ -7,7 +7,7 @@
 // `mode` 1 replaces the digit by a bit of `mask` at the value (a tet's "culled"
 // bit): one such pass is a stable partition, drawn tets first.
 //
-// Sizes within WebGPU's default limits: 256 invocations, 8 KiB of workgroup memory.
+// Sizes within WebGPU's default limits: 256 invocations, 9.3 KiB of workgroup memory (of 16 KiB).
 // Rust twin of SortParams: `ptkit::gpu::sort::SortParams`.
 
 struct SortParams {

@@ -449,6 +449,43 @@ mod tests {
     }
 
     #[test]
+    fn shaders_fit_webgpu_default_limits() {
+        let defaults = wgpu::Limits::default();
+        for src in [
+            super::super::shaders::centroid_keys_source(),
+            super::super::shaders::radix_sort_source(),
+        ] {
+            let module = naga::front::wgsl::parse_str(&src).expect("parse");
+            let mut layouter = naga::proc::Layouter::default();
+            layouter.update(module.to_ctx()).expect("layout");
+            let shared: u32 = module
+                .global_variables
+                .iter()
+                .filter(|(_, g)| g.space == naga::AddressSpace::WorkGroup)
+                .map(|(_, g)| layouter[g.ty].size)
+                .sum();
+            assert!(
+                shared <= defaults.max_compute_workgroup_storage_size,
+                "{shared} B"
+            );
+            let storage = module
+                .global_variables
+                .iter()
+                .filter(|(_, g)| matches!(g.space, naga::AddressSpace::Storage { .. }))
+                .count() as u32;
+            assert!(storage <= defaults.max_storage_buffers_per_shader_stage);
+            for e in &module.entry_points {
+                let n: u32 = e.workgroup_size.iter().product();
+                assert!(
+                    n <= defaults.max_compute_invocations_per_workgroup,
+                    "{}",
+                    e.name
+                );
+            }
+        }
+    }
+
+    #[test]
     fn auto_is_cpu_on_software_adapters_only() {
         let mut a = AdapterSummary {
             name: "llvmpipe".into(),
