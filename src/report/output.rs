@@ -501,7 +501,12 @@ fn orders_table(r: &Report) -> Table {
             fmt_e(o.rmse),
             format!("{:.2}%", 100.0 * o.wrong_fraction),
             o.cycles.to_string(),
-            secs(o.sort_s),
+            // Small meshes sort in microseconds.
+            if o.sort_s < 1e-3 {
+                format!("{:.0} µs", o.sort_s * 1e6)
+            } else {
+                secs(o.sort_s)
+            },
         ]);
     }
     Table { rows: t }
