@@ -63,5 +63,18 @@ fn project(cam: Camera, p: vec3<f32>) -> vec3<f32> {
     if cam.viewport.w == 0.0 {
         return vec3<f32>(cam.viewport.x + x * s, cam.viewport.y - y * s, f);
     }
-    return vec3<f32>(cam.viewport.x + s * x / f, cam.viewport.y - s * y / f, length(d));
+    return vec3<f32>(cam.viewport.x + s * x / f, cam.viewport.y - s * y / f, scaled_length(d));
+}
+
+// |v| without overflow or underflow of the squares: v is scaled by the power of two
+// of its largest component first, which rounds nothing, so the result is bit-identical
+// to `length(v)` wherever that is finite and normal. Needed where the eye may be far
+// from the mesh in frame units (a perspective view of a tiny mesh: fuzz family `scales`).
+fn scaled_length(v: vec3<f32>) -> f32 {
+    let m = max(abs(v.x), max(abs(v.y), abs(v.z)));
+    if m == 0.0 {
+        return 0.0;
+    }
+    let e = frexp(m).exp;
+    return ldexp(length(ldexp(v, vec3<i32>(-e))), e);
 }

@@ -68,6 +68,17 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
         f[i] = view_depth(cam, pv[i].xyz);
         behind_eye = behind_eye || (!orthographic && f[i] <= 0.0);
     }
+    // The tests and the crossing parameters are ratios of screen-space products, so a
+    // power of two common to the four points changes none of them. It keeps the products
+    // finite when a projection is ~10^19 px wide (a huge tet seen close: fuzz family
+    // `scales`), where M^2 would overflow f32: q is held at 2^-e scale with the largest
+    // |coordinate| below 2^61 (differences < 2^62, products < 2^125). e = 0, and nothing
+    // changes, for every projection narrower than 2^60 px.
+    let m = max(max(abs(q[0]), abs(q[1])), max(abs(q[2]), abs(q[3])));
+    let e = max(frexp(max(m.x, m.y)).exp - 61, 0);
+    for (var i = 0u; i < 4u; i++) {
+        q[i] = ldexp(q[i], vec2<i32>(-e));
+    }
     let centroid = 0.25 * (pv[0].xyz + pv[1].xyz + pv[2].xyz + pv[3].xyz);
     // World units: scaling by the frame's power of two rounds nothing.
     let depth_key = project(cam, centroid).z * cam.frame.x;
@@ -80,7 +91,7 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     let row = table_row(c);
     let entry = table[row];
     var rec: TetRecord;
-    rec.thick_vertex = q[0];
+    rec.thick_vertex = ldexp(q[0], vec2<i32>(e));
     rec.s_front = pv[0].w;
     rec.s_back = pv[0].w;
     rec.thickness = 0.0;
@@ -125,7 +136,7 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
         // Class 1: thick vertex v2'; far end on face (v0, v1, v3) at 1/u from v0.
         let f13 = mix(fv.y, fv.w, lt);
         let l = segment_parameter(1.0 / u, fv.x, f13, orthographic);
-        rec.thick_vertex = v[2];
+        rec.thick_vertex = ldexp(v[2], vec2<i32>(e));
         near = pw[2];
         s_near = sv.z;
         far = mix(pw[0], p13, l);
@@ -133,11 +144,11 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     } else {
         let lu = segment_parameter(u, fv.x, fv.z, orthographic);
         if entry.class_id == 3u {
-            rec.thick_vertex = v[1];
+            rec.thick_vertex = ldexp(v[1], vec2<i32>(e));
         } else if entry.class_id == 4u {
-            rec.thick_vertex = v[0];
+            rec.thick_vertex = ldexp(v[0], vec2<i32>(e));
         } else {
-            rec.thick_vertex = v[0] + u * d02;
+            rec.thick_vertex = ldexp(v[0] + u * d02, vec2<i32>(e));
         }
         near = mix(pw[0], pw[2], lu);
         s_near = mix(sv.x, sv.z, lu);

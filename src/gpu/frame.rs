@@ -32,8 +32,9 @@ impl MeshFrame {
         scale: 1.0,
     };
 
-    /// Centre of the bounding box, and the power of two nearest its largest side
-    /// (1 for an empty or single-point mesh).
+    /// Centre of the bounding box, and the power of two nearest its largest side, or
+    /// nearest the f32 spacing at the mesh's magnitude when that is larger (1 for an
+    /// empty mesh or a single point at the origin).
     pub fn for_mesh(mesh: &TetMesh) -> MeshFrame {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
@@ -47,7 +48,16 @@ impl MeshFrame {
             return MeshFrame::IDENTITY;
         }
         let origin = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
-        let side = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+        // No side is resolved below the f32 spacing at the mesh's own magnitude, so the
+        // scale is at least that: a single-point (or sub-ulp) mesh far from the origin
+        // gets a frame of its magnitude instead of 1, which would leave the eye ~|o|
+        // frame units away and its squared distance overflowing.
+        let magnitude = (0..3)
+            .map(|k| lo[k].abs().max(hi[k].abs()))
+            .fold(0.0, f64::max);
+        let side = (0..3)
+            .map(|k| hi[k] - lo[k])
+            .fold(magnitude * f64::from(f32::EPSILON), f64::max);
         let scale = if side > 0.0 {
             // f32 can hold it: positions are f32, so 2^-149 ≤ side ≤ 2^128.
             2f64.powi(side.log2().round() as i32)
@@ -110,7 +120,10 @@ mod tests {
     fn degenerate_meshes_get_the_unit_scale() {
         let m = mesh(&[[5.0, 5.0, 5.0]; 4]);
         let f = MeshFrame::for_mesh(&m);
-        assert_eq!((f.origin, f.scale), ([5.0; 3], 1.0));
+        // 5 · 2^-23 ≈ 2^-20.7.
+        assert_eq!((f.origin, f.scale), ([5.0; 3], 2f64.powi(-21)));
+        let m = mesh(&[[0.0; 3]; 4]);
+        assert_eq!(MeshFrame::for_mesh(&m).scale, 1.0);
         assert_eq!(MeshFrame::for_mesh(&mesh(&[])), MeshFrame::IDENTITY);
     }
 }

@@ -23,13 +23,9 @@ fn fuzz_families_on_the_gpu() {
     for f in Family::ALL {
         let st = run_family(&ctx, f, 300, 11, &|_| {}).expect("GPU run");
         assert_eq!(st.cases, 300);
-        if f == Family::Scales {
-            // Only cases beyond f32's range may fail (docs/fuzz.md "GPU"), and some are.
-            assert_eq!(st.failures, st.beyond_f32, "{:?}", st.failing.first());
-            assert!(st.failure_kinds.keys().all(|k| k.contains("[f32-")));
-        } else {
-            assert_eq!(st.failures, 0, "{}: {:?}", f.name(), st.failing.first());
-        }
+        // Scales included: in the mesh frame no case of 10^-30..10^30 is beyond f32
+        // (docs/fuzz.md "GPU").
+        assert_eq!(st.failures, 0, "{}: {:?}", f.name(), st.failing.first());
         println!(
             "{}: {} near-degenerate, {} discarded, worst ratio {:.3e}",
             f.name(),
