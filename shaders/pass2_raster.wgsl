@@ -2,11 +2,16 @@
 // vertex buffers) and every fragment integrates its ray segment (l, s_front, s_back).
 // Prepended: common.wgsl. Rust twin of Pass2Params: `ptkit::gpu::layout::Pass2Params`.
 //
-// Draw: 12 vertices per instance, one instance per record. Triangle tri = vertex / 3
-// of the fan is (thick vertex, v[fan[tri]], v[fan[(tri + 1) % 4]]); triangles past the
-// class's count, and every triangle of a discarded tet, are moved outside the clip
-// volume so they produce no fragments. Perspective views recompute the segment per
-// fragment (`perspective_segment`).
+// Two draws of the same fans (docs/gpu.md "Pass 2"):
+// * compacted (`raster_compact_vs`, the default): `pass2_compact.wgsl` lists, in
+//   visibility order, one entry per triangle a tet needs; vertex j is corner j % 3 of
+//   entry j / 3, and the draw's vertex count comes from the GPU (indirect draw);
+// * full (`raster_vs`): 12 vertices per instance, one instance per record; triangles
+//   past the class's count, and every triangle of a discarded tet, are moved outside
+//   the clip volume so they produce no fragments.
+// Triangle tri of a fan is (thick vertex, v[fan[tri]], v[fan[(tri + 1) % 4]]). Both
+// emit the same triangles in the same order, so they blend to bit-identical images.
+// Perspective views recompute the segment per fragment (`perspective_segment`).
 
 struct Pass2Params {
     camera: Camera,
@@ -35,6 +40,8 @@ const METHOD_PARTIAL_PRE: u32 = 2u;
 @group(0) @binding(5) var psi_table: texture_2d<f32>;
 // Pre-integration table (C, alpha), x = s_front node, y = s_back node, z = thickness node.
 @group(0) @binding(6) var preint_table: texture_3d<f32>;
+// Compacted draw: entry = (record << 3) | (triangle << 1) | hull_is_negative.
+@group(0) @binding(7) var<storage, read> entries: array<u32>;
 
 struct Fragment {
     @builtin(position) position: vec4<f32>,
@@ -73,19 +80,34 @@ fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32)
     let rec = records[iid];
     let tri = vid / 3u;
     let corner = vid % 3u;
-    var out: Fragment;
-    out.record = iid;
     if tri >= fan_size(rec.class_id) {
+        var out: Fragment;
+        out.record = iid;
         out.position = vec4<f32>(-2.0, -2.0, 0.5, 1.0);
         out.segment = vec3<f32>(0.0);
         return out;
     }
+    return fan_vertex(iid, tri, corner, corner != 0u && hull_is_negative(rec, iid));
+}
+
+@vertex
+fn raster_compact_vs(@builtin(vertex_index) vid: u32) -> Fragment {
+    let e = entries[vid / 3u];
+    return fan_vertex(e >> 3u, (e >> 1u) & 3u, vid % 3u, (e & 1u) != 0u);
+}
+
+// Corner `corner` of fan triangle `tri` of record `iid`; `negative`: the tet's
+// projected hull winds negatively (`hull_is_negative`).
+fn fan_vertex(iid: u32, tri: u32, corner: u32, negative: bool) -> Fragment {
+    let rec = records[iid];
+    var out: Fragment;
+    out.record = iid;
     // Every fan triangle is emitted with the winding of the tet's projected hull made
     // positive, so the pipeline can cull back faces: a sliver triangle that the
     // rasterizer's sub-pixel snapping turns inside out would otherwise cover its
     // neighbour's pixels a second time (seen on near-class-3 tets of grid meshes).
     var k = corner;
-    if corner != 0u && hull_is_negative(rec, iid) {
+    if corner != 0u && negative {
         k = 3u - corner;
     }
     var xy: vec2<f32>;

@@ -4,6 +4,7 @@
 //! [`pass2::Renderer::render`] turns them into an image for a TF and method, so a TF
 //! change redraws without pass 1 and without rebuilding the Ψ table.
 
+pub mod compact;
 pub mod context;
 pub mod cull;
 pub mod layout;
@@ -16,7 +17,7 @@ pub mod upload;
 pub use crate::table_path::TetRecordGpu;
 pub use context::{AdapterSummary, GpuContext, TargetFormat};
 pub use pass1::{Pass1, Pass1Output};
-pub use pass2::{Pass2Times, PreintTable, Renderer, TfTable};
+pub use pass2::{DrawOptions, Pass2Scratch, Pass2Times, PreintTable, Renderer, TfTable};
 pub use upload::GpuMesh;
 
 use ptkit_reference::{Camera, Image, Method, TetMesh, TransferFunction};
@@ -49,6 +50,9 @@ pub struct GpuRenderOptions {
     /// Exact empty-space culling ([`cull`]): tets that see τ = 0 only are left out of
     /// pass 1 and pass 2. Changes no pixel.
     pub cull_empty: bool,
+    /// How pass 2 sends triangles: by default only those each fan needs, minus the
+    /// tets outside the viewport. Changes no pixel.
+    pub draw: DrawOptions,
 }
 
 impl Default for GpuRenderOptions {
@@ -59,6 +63,7 @@ impl Default for GpuRenderOptions {
             psi_size: tables::PSI_SIDE,
             preint: None,
             cull_empty: true,
+            draw: DrawOptions::default(),
         }
     }
 }
@@ -76,6 +81,16 @@ pub struct StageTimings {
     pub pass2: f64,
     /// Pass 2 on the device's clock (timestamp queries), where the device has them.
     pub pass2_gpu: Option<f64>,
+    /// Pass 1 (gather + classify) on the device's clock, where it has timestamps.
+    pub pass1_gpu: Option<f64>,
+    /// Pass 2's compaction compute pass on the device's clock (compacted draw only;
+    /// included in `pass2`, not in `pass2_gpu`).
+    pub compact_gpu: Option<f64>,
+    /// Triangles pass 2 sent to the rasterizer.
+    pub triangles: u64,
+    /// GPU buffers, textures and query sets this frame created outside the resident
+    /// mesh (0 for a repeated frame of a [`Scene`]).
+    pub allocations: usize,
     pub readback: f64,
     /// Persistent bytes per tet of the resident mesh.
     pub resident_bytes_per_tet: f64,
@@ -118,6 +133,20 @@ pub fn tf_tables_with(
     prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
 ) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
     let table = TfTable::new(ctx, tf, tf_texels)?;
+    let preint = preint_table(ctx, mesh, tf, method, tf_texels, prebuilt)?;
+    Ok((table, preint))
+}
+
+/// The 3-D table for pre-integration (`prebuilt` when given), `None` for the other
+/// methods.
+pub fn preint_table(
+    ctx: &GpuContext,
+    mesh: &GpuMesh,
+    tf: &TransferFunction,
+    method: Method,
+    tf_texels: usize,
+    prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
+) -> anyhow::Result<Option<PreintTable>> {
     let preint = if let (Method::PreIntegrated, Some(t)) = (method, prebuilt) {
         Some(PreintTable::from_data(
             ctx,
@@ -145,7 +174,7 @@ pub fn tf_tables_with(
     } else {
         None
     };
-    Ok((table, preint))
+    Ok(preint)
 }
 
 /// The whole pipeline for one image: upload, sort, pass 1, pass 2, read-back.
@@ -157,12 +186,70 @@ pub fn render_gpu(
     method: Method,
     opts: &GpuRenderOptions,
 ) -> anyhow::Result<GpuRender> {
+    let t = Instant::now();
+    let mut scene = Scene::new(ctx, mesh)?;
+    let upload = t.elapsed().as_secs_f64();
+    let mut r = scene.render(cam, tf, method, opts)?;
+    r.timings.upload = upload;
+    Ok(r)
+}
+
+/// A mesh resident on the GPU with every per-frame buffer kept between frames (chunk
+/// order, gathered tets and records, compaction lists, target, read-back, TF table),
+/// for repeated frames (`ptkit bench`): a second frame of the same mesh, image size
+/// and chunking creates no GPU buffer (`StageTimings::allocations` = 0).
+pub struct Scene<'a> {
+    ctx: &'a GpuContext,
+    mesh: &'a TetMesh,
+    pub gmesh: GpuMesh,
+    pass1: Option<Pass1Output>,
+    pass2: Pass2Scratch,
+    tf_table: Option<TfTable>,
+}
+
+impl<'a> Scene<'a> {
+    /// Uploads `mesh` (and waits for the upload).
+    pub fn new(ctx: &'a GpuContext, mesh: &'a TetMesh) -> anyhow::Result<Scene<'a>> {
+        let gmesh = GpuMesh::upload(ctx, mesh)?;
+        ctx.wait()?;
+        Ok(Scene {
+            ctx,
+            mesh,
+            gmesh,
+            pass1: None,
+            pass2: Pass2Scratch::default(),
+            tf_table: None,
+        })
+    }
+
+    /// One frame: sort, cull, pass 1, tables, pass 2, read-back (`timings.upload` = 0).
+    pub fn render(
+        &mut self,
+        cam: &Camera,
+        tf: &TransferFunction,
+        method: Method,
+        opts: &GpuRenderOptions,
+    ) -> anyhow::Result<GpuRender> {
+        render_in(self, cam, tf, method, opts)
+    }
+
+    /// GPU bytes held for frames besides the resident mesh.
+    pub fn transient_bytes(&self) -> u64 {
+        self.pass1.as_ref().map_or(0, |p| p.bytes()) + self.pass2.bytes()
+    }
+}
+
+fn render_in(
+    scene: &mut Scene,
+    cam: &Camera,
+    tf: &TransferFunction,
+    method: Method,
+    opts: &GpuRenderOptions,
+) -> anyhow::Result<GpuRender> {
+    let (ctx, mesh) = (scene.ctx, scene.mesh);
     let pipes = ctx.pipelines();
     let mut timings = StageTimings::default();
-    let t = Instant::now();
-    let gmesh = GpuMesh::upload(ctx, mesh)?;
-    ctx.wait()?;
-    timings.upload = t.elapsed().as_secs_f64();
+    let gmesh = &scene.gmesh;
     timings.resident_bytes_per_tet = gmesh.bytes_per_tet();
 
     let t = Instant::now();
@@ -200,14 +287,28 @@ pub fn render_gpu(
     timings.cull = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let records = pipes.pass1.run(ctx, &gmesh, cam, drawn)?;
+    let records = pipes
+        .pass1
+        .run_reusing(ctx, gmesh, cam, drawn, scene.pass1.take())?;
     timings.pass1 = t.elapsed().as_secs_f64();
+    timings.pass1_gpu = records.gpu_seconds;
     timings.chunks = records.chunks.len();
+    let allocations_before = scene.pass2.allocations;
 
     let t = Instant::now();
-    let (table, preint) = tf_tables_with(
+    let table = match scene.tf_table.take() {
+        Some(mut t) if t.texels() == opts.tf_texels => {
+            t.update(ctx, tf)?;
+            t
+        }
+        _ => {
+            scene.pass2.allocations += 1;
+            TfTable::new(ctx, tf, opts.tf_texels)?
+        }
+    };
+    let preint = preint_table(
         ctx,
-        &gmesh,
+        gmesh,
         tf,
         method,
         opts.tf_texels,
@@ -223,11 +324,25 @@ pub fn render_gpu(
             Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
         &other_psi
     };
-    let (image, t2) =
-        renderer.render_timed(ctx, &gmesh, &records, &table, method, preint.as_ref())?;
+    let (image, t2) = renderer.render_with(
+        ctx,
+        gmesh,
+        &records,
+        &table,
+        method,
+        preint.as_ref(),
+        opts.draw,
+        &mut scene.pass2,
+    )?;
     timings.pass2 = t2.wall;
     timings.pass2_gpu = t2.gpu;
+    timings.compact_gpu = t2.compact_gpu;
+    timings.triangles = t2.triangles;
     timings.readback = t2.readback;
+    timings.allocations =
+        records.allocations + scene.pass2.allocations - allocations_before;
+    scene.pass1 = Some(records);
+    scene.tf_table = Some(table);
     Ok(GpuRender {
         image,
         order,
@@ -272,7 +387,9 @@ pub fn dump_records(
 pub fn read_records(ctx: &GpuContext, out: &Pass1Output) -> anyhow::Result<Vec<TetRecordGpu>> {
     let mut all = Vec::new();
     for c in &out.chunks {
-        let bytes = pass2::read_buffer(ctx, &c.records)?;
+        // Reused buffers may hold more than this view's `count` records.
+        let size = c.count as u64 * std::mem::size_of::<TetRecordGpu>() as u64;
+        let bytes = pass2::read_buffer_range(ctx, &c.records, size)?;
         all.extend_from_slice(&bytemuck::pod_collect_to_vec::<u8, TetRecordGpu>(&bytes));
     }
     Ok(all)

@@ -103,12 +103,19 @@ pub struct Pass1 {
     pub chunk_tets: u32,
 }
 
-/// One chunk's output: its tets (in record order) and its records.
+/// One chunk's output: its tets (in record order) and its records. The buffers may
+/// be larger than `count` entries when they are reused from a larger chunk
+/// ([`Pass1::run_reusing`]); only the first `count` are this view's.
 pub struct Pass1Chunk {
     pub first: u32,
     pub count: u32,
     pub tets: wgpu::Buffer,
     pub records: wgpu::Buffer,
+    /// Entries the buffers hold.
+    capacity: u32,
+    order: wgpu::Buffer,
+    /// One gather uniform per page of the tet buffer, then the classify uniform.
+    params: Vec<wgpu::Buffer>,
 }
 
 /// Pass 1's records for one view, chunk by chunk in visibility order (farthest
@@ -116,6 +123,11 @@ pub struct Pass1Chunk {
 pub struct Pass1Output {
     pub chunks: Vec<Pass1Chunk>,
     pub camera: Camera,
+    /// Gather + classify on the device's clock (timestamp queries), summed over the
+    /// chunks, where the device has them.
+    pub gpu_seconds: Option<f64>,
+    /// Buffers this run created (0 when every chunk reused a previous run's).
+    pub allocations: usize,
 }
 
 impl Pass1Output {
@@ -205,51 +217,87 @@ impl Pass1 {
         cam: &Camera,
         order: &[u32],
     ) -> Result<Pass1Output> {
+        self.run_reusing(ctx, mesh, cam, order, None)
+    }
+
+    /// [`Pass1::run`] writing into the buffers of a previous output where they are
+    /// large enough (same mesh paging), so a second frame creates no buffers.
+    pub fn run_reusing(
+        &self,
+        ctx: &GpuContext,
+        mesh: &GpuMesh,
+        cam: &Camera,
+        order: &[u32],
+        previous: Option<Pass1Output>,
+    ) -> Result<Pass1Output> {
         let camera = camera_wgsl(cam);
-        let mut chunks = Vec::new();
+        let dev = &ctx.device;
+        let pages = mesh.n_tets.div_ceil(mesh.page_tets.max(1)).max(1) as usize;
+        let mut spare: Vec<Pass1Chunk> = previous.map(|p| p.chunks).unwrap_or_default();
+        spare.reverse();
+        let n_chunks = order.len().div_ceil(self.chunk_tets as usize);
+        // Two timestamps per chunk: before its first gather, after its classify.
+        let stamps = (ctx.adapter_has_timestamps && n_chunks > 0).then(|| {
+            let count = (2 * n_chunks as u32).min(wgpu::QUERY_SET_MAX_QUERIES);
+            let set = dev.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass1 timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count,
+            });
+            let resolved = dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pass1 timestamps"),
+                size: count as u64 * 8,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            (set, resolved, count)
+        });
+        let mut allocations = 0;
+        let mut chunks = Vec::with_capacity(n_chunks);
+        let mut enc = dev.create_command_encoder(&Default::default());
         for (ci, slice) in order.chunks(self.chunk_tets as usize).enumerate() {
             let n = slice.len() as u32;
             let first = ci as u32 * self.chunk_tets;
-            let dev = &ctx.device;
-            let order_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("chunk order"),
-                contents: bytemuck::cast_slice(slice),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
-            let tets = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("chunk tets"),
-                size: n as u64 * 16,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let records = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("records"),
-                size: n as u64 * RECORD_BYTES,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let mut enc = dev.create_command_encoder(&Default::default());
+            let chunk = match spare.pop() {
+                Some(c) if c.capacity >= n && c.params.len() == pages + 1 => Pass1Chunk {
+                    first,
+                    count: n,
+                    ..c
+                },
+                _ => {
+                    allocations += 4 + pages;
+                    self.new_chunk(ctx, first, n, pages)
+                }
+            };
+            ctx.queue
+                .write_buffer(&chunk.order, 0, bytemuck::cast_slice(slice));
             let groups = n.div_ceil(WORKGROUP);
+            let stamp = |k: u32| {
+                stamps
+                    .as_ref()
+                    .map(|(set, _, count)| (set, 2 * ci as u32 + k, *count))
+                    .filter(|&(_, i, count)| i < count)
+            };
             let mut page_first = 0u32;
-            while page_first < mesh.n_tets {
+            for page in 0..pages {
                 let page_len = mesh.page_tets.min(mesh.n_tets - page_first);
-                let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("gather params"),
-                    contents: bytemuck::bytes_of(&GatherParams {
+                ctx.queue.write_buffer(
+                    &chunk.params[page],
+                    0,
+                    bytemuck::bytes_of(&GatherParams {
                         page_first,
                         page_len,
                         count: n,
                         _pad: 0,
                     }),
-                    usage: wgpu::BufferUsages::UNIFORM,
-                });
+                );
                 let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("gather"),
                     layout: &self.gather_bgl,
                     entries: &[
                         wgpu::BindGroupEntry {
                             binding: 0,
-                            resource: params.as_entire_binding(),
+                            resource: chunk.params[page].as_entire_binding(),
                         },
                         wgpu::BindGroupEntry {
                             binding: 1,
@@ -261,38 +309,46 @@ impl Pass1 {
                         },
                         wgpu::BindGroupEntry {
                             binding: 2,
-                            resource: order_buf.as_entire_binding(),
+                            resource: chunk.order.as_entire_binding(),
                         },
                         wgpu::BindGroupEntry {
                             binding: 3,
-                            resource: tets.as_entire_binding(),
+                            resource: chunk.tets.as_entire_binding(),
                         },
                     ],
                 });
-                let mut pass = enc.begin_compute_pass(&Default::default());
+                let begin = if page == 0 { stamp(0) } else { None };
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("gather"),
+                    timestamp_writes: begin.map(|(set, i, _)| wgpu::ComputePassTimestampWrites {
+                        query_set: set,
+                        beginning_of_pass_write_index: Some(i),
+                        end_of_pass_write_index: None,
+                    }),
+                });
                 pass.set_pipeline(&self.gather);
                 pass.set_bind_group(0, &bg, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);
                 drop(pass);
                 page_first += page_len;
             }
-            let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("pass1 params"),
-                contents: bytemuck::bytes_of(&Pass1Params {
+            ctx.queue.write_buffer(
+                &chunk.params[pages],
+                0,
+                bytemuck::bytes_of(&Pass1Params {
                     camera,
                     first: 0,
                     count: n,
                     _pad: [0; 2],
                 }),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
+            );
             let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("pass1"),
                 layout: &self.classify_bgl,
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
-                        resource: params.as_entire_binding(),
+                        resource: chunk.params[pages].as_entire_binding(),
                     },
                     wgpu::BindGroupEntry {
                         binding: 1,
@@ -300,7 +356,7 @@ impl Pass1 {
                     },
                     wgpu::BindGroupEntry {
                         binding: 2,
-                        resource: tets.as_entire_binding(),
+                        resource: chunk.tets.as_entire_binding(),
                     },
                     wgpu::BindGroupEntry {
                         binding: 3,
@@ -312,27 +368,92 @@ impl Pass1 {
                     },
                     wgpu::BindGroupEntry {
                         binding: 5,
-                        resource: records.as_entire_binding(),
+                        resource: chunk.records.as_entire_binding(),
                     },
                 ],
             });
-            let mut pass = enc.begin_compute_pass(&Default::default());
+            let end = stamp(1);
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("pass1"),
+                timestamp_writes: end.map(|(set, i, _)| wgpu::ComputePassTimestampWrites {
+                    query_set: set,
+                    beginning_of_pass_write_index: None,
+                    end_of_pass_write_index: Some(i),
+                }),
+            });
             pass.set_pipeline(&self.classify);
             pass.set_bind_group(0, &bg, &[]);
             pass.dispatch_workgroups(groups, 1, 1);
             drop(pass);
-            ctx.queue.submit([enc.finish()]);
-            chunks.push(Pass1Chunk {
-                first,
-                count: n,
-                tets,
-                records,
-            });
+            // One submission per chunk: `write_buffer` of the next chunk's order must
+            // not overwrite a buffer this chunk's commands have yet to read (each chunk
+            // has its own buffers, but keeping submissions per chunk bounds the
+            // staging memory a 10M-tet view holds at once).
+            let done = std::mem::replace(&mut enc, dev.create_command_encoder(&Default::default()));
+            ctx.queue.submit([done.finish()]);
+            chunks.push(chunk);
         }
-        ctx.wait()?;
+        let gpu_seconds = match &stamps {
+            Some((set, resolved, count)) => {
+                enc.resolve_query_set(set, 0..*count, resolved, 0);
+                ctx.queue.submit([enc.finish()]);
+                let bytes = super::pass2::read_buffer(ctx, resolved)?;
+                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
+                let period_ns = ctx.queue.get_timestamp_period() as f64;
+                let ticks_sum: u64 = ticks
+                    .chunks_exact(2)
+                    .map(|p| p[1].saturating_sub(p[0]))
+                    .sum();
+                Some(ticks_sum as f64 * period_ns * 1e-9)
+            }
+            None => {
+                ctx.queue.submit([enc.finish()]);
+                ctx.wait()?;
+                None
+            }
+        };
         Ok(Pass1Output {
             chunks,
             camera: *cam,
+            gpu_seconds,
+            allocations,
         })
+    }
+
+    fn new_chunk(&self, ctx: &GpuContext, first: u32, n: u32, pages: usize) -> Pass1Chunk {
+        let dev = &ctx.device;
+        let storage = |label, size: u64, extra| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | extra,
+                mapped_at_creation: false,
+            })
+        };
+        let uniform = |size: usize| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pass1 params"),
+                size: size as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let mut params: Vec<wgpu::Buffer> = (0..pages)
+            .map(|_| uniform(std::mem::size_of::<GatherParams>()))
+            .collect();
+        params.push(uniform(std::mem::size_of::<Pass1Params>()));
+        Pass1Chunk {
+            first,
+            count: n,
+            tets: storage("chunk tets", n as u64 * 16, wgpu::BufferUsages::COPY_SRC),
+            records: storage(
+                "records",
+                n as u64 * RECORD_BYTES,
+                wgpu::BufferUsages::COPY_SRC,
+            ),
+            capacity: n,
+            order: storage("chunk order", n as u64 * 4, wgpu::BufferUsages::COPY_DST),
+            params,
+        }
     }
 }

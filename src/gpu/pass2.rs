@@ -25,7 +25,7 @@ impl TfTable {
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("tf table"),
                 contents: bytemuck::cast_slice(&texels),
-                usage: wgpu::BufferUsages::STORAGE,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             });
         let (s0, s1) = tf.domain();
         Ok(TfTable {
@@ -33,6 +33,21 @@ impl TfTable {
             n: n as u32,
             domain: (s0 as f32, s1 as f32),
         })
+    }
+
+    /// Texels of the table.
+    pub fn texels(&self) -> usize {
+        self.n as usize
+    }
+
+    /// Rewrites the table in place for `tf` (same texel count; no new buffer).
+    pub fn update(&mut self, ctx: &GpuContext, tf: &TransferFunction) -> Result<()> {
+        let texels = tables::tf_table(tf, self.n as usize)?;
+        ctx.queue
+            .write_buffer(&self.buffer, 0, bytemuck::cast_slice(&texels));
+        let (s0, s1) = tf.domain();
+        self.domain = (s0 as f32, s1 as f32);
+        Ok(())
     }
 }
 
@@ -101,7 +116,13 @@ impl PreintTable {
 
 /// The pass-2 pipeline and the Ψ table, built once per context.
 pub struct Renderer {
+    /// The full draw: 12 vertices per tet.
     pipeline: wgpu::RenderPipeline,
+    /// The compacted draw: 3 vertices per listed fan triangle.
+    compact_pipeline: wgpu::RenderPipeline,
+    compactor: super::compact::Compactor,
+    /// Bound as the entry list by the full draw (which does not read it).
+    dummy_entries: wgpu::Buffer,
     bgl: wgpu::BindGroupLayout,
     psi_view: wgpu::TextureView,
     psi_n: u32,
@@ -151,6 +172,7 @@ impl Renderer {
                     storage_entry(4, true, fs),
                     texture_entry(5, wgpu::TextureViewDimension::D2),
                     texture_entry(6, wgpu::TextureViewDimension::D3),
+                    storage_entry(7, true, wgpu::ShaderStages::VERTEX),
                 ],
             });
         let layout = ctx
@@ -171,44 +193,54 @@ impl Renderer {
             dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
             operation: wgpu::BlendOperation::Add,
         };
-        let pipeline = ctx
-            .device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("pass2"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("raster_vs"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    // The vertex shader winds every fan triangle positively in pixel
-                    // coordinates (x right, y down); culling the rest drops slivers
-                    // that sub-pixel snapping turned inside out.
-                    front_face: wgpu::FrontFace::Cw,
-                    cull_mode: Some(wgpu::Face::Back),
-                    ..Default::default()
-                },
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("raster_fs"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: ctx.target_format.wgpu(),
-                        blend: Some(wgpu::BlendState {
-                            color: blend,
-                            alpha: blend,
-                        }),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+        let render_pipeline = |vertex_entry: &str| {
+            ctx.device
+                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(vertex_entry),
+                    layout: Some(&layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some(vertex_entry),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        topology: wgpu::PrimitiveTopology::TriangleList,
+                        // The vertex shader winds every fan triangle positively in pixel
+                        // coordinates (x right, y down); culling the rest drops slivers
+                        // that sub-pixel snapping turned inside out.
+                        front_face: wgpu::FrontFace::Cw,
+                        cull_mode: Some(wgpu::Face::Back),
+                        ..Default::default()
+                    },
+                    depth_stencil: None,
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some("raster_fs"),
+                        compilation_options: Default::default(),
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format: ctx.target_format.wgpu(),
+                            blend: Some(wgpu::BlendState {
+                                color: blend,
+                                alpha: blend,
+                            }),
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+        };
+        let pipeline = render_pipeline("raster_vs");
+        let compact_pipeline = render_pipeline("raster_compact_vs");
+        let compactor = super::compact::Compactor::new(ctx, &ctx.shaders().pass2);
+        let dummy_entries = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("no entries"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         let psi_n = n as u32;
         let size = wgpu::Extent3d {
             width: psi_n,
@@ -238,6 +270,9 @@ impl Renderer {
         let dummy_preint = texture_3d(ctx, &[[0.0; 4]; 8], [2, 2, 2]);
         Ok(Renderer {
             pipeline,
+            compact_pipeline,
+            compactor,
+            dummy_entries,
             bgl,
             psi_view: tex.create_view(&Default::default()),
             psi_n,
@@ -247,7 +282,8 @@ impl Renderer {
     }
 
     /// Draws every chunk of `pass1`, farthest first, and reads the target back:
-    /// (image, pass-2 wall seconds, read-back wall seconds).
+    /// (image, pass-2 wall seconds, read-back wall seconds). Compacted draw with the
+    /// frustum cull ([`DrawOptions::default`]).
     pub fn render(
         &self,
         ctx: &GpuContext,
@@ -271,6 +307,34 @@ impl Renderer {
         tf: &TfTable,
         method: Method,
         preint: Option<&PreintTable>,
+    ) -> Result<(Image, Pass2Times)> {
+        let mut scratch = Pass2Scratch::default();
+        self.render_with(
+            ctx,
+            mesh,
+            pass1,
+            tf,
+            method,
+            preint,
+            DrawOptions::default(),
+            &mut scratch,
+        )
+    }
+
+    /// [`Renderer::render_timed`] with a choice of draw and with buffers kept in
+    /// `scratch` between calls: a second frame of the same size and chunking creates
+    /// no buffer, texture or query set.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_with(
+        &self,
+        ctx: &GpuContext,
+        mesh: &GpuMesh,
+        pass1: &Pass1Output,
+        tf: &TfTable,
+        method: Method,
+        preint: Option<&PreintTable>,
+        draw: DrawOptions,
+        scratch: &mut Pass2Scratch,
     ) -> Result<(Image, Pass2Times)> {
         let cam = &pass1.camera;
         let (w, h) = (cam.width, cam.height);
@@ -307,38 +371,30 @@ impl Renderer {
             pre_lmax: preint.map_or(1.0, |p| p.l_max),
         };
         let dev = &ctx.device;
-        let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("pass2 params"),
-            contents: bytemuck::bytes_of(&params),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let target = dev.create_texture(&wgpu::TextureDescriptor {
-            label: Some("target"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: self.target.wgpu(),
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        scratch.prepare(ctx, self.target, w, h, &pass1.chunks, draw.compact);
+        let params_buf = scratch.params.as_ref().expect("prepared");
+        ctx.queue
+            .write_buffer(params_buf, 0, bytemuck::bytes_of(&params));
+        let target = &scratch.target.as_ref().expect("prepared").texture;
         let view = target.create_view(&Default::default());
         let preint_view = preint.map_or(&self.dummy_preint, |p| &p.view);
         let groups: Vec<wgpu::BindGroup> = pass1
             .chunks
             .iter()
-            .map(|c| {
+            .enumerate()
+            .map(|(i, c)| {
+                let entries = scratch
+                    .compact
+                    .get(i)
+                    .filter(|_| draw.compact)
+                    .map_or(&self.dummy_entries, |b| &b.entries);
                 dev.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("pass2"),
                     layout: &self.bgl,
                     entries: &[
                         wgpu::BindGroupEntry {
                             binding: 0,
-                            resource: params.as_entire_binding(),
+                            resource: params_buf.as_entire_binding(),
                         },
                         wgpu::BindGroupEntry {
                             binding: 1,
@@ -364,25 +420,30 @@ impl Renderer {
                             binding: 6,
                             resource: wgpu::BindingResource::TextureView(preint_view),
                         },
+                        wgpu::BindGroupEntry {
+                            binding: 7,
+                            resource: entries.as_entire_binding(),
+                        },
                     ],
                 })
             })
             .collect();
-        let stamps = ctx.adapter_has_timestamps.then(|| {
-            let set = dev.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("pass2 timestamps"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 2,
-            });
-            let resolved = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pass2 timestamps"),
-                size: 16,
-                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            (set, resolved)
-        });
+        let stamps = scratch.stamps.as_ref();
         let mut enc = dev.create_command_encoder(&Default::default());
+        if draw.compact && !pass1.chunks.is_empty() {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("pass2 compaction"),
+                timestamp_writes: stamps.map(|s| wgpu::ComputePassTimestampWrites {
+                    query_set: &s.set,
+                    beginning_of_pass_write_index: Some(STAMP_COMPACT),
+                    end_of_pass_write_index: Some(STAMP_COMPACT + 1),
+                }),
+            });
+            for (c, bufs) in pass1.chunks.iter().zip(&scratch.compact) {
+                self.compactor
+                    .encode(ctx, &mut pass, params_buf, mesh, c, bufs, draw.frustum);
+            }
+        }
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("pass2"),
@@ -396,50 +457,243 @@ impl Renderer {
                     },
                 })],
                 depth_stencil_attachment: None,
-                timestamp_writes: stamps
-                    .as_ref()
-                    .map(|(set, _)| wgpu::RenderPassTimestampWrites {
-                        query_set: set,
-                        beginning_of_pass_write_index: Some(0),
-                        end_of_pass_write_index: Some(1),
-                    }),
+                timestamp_writes: stamps.map(|s| wgpu::RenderPassTimestampWrites {
+                    query_set: &s.set,
+                    beginning_of_pass_write_index: Some(STAMP_DRAW),
+                    end_of_pass_write_index: Some(STAMP_DRAW + 1),
+                }),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipeline);
             // Chunks are consecutive slices of the back-to-front order, and primitives
             // blend in submission order, so drawing them in turn keeps the order.
-            for (c, bg) in pass1.chunks.iter().zip(&groups) {
-                pass.set_bind_group(0, bg, &[]);
-                pass.draw(0..12, 0..c.count);
+            if draw.compact {
+                pass.set_pipeline(&self.compact_pipeline);
+                for ((c, bg), bufs) in pass1.chunks.iter().zip(&groups).zip(&scratch.compact) {
+                    if c.count > 0 {
+                        pass.set_bind_group(0, bg, &[]);
+                        pass.draw_indirect(&bufs.args, 0);
+                    }
+                }
+            } else {
+                pass.set_pipeline(&self.pipeline);
+                for (c, bg) in pass1.chunks.iter().zip(&groups) {
+                    pass.set_bind_group(0, bg, &[]);
+                    pass.draw(0..12, 0..c.count);
+                }
             }
         }
-        if let Some((set, resolved)) = &stamps {
-            enc.resolve_query_set(set, 0..2, resolved, 0);
+        let info = scratch.info.as_ref().expect("prepared");
+        if let Some(s) = stamps {
+            enc.resolve_query_set(&s.set, 0..STAMPS, &s.resolved, 0);
+            enc.copy_buffer_to_buffer(&s.resolved, 0, info, 0, STAMPS as u64 * 8);
+        }
+        if draw.compact {
+            for (i, bufs) in scratch.compact.iter().take(pass1.chunks.len()).enumerate() {
+                enc.copy_buffer_to_buffer(&bufs.args, 0, info, INFO_ARGS + 16 * i as u64, 16);
+            }
         }
         ctx.queue.submit([enc.finish()]);
         ctx.wait()?;
         let wall = t0.elapsed().as_secs_f64();
-        let gpu = match &stamps {
-            Some((_, resolved)) => {
-                let bytes = read_buffer(ctx, resolved)?;
-                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
+        let bytes = map_read(ctx, info)?;
+        let words: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes);
+        let triangles = if draw.compact {
+            (0..pass1.chunks.len())
+                .map(|i| words[(INFO_ARGS / 4) as usize + 4 * i] as u64 / 3)
+                .sum()
+        } else {
+            pass1.chunks.iter().map(|c| 4 * c.count as u64).sum()
+        };
+        let (gpu, compact_gpu) = match stamps {
+            Some(_) => {
+                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes[..STAMPS as usize * 8]);
                 let period_ns = ctx.queue.get_timestamp_period() as f64;
-                Some(ticks[1].saturating_sub(ticks[0]) as f64 * period_ns * 1e-9)
+                let span = |i: u32| {
+                    ticks[i as usize + 1].saturating_sub(ticks[i as usize]) as f64
+                        * period_ns
+                        * 1e-9
+                };
+                let compacted = draw.compact && !pass1.chunks.is_empty();
+                (Some(span(STAMP_DRAW)), compacted.then(|| span(STAMP_COMPACT)))
             }
-            None => None,
+            None => (None, None),
         };
         let t1 = std::time::Instant::now();
-        let image = read_target(ctx, &target, self.target, w, h)?;
+        let staging = &scratch.target.as_ref().expect("prepared").staging;
+        let image = read_target(ctx, target, staging, self.target, w, h)?;
         let readback = t1.elapsed().as_secs_f64();
         Ok((
             image,
             Pass2Times {
                 wall,
                 gpu,
+                compact_gpu,
+                triangles,
                 readback,
             },
         ))
+    }
+}
+
+/// How pass 2 sends its triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DrawOptions {
+    /// Only the triangles each tet's fan needs, listed on the GPU ([`super::compact`]);
+    /// `false`: the full draw, 12 vertices per tet.
+    pub compact: bool,
+    /// With `compact`: no triangles for tets whose fan lies outside the viewport.
+    pub frustum: bool,
+}
+
+impl Default for DrawOptions {
+    fn default() -> Self {
+        DrawOptions {
+            compact: true,
+            frustum: true,
+        }
+    }
+}
+
+/// Timestamp query slots: compaction pass begin/end, render pass begin/end.
+const STAMP_COMPACT: u32 = 0;
+const STAMP_DRAW: u32 = 2;
+const STAMPS: u32 = 4;
+/// Offset of the chunks' draw arguments in the info read-back buffer.
+const INFO_ARGS: u64 = STAMPS as u64 * 8;
+
+struct TargetBuffers {
+    texture: wgpu::Texture,
+    staging: wgpu::Buffer,
+    size: (u32, u32),
+    format: TargetFormat,
+}
+
+struct Stamps {
+    set: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+}
+
+/// Pass 2's per-frame buffers, kept between frames ([`Renderer::render_with`]):
+/// re-created only when the image size grows past them or a chunk outgrows its
+/// compaction buffers.
+#[derive(Default)]
+pub struct Pass2Scratch {
+    params: Option<wgpu::Buffer>,
+    target: Option<TargetBuffers>,
+    stamps: Option<Stamps>,
+    compact: Vec<super::compact::CompactBuffers>,
+    /// Timestamps and draw arguments, mapped once per frame.
+    info: Option<wgpu::Buffer>,
+    info_chunks: usize,
+    /// Buffers and textures created by this scratch so far.
+    pub allocations: usize,
+}
+
+impl Pass2Scratch {
+    fn prepare(
+        &mut self,
+        ctx: &GpuContext,
+        format: TargetFormat,
+        w: u32,
+        h: u32,
+        chunks: &[super::pass1::Pass1Chunk],
+        compact: bool,
+    ) {
+        let dev = &ctx.device;
+        if self.params.is_none() {
+            self.params = Some(dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pass2 params"),
+                size: std::mem::size_of::<Pass2Params>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+            self.allocations += 1;
+        }
+        if !self
+            .target
+            .as_ref()
+            .is_some_and(|t| t.size == (w, h) && t.format == format)
+        {
+            let texture = dev.create_texture(&wgpu::TextureDescriptor {
+                label: Some("target"),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: format.wgpu(),
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let staging = dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("target read-back"),
+                size: padded_row(w, format) as u64 * h as u64,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.target = Some(TargetBuffers {
+                texture,
+                staging,
+                size: (w, h),
+                format,
+            });
+            self.allocations += 2;
+        }
+        if ctx.adapter_has_timestamps && self.stamps.is_none() {
+            self.stamps = Some(Stamps {
+                set: dev.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("pass2 timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: STAMPS,
+                }),
+                resolved: dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("pass2 timestamps"),
+                    size: STAMPS as u64 * 8,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+            });
+            self.allocations += 2;
+        }
+        if compact {
+            for (i, c) in chunks.iter().enumerate() {
+                match self.compact.get(i) {
+                    Some(b) if b.capacity() >= c.count => {}
+                    _ => {
+                        let b = super::compact::CompactBuffers::new(ctx, c.count);
+                        if i < self.compact.len() {
+                            self.compact[i] = b;
+                        } else {
+                            self.compact.push(b);
+                        }
+                        self.allocations += 5;
+                    }
+                }
+            }
+        }
+        if self.info.is_none() || self.info_chunks < chunks.len() {
+            self.info = Some(dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pass2 info read-back"),
+                size: INFO_ARGS + 16 * chunks.len().max(1) as u64,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+            self.info_chunks = chunks.len().max(1);
+            self.allocations += 1;
+        }
+    }
+
+    /// Bytes of the buffers and textures held.
+    pub fn bytes(&self) -> u64 {
+        let target = self.target.as_ref().map_or(0, |t| {
+            let (w, h) = t.size;
+            w as u64 * h as u64 * t.format.bytes_per_pixel() as u64 + t.staging.size()
+        });
+        target + self.compact.iter().map(|b| b.bytes()).sum::<u64>()
     }
 }
 
@@ -451,13 +705,21 @@ pub struct Pass2Times {
     /// Between the render pass's begin and end timestamps (device clock), where the
     /// device has timestamp queries.
     pub gpu: Option<f64>,
+    /// The compaction's compute pass on the device clock (compacted draw only).
+    pub compact_gpu: Option<f64>,
+    /// Triangles sent to the rasterizer (the full draw: 4 per tet).
+    pub triangles: u64,
     /// Target copy and map, wall clock.
     pub readback: f64,
 }
 
 /// Copies a buffer into host memory.
 pub fn read_buffer(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>> {
-    let size = src.size();
+    read_buffer_range(ctx, src, src.size())
+}
+
+/// Copies the first `size` bytes of a buffer into host memory.
+pub fn read_buffer_range(ctx: &GpuContext, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>> {
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("staging"),
         size,
@@ -500,27 +762,27 @@ fn f16_to_f32(h: u16) -> f32 {
     }
 }
 
+/// Bytes per row of a `w`-pixel read-back (rows padded to wgpu's copy alignment).
+fn padded_row(w: u32, fmt: TargetFormat) -> u32 {
+    (w * fmt.bytes_per_pixel()).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
 fn read_target(
     ctx: &GpuContext,
     tex: &wgpu::Texture,
+    staging: &wgpu::Buffer,
     fmt: TargetFormat,
     w: u32,
     h: u32,
 ) -> Result<Image> {
     let bpp = fmt.bytes_per_pixel();
-    let row =
-        (w * bpp).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("target read-back"),
-        size: row as u64 * h as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
+    let row = padded_row(w, fmt);
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_texture_to_buffer(
         tex.as_image_copy(),
         wgpu::TexelCopyBufferInfo {
-            buffer: &staging,
+            buffer: staging,
             layout: wgpu::TexelCopyBufferLayout {
                 offset: 0,
                 bytes_per_row: Some(row),
@@ -534,7 +796,7 @@ fn read_target(
         },
     );
     ctx.queue.submit([enc.finish()]);
-    let bytes = map_read(ctx, &staging)?;
+    let bytes = map_read(ctx, staging)?;
     let mut image = Image::new(w, h);
     for y in 0..h {
         let line = &bytes[(y * row) as usize..(y * row + w * bpp) as usize];

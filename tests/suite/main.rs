@@ -17,6 +17,7 @@ mod fuzz_families;
 mod fuzz_fixtures;
 mod fuzz_gpu;
 mod gpu_cull;
+mod gpu_draw;
 mod gpu_half_target;
 mod gpu_pipeline;
 mod gpu_shader_dir;

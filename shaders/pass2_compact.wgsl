@@ -1,0 +1,143 @@
+// Compaction before pass 2's draw (docs/gpu.md "Compacted draw"): one entry per fan
+// triangle a record needs, in record order (= visibility order), so the draw sends
+// 3·Σ n_tri vertices instead of 12 per tet. Appended to common.wgsl + pass2_raster.wgsl
+// (group 0 is a compute-only layout over pass 2's bindings 0-3: params, vertices,
+// tets, records). Rust side: `ptkit::gpu::compact`.
+//
+// Three dispatches per chunk:
+// 1. `count_main`: per record, n = its triangle count (0 when discarded or, with the
+//    frustum cull, when its fan misses the viewport), the hull's winding bit, and an
+//    exclusive prefix sum of n inside the 256-record workgroup; workgroup totals go to
+//    `block_sums`.
+// 2. `scan_blocks_main` (one workgroup): exclusive prefix sum of the block totals, in
+//    place, and the indirect draw's arguments (3·total vertices, 1 instance).
+// 3. `scatter_main`: record i writes its n entries at block_sums[block] + its offset.
+
+// Rust twin: `ptkit::gpu::compact::CompactParams`.
+struct CompactParams {
+    // Records in the chunk.
+    count: u32,
+    // 1: drop tets whose fan lies outside the viewport.
+    frustum: u32,
+    _pad: vec2<u32>,
+}
+
+const SCAN_GROUP: u32 = 256u;
+
+@group(1) @binding(0) var<uniform> compact: CompactParams;
+// Per record: (exclusive offset in its workgroup) << 4 | negative << 3 | n.
+@group(1) @binding(1) var<storage, read_write> scan: array<u32>;
+// Per workgroup of records: its total, then (after `scan_blocks_main`) its first entry.
+@group(1) @binding(2) var<storage, read_write> block_sums: array<u32>;
+@group(1) @binding(3) var<storage, read_write> entries_out: array<u32>;
+// wgpu's DrawIndirectArgs: vertex_count, instance_count, first_vertex, first_instance.
+@group(1) @binding(4) var<storage, read_write> draw_args: array<u32, 4>;
+
+var<workgroup> partial: array<u32, SCAN_GROUP>;
+
+// Inclusive prefix sum of `partial` across the workgroup (Hillis–Steele); every
+// invocation must call it.
+fn scan_workgroup(lid: u32) {
+    for (var d = 1u; d < SCAN_GROUP; d = d << 1u) {
+        var v = 0u;
+        if lid >= d {
+            v = partial[lid - d];
+        }
+        workgroupBarrier();
+        partial[lid] += v;
+        workgroupBarrier();
+    }
+}
+
+// True when every fan vertex (the thick vertex and the four projected vertices, with
+// the arithmetic `fan_vertex` uses) lies more than a pixel outside one side of the
+// viewport: such triangles cover no pixel centre. NaN coordinates never cull.
+fn off_viewport(rec: TetRecord, tet: u32) -> bool {
+    var lo = rec.thick_vertex;
+    var hi = rec.thick_vertex;
+    var finite = all(lo == lo);
+    for (var k = 0u; k < 4u; k++) {
+        let q = project(params.camera, vertices[tets[tet][k]].xyz).xy;
+        finite = finite && all(q == q);
+        lo = min(lo, q);
+        hi = max(hi, q);
+    }
+    let size = 2.0 * params.camera.viewport.xy;
+    let outside = any(hi < vec2<f32>(-1.0)) || any(lo > size + vec2<f32>(1.0));
+    return finite && outside;
+}
+
+@compute @workgroup_size(256)
+fn count_main(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(local_invocation_id) lid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+) {
+    let i = gid.x;
+    var n = 0u;
+    var negative = 0u;
+    if i < compact.count {
+        let rec = records[i];
+        n = fan_size(rec.class_id);
+        if n > 0u && compact.frustum != 0u && off_viewport(rec, i) {
+            n = 0u;
+        }
+        if n > 0u && hull_is_negative(rec, i) {
+            negative = 1u;
+        }
+    }
+    partial[lid.x] = n;
+    workgroupBarrier();
+    scan_workgroup(lid.x);
+    if i < compact.count {
+        scan[i] = ((partial[lid.x] - n) << 4u) | (negative << 3u) | n;
+    }
+    if lid.x == SCAN_GROUP - 1u {
+        block_sums[wid.x] = partial[lid.x];
+    }
+}
+
+@compute @workgroup_size(256)
+fn scan_blocks_main(@builtin(local_invocation_id) lid: vec3<u32>) {
+    let blocks = (compact.count + SCAN_GROUP - 1u) / SCAN_GROUP;
+    let per = (blocks + SCAN_GROUP - 1u) / SCAN_GROUP;
+    let first = lid.x * per;
+    let last = min(first + per, blocks);
+    var sum = 0u;
+    for (var b = first; b < last; b++) {
+        sum += block_sums[b];
+    }
+    partial[lid.x] = sum;
+    workgroupBarrier();
+    scan_workgroup(lid.x);
+    var run = partial[lid.x] - sum;
+    for (var b = first; b < last; b++) {
+        let v = block_sums[b];
+        block_sums[b] = run;
+        run += v;
+    }
+    if lid.x == SCAN_GROUP - 1u {
+        draw_args[0] = 3u * partial[lid.x];
+        draw_args[1] = 1u;
+        draw_args[2] = 0u;
+        draw_args[3] = 0u;
+    }
+}
+
+@compute @workgroup_size(256)
+fn scatter_main(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+) {
+    let i = gid.x;
+    if i >= compact.count {
+        return;
+    }
+    let s = scan[i];
+    let n = s & 7u;
+    let base = block_sums[wid.x] + (s >> 4u);
+    let negative = (s >> 3u) & 1u;
+    for (var k = 0u; k < n; k++) {
+        entries_out[base + k] = (i << 3u) | (k << 1u) | negative;
+    }
+}

@@ -1,0 +1,220 @@
+//! Compacted draw: before pass 2's render pass, three small compute dispatches per
+//! chunk list the fan triangles the chunk's tets need, in visibility order, and write
+//! the indirect draw's vertex count (`shaders/pass2_compact.wgsl`). Pass 2 then sends
+//! 3·Σ n_tri vertices instead of 12 per tet, and the hull's winding is decided once
+//! per tet instead of once per outer vertex. With `frustum`, tets whose fan lies
+//! outside the viewport get no entries (docs/gpu.md "Compacted draw").
+
+use super::context::GpuContext;
+use super::pass1::{storage_entry, uniform_entry, Pass1Chunk};
+use super::upload::GpuMesh;
+use bytemuck::{Pod, Zeroable};
+
+const SOURCE: &str = include_str!("../../shaders/pass2_compact.wgsl");
+/// Records per workgroup of the scan (`SCAN_GROUP` in the shader).
+pub const SCAN_GROUP: u32 = 256;
+/// Fan triangles per tet at most (class 2).
+const MAX_TRIANGLES: u64 = 4;
+
+/// Keep in sync with `CompactParams` in `shaders/pass2_compact.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct CompactParams {
+    pub count: u32,
+    pub frustum: u32,
+    pub _pad: [u32; 2],
+}
+
+/// The compaction's pipelines, built once per renderer (from the same pass-2 source,
+/// so `ptkit check --shaders` edits reach both).
+pub struct Compactor {
+    count: wgpu::ComputePipeline,
+    scan_blocks: wgpu::ComputePipeline,
+    scatter: wgpu::ComputePipeline,
+    bgl0: wgpu::BindGroupLayout,
+    bgl1: wgpu::BindGroupLayout,
+}
+
+/// One chunk's compaction buffers, kept across frames while large enough.
+pub struct CompactBuffers {
+    capacity: u32,
+    params: wgpu::Buffer,
+    scan: wgpu::Buffer,
+    blocks: wgpu::Buffer,
+    /// `(record << 3) | (triangle << 1) | negative`, one per fan triangle drawn.
+    pub entries: wgpu::Buffer,
+    /// `DrawIndirectArgs` of the chunk's draw.
+    pub args: wgpu::Buffer,
+}
+
+impl CompactBuffers {
+    pub fn new(ctx: &GpuContext, capacity: u32) -> CompactBuffers {
+        let capacity = capacity.max(1);
+        let dev = &ctx.device;
+        let buffer = |label, size: u64, usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let storage = wgpu::BufferUsages::STORAGE;
+        CompactBuffers {
+            capacity,
+            params: buffer(
+                "compact params",
+                std::mem::size_of::<CompactParams>() as u64,
+                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            ),
+            scan: buffer("compact scan", capacity as u64 * 4, storage),
+            blocks: buffer(
+                "compact block sums",
+                capacity.div_ceil(SCAN_GROUP) as u64 * 4,
+                storage,
+            ),
+            entries: buffer(
+                "compact entries",
+                capacity as u64 * MAX_TRIANGLES * 4,
+                storage,
+            ),
+            args: buffer(
+                "compact draw args",
+                16,
+                storage | wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC,
+            ),
+        }
+    }
+
+    pub fn capacity(&self) -> u32 {
+        self.capacity
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> u64 {
+        self.params.size()
+            + self.scan.size()
+            + self.blocks.size()
+            + self.entries.size()
+            + self.args.size()
+    }
+}
+
+fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry {
+        binding,
+        resource: buffer.as_entire_binding(),
+    }
+}
+
+impl Compactor {
+    /// `pass2_source`: common.wgsl + pass2_raster.wgsl, as the render pipeline uses it.
+    pub fn new(ctx: &GpuContext, pass2_source: &str) -> Compactor {
+        let dev = &ctx.device;
+        let cs = wgpu::ShaderStages::COMPUTE;
+        let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("pass2_compact"),
+            source: wgpu::ShaderSource::Wgsl(format!("{pass2_source}\n{SOURCE}").into()),
+        });
+        let bgl0 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("compact group 0"),
+            entries: &[
+                uniform_entry(0, cs),
+                storage_entry(1, true, cs),
+                storage_entry(2, true, cs),
+                storage_entry(3, true, cs),
+            ],
+        });
+        let bgl1 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("compact group 1"),
+            entries: &[
+                uniform_entry(0, cs),
+                storage_entry(1, false, cs),
+                storage_entry(2, false, cs),
+                storage_entry(3, false, cs),
+                storage_entry(4, false, cs),
+            ],
+        });
+        let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("compact"),
+            bind_group_layouts: &[Some(&bgl0), Some(&bgl1)],
+            immediate_size: 0,
+        });
+        let pipeline = |entry: &str| {
+            dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        Compactor {
+            count: pipeline("count_main"),
+            scan_blocks: pipeline("scan_blocks_main"),
+            scatter: pipeline("scatter_main"),
+            bgl0,
+            bgl1,
+        }
+    }
+
+    /// Records the chunk's three dispatches into `pass`; `params` is pass 2's uniform
+    /// (its camera is the one the draw projects with).
+    #[allow(clippy::too_many_arguments)]
+    pub fn encode(
+        &self,
+        ctx: &GpuContext,
+        pass: &mut wgpu::ComputePass<'_>,
+        params: &wgpu::Buffer,
+        mesh: &GpuMesh,
+        chunk: &Pass1Chunk,
+        bufs: &CompactBuffers,
+        frustum: bool,
+    ) {
+        debug_assert!(chunk.count <= bufs.capacity);
+        if chunk.count == 0 {
+            return;
+        }
+        ctx.queue.write_buffer(
+            &bufs.params,
+            0,
+            bytemuck::bytes_of(&CompactParams {
+                count: chunk.count,
+                frustum: frustum as u32,
+                _pad: [0; 2],
+            }),
+        );
+        let dev = &ctx.device;
+        let g0 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("compact group 0"),
+            layout: &self.bgl0,
+            entries: &[
+                entry(0, params),
+                entry(1, &mesh.vertices),
+                entry(2, &chunk.tets),
+                entry(3, &chunk.records),
+            ],
+        });
+        let g1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("compact group 1"),
+            layout: &self.bgl1,
+            entries: &[
+                entry(0, &bufs.params),
+                entry(1, &bufs.scan),
+                entry(2, &bufs.blocks),
+                entry(3, &bufs.entries),
+                entry(4, &bufs.args),
+            ],
+        });
+        let groups = chunk.count.div_ceil(SCAN_GROUP);
+        pass.set_bind_group(0, &g0, &[]);
+        pass.set_bind_group(1, &g1, &[]);
+        pass.set_pipeline(&self.count);
+        pass.dispatch_workgroups(groups, 1, 1);
+        pass.set_pipeline(&self.scan_blocks);
+        pass.dispatch_workgroups(1, 1, 1);
+        pass.set_pipeline(&self.scatter);
+        pass.dispatch_workgroups(groups, 1, 1);
+    }
+}
