@@ -1,13 +1,18 @@
 //! `ptkit bench`: per-stage timings of the GPU pipeline on a user's mesh and adapter.
 //!
-//! Every frame is the whole of `render_gpu` (upload, sort, cull, pass 1, tables,
-//! pass 2, read-back); each stage ends with a queue wait, so the times are wall-clock
-//! per stage. Where the device has timestamp queries, pass 2 is also timed on the
-//! GPU's clock (`pass2_gpu`; NaN/null otherwise). The first frame builds the pipelines
-//! and is reported apart as warm-up.
+//! Frames are rendered by one [`Scene`] (mesh resident, every per-frame buffer kept:
+//! sort, cull, pass 1, tables, pass 2, read-back; upload is timed once, when the scene
+//! is made); `--fresh` makes every frame a one-shot `render_gpu` (upload and new
+//! buffers each time). Each stage ends with a queue wait, so the times are wall-clock
+//! per stage. Where the device has timestamp queries, pass 1, the compaction and
+//! pass 2's render pass are also timed on the GPU's clock (`*_gpu`; NaN/null
+//! otherwise). The first frame builds the pipelines and is reported apart as warm-up.
+//! `--compare` renders every variant (one-shot full draw, scene full draw, compacted,
+//! compacted + frustum cull) in turn in each frame round, so all see the same load, and
+//! checks that their images are bit-identical.
 
 use super::common::{CameraArgs, MeshArgs, TfArgs};
-use crate::gpu::{GpuContext, GpuRenderOptions, StageTimings};
+use crate::gpu::{DrawOptions, GpuContext, GpuRender, GpuRenderOptions, Scene, StageTimings};
 use crate::Method;
 use std::process::ExitCode;
 
@@ -28,6 +33,18 @@ pub struct Args {
     /// Draw every tet (no exact empty-space culling).
     #[arg(long)]
     pub no_cull: bool,
+    /// Pass 2's full draw (12 vertices per tet) instead of the compacted one.
+    #[arg(long)]
+    pub no_compact: bool,
+    /// No view-frustum cull in the compacted draw.
+    #[arg(long)]
+    pub no_frustum: bool,
+    /// Every frame a one-shot `render_gpu` (upload + new buffers), not a kept scene.
+    #[arg(long)]
+    pub fresh: bool,
+    /// Time every variant in turn per frame round and check their images agree.
+    #[arg(long, conflicts_with_all = ["no_compact", "no_frustum", "fresh"])]
+    pub compare: bool,
     /// Print one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
@@ -59,17 +76,70 @@ fn spread(mut v: Vec<f64>) -> Spread {
 /// One stage's seconds in a frame's timings.
 type Stage = fn(&StageTimings) -> f64;
 
-const STAGES: [(&str, Stage); 9] = [
+const STAGES: [(&str, Stage); 11] = [
     ("upload", |t| t.upload),
     ("sort", |t| t.sort),
     ("cull", |t| t.cull),
     ("pass1", |t| t.pass1),
+    ("pass1_gpu", |t| t.pass1_gpu.unwrap_or(f64::NAN)),
     ("tables", |t| t.tables),
     ("pass2", |t| t.pass2),
+    ("compact_gpu", |t| t.compact_gpu.unwrap_or(f64::NAN)),
     ("pass2_gpu", |t| t.pass2_gpu.unwrap_or(f64::NAN)),
     ("readback", |t| t.readback),
     ("frame", frame_seconds),
 ];
+
+/// One way of rendering the frames.
+#[derive(Clone, Copy, Debug)]
+struct Variant {
+    name: &'static str,
+    fresh: bool,
+    draw: DrawOptions,
+}
+
+const FULL: DrawOptions = DrawOptions {
+    compact: false,
+    frustum: false,
+};
+const COMPACT: DrawOptions = DrawOptions {
+    compact: true,
+    frustum: false,
+};
+const FRUSTUM: DrawOptions = DrawOptions {
+    compact: true,
+    frustum: true,
+};
+
+const COMPARED: [Variant; 4] = [
+    Variant {
+        name: "fresh-full",
+        fresh: true,
+        draw: FULL,
+    },
+    Variant {
+        name: "scene-full",
+        fresh: false,
+        draw: FULL,
+    },
+    Variant {
+        name: "scene-compact",
+        fresh: false,
+        draw: COMPACT,
+    },
+    Variant {
+        name: "scene-compact-frustum",
+        fresh: false,
+        draw: FRUSTUM,
+    },
+];
+
+/// Resident set size of this process in bytes (Linux; `None` elsewhere).
+fn rss_bytes() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
+}
 
 fn frame_seconds(t: &StageTimings) -> f64 {
     t.upload + t.sort + t.cull + t.pass1 + t.tables + t.pass2 + t.readback
@@ -93,24 +163,62 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cam = args.camera.camera(bounds)?;
     let tf = args.tf.load(mesh.scalar_range(), bounds)?;
     let ctx = GpuContext::new()?;
-    let opts = GpuRenderOptions {
+    let variants: Vec<Variant> = if args.compare {
+        COMPARED.to_vec()
+    } else {
+        vec![Variant {
+            name: "run",
+            fresh: args.fresh,
+            draw: DrawOptions {
+                compact: !args.no_compact,
+                frustum: !args.no_compact && !args.no_frustum,
+            },
+        }]
+    };
+    let opts = |v: &Variant| GpuRenderOptions {
         tf_texels: args.tf.tf_table_size,
         cull_empty: !args.no_cull,
+        draw: v.draw,
         ..Default::default()
     };
-    let warm = crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?;
-    let mut frames = Vec::with_capacity(args.frames);
-    for _ in 0..args.frames {
-        frames.push(crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?.timings);
+    let t = std::time::Instant::now();
+    let mut scene = Scene::new(&ctx, mesh)?;
+    let scene_upload = t.elapsed().as_secs_f64();
+    let frame = |v: &Variant, scene: &mut Scene| -> anyhow::Result<GpuRender> {
+        if v.fresh {
+            crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts(v))
+        } else {
+            let mut r = scene.render(&cam, &tf, args.method, &opts(v))?;
+            r.timings.upload = 0.0;
+            Ok(r)
+        }
+    };
+    let mut warm = Vec::new();
+    for v in &variants {
+        warm.push(frame(v, &mut scene)?);
     }
+    let reference = warm[0].image.clone();
+    let mut identical = true;
+    let rss_start = rss_bytes();
+    let mut frames: Vec<Vec<StageTimings>> = vec![Vec::with_capacity(args.frames); variants.len()];
+    for _ in 0..args.frames {
+        for (i, v) in variants.iter().enumerate() {
+            let r = frame(v, &mut scene)?;
+            identical &= same_bits(&reference, &r.image);
+            frames[i].push(r.timings);
+        }
+    }
+    let rss_end = rss_bytes();
     let n = mesh.num_tets();
-    let stages: Vec<(&str, Spread)> = STAGES
+    let summaries: Vec<serde_json::Value> = variants
         .iter()
-        .map(|(name, f)| (*name, spread(frames.iter().map(f).collect())))
+        .zip(&frames)
+        .zip(&warm)
+        .map(|((v, f), w)| variant_summary(v, f, &w.timings, n))
         .collect();
-    let frame = stages[stages.len() - 1].1;
-    let pass1 = stages[3].1;
-    let t = &frames[0];
+    let t = &frames[0][0];
+    let frame_s = spread(frames[0].iter().map(frame_seconds).collect());
+    let pass1 = spread(frames[0].iter().map(|t| t.pass1).collect());
     let doc = serde_json::json!({
         "mesh": loaded.source,
         "tets": n,
@@ -122,17 +230,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "frames": args.frames,
         "adapter": ctx.adapter,
         "timer": if ctx.adapter_has_timestamps {
-            "wall-clock with a queue wait per stage; pass2_gpu from timestamp queries"
+            "wall-clock with a queue wait per stage; pass1_gpu, compact_gpu, pass2_gpu from timestamp queries"
         } else {
             "wall-clock with a queue wait per stage (no timestamp queries)"
         },
         "adapter_has_timestamp_query": ctx.adapter_has_timestamps,
         "resident_bytes_per_tet": t.resident_bytes_per_tet,
+        "scene_upload_s": scene_upload,
+        "scene_transient_bytes": scene.transient_bytes(),
         "chunks": t.chunks,
-        "warmup_frame_s": frame_seconds(&warm.timings),
-        "stages_s": stages.iter().map(|(k, s)| (k.to_string(), serde_json::to_value(s).unwrap_or_default())).collect::<serde_json::Map<_, _>>(),
-        "tets_per_s": n as f64 / frame.median,
-        "pass1_tets_per_s": t.drawn as f64 / pass1.median,
+        "images_bit_identical": identical,
+        "rss_growth_per_frame_bytes": match (rss_start, rss_end) {
+            (Some(a), Some(b)) => serde_json::json!((b as f64 - a as f64) / (args.frames * variants.len()) as f64),
+            _ => serde_json::Value::Null,
+        },
+        "variants": summaries,
     });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
@@ -142,7 +254,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!(
         "timer: wall-clock with a queue wait per stage; {}",
         if ctx.adapter_has_timestamps {
-            "pass2_gpu from GPU timestamp queries"
+            "*_gpu from GPU timestamp queries"
         } else {
             "adapter has no timestamp queries"
         }
@@ -157,22 +269,73 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.method.name(),
         args.frames
     );
-    println!(
-        "{:<9} {:>10} {:>10} {:>10}",
-        "stage", "median s", "min s", "max s"
-    );
-    for (name, s) in &stages {
+    for (v, f) in variants.iter().zip(&frames) {
         println!(
-            "{name:<9} {:>10.4} {:>10.4} {:>10.4}",
-            s.median, s.min, s.max
+            "variant {}: {} triangles, {} allocations per frame",
+            v.name, f[0].triangles, f[0].allocations
         );
+        println!(
+            "{:<11} {:>10} {:>10} {:>10}",
+            "stage", "median s", "min s", "max s"
+        );
+        for (name, st) in STAGES {
+            let s = spread(f.iter().map(st).collect());
+            println!(
+                "{name:<11} {:>10.4} {:>10.4} {:>10.4}",
+                s.median, s.min, s.max
+            );
+        }
+    }
+    if args.compare {
+        println!("images bit-identical across variants: {identical}");
     }
     println!(
-        "throughput: {:.3} M tets/s full frame, pass 1 {:.2} M tets/s (drawn tets); resident {:.1} bytes/tet; warm-up frame {:.3} s",
-        n as f64 / frame.median / 1e6,
+        "throughput: {:.3} M tets/s full frame, pass 1 {:.2} M tets/s (drawn tets); resident {:.1} bytes/tet; scene upload {:.3} s",
+        n as f64 / frame_s.median / 1e6,
         t.drawn as f64 / pass1.median / 1e6,
         t.resident_bytes_per_tet,
-        frame_seconds(&warm.timings)
+        scene_upload
     );
     Ok(ExitCode::SUCCESS)
+}
+
+fn same_bits(a: &crate::Image, b: &crate::Image) -> bool {
+    a.width == b.width
+        && a.height == b.height
+        && (0..a.height).all(|y| {
+            (0..a.width).all(|x| a.get(x, y).map(f32::to_bits) == b.get(x, y).map(f32::to_bits))
+        })
+}
+
+fn variant_summary(
+    v: &Variant,
+    frames: &[StageTimings],
+    warm: &StageTimings,
+    n: usize,
+) -> serde_json::Value {
+    let stages: serde_json::Map<String, serde_json::Value> = STAGES
+        .iter()
+        .map(|(k, f)| {
+            (
+                k.to_string(),
+                serde_json::to_value(spread(frames.iter().map(f).collect())).unwrap_or_default(),
+            )
+        })
+        .collect();
+    let frame = spread(frames.iter().map(frame_seconds).collect());
+    let pass1 = spread(frames.iter().map(|t| t.pass1).collect());
+    let t = &frames[0];
+    serde_json::json!({
+        "name": v.name,
+        "fresh": v.fresh,
+        "compact": v.draw.compact,
+        "frustum": v.draw.frustum,
+        "triangles": t.triangles,
+        "allocations_per_frame": t.allocations,
+        "warmup_allocations": warm.allocations,
+        "warmup_frame_s": frame_seconds(warm),
+        "stages_s": stages,
+        "tets_per_s": n as f64 / frame.median,
+        "pass1_tets_per_s": t.drawn as f64 / pass1.median,
+    })
 }

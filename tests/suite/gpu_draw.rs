@@ -27,15 +27,26 @@ fn same_image(a: &Image, b: &Image, what: &str) -> usize {
 }
 
 /// Σ n_tri over the records (3, 4, 2, 1 for classes 1..4), and those of tets whose
-/// projected vertices all lie more than a pixel off one side of the image.
-fn expected_triangles(ctx: &GpuContext, mesh: &ptkit::TetMesh, cam: &Camera) -> (u64, u64) {
+/// projected vertices all lie more than a pixel off one side of the image, and the
+/// number of tets with a vertex at or behind the eye plane (perspective).
+fn expected_triangles(
+    ctx: &GpuContext,
+    mesh: &ptkit::TetMesh,
+    cam: &Camera,
+) -> (u64, u64, usize) {
     let records = gpu::dump_records(ctx, mesh, cam).expect("records");
     let mut all = 0;
     let mut off = 0;
+    let mut behind = 0;
     for (t, r) in records.iter().enumerate() {
+        let p = mesh.tet_positions(t);
+        if !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0) {
+            behind += 1;
+            assert_eq!(r.class_id, 0, "tet {t} crosses the eye plane but is drawn");
+        }
         let n = [0u64, 3, 4, 2, 1][r.class_id as usize];
         all += n;
-        let q: Vec<[f64; 3]> = mesh.tet_positions(t).iter().map(|&p| cam.project(p)).collect();
+        let q: Vec<[f64; 3]> = p.iter().map(|&v| cam.project(v)).collect();
         let (w, h) = (cam.width as f64, cam.height as f64);
         let outside = q.iter().all(|p| p[0] < -1.5)
             || q.iter().all(|p| p[0] > w + 1.5)
@@ -45,7 +56,7 @@ fn expected_triangles(ctx: &GpuContext, mesh: &ptkit::TetMesh, cam: &Camera) -> 
             off += n;
         }
     }
-    (all, off)
+    (all, off, behind)
 }
 
 #[test]
@@ -61,12 +72,26 @@ fn draw_paths_change_no_pixel() {
         .mesh;
     let tf = rainbow(&mesh);
     let b = mesh.bounds();
-    // (perspective, zoom): zoom 4 puts most of the mesh off screen; zoom 12 in
-    // perspective puts the eye inside the mesh's bounding sphere.
-    let views = [(false, 1.0), (true, 1.0), (false, 4.0), (true, 4.0), (true, 12.0)];
+    // (perspective, zoom): zoom 4 puts most of the mesh off screen; zoom 0 stands
+    // for an eye inside the mesh, looking past its centre (perspective).
+    let views = [(false, 1.0), (true, 1.0), (false, 4.0), (true, 4.0), (true, 0.0)];
     for (perspective, zoom) in views {
-        let cam = Camera::fit(b, 30.0, 20.0, zoom, 80, 64, perspective);
-        let (all_tri, off_tri) = expected_triangles(&ctx, &mesh, &cam);
+        let cam = if zoom == 0.0 {
+            let (lo, hi) = b;
+            let eye = [0, 1, 2].map(|a| lo[a] + 0.3 * (hi[a] - lo[a]));
+            let centre = [0, 1, 2].map(|a| lo[a] + 0.6 * (hi[a] - lo[a]));
+            Camera::look_at(
+                eye,
+                centre,
+                [0.0, 1.0, 0.0],
+                80,
+                64,
+                ptkit::reference::camera::Projection::Perspective { fov_y_deg: 70.0 },
+            )
+        } else {
+            Camera::fit(b, 30.0, 20.0, zoom, 80, 64, perspective)
+        };
+        let (all_tri, off_tri, behind) = expected_triangles(&ctx, &mesh, &cam);
         for method in Method::GPU {
             let render = |compact, frustum| {
                 let opts = GpuRenderOptions {
@@ -93,6 +118,10 @@ fn draw_paths_change_no_pixel() {
                     culled.timings.triangles * 2 < compact.timings.triangles,
                     "{what}: the frustum cull should drop most of a 4× zoom"
                 );
+            }
+            if zoom == 0.0 {
+                // Pass 1 discards the tets at or behind the eye plane in every path.
+                assert!(behind > 50, "{what}: only {behind} tets cross the eye plane");
             }
             let lit = same_image(&full.image, &compact.image, &format!("{what} compact"));
             same_image(&full.image, &culled.image, &format!("{what} frustum"));
