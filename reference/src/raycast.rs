@@ -91,16 +91,32 @@ impl TetPlanes {
     }
 
     /// The exact segment of `ray` inside the tet, as `clip_ray_tet` computes it.
+    pub fn clip(&self, ray: &Ray) -> Option<Segment> {
+        self.clip_by(ray, |i| dot(self.n[i], ray.dir))
+    }
+
+    /// `n_i · dir` of the four face normals: constant over an orthographic image.
+    pub fn dir_dots(&self, dir: [f64; 3]) -> [f64; 4] {
+        [0, 1, 2, 3].map(|i| dot(self.n[i], dir))
+    }
+
+    /// [`TetPlanes::clip`] for a ray whose `dir_dots` are `b` (the same values the
+    /// clip would compute, so the same segment bit for bit).
+    pub fn clip_with_dots(&self, ray: &Ray, b: &[f64; 4]) -> Option<Segment> {
+        self.clip_by(ray, |i| b[i])
+    }
+
     // `!(t_lo < t_hi)` also rejects NaN, as clip_ray_tet does.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    pub fn clip(&self, ray: &Ray) -> Option<Segment> {
+    #[inline(always)]
+    fn clip_by(&self, ray: &Ray, dir_dot: impl Fn(usize) -> f64) -> Option<Segment> {
         let mut t_lo = f64::NEG_INFINITY;
         let mut t_hi = f64::INFINITY;
         let mut a = [0.0; 4];
         let mut b = [0.0; 4];
         for i in 0..4 {
             let ai = dot(self.n[i], sub(ray.origin, self.base[i]));
-            let bi = dot(self.n[i], ray.dir);
+            let bi = dir_dot(i);
             a[i] = ai;
             b[i] = bi;
             if bi == 0.0 {
@@ -328,34 +344,52 @@ where
         }
     }
     let done = AtomicUsize::new(0);
+    let orthographic = cam.is_orthographic();
     let tiles: Vec<(usize, Vec<[f32; 4]>)> = (0..n_tiles)
         .into_par_iter()
-        .map(|tile| {
+        .map_init(Vec::new, |lists: &mut Vec<Vec<(u32, Segment)>>, tile| {
             let (tx, ty) = ((tile % tiles_x) as u32, (tile / tiles_x) as u32);
             let x0 = tx * TILE;
             let y0 = ty * TILE;
             let x1 = (x0 + TILE).min(cam.width);
             let y1 = (y0 + TILE).min(cam.height);
-            let cands = &binned[start[tile]..start[tile + 1]];
-            let mut segs: Vec<(u32, Segment)> = Vec::new();
-            let mut px = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    let ray = cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5);
-                    segs.clear();
-                    for &k in cands {
-                        let bb = &prep.bbox[k as usize];
-                        if x < bb[0] || x > bb[1] || y < bb[2] || y > bb[3] {
-                            continue;
-                        }
-                        if let Some(seg) = prep.planes[k as usize].clip(&ray).and_then(clip_to_eye)
-                        {
-                            segs.push((prep.ids[k as usize], seg));
+            let tw = (x1 - x0) as usize;
+            let rays: Vec<Ray> = (y0..y1)
+                .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+                .map(|(x, y)| cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5))
+                .collect();
+            lists.resize_with(rays.len(), Vec::new);
+            for l in lists.iter_mut() {
+                l.clear();
+            }
+            // Each candidate visits only the tile's pixels inside its box (instead of
+            // every pixel testing every candidate's box), in the tile's candidate
+            // order, so every pixel's list holds the same segments in the same order
+            // as a per-pixel scan.
+            for &k in &binned[start[tile]..start[tile + 1]] {
+                let bb = &prep.bbox[k as usize];
+                let (xa, xb) = (bb[0].max(x0), bb[1].min(x1 - 1));
+                let (ya, yb) = (bb[2].max(y0), bb[3].min(y1 - 1));
+                let planes = &prep.planes[k as usize];
+                let id = prep.ids[k as usize];
+                // Orthographic rays share one direction: its four dot products once
+                // per tet instead of once per pixel.
+                let dots = orthographic.then(|| planes.dir_dots(cam.forward));
+                for y in ya..=yb {
+                    let row = (y - y0) as usize * tw;
+                    for x in xa..=xb {
+                        let p = row + (x - x0) as usize;
+                        let seg = match &dots {
+                            Some(b) => planes.clip_with_dots(&rays[p], b),
+                            None => planes.clip(&rays[p]),
+                        };
+                        if let Some(seg) = seg.and_then(clip_to_eye) {
+                            lists[p].push((id, seg));
                         }
                     }
-                    px.push(shade(&mut segs));
                 }
             }
+            let px: Vec<[f32; 4]> = lists[..rays.len()].iter_mut().map(&shade).collect();
             if let Some(p) = progress {
                 p(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
             }
