@@ -134,6 +134,18 @@ const COMPARED: [Variant; 4] = [
     },
 ];
 
+/// CPU seconds (user + system, all threads) this process has used (Linux, 10 ms
+/// ticks; `None` elsewhere). On a software rasterizer this is the work done, which
+/// other processes on the same cores do not inflate the way they inflate wall time.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14, 15.
+    let rest = stat.get(stat.rfind(')')? + 2..)?;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 /// Resident set size of this process in bytes (Linux; `None` elsewhere).
 fn rss_bytes() -> Option<u64> {
     let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
@@ -201,9 +213,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut identical = true;
     let rss_start = rss_bytes();
     let mut frames: Vec<Vec<StageTimings>> = vec![Vec::with_capacity(args.frames); variants.len()];
+    let mut cpu: Vec<Vec<f64>> = vec![Vec::with_capacity(args.frames); variants.len()];
     for _ in 0..args.frames {
         for (i, v) in variants.iter().enumerate() {
+            let c0 = cpu_seconds();
             let r = frame(v, &mut scene)?;
+            if let (Some(a), Some(b)) = (c0, cpu_seconds()) {
+                cpu[i].push(b - a);
+            }
             identical &= same_bits(&reference, &r.image);
             frames[i].push(r.timings);
         }
@@ -214,7 +231,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .iter()
         .zip(&frames)
         .zip(&warm)
-        .map(|((v, f), w)| variant_summary(v, f, &w.timings, n))
+        .zip(&cpu)
+        .map(|(((v, f), w), c)| variant_summary(v, f, &w.timings, c, n))
         .collect();
     let t = &frames[0][0];
     let frame_s = spread(frames[0].iter().map(frame_seconds).collect());
@@ -269,11 +287,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.method.name(),
         args.frames
     );
-    for (v, f) in variants.iter().zip(&frames) {
+    for ((v, f), c) in variants.iter().zip(&frames).zip(&cpu) {
         println!(
             "variant {}: {} triangles, {} allocations per frame",
             v.name, f[0].triangles, f[0].allocations
         );
+        if !c.is_empty() {
+            let s = spread(c.clone());
+            println!(
+                "process CPU s/frame (all threads): median {:.3}, min {:.3}, max {:.3}",
+                s.median, s.min, s.max
+            );
+        }
         println!(
             "{:<11} {:>10} {:>10} {:>10}",
             "stage", "median s", "min s", "max s"
@@ -311,6 +336,7 @@ fn variant_summary(
     v: &Variant,
     frames: &[StageTimings],
     warm: &StageTimings,
+    cpu: &[f64],
     n: usize,
 ) -> serde_json::Value {
     let stages: serde_json::Map<String, serde_json::Value> = STAGES
@@ -337,5 +363,6 @@ fn variant_summary(
         "stages_s": stages,
         "tets_per_s": n as f64 / frame.median,
         "pass1_tets_per_s": t.drawn as f64 / pass1.median,
+        "cpu_s_per_frame": (!cpu.is_empty()).then(|| spread(cpu.to_vec())),
     })
 }
