@@ -126,8 +126,40 @@ pub struct Pass1Output {
     /// Gather + classify on the device's clock (timestamp queries), summed over the
     /// chunks, where the device has them.
     pub gpu_seconds: Option<f64>,
-    /// Buffers this run created (0 when every chunk reused a previous run's).
+    /// Buffers and query sets this run created (0 when it reused a previous run's).
     pub allocations: usize,
+    stamps: Option<Pass1Stamps>,
+}
+
+/// Pass 1's timestamp queries: two per chunk, their resolve and read-back buffers.
+struct Pass1Stamps {
+    set: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    count: u32,
+}
+
+impl Pass1Stamps {
+    fn new(ctx: &GpuContext, count: u32) -> Pass1Stamps {
+        let buffer = |usage| {
+            ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pass1 timestamps"),
+                size: count as u64 * 8,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Pass1Stamps {
+            set: ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass1 timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count,
+            }),
+            resolved: buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            staging: buffer(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST),
+            count,
+        }
+    }
 }
 
 impl Pass1Output {
@@ -233,26 +265,23 @@ impl Pass1 {
         let camera = camera_wgsl(cam);
         let dev = &ctx.device;
         let pages = mesh.n_tets.div_ceil(mesh.page_tets.max(1)).max(1) as usize;
-        let mut spare: Vec<Pass1Chunk> = previous.map(|p| p.chunks).unwrap_or_default();
+        let (mut spare, previous_stamps) = match previous {
+            Some(p) => (p.chunks, p.stamps),
+            None => (Vec::new(), None),
+        };
         spare.reverse();
         let n_chunks = order.len().div_ceil(self.chunk_tets as usize);
         // Two timestamps per chunk: before its first gather, after its classify.
-        let stamps = (ctx.adapter_has_timestamps && n_chunks > 0).then(|| {
-            let count = (2 * n_chunks as u32).min(wgpu::QUERY_SET_MAX_QUERIES);
-            let set = dev.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("pass1 timestamps"),
-                ty: wgpu::QueryType::Timestamp,
-                count,
-            });
-            let resolved = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pass1 timestamps"),
-                size: count as u64 * 8,
-                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            (set, resolved, count)
-        });
         let mut allocations = 0;
+        let count = (2 * n_chunks as u32).min(wgpu::QUERY_SET_MAX_QUERIES);
+        let stamps = match previous_stamps {
+            Some(s) if s.count >= count => Some(s),
+            _ if ctx.adapter_has_timestamps && n_chunks > 0 => {
+                allocations += 3;
+                Some(Pass1Stamps::new(ctx, count))
+            }
+            _ => None,
+        };
         let mut chunks = Vec::with_capacity(n_chunks);
         let mut enc = dev.create_command_encoder(&Default::default());
         for (ci, slice) in order.chunks(self.chunk_tets as usize).enumerate() {
@@ -275,8 +304,8 @@ impl Pass1 {
             let stamp = |k: u32| {
                 stamps
                     .as_ref()
-                    .map(|(set, _, count)| (set, 2 * ci as u32 + k, *count))
-                    .filter(|&(_, i, count)| i < count)
+                    .map(|s| (&s.set, 2 * ci as u32 + k))
+                    .filter(|&(_, i)| i < count)
             };
             let mut page_first = 0u32;
             for page in 0..pages {
@@ -320,7 +349,7 @@ impl Pass1 {
                 let begin = if page == 0 { stamp(0) } else { None };
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("gather"),
-                    timestamp_writes: begin.map(|(set, i, _)| wgpu::ComputePassTimestampWrites {
+                    timestamp_writes: begin.map(|(set, i)| wgpu::ComputePassTimestampWrites {
                         query_set: set,
                         beginning_of_pass_write_index: Some(i),
                         end_of_pass_write_index: None,
@@ -375,7 +404,7 @@ impl Pass1 {
             let end = stamp(1);
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("pass1"),
-                timestamp_writes: end.map(|(set, i, _)| wgpu::ComputePassTimestampWrites {
+                timestamp_writes: end.map(|(set, i)| wgpu::ComputePassTimestampWrites {
                     query_set: set,
                     beginning_of_pass_write_index: None,
                     end_of_pass_write_index: Some(i),
@@ -385,19 +414,19 @@ impl Pass1 {
             pass.set_bind_group(0, &bg, &[]);
             pass.dispatch_workgroups(groups, 1, 1);
             drop(pass);
-            // One submission per chunk: `write_buffer` of the next chunk's order must
-            // not overwrite a buffer this chunk's commands have yet to read (each chunk
-            // has its own buffers, but keeping submissions per chunk bounds the
-            // staging memory a 10M-tet view holds at once).
+            // One submission per chunk (as before reuse): the queue's staged writes
+            // for a chunk (order, uniforms) are held only until its submission.
             let done = std::mem::replace(&mut enc, dev.create_command_encoder(&Default::default()));
             ctx.queue.submit([done.finish()]);
             chunks.push(chunk);
         }
         let gpu_seconds = match &stamps {
-            Some((set, resolved, count)) => {
-                enc.resolve_query_set(set, 0..*count, resolved, 0);
+            Some(s) if count > 0 => {
+                let size = count as u64 * 8;
+                enc.resolve_query_set(&s.set, 0..count, &s.resolved, 0);
+                enc.copy_buffer_to_buffer(&s.resolved, 0, &s.staging, 0, size);
                 ctx.queue.submit([enc.finish()]);
-                let bytes = super::pass2::read_buffer(ctx, resolved)?;
+                let bytes = super::pass2::map_read_range(ctx, &s.staging, size)?;
                 let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
                 let period_ns = ctx.queue.get_timestamp_period() as f64;
                 let ticks_sum: u64 = ticks
@@ -406,7 +435,7 @@ impl Pass1 {
                     .sum();
                 Some(ticks_sum as f64 * period_ns * 1e-9)
             }
-            None => {
+            _ => {
                 ctx.queue.submit([enc.finish()]);
                 ctx.wait()?;
                 None
@@ -417,6 +446,7 @@ impl Pass1 {
             camera: *cam,
             gpu_seconds,
             allocations,
+            stamps,
         })
     }
 

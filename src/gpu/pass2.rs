@@ -733,15 +733,21 @@ pub fn read_buffer_range(ctx: &GpuContext, src: &wgpu::Buffer, size: u64) -> Res
 }
 
 fn map_read(ctx: &GpuContext, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
+    map_read_range(ctx, staging, staging.size())
+}
+
+/// Maps the first `size` bytes of a MAP_READ buffer (after the queue is idle) and
+/// copies them out.
+pub(crate) fn map_read_range(ctx: &GpuContext, staging: &wgpu::Buffer, size: u64) -> Result<Vec<u8>> {
     let (tx, rx) = std::sync::mpsc::channel();
-    staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+    staging.slice(..size).map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
     ctx.wait()?;
     rx.recv()?
         .map_err(|e| anyhow::anyhow!("mapping a read-back buffer failed: {e}"))?;
     let data = staging
-        .slice(..)
+        .slice(..size)
         .get_mapped_range()
         .map_err(|e| anyhow::anyhow!("read-back range: {e}"))?
         .to_vec();
