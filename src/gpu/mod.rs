@@ -339,8 +339,7 @@ fn render_in(
     timings.compact_gpu = t2.compact_gpu;
     timings.triangles = t2.triangles;
     timings.readback = t2.readback;
-    timings.allocations =
-        records.allocations + scene.pass2.allocations - allocations_before;
+    timings.allocations = records.allocations + scene.pass2.allocations - allocations_before;
     scene.pass1 = Some(records);
     scene.tf_table = Some(table);
     Ok(GpuRender {

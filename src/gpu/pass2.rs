@@ -515,7 +515,10 @@ impl Renderer {
                         * 1e-9
                 };
                 let compacted = draw.compact && !pass1.chunks.is_empty();
-                (Some(span(STAMP_DRAW)), compacted.then(|| span(STAMP_COMPACT)))
+                (
+                    Some(span(STAMP_DRAW)),
+                    compacted.then(|| span(STAMP_COMPACT)),
+                )
             }
             None => (None, None),
         };
@@ -738,11 +741,17 @@ fn map_read(ctx: &GpuContext, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
 
 /// Maps the first `size` bytes of a MAP_READ buffer (after the queue is idle) and
 /// copies them out.
-pub(crate) fn map_read_range(ctx: &GpuContext, staging: &wgpu::Buffer, size: u64) -> Result<Vec<u8>> {
+pub(crate) fn map_read_range(
+    ctx: &GpuContext,
+    staging: &wgpu::Buffer,
+    size: u64,
+) -> Result<Vec<u8>> {
     let (tx, rx) = std::sync::mpsc::channel();
-    staging.slice(..size).map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
+    staging
+        .slice(..size)
+        .map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
     ctx.wait()?;
     rx.recv()?
         .map_err(|e| anyhow::anyhow!("mapping a read-back buffer failed: {e}"))?;

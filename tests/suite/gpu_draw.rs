@@ -29,11 +29,7 @@ fn same_image(a: &Image, b: &Image, what: &str) -> usize {
 /// Σ n_tri over the records (3, 4, 2, 1 for classes 1..4), and those of tets whose
 /// projected vertices all lie more than a pixel off one side of the image, and the
 /// number of tets with a vertex at or behind the eye plane (perspective).
-fn expected_triangles(
-    ctx: &GpuContext,
-    mesh: &ptkit::TetMesh,
-    cam: &Camera,
-) -> (u64, u64, usize) {
+fn expected_triangles(ctx: &GpuContext, mesh: &ptkit::TetMesh, cam: &Camera) -> (u64, u64, usize) {
     let records = gpu::dump_records(ctx, mesh, cam).expect("records");
     let mut all = 0;
     let mut off = 0;
@@ -74,7 +70,13 @@ fn draw_paths_change_no_pixel() {
     let b = mesh.bounds();
     // (perspective, zoom): zoom 4 puts most of the mesh off screen; zoom 0 stands
     // for an eye inside the mesh, looking past its centre (perspective).
-    let views = [(false, 1.0), (true, 1.0), (false, 4.0), (true, 4.0), (true, 0.0)];
+    let views = [
+        (false, 1.0),
+        (true, 1.0),
+        (false, 4.0),
+        (true, 4.0),
+        (true, 0.0),
+    ];
     for (perspective, zoom) in views {
         let cam = if zoom == 0.0 {
             let (lo, hi) = b;
@@ -121,7 +123,10 @@ fn draw_paths_change_no_pixel() {
             }
             if zoom == 0.0 {
                 // Pass 1 discards the tets at or behind the eye plane in every path.
-                assert!(behind > 50, "{what}: only {behind} tets cross the eye plane");
+                assert!(
+                    behind > 50,
+                    "{what}: only {behind} tets cross the eye plane"
+                );
             }
             let lit = same_image(&full.image, &compact.image, &format!("{what} compact"));
             same_image(&full.image, &culled.image, &format!("{what} frustum"));
@@ -148,18 +153,24 @@ fn scene_frames_reuse_every_buffer() {
     let once = gpu::render_gpu(&ctx, &mesh, &cam, &tf, Method::PartialPre, &opts).expect("render");
     assert!(once.timings.allocations > 0);
     let mut scene = Scene::new(&ctx, &mesh).expect("scene");
-    let first = scene.render(&cam, &tf, Method::PartialPre, &opts).expect("frame 1");
+    let first = scene
+        .render(&cam, &tf, Method::PartialPre, &opts)
+        .expect("frame 1");
     assert_eq!(first.timings.allocations, once.timings.allocations);
     // A new view and a new method reuse the same buffers; back to the first view
     // gives the one-shot image bit for bit.
-    let turned = scene.render(&other, &tf, Method::AverageColour, &opts).expect("frame 2");
+    let turned = scene
+        .render(&other, &tf, Method::AverageColour, &opts)
+        .expect("frame 2");
     assert_eq!(turned.timings.allocations, 0);
-    let again = scene.render(&cam, &tf, Method::PartialPre, &opts).expect("frame 3");
+    let again = scene
+        .render(&cam, &tf, Method::PartialPre, &opts)
+        .expect("frame 3");
     assert_eq!(again.timings.allocations, 0);
     same_image(&once.image, &again.image, "scene frame 3");
     same_image(&once.image, &first.image, "scene frame 1");
-    let fresh = gpu::render_gpu(&ctx, &mesh, &other, &tf, Method::AverageColour, &opts)
-        .expect("render");
+    let fresh =
+        gpu::render_gpu(&ctx, &mesh, &other, &tf, Method::AverageColour, &opts).expect("render");
     same_image(&fresh.image, &turned.image, "scene frame 2");
 }
 
