@@ -150,6 +150,63 @@ fn bench_mesh(c: &mut Criterion, ctx: &GpuContext, name: &str, mesh: &TetMesh) {
     g.bench_function("pass1", |b| {
         b.iter(|| pipes.pass1.run(ctx, &gmesh, &cam, &order).expect("pass1"))
     });
+    // Pass 1 into the previous view's buffers (what a kept `gpu::Scene` does).
+    g.bench_function("pass1_reusing", |b| {
+        let mut kept = Some(pipes.pass1.run(ctx, &gmesh, &cam, &order).expect("pass1"));
+        b.iter(|| {
+            let out = pipes
+                .pass1
+                .run_reusing(ctx, &gmesh, &cam, &order, kept.take())
+                .expect("pass1");
+            kept = Some(out);
+        })
+    });
+    // Pass 2's two draws of the same triangles (docs/gpu.md "Pass 2"), buffers kept.
+    {
+        let method = Method::PartialPre;
+        let (table, _) = gpu::tf_tables(ctx, &gmesh, &tf(1.0), method, 256).expect("tables");
+        for (label, draw) in [
+            (
+                "full",
+                gpu::DrawOptions {
+                    compact: false,
+                    frustum: false,
+                },
+            ),
+            (
+                "compact",
+                gpu::DrawOptions {
+                    compact: true,
+                    frustum: false,
+                },
+            ),
+            ("compact_frustum", gpu::DrawOptions::default()),
+        ] {
+            let mut scratch = gpu::Pass2Scratch::default();
+            g.bench_function(format!("pass2_draw/{label}"), |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        let (_, t) = pipes
+                            .renderer
+                            .render_with(
+                                ctx,
+                                &gmesh,
+                                &records,
+                                &table,
+                                method,
+                                None,
+                                draw,
+                                &mut scratch,
+                            )
+                            .expect("render");
+                        total += Duration::from_secs_f64(t.wall);
+                    }
+                    total
+                })
+            });
+        }
+    }
     for method in Method::GPU {
         let (table, preint) = gpu::tf_tables(ctx, &gmesh, &tf(1.0), method, 256).expect("tables");
         let (table, preint) = (&table, preint.as_ref());
