@@ -156,7 +156,13 @@ fn bench_mesh(c: &mut Criterion, ctx: &GpuContext, name: &str, mesh: &TetMesh) {
         b.iter(|| {
             let out = pipes
                 .pass1
-                .run_reusing(ctx, &gmesh, &cam, &order, kept.take())
+                .run_reusing(
+                    ctx,
+                    &gmesh,
+                    &cam,
+                    gpu::OrderSource::Host(&order),
+                    kept.take(),
+                )
                 .expect("pass1");
             kept = Some(out);
         })

@@ -30,6 +30,11 @@ pub struct Args {
     /// Integration method (GPU methods only).
     #[arg(long, default_value = "partial-pre")]
     pub method: Method,
+    /// Where the centroid sort runs: cpu (rayon, then uploaded), gpu (WGSL radix sort,
+    /// the order stays on the device) or auto (cpu on software adapters, gpu on
+    /// hardware ones; docs/orders.md).
+    #[arg(long, value_enum, default_value_t = crate::gpu::SortBackend::Auto)]
+    pub sort: crate::gpu::SortBackend,
     /// Draw every tet (no exact empty-space culling).
     #[arg(long)]
     pub no_cull: bool,
@@ -191,6 +196,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         tf_texels: args.tf.tf_table_size,
         cull_empty: !args.no_cull,
         draw: v.draw,
+        sort: args.sort,
+        // A bench frame keeps a GPU-sorted order on the device, as a viewer would.
+        keep_order: false,
         ..Default::default()
     };
     let t = std::time::Instant::now();
@@ -257,11 +265,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "scene_upload_s": scene_upload,
         "scene_transient_bytes": scene.transient_bytes(),
         "chunks": t.chunks,
+        "sort": if t.gpu_sort { "gpu" } else { "cpu" },
         "images_bit_identical": identical,
         "rss_growth_per_frame_bytes": match (rss_start, rss_end) {
             (Some(a), Some(b)) => serde_json::json!((b as f64 - a as f64) / (args.frames * variants.len()) as f64),
             _ => serde_json::Value::Null,
         },
+        // The first variant's figures (the only one without --compare).
+        "warmup_frame_s": summaries[0]["warmup_frame_s"],
+        "stages_s": summaries[0]["stages_s"],
+        "tets_per_s": n as f64 / frame_s.median,
+        "pass1_tets_per_s": t.drawn as f64 / pass1.median,
         "variants": summaries,
     });
     if args.json {
@@ -269,6 +283,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!("adapter: {}", ctx.adapter);
+    println!(
+        "sort: {} (--sort {})",
+        if t.gpu_sort { "gpu" } else { "cpu" },
+        args.sort.name()
+    );
     println!(
         "timer: wall-clock with a queue wait per stage; {}",
         if ctx.adapter_has_timestamps {

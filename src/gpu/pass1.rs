@@ -5,7 +5,7 @@ use super::context::GpuContext;
 use super::layout::GatherParams;
 use super::shaders;
 use super::upload::GpuMesh;
-use crate::table_path::{camera_wgsl, Pass1Params, TetRecordGpu};
+use crate::table_path::{camera_wgsl_in, Pass1Params, TetRecordGpu};
 use anyhow::Result;
 use ptkit_reference::Camera;
 use std::num::NonZeroU64;
@@ -101,6 +101,18 @@ pub struct Pass1 {
     /// 0, 1, 2, …: the order pass 1 reads once a chunk's tets are gathered.
     identity: wgpu::Buffer,
     pub chunk_tets: u32,
+}
+
+/// Where pass 1 reads the visibility order from.
+#[derive(Clone, Copy)]
+pub enum OrderSource<'a> {
+    /// Tet ids in host memory, uploaded chunk by chunk.
+    Host(&'a [u32]),
+    /// The first `count` tet ids of a GPU buffer (`COPY_SRC`), e.g. the GPU sort's.
+    Device {
+        buffer: &'a wgpu::Buffer,
+        count: u32,
+    },
 }
 
 /// One chunk's output: its tets (in record order) and its records. The buffers may
@@ -249,6 +261,17 @@ impl Pass1 {
         cam: &Camera,
         order: &[u32],
     ) -> Result<Pass1Output> {
+        self.run_reusing(ctx, mesh, cam, OrderSource::Host(order), None)
+    }
+
+    /// As [`Pass1::run`], with the order in host memory or already on the GPU.
+    pub fn run_from(
+        &self,
+        ctx: &GpuContext,
+        mesh: &GpuMesh,
+        cam: &Camera,
+        order: OrderSource<'_>,
+    ) -> Result<Pass1Output> {
         self.run_reusing(ctx, mesh, cam, order, None)
     }
 
@@ -259,10 +282,14 @@ impl Pass1 {
         ctx: &GpuContext,
         mesh: &GpuMesh,
         cam: &Camera,
-        order: &[u32],
+        order: OrderSource<'_>,
         previous: Option<Pass1Output>,
     ) -> Result<Pass1Output> {
-        let camera = camera_wgsl(cam);
+        let camera = camera_wgsl_in(cam, &mesh.frame);
+        let total = match order {
+            OrderSource::Host(o) => o.len() as u32,
+            OrderSource::Device { count, .. } => count,
+        };
         let dev = &ctx.device;
         let pages = mesh.n_tets.div_ceil(mesh.page_tets.max(1)).max(1) as usize;
         let (mut spare, previous_stamps) = match previous {
@@ -270,7 +297,7 @@ impl Pass1 {
             None => (Vec::new(), None),
         };
         spare.reverse();
-        let n_chunks = order.len().div_ceil(self.chunk_tets as usize);
+        let n_chunks = total.div_ceil(self.chunk_tets) as usize;
         // Two timestamps per chunk: before its first gather, after its classify.
         let mut allocations = 0;
         let count = (2 * n_chunks as u32).min(wgpu::QUERY_SET_MAX_QUERIES);
@@ -284,9 +311,9 @@ impl Pass1 {
         };
         let mut chunks = Vec::with_capacity(n_chunks);
         let mut enc = dev.create_command_encoder(&Default::default());
-        for (ci, slice) in order.chunks(self.chunk_tets as usize).enumerate() {
-            let n = slice.len() as u32;
+        for ci in 0..n_chunks {
             let first = ci as u32 * self.chunk_tets;
+            let n = self.chunk_tets.min(total - first);
             let chunk = match spare.pop() {
                 Some(c) if c.capacity >= n && c.params.len() == pages + 1 => Pass1Chunk {
                     first,
@@ -298,8 +325,22 @@ impl Pass1 {
                     self.new_chunk(ctx, first, n, pages)
                 }
             };
-            ctx.queue
-                .write_buffer(&chunk.order, 0, bytemuck::cast_slice(slice));
+            match order {
+                OrderSource::Host(o) => ctx.queue.write_buffer(
+                    &chunk.order,
+                    0,
+                    bytemuck::cast_slice(&o[first as usize..(first + n) as usize]),
+                ),
+                // A copy, not a binding offset: chunk starts need not meet the storage
+                // offset alignment.
+                OrderSource::Device { buffer, .. } => enc.copy_buffer_to_buffer(
+                    buffer,
+                    first as u64 * 4,
+                    &chunk.order,
+                    0,
+                    n as u64 * 4,
+                ),
+            }
             let groups = n.div_ceil(WORKGROUP);
             let stamp = |k: u32| {
                 stamps
