@@ -115,12 +115,19 @@ pub enum OrderSource<'a> {
     },
 }
 
-/// One chunk's output: its tets (in record order) and its records.
+/// One chunk's output: its tets (in record order) and its records. The buffers may
+/// be larger than `count` entries when they are reused from a larger chunk
+/// ([`Pass1::run_reusing`]); only the first `count` are this view's.
 pub struct Pass1Chunk {
     pub first: u32,
     pub count: u32,
     pub tets: wgpu::Buffer,
     pub records: wgpu::Buffer,
+    /// Entries the buffers hold.
+    capacity: u32,
+    order: wgpu::Buffer,
+    /// One gather uniform per page of the tet buffer, then the classify uniform.
+    params: Vec<wgpu::Buffer>,
 }
 
 /// Pass 1's records for one view, chunk by chunk in visibility order (farthest
@@ -128,6 +135,43 @@ pub struct Pass1Chunk {
 pub struct Pass1Output {
     pub chunks: Vec<Pass1Chunk>,
     pub camera: Camera,
+    /// Gather + classify on the device's clock (timestamp queries), summed over the
+    /// chunks, where the device has them.
+    pub gpu_seconds: Option<f64>,
+    /// Buffers and query sets this run created (0 when it reused a previous run's).
+    pub allocations: usize,
+    stamps: Option<Pass1Stamps>,
+}
+
+/// Pass 1's timestamp queries: two per chunk, their resolve and read-back buffers.
+struct Pass1Stamps {
+    set: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    count: u32,
+}
+
+impl Pass1Stamps {
+    fn new(ctx: &GpuContext, count: u32) -> Pass1Stamps {
+        let buffer = |usage| {
+            ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pass1 timestamps"),
+                size: count as u64 * 8,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Pass1Stamps {
+            set: ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass1 timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count,
+            }),
+            resolved: buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            staging: buffer(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST),
+            count,
+        }
+    }
 }
 
 impl Pass1Output {
@@ -217,7 +261,7 @@ impl Pass1 {
         cam: &Camera,
         order: &[u32],
     ) -> Result<Pass1Output> {
-        self.run_from(ctx, mesh, cam, OrderSource::Host(order))
+        self.run_reusing(ctx, mesh, cam, OrderSource::Host(order), None)
     }
 
     /// As [`Pass1::run`], with the order in host memory or already on the GPU.
@@ -228,69 +272,102 @@ impl Pass1 {
         cam: &Camera,
         order: OrderSource<'_>,
     ) -> Result<Pass1Output> {
+        self.run_reusing(ctx, mesh, cam, order, None)
+    }
+
+    /// [`Pass1::run`] writing into the buffers of a previous output where they are
+    /// large enough (same mesh paging), so a second frame creates no buffers.
+    pub fn run_reusing(
+        &self,
+        ctx: &GpuContext,
+        mesh: &GpuMesh,
+        cam: &Camera,
+        order: OrderSource<'_>,
+        previous: Option<Pass1Output>,
+    ) -> Result<Pass1Output> {
         let camera = camera_wgsl_in(cam, &mesh.frame);
-        let mut chunks = Vec::new();
         let total = match order {
             OrderSource::Host(o) => o.len() as u32,
             OrderSource::Device { count, .. } => count,
         };
-        for ci in 0..total.div_ceil(self.chunk_tets) {
-            let first = ci * self.chunk_tets;
+        let dev = &ctx.device;
+        let pages = mesh.n_tets.div_ceil(mesh.page_tets.max(1)).max(1) as usize;
+        let (mut spare, previous_stamps) = match previous {
+            Some(p) => (p.chunks, p.stamps),
+            None => (Vec::new(), None),
+        };
+        spare.reverse();
+        let n_chunks = total.div_ceil(self.chunk_tets) as usize;
+        // Two timestamps per chunk: before its first gather, after its classify.
+        let mut allocations = 0;
+        let count = (2 * n_chunks as u32).min(wgpu::QUERY_SET_MAX_QUERIES);
+        let stamps = match previous_stamps {
+            Some(s) if s.count >= count => Some(s),
+            _ if ctx.adapter_has_timestamps && n_chunks > 0 => {
+                allocations += 3;
+                Some(Pass1Stamps::new(ctx, count))
+            }
+            _ => None,
+        };
+        let mut chunks = Vec::with_capacity(n_chunks);
+        let mut enc = dev.create_command_encoder(&Default::default());
+        for ci in 0..n_chunks {
+            let first = ci as u32 * self.chunk_tets;
             let n = self.chunk_tets.min(total - first);
-            let dev = &ctx.device;
-            let mut enc = dev.create_command_encoder(&Default::default());
-            let order_buf = match order {
-                OrderSource::Host(o) => dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("chunk order"),
-                    contents: bytemuck::cast_slice(&o[first as usize..(first + n) as usize]),
-                    usage: wgpu::BufferUsages::STORAGE,
-                }),
-                OrderSource::Device { buffer, .. } => {
-                    // A copy, not a binding offset: chunk starts need not meet the
-                    // storage offset alignment.
-                    let b = dev.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("chunk order"),
-                        size: n as u64 * 4,
-                        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    });
-                    enc.copy_buffer_to_buffer(buffer, first as u64 * 4, &b, 0, n as u64 * 4);
-                    b
+            let chunk = match spare.pop() {
+                Some(c) if c.capacity >= n && c.params.len() == pages + 1 => Pass1Chunk {
+                    first,
+                    count: n,
+                    ..c
+                },
+                _ => {
+                    allocations += 4 + pages;
+                    self.new_chunk(ctx, first, n, pages)
                 }
             };
-            let tets = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("chunk tets"),
-                size: n as u64 * 16,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let records = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("records"),
-                size: n as u64 * RECORD_BYTES,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
+            match order {
+                OrderSource::Host(o) => ctx.queue.write_buffer(
+                    &chunk.order,
+                    0,
+                    bytemuck::cast_slice(&o[first as usize..(first + n) as usize]),
+                ),
+                // A copy, not a binding offset: chunk starts need not meet the storage
+                // offset alignment.
+                OrderSource::Device { buffer, .. } => enc.copy_buffer_to_buffer(
+                    buffer,
+                    first as u64 * 4,
+                    &chunk.order,
+                    0,
+                    n as u64 * 4,
+                ),
+            }
             let groups = n.div_ceil(WORKGROUP);
+            let stamp = |k: u32| {
+                stamps
+                    .as_ref()
+                    .map(|s| (&s.set, 2 * ci as u32 + k))
+                    .filter(|&(_, i)| i < count)
+            };
             let mut page_first = 0u32;
-            while page_first < mesh.n_tets {
+            for page in 0..pages {
                 let page_len = mesh.page_tets.min(mesh.n_tets - page_first);
-                let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("gather params"),
-                    contents: bytemuck::bytes_of(&GatherParams {
+                ctx.queue.write_buffer(
+                    &chunk.params[page],
+                    0,
+                    bytemuck::bytes_of(&GatherParams {
                         page_first,
                         page_len,
                         count: n,
                         _pad: 0,
                     }),
-                    usage: wgpu::BufferUsages::UNIFORM,
-                });
+                );
                 let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("gather"),
                     layout: &self.gather_bgl,
                     entries: &[
                         wgpu::BindGroupEntry {
                             binding: 0,
-                            resource: params.as_entire_binding(),
+                            resource: chunk.params[page].as_entire_binding(),
                         },
                         wgpu::BindGroupEntry {
                             binding: 1,
@@ -302,38 +379,46 @@ impl Pass1 {
                         },
                         wgpu::BindGroupEntry {
                             binding: 2,
-                            resource: order_buf.as_entire_binding(),
+                            resource: chunk.order.as_entire_binding(),
                         },
                         wgpu::BindGroupEntry {
                             binding: 3,
-                            resource: tets.as_entire_binding(),
+                            resource: chunk.tets.as_entire_binding(),
                         },
                     ],
                 });
-                let mut pass = enc.begin_compute_pass(&Default::default());
+                let begin = if page == 0 { stamp(0) } else { None };
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("gather"),
+                    timestamp_writes: begin.map(|(set, i)| wgpu::ComputePassTimestampWrites {
+                        query_set: set,
+                        beginning_of_pass_write_index: Some(i),
+                        end_of_pass_write_index: None,
+                    }),
+                });
                 pass.set_pipeline(&self.gather);
                 pass.set_bind_group(0, &bg, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);
                 drop(pass);
                 page_first += page_len;
             }
-            let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("pass1 params"),
-                contents: bytemuck::bytes_of(&Pass1Params {
+            ctx.queue.write_buffer(
+                &chunk.params[pages],
+                0,
+                bytemuck::bytes_of(&Pass1Params {
                     camera,
                     first: 0,
                     count: n,
                     _pad: [0; 2],
                 }),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
+            );
             let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("pass1"),
                 layout: &self.classify_bgl,
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
-                        resource: params.as_entire_binding(),
+                        resource: chunk.params[pages].as_entire_binding(),
                     },
                     wgpu::BindGroupEntry {
                         binding: 1,
@@ -341,7 +426,7 @@ impl Pass1 {
                     },
                     wgpu::BindGroupEntry {
                         binding: 2,
-                        resource: tets.as_entire_binding(),
+                        resource: chunk.tets.as_entire_binding(),
                     },
                     wgpu::BindGroupEntry {
                         binding: 3,
@@ -353,27 +438,93 @@ impl Pass1 {
                     },
                     wgpu::BindGroupEntry {
                         binding: 5,
-                        resource: records.as_entire_binding(),
+                        resource: chunk.records.as_entire_binding(),
                     },
                 ],
             });
-            let mut pass = enc.begin_compute_pass(&Default::default());
+            let end = stamp(1);
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("pass1"),
+                timestamp_writes: end.map(|(set, i)| wgpu::ComputePassTimestampWrites {
+                    query_set: set,
+                    beginning_of_pass_write_index: None,
+                    end_of_pass_write_index: Some(i),
+                }),
+            });
             pass.set_pipeline(&self.classify);
             pass.set_bind_group(0, &bg, &[]);
             pass.dispatch_workgroups(groups, 1, 1);
             drop(pass);
-            ctx.queue.submit([enc.finish()]);
-            chunks.push(Pass1Chunk {
-                first,
-                count: n,
-                tets,
-                records,
-            });
+            // One submission per chunk (as before reuse): the queue's staged writes
+            // for a chunk (order, uniforms) are held only until its submission.
+            let done = std::mem::replace(&mut enc, dev.create_command_encoder(&Default::default()));
+            ctx.queue.submit([done.finish()]);
+            chunks.push(chunk);
         }
-        ctx.wait()?;
+        let gpu_seconds = match &stamps {
+            Some(s) if count > 0 => {
+                let size = count as u64 * 8;
+                enc.resolve_query_set(&s.set, 0..count, &s.resolved, 0);
+                enc.copy_buffer_to_buffer(&s.resolved, 0, &s.staging, 0, size);
+                ctx.queue.submit([enc.finish()]);
+                let bytes = super::pass2::map_read_range(ctx, &s.staging, size)?;
+                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
+                let period_ns = ctx.queue.get_timestamp_period() as f64;
+                let ticks_sum: u64 = ticks
+                    .chunks_exact(2)
+                    .map(|p| p[1].saturating_sub(p[0]))
+                    .sum();
+                Some(ticks_sum as f64 * period_ns * 1e-9)
+            }
+            _ => {
+                ctx.queue.submit([enc.finish()]);
+                ctx.wait()?;
+                None
+            }
+        };
         Ok(Pass1Output {
             chunks,
             camera: *cam,
+            gpu_seconds,
+            allocations,
+            stamps,
         })
+    }
+
+    fn new_chunk(&self, ctx: &GpuContext, first: u32, n: u32, pages: usize) -> Pass1Chunk {
+        let dev = &ctx.device;
+        let storage = |label, size: u64, extra| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | extra,
+                mapped_at_creation: false,
+            })
+        };
+        let uniform = |size: usize| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pass1 params"),
+                size: size as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let mut params: Vec<wgpu::Buffer> = (0..pages)
+            .map(|_| uniform(std::mem::size_of::<GatherParams>()))
+            .collect();
+        params.push(uniform(std::mem::size_of::<Pass1Params>()));
+        Pass1Chunk {
+            first,
+            count: n,
+            tets: storage("chunk tets", n as u64 * 16, wgpu::BufferUsages::COPY_SRC),
+            records: storage(
+                "records",
+                n as u64 * RECORD_BYTES,
+                wgpu::BufferUsages::COPY_SRC,
+            ),
+            capacity: n,
+            order: storage("chunk order", n as u64 * 4, wgpu::BufferUsages::COPY_DST),
+            params,
+        }
     }
 }
