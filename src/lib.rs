@@ -33,3 +33,5 @@ pub mod table;
 pub mod table_path;
 /// Transfer-function files, ParaView presets and built-in presets.
 pub mod tf_io;
+/// `ptkit view`: the interactive viewer.
+pub mod view;

@@ -16,6 +16,7 @@ mod info;
 mod integrate;
 mod render;
 mod report;
+mod view;
 
 /// Exit code for "no GPU adapter" (DESIGN.md "GPU").
 pub const EXIT_NO_ADAPTER: u8 = 2;
@@ -56,6 +57,8 @@ pub enum Command {
     Convert(convert::Args),
     /// Benchmark the pipeline stages on a mesh.
     Bench(bench::Args),
+    /// Interactive viewer: orbit, TF editor, the oracle's error maps one key away.
+    View(view::Args),
 }
 
 pub fn main() -> ExitCode {
@@ -71,12 +74,15 @@ pub fn main() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Convert(a) => convert::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::View(a) => view::run(a),
     };
     match result {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<crate::gpu::NoAdapter>().is_some() {
+            if e.downcast_ref::<crate::gpu::NoAdapter>().is_some()
+                || e.downcast_ref::<crate::view::NoDisplay>().is_some()
+            {
                 ExitCode::from(EXIT_NO_ADAPTER)
             } else {
                 ExitCode::FAILURE

@@ -37,3 +37,4 @@ mod table_cli;
 mod table_gpu;
 mod table_props;
 mod tf_io;
+mod view_xvfb;
