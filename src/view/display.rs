@@ -120,14 +120,24 @@ impl Display {
     pub fn paint(
         &mut self,
         ctx: &egui::Context,
-        output: egui::FullOutput,
+        mut output: egui::FullOutput,
     ) -> anyhow::Result<bool> {
-        for (id, deltas) in &output.textures_delta.set {
-            for delta in deltas {
+        // egui insists that every texture delta is applied (it panics on dropping one).
+        let mut textures = std::mem::take(&mut output.textures_delta);
+        for (id, deltas) in textures.set.drain() {
+            for delta in &deltas {
                 self.renderer
-                    .update_texture(&self.device, &self.queue, *id, delta);
+                    .update_texture(&self.device, &self.queue, id, delta);
             }
         }
+        let painted = self.paint_shapes(ctx, output);
+        for id in textures.free.drain() {
+            self.renderer.free_texture(&id);
+        }
+        painted
+    }
+
+    fn paint_shapes(&mut self, ctx: &egui::Context, output: egui::FullOutput) -> anyhow::Result<bool> {
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
@@ -178,9 +188,6 @@ impl Display {
             .submit(extra.into_iter().chain(std::iter::once(enc.finish())));
         self.window.pre_present_notify();
         self.queue.present(frame);
-        for id in &output.textures_delta.free {
-            self.renderer.free_texture(id);
-        }
         Ok(true)
     }
 

@@ -196,7 +196,7 @@ impl TfEditor {
             }
         }
         ui.label(format!(
-            "s ∈ [{s0:.4}, {s1:.4}], τ axis 0..{tau_max:.4} per unit; histogram: log counts of {} vertex scalars",
+            "s from {s0:.4} to {s1:.4}, τ axis 0..{tau_max:.4} per unit; histogram: log counts of {} vertex scalars",
             self.histogram.iter().map(|&c| c as u64).sum::<u64>()
         ));
         ui.small("drag points; double-click adds one");
