@@ -44,6 +44,8 @@ struct OracleJob {
 /// A scripted `frames N` run: rotate, wait for the frame, repeat.
 struct TimingRun {
     remaining: usize,
+    /// Rotate between frames (moving order); otherwise edit the TF (camera still).
+    rotate: bool,
     degrees: f64,
     sent_at: Option<Instant>,
     frame_s: Vec<f64>,
@@ -98,7 +100,7 @@ pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
     let event_loop = EventLoop::<Wake>::with_user_event()
         .build()
         .map_err(|e| NoDisplay {
-            detail: e.to_string(),
+            detail: without_source_location(&e.to_string()),
         })?;
     let ctx = crate::gpu::GpuContext::new()?;
     let gpu_adapter = ctx.adapter.to_string();
@@ -170,6 +172,15 @@ pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
     }
 }
 
+/// winit's OS errors read "os error at FILE.rs:LINE: message"; users need the message.
+fn without_source_location(text: &str) -> String {
+    let msg = text
+        .find(".rs:")
+        .and_then(|i| text[i..].find(": ").map(|j| &text[i + j + 2..]))
+        .unwrap_or(text);
+    msg.trim_end_matches('.').to_string()
+}
+
 fn rgb_texture_image(rgb: &image::RgbImage) -> egui::ColorImage {
     egui::ColorImage::from_rgb([rgb.width() as usize, rgb.height() as usize], rgb.as_raw())
 }
@@ -185,7 +196,8 @@ impl App {
     }
 
     fn moving(&self) -> bool {
-        self.timing.is_some() || self.moving_until.is_some_and(|t| Instant::now() < t)
+        self.timing.as_ref().is_some_and(|t| t.rotate)
+            || self.moving_until.is_some_and(|t| Instant::now() < t)
     }
 
     /// The request the current state asks for (`None` while the TF is invalid).
@@ -225,7 +237,11 @@ impl App {
             return;
         }
         let Some(mut d) = self.desired() else { return };
-        if self.sent.as_ref().is_some_and(|s| Self::same_request(&d, s)) {
+        if self
+            .sent
+            .as_ref()
+            .is_some_and(|s| Self::same_request(&d, s))
+        {
             return;
         }
         d.serial = self.next_serial;
@@ -255,7 +271,8 @@ impl App {
                             t.worker.push(f.times);
                         }
                     }
-                    let rgb = crate::image_io::display_rgb8(&f.image, crate::image_io::Background::Black);
+                    let rgb =
+                        crate::image_io::display_rgb8(&f.image, crate::image_io::Background::Black);
                     let img = rgb_texture_image(&rgb);
                     match &mut self.texture {
                         Some(t) => t.set(img, egui::TextureOptions::NEAREST),
@@ -308,7 +325,10 @@ impl App {
         };
         let serial = frame.request.serial;
         if self.oracle.as_ref().is_some_and(|j| j.serial == serial)
-            || self.oracle_result.as_ref().is_some_and(|r| r.serial == serial)
+            || self
+                .oracle_result
+                .as_ref()
+                .is_some_and(|r| r.serial == serial)
         {
             return;
         }
@@ -319,7 +339,13 @@ impl App {
             let _ = tx.send(r);
             let _ = wake.send_event(Wake::Oracle);
         }) {
-            Ok(_) => self.oracle = Some(OracleJob { serial, progress, rx }),
+            Ok(_) => {
+                self.oracle = Some(OracleJob {
+                    serial,
+                    progress,
+                    rx,
+                })
+            }
             Err(e) => self.message = format!("cannot start the oracle thread: {e}"),
         }
     }
@@ -332,7 +358,9 @@ impl App {
 
     fn update_heat_texture(&mut self) {
         let Some(level) = self.heatmap else { return };
-        let Some(r) = self.current_oracle().cloned() else { return };
+        let Some(r) = self.current_oracle().cloned() else {
+            return;
+        };
         if self
             .heat_texture
             .as_ref()
@@ -342,7 +370,9 @@ impl App {
         }
         let rgb = crate::compare::heat_map(&r.level(level).map, 0.0);
         let img = rgb_texture_image(&rgb);
-        let tex = self.egui_ctx.load_texture("heat map", img, egui::TextureOptions::NEAREST);
+        let tex = self
+            .egui_ctx
+            .load_texture("heat map", img, egui::TextureOptions::NEAREST);
         self.heat_texture = Some((tex, level, r.serial));
         self.presents_since_change = 0;
     }
@@ -466,7 +496,12 @@ impl App {
             if let Some(r) = self.current_oracle().cloned() {
                 let e = r.level(level);
                 let scale = crate::compare::effective_scale(&e.map, 0.0);
-                ui.label(format!("{}: max-abs {:.3e} (heat map scale), oracle {:.1} s", level.name(), scale, r.seconds));
+                ui.label(format!(
+                    "{}: max-abs {:.3e} (heat map scale), oracle {:.1} s",
+                    level.name(),
+                    scale,
+                    r.seconds
+                ));
                 let (a, b) = r.pair(level);
                 if let Some((x, y, v)) = e.worst {
                     ui.small(format!(
@@ -526,12 +561,17 @@ impl App {
         if self.heat_visible() {
             if let Some((t, _, _)) = &self.heat_texture {
                 let a = (self.heat_alpha.clamp(0.0, 1.0) * 255.0).round() as u8;
-                ui.painter().image(t.id(), rect, uv, Color32::from_white_alpha(a));
+                ui.painter()
+                    .image(t.id(), rect, uv, Color32::from_white_alpha(a));
             }
             if let (Some(level), Some(r)) = (self.heatmap, self.current_oracle()) {
                 if let Some((x, y, _)) = r.level(level).worst {
                     let c = rect.min + Vec2::new((x as f32 + 0.5) / ppp, (y as f32 + 0.5) / ppp);
-                    ui.painter().circle_stroke(c, 6.0, egui::Stroke::new(1.5, Color32::from_rgb(0, 255, 255)));
+                    ui.painter().circle_stroke(
+                        c,
+                        6.0,
+                        egui::Stroke::new(1.5, Color32::from_rgb(0, 255, 255)),
+                    );
                 }
             }
         }
@@ -609,7 +649,8 @@ impl App {
     fn settled(&self) -> bool {
         let frame_current = !self.in_flight
             && self.up_to_date()
-            && self.shown.as_ref().map(|f| f.request.serial) == self.sent.as_ref().map(|s| s.serial);
+            && self.shown.as_ref().map(|f| f.request.serial)
+                == self.sent.as_ref().map(|s| s.serial);
         frame_current
             && self.oracle.is_none()
             && (self.heatmap.is_none() || self.heat_visible())
@@ -629,17 +670,26 @@ impl App {
                 return;
             }
             t.remaining -= 1;
-            let deg = t.degrees;
-            self.orbit.rotate(deg, 0.0);
+            if t.rotate {
+                let deg = t.degrees;
+                self.orbit.rotate(deg, 0.0);
+            } else if let Ok(tf) = self.editor.tf().and_then(|tf| Ok(tf.scale_tau(1.01)?)) {
+                self.editor.set_tf(&tf);
+            }
             return;
         }
         if !self.settled() {
             return;
         }
-        let Some(line) = self.script.pop_front() else { return };
+        let Some(line) = self.script.pop_front() else {
+            return;
+        };
         eprintln!("script line {}: {:?}", line.number, line.step);
         if let Err(e) = self.apply(event_loop, &line.step) {
-            self.fail(event_loop, e.context(format!("script line {}", line.number)));
+            self.fail(
+                event_loop,
+                e.context(format!("script line {}", line.number)),
+            );
         }
     }
 
@@ -660,7 +710,9 @@ impl App {
                 "tets": self.mesh.num_tets(),
                 "size": [w, h],
                 "method": self.method.name(),
-                "order": self.moving_order.name(),
+                "edit": if t.rotate { "rotate" } else { "tf" },
+                "order": if t.rotate { self.moving_order.name() } else { self.still_order.name() },
+                "pass1_reused": t.worker.iter().filter(|w| w.pass1_reused).count(),
                 "frames": v.len(),
                 "frame_s": { "median": median, "mean": mean,
                              "min": v.first(), "max": v.last() },
@@ -686,11 +738,20 @@ impl App {
             Step::Order(o) => self.still_order = *o,
             Step::MovingOrder(o) => self.moving_order = *o,
             Step::TfLoad(spec) => {
-                let tf = crate::tf_io::load_tf(spec, self.mesh.scalar_range(), self.editor.unit_distance)?;
+                let tf = crate::tf_io::load_tf(
+                    spec,
+                    self.mesh.scalar_range(),
+                    self.editor.unit_distance,
+                )?;
                 self.editor.set_tf(&tf);
             }
             Step::TfPoint(i, p) => self.editor.set_point(*i, *p)?,
-            Step::TfSave(path) => super::tf_file::save(path, &self.editor.tf()?, super::tf_file::TfFormat::Ptkit, 1.0)?,
+            Step::TfSave(path) => super::tf_file::save(
+                path,
+                &self.editor.tf()?,
+                super::tf_file::TfFormat::Ptkit,
+                1.0,
+            )?,
             Step::Oracle => self.start_oracle(),
             Step::Heatmap(l) => {
                 self.heatmap = *l;
@@ -699,9 +760,10 @@ impl App {
                     self.start_oracle();
                 }
             }
-            Step::Frames(n) => {
+            Step::Frames(n, rotate) => {
                 self.timing = Some(TimingRun {
                     remaining: *n,
+                    rotate: *rotate,
                     degrees: 360.0 / *n as f64,
                     sent_at: None,
                     frame_s: Vec::new(),
@@ -718,7 +780,9 @@ impl App {
     }
 
     fn screenshot(&mut self, path: &std::path::Path) -> anyhow::Result<()> {
-        let (Some(display), Some(frame), Some(rect)) = (&self.display, &self.shown, self.image_rect_px) else {
+        let (Some(display), Some(frame), Some(rect)) =
+            (&self.display, &self.shown, self.image_rect_px)
+        else {
             anyhow::bail!("screenshot before the first frame");
         };
         display.wait();
@@ -729,7 +793,12 @@ impl App {
             .map(|p| [p.x, p.y])
             .unwrap_or([0, 0]);
         let tf_path = path.with_extension("tf.json");
-        super::tf_file::save(&tf_path, &frame.request.tf, super::tf_file::TfFormat::Ptkit, 1.0)?;
+        super::tf_file::save(
+            &tf_path,
+            &frame.request.tf,
+            super::tf_file::TfFormat::Ptkit,
+            1.0,
+        )?;
         let heat = self.heat_visible().then(|| self.heatmap).flatten();
         let sidecar = serde_json::json!({
             "xwd": path,
@@ -788,7 +857,9 @@ impl ApplicationHandler<Wake> for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        let Some(display) = self.display.as_mut() else { return };
+        let Some(display) = self.display.as_mut() else {
+            return;
+        };
         let window = display.window.clone();
         if let Some(state) = self.egui_state.as_mut() {
             let r = state.on_window_event(&window, &event);
@@ -820,11 +891,20 @@ impl ApplicationHandler<Wake> for App {
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         let now = Instant::now();
         let mut next: Option<Instant> = self.moving_until;
-        if self.oracle.is_some() || self.scripted || self.timing.is_some() {
-            // Progress bar and script steps: a light tick (the render and oracle
-            // threads wake the window when they finish).
-            let tick = now + Duration::from_millis(if self.scripted { 15 } else { 100 });
-            next = Some(next.map_or(tick, |n| n.min(tick)));
+        // The render and oracle threads wake the window when they finish, so ticks are
+        // needed only for the oracle's progress bar and for script steps that wait on
+        // presents. No tick while a frame renders: on a CPU rasterizer (lavapipe) every
+        // repaint of the window takes cores from pass 2.
+        let tick = if self.oracle.is_some() {
+            Some(Duration::from_millis(250))
+        } else if self.scripted && !self.in_flight {
+            Some(Duration::from_millis(15))
+        } else {
+            None
+        };
+        if let Some(d) = tick {
+            let t = now + d;
+            next = Some(next.map_or(t, |n| n.min(t)));
         }
         event_loop.set_control_flow(match next {
             Some(t) => ControlFlow::WaitUntil(t),
@@ -838,5 +918,19 @@ impl App {
         if let Some(d) = &self.display {
             d.window.request_redraw();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn os_errors_lose_winits_source_location() {
+        assert_eq!(
+            super::without_source_location(
+                "os error at /x/winit-0.30.13/src/platform_impl/linux/mod.rs:788: Failed to open connection to X server."
+            ),
+            "Failed to open connection to X server"
+        );
+        assert_eq!(super::without_source_location("plain"), "plain");
     }
 }

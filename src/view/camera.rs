@@ -105,7 +105,10 @@ mod tests {
     #[test]
     fn unpanned_camera_is_renders_fit() {
         let o = OrbitCamera::new(BOX, false);
-        assert_eq!(o.camera(64, 48), Camera::fit(BOX, 30.0, 20.0, 1.0, 64, 48, false));
+        assert_eq!(
+            o.camera(64, 48),
+            Camera::fit(BOX, 30.0, 20.0, 1.0, 64, 48, false)
+        );
     }
 
     #[test]
@@ -114,8 +117,14 @@ mod tests {
         let before = o.camera(100, 100).project([0.0; 3]);
         o.pan_pixels(10.0, -4.0, 100, 100);
         let after = o.camera(100, 100).project([0.0; 3]);
-        assert!((after[0] - before[0] - 10.0).abs() < 1e-9, "{before:?} {after:?}");
-        assert!((after[1] - before[1] + 4.0).abs() < 1e-9, "{before:?} {after:?}");
+        assert!(
+            (after[0] - before[0] - 10.0).abs() < 1e-9,
+            "{before:?} {after:?}"
+        );
+        assert!(
+            (after[1] - before[1] + 4.0).abs() < 1e-9,
+            "{before:?} {after:?}"
+        );
     }
 
     #[test]

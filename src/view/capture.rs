@@ -47,7 +47,10 @@ fn be32(b: &[u8], i: usize) -> u32 {
 /// picked by the header's masks.
 pub fn parse_xwd(bytes: &[u8], what: &str) -> anyhow::Result<XwdImage> {
     if bytes.len() < 100 {
-        anyhow::bail!("{what}: {} bytes, shorter than an XWD header (100)", bytes.len());
+        anyhow::bail!(
+            "{what}: {} bytes, shorter than an XWD header (100)",
+            bytes.len()
+        );
     }
     let h = |i| be32(bytes, i);
     let (header_size, version, format) = (h(0) as usize, h(1), h(2));
@@ -61,7 +64,10 @@ pub fn parse_xwd(bytes: &[u8], what: &str) -> anyhow::Result<XwdImage> {
     if bpp != 32 && bpp != 24 {
         anyhow::bail!("{what}: {bpp} bits per pixel; expected 24 or 32");
     }
-    if masks.iter().any(|&m| m == 0 || (m >> m.trailing_zeros()) != 0xff) {
+    if masks
+        .iter()
+        .any(|&m| m == 0 || (m >> m.trailing_zeros()) != 0xff)
+    {
         anyhow::bail!("{what}: channel masks {masks:08x?} are not 8-bit");
     }
     let start = header_size + 12 * ncolors;

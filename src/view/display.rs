@@ -22,7 +22,10 @@ pub struct Display {
 }
 
 impl Display {
-    pub fn new(event_loop: &ActiveEventLoop, attrs: winit::window::WindowAttributes) -> anyhow::Result<Display> {
+    pub fn new(
+        event_loop: &ActiveEventLoop,
+        attrs: winit::window::WindowAttributes,
+    ) -> anyhow::Result<Display> {
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
@@ -56,7 +59,10 @@ impl Display {
         let caps = surface.get_capabilities(&adapter);
         // egui wants a gamma-space (non-sRGB) 8-bit target: then the texture bytes pass
         // through its shader unchanged.
-        let unorm = [wgpu::TextureFormat::Bgra8Unorm, wgpu::TextureFormat::Rgba8Unorm];
+        let unorm = [
+            wgpu::TextureFormat::Bgra8Unorm,
+            wgpu::TextureFormat::Rgba8Unorm,
+        ];
         let format = caps
             .formats
             .iter()
@@ -137,9 +143,14 @@ impl Display {
         painted
     }
 
-    fn paint_shapes(&mut self, ctx: &egui::Context, output: egui::FullOutput) -> anyhow::Result<bool> {
+    fn paint_shapes(
+        &mut self,
+        ctx: &egui::Context,
+        output: egui::FullOutput,
+    ) -> anyhow::Result<bool> {
         let frame = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&self.device, &self.config);
                 return Ok(false);
@@ -160,10 +171,12 @@ impl Display {
         let view = frame.texture.create_view(&Default::default());
         let mut enc = self
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("egui") });
-        let extra = self
-            .renderer
-            .update_buffers(&self.device, &self.queue, &mut enc, &jobs, &screen);
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("egui"),
+            });
+        let extra =
+            self.renderer
+                .update_buffers(&self.device, &self.queue, &mut enc, &jobs, &screen);
         {
             let pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("egui"),

@@ -145,7 +145,12 @@ pub fn compute(mesh: &TetMesh, frame: &Frame, progress: &Progress) -> anyhow::Re
         mesh,
         cam,
         &seen,
-        &same(req.method, psi_source, preint, RayOrder::Given(&frame.order)),
+        &same(
+            req.method,
+            psi_source,
+            preint,
+            RayOrder::Given(&frame.order),
+        ),
         Some(&tick),
     )?;
     progress.stage.store(1, Ordering::Relaxed);

@@ -117,13 +117,9 @@ fn draw(
         // Free the old records before pass 1 allocates new ones.
         *cache = None;
         let t = Instant::now();
-        let order = crate::order::visibility_order(
-            req.order,
-            mesh,
-            &req.camera,
-            &OrderOptions::default(),
-        )?
-        .order;
+        let order =
+            crate::order::visibility_order(req.order, mesh, &req.camera, &OrderOptions::default())?
+                .order;
         times.sort = t.elapsed().as_secs_f64();
         let t = Instant::now();
         // No empty-space cull: it depends on the TF, and these records must serve every

@@ -14,7 +14,8 @@
 //! tf-save PATH            write the TF (ptkit JSON)
 //! oracle                  compute the oracle images for this view and wait for them
 //! heatmap off|l2|l3|l4    show an error level over the image (runs the oracle if needed)
-//! frames N                draw N frames while rotating 360/N degrees each (timing)
+//! frames N [rotate|tf]     N frames, each after a 360/N° turn (moving order) or after a
+//!                         TF edit (τ × 1.01, camera still): timing, one JSON line
 //! screenshot PATH         capture the X screen (xwd) + PATH.json (view, TF, image rect)
 //! quit
 //! ```
@@ -36,7 +37,8 @@ pub enum Step {
     TfSave(PathBuf),
     Oracle,
     Heatmap(Option<super::oracle_worker::Level>),
-    Frames(usize),
+    /// N frames, each after a rotation (`true`) or after a TF edit with the camera still.
+    Frames(usize, bool),
     Screenshot(PathBuf),
     Quit,
 }
@@ -60,9 +62,7 @@ fn parse_step(words: &[&str]) -> Result<Step, String> {
         let w = words
             .get(i)
             .ok_or_else(|| format!("`{}` needs {} arguments", words[0], i))?;
-        let v: f64 = w
-            .parse()
-            .map_err(|_| format!("`{w}` is not a number"))?;
+        let v: f64 = w.parse().map_err(|_| format!("`{w}` is not a number"))?;
         if v.is_finite() {
             Ok(v)
         } else {
@@ -151,13 +151,18 @@ fn parse_step(words: &[&str]) -> Result<Step, String> {
             })
         }
         "frames" => {
-            arity(1)?;
+            if words.len() == 3 && !matches!(words[2], "rotate" | "tf") {
+                return Err(format!("frames takes `rotate` or `tf`, got `{}`", words[2]));
+            }
+            if words.len() != 3 {
+                arity(1)?;
+            }
             let n = words[1]
                 .parse::<usize>()
                 .ok()
                 .filter(|&n| n > 0)
                 .ok_or_else(|| format!("`{}` is not a positive frame count", words[1]))?;
-            Step::Frames(n)
+            Step::Frames(n, words.get(2) != Some(&"tf"))
         }
         "screenshot" => {
             arity(1)?;
@@ -181,8 +186,8 @@ pub fn parse(text: &str, file: &Path) -> anyhow::Result<Vec<Line>> {
             continue;
         }
         let words: Vec<&str> = line.split_whitespace().collect();
-        let step = parse_step(&words)
-            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", file.display(), i + 1))?;
+        let step =
+            parse_step(&words).map_err(|e| anyhow::anyhow!("{}:{}: {e}", file.display(), i + 1))?;
         out.push(Line {
             number: i + 1,
             step,
@@ -205,17 +210,36 @@ mod tests {
     fn parses_every_step_and_names_the_bad_line() {
         let text = "# a comment\nrotate 10 -5\nzoom 1.5 # inline\npan 3 4\nmethod average-scalar\n\
                     order slab\nmoving-order centroid\ntf-load builtin:peaks\ntf-point 1 0.5 1 0 0 2.5\n\
-                    tf-save t.json\noracle\nheatmap l3\nheatmap off\nframes 8\nscreenshot a.xwd\nquit\n";
+                    tf-save t.json\noracle\nheatmap l3\nheatmap off\nframes 8\nframes 3 tf\nscreenshot a.xwd\nquit\n";
         let steps = parse(text, Path::new("s.txt")).expect("parses");
-        assert_eq!(steps.len(), 15);
-        assert_eq!(steps[0], Line { number: 2, step: Step::Rotate(10.0, -5.0) });
+        assert_eq!(steps.len(), 16);
+        assert_eq!(steps[12].step, Step::Frames(8, true));
+        assert_eq!(steps[13].step, Step::Frames(3, false));
+        assert!(parse("frames 3 spin\n", Path::new("s")).is_err());
+        assert_eq!(
+            steps[0],
+            Line {
+                number: 2,
+                step: Step::Rotate(10.0, -5.0)
+            }
+        );
         assert_eq!(steps[3].step, Step::Method(Method::AverageScalar));
         assert_eq!(
             steps[7].step,
-            Step::TfPoint(1, TfPoint { s: 0.5, k: [1.0, 0.0, 0.0], tau: 2.5 })
+            Step::TfPoint(
+                1,
+                TfPoint {
+                    s: 0.5,
+                    k: [1.0, 0.0, 0.0],
+                    tau: 2.5
+                }
+            )
         );
         let e = parse("rotate 1\n", Path::new("s.txt")).expect_err("arity");
-        assert!(e.to_string().starts_with("s.txt:1: `rotate` takes 2"), "{e}");
+        assert!(
+            e.to_string().starts_with("s.txt:1: `rotate` takes 2"),
+            "{e}"
+        );
         let e = parse("zoom 2\nspin 3\n", Path::new("s.txt")).expect_err("unknown");
         assert_eq!(e.to_string(), "s.txt:2: unknown step `spin`");
         assert!(parse("method exact\n", Path::new("s")).is_err());

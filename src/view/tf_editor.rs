@@ -85,8 +85,7 @@ impl TfEditor {
                 pts.len()
             );
         }
-        TransferFunction::new(pts.clone())
-            .map_err(|e| anyhow::anyhow!("TF point {i}: {e}"))?;
+        TransferFunction::new(pts.clone()).map_err(|e| anyhow::anyhow!("TF point {i}: {e}"))?;
         self.points = pts;
         self.fit_axes();
         Ok(())
@@ -132,19 +131,27 @@ impl TfEditor {
             let b = to_x(m0 + (m1 - m0) * (i + 1) as f64 / n);
             let h = (1.0 + c as f32).ln() / (1.0 + hmax).ln() * rect.height();
             painter.rect_filled(
-                Rect::from_min_max(Pos2::new(a, rect.bottom() - h), Pos2::new(b.max(a + 1.0), rect.bottom())),
+                Rect::from_min_max(
+                    Pos2::new(a, rect.bottom() - h),
+                    Pos2::new(b.max(a + 1.0), rect.bottom()),
+                ),
                 0.0,
                 Color32::from_gray(70),
             );
         }
         // τ polyline, coloured by k.
         let colour = |k: [f64; 3]| {
-            let c = |v: f64| (crate::image_io::srgb_encode(v.clamp(0.0, 1.0) as f32) * 255.0).round() as u8;
+            let c = |v: f64| {
+                (crate::image_io::srgb_encode(v.clamp(0.0, 1.0) as f32) * 255.0).round() as u8
+            };
             Color32::from_rgb(c(k[0]), c(k[1]), c(k[2]))
         };
         for w in self.points.windows(2) {
             painter.line_segment(
-                [Pos2::new(to_x(w[0].s), to_y(w[0].tau)), Pos2::new(to_x(w[1].s), to_y(w[1].tau))],
+                [
+                    Pos2::new(to_x(w[0].s), to_y(w[0].tau)),
+                    Pos2::new(to_x(w[1].s), to_y(w[1].tau)),
+                ],
                 Stroke::new(2.0, colour(w[1].k)),
             );
         }
@@ -153,7 +160,11 @@ impl TfEditor {
         for (i, p) in self.points.iter().enumerate() {
             let centre = Pos2::new(to_x(p.s), to_y(p.tau.min(tau_max)));
             let id = resp.id.with(("tf point", i));
-            let r = ui.interact(Rect::from_center_size(centre, Vec2::splat(4.0 * POINT_RADIUS)), id, Sense::click_and_drag());
+            let r = ui.interact(
+                Rect::from_center_size(centre, Vec2::splat(4.0 * POINT_RADIUS)),
+                id,
+                Sense::click_and_drag(),
+            );
             if r.clicked() || r.drag_started() {
                 self.selected = Some(i);
             }
@@ -162,7 +173,11 @@ impl TfEditor {
                     drag = Some((i, pos));
                 }
             }
-            let stroke = if self.selected == Some(i) { Color32::WHITE } else { Color32::from_gray(140) };
+            let stroke = if self.selected == Some(i) {
+                Color32::WHITE
+            } else {
+                Color32::from_gray(140)
+            };
             painter.circle_filled(centre, POINT_RADIUS, colour(p.k));
             painter.circle_stroke(centre, POINT_RADIUS, Stroke::new(1.5, stroke));
         }
@@ -188,7 +203,14 @@ impl TfEditor {
                     let (k, _) = tf.eval(s);
                     let at = self.points.partition_point(|p| p.s < s);
                     if self.points.get(at).is_none_or(|p| p.s != s) {
-                        self.points.insert(at, TfPoint { s, k, tau: from_y(pos.y).max(0.0) });
+                        self.points.insert(
+                            at,
+                            TfPoint {
+                                s,
+                                k,
+                                tau: from_y(pos.y).max(0.0),
+                            },
+                        );
                         self.selected = Some(at);
                         changed = true;
                     }
@@ -211,7 +233,13 @@ impl TfEditor {
                     changed = true;
                 }
                 ui.label("τ");
-                changed |= ui.add(egui::DragValue::new(&mut p.tau).speed(tau_max * 0.005).range(0.0..=f64::MAX)).changed();
+                changed |= ui
+                    .add(
+                        egui::DragValue::new(&mut p.tau)
+                            .speed(tau_max * 0.005)
+                            .range(0.0..=f64::MAX),
+                    )
+                    .changed();
                 if ui.button("delete").clicked() && self.points.len() > 1 {
                     self.points.remove(i);
                     self.selected = None;
@@ -234,10 +262,18 @@ impl TfEditor {
                     Err(e) => self.status = format!("{e:#}"),
                 }
             }
-            for (label, format) in [("save", TfFormat::Ptkit), ("save ParaView", TfFormat::ParaView)] {
+            for (label, format) in [
+                ("save", TfFormat::Ptkit),
+                ("save ParaView", TfFormat::ParaView),
+            ] {
                 if ui.button(label).clicked() {
                     self.status = match self.tf().and_then(|tf| {
-                        tf_file::save(std::path::Path::new(&self.path), &tf, format, self.unit_distance)
+                        tf_file::save(
+                            std::path::Path::new(&self.path),
+                            &tf,
+                            format,
+                            self.unit_distance,
+                        )
                     }) {
                         Ok(()) => format!("saved {}", self.path),
                         Err(e) => format!("{e:#}"),

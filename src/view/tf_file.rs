@@ -104,7 +104,10 @@ mod tests {
         let b = crate::tf_io::load_tf(pv.to_str().expect("utf-8"), range, 0.5).expect("load");
         for (p, q) in b.points().iter().zip(tf().points()) {
             assert_eq!((p.s, p.k), (q.s, q.k));
-            assert!((p.tau - q.tau).abs() <= 1e-15 * q.tau.max(1.0), "{p:?} {q:?}");
+            assert!(
+                (p.tau - q.tau).abs() <= 1e-15 * q.tau.max(1.0),
+                "{p:?} {q:?}"
+            );
         }
         assert_eq!(b.points().len(), 3);
         let _ = std::fs::remove_dir_all(&dir);

@@ -44,7 +44,15 @@ impl Drop for Xvfb {
 /// Starts Xvfb on a free display number (`-displayfd` prints the one it took).
 fn start_xvfb(bin: &Path) -> Xvfb {
     let mut child = Command::new(bin)
-        .args(["-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp"])
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            "1024x768x24",
+            "-nolisten",
+            "tcp",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -64,8 +72,8 @@ fn start_xvfb(bin: &Path) -> Xvfb {
     }
 }
 
-fn tmp() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ptkit-view-xvfb-{}", std::process::id()));
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ptkit-view-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("temp dir");
     d
@@ -133,7 +141,11 @@ impl Shot {
             .arg("--out")
             .arg(&out);
         let o = run_with_timeout(cmd, Duration::from_secs(300), "ptkit render");
-        assert!(o.status.success(), "ptkit render: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "ptkit render: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         read_exr(&out).expect("render EXR").image
     }
 
@@ -175,9 +187,11 @@ fn scripted_view_matches_ptkit_render_on_screen() {
         eprintln!("\n*** SKIPPED view_xvfb: no Xvfb/xwd on PATH (apt-get install -y xvfb x11-apps libxkbcommon-x11-0) ***\n");
         return;
     };
-    let mesh = ptkit::io::read_mesh(MESH, &Default::default()).expect("default mesh").mesh;
+    let mesh = ptkit::io::read_mesh(MESH, &Default::default())
+        .expect("default mesh")
+        .mesh;
     let (s0, s1) = mesh.scalar_range();
-    let dir = tmp();
+    let dir = tmp("xvfb");
     // A three-point TF whose middle point the script then moves and recolours.
     let tf0 = serde_json::json!({"points": [
         {"s": s0, "r": 0.1, "g": 0.2, "b": 1.0, "tau": 0.5},
@@ -208,7 +222,11 @@ fn scripted_view_matches_ptkit_render_on_screen() {
         .env_remove("WAYLAND_DISPLAY");
     let t = Instant::now();
     let out = run_with_timeout(cmd, Duration::from_secs(400), "ptkit view");
-    eprintln!("ptkit view ran {:.1} s:\n{}", t.elapsed().as_secs_f64(), String::from_utf8_lossy(&out.stderr));
+    eprintln!(
+        "ptkit view ran {:.1} s:\n{}",
+        t.elapsed().as_secs_f64(),
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(out.status.success(), "ptkit view failed: {}", out.status);
     drop(x);
 
@@ -220,13 +238,28 @@ fn scripted_view_matches_ptkit_render_on_screen() {
     let ref_b = display_rgb8(&gpu_b, Background::Black);
     for (shot, reference) in [(&a, &ref_a), (&b, &ref_b), (&d, &ref_b)] {
         let (worst, lit) = shot.diff(reference, |_, _| false);
-        eprintln!("{}: max channel difference {worst}, {lit} of {} pixels lit", shot.name, w * h);
-        assert!(worst <= TOLERANCE, "{}: screen differs from ptkit render by {worst}/255", shot.name);
-        assert!(lit > (w * h / 10) as usize, "{}: only {lit} lit pixels: nothing drawn?", shot.name);
+        eprintln!(
+            "{}: max channel difference {worst}, {lit} of {} pixels lit",
+            shot.name,
+            w * h
+        );
+        assert!(
+            worst <= TOLERANCE,
+            "{}: screen differs from ptkit render by {worst}/255",
+            shot.name
+        );
+        assert!(
+            lit > (w * h / 10) as usize,
+            "{}: only {lit} lit pixels: nothing drawn?",
+            shot.name
+        );
     }
     // The comparison tells views apart: the rotated, re-coloured view is not the first.
     let (cross, _) = b.diff(&ref_a, |_, _| false);
-    assert!(cross > 16, "screenshots a and b are alike (max difference {cross})");
+    assert!(
+        cross > 16,
+        "screenshots a and b are alike (max difference {cross})"
+    );
     assert_eq!(b.meta["camera"], d.meta["camera"]);
     assert_ne!(a.meta["camera"], b.meta["camera"]);
 
@@ -246,15 +279,53 @@ fn scripted_view_matches_ptkit_render_on_screen() {
     // Gating L2 (with its projected-edge allowance) is `ptkit check`'s job; here the map
     // only has to be non-trivial so that its picture on screen means something.
     eprintln!("L2 max-abs {worst_v:.3e} at pixel {worst_i}; {over} pixels above 1e-4");
-    assert!(worst_v > 0.0, "L2 map is all zero: the heat map would be black");
+    assert!(
+        worst_v > 0.0,
+        "L2 map is all zero: the heat map would be black"
+    );
     let heat = heat_map(&map, 0.0);
     let (wx, wy) = (worst_i as u32 % w, worst_i as u32 / w);
     // The worst pixel carries a ring of radius 6 px drawn over the map.
     let ring = |x: u32, y: u32| x.abs_diff(wx) <= 9 && y.abs_diff(wy) <= 9;
     let (worst, _) = c.diff(&heat, ring);
     eprintln!("c (heat map): max channel difference {worst}");
-    assert!(worst <= TOLERANCE, "heat map on screen differs by {worst}/255");
+    assert!(
+        worst <= TOLERANCE,
+        "heat map on screen differs by {worst}/255"
+    );
     let (cross, _) = c.diff(&ref_b, ring);
     assert!(cross > 16, "heat map screenshot looks like the image");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn no_display_is_a_clear_error_with_exit_code_2() {
+    let out = Command::new(env!("CARGO_BIN_EXE_ptkit"))
+        .args(["view", "builtin:tet"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .expect("run ptkit view");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert!(err.contains("cannot open a window") && err.contains("Xvfb"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn a_bad_script_names_its_line_before_any_window_opens() {
+    let dir = tmp("bad-script");
+    let script = dir.join("s.txt");
+    std::fs::write(&script, "rotate 10 5\nzoom 0\n").expect("script");
+    let out = Command::new(env!("CARGO_BIN_EXE_ptkit"))
+        .args(["view", "builtin:tet", "--script"])
+        .arg(&script)
+        .env_remove("DISPLAY")
+        .output()
+        .expect("run ptkit view");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "stderr: {err}");
+    assert!(err.contains(&format!("{}:2: zoom factor must be positive", script.display())), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
