@@ -799,7 +799,7 @@ impl App {
             super::tf_file::TfFormat::Ptkit,
             1.0,
         )?;
-        let heat = self.heat_visible().then(|| self.heatmap).flatten();
+        let heat = self.heat_visible().then_some(self.heatmap).flatten();
         let sidecar = serde_json::json!({
             "xwd": path,
             "image_rect": [origin[0] + rect[0] as i32, origin[1] + rect[1] as i32, rect[2], rect[3]],

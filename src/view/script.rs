@@ -99,7 +99,7 @@ fn parse_step(words: &[&str]) -> Result<Step, String> {
         }
         "method" => {
             arity(1)?;
-            let m: Method = words[1].parse().map_err(|e| format!("{e}"))?;
+            let m: Method = words[1].parse()?;
             if m == Method::Exact {
                 return Err("method `exact` is the oracle's; the GPU draws the other four".into());
             }
