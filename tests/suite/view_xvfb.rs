@@ -309,7 +309,10 @@ fn no_display_is_a_clear_error_with_exit_code_2() {
         .expect("run ptkit view");
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
-    assert!(err.contains("cannot open a window") && err.contains("Xvfb"), "{err}");
+    assert!(
+        err.contains("cannot open a window") && err.contains("Xvfb"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -326,6 +329,12 @@ fn a_bad_script_names_its_line_before_any_window_opens() {
         .expect("run ptkit view");
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "stderr: {err}");
-    assert!(err.contains(&format!("{}:2: zoom factor must be positive", script.display())), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{}:2: zoom factor must be positive",
+            script.display()
+        )),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
