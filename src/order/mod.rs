@@ -9,7 +9,7 @@ pub mod power;
 mod slab;
 mod vec3;
 
-pub use centroid::{centroid_depths, centroid_order};
+pub use centroid::{centroid_depths, centroid_keys, centroid_order, quantise_bits, CentroidKey};
 pub use mpvonc::{face_adjacency, mpvonc_order, Adjacency};
 pub use power::{power_keys, power_order};
 pub use slab::slab_order;
@@ -18,7 +18,17 @@ use ptkit_reference::{Camera, TetMesh};
 use std::time::Instant;
 
 /// A visibility order the GPU can draw (and the oracle can reproduce, `RayOrder::Given`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Order {
     /// The seed's sort by centroid depth, ties by tet id.
