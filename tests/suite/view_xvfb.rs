@@ -137,6 +137,8 @@ impl Shot {
             .arg(self.meta["tf"].as_str().expect("tf path"))
             .args(["--method", self.meta["method"].as_str().expect("method")])
             .args(["--order", self.meta["order"].as_str().expect("order")])
+            // The viewer sorts on the CPU (`order::visibility_order`); so does this.
+            .args(["--sort", "cpu"])
             .args(extra)
             .arg("--out")
             .arg(&out);
@@ -220,6 +222,14 @@ fn scripted_view_matches_ptkit_render_on_screen() {
         .arg(&script_path)
         .env("DISPLAY", &x.display)
         .env_remove("WAYLAND_DISPLAY");
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // Mesa's window-system code complains on every frame without one.
+        let run = dir.join("xdg-runtime");
+        std::fs::create_dir_all(&run).expect("runtime dir");
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::fs::set_permissions(&run, std::fs::Permissions::from_mode(0o700));
+        cmd.env("XDG_RUNTIME_DIR", &run);
+    }
     let t = Instant::now();
     let out = run_with_timeout(cmd, Duration::from_secs(400), "ptkit view");
     eprintln!(
