@@ -46,12 +46,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // Validates the view flags exactly as `ptkit render` does.
     args.camera.camera(bounds)?;
     let tf = args.tf.load(mesh.scalar_range(), bounds)?;
-    let unit_distance = args.tf.unit_distance.unwrap_or(1.0);
     crate::view::run(crate::view::ViewOptions {
         mesh,
         source: loaded.source,
         tf,
-        unit_distance,
+        unit_distance: args.tf.unit_distance,
         tf_texels: args.tf.tf_table_size,
         method: args.method,
         still_order: args.order,

@@ -738,11 +738,7 @@ impl App {
             Step::Order(o) => self.still_order = *o,
             Step::MovingOrder(o) => self.moving_order = *o,
             Step::TfLoad(spec) => {
-                let tf = crate::tf_io::load_tf(
-                    spec,
-                    self.mesh.scalar_range(),
-                    self.editor.unit_distance,
-                )?;
+                let tf = self.editor.load_spec(spec)?;
                 self.editor.set_tf(&tf);
             }
             Step::TfPoint(i, p) => self.editor.set_point(*i, *p)?,

@@ -27,8 +27,8 @@ pub struct ViewOptions {
     pub mesh: TetMesh,
     pub source: String,
     pub tf: TransferFunction,
-    /// World units per opacity unit for ParaView presets the editor loads and saves.
-    pub unit_distance: f64,
+    /// `--unit-distance`, if given (TF loads in the editor follow `ptkit render --tf`).
+    pub unit_distance: Option<f64>,
     pub tf_texels: usize,
     pub method: Method,
     /// Order when the camera is still (the seed: an exact-as-possible sort).

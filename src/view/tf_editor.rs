@@ -39,12 +39,20 @@ pub struct TfEditor {
     tau_max: f64,
     /// World units per opacity unit for ParaView presets (load and save).
     pub unit_distance: f64,
+    /// `--unit-distance` as given: without it built-ins use diagonal / 4, as in
+    /// `ptkit render` (`cli::common::TfArgs`).
+    explicit_unit_distance: Option<f64>,
+    bounds: ([f64; 3], [f64; 3]),
     pub path: String,
     pub status: String,
 }
 
 impl TfEditor {
-    pub fn new(mesh: &TetMesh, tf: &TransferFunction, unit_distance: f64) -> TfEditor {
+    pub fn new(
+        mesh: &TetMesh,
+        tf: &TransferFunction,
+        explicit_unit_distance: Option<f64>,
+    ) -> TfEditor {
         let mesh_range = mesh.scalar_range();
         let mut e = TfEditor {
             points: tf.points().to_vec(),
@@ -53,12 +61,26 @@ impl TfEditor {
             scalar_range: mesh_range,
             mesh_range,
             tau_max: 1.0,
-            unit_distance,
+            unit_distance: explicit_unit_distance.unwrap_or(1.0),
+            explicit_unit_distance,
+            bounds: mesh.bounds(),
             path: "tf.json".into(),
             status: String::new(),
         };
         e.fit_axes();
         e
+    }
+
+    /// Loads a TF spec with the rules of `ptkit render --tf` for this mesh.
+    pub fn load_spec(&self, spec: &str) -> anyhow::Result<TransferFunction> {
+        let d = match self.explicit_unit_distance {
+            Some(d) => d,
+            None if spec.starts_with("builtin:") => {
+                crate::tf_io::default_unit_distance(self.bounds)
+            }
+            None => 1.0,
+        };
+        crate::tf_io::load_tf(spec, self.mesh_range, d)
     }
 
     pub fn tf(&self) -> anyhow::Result<TransferFunction> {
@@ -253,7 +275,7 @@ impl TfEditor {
         });
         ui.horizontal(|ui| {
             if ui.button("load").clicked() {
-                match crate::tf_io::load_tf(&self.path, self.mesh_range, self.unit_distance) {
+                match self.load_spec(&self.path) {
                     Ok(tf) => {
                         self.set_tf(&tf);
                         self.status = format!("loaded {}", self.path);
@@ -295,6 +317,22 @@ impl TfEditor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn builtins_load_as_ptkit_render_loads_them() {
+        let mesh = crate::io::read_mesh("builtin:tet", &Default::default())
+            .expect("built-in tet")
+            .mesh;
+        let tf = crate::tf_io::default_tf(mesh.scalar_range(), mesh.bounds()).expect("default TF");
+        let d = crate::tf_io::default_unit_distance(mesh.bounds());
+        assert!((d - 3f64.sqrt() / 4.0).abs() < 1e-12, "{d}");
+        let implicit = TfEditor::new(&mesh, &tf, None);
+        let want = crate::tf_io::load_tf("builtin:peaks", mesh.scalar_range(), d).expect("peaks");
+        assert_eq!(implicit.load_spec("builtin:peaks").expect("load"), want);
+        let explicit = TfEditor::new(&mesh, &tf, Some(2.0));
+        let want = crate::tf_io::load_tf("builtin:peaks", mesh.scalar_range(), 2.0).expect("peaks");
+        assert_eq!(explicit.load_spec("builtin:peaks").expect("load"), want);
+    }
 
     #[test]
     fn histogram_counts_every_scalar_once() {
