@@ -125,8 +125,15 @@ impl Shot {
         [v[0], v[1], v[2], v[3]]
     }
 
-    /// `ptkit render` of the shot's view, TF and method with `extra` flags.
+    /// `ptkit render` of the shot's view, TF, method and order with `extra` flags.
     fn render(&self, tag: &str, extra: &[&str]) -> ptkit::Image {
+        let order = self.meta["order"].as_str().expect("order").to_string();
+        let method = self.meta["method"].as_str().expect("method").to_string();
+        self.render_as(tag, &method, &order, extra)
+    }
+
+    /// As [`Shot::render`] with another method and order.
+    fn render_as(&self, tag: &str, method: &str, order: &str, extra: &[&str]) -> ptkit::Image {
         let cam = self.dir.join(format!("{}-{tag}-camera.json", self.name));
         std::fs::write(&cam, self.meta["camera"].to_string()).expect("camera file");
         let out = self.dir.join(format!("{}-{tag}.exr", self.name));
@@ -135,8 +142,8 @@ impl Shot {
             .arg(&cam)
             .arg("--tf")
             .arg(self.meta["tf"].as_str().expect("tf path"))
-            .args(["--method", self.meta["method"].as_str().expect("method")])
-            .args(["--order", self.meta["order"].as_str().expect("order")])
+            .args(["--method", method])
+            .args(["--order", order])
             // The viewer sorts on the CPU (`order::visibility_order`); so does this.
             .args(["--sort", "cpu"])
             .args(extra)
@@ -176,6 +183,53 @@ impl Shot {
     }
 }
 
+/// The screen region of `shot` must be the heat map of |first − second| (max over
+/// channels), outside the ring the viewer draws around the worst pixel, and must not
+/// look like `image`.
+fn check_heat_map(
+    shot: &Shot,
+    first: &ptkit::Image,
+    second: &ptkit::Image,
+    image: &image::RgbImage,
+) {
+    let diff = ptkit::compare::difference_image(first, second).expect("same size");
+    let map = max_abs_map(&diff);
+    // The last of equal maxima, as the viewer picks it.
+    let (worst_i, worst_v) = map
+        .values
+        .iter()
+        .enumerate()
+        .fold((0, 0.0f32), |m, (i, &v)| if v >= m.1 { (i, v) } else { m });
+    let over = map.values.iter().filter(|&&v| v > 1e-4).count();
+    eprintln!(
+        "{} ({}): max-abs {worst_v:.3e} at pixel {worst_i}; {over} pixels above 1e-4",
+        shot.name, shot.meta["heatmap"]
+    );
+    assert!(
+        worst_v > 0.0,
+        "{}: error map is all zero: the heat map would be black",
+        shot.name
+    );
+    let heat = heat_map(&map, 0.0);
+    let w = first.width;
+    let (wx, wy) = (worst_i as u32 % w, worst_i as u32 / w);
+    // The worst pixel carries a ring of radius 6 px drawn over the map.
+    let ring = |x: u32, y: u32| x.abs_diff(wx) <= 9 && y.abs_diff(wy) <= 9;
+    let (worst, _) = shot.diff(&heat, ring);
+    eprintln!("{} (heat map): max channel difference {worst}", shot.name);
+    assert!(
+        worst <= TOLERANCE,
+        "{}: heat map on screen differs by {worst}/255",
+        shot.name
+    );
+    let (cross, _) = shot.diff(image, ring);
+    assert!(
+        cross > 16,
+        "{}: heat map screenshot looks like the image",
+        shot.name
+    );
+}
+
 #[test]
 fn scripted_view_matches_ptkit_render_on_screen() {
     if std::env::var("PTKIT_SKIP_GPU").as_deref() == Ok("1") {
@@ -205,12 +259,13 @@ fn scripted_view_matches_ptkit_render_on_screen() {
     let p = |name: &str| dir.join(name).display().to_string();
     let script = format!(
         "tf-load {tf}\nscreenshot {a}\nrotate 40 15\ntf-point 1 {s} 0.2 1 0.3 9\nscreenshot {b}\n\
-         heatmap l2\nscreenshot {c}\nheatmap off\nscreenshot {d}\nquit\n",
+         heatmap l2\nscreenshot {c}\nheatmap l4\nscreenshot {e}\nheatmap off\nscreenshot {d}\nquit\n",
         tf = tf_path.display(),
         a = p("a.xwd"),
         b = p("b.xwd"),
         c = p("c.xwd"),
         d = p("d.xwd"),
+        e = p("e.xwd"),
         s = s0 + 0.7 * (s1 - s0),
     );
     let script_path = dir.join("script.txt");
@@ -240,7 +295,7 @@ fn scripted_view_matches_ptkit_render_on_screen() {
     assert!(out.status.success(), "ptkit view failed: {}", out.status);
     drop(x);
 
-    let [a, b, c, d] = ["a", "b", "c", "d"].map(|n| Shot::load(&dir, n));
+    let [a, b, c, d, e] = ["a", "b", "c", "d", "e"].map(|n| Shot::load(&dir, n));
     eprintln!("display: {}", a.meta["display"]);
     let (w, h) = (160u32, 120u32);
     let ref_a = display_rgb8(&a.render("gpu", &[]), Background::Black);
@@ -273,38 +328,27 @@ fn scripted_view_matches_ptkit_render_on_screen() {
     assert_eq!(b.meta["camera"], d.meta["camera"]);
     assert_ne!(a.meta["camera"], b.meta["camera"]);
 
-    // The L2 heat map: |GPU − oracle in the GPU's order with the table Ψ|, computed
-    // here from two independent `ptkit render` runs, mapped by the same magma scale.
+    // The heat maps: per-pixel max-abs differences computed here from independent
+    // `ptkit render` runs (docs/viewer.md "The oracle key"), mapped by the same magma
+    // scale. L2: GPU vs. the oracle in the GPU's order with the table Ψ.
     assert_eq!(c.meta["heatmap"], "l2");
     assert_eq!(c.meta["heat_alpha"], 1.0);
-    let oracle = c.render("oracle", &["--backend", "cpu", "--psi", "table"]);
-    let diff = ptkit::compare::difference_image(&gpu_b, &oracle).expect("same size");
-    let map = max_abs_map(&diff);
-    let (worst_i, worst_v) = map
-        .values
-        .iter()
-        .enumerate()
-        .fold((0, 0.0f32), |m, (i, &v)| if v >= m.1 { (i, v) } else { m }); // the last of equal maxima, as the viewer picks it
-    let over = map.values.iter().filter(|&&v| v > 1e-4).count();
+    let given = c.render("oracle", &["--backend", "cpu", "--psi", "table"]);
     // Gating L2 (with its projected-edge allowance) is `ptkit check`'s job; here the map
     // only has to be non-trivial so that its picture on screen means something.
-    eprintln!("L2 max-abs {worst_v:.3e} at pixel {worst_i}; {over} pixels above 1e-4");
-    assert!(
-        worst_v > 0.0,
-        "L2 map is all zero: the heat map would be black"
+    check_heat_map(&c, &gpu_b, &given, &ref_b);
+    // L4: the oracle in the exact per-ray order with method M vs. the exact integral.
+    assert_eq!(e.meta["heatmap"], "l4");
+    assert_eq!(e.meta["camera"], c.meta["camera"]);
+    let method = e.meta["method"].as_str().expect("method");
+    let exact_order = e.render_as(
+        "exact-order",
+        method,
+        "exact",
+        &["--backend", "cpu", "--psi", "table"],
     );
-    let heat = heat_map(&map, 0.0);
-    let (wx, wy) = (worst_i as u32 % w, worst_i as u32 / w);
-    // The worst pixel carries a ring of radius 6 px drawn over the map.
-    let ring = |x: u32, y: u32| x.abs_diff(wx) <= 9 && y.abs_diff(wy) <= 9;
-    let (worst, _) = c.diff(&heat, ring);
-    eprintln!("c (heat map): max channel difference {worst}");
-    assert!(
-        worst <= TOLERANCE,
-        "heat map on screen differs by {worst}/255"
-    );
-    let (cross, _) = c.diff(&ref_b, ring);
-    assert!(cross > 16, "heat map screenshot looks like the image");
+    let exact = e.render_as("exact", "exact", "exact", &["--backend", "cpu"]);
+    check_heat_map(&e, &exact_order, &exact, &ref_b);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
