@@ -28,6 +28,17 @@ pub fn write(dir: &Path, r: &Reproducer) -> anyhow::Result<PathBuf> {
     Ok(path)
 }
 
+/// The reproducer files (`*.json`) directly in `dir`, sorted by name.
+pub fn files_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
 /// Reads a reproducer file.
 pub fn read(path: &Path) -> anyhow::Result<Reproducer> {
     let text = std::fs::read_to_string(path)

@@ -47,12 +47,7 @@ fn gpu_reproducers_pass() {
         return;
     };
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fuzz/gpu");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
-    files.sort();
+    let files = repro::files_in(&dir).unwrap_or_else(|e| panic!("{e:#}"));
     assert!(!files.is_empty(), "no reproducers in {}", dir.display());
     for f in &files {
         let r = repro::read(f).unwrap_or_else(|e| panic!("{e:#}"));
