@@ -269,13 +269,17 @@ pub fn f32_projection_magnitude(cam: &ptkit_reference::Camera, p: &[[f64; 3]; 4]
         .iter()
         .map(|&v| cam.project(v))
         .fold(0.0f64, |a, q| a.max(q[0].abs()).max(q[1].abs()));
+    m.max(world_magnitude(cam, p) * px_per_unit(cam, p))
+}
+
+/// R of the f32 error bounds: the largest of |pᵢ|, |eye|, |pᵢ − eye|.
+pub fn world_magnitude(cam: &ptkit_reference::Camera, p: &[[f64; 3]; 4]) -> f64 {
     let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     let e = cam.eye;
-    let r = p.iter().fold(norm(e), |a, &v| {
+    p.iter().fold(norm(e), |a, &v| {
         a.max(norm(v))
             .max(norm([v[0] - e[0], v[1] - e[1], v[2] - e[2]]))
-    });
-    m.max(r * px_per_unit(cam, p))
+    })
 }
 
 /// Pixels per world unit at the tet: the scale itself (orthographic), or the focal

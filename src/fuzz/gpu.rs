@@ -81,14 +81,7 @@ pub fn judge_gpu(
     });
     let c = table_path::orientation_tests(&q);
     let m = q.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs()));
-    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    let r = p.iter().fold(norm(cam.eye), |a, &v| {
-        a.max(norm(v)).max(norm([
-            v[0] - cam.eye[0],
-            v[1] - cam.eye[1],
-            v[2] - cam.eye[2],
-        ]))
-    });
+    let r = crate::table::world_magnitude(cam, p);
     let smax = s.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
     // M' = max(M, R·px per unit): docs/fuzz.md "GPU".
     let m = m.max(f32_projection_magnitude(cam, p));

@@ -133,13 +133,7 @@ pub fn run_family(
 
 /// The largest of |pᵢ|, |pᵢ − eye| and |eye|: the magnitude f32 arithmetic must hold.
 pub fn world_magnitude(case: &Case) -> f64 {
-    let e = case.camera.eye;
-    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    case.positions.iter().fold(norm(e), |a, p| {
-        let p = p.map(|x| x as f64);
-        a.max(norm(p))
-            .max(norm([p[0] - e[0], p[1] - e[1], p[2] - e[2]]))
-    })
+    crate::table::world_magnitude(&case.camera, &case.positions.map(|v| v.map(f64::from)))
 }
 
 /// Splits `total` cases over `families` as evenly as possible.
