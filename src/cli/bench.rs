@@ -53,6 +53,14 @@ pub struct Args {
     /// Print one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Time the WGSL in this directory (`common.wgsl`, `pass1_classify.wgsl`,
+    /// `pass2_raster.wgsl`) instead of the built-in shaders, as `ptkit check --shaders`.
+    #[arg(long, value_name = "DIR")]
+    pub shaders: Option<std::path::PathBuf>,
+    /// Blend into Rgba16Float even where the adapter can blend Rgba32Float (the
+    /// fallback target, docs/gpu.md), to measure what the target format costs.
+    #[arg(long)]
+    pub half_float: bool,
 }
 
 /// Median, minimum and maximum of one stage over the timed frames.
@@ -179,7 +187,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // `--size` defaults to 512x512.
     let cam = args.camera.camera(bounds)?;
     let tf = args.tf.load(mesh.scalar_range(), bounds)?;
-    let ctx = GpuContext::new()?;
+    let ctx = GpuContext::with_options(args.shaders.as_deref(), args.half_float)?;
     let variants: Vec<Variant> = if args.compare {
         COMPARED.to_vec()
     } else {
@@ -255,6 +263,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "height": cam.height,
         "frames": args.frames,
         "adapter": ctx.adapter,
+        "target_format": ctx.target_format,
+        "shaders": args.shaders.as_ref().map_or("built-in".to_string(), |d| d.display().to_string()),
         "timer": if ctx.adapter_has_timestamps {
             "wall-clock with a queue wait per stage; pass1_gpu, compact_gpu, pass2_gpu from timestamp queries"
         } else {
@@ -283,6 +293,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!("adapter: {}", ctx.adapter);
+    println!(
+        "target: {:?}; shaders: {}",
+        ctx.target_format,
+        args.shaders
+            .as_ref()
+            .map_or("built-in".to_string(), |d| d.display().to_string())
+    );
     println!(
         "sort: {} (--sort {})",
         if t.gpu_sort { "gpu" } else { "cpu" },

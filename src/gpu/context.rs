@@ -193,6 +193,24 @@ impl GpuContext {
         Ok(ctx)
     }
 
+    /// A context with shaders from `dir` where given and, if `half_float`, the
+    /// Rgba16Float target (`ptkit bench --shaders --half-float`).
+    pub fn with_options(
+        dir: Option<&std::path::Path>,
+        half_float: bool,
+    ) -> anyhow::Result<GpuContext> {
+        let shaders = dir.map(super::shaders::ShaderSet::from_dir).transpose()?;
+        let mut ctx = if half_float {
+            GpuContext::new_half_float()?
+        } else {
+            GpuContext::new()?
+        };
+        if let Some(s) = shaders {
+            ctx.shaders = s;
+        }
+        Ok(ctx)
+    }
+
     /// The WGSL the pipelines are built from.
     pub fn shaders(&self) -> &super::shaders::ShaderSet {
         &self.shaders
