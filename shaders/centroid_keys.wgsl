@@ -17,7 +17,7 @@ struct CentroidKeyParams {
     dir_or_eye: vec4<i32>,
 }
 
-@group(0) @binding(0) var<uniform> params: CentroidKeyParams;
+@group(0) @binding(0) var<storage, read> params: CentroidKeyParams;
 @group(0) @binding(1) var<storage, read> vertices: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> page: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read_write> keys: array<u32>;

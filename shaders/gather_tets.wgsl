@@ -12,7 +12,7 @@ struct GatherParams {
     _pad: u32,
 }
 
-@group(0) @binding(0) var<uniform> params: GatherParams;
+@group(0) @binding(0) var<storage, read> params: GatherParams;
 @group(0) @binding(1) var<storage, read> page: array<vec4<u32>>;
 @group(0) @binding(2) var<storage, read> order: array<u32>;
 @group(0) @binding(3) var<storage, read_write> chunk_tets: array<vec4<u32>>;

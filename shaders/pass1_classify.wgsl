@@ -13,7 +13,7 @@ struct Pass1Params {
     _pad: vec2<u32>,
 }
 
-@group(0) @binding(0) var<uniform> params: Pass1Params;
+@group(0) @binding(0) var<storage, read> params: Pass1Params;
 // x, y, z, scalar.
 @group(0) @binding(1) var<storage, read> vertices: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> tets: array<vec4<u32>>;

@@ -24,7 +24,7 @@ struct CompactParams {
 
 const SCAN_GROUP: u32 = 256u;
 
-@group(1) @binding(0) var<uniform> compact: CompactParams;
+@group(1) @binding(0) var<storage, read> compact: CompactParams;
 // Per record: (exclusive offset in its workgroup) << 4 | negative << 3 | n.
 @group(1) @binding(1) var<storage, read_write> scan: array<u32>;
 // Per workgroup of records: its total, then (after `scan_blocks_main`) its first entry.

@@ -15,7 +15,6 @@
 
 struct Pass2Params {
     camera: Camera,
-    method: u32,
     tf_n: u32,
     tf_s0: f32,
     tf_s1: f32,
@@ -23,13 +22,21 @@ struct Pass2Params {
     pre_ns: u32,
     pre_nl: u32,
     pre_lmax: f32,
+    _pad: u32,
 }
 
 const METHOD_AVERAGE_COLOUR: u32 = 0u;
 const METHOD_AVERAGE_SCALAR: u32 = 1u;
 const METHOD_PARTIAL_PRE: u32 = 2u;
 
-@group(0) @binding(0) var<uniform> params: Pass2Params;
+// The fragment stage is specialised per pipeline (`Renderer::pipeline`): with the method
+// and the projection as runtime values, a SIMD rasterizer such as llvmpipe runs every
+// arm of the method switch and the perspective clip for every fragment under masks
+// (pass 2 of a 1 M-tet mesh: 3.1 s instead of 1.5 s, docs/performance.md).
+override METHOD: u32 = METHOD_PARTIAL_PRE;
+override PERSPECTIVE: bool = false;
+
+@group(0) @binding(0) var<storage, read> params: Pass2Params;
 @group(0) @binding(1) var<storage, read> vertices: array<vec4<f32>>;
 // The chunk's tets in record order: records[i] belongs to tets[i].
 @group(0) @binding(2) var<storage, read> tets: array<vec4<u32>>;
@@ -252,7 +259,7 @@ fn perspective_segment(record: u32, pixel: vec2<f32>) -> vec3<f32> {
 @fragment
 fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
     var seg = in.segment;
-    if params.camera.viewport.w != 0.0 {
+    if PERSPECTIVE {
         seg = perspective_segment(in.record, in.position.xy);
     }
     let s_f = seg.x;
@@ -262,7 +269,7 @@ fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
     // snapping) extrapolates the thickness beyond that; the clamp bounds the error by
     // the thickness change across the snapping distance.
     let l = clamp(seg.z, 0.0, records[in.record].thickness);
-    switch params.method {
+    switch METHOD {
         case METHOD_AVERAGE_COLOUR: {
             let f = tf_at(s_f);
             let b = tf_at(s_b);

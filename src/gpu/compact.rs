@@ -6,7 +6,7 @@
 //! outside the viewport get no entries (docs/gpu.md "Compacted draw").
 
 use super::context::GpuContext;
-use super::pass1::{storage_entry, uniform_entry, Pass1Chunk};
+use super::pass1::{params_entry, storage_entry, Pass1Chunk};
 use super::upload::GpuMesh;
 use bytemuck::{Pod, Zeroable};
 
@@ -65,7 +65,7 @@ impl CompactBuffers {
             params: buffer(
                 "compact params",
                 std::mem::size_of::<CompactParams>() as u64,
-                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             ),
             scan: buffer("compact scan", capacity as u64 * 4, storage),
             blocks: buffer(
@@ -119,7 +119,7 @@ impl Compactor {
         let bgl0 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("compact group 0"),
             entries: &[
-                uniform_entry(0, cs),
+                params_entry(0, cs),
                 storage_entry(1, true, cs),
                 storage_entry(2, true, cs),
                 storage_entry(3, true, cs),
@@ -128,7 +128,7 @@ impl Compactor {
         let bgl1 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("compact group 1"),
             entries: &[
-                uniform_entry(0, cs),
+                params_entry(0, cs),
                 storage_entry(1, false, cs),
                 storage_entry(2, false, cs),
                 storage_entry(3, false, cs),

@@ -69,7 +69,8 @@ pub struct GatherParams {
     pub _pad: u32,
 }
 
-/// Integration method ids shared with `shaders/pass2_raster.wgsl` (`METHOD_*`).
+/// Integration method ids shared with `shaders/pass2_raster.wgsl` (`METHOD_*`, the
+/// values of its `METHOD` override constant).
 pub const METHOD_AVERAGE_COLOUR: u32 = 0;
 pub const METHOD_AVERAGE_SCALAR: u32 = 1;
 pub const METHOD_PARTIAL_PRE: u32 = 2;
@@ -80,8 +81,6 @@ pub const METHOD_PRE_INTEGRATED: u32 = 3;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Pass2Params {
     pub camera: CameraUniform,
-    /// One of the `METHOD_*` ids.
-    pub method: u32,
     /// Texels of the 1-D TF table.
     pub tf_n: u32,
     /// TF domain: texel 0 sits at `tf_s0`, texel `tf_n − 1` at `tf_s1`.
@@ -93,6 +92,9 @@ pub struct Pass2Params {
     pub pre_ns: u32,
     pub pre_nl: u32,
     pub pre_lmax: f32,
+    /// Pads the struct to WGSL's 16-byte multiple. (The method is each pass-2
+    /// pipeline's `METHOD` override constant, not a field.)
+    pub _pad: u32,
 }
 
 #[cfg(test)]
@@ -163,7 +165,6 @@ mod tests {
         assert_eq!(size as usize, size_of::<Pass2Params>());
         let expect = [
             ("camera", offset_of!(Pass2Params, camera)),
-            ("method", offset_of!(Pass2Params, method)),
             ("tf_n", offset_of!(Pass2Params, tf_n)),
             ("tf_s0", offset_of!(Pass2Params, tf_s0)),
             ("tf_s1", offset_of!(Pass2Params, tf_s1)),
@@ -171,6 +172,7 @@ mod tests {
             ("pre_ns", offset_of!(Pass2Params, pre_ns)),
             ("pre_nl", offset_of!(Pass2Params, pre_nl)),
             ("pre_lmax", offset_of!(Pass2Params, pre_lmax)),
+            ("_pad", offset_of!(Pass2Params, _pad)),
         ];
         assert_eq!(members.len(), expect.len());
         for ((n, o), (en, eo)) in members.iter().zip(expect) {

@@ -34,12 +34,17 @@ pub(crate) fn storage_entry(
     }
 }
 
-pub(crate) fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+/// A pass's parameter block (camera, counts, TF domain, ...). It is a read-only
+/// *storage* buffer, not a uniform one: lavapipe (Mesa 22) inlines uniform values that
+/// steer control flow into the shader and JIT-compiles a new variant whenever they
+/// change, which cost ≈ 0.4 s and ≈ 2.5 MB per frame whose camera, TF domain or chunk
+/// size differed from the last (docs/performance.md "Parameter blocks").
+pub(crate) fn params_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: vis,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
             has_dynamic_offset: false,
             min_binding_size: None,
         },
@@ -198,7 +203,7 @@ impl Pass1 {
             shaders::gather_source(),
             "gather_main",
             &[
-                uniform_entry(0, cs),
+                params_entry(0, cs),
                 storage_entry(1, true, cs),
                 storage_entry(2, true, cs),
                 storage_entry(3, false, cs),
@@ -210,7 +215,7 @@ impl Pass1 {
             ctx.shaders().pass1.clone(),
             "classify_main",
             &[
-                uniform_entry(0, cs),
+                params_entry(0, cs),
                 storage_entry(1, true, cs),
                 storage_entry(2, true, cs),
                 storage_entry(3, true, cs),
@@ -505,7 +510,7 @@ impl Pass1 {
             dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("pass1 params"),
                 size: size as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             })
         };

@@ -3,7 +3,7 @@
 
 use super::context::{GpuContext, TargetFormat};
 use super::layout::{self, CameraUniform, Pass2Params};
-use super::pass1::{storage_entry, uniform_entry, Pass1Output};
+use super::pass1::{params_entry, storage_entry, Pass1Output};
 use super::tables;
 use super::upload::GpuMesh;
 use anyhow::{bail, Result};
@@ -114,12 +114,14 @@ impl PreintTable {
     }
 }
 
-/// The pass-2 pipeline and the Ψ table, built once per context.
+/// The pass-2 pipelines and the Ψ table, built once per context.
 pub struct Renderer {
-    /// The full draw: 12 vertices per tet.
-    pipeline: wgpu::RenderPipeline,
-    /// The compacted draw: 3 vertices per listed fan triangle.
-    compact_pipeline: wgpu::RenderPipeline,
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    /// One pipeline per (method, projection, draw), built on first use: the method and
+    /// the projection are override constants of the fragment stage (`METHOD`,
+    /// `PERSPECTIVE` in `shaders/pass2_raster.wgsl`). Index: [`pipeline_index`].
+    pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; 16],
     compactor: super::compact::Compactor,
     /// Bound as the entry list by the full draw (which does not read it).
     dummy_entries: wgpu::Buffer,
@@ -163,7 +165,7 @@ impl Renderer {
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("pass2"),
                 entries: &[
-                    uniform_entry(0, vs_fs),
+                    params_entry(0, vs_fs),
                     // Vertices and tets are read by the fragment stage too (perspective).
                     storage_entry(1, true, vs_fs),
                     storage_entry(2, true, vs_fs),
@@ -188,52 +190,6 @@ impl Renderer {
                 label: Some("pass2_raster"),
                 source: wgpu::ShaderSource::Wgsl(ctx.shaders().pass2.clone().into()),
             });
-        let blend = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-            operation: wgpu::BlendOperation::Add,
-        };
-        let render_pipeline = |vertex_entry: &str| {
-            ctx.device
-                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some(vertex_entry),
-                    layout: Some(&layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some(vertex_entry),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: wgpu::PrimitiveState {
-                        topology: wgpu::PrimitiveTopology::TriangleList,
-                        // The vertex shader winds every fan triangle positively in pixel
-                        // coordinates (x right, y down); culling the rest drops slivers
-                        // that sub-pixel snapping turned inside out.
-                        front_face: wgpu::FrontFace::Cw,
-                        cull_mode: Some(wgpu::Face::Back),
-                        ..Default::default()
-                    },
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some("raster_fs"),
-                        compilation_options: Default::default(),
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format: ctx.target_format.wgpu(),
-                            blend: Some(wgpu::BlendState {
-                                color: blend,
-                                alpha: blend,
-                            }),
-                            write_mask: wgpu::ColorWrites::ALL,
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
-        };
-        let pipeline = render_pipeline("raster_vs");
-        let compact_pipeline = render_pipeline("raster_compact_vs");
         let compactor = super::compact::Compactor::new(ctx, &ctx.shaders().pass2);
         let dummy_entries = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("no entries"),
@@ -269,8 +225,9 @@ impl Renderer {
         );
         let dummy_preint = texture_3d(ctx, &[[0.0; 4]; 8], [2, 2, 2]);
         Ok(Renderer {
-            pipeline,
-            compact_pipeline,
+            module,
+            layout,
+            pipelines: Default::default(),
             compactor,
             dummy_entries,
             bgl,
@@ -278,6 +235,73 @@ impl Renderer {
             psi_n,
             dummy_preint,
             target: ctx.target_format,
+        })
+    }
+
+    /// The render pipeline for `method_id` (a `layout::METHOD_*`), the projection and
+    /// the draw (compacted: `raster_compact_vs`; full: `raster_vs`).
+    fn pipeline(
+        &self,
+        ctx: &GpuContext,
+        method_id: u32,
+        perspective: bool,
+        compact: bool,
+    ) -> &wgpu::RenderPipeline {
+        self.pipelines[pipeline_index(method_id, perspective, compact)].get_or_init(|| {
+            let vertex_entry = if compact {
+                "raster_compact_vs"
+            } else {
+                "raster_vs"
+            };
+            let constants = [
+                ("METHOD", method_id as f64),
+                ("PERSPECTIVE", perspective as u32 as f64),
+            ];
+            let blend = wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            };
+            ctx.device
+                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(vertex_entry),
+                    layout: Some(&self.layout),
+                    vertex: wgpu::VertexState {
+                        module: &self.module,
+                        entry_point: Some(vertex_entry),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        topology: wgpu::PrimitiveTopology::TriangleList,
+                        // The vertex shader winds every fan triangle positively in pixel
+                        // coordinates (x right, y down); culling the rest drops slivers
+                        // that sub-pixel snapping turned inside out.
+                        front_face: wgpu::FrontFace::Cw,
+                        cull_mode: Some(wgpu::Face::Back),
+                        ..Default::default()
+                    },
+                    depth_stencil: None,
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &self.module,
+                        entry_point: Some("raster_fs"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format: self.target.wgpu(),
+                            blend: Some(wgpu::BlendState {
+                                color: blend,
+                                alpha: blend,
+                            }),
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
         })
     }
 
@@ -361,7 +385,6 @@ impl Renderer {
         let t0 = std::time::Instant::now();
         let params = Pass2Params {
             camera: CameraUniform::in_frame(cam, &mesh.frame),
-            method: method_id,
             tf_n: tf.n,
             tf_s0: tf.domain.0,
             tf_s1: tf.domain.1,
@@ -369,7 +392,9 @@ impl Renderer {
             pre_ns: preint.map_or(2, |p| p.ns),
             pre_nl: preint.map_or(2, |p| p.nl),
             pre_lmax: preint.map_or(1.0, |p| p.l_max),
+            _pad: 0,
         };
+        let pipeline = self.pipeline(ctx, method_id, !cam.is_orthographic(), draw.compact);
         let dev = &ctx.device;
         scratch.prepare(ctx, self.target, w, h, &pass1.chunks, draw.compact);
         let params_buf = scratch.params.as_ref().expect("prepared");
@@ -468,7 +493,7 @@ impl Renderer {
             // Chunks are consecutive slices of the back-to-front order, and primitives
             // blend in submission order, so drawing them in turn keeps the order.
             if draw.compact {
-                pass.set_pipeline(&self.compact_pipeline);
+                pass.set_pipeline(pipeline);
                 for ((c, bg), bufs) in pass1.chunks.iter().zip(&groups).zip(&scratch.compact) {
                     if c.count > 0 {
                         pass.set_bind_group(0, bg, &[]);
@@ -476,7 +501,7 @@ impl Renderer {
                     }
                 }
             } else {
-                pass.set_pipeline(&self.pipeline);
+                pass.set_pipeline(pipeline);
                 for (c, bg) in pass1.chunks.iter().zip(&groups) {
                     pass.set_bind_group(0, bg, &[]);
                     pass.draw(0..12, 0..c.count);
@@ -537,6 +562,11 @@ impl Renderer {
             },
         ))
     }
+}
+
+/// Slot of a pass-2 pipeline in [`Renderer`]'s table.
+fn pipeline_index(method_id: u32, perspective: bool, compact: bool) -> usize {
+    (method_id as usize & 3) << 2 | (perspective as usize) << 1 | compact as usize
 }
 
 /// How pass 2 sends its triangles.
@@ -608,7 +638,7 @@ impl Pass2Scratch {
             self.params = Some(dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("pass2 params"),
                 size: std::mem::size_of::<Pass2Params>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }));
             self.allocations += 1;

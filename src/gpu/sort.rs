@@ -10,7 +10,7 @@
 
 use super::context::{AdapterSummary, GpuContext};
 use super::cull::{cull_order, EmptySpace};
-use super::pass1::{storage_entry, uniform_entry};
+use super::pass1::{params_entry, storage_entry};
 use super::upload::GpuMesh;
 use crate::order::CentroidKey;
 use anyhow::{bail, Result};
@@ -191,7 +191,7 @@ impl GpuSort {
             "centroid_keys",
             &super::shaders::centroid_keys_source(),
             &[
-                uniform_entry(0, cs),
+                params_entry(0, cs),
                 storage_entry(1, true, cs),
                 storage_entry(2, true, cs),
                 storage_entry(3, false, cs),
@@ -204,7 +204,7 @@ impl GpuSort {
             "radix_sort",
             &super::shaders::radix_sort_source(),
             &[
-                uniform_entry(0, cs),
+                params_entry(0, cs),
                 storage_entry(1, true, cs),
                 storage_entry(2, true, cs),
                 storage_entry(3, false, cs),
@@ -297,7 +297,7 @@ impl GpuSort {
                     scale_exp: key.scale_exp,
                     dir_or_eye: [key.dir_or_eye[0], key.dir_or_eye[1], key.dir_or_eye[2], 0],
                 }),
-                usage: wgpu::BufferUsages::UNIFORM,
+                usage: wgpu::BufferUsages::STORAGE,
             });
             let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("centroid keys"),
@@ -352,7 +352,7 @@ impl GpuSort {
             let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("radix params"),
                 contents: bytemuck::bytes_of(sp),
-                usage: wgpu::BufferUsages::UNIFORM,
+                usage: wgpu::BufferUsages::STORAGE,
             });
             let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("radix pass"),

@@ -55,7 +55,7 @@ fn run_pass1(
     let b_params = init(
         "params",
         bytemuck::bytes_of(&params),
-        wgpu::BufferUsages::UNIFORM,
+        wgpu::BufferUsages::STORAGE,
     );
     let b_vertices = init("vertices", bytemuck::cast_slice(vertices), storage);
     let b_tets = init("tets", bytemuck::cast_slice(tets), storage);
