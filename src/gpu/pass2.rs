@@ -864,3 +864,31 @@ fn read_target(
     }
     Ok(image)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every (method, projection, draw) has its own slot: two sharing one would render
+    /// with the other's specialisation.
+    #[test]
+    fn pipeline_slots_are_distinct() {
+        let methods = [
+            layout::METHOD_AVERAGE_COLOUR,
+            layout::METHOD_AVERAGE_SCALAR,
+            layout::METHOD_PARTIAL_PRE,
+            layout::METHOD_PRE_INTEGRATED,
+        ];
+        let mut seen = [false; 16];
+        for m in methods {
+            for perspective in [false, true] {
+                for compact in [false, true] {
+                    let i = pipeline_index(m, perspective, compact);
+                    assert!(!seen[i], "slot {i} reused");
+                    seen[i] = true;
+                }
+            }
+        }
+        assert!(seen.iter().all(|&s| s));
+    }
+}
