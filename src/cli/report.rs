@@ -63,7 +63,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })?;
     let main: Vec<&Row> = report.rows.iter().filter(|r| r.sweep == "main").collect();
     println!(
-        "report: {} measurements ({} in the main comparison) in {:.0} s; wrote {}/report.{{md,html,json,csv}}",
+        "report: {} measurements ({} in the main comparison) in {:.0} s; wrote {}/report.{{md,html,json,csv}} and orders.csv",
         report.rows.len(),
         main.len(),
         report.elapsed_s,

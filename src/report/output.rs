@@ -625,11 +625,35 @@ fn csv(r: &Report) -> String {
     s
 }
 
+/// The visibility-order section, one line per (data set, order): its columns are not a
+/// measurement's, so it is a file of its own beside `report.csv`.
+fn orders_csv(r: &Report) -> String {
+    let mut s = String::from("mesh,tets,order,tf,size,max_abs,rmse,wrong_fraction,cycles,sort_s\n");
+    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    for o in &r.orders.rows {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{}",
+            q(&o.mesh),
+            o.tets,
+            q(o.order.name()),
+            q(&r.orders.tf),
+            r.orders.size,
+            o.max_abs,
+            o.rmse,
+            o.wrong_fraction,
+            o.cycles,
+            o.sort_s
+        );
+    }
+    s
+}
+
 fn write(path: &Path, text: &str) -> anyhow::Result<()> {
     std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
 }
 
-/// Writes report.{md,html,json,csv} and charts/*.svg into `out`.
+/// Writes report.{md,html,json,csv}, orders.csv and charts/*.svg into `out`.
 pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
     let blocks = blocks(r, out)?;
     std::fs::create_dir_all(out.join("charts"))?;
@@ -642,5 +666,6 @@ pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
     write(&out.join("report.html"), &render_html(&blocks, out)?)?;
     write(&out.join("report.json"), &serde_json::to_string_pretty(r)?)?;
     write(&out.join("report.csv"), &csv(r))?;
+    write(&out.join("orders.csv"), &orders_csv(r))?;
     Ok(())
 }

@@ -120,6 +120,26 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
         assert!(v.is_finite());
     }
 
+    // One line per (data set, order), the same rows as the JSON's orders section.
+    let orders_csv = std::fs::read_to_string(out.join("orders.csv")).expect("orders.csv");
+    let orders_json = json["orders"]["rows"].as_array().expect("orders rows");
+    let mut lines = orders_csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("mesh,tets,order,tf,size,max_abs,rmse,wrong_fraction,cycles,sort_s")
+    );
+    let body: Vec<&str> = lines.collect();
+    assert_eq!(body.len(), orders_json.len());
+    assert!(!body.is_empty());
+    for (l, row) in body.iter().zip(orders_json) {
+        let fields: Vec<&str> = l.split(',').collect();
+        assert_eq!(fields.len(), 10, "{l}");
+        let order = row["order"].as_str().expect("order name");
+        assert_eq!(fields[2], format!("\"{order}\""));
+        let rmse: f64 = fields[6].parse().expect("rmse");
+        assert_eq!(Some(rmse), row["rmse"].as_f64());
+    }
+
     // A rerun measures nothing again: the cache keeps its files and their times, and
     // the numbers are the same.
     let before = cache_entries(&out);
