@@ -187,10 +187,7 @@ impl GpuContext {
     /// As [`GpuContext::new`], with shaders read from `dir` where present
     /// (see [`super::shaders::ShaderSet::from_dir`]).
     pub fn with_shader_dir(dir: &std::path::Path) -> anyhow::Result<GpuContext> {
-        let shaders = super::shaders::ShaderSet::from_dir(dir)?;
-        let mut ctx = GpuContext::new()?;
-        ctx.shaders = shaders;
-        Ok(ctx)
+        GpuContext::with_options(Some(dir), false)
     }
 
     /// A context with shaders from `dir` where given and, if `half_float`, the
@@ -205,10 +202,27 @@ impl GpuContext {
         } else {
             GpuContext::new()?
         };
-        if let Some(s) = shaders {
+        if let (Some(s), Some(dir)) = (shaders, dir) {
             ctx.shaders = s;
+            ctx.build_pipelines_checked()
+                .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
         }
         Ok(ctx)
+    }
+
+    /// Builds every pipeline now, inside a validation error scope. naga has already
+    /// validated each file on its own; what only wgpu can see is a shader that does not
+    /// match ptkit's bind group layouts, or a pass 2 without the `METHOD` and
+    /// `PERSPECTIVE` override constants. Without the scope that is a panic in wgpu's
+    /// default error handler at the first frame.
+    fn build_pipelines_checked(&self) -> anyhow::Result<()> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        self.pipelines().renderer.build_all_pipelines(self);
+        match pollster::block_on(scope.pop()) {
+            None => Ok(()),
+            // wgpu's message already lists the chain of causes.
+            Some(e) => anyhow::bail!("the shaders do not fit ptkit's pipelines: {e}"),
+        }
     }
 
     /// The WGSL the pipelines are built from.

@@ -238,6 +238,23 @@ impl Renderer {
         })
     }
 
+    /// Builds the pipeline of every (method, projection, draw) now (`--shaders`: so that a
+    /// mismatched shader fails before the first frame).
+    pub(crate) fn build_all_pipelines(&self, ctx: &GpuContext) {
+        for method_id in [
+            layout::METHOD_AVERAGE_COLOUR,
+            layout::METHOD_AVERAGE_SCALAR,
+            layout::METHOD_PARTIAL_PRE,
+            layout::METHOD_PRE_INTEGRATED,
+        ] {
+            for perspective in [false, true] {
+                for compact in [false, true] {
+                    self.pipeline(ctx, method_id, perspective, compact);
+                }
+            }
+        }
+    }
+
     /// The render pipeline for `method_id` (a `layout::METHOD_*`), the projection and
     /// the draw (compacted: `raster_compact_vs`; full: `raster_vs`).
     fn pipeline(

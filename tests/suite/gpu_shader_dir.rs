@@ -1,5 +1,6 @@
 //! `GpuContext::with_shader_dir`: files present replace the built-in shaders, a broken
-//! one is a naga error naming the file, a missing folder is an error.
+//! one is a naga error naming the file, one that does not fit the pipelines is an error
+//! (not a wgpu panic), a missing folder is an error.
 
 use ptkit::gpu::GpuContext;
 
@@ -29,6 +30,22 @@ fn shader_dir_overrides_and_validates() {
     assert!(
         ctx.shaders().pass2.contains("* alpha, alpha);") && ctx.shaders().pass2.ends_with(&src)
     );
+    // Valid WGSL that does not fit ptkit's pipelines is an error, not a wgpu panic: its
+    // parameters in a uniform buffer (the bind group layout says storage), or its method
+    // a plain constant (the pipelines set it as an override).
+    let built_in = include_str!("../../shaders/pass2_raster.wgsl");
+    for (from, to) in [
+        ("var<storage, read> params", "var<uniform> params"),
+        ("override METHOD: u32", "const METHOD: u32"),
+    ] {
+        assert!(built_in.contains(from));
+        std::fs::write(dir.join("pass2_raster.wgsl"), built_in.replace(from, to)).unwrap();
+        let err = GpuContext::with_shader_dir(&dir)
+            .err()
+            .unwrap_or_else(|| panic!("shader with `{to}` accepted"))
+            .to_string();
+        assert!(err.contains("do not fit ptkit's pipelines"), "{err}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(GpuContext::with_shader_dir(&dir).is_err());
 }
