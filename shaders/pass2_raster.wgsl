@@ -32,7 +32,7 @@ const METHOD_PARTIAL_PRE: u32 = 2u;
 // The fragment stage is specialised per pipeline (`Renderer::pipeline`): with the method
 // and the projection as runtime values, a SIMD rasterizer such as llvmpipe runs every
 // arm of the method switch and the perspective clip for every fragment under masks
-// (pass 2 of a 1 M-tet mesh: 3.1 s instead of 1.5 s, docs/performance.md).
+// (pass 2 of a 1 M-tet mesh on llvmpipe: 3.0 s instead of 1.6-1.9 s, docs/performance.md).
 override METHOD: u32 = METHOD_PARTIAL_PRE;
 override PERSPECTIVE: bool = false;
 

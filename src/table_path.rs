@@ -69,7 +69,7 @@ impl From<&TetRecordF64> for TetRecordGpu {
 }
 
 /// `Camera` of `shaders/common.wgsl` as six vec4s (eye, right, up, forward, viewport,
-/// frame), byte-compatible with the GPU host's camera uniform.
+/// frame), byte-compatible with the GPU host's `CameraUniform`.
 pub type CameraWgsl = [[f32; 4]; 6];
 
 /// The camera in the layout of `Camera` in `shaders/common.wgsl` for vertices in world
@@ -83,7 +83,7 @@ pub fn camera_wgsl_in(cam: &Camera, frame: &crate::gpu::frame::MeshFrame) -> Cam
     bytemuck::cast(crate::gpu::layout::CameraUniform::in_frame(cam, frame))
 }
 
-/// Uniform of pass 1 (binding 0). Keep in sync with `Pass1Params` in
+/// Parameter block of pass 1 (binding 0, read-only storage). Keep in sync with `Pass1Params` in
 /// `shaders/pass1_classify.wgsl` (112 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]

@@ -159,7 +159,7 @@ impl Compactor {
         }
     }
 
-    /// Records the chunk's three dispatches into `pass`; `params` is pass 2's uniform
+    /// Records the chunk's three dispatches into `pass`; `params` is pass 2's parameter block
     /// (its camera is the one the draw projects with).
     #[allow(clippy::too_many_arguments)]
     pub fn encode(

@@ -38,7 +38,7 @@ pub(crate) fn storage_entry(
 /// *storage* buffer, not a uniform one: lavapipe (Mesa 22) inlines uniform values that
 /// steer control flow into the shader and JIT-compiles a new variant whenever they
 /// change, which cost ≈ 0.4 s and ≈ 2.5 MB per frame whose camera, TF domain or chunk
-/// size differed from the last (docs/performance.md "Parameter blocks").
+/// size differed from the last (docs/gpu.md, "Parameter blocks").
 pub(crate) fn params_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
@@ -131,7 +131,7 @@ pub struct Pass1Chunk {
     /// Entries the buffers hold.
     capacity: u32,
     order: wgpu::Buffer,
-    /// One gather uniform per page of the tet buffer, then the classify uniform.
+    /// One gather parameter block per page of the tet buffer, then the classify one.
     params: Vec<wgpu::Buffer>,
 }
 
@@ -461,7 +461,7 @@ impl Pass1 {
             pass.dispatch_workgroups(groups, 1, 1);
             drop(pass);
             // One submission per chunk (as before reuse): the queue's staged writes
-            // for a chunk (order, uniforms) are held only until its submission.
+            // for a chunk (order, parameter blocks) are held only until its submission.
             let done = std::mem::replace(&mut enc, dev.create_command_encoder(&Default::default()));
             ctx.queue.submit([done.finish()]);
             chunks.push(chunk);
@@ -506,7 +506,7 @@ impl Pass1 {
                 mapped_at_creation: false,
             })
         };
-        let uniform = |size: usize| {
+        let params_block = |size: usize| {
             dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("pass1 params"),
                 size: size as u64,
@@ -515,9 +515,9 @@ impl Pass1 {
             })
         };
         let mut params: Vec<wgpu::Buffer> = (0..pages)
-            .map(|_| uniform(std::mem::size_of::<GatherParams>()))
+            .map(|_| params_block(std::mem::size_of::<GatherParams>()))
             .collect();
-        params.push(uniform(std::mem::size_of::<Pass1Params>()));
+        params.push(params_block(std::mem::size_of::<Pass1Params>()));
         Pass1Chunk {
             first,
             count: n,
