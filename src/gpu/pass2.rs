@@ -65,23 +65,40 @@ fn texture_3d(ctx: &GpuContext, data: &[[f32; 4]], n: [u32; 3]) -> wgpu::Texture
         height: n[1],
         depth_or_array_layers: n[2],
     };
+    let dim = wgpu::TextureDimension::D3;
+    let format = wgpu::TextureFormat::Rgba32Float;
+    let texels = bytemuck::cast_slice(data);
+    table_texture(ctx, "preint table", dim, format, 16, size, texels)
+}
+
+/// A table read with `textureLoad` (no sampler), filled from `data` (x fastest, then y,
+/// then z), `texel_bytes` per texel.
+fn table_texture(
+    ctx: &GpuContext,
+    label: &str,
+    dimension: wgpu::TextureDimension,
+    format: wgpu::TextureFormat,
+    texel_bytes: u32,
+    size: wgpu::Extent3d,
+    data: &[u8],
+) -> wgpu::TextureView {
     let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("preint table"),
+        label: Some(label),
         size,
         mip_level_count: 1,
         sample_count: 1,
-        dimension: wgpu::TextureDimension::D3,
-        format: wgpu::TextureFormat::Rgba32Float,
+        dimension,
+        format,
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     });
     ctx.queue.write_texture(
         tex.as_image_copy(),
-        bytemuck::cast_slice(data),
+        data,
         wgpu::TexelCopyBufferLayout {
             offset: 0,
-            bytes_per_row: Some(n[0] * 16),
-            rows_per_image: Some(n[1]),
+            bytes_per_row: Some(size.width * texel_bytes),
+            rows_per_image: Some(size.height),
         },
         size,
     );
@@ -203,25 +220,15 @@ impl Renderer {
             height: psi_n,
             depth_or_array_layers: 1,
         };
-        let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("psi table"),
+        let (dim, format) = (wgpu::TextureDimension::D2, wgpu::TextureFormat::R32Float);
+        let psi_view = table_texture(
+            ctx,
+            "psi table",
+            dim,
+            format,
+            4,
             size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::R32Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        ctx.queue.write_texture(
-            tex.as_image_copy(),
             bytemuck::cast_slice(psi),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(psi_n * 4),
-                rows_per_image: Some(psi_n),
-            },
-            size,
         );
         let dummy_preint = texture_3d(ctx, &[[0.0; 4]; 8], [2, 2, 2]);
         Ok(Renderer {
@@ -231,7 +238,7 @@ impl Renderer {
             compactor,
             dummy_entries,
             bgl,
-            psi_view: tex.create_view(&Default::default()),
+            psi_view,
             psi_n,
             dummy_preint,
             target: ctx.target_format,
