@@ -188,6 +188,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cam = args.camera.camera(bounds)?;
     let tf = args.tf.load(mesh.scalar_range(), bounds)?;
     let ctx = GpuContext::with_options(args.shaders.as_deref(), args.half_float)?;
+    let shaders = args
+        .shaders
+        .as_ref()
+        .map_or("built-in".to_string(), |d| d.display().to_string());
     let variants: Vec<Variant> = if args.compare {
         COMPARED.to_vec()
     } else {
@@ -264,7 +268,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "frames": args.frames,
         "adapter": ctx.adapter,
         "target_format": ctx.target_format,
-        "shaders": args.shaders.as_ref().map_or("built-in".to_string(), |d| d.display().to_string()),
+        "shaders": shaders,
         "timer": if ctx.adapter_has_timestamps {
             "wall-clock with a queue wait per stage; pass1_gpu, compact_gpu, pass2_gpu from timestamp queries"
         } else {
@@ -293,13 +297,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!("adapter: {}", ctx.adapter);
-    println!(
-        "target: {:?}; shaders: {}",
-        ctx.target_format,
-        args.shaders
-            .as_ref()
-            .map_or("built-in".to_string(), |d| d.display().to_string())
-    );
+    println!("target: {:?}; shaders: {shaders}", ctx.target_format);
     println!(
         "sort: {} (--sort {})",
         if t.gpu_sort { "gpu" } else { "cpu" },

@@ -248,17 +248,8 @@ impl Renderer {
     /// Builds the pipeline of every (method, projection, draw) now (`--shaders`: so that a
     /// mismatched shader fails before the first frame).
     pub(crate) fn build_all_pipelines(&self, ctx: &GpuContext) {
-        for method_id in [
-            layout::METHOD_AVERAGE_COLOUR,
-            layout::METHOD_AVERAGE_SCALAR,
-            layout::METHOD_PARTIAL_PRE,
-            layout::METHOD_PRE_INTEGRATED,
-        ] {
-            for perspective in [false, true] {
-                for compact in [false, true] {
-                    self.pipeline(ctx, method_id, perspective, compact);
-                }
-            }
+        for (method_id, perspective, compact) in pipeline_keys() {
+            self.pipeline(ctx, method_id, perspective, compact);
         }
     }
 
@@ -588,6 +579,21 @@ impl Renderer {
     }
 }
 
+/// Every (method id, perspective, compacted draw) a pass-2 pipeline is built for.
+fn pipeline_keys() -> impl Iterator<Item = (u32, bool, bool)> {
+    let methods = [
+        layout::METHOD_AVERAGE_COLOUR,
+        layout::METHOD_AVERAGE_SCALAR,
+        layout::METHOD_PARTIAL_PRE,
+        layout::METHOD_PRE_INTEGRATED,
+    ];
+    methods.into_iter().flat_map(|m| {
+        [(false, false), (false, true), (true, false), (true, true)]
+            .into_iter()
+            .map(move |(perspective, compact)| (m, perspective, compact))
+    })
+}
+
 /// Slot of a pass-2 pipeline in [`Renderer`]'s table.
 fn pipeline_index(method_id: u32, perspective: bool, compact: bool) -> usize {
     (method_id as usize & 3) << 2 | (perspective as usize) << 1 | compact as usize
@@ -897,21 +903,11 @@ mod tests {
     /// with the other's specialisation.
     #[test]
     fn pipeline_slots_are_distinct() {
-        let methods = [
-            layout::METHOD_AVERAGE_COLOUR,
-            layout::METHOD_AVERAGE_SCALAR,
-            layout::METHOD_PARTIAL_PRE,
-            layout::METHOD_PRE_INTEGRATED,
-        ];
         let mut seen = [false; 16];
-        for m in methods {
-            for perspective in [false, true] {
-                for compact in [false, true] {
-                    let i = pipeline_index(m, perspective, compact);
-                    assert!(!seen[i], "slot {i} reused");
-                    seen[i] = true;
-                }
-            }
+        for (m, perspective, compact) in pipeline_keys() {
+            let i = pipeline_index(m, perspective, compact);
+            assert!(!seen[i], "slot {i} reused");
+            seen[i] = true;
         }
         assert!(seen.iter().all(|&s| s));
     }

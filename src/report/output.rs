@@ -594,11 +594,16 @@ figcaption{font-size:11px}.chart{display:inline-block;margin:6px}</style></head>
     Ok(s)
 }
 
+/// A CSV text field: quoted, inner quotes doubled.
+fn csv_quote(t: &str) -> String {
+    format!("\"{}\"", t.replace('"', "\"\""))
+}
+
 fn csv(r: &Report) -> String {
     let mut s = String::from(
         "sweep,param,mesh,tf,size,tf_texels,tau_scale,level,variant,max_abs,rmse,psnr_db,flip_mean,oracle_s,table_s\n",
     );
-    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    let q = csv_quote;
     let o = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
     for x in &r.rows {
         let c = &x.m.case;
@@ -629,7 +634,7 @@ fn csv(r: &Report) -> String {
 /// measurement's, so it is a file of its own beside `report.csv`.
 fn orders_csv(r: &Report) -> String {
     let mut s = String::from("mesh,tets,order,tf,size,max_abs,rmse,wrong_fraction,cycles,sort_s\n");
-    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    let q = csv_quote;
     for o in &r.orders.rows {
         let _ = writeln!(
             s,
