@@ -6,25 +6,47 @@
 // Rust twin: `ptkit::table_path::Pass1Params` (112 bytes).
 struct Pass1Params {
     camera: Camera,
-    // Offset into `order` of this dispatch's first tet (chunked dispatches).
-    first: u32,
-    // Tets in this dispatch; records[i] is tet order[first + i].
+    // Entries of this chunk's `order`; records[i] is tet order[i].
     count: u32,
-    _pad: vec2<u32>,
+    // The bound page of the resident tet buffer holds tets page_first ..
+    // page_first + page_len (one binding may not hold a whole large mesh); a dispatch
+    // classifies the chunk's tets that lie in it, one dispatch per page.
+    page_first: u32,
+    page_len: u32,
+    _pad: u32,
 }
 
 @group(0) @binding(0) var<storage, read> params: Pass1Params;
 // x, y, z, scalar.
 @group(0) @binding(1) var<storage, read> vertices: array<vec4<f32>>;
+// One page of the resident tets (vertex ids).
 @group(0) @binding(2) var<storage, read> tets: array<vec4<u32>>;
 // `ptkit::table::classification_table()`.
 @group(0) @binding(3) var<storage, read> table: array<TableRow, 81>;
-// Tet ids in visibility order.
+// This chunk's tet ids, in visibility order.
 @group(0) @binding(4) var<storage, read> order: array<u32>;
 @group(0) @binding(5) var<storage, read_write> records: array<TetRecord>;
+// The chunk's tets in record order (chunk_tets[i] = tets of order[i]): pass 2 pulls
+// its fan vertices through them.
+@group(0) @binding(6) var<storage, read_write> chunk_tets: array<vec4<u32>>;
 
 fn cross2(a: vec2<f32>, b: vec2<f32>) -> f32 {
     return a.x * b.y - a.y * b.x;
+}
+
+// Element k (0..3) of four values, by selects. Indexing a function-local array with a
+// per-tet value makes SIMD implementations (llvmpipe) spill it to per-lane scratch
+// memory; pass 1 took 11 % longer that way (docs/performance.md, session 5).
+fn pick1(a: vec4<f32>, k: u32) -> f32 {
+    return select(select(a.x, a.y, k == 1u), select(a.z, a.w, k == 3u), k >= 2u);
+}
+
+fn pick2(a: array<vec2<f32>, 4>, k: u32) -> vec2<f32> {
+    return select(select(a[0], a[1], k == 1u), select(a[2], a[3], k == 3u), k >= 2u);
+}
+
+fn pick4(a: array<vec4<f32>, 4>, k: u32) -> vec4<f32> {
+    return select(select(a[0], a[1], k == 1u), select(a[2], a[3], k == 3u), k >= 2u);
 }
 
 // tᵢ = sign(cᵢ) + 1; sign(0) = 0.
@@ -57,8 +79,7 @@ fn view_depth(cam: Camera, p: vec3<f32>) -> f32 {
 
 // `pv[i]` = (x, y, z, scalar) of local vertex i.
 fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
-    // A `var` so it may be indexed dynamically.
-    var pv = pv_in;
+    let pv = pv_in;
     let orthographic = cam.viewport.w == 0.0;
     var q: array<vec2<f32>, 4>;
     var f: array<f32, 4>;
@@ -104,10 +125,12 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     }
     // Reorder into basis-graph order.
     let o = entry.order;
-    let v = array<vec2<f32>, 4>(q[o.x], q[o.y], q[o.z], q[o.w]);
-    let pw = array<vec3<f32>, 4>(pv[o.x].xyz, pv[o.y].xyz, pv[o.z].xyz, pv[o.w].xyz);
-    let sv = vec4<f32>(pv[o.x].w, pv[o.y].w, pv[o.z].w, pv[o.w].w);
-    let fv = vec4<f32>(f[o.x], f[o.y], f[o.z], f[o.w]);
+    let v = array<vec2<f32>, 4>(pick2(q, o.x), pick2(q, o.y), pick2(q, o.z), pick2(q, o.w));
+    let p = array<vec4<f32>, 4>(pick4(pv, o.x), pick4(pv, o.y), pick4(pv, o.z), pick4(pv, o.w));
+    let pw = array<vec3<f32>, 4>(p[0].xyz, p[1].xyz, p[2].xyz, p[3].xyz);
+    let sv = vec4<f32>(p[0].w, p[1].w, p[2].w, p[3].w);
+    let f4 = vec4<f32>(f[0], f[1], f[2], f[3]);
+    let fv = vec4<f32>(pick1(f4, o.x), pick1(f4, o.y), pick1(f4, o.z), pick1(f4, o.w));
     let d02 = v[2] - v[0];
     let d13 = v[3] - v[1];
     let w = v[1] - v[0];
@@ -168,8 +191,9 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     return rec;
 }
 
-// One invocation per tet. Dispatch (ceil(count / 64), 1, 1), or for more than
-// 65535 * 64 tets a 2-D grid (x, y): invocation i = gid.x + gid.y * (64 * num_workgroups.x).
+// One invocation per entry of the chunk's order. Dispatch (ceil(count / 64), 1, 1), or
+// for more than 65535 * 64 tets a 2-D grid (x, y): invocation i = gid.x + gid.y *
+// (64 * num_workgroups.x). Tets outside the bound page are left to that page's dispatch.
 @compute @workgroup_size(64)
 fn classify_main(
     @builtin(global_invocation_id) gid: vec3<u32>,
@@ -179,7 +203,12 @@ fn classify_main(
     if i >= params.count {
         return;
     }
-    let tet = tets[order[params.first + i]];
+    let t = order[i];
+    if t < params.page_first || t - params.page_first >= params.page_len {
+        return;
+    }
+    let tet = tets[t - params.page_first];
+    chunk_tets[i] = tet;
     let pv = array<vec4<f32>, 4>(
         vertices[tet.x],
         vertices[tet.y],

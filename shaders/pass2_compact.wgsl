@@ -1,6 +1,6 @@
-// Compaction before pass 2's draw (docs/gpu.md "Compacted draw"): one entry per fan
-// triangle a record needs, in record order (= visibility order), so the draw sends
-// 3·Σ n_tri vertices instead of 12 per tet. Appended to common.wgsl + pass2_raster.wgsl
+// Compaction before pass 2's draw (docs/gpu.md "Compacted draw"): three indices per fan
+// triangle a record needs, in record order (= visibility order), so the indexed draw
+// sends Σ n_tri triangles instead of 4 per tet and shades each fan vertex once. Appended to common.wgsl + pass2_raster.wgsl
 // (group 0 is a compute-only layout over pass 2's bindings 0-3: params, vertices,
 // tets, records). Rust side: `ptkit::gpu::compact`.
 //
@@ -10,8 +10,10 @@
 //    exclusive prefix sum of n inside the 256-record workgroup; workgroup totals go to
 //    `block_sums`.
 // 2. `scan_blocks_main` (one workgroup): exclusive prefix sum of the block totals, in
-//    place, and the indirect draw's arguments (3·total vertices, 1 instance).
-// 3. `scatter_main`: record i writes its n entries at block_sums[block] + its offset.
+//    place, and the indexed indirect draw's arguments (3·total indices, 1 instance).
+// 3. `scatter_main`: record i writes its n triangles at block_sums[block] + its offset:
+//    (5i, 5i+1+k, 5i+1+(k+1)%4) for triangle k, the last two swapped when the hull
+//    winds negatively (the vertex ids of `raster_compact_vs`).
 
 // Rust twin: `ptkit::gpu::compact::CompactParams`.
 struct CompactParams {
@@ -27,11 +29,13 @@ const SCAN_GROUP: u32 = 256u;
 @group(1) @binding(0) var<storage, read> compact: CompactParams;
 // Per record: (exclusive offset in its workgroup) << 4 | negative << 3 | n.
 @group(1) @binding(1) var<storage, read_write> scan: array<u32>;
-// Per workgroup of records: its total, then (after `scan_blocks_main`) its first entry.
+// Per workgroup of records: its total, then (after `scan_blocks_main`) its first triangle.
 @group(1) @binding(2) var<storage, read_write> block_sums: array<u32>;
-@group(1) @binding(3) var<storage, read_write> entries_out: array<u32>;
-// wgpu's DrawIndirectArgs: vertex_count, instance_count, first_vertex, first_instance.
-@group(1) @binding(4) var<storage, read_write> draw_args: array<u32, 4>;
+// The draw's index buffer: three vertex ids per triangle.
+@group(1) @binding(3) var<storage, read_write> indices_out: array<u32>;
+// wgpu's DrawIndexedIndirectArgs: index_count, instance_count, first_index,
+// base_vertex, first_instance.
+@group(1) @binding(4) var<storage, read_write> draw_args: array<u32, 5>;
 
 var<workgroup> partial: array<u32, SCAN_GROUP>;
 
@@ -121,6 +125,7 @@ fn scan_blocks_main(@builtin(local_invocation_id) lid: vec3<u32>) {
         draw_args[1] = 1u;
         draw_args[2] = 0u;
         draw_args[3] = 0u;
+        draw_args[4] = 0u;
     }
 }
 
@@ -136,8 +141,14 @@ fn scatter_main(
     let s = scan[i];
     let n = s & 7u;
     let base = block_sums[wid.x] + (s >> 4u);
-    let negative = (s >> 3u) & 1u;
+    let negative = ((s >> 3u) & 1u) != 0u;
+    let thick = 5u * i;
     for (var k = 0u; k < n; k++) {
-        entries_out[base + k] = (i << 3u) | (k << 1u) | negative;
+        let a = thick + 1u + k;
+        let b = thick + 1u + (k + 1u) % 4u;
+        let t = 3u * (base + k);
+        indices_out[t] = thick;
+        indices_out[t + 1u] = select(a, b, negative);
+        indices_out[t + 2u] = select(b, a, negative);
     }
 }

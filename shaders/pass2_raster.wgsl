@@ -3,9 +3,12 @@
 // Prepended: common.wgsl. Rust twin of Pass2Params: `ptkit::gpu::layout::Pass2Params`.
 //
 // Two draws of the same fans (docs/gpu.md "Pass 2"):
-// * compacted (`raster_compact_vs`, the default): `pass2_compact.wgsl` lists, in
-//   visibility order, one entry per triangle a tet needs; vertex j is corner j % 3 of
-//   entry j / 3, and the draw's vertex count comes from the GPU (indirect draw);
+// * compacted (`raster_compact_vs`, the default): an indexed draw. Record r owns the
+//   five vertex ids 5r..5r+4: 5r is its thick vertex, 5r+1+j the outer vertex in fan
+//   slot j. `pass2_compact.wgsl` writes, in visibility order, three indices per
+//   triangle a tet needs, wound positively, and the draw's index count (indirect
+//   draw). A fan's triangles share their vertices, so each is shaded once, not once
+//   per triangle (lavapipe runs the vertex stage on one thread);
 // * full (`raster_vs`): 12 vertices per instance, one instance per record; triangles
 //   past the class's count, and every triangle of a discarded tet, are moved outside
 //   the clip volume so they produce no fragments.
@@ -42,13 +45,13 @@ override PERSPECTIVE: bool = false;
 @group(0) @binding(2) var<storage, read> tets: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read> records: array<TetRecord>;
 // The TF table: texel i = (k, tau) at scalar tf_s0 + (tf_s1 - tf_s0) * i / (tf_n - 1).
-@group(0) @binding(4) var<storage, read> tf: array<vec4<f32>>;
+// A texture read with textureLoad, not a storage buffer: llvmpipe gathers texels as
+// vectors but loads storage data one component and lane at a time.
+@group(0) @binding(4) var tf_table: texture_1d<f32>;
 // Psi table, psi_n x psi_n, x = i_f, y = i_b, nodes gamma_i = i / (psi_n - 1), gamma = D / (D + 1).
 @group(0) @binding(5) var psi_table: texture_2d<f32>;
 // Pre-integration table (C, alpha), x = s_front node, y = s_back node, z = thickness node.
 @group(0) @binding(6) var preint_table: texture_3d<f32>;
-// Compacted draw: entry = (record << 3) | (triangle << 1) | hull_is_negative.
-@group(0) @binding(7) var<storage, read> entries: array<u32>;
 
 struct Fragment {
     @builtin(position) position: vec4<f32>,
@@ -56,6 +59,9 @@ struct Fragment {
     @location(0) @interpolate(linear) segment: vec3<f32>,
     // The record, for perspective views' per-fragment segment.
     @location(1) @interpolate(flat) record: u32,
+    // The record's thickness, the bound of every ray through the tet (`raster_fs`): a
+    // flat varying, set up once per triangle, not a storage load per fragment.
+    @location(2) @interpolate(flat) thickness: f32,
 }
 
 fn fan_size(class_id: u32) -> u32 {
@@ -92,6 +98,7 @@ fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32)
         out.record = iid;
         out.position = vec4<f32>(-2.0, -2.0, 0.5, 1.0);
         out.segment = vec3<f32>(0.0);
+        out.thickness = 0.0;
         return out;
     }
     return fan_vertex(iid, tri, corner, corner != 0u && hull_is_negative(rec, iid));
@@ -99,16 +106,13 @@ fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32)
 
 @vertex
 fn raster_compact_vs(@builtin(vertex_index) vid: u32) -> Fragment {
-    let e = entries[vid / 3u];
-    return fan_vertex(e >> 3u, (e >> 1u) & 3u, vid % 3u, (e & 1u) != 0u);
+    let k = vid % 5u;
+    return fan_point(vid / 5u, k == 0u, k - 1u);
 }
 
 // Corner `corner` of fan triangle `tri` of record `iid`; `negative`: the tet's
 // projected hull winds negatively (`hull_is_negative`).
 fn fan_vertex(iid: u32, tri: u32, corner: u32, negative: bool) -> Fragment {
-    let rec = records[iid];
-    var out: Fragment;
-    out.record = iid;
     // Every fan triangle is emitted with the winding of the tet's projected hull made
     // positive, so the pipeline can cull back faces: a sliver triangle that the
     // rasterizer's sub-pixel snapping turns inside out would otherwise cover its
@@ -117,13 +121,22 @@ fn fan_vertex(iid: u32, tri: u32, corner: u32, negative: bool) -> Fragment {
     if corner != 0u && negative {
         k = 3u - corner;
     }
+    return fan_point(iid, k == 0u, select((tri + 1u) % 4u, tri, k == 1u));
+}
+
+// The thick vertex of record `iid`, or the outer vertex in its fan slot `slot`.
+// Reads only the record's fields it needs: lavapipe loads storage data one component
+// at a time, and a whole record is twelve.
+fn fan_point(iid: u32, thick: bool, slot: u32) -> Fragment {
+    var out: Fragment;
+    out.record = iid;
+    out.thickness = records[iid].thickness;
     var xy: vec2<f32>;
-    if k == 0u {
-        xy = rec.thick_vertex;
-        out.segment = vec3<f32>(rec.s_front, rec.s_back, rec.thickness);
+    if thick {
+        xy = records[iid].thick_vertex;
+        out.segment = vec3<f32>(records[iid].s_front, records[iid].s_back, out.thickness);
     } else {
-        let local = select(rec.fan[(tri + 1u) % 4u], rec.fan[tri], k == 1u);
-        let v = vertices[tets[iid][local]];
+        let v = vertices[tets[iid][records[iid].fan[slot]]];
         // The same `project` as pass 1 on the same data: edges shared by neighbouring
         // tets get bit-identical end points, so the fans tile without cracks.
         xy = project(params.camera, v.xyz).xy;
@@ -142,7 +155,9 @@ fn tf_at(s: f32) -> vec4<f32> {
         u = clamp((s - params.tf_s0) / (params.tf_s1 - params.tf_s0), 0.0, 1.0) * f32(n - 1u);
     }
     let i = min(u32(floor(u)), n - 2u);
-    return mix(tf[i], tf[i + 1u], u - f32(i));
+    let lo = textureLoad(tf_table, i32(i), 0);
+    let hi = textureLoad(tf_table, i32(i) + 1, 0);
+    return mix(lo, hi, u - f32(i));
 }
 
 // 1 - e^{-x} without the cancellation of the direct form for small x.
@@ -268,7 +283,7 @@ fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
     // rasterizer gives to a sliver fan triangle it lies a hair outside of (sub-pixel
     // snapping) extrapolates the thickness beyond that; the clamp bounds the error by
     // the thickness change across the snapping distance.
-    let l = clamp(seg.z, 0.0, records[in.record].thickness);
+    let l = clamp(seg.z, 0.0, in.thickness);
     switch METHOD {
         case METHOD_AVERAGE_COLOUR: {
             let f = tf_at(s_f);

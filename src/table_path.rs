@@ -89,11 +89,13 @@ pub fn camera_wgsl_in(cam: &Camera, frame: &crate::gpu::frame::MeshFrame) -> Cam
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Pass1Params {
     pub camera: CameraWgsl,
-    /// Offset into the visibility-order buffer of this dispatch's first tet.
-    pub first: u32,
-    /// Tets in this dispatch; record i of the output is tet `order[first + i]`.
+    /// Entries of the chunk's visibility order; record i of the output is tet `order[i]`.
     pub count: u32,
-    pub _pad: [u32; 2],
+    /// The bound page of the tet buffer holds tets `page_first .. page_first + page_len`;
+    /// the dispatch classifies the order's tets that lie in it.
+    pub page_first: u32,
+    pub page_len: u32,
+    pub _pad: u32,
 }
 
 /// Invocations per workgroup of `classify_main`.
@@ -371,8 +373,9 @@ mod tests {
         assert_eq!(span as usize, size_of::<Pass1Params>());
         let rust: Vec<(String, u32)> = [
             ("camera", offset_of!(Pass1Params, camera)),
-            ("first", offset_of!(Pass1Params, first)),
             ("count", offset_of!(Pass1Params, count)),
+            ("page_first", offset_of!(Pass1Params, page_first)),
+            ("page_len", offset_of!(Pass1Params, page_len)),
             ("_pad", offset_of!(Pass1Params, _pad)),
         ]
         .iter()

@@ -1,9 +1,11 @@
 //! Compacted draw: before pass 2's render pass, three small compute dispatches per
-//! chunk list the fan triangles the chunk's tets need, in visibility order, and write
-//! the indirect draw's vertex count (`shaders/pass2_compact.wgsl`). Pass 2 then sends
-//! 3·Σ n_tri vertices instead of 12 per tet, and the hull's winding is decided once
-//! per tet instead of once per outer vertex. With `frustum`, tets whose fan lies
-//! outside the viewport get no entries (docs/gpu.md "Compacted draw").
+//! chunk write the index buffer of the fan triangles the chunk's tets need, in
+//! visibility order, and the indexed indirect draw's index count
+//! (`shaders/pass2_compact.wgsl`). Pass 2 then sends Σ n_tri triangles instead of 4 per
+//! tet, shades each of a fan's (at most five) vertices once instead of once per
+//! triangle corner, and the hull's winding is decided once per tet. With `frustum`,
+//! tets whose fan lies outside the viewport get no triangles (docs/gpu.md "Compacted
+//! draw").
 
 use super::context::GpuContext;
 use super::pass1::{params_entry, storage_entry, Pass1Chunk};
@@ -15,6 +17,8 @@ const SOURCE: &str = include_str!("../../shaders/pass2_compact.wgsl");
 pub const SCAN_GROUP: u32 = 256;
 /// Fan triangles per tet at most (class 2).
 const MAX_TRIANGLES: u64 = 4;
+/// `wgpu::util::DrawIndexedIndirectArgs`: five u32.
+const DRAW_ARGS_BYTES: u64 = 20;
 
 /// Keep in sync with `CompactParams` in `shaders/pass2_compact.wgsl`.
 #[repr(C)]
@@ -41,9 +45,10 @@ pub struct CompactBuffers {
     params: wgpu::Buffer,
     scan: wgpu::Buffer,
     blocks: wgpu::Buffer,
-    /// `(record << 3) | (triangle << 1) | negative`, one per fan triangle drawn.
-    pub entries: wgpu::Buffer,
-    /// `DrawIndirectArgs` of the chunk's draw.
+    /// The draw's index buffer: three vertex ids per fan triangle drawn (record r's
+    /// thick vertex is 5r, its fan slot j 5r + 1 + j).
+    pub indices: wgpu::Buffer,
+    /// `DrawIndexedIndirectArgs` of the chunk's draw.
     pub args: wgpu::Buffer,
 }
 
@@ -73,14 +78,14 @@ impl CompactBuffers {
                 capacity.div_ceil(SCAN_GROUP) as u64 * 4,
                 storage,
             ),
-            entries: buffer(
-                "compact entries",
-                capacity as u64 * MAX_TRIANGLES * 4,
-                storage,
+            indices: buffer(
+                "compact indices",
+                capacity as u64 * MAX_TRIANGLES * 3 * 4,
+                storage | wgpu::BufferUsages::INDEX,
             ),
             args: buffer(
                 "compact draw args",
-                16,
+                DRAW_ARGS_BYTES,
                 storage | wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC,
             ),
         }
@@ -95,7 +100,7 @@ impl CompactBuffers {
         self.params.size()
             + self.scan.size()
             + self.blocks.size()
-            + self.entries.size()
+            + self.indices.size()
             + self.args.size()
     }
 }
@@ -203,7 +208,7 @@ impl Compactor {
                 entry(0, &bufs.params),
                 entry(1, &bufs.scan),
                 entry(2, &bufs.blocks),
-                entry(3, &bufs.entries),
+                entry(3, &bufs.indices),
                 entry(4, &bufs.args),
             ],
         });

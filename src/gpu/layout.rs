@@ -56,19 +56,6 @@ impl CameraUniform {
     }
 }
 
-/// Keep in sync with `GatherParams` in `shaders/gather_tets.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct GatherParams {
-    /// First tet id held by the bound page of the tet buffer.
-    pub page_first: u32,
-    /// Tets in that page.
-    pub page_len: u32,
-    /// Entries of the chunk's order slice.
-    pub count: u32,
-    pub _pad: u32,
-}
-
 /// Integration method ids shared with `shaders/pass2_raster.wgsl` (`METHOD_*`, the
 /// values of its `METHOD` override constant).
 pub const METHOD_AVERAGE_COLOUR: u32 = 0;
@@ -187,8 +174,9 @@ mod tests {
         let pass1 = validated(&shaders::pass1_source(), "pass1");
         let (size, members) = reflect(&pass1, "Pass1Params");
         assert_eq!(size as usize, size_of::<Pass1Params>());
-        assert_eq!(members[1].1 as usize, offset_of!(Pass1Params, first));
-        assert_eq!(members[2].1 as usize, offset_of!(Pass1Params, count));
+        assert_eq!(members[1].1 as usize, offset_of!(Pass1Params, count));
+        assert_eq!(members[2].1 as usize, offset_of!(Pass1Params, page_first));
+        assert_eq!(members[3].1 as usize, offset_of!(Pass1Params, page_len));
         let (size, members) = reflect(&pass1, "TetRecord");
         assert_eq!(size as usize, size_of::<TetRecordGpu>());
         let expect = [
@@ -200,19 +188,6 @@ mod tests {
             ("class_id", offset_of!(TetRecordGpu, class_id)),
             ("row", offset_of!(TetRecordGpu, row)),
             ("fan", offset_of!(TetRecordGpu, fan)),
-        ];
-        for ((n, o), (en, eo)) in members.iter().zip(expect) {
-            assert_eq!((n.as_str(), *o as usize), (en, eo));
-        }
-
-        let gather = validated(&shaders::gather_source(), "gather");
-        let (size, members) = reflect(&gather, "GatherParams");
-        assert_eq!(size as usize, size_of::<GatherParams>());
-        let expect = [
-            ("page_first", offset_of!(GatherParams, page_first)),
-            ("page_len", offset_of!(GatherParams, page_len)),
-            ("count", offset_of!(GatherParams, count)),
-            ("_pad", offset_of!(GatherParams, _pad)),
         ];
         for ((n, o), (en, eo)) in members.iter().zip(expect) {
             assert_eq!((n.as_str(), *o as usize), (en, eo));

@@ -1,9 +1,8 @@
-//! Pass 1 (compute): per chunk of the visibility order, gather the chunk's tets out of
-//! the resident tet buffer (page by page), then classify them into per-tet records.
+//! Pass 1 (compute): per chunk of the visibility order, classify the chunk's tets into
+//! per-tet records and copy their vertex ids into record order for pass 2, reading the
+//! resident tet buffer one binding-sized page per dispatch.
 
 use super::context::GpuContext;
-use super::layout::GatherParams;
-use super::shaders;
 use super::upload::GpuMesh;
 use crate::table_path::{camera_wgsl_in, Pass1Params, TetRecordGpu};
 use anyhow::Result;
@@ -98,13 +97,9 @@ fn table_bytes() -> &'static [u8] {
 
 /// Pipelines and constant buffers of pass 1, built once per context.
 pub struct Pass1 {
-    gather: wgpu::ComputePipeline,
-    gather_bgl: wgpu::BindGroupLayout,
     classify: wgpu::ComputePipeline,
     classify_bgl: wgpu::BindGroupLayout,
     table: wgpu::Buffer,
-    /// 0, 1, 2, …: the order pass 1 reads once a chunk's tets are gathered.
-    identity: wgpu::Buffer,
     pub chunk_tets: u32,
 }
 
@@ -131,7 +126,7 @@ pub struct Pass1Chunk {
     /// Entries the buffers hold.
     capacity: u32,
     order: wgpu::Buffer,
-    /// One gather parameter block per page of the tet buffer, then the classify one.
+    /// One parameter block per page of the tet buffer.
     params: Vec<wgpu::Buffer>,
 }
 
@@ -140,7 +135,7 @@ pub struct Pass1Chunk {
 pub struct Pass1Output {
     pub chunks: Vec<Pass1Chunk>,
     pub camera: Camera,
-    /// Gather + classify on the device's clock (timestamp queries), summed over the
+    /// Pass 1 on the device's clock (timestamp queries), summed over the
     /// chunks, where the device has them.
     pub gpu_seconds: Option<f64>,
     /// Buffers and query sets this run created (0 when it reused a previous run's).
@@ -197,18 +192,6 @@ impl Pass1 {
     /// Chunks of at most `max_chunk` tets (capped by the adapter's limits).
     pub fn with_chunk(ctx: &GpuContext, max_chunk: u32) -> Pass1 {
         let cs = wgpu::ShaderStages::COMPUTE;
-        let (gather, gather_bgl) = compute_pipeline(
-            ctx,
-            "gather_tets",
-            shaders::gather_source(),
-            "gather_main",
-            &[
-                params_entry(0, cs),
-                storage_entry(1, true, cs),
-                storage_entry(2, true, cs),
-                storage_entry(3, false, cs),
-            ],
-        );
         let (classify, classify_bgl) = compute_pipeline(
             ctx,
             "pass1_classify",
@@ -221,6 +204,7 @@ impl Pass1 {
                 storage_entry(3, true, cs),
                 storage_entry(4, true, cs),
                 storage_entry(5, false, cs),
+                storage_entry(6, false, cs),
             ],
         );
         let max_binding = ctx.max_storage_binding();
@@ -239,21 +223,10 @@ impl Pass1 {
                 contents: table_bytes(),
                 usage: wgpu::BufferUsages::STORAGE,
             });
-        let iota: Vec<u32> = (0..chunk_tets).collect();
-        let identity = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("identity order"),
-                contents: bytemuck::cast_slice(&iota),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
         Pass1 {
-            gather,
-            gather_bgl,
             classify,
             classify_bgl,
             table,
-            identity,
             chunk_tets,
         }
     }
@@ -303,7 +276,7 @@ impl Pass1 {
         };
         spare.reverse();
         let n_chunks = total.div_ceil(self.chunk_tets) as usize;
-        // Two timestamps per chunk: before its first gather, after its classify.
+        // Two timestamps per chunk: before its first page's dispatch, after its last.
         let mut allocations = 0;
         let count = (2 * n_chunks as u32).min(wgpu::QUERY_SET_MAX_QUERIES);
         let stamps = match previous_stamps {
@@ -320,13 +293,13 @@ impl Pass1 {
             let first = ci as u32 * self.chunk_tets;
             let n = self.chunk_tets.min(total - first);
             let chunk = match spare.pop() {
-                Some(c) if c.capacity >= n && c.params.len() == pages + 1 => Pass1Chunk {
+                Some(c) if c.capacity >= n && c.params.len() == pages => Pass1Chunk {
                     first,
                     count: n,
                     ..c
                 },
                 _ => {
-                    allocations += 4 + pages;
+                    allocations += 3 + pages;
                     self.new_chunk(ctx, first, n, pages)
                 }
             };
@@ -359,16 +332,17 @@ impl Pass1 {
                 ctx.queue.write_buffer(
                     &chunk.params[page],
                     0,
-                    bytemuck::bytes_of(&GatherParams {
+                    bytemuck::bytes_of(&Pass1Params {
+                        camera,
+                        count: n,
                         page_first,
                         page_len,
-                        count: n,
                         _pad: 0,
                     }),
                 );
                 let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("gather"),
-                    layout: &self.gather_bgl,
+                    label: Some("pass1"),
+                    layout: &self.classify_bgl,
                     entries: &[
                         wgpu::BindGroupEntry {
                             binding: 0,
@@ -376,6 +350,10 @@ impl Pass1 {
                         },
                         wgpu::BindGroupEntry {
                             binding: 1,
+                            resource: mesh.vertices.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
                             resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                                 buffer: &mesh.tets,
                                 offset: page_first as u64 * 16,
@@ -383,83 +361,41 @@ impl Pass1 {
                             }),
                         },
                         wgpu::BindGroupEntry {
-                            binding: 2,
+                            binding: 3,
+                            resource: self.table.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 4,
                             resource: chunk.order.as_entire_binding(),
                         },
                         wgpu::BindGroupEntry {
-                            binding: 3,
+                            binding: 5,
+                            resource: chunk.records.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 6,
                             resource: chunk.tets.as_entire_binding(),
                         },
                     ],
                 });
                 let begin = if page == 0 { stamp(0) } else { None };
+                let end = if page + 1 == pages { stamp(1) } else { None };
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("gather"),
-                    timestamp_writes: begin.map(|(set, i)| wgpu::ComputePassTimestampWrites {
-                        query_set: set,
-                        beginning_of_pass_write_index: Some(i),
-                        end_of_pass_write_index: None,
+                    label: Some("pass1"),
+                    timestamp_writes: (begin.is_some() || end.is_some()).then(|| {
+                        wgpu::ComputePassTimestampWrites {
+                            query_set: begin.or(end).expect("one of them").0,
+                            beginning_of_pass_write_index: begin.map(|(_, i)| i),
+                            end_of_pass_write_index: end.map(|(_, i)| i),
+                        }
                     }),
                 });
-                pass.set_pipeline(&self.gather);
+                pass.set_pipeline(&self.classify);
                 pass.set_bind_group(0, &bg, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);
                 drop(pass);
                 page_first += page_len;
             }
-            ctx.queue.write_buffer(
-                &chunk.params[pages],
-                0,
-                bytemuck::bytes_of(&Pass1Params {
-                    camera,
-                    first: 0,
-                    count: n,
-                    _pad: [0; 2],
-                }),
-            );
-            let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("pass1"),
-                layout: &self.classify_bgl,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: chunk.params[pages].as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: mesh.vertices.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: chunk.tets.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: self.table.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 4,
-                        resource: self.identity.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 5,
-                        resource: chunk.records.as_entire_binding(),
-                    },
-                ],
-            });
-            let end = stamp(1);
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("pass1"),
-                timestamp_writes: end.map(|(set, i)| wgpu::ComputePassTimestampWrites {
-                    query_set: set,
-                    beginning_of_pass_write_index: None,
-                    end_of_pass_write_index: Some(i),
-                }),
-            });
-            pass.set_pipeline(&self.classify);
-            pass.set_bind_group(0, &bg, &[]);
-            pass.dispatch_workgroups(groups, 1, 1);
-            drop(pass);
             // One submission per chunk (as before reuse): the queue's staged writes
             // for a chunk (order, parameter blocks) are held only until its submission.
             let done = std::mem::replace(&mut enc, dev.create_command_encoder(&Default::default()));
@@ -514,10 +450,9 @@ impl Pass1 {
                 mapped_at_creation: false,
             })
         };
-        let mut params: Vec<wgpu::Buffer> = (0..pages)
-            .map(|_| params_block(std::mem::size_of::<GatherParams>()))
+        let params: Vec<wgpu::Buffer> = (0..pages)
+            .map(|_| params_block(std::mem::size_of::<Pass1Params>()))
             .collect();
-        params.push(params_block(std::mem::size_of::<Pass1Params>()));
         Pass1Chunk {
             first,
             count: n,

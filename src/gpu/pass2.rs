@@ -8,31 +8,49 @@ use super::tables;
 use super::upload::GpuMesh;
 use anyhow::{bail, Result};
 use ptkit_reference::{Image, Method, TransferFunction};
-use wgpu::util::DeviceExt;
 
-/// The TF as pass 2 samples it: a storage buffer of `n` (k, τ) texels.
+/// The TF as pass 2 reads it: a 1-D texture of `n` (k, τ) texels, read with
+/// `textureLoad` and interpolated in the shader. A texture, not a storage buffer:
+/// lavapipe fetches texels with vector gathers but loads storage data one component
+/// and one lane at a time, and the two lookups per fragment were a third of pass 2
+/// (docs/performance.md, session 5).
 pub struct TfTable {
-    buffer: wgpu::Buffer,
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
     n: u32,
     domain: (f32, f32),
 }
 
 impl TfTable {
     pub fn new(ctx: &GpuContext, tf: &TransferFunction, n: usize) -> Result<TfTable> {
+        let max = ctx.limits.max_texture_dimension_1d as usize;
+        if n > max {
+            bail!("TF table of {n} texels: this adapter's 1-D textures hold at most {max}");
+        }
         let texels = tables::tf_table(tf, n)?;
-        let buffer = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("tf table"),
-                contents: bytemuck::cast_slice(&texels),
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            });
-        let (s0, s1) = tf.domain();
-        Ok(TfTable {
-            buffer,
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("tf table"),
+            size: wgpu::Extent3d {
+                width: n as u32,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D1,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let mut table = TfTable {
+            texture,
+            view,
             n: n as u32,
-            domain: (s0 as f32, s1 as f32),
-        })
+            domain: (0.0, 0.0),
+        };
+        table.write(ctx, tf, &texels);
+        Ok(table)
     }
 
     /// Texels of the table.
@@ -40,14 +58,26 @@ impl TfTable {
         self.n as usize
     }
 
-    /// Rewrites the table in place for `tf` (same texel count; no new buffer).
+    /// Rewrites the table in place for `tf` (same texel count; no new texture).
     pub fn update(&mut self, ctx: &GpuContext, tf: &TransferFunction) -> Result<()> {
         let texels = tables::tf_table(tf, self.n as usize)?;
-        ctx.queue
-            .write_buffer(&self.buffer, 0, bytemuck::cast_slice(&texels));
+        self.write(ctx, tf, &texels);
+        Ok(())
+    }
+
+    fn write(&mut self, ctx: &GpuContext, tf: &TransferFunction, texels: &[[f32; 4]]) {
+        ctx.queue.write_texture(
+            self.texture.as_image_copy(),
+            bytemuck::cast_slice(texels),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(self.n * 16),
+                rows_per_image: Some(1),
+            },
+            self.texture.size(),
+        );
         let (s0, s1) = tf.domain();
         self.domain = (s0 as f32, s1 as f32);
-        Ok(())
     }
 }
 
@@ -140,8 +170,6 @@ pub struct Renderer {
     /// `PERSPECTIVE` in `shaders/pass2_raster.wgsl`). Index: [`pipeline_index`].
     pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; 16],
     compactor: super::compact::Compactor,
-    /// Bound as the entry list by the full draw (which does not read it).
-    dummy_entries: wgpu::Buffer,
     bgl: wgpu::BindGroupLayout,
     psi_view: wgpu::TextureView,
     psi_n: u32,
@@ -188,10 +216,9 @@ impl Renderer {
                     storage_entry(2, true, vs_fs),
                     // Records too: the fragment stage clamps to the thick vertex's thickness.
                     storage_entry(3, true, vs_fs),
-                    storage_entry(4, true, fs),
+                    texture_entry(4, wgpu::TextureViewDimension::D1),
                     texture_entry(5, wgpu::TextureViewDimension::D2),
                     texture_entry(6, wgpu::TextureViewDimension::D3),
-                    storage_entry(7, true, wgpu::ShaderStages::VERTEX),
                 ],
             });
         let layout = ctx
@@ -208,12 +235,6 @@ impl Renderer {
                 source: wgpu::ShaderSource::Wgsl(ctx.shaders().pass2.clone().into()),
             });
         let compactor = super::compact::Compactor::new(ctx, &ctx.shaders().pass2);
-        let dummy_entries = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("no entries"),
-            size: 16,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
         let psi_n = n as u32;
         let size = wgpu::Extent3d {
             width: psi_n,
@@ -236,7 +257,6 @@ impl Renderer {
             layout,
             pipelines: Default::default(),
             compactor,
-            dummy_entries,
             bgl,
             psi_view,
             psi_n,
@@ -421,13 +441,7 @@ impl Renderer {
         let groups: Vec<wgpu::BindGroup> = pass1
             .chunks
             .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let entries = scratch
-                    .compact
-                    .get(i)
-                    .filter(|_| draw.compact)
-                    .map_or(&self.dummy_entries, |b| &b.entries);
+            .map(|c| {
                 dev.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("pass2"),
                     layout: &self.bgl,
@@ -450,7 +464,7 @@ impl Renderer {
                         },
                         wgpu::BindGroupEntry {
                             binding: 4,
-                            resource: tf.buffer.as_entire_binding(),
+                            resource: wgpu::BindingResource::TextureView(&tf.view),
                         },
                         wgpu::BindGroupEntry {
                             binding: 5,
@@ -459,10 +473,6 @@ impl Renderer {
                         wgpu::BindGroupEntry {
                             binding: 6,
                             resource: wgpu::BindingResource::TextureView(preint_view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 7,
-                            resource: entries.as_entire_binding(),
                         },
                     ],
                 })
@@ -512,7 +522,8 @@ impl Renderer {
                 for ((c, bg), bufs) in pass1.chunks.iter().zip(&groups).zip(&scratch.compact) {
                     if c.count > 0 {
                         pass.set_bind_group(0, bg, &[]);
-                        pass.draw_indirect(&bufs.args, 0);
+                        pass.set_index_buffer(bufs.indices.slice(..), wgpu::IndexFormat::Uint32);
+                        pass.draw_indexed_indirect(&bufs.args, 0);
                     }
                 }
             } else {

@@ -2,7 +2,6 @@
 
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
-const GATHER: &str = include_str!("../../shaders/gather_tets.wgsl");
 const CENTROID_KEYS: &str = include_str!("../../shaders/centroid_keys.wgsl");
 const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 /// Pass 1 is the table path's shader (`shaders/pass1_classify.wgsl`).
@@ -75,10 +74,6 @@ impl ShaderSet {
     }
 }
 
-pub fn gather_source() -> String {
-    GATHER.to_string()
-}
-
 pub fn centroid_keys_source() -> String {
     CENTROID_KEYS.to_string()
 }
@@ -92,7 +87,6 @@ pub fn all_sources() -> Vec<(&'static str, String)> {
     vec![
         ("pass1", pass1_source()),
         ("pass2_raster", pass2_source()),
-        ("gather_tets", gather_source()),
         ("centroid_keys", centroid_keys_source()),
         ("radix_sort", radix_sort_source()),
     ]

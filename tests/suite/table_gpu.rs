@@ -39,9 +39,10 @@ fn run_pass1(
     let n = tets.len();
     let params = Pass1Params {
         camera: camera_wgsl(cam),
-        first: 0,
         count: n as u32,
-        _pad: [0; 2],
+        page_first: 0,
+        page_len: n as u32,
+        _pad: 0,
     };
     let order: Vec<u32> = (0..n as u32).collect();
     let init = |label: &str, contents: &[u8], usage| {
@@ -72,6 +73,12 @@ fn run_pass1(
         usage: storage | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
+    let b_chunk_tets = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("chunk tets"),
+        size: (n * 16) as u64,
+        usage: storage,
+        mapped_at_creation: false,
+    });
     let b_read = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("read back"),
         size,
@@ -97,6 +104,7 @@ fn run_pass1(
         &b_table,
         &b_order,
         &b_records,
+        &b_chunk_tets,
     ];
     let entries: Vec<wgpu::BindGroupEntry> = buffers
         .iter()
