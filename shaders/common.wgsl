@@ -55,14 +55,29 @@ struct TetRecord {
 
 // World point -> (x_px, y_px, depth). Mirrors `ptkit_reference::Camera::project`.
 fn project(cam: Camera, p: vec3<f32>) -> vec3<f32> {
+    if cam.viewport.w == 0.0 {
+        return project_orthographic(cam, p);
+    }
+    return project_perspective(cam, p);
+}
+
+// `project` for a camera known to be orthographic (viewport.w == 0): the same arithmetic.
+fn project_orthographic(cam: Camera, p: vec3<f32>) -> vec3<f32> {
     let d = p - cam.eye.xyz;
     let x = dot(d, cam.right.xyz);
     let y = dot(d, cam.up.xyz);
     let f = dot(d, cam.forward.xyz);
     let s = cam.viewport.z;
-    if cam.viewport.w == 0.0 {
-        return vec3<f32>(cam.viewport.x + x * s, cam.viewport.y - y * s, f);
-    }
+    return vec3<f32>(cam.viewport.x + x * s, cam.viewport.y - y * s, f);
+}
+
+// `project` for a camera known to be perspective (viewport.w == 1): the same arithmetic.
+fn project_perspective(cam: Camera, p: vec3<f32>) -> vec3<f32> {
+    let d = p - cam.eye.xyz;
+    let x = dot(d, cam.right.xyz);
+    let y = dot(d, cam.up.xyz);
+    let f = dot(d, cam.forward.xyz);
+    let s = cam.viewport.z;
     return vec3<f32>(cam.viewport.x + s * x / f, cam.viewport.y - s * y / f, scaled_length(d));
 }
 

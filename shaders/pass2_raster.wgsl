@@ -32,10 +32,12 @@ const METHOD_AVERAGE_COLOUR: u32 = 0u;
 const METHOD_AVERAGE_SCALAR: u32 = 1u;
 const METHOD_PARTIAL_PRE: u32 = 2u;
 
-// The fragment stage is specialised per pipeline (`Renderer::pipeline`): with the method
-// and the projection as runtime values, a SIMD rasterizer such as llvmpipe runs every
-// arm of the method switch and the perspective clip for every fragment under masks
-// (pass 2 of a 1 M-tet mesh on llvmpipe: 3.0 s instead of 1.6-1.9 s, docs/performance.md).
+// Both stages are specialised per pipeline (`Renderer::pipeline`): with the method and
+// the projection as runtime values, a SIMD rasterizer such as llvmpipe runs every arm of
+// the method switch and the perspective clip for every fragment, and both projections
+// for every vertex, under masks (pass 2 of a 1 M-tet mesh on llvmpipe: 3.0 s instead of
+// 1.6-1.9 s, docs/performance.md). The compaction's compute pipelines are not
+// specialised: the code they share with the draw calls the runtime `project`.
 override METHOD: u32 = METHOD_PARTIAL_PRE;
 override PERSPECTIVE: bool = false;
 
@@ -137,9 +139,15 @@ fn fan_point(iid: u32, thick: bool, slot: u32) -> Fragment {
         out.segment = vec3<f32>(records[iid].s_front, records[iid].s_back, out.thickness);
     } else {
         let v = vertices[tets[iid][records[iid].fan[slot]]];
-        // The same `project` as pass 1 on the same data: edges shared by neighbouring
-        // tets get bit-identical end points, so the fans tile without cracks.
-        xy = project(params.camera, v.xyz).xy;
+        // The same projection arithmetic as pass 1 on the same data: edges shared by
+        // neighbouring tets get bit-identical end points, so the fans tile without
+        // cracks. Specialised (`PERSPECTIVE`): llvmpipe would run both arms of
+        // `project` for every vertex.
+        if PERSPECTIVE {
+            xy = project_perspective(params.camera, v.xyz).xy;
+        } else {
+            xy = project_orthographic(params.camera, v.xyz).xy;
+        }
         out.segment = vec3<f32>(v.w, v.w, 0.0);
     }
     let half = params.camera.viewport.xy;

@@ -166,7 +166,7 @@ pub struct Renderer {
     module: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
     /// One pipeline per (method, projection, draw), built on first use: the method and
-    /// the projection are override constants of the fragment stage (`METHOD`,
+    /// the projection are override constants of both stages (`METHOD`,
     /// `PERSPECTIVE` in `shaders/pass2_raster.wgsl`). Index: [`pipeline_index`].
     pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; 16],
     compactor: super::compact::Compactor,
@@ -304,7 +304,10 @@ impl Renderer {
                     vertex: wgpu::VertexState {
                         module: &self.module,
                         entry_point: Some(vertex_entry),
-                        compilation_options: Default::default(),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
                         buffers: &[],
                     },
                     primitive: wgpu::PrimitiveState {
