@@ -21,8 +21,9 @@ struct Pass1Params {
 @group(0) @binding(1) var<storage, read> vertices: array<vec4<f32>>;
 // One page of the resident tets (vertex ids).
 @group(0) @binding(2) var<storage, read> tets: array<vec4<u32>>;
-// `ptkit::table::classification_table()`.
-@group(0) @binding(3) var<storage, read> table: array<TableRow, 81>;
+// `ptkit::table::packed_classification_table()`: row r of the 81-row table in one word
+// (`TableRow::packed`): order[k] in bits 2k..2k+2, class_id from bit 8.
+@group(0) @binding(3) var<storage, read> table: array<u32, 81>;
 // This chunk's tet ids, in visibility order.
 @group(0) @binding(4) var<storage, read> order: array<u32>;
 @group(0) @binding(5) var<storage, read_write> records: array<TetRecord>;
@@ -110,7 +111,9 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
         cross2(q[2] - q[1], q[3] - q[1]),
     );
     let row = table_row(c);
-    let entry = table[row];
+    let packed = table[row];
+    let basis_order = (vec4<u32>(packed) >> vec4<u32>(0u, 2u, 4u, 6u)) & vec4<u32>(3u);
+    let class_id = packed >> 8u;
     var rec: TetRecord;
     rec.thick_vertex = ldexp(q[0], vec2<i32>(e));
     rec.s_front = pv[0].w;
@@ -120,11 +123,11 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     rec.class_id = 0u;
     rec.row = row;
     rec.fan = vec4<u32>(0u);
-    if entry.class_id == 0u || behind_eye {
+    if class_id == 0u || behind_eye {
         return rec;
     }
     // Reorder into basis-graph order.
-    let o = entry.order;
+    let o = basis_order;
     let v = array<vec2<f32>, 4>(pick2(q, o.x), pick2(q, o.y), pick2(q, o.z), pick2(q, o.w));
     let p = array<vec4<f32>, 4>(pick4(pv, o.x), pick4(pv, o.y), pick4(pv, o.z), pick4(pv, o.w));
     let pw = array<vec3<f32>, 4>(p[0].xyz, p[1].xyz, p[2].xyz, p[3].xyz);
@@ -137,14 +140,14 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     // Crossing parameters: v0' + u d02 = v1' + t d13.
     var u = 0.0;
     var t = 0.0;
-    if entry.class_id <= 2u {
+    if class_id <= 2u {
         let den = cross2(d02, d13);
         if den == 0.0 {
             return rec;
         }
         u = cross2(w, d13) / den;
         t = cross2(w, d02) / den;
-    } else if entry.class_id == 3u {
+    } else if class_id == 3u {
         u = dot(w, d02) / dot(d02, d02);
     }
     // End of the thick ray on the 3-D edge 13.
@@ -166,9 +169,9 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
         s_far = mix(sv.x, s13, l);
     } else {
         let lu = segment_parameter(u, fv.x, fv.z, orthographic);
-        if entry.class_id == 3u {
+        if class_id == 3u {
             rec.thick_vertex = ldexp(v[1], vec2<i32>(e));
-        } else if entry.class_id == 4u {
+        } else if class_id == 4u {
             rec.thick_vertex = ldexp(v[0], vec2<i32>(e));
         } else {
             rec.thick_vertex = ldexp(v[0] + u * d02, vec2<i32>(e));
@@ -186,8 +189,8 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
         rec.s_front = s_far;
         rec.s_back = s_near;
     }
-    rec.class_id = entry.class_id;
-    rec.fan = fan(entry.class_id, o);
+    rec.class_id = class_id;
+    rec.fan = fan(class_id, o);
     return rec;
 }
 

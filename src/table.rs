@@ -225,6 +225,28 @@ pub fn classification_table() -> &'static [TableRow; 81] {
     TABLE.get_or_init(|| table_rows().map(|r| r.gpu))
 }
 
+impl TableRow {
+    /// The row in one word, as pass 1 reads it (`classify` in
+    /// `shaders/pass1_classify.wgsl` unpacks it): `order[k]` in bits 2k..2k+2, `class_id`
+    /// from bit 8; `n_tri` follows from the class.
+    /// One word, not the 32-byte row: lavapipe loads storage data one component at a
+    /// time, and the five used words of a row were 9 % of pass 1 (docs/performance.md).
+    pub fn packed(&self) -> u32 {
+        let order = self
+            .order
+            .iter()
+            .enumerate()
+            .fold(0, |w, (k, &v)| w | (v & 3) << (2 * k));
+        order | self.class_id << 8
+    }
+}
+
+/// [`classification_table`], each row [`TableRow::packed`]: pass 1's binding 3.
+pub fn packed_classification_table() -> &'static [u32; 81] {
+    static TABLE: OnceLock<[u32; 81]> = OnceLock::new();
+    TABLE.get_or_init(|| classification_table().map(|r| r.packed()))
+}
+
 /// Human-readable table: one line per row.
 pub fn format_table() -> String {
     let mut out = String::from("row  t1 t2 t3 t4  class  order    n_tri\n");
@@ -328,6 +350,16 @@ mod tests {
             assert_eq!(row_of_signs(signs_of_row(row)), row);
         }
         assert_eq!(row_of_signs([0, 0, 0, 0]), 40);
+    }
+
+    #[test]
+    fn packed_rows_hold_order_and_class() {
+        for (row, r) in classification_table().iter().enumerate() {
+            let w = packed_classification_table()[row];
+            let order: Vec<u32> = (0..4).map(|k| (w >> (2 * k)) & 3).collect();
+            assert_eq!(order, r.order, "row {row}");
+            assert_eq!(w >> 8, r.class_id, "row {row}");
+        }
     }
 
     #[test]

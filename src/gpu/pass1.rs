@@ -90,9 +90,9 @@ fn compute_pipeline(
     (pipeline, bgl)
 }
 
-/// The classification table as pass 1 binds it (81 rows of 32 bytes).
+/// The classification table as pass 1 binds it (81 packed rows of 4 bytes).
 fn table_bytes() -> &'static [u8] {
-    bytemuck::cast_slice(crate::table::classification_table())
+    bytemuck::cast_slice(crate::table::packed_classification_table())
 }
 
 /// Pipelines and constant buffers of pass 1, built once per context.

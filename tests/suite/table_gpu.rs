@@ -6,7 +6,10 @@
 //! of `ptkit::table::rows_within`, with that row's class (docs/classification.md).
 
 use bytemuck::Zeroable;
-use ptkit::table::{classification_table, f32_test_error_bound, rows_within, table_rows};
+use ptkit::table::{
+    classification_table, f32_test_error_bound, packed_classification_table, rows_within,
+    table_rows,
+};
 use ptkit::table_path::{self, camera_wgsl, Pass1Params, TetRecordGpu, WORKGROUP_SIZE};
 use ptkit_reference::{Camera, Projection};
 use rand::{Rng, SeedableRng};
@@ -62,7 +65,7 @@ fn run_pass1(
     let b_tets = init("tets", bytemuck::cast_slice(tets), storage);
     let b_table = init(
         "table",
-        bytemuck::cast_slice(classification_table()),
+        bytemuck::cast_slice(packed_classification_table()),
         storage,
     );
     let b_order = init("order", bytemuck::cast_slice(&order), storage);
