@@ -53,6 +53,14 @@ struct TetRecord {
     fan: vec4<u32>,
 }
 
+// Pass 2's draw hints, one word per record, written by pass 1 (`draw_hints`).
+// The projected hull winds negatively: pass 2 swaps two corners of every fan triangle
+// so that all are wound positively.
+const DRAW_HULL_NEGATIVE: u32 = 1u;
+// Every fan vertex lies more than a pixel outside one side of the viewport, so the fan
+// covers no pixel centre: the frustum cull drops it.
+const DRAW_OFF_VIEWPORT: u32 = 2u;
+
 // World point -> (x_px, y_px, depth). Mirrors `ptkit_reference::Camera::project`.
 fn project(cam: Camera, p: vec3<f32>) -> vec3<f32> {
     if cam.viewport.w == 0.0 {

@@ -30,6 +30,16 @@ struct Pass1Params {
 // The chunk's tets in record order (chunk_tets[i] = tets of order[i]): pass 2 pulls
 // its fan vertices through them.
 @group(0) @binding(6) var<storage, read_write> chunk_tets: array<vec4<u32>>;
+// Pass 2's draw hints per record (`DRAW_*` in common.wgsl), decided here where the projected vertices
+// are at hand: pass 2's compaction projected all four vertices again for them, which
+// cost as much as pass 1 (docs/performance.md, session 5).
+@group(0) @binding(7) var<storage, read_write> draw_flags: array<u32>;
+
+// The result of `classify`: the record and its draw hints.
+struct Classified {
+    record: TetRecord,
+    draw_flags: u32,
+}
 
 fn cross2(a: vec2<f32>, b: vec2<f32>) -> f32 {
     return a.x * b.y - a.y * b.x;
@@ -78,8 +88,40 @@ fn view_depth(cam: Camera, p: vec3<f32>) -> f32 {
     return dot(p - cam.eye.xyz, cam.forward.xyz);
 }
 
+// Pass 2's draw hints of a classified tet: `q` its projected vertices (pixels) and
+// `thick` its thick vertex, both at the same power-of-two scale (which changes no sign
+// or comparison with zero); `e` that scale's exponent.
+fn draw_hints(cam: Camera, rec: TetRecord, q: array<vec2<f32>, 4>, thick: vec2<f32>, e: i32) -> u32 {
+    // Winding of the hull: its first three fan vertices are distinct hull corners in
+    // cycle order for classes 1-3; class 4's single triangle has the thick vertex as one.
+    let a = pick2(q, rec.fan.x);
+    let b = pick2(q, rec.fan.y);
+    var c = thick;
+    if rec.class_id != 4u {
+        c = pick2(q, rec.fan.z);
+    }
+    var flags = select(0u, DRAW_HULL_NEGATIVE, cross2(b - a, c - a) < 0.0);
+    // Off the viewport, in unscaled pixels; NaN coordinates never cull.
+    let s = vec2<i32>(e);
+    var lo = ldexp(thick, s);
+    var hi = lo;
+    var finite = all(lo == lo);
+    for (var k = 0u; k < 4u; k++) {
+        let p = ldexp(q[k], s);
+        finite = finite && all(p == p);
+        lo = min(lo, p);
+        hi = max(hi, p);
+    }
+    let size = 2.0 * cam.viewport.xy;
+    let outside = any(hi < vec2<f32>(-1.0)) || any(lo > size + vec2<f32>(1.0));
+    if finite && outside {
+        flags |= DRAW_OFF_VIEWPORT;
+    }
+    return flags;
+}
+
 // `pv[i]` = (x, y, z, scalar) of local vertex i.
-fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
+fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> Classified {
     let pv = pv_in;
     let orthographic = cam.viewport.w == 0.0;
     var q: array<vec2<f32>, 4>;
@@ -124,7 +166,7 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     rec.row = row;
     rec.fan = vec4<u32>(0u);
     if class_id == 0u || behind_eye {
-        return rec;
+        return Classified(rec, 0u);
     }
     // Reorder into basis-graph order.
     let o = basis_order;
@@ -143,7 +185,7 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     if class_id <= 2u {
         let den = cross2(d02, d13);
         if den == 0.0 {
-            return rec;
+            return Classified(rec, 0u);
         }
         u = cross2(w, d13) / den;
         t = cross2(w, d02) / den;
@@ -191,7 +233,8 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> TetRecord {
     }
     rec.class_id = class_id;
     rec.fan = fan(class_id, o);
-    return rec;
+    let thick = ldexp(rec.thick_vertex, vec2<i32>(-e));
+    return Classified(rec, draw_hints(cam, rec, q, thick, e));
 }
 
 // One invocation per entry of the chunk's order. Dispatch (ceil(count / 64), 1, 1), or
@@ -218,5 +261,7 @@ fn classify_main(
         vertices[tet.z],
         vertices[tet.w],
     );
-    records[i] = classify(params.camera, pv);
+    let classified = classify(params.camera, pv);
+    records[i] = classified.record;
+    draw_flags[i] = classified.draw_flags;
 }

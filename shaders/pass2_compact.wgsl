@@ -1,12 +1,13 @@
 // Compaction before pass 2's draw (docs/gpu.md "Compacted draw"): three indices per fan
 // triangle a record needs, in record order (= visibility order), so the indexed draw
 // sends Σ n_tri triangles instead of 4 per tet and shades each fan vertex once. Appended to common.wgsl + pass2_raster.wgsl
-// (group 0 is a compute-only layout over pass 2's bindings 0-3: params, vertices,
-// tets, records). Rust side: `ptkit::gpu::compact`.
+// (group 0 is a compute-only layout over pass 2's bindings 0-3 and 7: params, vertices,
+// tets, records, draw flags). Rust side: `ptkit::gpu::compact`.
 //
 // Three dispatches per chunk:
 // 1. `count_main`: per record, n = its triangle count (0 when discarded or, with the
-//    frustum cull, when its fan misses the viewport), the hull's winding bit, and an
+//    frustum cull, when pass 1 found its fan off the viewport), the hull's winding bit
+//    (pass 1's `draw_flags`), and an
 //    exclusive prefix sum of n inside the 256-record workgroup; workgroup totals go to
 //    `block_sums`.
 // 2. `scan_blocks_main` (one workgroup): exclusive prefix sum of the block totals, in
@@ -53,24 +54,6 @@ fn scan_workgroup(lid: u32) {
     }
 }
 
-// True when every fan vertex (the thick vertex and the four projected vertices, with
-// the arithmetic `fan_vertex` uses) lies more than a pixel outside one side of the
-// viewport: such triangles cover no pixel centre. NaN coordinates never cull.
-fn off_viewport(rec: TetRecord, tet: u32) -> bool {
-    var lo = rec.thick_vertex;
-    var hi = rec.thick_vertex;
-    var finite = all(lo == lo);
-    for (var k = 0u; k < 4u; k++) {
-        let q = project(params.camera, vertices[tets[tet][k]].xyz).xy;
-        finite = finite && all(q == q);
-        lo = min(lo, q);
-        hi = max(hi, q);
-    }
-    let size = 2.0 * params.camera.viewport.xy;
-    let outside = any(hi < vec2<f32>(-1.0)) || any(lo > size + vec2<f32>(1.0));
-    return finite && outside;
-}
-
 @compute @workgroup_size(256)
 fn count_main(
     @builtin(global_invocation_id) gid: vec3<u32>,
@@ -81,12 +64,12 @@ fn count_main(
     var n = 0u;
     var negative = 0u;
     if i < compact.count {
-        let rec = records[i];
-        n = fan_size(rec.class_id);
-        if n > 0u && compact.frustum != 0u && off_viewport(rec, i) {
+        n = fan_size(records[i].class_id);
+        let flags = draw_flags[i];
+        if compact.frustum != 0u && (flags & DRAW_OFF_VIEWPORT) != 0u {
             n = 0u;
         }
-        if n > 0u && hull_is_negative(rec, i) {
+        if n > 0u && (flags & DRAW_HULL_NEGATIVE) != 0u {
             negative = 1u;
         }
     }

@@ -54,6 +54,8 @@ override PERSPECTIVE: bool = false;
 @group(0) @binding(5) var psi_table: texture_2d<f32>;
 // Pre-integration table (C, alpha), x = s_front node, y = s_back node, z = thickness node.
 @group(0) @binding(6) var preint_table: texture_3d<f32>;
+// Pass 1's draw hints per record (`DRAW_*`).
+@group(0) @binding(7) var<storage, read> draw_flags: array<u32>;
 
 struct Fragment {
     @builtin(position) position: vec4<f32>,
@@ -76,20 +78,6 @@ fn fan_size(class_id: u32) -> u32 {
     }
 }
 
-// Orientation of the projected hull: its first three fan vertices are distinct hull
-// corners in cycle order for classes 1-3; class 4's single triangle has T as a corner.
-fn hull_is_negative(rec: TetRecord, tet: u32) -> bool {
-    let a = project(params.camera, vertices[tets[tet][rec.fan[0]]].xyz).xy;
-    let b = project(params.camera, vertices[tets[tet][rec.fan[1]]].xyz).xy;
-    var c = rec.thick_vertex;
-    if rec.class_id != 4u {
-        c = project(params.camera, vertices[tets[tet][rec.fan[2]]].xyz).xy;
-    }
-    let e1 = b - a;
-    let e2 = c - a;
-    return e1.x * e2.y - e1.y * e2.x < 0.0;
-}
-
 @vertex
 fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32) -> Fragment {
     let rec = records[iid];
@@ -103,7 +91,8 @@ fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32)
         out.thickness = 0.0;
         return out;
     }
-    return fan_vertex(iid, tri, corner, corner != 0u && hull_is_negative(rec, iid));
+    let negative = (draw_flags[iid] & DRAW_HULL_NEGATIVE) != 0u;
+    return fan_vertex(iid, tri, corner, corner != 0u && negative);
 }
 
 @vertex
@@ -113,7 +102,7 @@ fn raster_compact_vs(@builtin(vertex_index) vid: u32) -> Fragment {
 }
 
 // Corner `corner` of fan triangle `tri` of record `iid`; `negative`: the tet's
-// projected hull winds negatively (`hull_is_negative`).
+// projected hull winds negatively (`DRAW_HULL_NEGATIVE`).
 fn fan_vertex(iid: u32, tri: u32, corner: u32, negative: bool) -> Fragment {
     // Every fan triangle is emitted with the winding of the tet's projected hull made
     // positive, so the pipeline can cull back faces: a sliver triangle that the

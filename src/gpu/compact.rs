@@ -2,10 +2,10 @@
 //! chunk write the index buffer of the fan triangles the chunk's tets need, in
 //! visibility order, and the indexed indirect draw's index count
 //! (`shaders/pass2_compact.wgsl`). Pass 2 then sends Σ n_tri triangles instead of 4 per
-//! tet, shades each of a fan's (at most five) vertices once instead of once per
-//! triangle corner, and the hull's winding is decided once per tet. With `frustum`,
-//! tets whose fan lies outside the viewport get no triangles (docs/gpu.md "Compacted
-//! draw").
+//! tet and shades each of a fan's (at most five) vertices once instead of once per
+//! triangle corner. The hull's winding and whether a fan lies off the viewport come
+//! from pass 1's draw hints; with `frustum`, tets whose fan lies outside the viewport
+//! get no triangles (docs/gpu.md "Compacted draw").
 
 use super::context::GpuContext;
 use super::pass1::{params_entry, storage_entry, Pass1Chunk};
@@ -128,6 +128,7 @@ impl Compactor {
                 storage_entry(1, true, cs),
                 storage_entry(2, true, cs),
                 storage_entry(3, true, cs),
+                storage_entry(7, true, cs),
             ],
         });
         let bgl1 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -199,6 +200,7 @@ impl Compactor {
                 entry(1, &mesh.vertices),
                 entry(2, &chunk.tets),
                 entry(3, &chunk.records),
+                entry(7, &chunk.draw_flags),
             ],
         });
         let g1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -123,6 +123,9 @@ pub struct Pass1Chunk {
     pub count: u32,
     pub tets: wgpu::Buffer,
     pub records: wgpu::Buffer,
+    /// Pass 2's draw hints per record (`DRAW_*` in `shaders/common.wgsl`: hull winding,
+    /// off the viewport), one u32 each.
+    pub draw_flags: wgpu::Buffer,
     /// Entries the buffers hold.
     capacity: u32,
     order: wgpu::Buffer,
@@ -175,11 +178,11 @@ impl Pass1Stamps {
 }
 
 impl Pass1Output {
-    /// Transient bytes held for this view (gathered tets + records).
+    /// Transient bytes held for this view (tets in record order, records, draw hints).
     pub fn bytes(&self) -> u64 {
         self.chunks
             .iter()
-            .map(|c| c.tets.size() + c.records.size())
+            .map(|c| c.tets.size() + c.records.size() + c.draw_flags.size())
             .sum()
     }
 }
@@ -205,6 +208,7 @@ impl Pass1 {
                 storage_entry(4, true, cs),
                 storage_entry(5, false, cs),
                 storage_entry(6, false, cs),
+                storage_entry(7, false, cs),
             ],
         );
         let max_binding = ctx.max_storage_binding();
@@ -299,7 +303,7 @@ impl Pass1 {
                     ..c
                 },
                 _ => {
-                    allocations += 3 + pages;
+                    allocations += 4 + pages;
                     self.new_chunk(ctx, first, n, pages)
                 }
             };
@@ -375,6 +379,10 @@ impl Pass1 {
                         wgpu::BindGroupEntry {
                             binding: 6,
                             resource: chunk.tets.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 7,
+                            resource: chunk.draw_flags.as_entire_binding(),
                         },
                     ],
                 });
@@ -462,6 +470,7 @@ impl Pass1 {
                 n as u64 * RECORD_BYTES,
                 wgpu::BufferUsages::COPY_SRC,
             ),
+            draw_flags: storage("draw flags", n as u64 * 4, wgpu::BufferUsages::empty()),
             capacity: n,
             order: storage("chunk order", n as u64 * 4, wgpu::BufferUsages::COPY_DST),
             params,

@@ -219,6 +219,7 @@ impl Renderer {
                     texture_entry(4, wgpu::TextureViewDimension::D1),
                     texture_entry(5, wgpu::TextureViewDimension::D2),
                     texture_entry(6, wgpu::TextureViewDimension::D3),
+                    storage_entry(7, true, wgpu::ShaderStages::VERTEX),
                 ],
             });
         let layout = ctx
@@ -476,6 +477,10 @@ impl Renderer {
                         wgpu::BindGroupEntry {
                             binding: 6,
                             resource: wgpu::BindingResource::TextureView(preint_view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 7,
+                            resource: c.draw_flags.as_entire_binding(),
                         },
                     ],
                 })

@@ -82,6 +82,12 @@ fn run_pass1(
         usage: storage,
         mapped_at_creation: false,
     });
+    let b_draw_flags = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("draw flags"),
+        size: (n * 4) as u64,
+        usage: storage,
+        mapped_at_creation: false,
+    });
     let b_read = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("read back"),
         size,
@@ -108,6 +114,7 @@ fn run_pass1(
         &b_order,
         &b_records,
         &b_chunk_tets,
+        &b_draw_flags,
     ];
     let entries: Vec<wgpu::BindGroupEntry> = buffers
         .iter()
