@@ -71,22 +71,22 @@ fn project(cam: Camera, p: vec3<f32>) -> vec3<f32> {
 
 // `project` for a camera known to be orthographic (viewport.w == 0): the same arithmetic.
 fn project_orthographic(cam: Camera, p: vec3<f32>) -> vec3<f32> {
-    let d = p - cam.eye.xyz;
-    let x = dot(d, cam.right.xyz);
-    let y = dot(d, cam.up.xyz);
-    let f = dot(d, cam.forward.xyz);
+    let v = view_coordinates(cam, p - cam.eye.xyz);
     let s = cam.viewport.z;
-    return vec3<f32>(cam.viewport.x + x * s, cam.viewport.y - y * s, f);
+    return vec3<f32>(cam.viewport.x + v.x * s, cam.viewport.y - v.y * s, v.z);
 }
 
 // `project` for a camera known to be perspective (viewport.w == 1): the same arithmetic.
 fn project_perspective(cam: Camera, p: vec3<f32>) -> vec3<f32> {
     let d = p - cam.eye.xyz;
-    let x = dot(d, cam.right.xyz);
-    let y = dot(d, cam.up.xyz);
-    let f = dot(d, cam.forward.xyz);
+    let v = view_coordinates(cam, d);
     let s = cam.viewport.z;
-    return vec3<f32>(cam.viewport.x + s * x / f, cam.viewport.y - s * y / f, scaled_length(d));
+    return vec3<f32>(cam.viewport.x + s * v.x / v.z, cam.viewport.y - s * v.y / v.z, scaled_length(d));
+}
+
+// (right, up, forward) components of the offset d from the eye.
+fn view_coordinates(cam: Camera, d: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(dot(d, cam.right.xyz), dot(d, cam.up.xyz), dot(d, cam.forward.xyz));
 }
 
 // |v| without overflow or underflow of the squares: v is scaled by the power of two
