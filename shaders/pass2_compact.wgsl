@@ -4,12 +4,14 @@
 // (group 0 is a compute-only layout over pass 2's bindings 0-3 and 7: params, vertices,
 // tets, records, draw flags). Rust side: `ptkit::gpu::compact`.
 //
-// Three dispatches per chunk:
+// Three dispatches per chunk, 256 records per workgroup of `count_main` and
+// `scatter_main`, each invocation taking RECORDS_PER_INVOCATION consecutive records:
+// llvmpipe runs a workgroup's SIMD rows as coroutines that all switch at every barrier,
+// and the scan's barriers cost more than its arithmetic (docs/performance.md, session 5).
 // 1. `count_main`: per record, n = its triangle count (0 when discarded or, with the
 //    frustum cull, when pass 1 found its fan off the viewport), the hull's winding bit
-//    (pass 1's `draw_flags`), and an
-//    exclusive prefix sum of n inside the 256-record workgroup; workgroup totals go to
-//    `block_sums`.
+//    (pass 1's `draw_flags`), and an exclusive prefix sum of n inside the workgroup's
+//    256 records; workgroup totals go to `block_sums`.
 // 2. `scan_blocks_main` (one workgroup): exclusive prefix sum of the block totals, in
 //    place, and the indexed indirect draw's arguments (3·total indices, 1 instance).
 // 3. `scatter_main`: record i writes its n triangles at block_sums[block] + its offset:
@@ -25,7 +27,11 @@ struct CompactParams {
     _pad: vec2<u32>,
 }
 
+// Records per workgroup of `count_main` and `scatter_main` (Rust: `compact::SCAN_GROUP`).
 const SCAN_GROUP: u32 = 256u;
+const RECORDS_PER_INVOCATION: u32 = 4u;
+// Invocations per workgroup of `count_main` and `scatter_main`.
+const RECORD_GROUP: u32 = 64u;
 
 @group(1) @binding(0) var<storage, read> compact: CompactParams;
 // Per record: (exclusive offset in its workgroup) << 4 | negative << 3 | n.
@@ -40,10 +46,10 @@ const SCAN_GROUP: u32 = 256u;
 
 var<workgroup> partial: array<u32, SCAN_GROUP>;
 
-// Inclusive prefix sum of `partial` across the workgroup (Hillis–Steele); every
-// invocation must call it.
-fn scan_workgroup(lid: u32) {
-    for (var d = 1u; d < SCAN_GROUP; d = d << 1u) {
+// Inclusive prefix sum of `partial[0..width]` across a workgroup of `width`
+// invocations (Hillis–Steele); every invocation must call it.
+fn scan_workgroup(lid: u32, width: u32) {
+    for (var d = 1u; d < width; d = d << 1u) {
         var v = 0u;
         if lid >= d {
             v = partial[lid - d];
@@ -54,32 +60,43 @@ fn scan_workgroup(lid: u32) {
     }
 }
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(64)
 fn count_main(
-    @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(local_invocation_id) lid: vec3<u32>,
     @builtin(workgroup_id) wid: vec3<u32>,
 ) {
-    let i = gid.x;
-    var n = 0u;
-    var negative = 0u;
-    if i < compact.count {
-        n = fan_size(records[i].class_id);
-        let flags = draw_flags[i];
-        if compact.frustum != 0u && (flags & DRAW_OFF_VIEWPORT) != 0u {
-            n = 0u;
-        }
-        if n > 0u && (flags & DRAW_HULL_NEGATIVE) != 0u {
-            negative = 1u;
+    let first = wid.x * SCAN_GROUP + lid.x * RECORDS_PER_INVOCATION;
+    // n and the winding bit of each of this invocation's records.
+    var mine = array<u32, RECORDS_PER_INVOCATION>();
+    var total = 0u;
+    for (var k = 0u; k < RECORDS_PER_INVOCATION; k++) {
+        let i = first + k;
+        if i < compact.count {
+            var n = fan_size(records[i].class_id);
+            let flags = draw_flags[i];
+            if compact.frustum != 0u && (flags & DRAW_OFF_VIEWPORT) != 0u {
+                n = 0u;
+            }
+            var negative = 0u;
+            if n > 0u && (flags & DRAW_HULL_NEGATIVE) != 0u {
+                negative = 1u;
+            }
+            mine[k] = (negative << 3u) | n;
+            total += n;
         }
     }
-    partial[lid.x] = n;
+    partial[lid.x] = total;
     workgroupBarrier();
-    scan_workgroup(lid.x);
-    if i < compact.count {
-        scan[i] = ((partial[lid.x] - n) << 4u) | (negative << 3u) | n;
+    scan_workgroup(lid.x, RECORD_GROUP);
+    var offset = partial[lid.x] - total;
+    for (var k = 0u; k < RECORDS_PER_INVOCATION; k++) {
+        let i = first + k;
+        if i < compact.count {
+            scan[i] = (offset << 4u) | mine[k];
+            offset += mine[k] & 7u;
+        }
     }
-    if lid.x == SCAN_GROUP - 1u {
+    if lid.x == RECORD_GROUP - 1u {
         block_sums[wid.x] = partial[lid.x];
     }
 }
@@ -96,7 +113,7 @@ fn scan_blocks_main(@builtin(local_invocation_id) lid: vec3<u32>) {
     }
     partial[lid.x] = sum;
     workgroupBarrier();
-    scan_workgroup(lid.x);
+    scan_workgroup(lid.x, SCAN_GROUP);
     var run = partial[lid.x] - sum;
     for (var b = first; b < last; b++) {
         let v = block_sums[b];
@@ -112,26 +129,29 @@ fn scan_blocks_main(@builtin(local_invocation_id) lid: vec3<u32>) {
     }
 }
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(64)
 fn scatter_main(
-    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(local_invocation_id) lid: vec3<u32>,
     @builtin(workgroup_id) wid: vec3<u32>,
 ) {
-    let i = gid.x;
-    if i >= compact.count {
-        return;
-    }
-    let s = scan[i];
-    let n = s & 7u;
-    let base = block_sums[wid.x] + (s >> 4u);
-    let negative = ((s >> 3u) & 1u) != 0u;
-    let thick = 5u * i;
-    for (var k = 0u; k < n; k++) {
-        let a = thick + 1u + k;
-        let b = thick + 1u + (k + 1u) % 4u;
-        let t = 3u * (base + k);
-        indices_out[t] = thick;
-        indices_out[t + 1u] = select(a, b, negative);
-        indices_out[t + 2u] = select(b, a, negative);
+    let first = wid.x * SCAN_GROUP + lid.x * RECORDS_PER_INVOCATION;
+    for (var r = 0u; r < RECORDS_PER_INVOCATION; r++) {
+        let i = first + r;
+        if i >= compact.count {
+            return;
+        }
+        let s = scan[i];
+        let n = s & 7u;
+        let base = block_sums[wid.x] + (s >> 4u);
+        let negative = ((s >> 3u) & 1u) != 0u;
+        let thick = 5u * i;
+        for (var k = 0u; k < n; k++) {
+            let a = thick + 1u + k;
+            let b = thick + 1u + (k + 1u) % 4u;
+            let t = 3u * (base + k);
+            indices_out[t] = thick;
+            indices_out[t + 1u] = select(a, b, negative);
+            indices_out[t + 2u] = select(b, a, negative);
+        }
     }
 }
