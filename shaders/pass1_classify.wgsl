@@ -30,9 +30,9 @@ struct Pass1Params {
 // The chunk's tets in record order (chunk_tets[i] = tets of order[i]): pass 2 pulls
 // its fan vertices through them.
 @group(0) @binding(6) var<storage, read_write> chunk_tets: array<vec4<u32>>;
-// Pass 2's draw hints per record (`DRAW_*` in common.wgsl), decided here where the projected vertices
-// are at hand: pass 2's compaction projected all four vertices again for them, which
-// cost as much as pass 1 (docs/performance.md, session 5).
+// Pass 2's draw hints per record (`DRAW_*` in common.wgsl), decided here where the
+// projected vertices are at hand: pass 2's compaction projected all four vertices again
+// for them, which cost as much as pass 1 (docs/performance.md, session 5).
 @group(0) @binding(7) var<storage, read_write> draw_flags: array<u32>;
 
 // The result of `classify`: the record and its draw hints.
@@ -121,8 +121,7 @@ fn draw_hints(cam: Camera, rec: TetRecord, q: array<vec2<f32>, 4>, thick: vec2<f
 }
 
 // `pv[i]` = (x, y, z, scalar) of local vertex i.
-fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> Classified {
-    let pv = pv_in;
+fn classify(cam: Camera, pv: array<vec4<f32>, 4>) -> Classified {
     let orthographic = cam.viewport.w == 0.0;
     var q: array<vec2<f32>, 4>;
     var f: array<f32, 4>;
@@ -154,7 +153,8 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> Classified {
     );
     let row = table_row(c);
     let packed = table[row];
-    let basis_order = (vec4<u32>(packed) >> vec4<u32>(0u, 2u, 4u, 6u)) & vec4<u32>(3u);
+    // Basis-graph order of the local vertices.
+    let o = (vec4<u32>(packed) >> vec4<u32>(0u, 2u, 4u, 6u)) & vec4<u32>(3u);
     let class_id = packed >> 8u;
     var rec: TetRecord;
     rec.thick_vertex = ldexp(q[0], vec2<i32>(e));
@@ -169,7 +169,6 @@ fn classify(cam: Camera, pv_in: array<vec4<f32>, 4>) -> Classified {
         return Classified(rec, 0u);
     }
     // Reorder into basis-graph order.
-    let o = basis_order;
     let v = array<vec2<f32>, 4>(pick2(q, o.x), pick2(q, o.y), pick2(q, o.z), pick2(q, o.w));
     let p = array<vec4<f32>, 4>(pick4(pv, o.x), pick4(pv, o.y), pick4(pv, o.z), pick4(pv, o.w));
     let pw = array<vec3<f32>, 4>(p[0].xyz, p[1].xyz, p[2].xyz, p[3].xyz);

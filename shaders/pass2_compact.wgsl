@@ -1,8 +1,8 @@
 // Compaction before pass 2's draw (docs/gpu.md "Compacted draw"): three indices per fan
 // triangle a record needs, in record order (= visibility order), so the indexed draw
-// sends Σ n_tri triangles instead of 4 per tet and shades each fan vertex once. Appended to common.wgsl + pass2_raster.wgsl
-// (group 0 is a compute-only layout over pass 2's bindings 0-3 and 7: params, vertices,
-// tets, records, draw flags). Rust side: `ptkit::gpu::compact`.
+// sends Σ n_tri triangles instead of 4 per tet and shades each fan vertex once.
+// Appended to common.wgsl + pass2_raster.wgsl (group 0 is a compute-only layout over
+// pass 2's bindings 3 and 7: records, draw hints). Rust side: `ptkit::gpu::compact`.
 //
 // Three dispatches per chunk, 256 records per workgroup of `count_main` and
 // `scatter_main`, each invocation taking RECORDS_PER_INVOCATION consecutive records:

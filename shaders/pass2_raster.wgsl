@@ -36,8 +36,8 @@ const METHOD_PARTIAL_PRE: u32 = 2u;
 // the projection as runtime values, a SIMD rasterizer such as llvmpipe runs every arm of
 // the method switch and the perspective clip for every fragment, and both projections
 // for every vertex, under masks (pass 2 of a 1 M-tet mesh on llvmpipe: 3.0 s instead of
-// 1.6-1.9 s, docs/performance.md). The compaction's compute pipelines are not
-// specialised: the code they share with the draw calls the runtime `project`.
+// 1.6-1.9 s, docs/performance.md). The compaction's compute pipelines, built from the
+// same source, use neither constant.
 override METHOD: u32 = METHOD_PARTIAL_PRE;
 override PERSPECTIVE: bool = false;
 

@@ -9,7 +9,6 @@
 
 use super::context::GpuContext;
 use super::pass1::{params_entry, storage_entry, Pass1Chunk};
-use super::upload::GpuMesh;
 use bytemuck::{Pod, Zeroable};
 
 const SOURCE: &str = include_str!("../../shaders/pass2_compact.wgsl");
@@ -121,15 +120,10 @@ impl Compactor {
             label: Some("pass2_compact"),
             source: wgpu::ShaderSource::Wgsl(format!("{pass2_source}\n{SOURCE}").into()),
         });
+        // Of pass 2's group 0 the compaction reads only the records and the draw hints.
         let bgl0 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("compact group 0"),
-            entries: &[
-                params_entry(0, cs),
-                storage_entry(1, true, cs),
-                storage_entry(2, true, cs),
-                storage_entry(3, true, cs),
-                storage_entry(7, true, cs),
-            ],
+            entries: &[storage_entry(3, true, cs), storage_entry(7, true, cs)],
         });
         let bgl1 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("compact group 1"),
@@ -165,15 +159,11 @@ impl Compactor {
         }
     }
 
-    /// Records the chunk's three dispatches into `pass`; `params` is pass 2's parameter block
-    /// (its camera is the one the draw projects with).
-    #[allow(clippy::too_many_arguments)]
+    /// Records the chunk's three dispatches into `pass`.
     pub fn encode(
         &self,
         ctx: &GpuContext,
         pass: &mut wgpu::ComputePass<'_>,
-        params: &wgpu::Buffer,
-        mesh: &GpuMesh,
         chunk: &Pass1Chunk,
         bufs: &CompactBuffers,
         frustum: bool,
@@ -195,13 +185,7 @@ impl Compactor {
         let g0 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("compact group 0"),
             layout: &self.bgl0,
-            entries: &[
-                entry(0, params),
-                entry(1, &mesh.vertices),
-                entry(2, &chunk.tets),
-                entry(3, &chunk.records),
-                entry(7, &chunk.draw_flags),
-            ],
+            entries: &[entry(3, &chunk.records), entry(7, &chunk.draw_flags)],
         });
         let g1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("compact group 1"),

@@ -214,8 +214,7 @@ impl Renderer {
                     // Vertices and tets are read by the fragment stage too (perspective).
                     storage_entry(1, true, vs_fs),
                     storage_entry(2, true, vs_fs),
-                    // Records too: the fragment stage clamps to the thick vertex's thickness.
-                    storage_entry(3, true, vs_fs),
+                    storage_entry(3, true, wgpu::ShaderStages::VERTEX),
                     texture_entry(4, wgpu::TextureViewDimension::D1),
                     texture_entry(5, wgpu::TextureViewDimension::D2),
                     texture_entry(6, wgpu::TextureViewDimension::D3),
@@ -498,8 +497,7 @@ impl Renderer {
                 }),
             });
             for (c, bufs) in pass1.chunks.iter().zip(&scratch.compact) {
-                self.compactor
-                    .encode(ctx, &mut pass, params_buf, mesh, c, bufs, draw.frustum);
+                self.compactor.encode(ctx, &mut pass, c, bufs, draw.frustum);
             }
         }
         {
