@@ -49,7 +49,8 @@ pub struct TfArgs {
     /// diagonal / 4 for built-ins.
     #[arg(long, value_name = "D")]
     pub unit_distance: Option<f64>,
-    /// Texels of the 1-D TF table the GPU samples (≥ 2).
+    /// Texels of the 1-D TF table the GPU samples (≥ 2, and at most the adapter's 1-D
+    /// texture size: 16384 on lavapipe).
     #[arg(long, default_value_t = 256, value_name = "N")]
     pub tf_table_size: usize,
 }
