@@ -284,7 +284,7 @@ pub fn render(
             Some(rank)
         }
     };
-    Ok(shade_pixels(mesh, cam, progress, |segs| {
+    Ok(shade_pixels(mesh, cam, progress, |_, _, segs| {
         let c = composite(&integrator, tf, segs, rank.as_deref());
         [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]
     }))
@@ -297,6 +297,14 @@ pub fn per_pixel<F>(mesh: &TetMesh, cam: &Camera, shade: F) -> Image
 where
     F: Fn(&mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
 {
+    shade_pixels(mesh, cam, None, |_, _, segs| shade(segs))
+}
+
+/// [`per_pixel`] with the pixel's coordinates: `shade(x, y, segments)`.
+pub fn per_pixel_at<F>(mesh: &TetMesh, cam: &Camera, shade: F) -> Image
+where
+    F: Fn(u32, u32, &mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
+{
     shade_pixels(mesh, cam, None, shade)
 }
 
@@ -307,7 +315,7 @@ fn shade_pixels<F>(
     shade: F,
 ) -> Image
 where
-    F: Fn(&mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
+    F: Fn(u32, u32, &mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
 {
     let prep = prepare(mesh, cam);
     let tiles_x = cam.width.div_ceil(TILE) as usize;
@@ -389,7 +397,11 @@ where
                     }
                 }
             }
-            let px: Vec<[f32; 4]> = lists[..rays.len()].iter_mut().map(&shade).collect();
+            let px: Vec<[f32; 4]> = lists[..rays.len()]
+                .iter_mut()
+                .enumerate()
+                .map(|(i, segs)| shade(x0 + (i % tw) as u32, y0 + (i / tw) as u32, segs))
+                .collect();
             if let Some(p) = progress {
                 p(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
             }
