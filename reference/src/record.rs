@@ -59,9 +59,18 @@ pub fn tet_record(p: &[[f64; 3]; 4], s: &[f64; 4], cam: &Camera) -> OracleRecord
     // (depth, scalar) at the two ends, in any order.
     let ends: Option<[(f64, f64); 2]> = match projection.class {
         ProjectionClass::Degenerate => None,
-        ProjectionClass::Class1 { .. } | ProjectionClass::Class2 { .. } => {
+        ProjectionClass::Class1 { .. } => {
             clip_ray_tet(&ray, p, s).map(|g| [(g.t_front, g.s_front), (g.t_back, g.s_back)])
         }
+        // The thick ray meets both diagonals at their crossing: its ends are the points of
+        // the two 3-D diagonal edges on it. Not the clip: near class 3 the ray grazes a
+        // face plane, where the clip's tie-break may reject it (a perspective camera's
+        // f64 focal length puts a witness's collinear vertex 10⁻¹⁵ px off its edge).
+        ProjectionClass::Class2 { diagonals } => Some(diagonals.map(|[a, b]| {
+            let lambda = ray_line_parameter(&ray, p[a], p[b]).clamp(0.0, 1.0);
+            let point = lerp3(p[a], p[b], lambda);
+            (cam.project(point)[2], s[a] + lambda * (s[b] - s[a]))
+        })),
         ProjectionClass::Class3 { on_edge, edge, .. } => {
             let [a, b] = edge;
             let lambda = ray_line_parameter(&ray, p[a], p[b]).clamp(0.0, 1.0);

@@ -179,3 +179,248 @@ pub fn degenerate_cases() -> Vec<Case> {
     .flatten()
     .collect()
 }
+
+/// Focal length of the perspective single-tet camera in pixels: a power of two, so the
+/// projection `32 + f·x/z` of a point built on a pixel's ray is exact in f32.
+const PERSPECTIVE_FOCAL: f64 = TET_IMAGE as f64 / 2.0;
+
+/// The perspective camera of the single-tet cases: the eye at the origin looking along
+/// −z, a 90° field of view (focal length 32 px on the 64-px image).
+pub fn tet_camera_perspective() -> Camera {
+    Camera::look_at(
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, -1.0],
+        [0.0, 1.0, 0.0],
+        TET_IMAGE,
+        TET_IMAGE,
+        Projection::Perspective { fov_y_deg: 90.0 },
+    )
+}
+
+/// The point at view depth `z` on the ray of screen point `screen` under
+/// [`tet_camera_perspective`]: dyadic in, dyadic out, so its projection is `screen`
+/// exactly in f32 and the row's zero tests stay zero.
+fn world_perspective(screen: [f64; 2], z: f64) -> [f32; 3] {
+    let half = TET_IMAGE as f64 / 2.0;
+    [
+        ((screen[0] - half) * z / PERSPECTIVE_FOCAL) as f32,
+        ((half - screen[1]) * z / PERSPECTIVE_FOCAL) as f32,
+        (-z) as f32,
+    ]
+}
+
+/// Eye distances of the perspective single-tet cases: the range of view depths the
+/// four vertices are drawn from (quarter steps). Near: depth varies by 3× over the tet,
+/// strongly perspective; mid; far: nearly orthographic.
+pub const PERSPECTIVE_DEPTHS: [(&str, f64, f64); 3] = [
+    ("near", 2.0, 6.0),
+    ("mid", 12.0, 20.0),
+    ("far", 100.0, 116.0),
+];
+
+/// Every valid row seen in perspective: each row's witness on screen, rotated by 0° and
+/// 90°, at each of [`PERSPECTIVE_DEPTHS`] (`distances` of them: the quick corpus takes
+/// one), its vertices on their pixels' rays at random depths in that range.
+pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7065_7273);
+    let cam = tet_camera_perspective();
+    let tf = tet_tf();
+    let centre = TET_IMAGE as f64 / 2.0 + GRID_OFFSET;
+    let mut cases = Vec::new();
+    for info in table_rows().iter() {
+        let Some(w) = info.witness else { continue };
+        if info.gpu.class_id == 0 {
+            continue;
+        }
+        for rot in 0..2 {
+            for &(label, z_lo, z_hi) in PERSPECTIVE_DEPTHS.iter().take(distances) {
+                let screen = w.map(|p| {
+                    let (mut x, mut y) = (p[0] as f64, p[1] as f64);
+                    for _ in 0..rot {
+                        (x, y) = (-y, x);
+                    }
+                    [centre + WITNESS_SCALE * x, centre + WITNESS_SCALE * y]
+                });
+                let s = [0.0f32, 0.35, 0.7, 1.0];
+                let steps = ((z_hi - z_lo) * 4.0) as i64;
+                let mut found = None;
+                for _ in 0..64 {
+                    let z: [f64; 4] =
+                        std::array::from_fn(|_| z_lo + rng.random_range(0..=steps) as f64 * 0.25);
+                    let positions: Vec<[f32; 3]> =
+                        (0..4).map(|i| world_perspective(screen[i], z[i])).collect();
+                    if let Ok((mesh, report)) =
+                        TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]])
+                    {
+                        if report.reoriented == 0 && report.zero_volume == 0 {
+                            found = Some(mesh);
+                            break;
+                        }
+                    }
+                }
+                if let Some(mesh) = found {
+                    cases.push(Case {
+                        name: format!(
+                            "persp-row{:02}-c{}-rot{}-{label}",
+                            info.row,
+                            info.gpu.class_id,
+                            rot * 90
+                        ),
+                        mesh,
+                        camera: cam,
+                        tf: tf.clone(),
+                        row: Some(info.row),
+                        preint_l_max: Some(TET_L_MAX),
+                    });
+                }
+            }
+        }
+    }
+    cases
+}
+
+/// Class-2 tets whose thick ray is shorter than f32 can order: the two diagonals cross
+/// on screen at nearly the same depth, so pass 1's front/back decision (`project(near).z
+/// <= project(far).z`) is made on a difference of 2⁻⁸ … 2⁻²⁰ of the depths.
+pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6571_7561);
+    let cam = tet_camera();
+    let tf = tet_tf();
+    let centre = TET_IMAGE as f64 / 2.0 + GRID_OFFSET;
+    let mut cases = Vec::new();
+    let rows: Vec<_> = table_rows()
+        .iter()
+        .filter(|r| r.gpu.class_id == 2 && r.witness.is_some())
+        .collect();
+    for (k, info) in rows.iter().enumerate().take(3) {
+        let w = info.witness.expect("filtered");
+        let screen = w.map(|p| {
+            [
+                centre + WITNESS_SCALE * p[0] as f64,
+                centre + WITNESS_SCALE * p[1] as f64,
+            ]
+        });
+        let o = info.gpu.order.map(|i| i as usize);
+        // The diagonals o0–o2 and o1–o3 cross at parameters u (along o0→o2), t (o1→o3).
+        let (a, b, c, d) = (screen[o[0]], screen[o[1]], screen[o[2]], screen[o[3]]);
+        let d02 = [c[0] - a[0], c[1] - a[1]];
+        let d13 = [d[0] - b[0], d[1] - b[1]];
+        let wv = [b[0] - a[0], b[1] - a[1]];
+        let cross = |p: [f64; 2], q: [f64; 2]| p[0] * q[1] - p[1] * q[0];
+        let den = cross(d02, d13);
+        let u = cross(wv, d13) / den;
+        let t = cross(wv, d02) / den;
+        for (j, exp) in [8, 14, 20].into_iter().enumerate() {
+            let eps = f64::powi(2.0, -exp) * if (k + j) % 2 == 0 { 1.0 } else { -1.0 };
+            let mut z = [0.0; 4];
+            z[o[0]] = rng.random_range(-16..=16) as f64 * 0.25;
+            z[o[2]] = rng.random_range(-16..=16) as f64 * 0.25;
+            z[o[1]] = rng.random_range(-16..=16) as f64 * 0.25;
+            let crossing = z[o[0]] + u * (z[o[2]] - z[o[0]]);
+            z[o[3]] = z[o[1]] + (crossing + eps - z[o[1]]) / t;
+            let s = [0.0f32, 0.35, 0.7, 1.0];
+            let positions: Vec<[f32; 3]> = (0..4).map(|i| world(screen[i], z[i])).collect();
+            let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) else {
+                continue;
+            };
+            cases.push(Case {
+                name: format!("equal-depth-row{:02}-2^-{exp}", info.row),
+                mesh,
+                camera: cam,
+                tf: tf.clone(),
+                row: None,
+                preint_l_max: Some(TET_L_MAX),
+            });
+        }
+    }
+    cases
+}
+
+/// A view of a mesh case: how the camera is placed relative to the mesh's bounds.
+#[derive(Clone, Copy, Debug)]
+pub enum View {
+    /// `Camera::fit` (azimuth 30°, elevation 20°) at a zoom, size and projection.
+    Fit {
+        zoom: f64,
+        width: u32,
+        height: u32,
+        perspective: bool,
+    },
+    /// Perspective with the eye inside the bounding box, at `at` (fractions of the box,
+    /// 0.5 = centre), looking towards the box's centre from there (or along −z at the
+    /// centre), 60° field of view.
+    Inside {
+        at: [f64; 3],
+        width: u32,
+        height: u32,
+    },
+}
+
+impl View {
+    pub fn label(&self) -> String {
+        match *self {
+            View::Fit {
+                zoom,
+                width,
+                height,
+                perspective,
+            } => format!(
+                "{} zoom {zoom} {width}x{height}",
+                if perspective { "persp" } else { "ortho" }
+            ),
+            View::Inside { width, height, .. } => format!("persp eye-inside {width}x{height}"),
+        }
+    }
+
+    pub fn camera(&self, bounds: ([f64; 3], [f64; 3])) -> Camera {
+        match *self {
+            View::Fit {
+                zoom,
+                width,
+                height,
+                perspective,
+            } => Camera::fit(bounds, 30.0, 20.0, zoom, width, height, perspective),
+            View::Inside { at, width, height } => {
+                let (lo, hi) = bounds;
+                let eye: [f64; 3] = std::array::from_fn(|k| lo[k] + at[k] * (hi[k] - lo[k]));
+                let centre: [f64; 3] = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
+                let mut target = centre;
+                if (0..3).all(|k| (eye[k] - centre[k]).abs() < 1e-9 * (hi[k] - lo[k]).max(1e-300)) {
+                    target[2] -= 1.0;
+                }
+                Camera::look_at(
+                    eye,
+                    target,
+                    [0.0, 1.0, 0.0],
+                    width,
+                    height,
+                    Projection::Perspective { fov_y_deg: 60.0 },
+                )
+            }
+        }
+    }
+}
+
+/// The views the default corpus adds for its smaller mesh: perspective from outside,
+/// close and inside; zoomed in (tets many pixels wide); non-square.
+pub fn mesh_views() -> Vec<View> {
+    let fit = |zoom, width, height, perspective| View::Fit {
+        zoom,
+        width,
+        height,
+        perspective,
+    };
+    vec![
+        fit(1.0, 256, 256, true),
+        // Zoom 4 puts the eye just outside the bounding sphere (`Camera::fit` clamps it).
+        fit(4.0, 256, 256, true),
+        View::Inside {
+            at: [0.42, 0.55, 0.61],
+            width: 192,
+            height: 128,
+        },
+        fit(6.0, 256, 256, false),
+        fit(1.0, 320, 180, false),
+        fit(1.0, 180, 320, true),
+    ]
+}

@@ -103,7 +103,8 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
                     let twice_area: f64 = c.iter().map(|x| x.abs()).sum::<f64>() / 2.0;
                     if twice_area > 4.0 * eps {
                         return TetVerdict::Fail(format!(
-                            "tet {t}: discarded on one side only, but its projection is no sliver (2·area {twice_area:.3e}, ε {eps:.3e})"
+                            "tet {t}: discarded on one side only (GPU class {} row {}, oracle class {}), but its projection is no sliver (2·area {twice_area:.3e}, ε {eps:.3e})",
+                            g.class_id, g.row, oracle.class_id
                         ));
                     }
                     return TetVerdict::Near { other_class: true };
@@ -175,11 +176,19 @@ fn float_ulps(
     let depth_scale = cam.project([0.0; 3])[2].abs().max(extent) + extent;
     let s_scale = s.iter().fold(1.0f64, |a, x| a.max(x.abs()));
     let d = |a: f32, b: f64| (a as f64 - b).abs();
+    let scalars = d(g.s_front, o.s_front).max(d(g.s_back, o.s_back));
+    // Pass 1 orders the thick ray's ends by depth; when they are closer than the gate's
+    // own thickness tolerance, f32 may order them the other way round.
+    let scalars = if o.thickness <= L1_ULPS * depth_scale * cond * u {
+        scalars.min(d(g.s_front, o.s_back).max(d(g.s_back, o.s_front)))
+    } else {
+        scalars
+    };
     [
         d(g.thick_vertex[0], o.thick_vertex[0]).max(d(g.thick_vertex[1], o.thick_vertex[1]))
             / (m.max(1.0) * cond * u),
         d(g.thickness, o.thickness) / (depth_scale * cond * u),
-        d(g.s_front, o.s_front).max(d(g.s_back, o.s_back)) / (s_scale * cond * u),
+        scalars / (s_scale * cond * u),
         d(g.depth_key, o.depth_key) / (depth_scale * u),
     ]
     .into_iter()

@@ -2,6 +2,7 @@
 //! and L2 (images with the same method, the GPU's order and the same tables) of
 //! DESIGN.md's verification ladder. Tolerances: docs/tolerances.md.
 
+pub mod budget;
 pub mod corpus;
 pub mod l1;
 pub mod l2;
@@ -113,7 +114,6 @@ pub fn run_case(
     });
 
     let seen_tf = case.tf.table_tf(opts.tf_texels)?;
-    let budget = l2::budget_image(&case.mesh, &case.camera, &seen_tf);
     let preint = opts
         .methods
         .contains(&Method::PreIntegrated)
@@ -147,6 +147,10 @@ pub fn run_case(
             order: RayOrder::Given(&gpu.order),
         };
         let oracle = raycast::render(&case.mesh, &case.camera, &seen_tf, &settings, None)?;
+        let integrator =
+            crate::reference::integrate::Integrator::new(method, settings.psi, settings.preint)?;
+        let budget =
+            budget::budget_image(&case.mesh, &case.camera, &seen_tf, &integrator, &gpu.order);
         let o2 = l2::compare_images(&gpu.image, &oracle, &budget);
         let pass = o2.pass();
         if !pass {
@@ -176,8 +180,9 @@ pub fn run_case(
             tolerance: 1.0,
             pass,
             detail: format!(
-                "max err {:.2e} at ({}, {}) (tol there {:.2e}); {} of {} covered pixels over budget; ≤ {} segments/ray",
+                "max err {:.2e} at ({}, {}) (tol there {:.2e}); tightness median {:.2e}, {:.1} % of pixels >100× loose; {} of {} covered pixels over budget; ≤ {} segments/ray",
                 o2.worst_error, o2.worst_pixel[0], o2.worst_pixel[1], o2.tolerance_there,
+                o2.median_tightness, 100.0 * o2.loose_fraction,
                 o2.failing_pixels, o2.covered_pixels, o2.max_segments
             ),
             l1: None,

@@ -1,5 +1,6 @@
 //! `ptkit check`: the regression gate of a shader developer (issue 5).
 
+use super::common::CameraArgs;
 use crate::check::{self, corpus, CheckOptions, LevelResult};
 use crate::io::{read_mesh, ReadOptions};
 use crate::reference::psi::PsiTable;
@@ -20,16 +21,39 @@ pub struct Args {
     /// Methods to gate (comma-separated). Default: every GPU method.
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<Method>,
-    /// Image size (square) for mesh cases; single-tet cases use 64×64.
-    #[arg(long, default_value_t = 256)]
-    pub size: u32,
+    /// Image size for mesh cases, WIDTHxHEIGHT or N (square); single-tet cases use 64×64.
+    #[arg(long, value_name = "WxH", default_value = "256x256")]
+    pub size: super::common::Size,
+    /// Degrees about +y for the mesh cases' fitted camera (0 looks along −z).
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    pub azimuth: f64,
+    /// Degrees above the horizontal for the mesh cases' fitted camera.
+    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true)]
+    pub elevation: f64,
+    /// Magnification of the mesh cases' fitted camera: 1 fits the bounding sphere.
+    #[arg(long, default_value_t = 1.0)]
+    pub zoom: f64,
+    /// Perspective (30° vertical field of view) for the mesh cases instead of orthographic.
+    #[arg(long)]
+    pub perspective: bool,
+    /// Check the named meshes under this camera (the serde JSON form of `Camera`,
+    /// docs/conventions.md) instead of a fitted one; `--size` is ignored then.
+    #[arg(long, value_name = "FILE.json")]
+    pub camera: Option<PathBuf>,
+    /// Only the corpus cases whose name contains this text (e.g. `persp-row15`).
+    #[arg(long, value_name = "TEXT")]
+    pub only: Option<String>,
+    /// Seed of the corpus's random parts (the single tets' depths).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
     /// Ψ table size per axis (shared by the GPU and the oracle).
     #[arg(long, default_value_t = 512)]
     pub psi_size: usize,
     /// TF table texels.
     #[arg(long, default_value_t = 256)]
     pub tf_table_size: usize,
-    /// Only the single-tet and degenerate cases (quick).
+    /// Only the single-tet cases (orthographic, one perspective distance, near-equal
+    /// depths) and the degenerate ones: the quick corpus.
     #[arg(long)]
     pub quick: bool,
     /// Output folder for failing cases' images and error maps, and `check.json`.
@@ -75,25 +99,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         order: args.order,
         sort: args.sort,
     };
-    let mut cases = Vec::new();
-    if args.meshes.is_empty() {
-        cases.extend(corpus::single_tet_cases(1));
-        cases.extend(corpus::degenerate_cases());
-        if !args.quick {
-            let mut specs = vec![
-                "builtin:marschner-lobb".to_string(),
-                "builtin:jittered".to_string(),
-            ];
-            if std::env::var_os("PTKIT_DATASETS").is_some() {
-                specs.extend(["nasa:bluntfin", "nasa:comb", "nasa:post"].map(String::from));
-            }
-            for spec in specs {
-                cases.push(mesh_case(&spec, args.size)?);
-            }
-        }
-    } else {
-        for spec in &args.meshes {
-            cases.push(mesh_case(spec, args.size)?);
+    let mut cases = corpus_for(&args)?;
+    if let Some(only) = &args.only {
+        cases.retain(|c| c.name.contains(only.as_str()));
+        if cases.is_empty() {
+            anyhow::bail!("--only {only}: no case of the corpus has that in its name");
         }
     }
     let psi = PsiTable::build(args.psi_size);
@@ -145,15 +155,90 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
 }
 
-fn mesh_case(spec: &str, size: u32) -> anyhow::Result<check::Case> {
-    let loaded = read_mesh(spec, &ReadOptions::default())?;
+/// The cases `args` names: the built-in corpus (docs/tolerances.md "The corpus"), or
+/// the named meshes under the camera the flags give.
+fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
+    let mut cases = Vec::new();
+    if !args.meshes.is_empty() {
+        let view = CameraArgs {
+            size: Some(args.size),
+            azimuth: args.azimuth,
+            elevation: args.elevation,
+            zoom: args.zoom,
+            perspective: args.perspective,
+            camera: args.camera.clone(),
+        };
+        for spec in &args.meshes {
+            let loaded = read_mesh(spec, &ReadOptions::default())?;
+            let camera = view.camera(loaded.mesh.bounds())?;
+            cases.push(mesh_case(loaded, camera, None)?);
+        }
+        return Ok(cases);
+    }
+    cases.extend(corpus::single_tet_cases(args.seed));
+    let distances = if args.quick {
+        1
+    } else {
+        corpus::PERSPECTIVE_DEPTHS.len()
+    };
+    cases.extend(corpus::perspective_tet_cases(args.seed, distances));
+    cases.extend(corpus::near_equal_depth_cases(args.seed));
+    cases.extend(corpus::degenerate_cases());
+    if args.quick {
+        return Ok(cases);
+    }
+    let fitted = |size: super::common::Size| corpus::View::Fit {
+        zoom: 1.0,
+        width: size.width,
+        height: size.height,
+        perspective: false,
+    };
+    let mut specs: Vec<(&str, Vec<corpus::View>)> = vec![
+        (
+            "builtin:marschner-lobb",
+            vec![
+                fitted(args.size),
+                // Tets smaller than a pixel.
+                fitted(super::common::Size {
+                    width: 48,
+                    height: 48,
+                }),
+            ],
+        ),
+        ("builtin:jittered", {
+            let mut v = vec![fitted(args.size)];
+            v.extend(corpus::mesh_views());
+            v
+        }),
+    ];
+    if std::env::var_os("PTKIT_DATASETS").is_some() {
+        for spec in ["nasa:bluntfin", "nasa:comb", "nasa:post"] {
+            specs.push((spec, vec![fitted(args.size)]));
+        }
+    }
+    for (spec, views) in specs {
+        let loaded = read_mesh(spec, &ReadOptions::default())?;
+        for (i, view) in views.iter().enumerate() {
+            let camera = view.camera(loaded.mesh.bounds());
+            let label = (i > 0).then(|| view.label());
+            cases.push(mesh_case(loaded.clone(), camera, label)?);
+        }
+    }
+    Ok(cases)
+}
+
+fn mesh_case(
+    loaded: crate::io::LoadedMesh,
+    camera: crate::Camera,
+    view: Option<String>,
+) -> anyhow::Result<check::Case> {
     let mesh = loaded.mesh;
-    let bounds = mesh.bounds();
-    // The documented default view: azimuth 30°, elevation 20° (grid faces not edge-on).
-    let camera = crate::Camera::fit(bounds, 30.0, 20.0, 1.0, size, size, false);
-    let tf = crate::tf_io::default_tf(mesh.scalar_range(), bounds)?;
+    let tf = crate::tf_io::default_tf(mesh.scalar_range(), mesh.bounds())?;
     Ok(check::Case {
-        name: loaded.source,
+        name: match view {
+            Some(v) => format!("{} ({v})", loaded.source),
+            None => loaded.source,
+        },
         mesh,
         camera,
         tf,
@@ -162,66 +247,83 @@ fn mesh_case(spec: &str, size: u32) -> anyhow::Result<check::Case> {
     })
 }
 
-/// Single-tet cases are summarised per level and method (one line each, with the worst
-/// case named); mesh cases get a line each.
+/// The family a single-tet case belongs to (its table line), or `None` for a mesh case.
+fn family(case: &str) -> Option<&'static str> {
+    [
+        ("row", "single tets (50 rows)"),
+        ("persp-row", "perspective tets (50 rows)"),
+        ("equal-depth", "near-equal-depth tets"),
+        ("degenerate", "degenerate tets"),
+    ]
+    .into_iter()
+    .find(|(prefix, _)| case.starts_with(prefix))
+    .map(|(_, name)| name)
+}
+
+/// Single-tet cases are summarised per family, level and method (one line each, with
+/// the worst case named and the median of the cases' tightness); mesh cases get a line
+/// each. Tightness: the median over covered pixels of error/budget (L2).
 fn print_table(results: &[LevelResult], adapter: &str) {
     println!(
-        "{:<34} {:<5} {:<15} {:>12} {:>10} {:<5}",
-        "case", "level", "method", "worst", "tolerance", "pass"
+        "{:<44} {:<5} {:<15} {:>10} {:>10} {:>9} {:>7} {:<5}",
+        "case", "level", "method", "worst", "tolerance", "tightness", ">100×", "pass"
     );
-    let tet = |r: &LevelResult| r.case.starts_with("row") || r.case.starts_with("degenerate");
-    let mut groups: Vec<(String, &str, Option<Method>)> = Vec::new();
-    for r in results.iter().filter(|r| tet(r)) {
-        let key = (
-            if r.case.starts_with("row") {
-                "single tets (50 rows)"
-            } else {
-                "degenerate tets"
+    let tightness = |r: &LevelResult| {
+        r.l2.as_ref()
+            .map(|o| (o.median_tightness, o.loose_fraction))
+    };
+    let mut groups: Vec<(&str, &str, Option<Method>)> = Vec::new();
+    for r in results {
+        if let Some(f) = family(&r.case) {
+            if !groups.contains(&(f, r.level, r.method)) {
+                groups.push((f, r.level, r.method));
             }
-            .to_string(),
-            r.level,
-            r.method,
-        );
-        if !groups.contains(&key) {
-            groups.push(key);
         }
     }
+    let fmt_t = |t: Option<(f64, f64)>| match t {
+        Some((m, l)) => (format!("{m:.2e}"), format!("{:.1}%", 100.0 * l)),
+        None => ("-".into(), "-".into()),
+    };
     for (name, level, method) in groups {
         let members: Vec<&LevelResult> = results
             .iter()
-            .filter(|r| {
-                tet(r)
-                    && r.level == level
-                    && r.method == method
-                    && (r.case.starts_with("row") == name.starts_with("single"))
-            })
+            .filter(|r| family(&r.case) == Some(name) && r.level == level && r.method == method)
             .collect();
         let worst = members
             .iter()
             .max_by(|a, b| a.worst.total_cmp(&b.worst))
             .expect("non-empty group");
         let fails = members.iter().filter(|r| !r.pass).count();
+        // The group's tightness: the median case's.
+        let mut t: Vec<(f64, f64)> = members.iter().filter_map(|r| tightness(r)).collect();
+        t.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (tt, tl) = fmt_t(t.get(t.len() / 2).copied());
         println!(
-            "{:<34} {:<5} {:<15} {:>12.3e} {:>10.3e} {:<5}  ({} cases, {} failed; worst {})",
+            "{:<44} {:<5} {:<15} {:>10.3e} {:>10.3e} {:>9} {:>7} {:<5}  ({} cases, {} failed; worst {})",
             name,
             level,
             method.map_or("-".into(), |m| m.to_string()),
             worst.worst,
             worst.tolerance,
+            tt,
+            tl,
             if fails == 0 { "ok" } else { "FAIL" },
             members.len(),
             fails,
             worst.case
         );
     }
-    for r in results.iter().filter(|r| !tet(r)) {
+    for r in results.iter().filter(|r| family(&r.case).is_none()) {
+        let (tt, tl) = fmt_t(tightness(r));
         println!(
-            "{:<34} {:<5} {:<15} {:>12.3e} {:>10.3e} {:<5}  {}",
+            "{:<44} {:<5} {:<15} {:>10.3e} {:>10.3e} {:>9} {:>7} {:<5}  {}",
             r.case,
             r.level,
             r.method.map_or("-".into(), |m| m.to_string()),
             r.worst,
             r.tolerance,
+            tt,
+            tl,
             if r.pass { "ok" } else { "FAIL" },
             r.detail
         );

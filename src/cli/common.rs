@@ -92,9 +92,11 @@ pub const MAX_SIDE: u32 = 16384;
 impl std::str::FromStr for Size {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
+        // `N` alone is a square.
         let (w, h) = s
             .split_once(['x', 'X'])
-            .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 512x512"))?;
+            .or_else(|| s.trim().parse::<u32>().is_ok().then_some((s, s)))
+            .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT or N, e.g. 512x512"))?;
         let side = |v: &str| -> Result<u32, String> {
             let n: u32 = v
                 .trim()
