@@ -21,6 +21,8 @@ pub mod gpu;
 pub mod image_io;
 /// Mesh readers and writers (.off, VTK legacy, VTK XML, PLOT3D) and cell splitting.
 pub mod io;
+/// `ptkit mutants`: mutation testing of the WGSL against the gate.
+pub mod mutants;
 /// Visibility orders.
 pub mod order;
 /// `ptkit report`: method (L4) and sort (L3) error over meshes, TFs and sweeps, with costs.

@@ -53,9 +53,14 @@ pub struct Args {
     #[arg(long, default_value_t = 256)]
     pub tf_table_size: usize,
     /// Only the single-tet cases (orthographic, one perspective distance, near-equal
-    /// depths) and the degenerate ones: the quick corpus.
+    /// depths) and the degenerate ones: the quick corpus (`--corpus quick`).
     #[arg(long)]
     pub quick: bool,
+    /// Which built-in corpus: `sample` (one orthographic and one perspective pose per
+    /// row, the near-equal-depth and degenerate tets: `ptkit mutants`' first stage),
+    /// `quick` or `full` (the default).
+    #[arg(long, value_enum)]
+    pub corpus: Option<CorpusKind>,
     /// Output folder for failing cases' images and error maps, and `check.json`.
     #[arg(long, default_value = "ptkit-check")]
     pub out: PathBuf,
@@ -71,6 +76,14 @@ pub struct Args {
     /// Print one JSON document on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The built-in corpora, smallest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum CorpusKind {
+    Sample,
+    Quick,
+    Full,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -175,16 +188,35 @@ fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
         }
         return Ok(cases);
     }
-    cases.extend(corpus::single_tet_cases(args.seed));
-    let distances = if args.quick {
-        1
-    } else {
-        corpus::PERSPECTIVE_DEPTHS.len()
+    let kind = match (args.corpus, args.quick) {
+        (Some(k), _) => k,
+        (None, true) => CorpusKind::Quick,
+        (None, false) => CorpusKind::Full,
     };
-    cases.extend(corpus::perspective_tet_cases(args.seed, distances));
+    if kind == CorpusKind::Sample {
+        // One pose per row and projection: rotation 0, first variant, near distance.
+        cases.extend(
+            corpus::single_tet_cases(args.seed)
+                .into_iter()
+                .filter(|c| c.name.ends_with("-rot0-0")),
+        );
+        cases.extend(
+            corpus::perspective_tet_cases(args.seed, 1)
+                .into_iter()
+                .filter(|c| c.name.contains("-rot0-")),
+        );
+    } else {
+        cases.extend(corpus::single_tet_cases(args.seed));
+        let distances = if kind == CorpusKind::Quick {
+            1
+        } else {
+            corpus::PERSPECTIVE_DEPTHS.len()
+        };
+        cases.extend(corpus::perspective_tet_cases(args.seed, distances));
+    }
     cases.extend(corpus::near_equal_depth_cases(args.seed));
     cases.extend(corpus::degenerate_cases());
-    if args.quick {
+    if kind != CorpusKind::Full {
         return Ok(cases);
     }
     let fitted = |size: super::common::Size| corpus::View::Fit {

@@ -14,6 +14,7 @@ mod convert;
 mod fuzz;
 mod info;
 mod integrate;
+mod mutants;
 mod render;
 mod report;
 mod view;
@@ -43,6 +44,8 @@ pub enum Command {
     Check(check::Args),
     /// Compare two images: max-abs, RMSE, PSNR, FLIP, difference maps.
     Compare(compare::Args),
+    /// Mutation testing of the WGSL: every plausible slip in a shader must fail the gate.
+    Mutants(mutants::Args),
     /// Error-metric report of the integration methods on real data.
     Report(report::Args),
     /// Fuzz degenerate tetrahedra through both paths.
@@ -67,6 +70,7 @@ pub fn main() -> ExitCode {
         Command::Render(a) => render::run(a),
         Command::Check(a) => check::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Mutants(a) => mutants::run(a),
         Command::Report(a) => report::run(a),
         Command::Fuzz(a) => fuzz::run(a),
         Command::Classify(a) => classify::run(a),

@@ -11,7 +11,6 @@ use super::context::GpuContext;
 use super::pass1::{params_entry, storage_entry, Pass1Chunk};
 use bytemuck::{Pod, Zeroable};
 
-const SOURCE: &str = include_str!("../../shaders/pass2_compact.wgsl");
 /// Records per workgroup of the scan (`SCAN_GROUP` in the shader).
 pub const SCAN_GROUP: u32 = 256;
 /// Fan triangles per tet at most (class 2).
@@ -112,13 +111,16 @@ fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
 }
 
 impl Compactor {
-    /// `pass2_source`: common.wgsl + pass2_raster.wgsl, as the render pipeline uses it.
+    /// `pass2_source`: common.wgsl + pass2_raster.wgsl, as the render pipeline uses it;
+    /// the compaction's own code is the context's `pass2_compact.wgsl`.
     pub fn new(ctx: &GpuContext, pass2_source: &str) -> Compactor {
         let dev = &ctx.device;
         let cs = wgpu::ShaderStages::COMPUTE;
         let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("pass2_compact"),
-            source: wgpu::ShaderSource::Wgsl(format!("{pass2_source}\n{SOURCE}").into()),
+            source: wgpu::ShaderSource::Wgsl(
+                format!("{pass2_source}\n{}", ctx.shaders().compact).into(),
+            ),
         });
         // Of pass 2's group 0 the compaction reads only the records and the draw hints.
         let bgl0 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -4,6 +4,8 @@ const COMMON: &str = include_str!("../../shaders/common.wgsl");
 const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
 const CENTROID_KEYS: &str = include_str!("../../shaders/centroid_keys.wgsl");
 const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
+const COMPACT: &str = include_str!("../../shaders/pass2_compact.wgsl");
+const PASS1: &str = include_str!("../../shaders/pass1_classify.wgsl");
 /// Pass 1 is the table path's shader (`shaders/pass1_classify.wgsl`).
 pub fn pass1_source() -> String {
     crate::table_path::pass1_source()
@@ -13,65 +15,114 @@ pub fn pass2_source() -> String {
     format!("{COMMON}\n{PASS2}")
 }
 
-/// The pass sources with files from `dir` (`common.wgsl`, `pass1_classify.wgsl`,
-/// `pass2_raster.wgsl`) replacing the built-in ones where present: `ptkit check
-/// --shaders DIR` regression-checks edited shaders without a rebuild.
+/// The file names of every shader ptkit builds, as `--shaders DIR` reads them.
+pub const FILES: [&str; 6] = [
+    "common.wgsl",
+    "pass1_classify.wgsl",
+    "pass2_raster.wgsl",
+    "pass2_compact.wgsl",
+    "centroid_keys.wgsl",
+    "radix_sort.wgsl",
+];
+
+/// The built-in text of shader file `name` (one of [`FILES`]).
+pub fn built_in_file(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "common.wgsl" => COMMON,
+        "pass1_classify.wgsl" => PASS1,
+        "pass2_raster.wgsl" => PASS2,
+        "pass2_compact.wgsl" => COMPACT,
+        "centroid_keys.wgsl" => CENTROID_KEYS,
+        "radix_sort.wgsl" => RADIX_SORT,
+        _ => return None,
+    })
+}
+
+/// Every shader ptkit builds, with files from `dir` replacing the built-in ones where
+/// present: `ptkit check --shaders DIR` (and `ptkit mutants`) regression-check edited
+/// shaders without a rebuild.
 #[derive(Clone, Debug)]
 pub struct ShaderSet {
+    /// common.wgsl + pass1_classify.wgsl.
     pub pass1: String,
+    /// common.wgsl + pass2_raster.wgsl.
     pub pass2: String,
+    /// pass2_compact.wgsl alone: the compaction is built from `pass2` + this.
+    pub compact: String,
+    pub centroid_keys: String,
+    pub radix_sort: String,
 }
 
 impl ShaderSet {
     pub fn built_in() -> ShaderSet {
-        ShaderSet {
-            pass1: pass1_source(),
-            pass2: pass2_source(),
+        ShaderSet::from_files(|name| Ok(built_in_file(name).expect("known file").to_string()))
+            .expect("built-in shaders")
+    }
+
+    fn from_files(read: impl Fn(&str) -> anyhow::Result<String>) -> anyhow::Result<ShaderSet> {
+        let common = read("common.wgsl")?;
+        Ok(ShaderSet {
+            pass1: format!("{common}\n{}", read("pass1_classify.wgsl")?),
+            pass2: format!("{common}\n{}", read("pass2_raster.wgsl")?),
+            compact: read("pass2_compact.wgsl")?,
+            centroid_keys: read("centroid_keys.wgsl")?,
+            radix_sort: read("radix_sort.wgsl")?,
+        })
+    }
+
+    /// The composed module sources, by name, as the pipelines compile them.
+    pub fn modules(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("pass1_classify.wgsl", self.pass1.clone()),
+            ("pass2_raster.wgsl", self.pass2.clone()),
+            (
+                "pass2_compact.wgsl",
+                format!("{}\n{}", self.pass2, self.compact),
+            ),
+            ("centroid_keys.wgsl", self.centroid_keys.clone()),
+            ("radix_sort.wgsl", self.radix_sort.clone()),
+        ]
+    }
+
+    /// Parses and validates every module with naga; the error names the file and
+    /// carries naga's message.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, src) in self.modules() {
+            validate_wgsl(&src).map_err(|e| format!("{name}: {e}"))?;
         }
+        Ok(())
     }
 
     pub fn from_dir(dir: &std::path::Path) -> anyhow::Result<ShaderSet> {
-        let read = |name: &str, built_in: &str| -> anyhow::Result<String> {
+        if !dir.is_dir() {
+            anyhow::bail!("{}: not a directory of WGSL shaders", dir.display());
+        }
+        let set = ShaderSet::from_files(|name| {
             let path = dir.join(name);
             if path.exists() {
                 std::fs::read_to_string(&path)
                     .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
             } else {
-                Ok(built_in.to_string())
+                Ok(built_in_file(name).expect("known file").to_string())
             }
-        };
-        if !dir.is_dir() {
-            anyhow::bail!("{}: not a directory of WGSL shaders", dir.display());
-        }
-        let common = read("common.wgsl", COMMON)?;
-        let pass1 = read(
-            "pass1_classify.wgsl",
-            include_str!("../../shaders/pass1_classify.wgsl"),
-        )?;
-        let pass2 = read("pass2_raster.wgsl", PASS2)?;
-        let set = ShaderSet {
-            pass1: format!("{common}\n{pass1}"),
-            pass2: format!("{common}\n{pass2}"),
-        };
+        })?;
         // Fail on a shader error here, with naga's message, not inside wgpu.
-        for (name, src) in [
-            ("pass1_classify.wgsl", &set.pass1),
-            ("pass2_raster.wgsl", &set.pass2),
-        ] {
-            let module = naga::front::wgsl::parse_str(src).map_err(|e| {
-                anyhow::anyhow!("{} ({name}): {}", dir.display(), e.emit_to_string(src))
-            })?;
-            naga::valid::Validator::new(
-                naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::all(),
-            )
-            .validate(&module)
-            .map_err(|e| {
-                anyhow::anyhow!("{} ({name}): {}", dir.display(), e.emit_to_string(src))
-            })?;
-        }
+        set.validate()
+            .map_err(|e| anyhow::anyhow!("{} ({e})", dir.display()))?;
         Ok(set)
     }
+}
+
+/// naga's WGSL front end and validator (all capabilities: the adapter decides those).
+pub fn validate_wgsl(src: &str) -> Result<(), String> {
+    let module = naga::front::wgsl::parse_str(src).map_err(|e| e.emit_to_string(src))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .map_err(|e| e.emit_to_string(src))?;
+    Ok(())
 }
 
 pub fn centroid_keys_source() -> String {
@@ -84,10 +135,5 @@ pub fn radix_sort_source() -> String {
 
 /// Every shader this module owns, for the naga validation test.
 pub fn all_sources() -> Vec<(&'static str, String)> {
-    vec![
-        ("pass1", pass1_source()),
-        ("pass2_raster", pass2_source()),
-        ("centroid_keys", centroid_keys_source()),
-        ("radix_sort", radix_sort_source()),
-    ]
+    ShaderSet::built_in().modules()
 }

@@ -189,7 +189,7 @@ impl GpuSort {
         let (m, layout, keys_bgl) = module_and_layout(
             ctx,
             "centroid_keys",
-            &super::shaders::centroid_keys_source(),
+            &ctx.shaders().centroid_keys,
             &[
                 params_entry(0, cs),
                 storage_entry(1, true, cs),
@@ -202,7 +202,7 @@ impl GpuSort {
         let (m, layout, sort_bgl) = module_and_layout(
             ctx,
             "radix_sort",
-            &super::shaders::radix_sort_source(),
+            &ctx.shaders().radix_sort,
             &[
                 params_entry(0, cs),
                 storage_entry(1, true, cs),

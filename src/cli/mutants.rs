@@ -1,0 +1,418 @@
+//! `ptkit mutants`: proves the gate's power the way cargo-mutants proves a test suite's.
+//! Every valid mutant of every shader runs `ptkit check` in a child process (so a mutant
+//! that hangs the device is a timeout, not a hung run): the sample corpus first, the
+//! quick corpus on its survivors, then (without `--quick`) the full corpus on theirs.
+
+use crate::gpu::shaders::{built_in_file, ShaderSet, FILES};
+use crate::mutants::{candidates, Mutant};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Mutate the shaders in DIR (files missing there are the built-in ones).
+    #[arg(long, value_name = "DIR")]
+    pub shaders: Option<PathBuf>,
+    /// A fixed sample of `--sample` mutants (default 24) of pass1_classify.wgsl and
+    /// pass2_raster.wgsl, gated on the sample and quick corpora only.
+    #[arg(long)]
+    pub quick: bool,
+    /// How many mutants to run, drawn deterministically (seeded) from the valid ones.
+    /// Default: all (24 with --quick).
+    #[arg(long)]
+    pub sample: Option<usize>,
+    /// Seed of the sample.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Mutants gated at once (child processes).
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Seconds a gate run may take before its mutant counts as a timeout.
+    #[arg(long, default_value_t = 120)]
+    pub timeout: u64,
+    /// Only list the valid mutants (and count the invalid ones); run nothing.
+    #[arg(long)]
+    pub list: bool,
+    /// Output folder: `mutants.json` and each survivor's diff.
+    #[arg(long, default_value = "ptkit-mutants")]
+    pub out: PathBuf,
+    /// Only mutate these files (comma-separated names, e.g. pass2_raster.wgsl).
+    #[arg(long, value_delimiter = ',')]
+    pub files: Vec<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Killed,
+    Survived,
+    Invalid,
+    Timeout,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Outcome {
+    pub id: usize,
+    #[serde(flatten)]
+    pub mutant: Mutant,
+    pub status: Status,
+    /// The corpus that killed it (or the last one it survived).
+    pub stage: &'static str,
+    /// How close the gate came: the worst L2 error/budget and L1 error/tolerance.
+    pub worst_ratio: f64,
+    /// The first failing check, for killed mutants.
+    pub killed_by: Option<String>,
+    pub diff: String,
+    pub seconds: f64,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let base = match &args.shaders {
+        Some(dir) => {
+            ShaderSet::from_dir(dir)?;
+            FILES
+                .iter()
+                .map(|f| {
+                    let p = dir.join(f);
+                    Ok((
+                        *f,
+                        if p.exists() {
+                            std::fs::read_to_string(&p)?
+                        } else {
+                            built_in_file(f).expect("known").to_string()
+                        },
+                    ))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?
+        }
+        None => FILES
+            .iter()
+            .map(|f| (*f, built_in_file(f).expect("known").to_string()))
+            .collect(),
+    };
+    let wanted = |f: &str| {
+        if !args.files.is_empty() {
+            args.files.iter().any(|w| w == f)
+        } else if args.quick {
+            f == "pass1_classify.wgsl" || f == "pass2_raster.wgsl"
+        } else {
+            true
+        }
+    };
+    // The catalogue, validated by naga.
+    let mut valid = Vec::new();
+    let mut invalid = Vec::new();
+    for (file, src) in &base {
+        if !wanted(file) {
+            continue;
+        }
+        for m in candidates(file, src) {
+            let set = shader_set(&base, &m);
+            if set.validate().is_ok() {
+                valid.push(m);
+            } else {
+                invalid.push(m);
+            }
+        }
+    }
+    eprintln!(
+        "{} valid mutants ({} rejected by naga) over {} files",
+        valid.len(),
+        invalid.len(),
+        base.iter().filter(|(f, _)| wanted(f)).count()
+    );
+    if args.list {
+        for (i, m) in valid.iter().enumerate() {
+            let src = &base.iter().find(|(f, _)| *f == m.file).expect("file").1;
+            println!("#{i} {:?}\n{}", m.operator, m.diff(src));
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let mut order: Vec<usize> = (0..valid.len()).collect();
+    let n = args
+        .sample
+        .or(args.quick.then_some(24))
+        .unwrap_or(valid.len());
+    if n < valid.len() {
+        order.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(args.seed));
+        order.truncate(n);
+        order.sort_unstable();
+    }
+    std::fs::create_dir_all(&args.out)?;
+    let exe = std::env::current_exe()?;
+    let stages: &[&'static str] = if args.quick {
+        &["sample", "quick"]
+    } else {
+        &["sample", "quick", "full"]
+    };
+    let start = Instant::now();
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::new());
+    let bar = super::progress_bar("mutants", order.len() as u64);
+    std::thread::scope(|scope| {
+        for _ in 0..args.jobs.max(1) {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&id) = order.get(k) else { break };
+                let m = &valid[id];
+                let outcome = gate(&exe, &args, &base, id, m, stages);
+                bar.set_message(format!("#{id} {:?}", outcome.status));
+                bar.inc(1);
+                results.lock().expect("no poisoned lock").push(outcome);
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let mut results = results.into_inner().expect("no poisoned lock");
+    results.sort_by_key(|o| o.id);
+    let seconds = start.elapsed().as_secs_f64();
+    print_table(&results, invalid.len(), seconds);
+    let doc = serde_json::json!({
+        "seconds": seconds,
+        "catalogue": { "valid": valid.len(), "invalid": invalid.len() },
+        "run": results.len(),
+        "quick": args.quick,
+        "seed": args.seed,
+        "mutants": results,
+    });
+    std::fs::write(
+        args.out.join("mutants.json"),
+        serde_json::to_string_pretty(&doc)?,
+    )?;
+    println!("report: {}", args.out.join("mutants.json").display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The shader set with mutant `m` applied to its file.
+fn shader_set(base: &[(&'static str, String)], m: &Mutant) -> ShaderSet {
+    let mut files: Vec<(&str, String)> = base.iter().map(|(f, s)| (*f, s.clone())).collect();
+    for (f, s) in files.iter_mut() {
+        if *f == m.file {
+            *s = m.apply(s);
+        }
+    }
+    let get = |name: &str| {
+        files
+            .iter()
+            .find(|(f, _)| *f == name)
+            .expect("file")
+            .1
+            .clone()
+    };
+    ShaderSet {
+        pass1: format!("{}\n{}", get("common.wgsl"), get("pass1_classify.wgsl")),
+        pass2: format!("{}\n{}", get("common.wgsl"), get("pass2_raster.wgsl")),
+        compact: get("pass2_compact.wgsl"),
+        centroid_keys: get("centroid_keys.wgsl"),
+        radix_sort: get("radix_sort.wgsl"),
+    }
+}
+
+fn write_dir(dir: &Path, base: &[(&'static str, String)], m: &Mutant) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    for (f, s) in base {
+        let text = if *f == m.file { m.apply(s) } else { s.clone() };
+        std::fs::write(dir.join(f), text)?;
+    }
+    Ok(())
+}
+
+/// Runs the gate's stages on mutant `m` until one fails it.
+fn gate(
+    exe: &Path,
+    args: &Args,
+    base: &[(&'static str, String)],
+    id: usize,
+    m: &Mutant,
+    stages: &[&'static str],
+) -> Outcome {
+    let src = &base.iter().find(|(f, _)| *f == m.file).expect("file").1;
+    let dir = std::env::temp_dir().join(format!("ptkit-mutant-{}-{id}", std::process::id()));
+    let start = Instant::now();
+    let mut outcome = Outcome {
+        id,
+        mutant: m.clone(),
+        status: Status::Survived,
+        stage: stages[0],
+        worst_ratio: 0.0,
+        killed_by: None,
+        diff: m.diff(src),
+        seconds: 0.0,
+    };
+    if let Err(e) = write_dir(&dir, base, m) {
+        outcome.status = Status::Invalid;
+        outcome.killed_by = Some(format!("cannot write {}: {e}", dir.display()));
+        return outcome;
+    }
+    for &stage in stages {
+        outcome.stage = stage;
+        match run_check(exe, &dir, stage, Duration::from_secs(args.timeout)) {
+            GateRun::Timeout => {
+                outcome.status = Status::Timeout;
+                break;
+            }
+            GateRun::NoReport(why) => {
+                // The device refused the pipelines (a mutant naga accepts but wgpu's
+                // validation does not), or the run broke: not a gate verdict.
+                outcome.status = Status::Invalid;
+                outcome.killed_by = Some(why);
+                break;
+            }
+            GateRun::Report {
+                pass,
+                worst,
+                first_failure,
+            } => {
+                outcome.worst_ratio = outcome.worst_ratio.max(worst);
+                if !pass {
+                    outcome.status = Status::Killed;
+                    outcome.killed_by = first_failure;
+                    break;
+                }
+            }
+        }
+    }
+    outcome.seconds = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    outcome
+}
+
+enum GateRun {
+    Report {
+        pass: bool,
+        worst: f64,
+        first_failure: Option<String>,
+    },
+    NoReport(String),
+    Timeout,
+}
+
+fn run_check(exe: &Path, dir: &Path, corpus: &str, timeout: Duration) -> GateRun {
+    let out = dir.join(format!("out-{corpus}"));
+    let child = Command::new(exe)
+        .args(["check", "--json", "--corpus", corpus, "--shaders"])
+        .arg(dir)
+        .arg("--out")
+        .arg(&out)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn();
+    let mut child = match child {
+        Ok(c) => c,
+        Err(e) => return GateRun::NoReport(format!("cannot start {}: {e}", exe.display())),
+    };
+    // Read the pipes on threads so a full pipe cannot stall the child.
+    let mut stdout = child.stdout.take().expect("piped");
+    let mut stderr = child.stderr.take().expect("piped");
+    let t_out = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = std::io::Read::read_to_string(&mut stdout, &mut s);
+        s
+    });
+    let t_err = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = std::io::Read::read_to_string(&mut stderr, &mut s);
+        s
+    });
+    let start = Instant::now();
+    loop {
+        match child.try_wait() {
+            Ok(Some(_)) => break,
+            Ok(None) if start.elapsed() > timeout => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return GateRun::Timeout;
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(50)),
+            Err(e) => return GateRun::NoReport(e.to_string()),
+        }
+    }
+    let stdout = t_out.join().unwrap_or_default();
+    let stderr = t_err.join().unwrap_or_default();
+    let Ok(doc) = serde_json::from_str::<serde_json::Value>(&stdout) else {
+        let last = stderr
+            .lines()
+            .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+            .last()
+            .unwrap_or("")
+            .to_string();
+        return GateRun::NoReport(last);
+    };
+    let results = doc["results"].as_array().cloned().unwrap_or_default();
+    let worst = results
+        .iter()
+        .map(|r| {
+            let w = r["worst"].as_f64().unwrap_or(f64::INFINITY);
+            let t = r["tolerance"].as_f64().unwrap_or(1.0);
+            if r["worst"].is_null() {
+                f64::INFINITY
+            } else {
+                w / t
+            }
+        })
+        .fold(0.0, f64::max);
+    let first_failure = results.iter().find(|r| r["pass"] == false).map(|r| {
+        format!(
+            "{} {} {}",
+            r["case"].as_str().unwrap_or("?"),
+            r["level"].as_str().unwrap_or("?"),
+            r["method"].as_str().unwrap_or("-")
+        )
+    });
+    GateRun::Report {
+        pass: doc["pass"] == true,
+        worst,
+        first_failure,
+    }
+}
+
+fn print_table(results: &[Outcome], rejected: usize, seconds: f64) {
+    println!(
+        "{:<22} {:>7} {:>7} {:>8} {:>8} {:>8} {:>10}",
+        "shader", "mutants", "killed", "survived", "timeout", "invalid", "kill rate"
+    );
+    let mut files: Vec<&str> = results.iter().map(|o| o.mutant.file).collect();
+    files.dedup();
+    for f in files {
+        let of: Vec<&Outcome> = results.iter().filter(|o| o.mutant.file == f).collect();
+        let count = |s: Status| of.iter().filter(|o| o.status == s).count();
+        let (k, sv, t, inv) = (
+            count(Status::Killed),
+            count(Status::Survived),
+            count(Status::Timeout),
+            count(Status::Invalid),
+        );
+        // Kill rate over the mutants the gate judged (timeouts count as killed: the
+        // gate did not pass them).
+        let judged = k + sv + t;
+        println!(
+            "{:<22} {:>7} {:>7} {:>8} {:>8} {:>8} {:>9.1}%",
+            f,
+            of.len(),
+            k,
+            sv,
+            t,
+            inv,
+            if judged > 0 {
+                100.0 * (k + t) as f64 / judged as f64
+            } else {
+                0.0
+            }
+        );
+    }
+    println!("({rejected} candidates rejected by naga were not run)");
+    for o in results.iter().filter(|o| o.status == Status::Survived) {
+        println!(
+            "survivor #{} ({:?}, came within {:.2e} of its budget):\n{}",
+            o.id, o.mutant.operator, o.worst_ratio, o.diff
+        );
+    }
+    println!("{} mutants run in {seconds:.0} s", results.len());
+}
