@@ -2,7 +2,7 @@
 //!
 //! Project the tet, classify the projection ([`crate::classify`]), cast the ray through
 //! the thick vertex's screen point and find where it enters and leaves the tet. Classes
-//! 1 and 2 clip that ray against the four face planes ([`crate::clip::clip_ray_tet`]).
+//! 1 and 2 meet it with the opposite face's plane or the two diagonal edges.
 //! Classes 3 and 4 do not: there the thick ray lies *in* a face plane (three vertices
 //! project onto one line), where the clip's shared-face tie-break gives the ray to only
 //! one of the two tets that could share that face, and rounding in `pixel_ray` can put
@@ -12,7 +12,6 @@
 
 use crate::camera::{Camera, Ray};
 use crate::classify::{classify_projection, Projection2D, ProjectionClass};
-use crate::clip::clip_ray_tet;
 use crate::mesh::{dot, sub};
 use serde::Serialize;
 
@@ -59,8 +58,19 @@ pub fn tet_record(p: &[[f64; 3]; 4], s: &[f64; 4], cam: &Camera) -> OracleRecord
     // (depth, scalar) at the two ends, in any order.
     let ends: Option<[(f64, f64); 2]> = match projection.class {
         ProjectionClass::Degenerate => None,
-        ProjectionClass::Class1 { .. } => {
-            clip_ray_tet(&ray, p, s).map(|g| [(g.t_front, g.s_front), (g.t_back, g.s_back)])
+        // The thick ray runs from the inner vertex to the opposite face: its far end is
+        // where the ray meets that face's plane. Not the clip, for the reason below: near
+        // class 3 or 4 the ray passes a hair from an edge of that face.
+        ProjectionClass::Class1 { inner } => {
+            let [a, b, c] = [0, 1, 2, 3]
+                .into_iter()
+                .filter(|&k| k != inner)
+                .collect::<Vec<_>>()[..]
+            else {
+                unreachable!("three vertices besides the inner one")
+            };
+            face_hit(&ray, [p[a], p[b], p[c]], [s[a], s[b], s[c]])
+                .map(|(point, scalar)| [(q[inner][2], s[inner]), (cam.project(point)[2], scalar)])
         }
         // The thick ray meets both diagonals at their crossing: its ends are the points of
         // the two 3-D diagonal edges on it. Not the clip: near class 3 the ray grazes a
@@ -100,6 +110,28 @@ pub fn tet_record(p: &[[f64; 3]; 4], s: &[f64; 4], cam: &Camera) -> OracleRecord
         depth_key,
         projection,
     }
+}
+
+/// Where `ray` meets the plane of triangle `f`, and the scalar there (barycentric,
+/// clamped to the triangle); `None` when the ray is parallel to the plane.
+fn face_hit(ray: &Ray, f: [[f64; 3]; 3], s: [f64; 3]) -> Option<([f64; 3], f64)> {
+    let n = crate::mesh::cross(sub(f[1], f[0]), sub(f[2], f[0]));
+    let nn = dot(n, n);
+    let den = dot(n, ray.dir);
+    if den == 0.0 || nn == 0.0 {
+        return None;
+    }
+    let t = dot(n, sub(f[0], ray.origin)) / den;
+    let x = [0, 1, 2].map(|k| ray.origin[k] + t * ray.dir[k]);
+    let lambda = [0, 1, 2].map(|i| {
+        let (b, c) = (f[(i + 1) % 3], f[(i + 2) % 3]);
+        (dot(n, crate::mesh::cross(sub(b, x), sub(c, x))) / nn).max(0.0)
+    });
+    let sum: f64 = lambda.iter().sum();
+    if sum <= 0.0 {
+        return None;
+    }
+    Some((x, (0..3).map(|i| lambda[i] * s[i]).sum::<f64>() / sum))
 }
 
 fn lerp3(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {

@@ -95,10 +95,21 @@ impl Cover {
 /// Per-tet constants of the budget.
 #[derive(Clone, Copy, Debug, Default)]
 struct TetTerms {
-    /// Orthographic: bounds on the f32 error of every fragment's l and scalars from
-    /// pass 1 and the interpolation (perspective: computed per fragment).
+    /// Orthographic: the f32 error of every fragment's l and scalars from pass 1 (the
+    /// thick vertex's values), before the interpolation (perspective: per fragment).
     e_l: f64,
     e_s: f64,
+    /// Orthographic: the fan (thick vertex, then the hull corners) and each triangle's
+    /// gradients: a fragment's interpolation error depends on its own triangle's.
+    fan: [DVec2; 5],
+    fan_len: usize,
+    grads: [FanGradient; 4],
+    /// Position error of the fan's vertices (pixels), the rasterizer's plane magnitude
+    /// (extent + largest coordinate, pixels), and the thick vertex's l and |s|.
+    e_pos: f64,
+    plane_px: f64,
+    l_tv: f64,
+    s_mag: f64,
     /// Largest τ and k over the tet's scalar range (of the TF the GPU sees).
     tau_max: f64,
     k_max: [f64; 3],
@@ -189,6 +200,32 @@ struct Context<'a> {
 struct FanGradient {
     l: f64,
     s: f64,
+}
+
+impl TetTerms {
+    /// The gradients of the fan triangle containing screen point `c`; the largest when
+    /// `c` is in none (a centre within rounding of the outline).
+    fn triangle_at(&self, c: DVec2) -> FanGradient {
+        let n = self.fan_len;
+        let tv = self.fan[0];
+        for i in 0..n {
+            let (a, b) = (self.fan[1 + i], self.fan[1 + (i + 1) % n]);
+            let d = [
+                (a - tv).perp_dot(c - tv),
+                (b - a).perp_dot(c - a),
+                (tv - b).perp_dot(c - b),
+            ];
+            if d.iter().all(|&x| x >= 0.0) || d.iter().all(|&x| x <= 0.0) {
+                return self.grads[i];
+            }
+        }
+        self.grads[..n]
+            .iter()
+            .fold(FanGradient::default(), |a, g| FanGradient {
+                l: a.l.max(g.l),
+                s: a.s.max(g.s),
+            })
+    }
 }
 
 fn gradient(p: [DVec2; 3], v: [f64; 3]) -> Option<f64> {
@@ -299,14 +336,18 @@ impl Context<'_> {
             } else {
                 0.0
             };
-            let e_s_tv = e_s_tv + swap;
-            // Interpolated at the pixel: the thick vertex's own value error, its position
-            // error and the corners' moving the plane, and the plane's evaluation.
-            let e_pos = e_tv + e_vtx;
-            terms.e_l =
-                e_l_tv + g_max.l * e_pos + ulps::INTERP * U * (l_tv + g_max.l * (extent + m_px));
-            terms.e_s =
-                e_s_tv + g_max.s * e_pos + ulps::INTERP * U * (s_mag + g_max.s * (extent + m_px));
+            terms.e_l = e_l_tv;
+            terms.e_s = e_s_tv + swap;
+            terms.fan[0] = tv;
+            for (i, &k) in hull.iter().take(4).enumerate() {
+                terms.fan[i + 1] = q[k];
+                terms.grads[i] = grads[i].unwrap_or_default();
+            }
+            terms.fan_len = hull.len().min(4);
+            terms.e_pos = e_tv + e_vtx;
+            terms.plane_px = extent + m_px;
+            terms.l_tv = l_tv;
+            terms.s_mag = s_mag;
         }
 
         // Coverage: pixel centres within the snapping distance (plus the edge's own
@@ -410,7 +451,10 @@ impl Context<'_> {
         // (oracle value, error bound per channel, coverage share) per item.
         let evaluated: Vec<(Rgba, Rgba, f64)> = items
             .iter()
-            .map(|&(_, t, seg, cover)| self.item_error(t, seg, cover, &terms[t as usize], &ray))
+            .map(|&(_, t, seg, cover)| {
+                let pixel = (x as f64 + 0.5, y as f64 + 0.5);
+                self.item_error(t, seg, cover, &terms[t as usize], &ray, pixel)
+            })
             .collect();
         let mut behind = [0.0; 4];
         let mut behind_of = Vec::with_capacity(items.len());
@@ -455,6 +499,7 @@ impl Context<'_> {
         cover: Cover,
         terms: &TetTerms,
         ray: &crate::reference::camera::Ray,
+        pixel: (f64, f64),
     ) -> (Rgba, Rgba, f64) {
         let Some(seg) = seg else {
             // A fragment the oracle does not have: bounded by its thickness.
@@ -471,7 +516,17 @@ impl Context<'_> {
         let (l, sf, sb) = (seg.length(), seg.s_front, seg.s_back);
         let f = self.eval(l, sf, sb);
         let (e_l, e_sf, e_sb) = if self.cam.is_orthographic() {
-            (terms.e_l, terms.e_s, terms.e_s)
+            // Interpolated at the pixel on its fan triangle: the thick vertex's own value
+            // error, the fan vertices' position error moving the plane, and the plane's
+            // evaluation.
+            let g = terms.triangle_at(DVec2::new(pixel.0, pixel.1));
+            let e_l = terms.e_l
+                + g.l * terms.e_pos
+                + ulps::INTERP * U * (terms.l_tv + g.l * terms.plane_px);
+            let e_s = terms.e_s
+                + g.s * terms.e_pos
+                + ulps::INTERP * U * (terms.s_mag + g.s * terms.plane_px);
+            (e_l, e_s, e_s)
         } else {
             self.perspective_errors(t as usize, &seg, ray)
         };
