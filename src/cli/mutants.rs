@@ -340,7 +340,7 @@ fn run_check(exe: &Path, dir: &Path, corpus: &str, timeout: Duration) -> GateRun
         let last = stderr
             .lines()
             .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
-            .last()
+            .next_back()
             .unwrap_or("")
             .to_string();
         return GateRun::NoReport(last);

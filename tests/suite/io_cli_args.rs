@@ -26,7 +26,15 @@ fn sizes() {
             height: 480
         })
     );
-    for bad in ["0x10", "10x0", "-5x5", "5", "axb", "100000x10", "5x5x5"] {
+    // `N` alone is a square (`ptkit check --size 256`).
+    assert_eq!(
+        "5".parse::<Size>(),
+        Ok(Size {
+            width: 5,
+            height: 5
+        })
+    );
+    for bad in ["0x10", "10x0", "-5x5", "0", "axb", "100000x10", "5x5x5"] {
         assert!(bad.parse::<Size>().is_err(), "{bad}");
         assert!(parse(&["--size", bad]).is_err(), "{bad}");
     }
