@@ -7,8 +7,9 @@
 //! from pass 1's draw hints; with `frustum`, tets whose fan lies outside the viewport
 //! get no triangles (docs/gpu.md "Compacted draw").
 
+use super::bind::{self, params_entry, storage_entry};
 use super::context::GpuContext;
-use super::pass1::{params_entry, storage_entry, Pass1Chunk};
+use super::pass1::Pass1Chunk;
 use bytemuck::{Pod, Zeroable};
 
 /// Records per workgroup of the scan (`SCAN_GROUP` in the shader).
@@ -103,13 +104,6 @@ impl CompactBuffers {
     }
 }
 
-fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry {
-        binding,
-        resource: buffer.as_entire_binding(),
-    }
-}
-
 impl Compactor {
     /// `pass2_source`: common.wgsl + pass2_raster.wgsl, as the render pipeline uses it;
     /// the compaction's own code is the context's `pass2_compact.wgsl`.
@@ -187,17 +181,20 @@ impl Compactor {
         let g0 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("compact group 0"),
             layout: &self.bgl0,
-            entries: &[entry(3, &chunk.records), entry(7, &chunk.draw_flags)],
+            entries: &[
+                bind::buffer(3, &chunk.records),
+                bind::buffer(7, &chunk.draw_flags),
+            ],
         });
         let g1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("compact group 1"),
             layout: &self.bgl1,
             entries: &[
-                entry(0, &bufs.params),
-                entry(1, &bufs.scan),
-                entry(2, &bufs.blocks),
-                entry(3, &bufs.indices),
-                entry(4, &bufs.args),
+                bind::buffer(0, &bufs.params),
+                bind::buffer(1, &bufs.scan),
+                bind::buffer(2, &bufs.blocks),
+                bind::buffer(3, &bufs.indices),
+                bind::buffer(4, &bufs.args),
             ],
         });
         let groups = chunk.count.div_ceil(SCAN_GROUP);

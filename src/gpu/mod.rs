@@ -4,6 +4,7 @@
 //! [`pass2::Renderer::render`] turns them into an image for a TF and method, so a TF
 //! change redraws without pass 1 and without rebuilding the Ψ table.
 
+pub mod bind;
 pub mod compact;
 pub mod context;
 pub mod cull;
@@ -11,6 +12,7 @@ pub mod frame;
 pub mod layout;
 pub mod pass1;
 pub mod pass2;
+pub mod readback;
 pub mod shaders;
 pub mod sort;
 pub mod tables;
@@ -450,7 +452,7 @@ pub fn read_records(ctx: &GpuContext, out: &Pass1Output) -> anyhow::Result<Vec<T
     for c in &out.chunks {
         // Reused buffers may hold more than this view's `count` records.
         let size = c.count as u64 * std::mem::size_of::<TetRecordGpu>() as u64;
-        let bytes = pass2::read_buffer_range(ctx, &c.records, size)?;
+        let bytes = readback::read_buffer_range(ctx, &c.records, size)?;
         all.extend_from_slice(&bytemuck::pod_collect_to_vec::<u8, TetRecordGpu>(&bytes));
     }
     Ok(all)

@@ -2,12 +2,12 @@
 //! per-tet records and copy their vertex ids into record order for pass 2, reading the
 //! resident tet buffer one binding-sized page per dispatch.
 
+use super::bind::{self, params_entry, storage_entry};
 use super::context::GpuContext;
 use super::upload::GpuMesh;
 use crate::table_path::{camera_wgsl_in, Pass1Params, TetRecordGpu};
 use anyhow::Result;
 use ptkit_reference::Camera;
-use std::num::NonZeroU64;
 use wgpu::util::DeviceExt;
 
 /// Most tets one chunk holds: 1M records = 48 MB, well inside lavapipe's 128 MiB
@@ -15,41 +15,6 @@ use wgpu::util::DeviceExt;
 pub const MAX_CHUNK_TETS: u32 = 1 << 20;
 const WORKGROUP: u32 = 64;
 const RECORD_BYTES: u64 = std::mem::size_of::<TetRecordGpu>() as u64;
-
-pub(crate) fn storage_entry(
-    binding: u32,
-    read_only: bool,
-    vis: wgpu::ShaderStages,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: vis,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-/// A pass's parameter block (camera, counts, TF domain, ...). It is a read-only
-/// *storage* buffer, not a uniform one: lavapipe (Mesa 22) inlines uniform values that
-/// steer control flow into the shader and JIT-compiles a new variant whenever they
-/// change, which cost ≈ 0.4 s and ≈ 2.5 MB per frame whose camera, TF domain or chunk
-/// size differed from the last (docs/gpu.md, "Parameter blocks").
-pub(crate) fn params_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: vis,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
 
 fn compute_pipeline(
     ctx: &GpuContext,
@@ -348,42 +313,14 @@ impl Pass1 {
                     label: Some("pass1"),
                     layout: &self.classify_bgl,
                     entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: chunk.params[page].as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: mesh.vertices.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 2,
-                            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                buffer: &mesh.tets,
-                                offset: page_first as u64 * 16,
-                                size: NonZeroU64::new(page_len as u64 * 16),
-                            }),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: self.table.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 4,
-                            resource: chunk.order.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 5,
-                            resource: chunk.records.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 6,
-                            resource: chunk.tets.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 7,
-                            resource: chunk.draw_flags.as_entire_binding(),
-                        },
+                        bind::buffer(0, &chunk.params[page]),
+                        bind::buffer(1, &mesh.vertices),
+                        bind::tet_page(2, &mesh.tets, page_first, page_len),
+                        bind::buffer(3, &self.table),
+                        bind::buffer(4, &chunk.order),
+                        bind::buffer(5, &chunk.records),
+                        bind::buffer(6, &chunk.tets),
+                        bind::buffer(7, &chunk.draw_flags),
                     ],
                 });
                 let begin = if page == 0 { stamp(0) } else { None };
@@ -416,7 +353,7 @@ impl Pass1 {
                 enc.resolve_query_set(&s.set, 0..count, &s.resolved, 0);
                 enc.copy_buffer_to_buffer(&s.resolved, 0, &s.staging, 0, size);
                 ctx.queue.submit([enc.finish()]);
-                let bytes = super::pass2::map_read_range(ctx, &s.staging, size)?;
+                let bytes = super::readback::map_read_range(ctx, &s.staging, size)?;
                 let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
                 let period_ns = ctx.queue.get_timestamp_period() as f64;
                 let ticks_sum: u64 = ticks

@@ -1,9 +1,11 @@
 //! Pass 2 (raster): the fans of pass 1's records, integrated per fragment and blended
 //! back to front into the float target; then read back into an [`Image`].
 
+use super::bind::{self, params_entry, storage_entry, table_entry};
 use super::context::{GpuContext, TargetFormat};
 use super::layout::{self, CameraUniform, Pass2Params};
-use super::pass1::{params_entry, storage_entry, Pass1Output};
+use super::pass1::Pass1Output;
+use super::readback::{map_read, padded_row, read_target};
 use super::tables;
 use super::upload::GpuMesh;
 use anyhow::{bail, Result};
@@ -194,17 +196,6 @@ impl Renderer {
             );
         }
         let vs_fs = wgpu::ShaderStages::VERTEX_FRAGMENT;
-        let fs = wgpu::ShaderStages::FRAGMENT;
-        let texture_entry = |binding, dim| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: fs,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: dim,
-                multisampled: false,
-            },
-            count: None,
-        };
         let bgl = ctx
             .device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -215,9 +206,9 @@ impl Renderer {
                     storage_entry(1, true, vs_fs),
                     storage_entry(2, true, vs_fs),
                     storage_entry(3, true, wgpu::ShaderStages::VERTEX),
-                    texture_entry(4, wgpu::TextureViewDimension::D1),
-                    texture_entry(5, wgpu::TextureViewDimension::D2),
-                    texture_entry(6, wgpu::TextureViewDimension::D3),
+                    table_entry(4, wgpu::TextureViewDimension::D1),
+                    table_entry(5, wgpu::TextureViewDimension::D2),
+                    table_entry(6, wgpu::TextureViewDimension::D3),
                     storage_entry(7, true, wgpu::ShaderStages::VERTEX),
                 ],
             });
@@ -449,38 +440,14 @@ impl Renderer {
                     label: Some("pass2"),
                     layout: &self.bgl,
                     entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: params_buf.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: mesh.vertices.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 2,
-                            resource: c.tets.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: c.records.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 4,
-                            resource: wgpu::BindingResource::TextureView(&tf.view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 5,
-                            resource: wgpu::BindingResource::TextureView(&self.psi_view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 6,
-                            resource: wgpu::BindingResource::TextureView(preint_view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 7,
-                            resource: c.draw_flags.as_entire_binding(),
-                        },
+                        bind::buffer(0, params_buf),
+                        bind::buffer(1, &mesh.vertices),
+                        bind::buffer(2, &c.tets),
+                        bind::buffer(3, &c.records),
+                        bind::texture(4, &tf.view),
+                        bind::texture(5, &self.psi_view),
+                        bind::texture(6, preint_view),
+                        bind::buffer(7, &c.draw_flags),
                     ],
                 })
             })
@@ -791,125 +758,6 @@ pub struct Pass2Times {
     pub triangles: u64,
     /// Target copy and map, wall clock.
     pub readback: f64,
-}
-
-/// Copies a buffer into host memory.
-pub fn read_buffer(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>> {
-    read_buffer_range(ctx, src, src.size())
-}
-
-/// Copies the first `size` bytes of a buffer into host memory.
-pub fn read_buffer_range(ctx: &GpuContext, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>> {
-    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("staging"),
-        size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut enc = ctx.device.create_command_encoder(&Default::default());
-    enc.copy_buffer_to_buffer(src, 0, &staging, 0, size);
-    ctx.queue.submit([enc.finish()]);
-    map_read(ctx, &staging)
-}
-
-fn map_read(ctx: &GpuContext, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
-    map_read_range(ctx, staging, staging.size())
-}
-
-/// Maps the first `size` bytes of a MAP_READ buffer (after the queue is idle) and
-/// copies them out.
-pub(crate) fn map_read_range(
-    ctx: &GpuContext,
-    staging: &wgpu::Buffer,
-    size: u64,
-) -> Result<Vec<u8>> {
-    let (tx, rx) = std::sync::mpsc::channel();
-    staging
-        .slice(..size)
-        .map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-    ctx.wait()?;
-    rx.recv()?
-        .map_err(|e| anyhow::anyhow!("mapping a read-back buffer failed: {e}"))?;
-    let data = staging
-        .slice(..size)
-        .get_mapped_range()
-        .map_err(|e| anyhow::anyhow!("read-back range: {e}"))?
-        .to_vec();
-    staging.unmap();
-    Ok(data)
-}
-
-/// IEEE half → f32 (the Rgba16Float fallback target).
-fn f16_to_f32(h: u16) -> f32 {
-    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
-    let exp = ((h >> 10) & 0x1f) as i32;
-    let mant = (h & 0x3ff) as f32;
-    match exp {
-        0 => sign * mant * 2f32.powi(-24),
-        31 if mant == 0.0 => sign * f32::INFINITY,
-        31 => f32::NAN,
-        e => sign * (1.0 + mant / 1024.0) * 2f32.powi(e - 15),
-    }
-}
-
-/// Bytes per row of a `w`-pixel read-back (rows padded to wgpu's copy alignment).
-fn padded_row(w: u32, fmt: TargetFormat) -> u32 {
-    (w * fmt.bytes_per_pixel()).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
-}
-
-fn read_target(
-    ctx: &GpuContext,
-    tex: &wgpu::Texture,
-    staging: &wgpu::Buffer,
-    fmt: TargetFormat,
-    w: u32,
-    h: u32,
-) -> Result<Image> {
-    let bpp = fmt.bytes_per_pixel();
-    let row = padded_row(w, fmt);
-    let mut enc = ctx.device.create_command_encoder(&Default::default());
-    enc.copy_texture_to_buffer(
-        tex.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: staging,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row),
-                rows_per_image: Some(h),
-            },
-        },
-        wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-    );
-    ctx.queue.submit([enc.finish()]);
-    let bytes = map_read(ctx, staging)?;
-    let mut image = Image::new(w, h);
-    for y in 0..h {
-        let line = &bytes[(y * row) as usize..(y * row + w * bpp) as usize];
-        for x in 0..w {
-            let px = &line[(x * bpp) as usize..((x + 1) * bpp) as usize];
-            let v = match fmt {
-                TargetFormat::Rgba32Float => {
-                    let c = |i: usize| {
-                        f32::from_le_bytes([px[4 * i], px[4 * i + 1], px[4 * i + 2], px[4 * i + 3]])
-                    };
-                    [c(0), c(1), c(2), c(3)]
-                }
-                TargetFormat::Rgba16Float => {
-                    let c = |i: usize| f16_to_f32(u16::from_le_bytes([px[2 * i], px[2 * i + 1]]));
-                    [c(0), c(1), c(2), c(3)]
-                }
-            };
-            image.set(x, y, v);
-        }
-    }
-    Ok(image)
 }
 
 #[cfg(test)]

@@ -8,15 +8,14 @@
 //! culling, one more stable pass partitions by a host-made "culled" bit per tet, so
 //! the drawn prefix is the CPU's `cull_order(centroid_order)` exactly.
 
+use super::bind::{self, params_entry, storage_entry};
 use super::context::{AdapterSummary, GpuContext};
 use super::cull::{cull_order, EmptySpace};
-use super::pass1::{params_entry, storage_entry};
 use super::upload::GpuMesh;
 use crate::order::CentroidKey;
 use anyhow::{bail, Result};
 use bytemuck::{Pod, Zeroable};
 use ptkit_reference::TetMesh;
-use std::num::NonZeroU64;
 use wgpu::util::DeviceExt;
 
 /// Where the centroid sort runs.
@@ -112,7 +111,7 @@ impl SortedOrder {
 
     /// The whole order, read back to the host (the oracle replays it in `check`).
     pub fn read_order(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
-        Ok(bytemuck::pod_collect_to_vec(&super::pass2::read_buffer(
+        Ok(bytemuck::pod_collect_to_vec(&super::readback::read_buffer(
             ctx,
             &self.order,
         )?))
@@ -121,7 +120,7 @@ impl SortedOrder {
     /// The drawn prefix, read back.
     pub fn read_drawn(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
         let mut v: Vec<u32> =
-            bytemuck::pod_collect_to_vec(&super::pass2::read_buffer(ctx, self.drawn_buffer())?);
+            bytemuck::pod_collect_to_vec(&super::readback::read_buffer(ctx, self.drawn_buffer())?);
         v.truncate(self.drawn as usize);
         Ok(v)
     }
@@ -303,18 +302,11 @@ impl GpuSort {
                 label: Some("centroid keys"),
                 layout: &self.keys_bgl,
                 entries: &[
-                    entry(0, params.as_entire_binding()),
-                    entry(1, gmesh.vertices.as_entire_binding()),
-                    entry(
-                        2,
-                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &gmesh.tets,
-                            offset: page_first as u64 * 16,
-                            size: NonZeroU64::new(page_len as u64 * 16),
-                        }),
-                    ),
-                    entry(3, keys_a.as_entire_binding()),
-                    entry(4, vals_a.as_entire_binding()),
+                    bind::buffer(0, &params),
+                    bind::buffer(1, &gmesh.vertices),
+                    bind::tet_page(2, &gmesh.tets, page_first, page_len),
+                    bind::buffer(3, &keys_a),
+                    bind::buffer(4, &vals_a),
                 ],
             });
             let groups = page_len
@@ -358,13 +350,13 @@ impl GpuSort {
                 label: Some("radix pass"),
                 layout: &self.sort_bgl,
                 entries: &[
-                    entry(0, params.as_entire_binding()),
-                    entry(1, src.0.as_entire_binding()),
-                    entry(2, src.1.as_entire_binding()),
-                    entry(3, dst.0.as_entire_binding()),
-                    entry(4, dst.1.as_entire_binding()),
-                    entry(5, hist.as_entire_binding()),
-                    entry(6, mask.as_entire_binding()),
+                    bind::buffer(0, &params),
+                    bind::buffer(1, &src.0),
+                    bind::buffer(2, &src.1),
+                    bind::buffer(3, &dst.0),
+                    bind::buffer(4, &dst.1),
+                    bind::buffer(5, &hist),
+                    bind::buffer(6, &mask),
                 ],
             });
             let mut pass = enc.begin_compute_pass(&Default::default());
@@ -385,10 +377,6 @@ impl GpuSort {
             drawn: culled.map_or(n, |c| c.1),
         })
     }
-}
-
-fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry { binding, resource }
 }
 
 #[cfg(test)]

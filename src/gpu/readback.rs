@@ -1,0 +1,115 @@
+//! Read-back: buffers and the render target copied into host memory (a leaf: the
+//! context only).
+
+use super::context::{GpuContext, TargetFormat};
+use anyhow::Result;
+use half::f16;
+use ptkit_reference::Image;
+
+/// Copies a buffer into host memory.
+pub fn read_buffer(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>> {
+    read_buffer_range(ctx, src, src.size())
+}
+
+/// Copies the first `size` bytes of a buffer into host memory.
+pub fn read_buffer_range(ctx: &GpuContext, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>> {
+    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("staging"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    enc.copy_buffer_to_buffer(src, 0, &staging, 0, size);
+    ctx.queue.submit([enc.finish()]);
+    map_read(ctx, &staging)
+}
+
+pub(crate) fn map_read(ctx: &GpuContext, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
+    map_read_range(ctx, staging, staging.size())
+}
+
+/// Maps the first `size` bytes of a MAP_READ buffer (after the queue is idle) and
+/// copies them out.
+pub(crate) fn map_read_range(
+    ctx: &GpuContext,
+    staging: &wgpu::Buffer,
+    size: u64,
+) -> Result<Vec<u8>> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging
+        .slice(..size)
+        .map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+    ctx.wait()?;
+    rx.recv()?
+        .map_err(|e| anyhow::anyhow!("mapping a read-back buffer failed: {e}"))?;
+    let data = staging
+        .slice(..size)
+        .get_mapped_range()
+        .map_err(|e| anyhow::anyhow!("read-back range: {e}"))?
+        .to_vec();
+    staging.unmap();
+    Ok(data)
+}
+
+/// Bytes per row of a `w`-pixel read-back (rows padded to wgpu's copy alignment).
+pub(crate) fn padded_row(w: u32, fmt: TargetFormat) -> u32 {
+    (w * fmt.bytes_per_pixel()).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
+/// Copies the `w`×`h` target `tex` through `staging` (sized by [`padded_row`]) into an
+/// [`Image`].
+pub(crate) fn read_target(
+    ctx: &GpuContext,
+    tex: &wgpu::Texture,
+    staging: &wgpu::Buffer,
+    fmt: TargetFormat,
+    w: u32,
+    h: u32,
+) -> Result<Image> {
+    let bpp = fmt.bytes_per_pixel();
+    let row = padded_row(w, fmt);
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    enc.copy_texture_to_buffer(
+        tex.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: staging,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    ctx.queue.submit([enc.finish()]);
+    let bytes = map_read(ctx, staging)?;
+    let mut image = Image::new(w, h);
+    for y in 0..h {
+        let line = &bytes[(y * row) as usize..(y * row + w * bpp) as usize];
+        for x in 0..w {
+            let px = &line[(x * bpp) as usize..((x + 1) * bpp) as usize];
+            let v = match fmt {
+                TargetFormat::Rgba32Float => {
+                    let c = |i: usize| {
+                        f32::from_le_bytes([px[4 * i], px[4 * i + 1], px[4 * i + 2], px[4 * i + 3]])
+                    };
+                    [c(0), c(1), c(2), c(3)]
+                }
+                TargetFormat::Rgba16Float => {
+                    let c = |i: usize| f16::from_le_bytes([px[2 * i], px[2 * i + 1]]).to_f32();
+                    [c(0), c(1), c(2), c(3)]
+                }
+            };
+            image.set(x, y, v);
+        }
+    }
+    Ok(image)
+}
