@@ -52,6 +52,9 @@ pub struct CompactBuffers {
 }
 
 impl CompactBuffers {
+    /// Buffers one [`CompactBuffers`] creates (params, scan, blocks, indices, args).
+    pub const BUFFERS: usize = 5;
+
     pub fn new(ctx: &GpuContext, capacity: u32) -> CompactBuffers {
         let capacity = capacity.max(1);
         let dev = &ctx.device;

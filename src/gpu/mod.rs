@@ -21,8 +21,9 @@ pub mod upload;
 pub use crate::table_path::TetRecordGpu;
 pub use context::{AdapterSummary, GpuContext, TargetFormat};
 pub use pass1::{OrderSource, Pass1, Pass1Output};
-pub use pass2::{DrawOptions, Pass2Scratch, Pass2Times, PreintTable, Renderer, TfTable};
+pub use pass2::{DrawOptions, Pass2Scratch, Pass2Times, Renderer};
 pub use sort::SortBackend;
+pub use tables::{preint_table, tf_tables, tf_tables_with, PreintTable, TfTable};
 pub use upload::GpuMesh;
 
 use ptkit_reference::{Camera, Image, Method, TetMesh, TransferFunction};
@@ -133,71 +134,6 @@ pub struct GpuRender {
     pub order: Vec<u32>,
     pub timings: StageTimings,
     pub adapter: AdapterSummary,
-}
-
-/// Builds the TF table and, for pre-integration, the 3-D table.
-pub fn tf_tables(
-    ctx: &GpuContext,
-    mesh: &GpuMesh,
-    tf: &TransferFunction,
-    method: Method,
-    tf_texels: usize,
-) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
-    tf_tables_with(ctx, mesh, tf, method, tf_texels, None)
-}
-
-/// [`tf_tables`] with an optional pre-built pre-integration table.
-pub fn tf_tables_with(
-    ctx: &GpuContext,
-    mesh: &GpuMesh,
-    tf: &TransferFunction,
-    method: Method,
-    tf_texels: usize,
-    prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
-) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
-    let table = TfTable::new(ctx, tf, tf_texels)?;
-    let preint = preint_table(ctx, mesh, tf, method, tf_texels, prebuilt)?;
-    Ok((table, preint))
-}
-
-/// The 3-D table for pre-integration (`prebuilt` when given), `None` for the other
-/// methods.
-pub fn preint_table(
-    ctx: &GpuContext,
-    mesh: &GpuMesh,
-    tf: &TransferFunction,
-    method: Method,
-    tf_texels: usize,
-    prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
-) -> anyhow::Result<Option<PreintTable>> {
-    let preint = if let (Method::PreIntegrated, Some(t)) = (method, prebuilt) {
-        Some(PreintTable::from_data(
-            ctx,
-            &t.data,
-            t.n_s,
-            t.n_l,
-            t.l_max as f32,
-        )?)
-    } else if method == Method::PreIntegrated {
-        let seen = tf.table_tf(tf_texels)?;
-        let ns = tf_texels.clamp(2, tables::PREINT_SCALARS);
-        let t = ptkit_reference::preint::PreIntTable::build(
-            &seen,
-            ns,
-            tables::PREINT_THICKNESSES,
-            mesh.max_edge,
-        );
-        Some(PreintTable::from_data(
-            ctx,
-            &t.data,
-            t.n_s,
-            t.n_l,
-            t.l_max as f32,
-        )?)
-    } else {
-        None
-    };
-    Ok(preint)
 }
 
 /// The whole pipeline for one image: upload, sort, pass 1, pass 2, read-back.

@@ -6,162 +6,10 @@ use super::context::{GpuContext, TargetFormat};
 use super::layout::{self, CameraUniform, Pass2Params};
 use super::pass1::Pass1Output;
 use super::readback::{map_read, padded_row, read_target};
-use super::tables;
+use super::tables::{self, table_texture, texture_3d, PreintTable, TfTable};
 use super::upload::GpuMesh;
 use anyhow::{bail, Result};
-use ptkit_reference::{Image, Method, TransferFunction};
-
-/// The TF as pass 2 reads it: a 1-D texture of `n` (k, τ) texels, read with
-/// `textureLoad` and interpolated in the shader. A texture, not a storage buffer:
-/// lavapipe fetches texels with vector gathers but loads storage data one component
-/// and one lane at a time, and the two lookups per fragment were a third of pass 2
-/// (docs/performance.md, session 5).
-pub struct TfTable {
-    texture: wgpu::Texture,
-    view: wgpu::TextureView,
-    n: u32,
-    domain: (f32, f32),
-}
-
-impl TfTable {
-    pub fn new(ctx: &GpuContext, tf: &TransferFunction, n: usize) -> Result<TfTable> {
-        let max = ctx.limits.max_texture_dimension_1d as usize;
-        if n > max {
-            bail!("TF table of {n} texels: this adapter's 1-D textures hold at most {max}");
-        }
-        let texels = tables::tf_table(tf, n)?;
-        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("tf table"),
-            size: wgpu::Extent3d {
-                width: n as u32,
-                height: 1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D1,
-            format: wgpu::TextureFormat::Rgba32Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&Default::default());
-        let mut table = TfTable {
-            texture,
-            view,
-            n: n as u32,
-            domain: (0.0, 0.0),
-        };
-        table.write(ctx, tf, &texels);
-        Ok(table)
-    }
-
-    /// Texels of the table.
-    pub fn texels(&self) -> usize {
-        self.n as usize
-    }
-
-    /// Rewrites the table in place for `tf` (same texel count; no new texture).
-    pub fn update(&mut self, ctx: &GpuContext, tf: &TransferFunction) -> Result<()> {
-        let texels = tables::tf_table(tf, self.n as usize)?;
-        self.write(ctx, tf, &texels);
-        Ok(())
-    }
-
-    fn write(&mut self, ctx: &GpuContext, tf: &TransferFunction, texels: &[[f32; 4]]) {
-        ctx.queue.write_texture(
-            self.texture.as_image_copy(),
-            bytemuck::cast_slice(texels),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(self.n * 16),
-                rows_per_image: Some(1),
-            },
-            self.texture.size(),
-        );
-        let (s0, s1) = tf.domain();
-        self.domain = (s0 as f32, s1 as f32);
-    }
-}
-
-/// A 3-D pre-integration table on the GPU (tied to one TF and a thickness range).
-pub struct PreintTable {
-    view: wgpu::TextureView,
-    ns: u32,
-    nl: u32,
-    l_max: f32,
-}
-
-fn texture_3d(ctx: &GpuContext, data: &[[f32; 4]], n: [u32; 3]) -> wgpu::TextureView {
-    let size = wgpu::Extent3d {
-        width: n[0],
-        height: n[1],
-        depth_or_array_layers: n[2],
-    };
-    let dim = wgpu::TextureDimension::D3;
-    let format = wgpu::TextureFormat::Rgba32Float;
-    let texels = bytemuck::cast_slice(data);
-    table_texture(ctx, "preint table", dim, format, 16, size, texels)
-}
-
-/// A table read with `textureLoad` (no sampler), filled from `data` (x fastest, then y,
-/// then z), `texel_bytes` per texel.
-fn table_texture(
-    ctx: &GpuContext,
-    label: &str,
-    dimension: wgpu::TextureDimension,
-    format: wgpu::TextureFormat,
-    texel_bytes: u32,
-    size: wgpu::Extent3d,
-    data: &[u8],
-) -> wgpu::TextureView {
-    let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension,
-        format,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    ctx.queue.write_texture(
-        tex.as_image_copy(),
-        data,
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(size.width * texel_bytes),
-            rows_per_image: Some(size.height),
-        },
-        size,
-    );
-    tex.create_view(&Default::default())
-}
-
-impl PreintTable {
-    /// Uploads a table built elsewhere (e.g. the oracle's, for an L2 check with the
-    /// same table): layout `data[(j·ns + i_b)·ns + i_f]`, scalar nodes on the TF's
-    /// domain, thickness nodes l_j = l_max·j/(nl − 1).
-    pub fn from_data(
-        ctx: &GpuContext,
-        data: &[[f32; 4]],
-        ns: usize,
-        nl: usize,
-        l_max: f32,
-    ) -> Result<PreintTable> {
-        if ns < 2 || nl < 2 || data.len() != ns * ns * nl {
-            bail!(
-                "pre-integration table has {} entries, expected {ns}×{ns}×{nl} with both sizes ≥ 2",
-                data.len()
-            );
-        }
-        Ok(PreintTable {
-            view: texture_3d(ctx, data, [ns as u32, ns as u32, nl as u32]),
-            ns: ns as u32,
-            nl: nl as u32,
-            l_max: l_max.max(f32::MIN_POSITIVE),
-        })
-    }
-}
+use ptkit_reference::{Image, Method};
 
 /// The pass-2 pipelines and the Ψ table, built once per context.
 pub struct Renderer {
@@ -170,7 +18,7 @@ pub struct Renderer {
     /// One pipeline per (method, projection, draw), built on first use: the method and
     /// the projection are override constants of both stages (`METHOD`,
     /// `PERSPECTIVE` in `shaders/pass2_raster.wgsl`). Index: [`pipeline_index`].
-    pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; 16],
+    pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; PIPELINE_SLOTS],
     compactor: super::compact::Compactor,
     bgl: wgpu::BindGroupLayout,
     psi_view: wgpu::TextureView,
@@ -398,16 +246,7 @@ impl Renderer {
                 ctx.adapter.name
             );
         }
-        let method_id = match method {
-            Method::AverageColour => layout::METHOD_AVERAGE_COLOUR,
-            Method::AverageScalar => layout::METHOD_AVERAGE_SCALAR,
-            Method::PartialPre => layout::METHOD_PARTIAL_PRE,
-            Method::PreIntegrated => layout::METHOD_PRE_INTEGRATED,
-            Method::Exact => bail!(
-                "method 'exact' is oracle-only; the GPU implements {:?}",
-                Method::GPU.map(|m| m.name())
-            ),
-        };
+        let method_id = gpu_method_id(method)?;
         if method == Method::PreIntegrated && preint.is_none() {
             bail!("method pre-integrated needs a pre-integration table");
         }
@@ -424,128 +263,33 @@ impl Renderer {
             _pad: 0,
         };
         let pipeline = self.pipeline(ctx, method_id, !cam.is_orthographic(), draw.compact);
-        let dev = &ctx.device;
         scratch.prepare(ctx, self.target, w, h, &pass1.chunks, draw.compact);
+        let scratch = &*scratch;
         let params_buf = scratch.params.as_ref().expect("prepared");
         ctx.queue
             .write_buffer(params_buf, 0, bytemuck::bytes_of(&params));
+        let groups = self.bind_groups(ctx, mesh, pass1, tf, preint, params_buf);
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        let compacted = draw.compact && !pass1.chunks.is_empty();
+        if compacted {
+            self.encode_compaction(ctx, &mut enc, pass1, scratch, draw.frustum);
+        }
         let target = &scratch.target.as_ref().expect("prepared").texture;
         let view = target.create_view(&Default::default());
-        let preint_view = preint.map_or(&self.dummy_preint, |p| &p.view);
-        let groups: Vec<wgpu::BindGroup> = pass1
-            .chunks
-            .iter()
-            .map(|c| {
-                dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("pass2"),
-                    layout: &self.bgl,
-                    entries: &[
-                        bind::buffer(0, params_buf),
-                        bind::buffer(1, &mesh.vertices),
-                        bind::buffer(2, &c.tets),
-                        bind::buffer(3, &c.records),
-                        bind::texture(4, &tf.view),
-                        bind::texture(5, &self.psi_view),
-                        bind::texture(6, preint_view),
-                        bind::buffer(7, &c.draw_flags),
-                    ],
-                })
-            })
-            .collect();
-        let stamps = scratch.stamps.as_ref();
-        let mut enc = dev.create_command_encoder(&Default::default());
-        if draw.compact && !pass1.chunks.is_empty() {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("pass2 compaction"),
-                timestamp_writes: stamps.map(|s| wgpu::ComputePassTimestampWrites {
-                    query_set: &s.set,
-                    beginning_of_pass_write_index: Some(STAMP_COMPACT),
-                    end_of_pass_write_index: Some(STAMP_COMPACT + 1),
-                }),
-            });
-            for (c, bufs) in pass1.chunks.iter().zip(&scratch.compact) {
-                self.compactor.encode(ctx, &mut pass, c, bufs, draw.frustum);
-            }
-        }
-        {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("pass2"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: stamps.map(|s| wgpu::RenderPassTimestampWrites {
-                    query_set: &s.set,
-                    beginning_of_pass_write_index: Some(STAMP_DRAW),
-                    end_of_pass_write_index: Some(STAMP_DRAW + 1),
-                }),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            // Chunks are consecutive slices of the back-to-front order, and primitives
-            // blend in submission order, so drawing them in turn keeps the order.
-            if draw.compact {
-                pass.set_pipeline(pipeline);
-                for ((c, bg), bufs) in pass1.chunks.iter().zip(&groups).zip(&scratch.compact) {
-                    if c.count > 0 {
-                        pass.set_bind_group(0, bg, &[]);
-                        pass.set_index_buffer(bufs.indices.slice(..), wgpu::IndexFormat::Uint32);
-                        pass.draw_indexed_indirect(&bufs.args, 0);
-                    }
-                }
-            } else {
-                pass.set_pipeline(pipeline);
-                for (c, bg) in pass1.chunks.iter().zip(&groups) {
-                    pass.set_bind_group(0, bg, &[]);
-                    pass.draw(0..12, 0..c.count);
-                }
-            }
-        }
-        let info = scratch.info.as_ref().expect("prepared");
-        if let Some(s) = stamps {
-            enc.resolve_query_set(&s.set, 0..STAMPS, &s.resolved, 0);
-            enc.copy_buffer_to_buffer(&s.resolved, 0, info, 0, STAMPS as u64 * 8);
-        }
-        if draw.compact {
-            for (i, bufs) in scratch.compact.iter().take(pass1.chunks.len()).enumerate() {
-                enc.copy_buffer_to_buffer(&bufs.args, 0, info, INFO_ARGS + 16 * i as u64, 16);
-            }
-        }
+        encode_draw(
+            &mut enc,
+            &view,
+            pipeline,
+            pass1,
+            &groups,
+            scratch,
+            draw.compact,
+        );
+        encode_info(&mut enc, scratch, pass1.chunks.len(), draw.compact);
         ctx.queue.submit([enc.finish()]);
         ctx.wait()?;
         let wall = t0.elapsed().as_secs_f64();
-        let bytes = map_read(ctx, info)?;
-        let words: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes);
-        let triangles = if draw.compact {
-            (0..pass1.chunks.len())
-                .map(|i| words[(INFO_ARGS / 4) as usize + 4 * i] as u64 / 3)
-                .sum()
-        } else {
-            pass1.chunks.iter().map(|c| 4 * c.count as u64).sum()
-        };
-        let (gpu, compact_gpu) = match stamps {
-            Some(_) => {
-                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes[..STAMPS as usize * 8]);
-                let period_ns = ctx.queue.get_timestamp_period() as f64;
-                let span = |i: u32| {
-                    ticks[i as usize + 1].saturating_sub(ticks[i as usize]) as f64
-                        * period_ns
-                        * 1e-9
-                };
-                let compacted = draw.compact && !pass1.chunks.is_empty();
-                (
-                    Some(span(STAMP_DRAW)),
-                    compacted.then(|| span(STAMP_COMPACT)),
-                )
-            }
-            None => (None, None),
-        };
+        let (triangles, gpu, compact_gpu) = resolve_info(ctx, scratch, pass1, draw.compact)?;
         let t1 = std::time::Instant::now();
         let staging = &scratch.target.as_ref().expect("prepared").staging;
         let image = read_target(ctx, target, staging, self.target, w, h)?;
@@ -561,17 +305,210 @@ impl Renderer {
             },
         ))
     }
+
+    /// One bind group per chunk of `pass1`.
+    fn bind_groups(
+        &self,
+        ctx: &GpuContext,
+        mesh: &GpuMesh,
+        pass1: &Pass1Output,
+        tf: &TfTable,
+        preint: Option<&PreintTable>,
+        params: &wgpu::Buffer,
+    ) -> Vec<wgpu::BindGroup> {
+        let preint_view = preint.map_or(&self.dummy_preint, |p| &p.view);
+        pass1
+            .chunks
+            .iter()
+            .map(|c| {
+                ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("pass2"),
+                    layout: &self.bgl,
+                    entries: &[
+                        bind::buffer(0, params),
+                        bind::buffer(1, &mesh.vertices),
+                        bind::buffer(2, &c.tets),
+                        bind::buffer(3, &c.records),
+                        bind::texture(4, &tf.view),
+                        bind::texture(5, &self.psi_view),
+                        bind::texture(6, preint_view),
+                        bind::buffer(7, &c.draw_flags),
+                    ],
+                })
+            })
+            .collect()
+    }
+
+    /// The compaction's compute pass: every chunk's index list and indirect draw
+    /// arguments ([`super::compact`]), timed between [`STAMP_COMPACT`] and the next slot.
+    fn encode_compaction(
+        &self,
+        ctx: &GpuContext,
+        enc: &mut wgpu::CommandEncoder,
+        pass1: &Pass1Output,
+        scratch: &Pass2Scratch,
+        frustum: bool,
+    ) {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("pass2 compaction"),
+            timestamp_writes: scratch
+                .stamps
+                .as_ref()
+                .map(|s| wgpu::ComputePassTimestampWrites {
+                    query_set: &s.set,
+                    beginning_of_pass_write_index: Some(STAMP_COMPACT),
+                    end_of_pass_write_index: Some(STAMP_COMPACT + 1),
+                }),
+        });
+        for (c, bufs) in pass1.chunks.iter().zip(&scratch.compact) {
+            self.compactor.encode(ctx, &mut pass, c, bufs, frustum);
+        }
+    }
 }
+
+/// The render pass: every chunk's fans, farthest chunk first, blended into `view`
+/// (cleared to transparent black), timed between [`STAMP_DRAW`] and the next slot.
+fn encode_draw(
+    enc: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    pass1: &Pass1Output,
+    groups: &[wgpu::BindGroup],
+    scratch: &Pass2Scratch,
+    compact: bool,
+) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("pass2"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: scratch
+            .stamps
+            .as_ref()
+            .map(|s| wgpu::RenderPassTimestampWrites {
+                query_set: &s.set,
+                beginning_of_pass_write_index: Some(STAMP_DRAW),
+                end_of_pass_write_index: Some(STAMP_DRAW + 1),
+            }),
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    // Chunks are consecutive slices of the back-to-front order, and primitives
+    // blend in submission order, so drawing them in turn keeps the order.
+    pass.set_pipeline(pipeline);
+    if compact {
+        for ((c, bg), bufs) in pass1.chunks.iter().zip(groups).zip(&scratch.compact) {
+            if c.count > 0 {
+                pass.set_bind_group(0, bg, &[]);
+                pass.set_index_buffer(bufs.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed_indirect(&bufs.args, 0);
+            }
+        }
+    } else {
+        for (c, bg) in pass1.chunks.iter().zip(groups) {
+            pass.set_bind_group(0, bg, &[]);
+            pass.draw(0..FULL_DRAW_VERTICES, 0..c.count);
+        }
+    }
+}
+
+/// Copies the resolved timestamps and each chunk's drawn index count into the info
+/// read-back buffer, so one map per frame reads both.
+fn encode_info(
+    enc: &mut wgpu::CommandEncoder,
+    scratch: &Pass2Scratch,
+    chunks: usize,
+    compact: bool,
+) {
+    let info = scratch.info.as_ref().expect("prepared");
+    if let Some(s) = &scratch.stamps {
+        enc.resolve_query_set(&s.set, 0..STAMPS, &s.resolved, 0);
+        enc.copy_buffer_to_buffer(&s.resolved, 0, info, 0, STAMP_BYTES);
+    }
+    if compact {
+        for (i, bufs) in scratch.compact.iter().take(chunks).enumerate() {
+            let at = INFO_ARGS + INFO_ARGS_STRIDE * i as u64;
+            enc.copy_buffer_to_buffer(&bufs.args, 0, info, at, INFO_ARGS_STRIDE);
+        }
+    }
+}
+
+/// Reads the info buffer back: (triangles drawn, render pass seconds and compaction
+/// seconds on the device clock where it has timestamps).
+fn resolve_info(
+    ctx: &GpuContext,
+    scratch: &Pass2Scratch,
+    pass1: &Pass1Output,
+    compact: bool,
+) -> Result<(u64, Option<f64>, Option<f64>)> {
+    let bytes = map_read(ctx, scratch.info.as_ref().expect("prepared"))?;
+    let words: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes);
+    let triangles = if compact {
+        // The first word of each chunk's draw arguments is its index count.
+        (0..pass1.chunks.len())
+            .map(|i| words[((INFO_ARGS + INFO_ARGS_STRIDE * i as u64) / 4) as usize] as u64 / 3)
+            .sum()
+    } else {
+        let per_tet = (FULL_DRAW_VERTICES / 3) as u64;
+        pass1.chunks.iter().map(|c| per_tet * c.count as u64).sum()
+    };
+    let (gpu, compact_gpu) = match scratch.stamps {
+        Some(_) => {
+            let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes[..STAMP_BYTES as usize]);
+            let period_ns = ctx.queue.get_timestamp_period() as f64;
+            let span = |i: u32| {
+                ticks[i as usize + 1].saturating_sub(ticks[i as usize]) as f64 * period_ns * 1e-9
+            };
+            let compacted = compact && !pass1.chunks.is_empty();
+            (
+                Some(span(STAMP_DRAW)),
+                compacted.then(|| span(STAMP_COMPACT)),
+            )
+        }
+        None => (None, None),
+    };
+    Ok((triangles, gpu, compact_gpu))
+}
+
+/// The id pass 2's `METHOD` override constant takes for `method`.
+fn gpu_method_id(method: Method) -> Result<u32> {
+    Ok(match method {
+        Method::AverageColour => layout::METHOD_AVERAGE_COLOUR,
+        Method::AverageScalar => layout::METHOD_AVERAGE_SCALAR,
+        Method::PartialPre => layout::METHOD_PARTIAL_PRE,
+        Method::PreIntegrated => layout::METHOD_PRE_INTEGRATED,
+        Method::Exact => bail!(
+            "method 'exact' is oracle-only; the GPU implements {:?}",
+            Method::GPU.map(|m| m.name())
+        ),
+    })
+}
+
+/// Every method id pass 2 is specialised for.
+const GPU_METHODS: [u32; 4] = [
+    layout::METHOD_AVERAGE_COLOUR,
+    layout::METHOD_AVERAGE_SCALAR,
+    layout::METHOD_PARTIAL_PRE,
+    layout::METHOD_PRE_INTEGRATED,
+];
+/// Pipelines per method: orthographic or perspective, times full or compacted draw.
+const VARIANTS_PER_METHOD: usize = 4;
+/// Slots of [`Renderer`]'s pipeline table.
+const PIPELINE_SLOTS: usize = GPU_METHODS.len() * VARIANTS_PER_METHOD;
+/// Vertices per tet in the full draw (`raster_vs`): four fan triangles, class 2's count
+/// and the most any class needs; the shader moves the unused ones off screen.
+const FULL_DRAW_VERTICES: u32 = 12;
 
 /// Every (method id, perspective, compacted draw) a pass-2 pipeline is built for.
 fn pipeline_keys() -> impl Iterator<Item = (u32, bool, bool)> {
-    let methods = [
-        layout::METHOD_AVERAGE_COLOUR,
-        layout::METHOD_AVERAGE_SCALAR,
-        layout::METHOD_PARTIAL_PRE,
-        layout::METHOD_PRE_INTEGRATED,
-    ];
-    methods.into_iter().flat_map(|m| {
+    GPU_METHODS.into_iter().flat_map(|m| {
         [(false, false), (false, true), (true, false), (true, true)]
             .into_iter()
             .map(move |(perspective, compact)| (m, perspective, compact))
@@ -580,7 +517,8 @@ fn pipeline_keys() -> impl Iterator<Item = (u32, bool, bool)> {
 
 /// Slot of a pass-2 pipeline in [`Renderer`]'s table.
 fn pipeline_index(method_id: u32, perspective: bool, compact: bool) -> usize {
-    (method_id as usize & 3) << 2 | (perspective as usize) << 1 | compact as usize
+    debug_assert!((method_id as usize) < GPU_METHODS.len());
+    method_id as usize * VARIANTS_PER_METHOD + (perspective as usize) * 2 + compact as usize
 }
 
 /// How pass 2 sends its triangles.
@@ -606,8 +544,13 @@ impl Default for DrawOptions {
 const STAMP_COMPACT: u32 = 0;
 const STAMP_DRAW: u32 = 2;
 const STAMPS: u32 = 4;
+const STAMP_BYTES: u64 = STAMPS as u64 * wgpu::QUERY_SIZE as u64;
 /// Offset of the chunks' draw arguments in the info read-back buffer.
-const INFO_ARGS: u64 = STAMPS as u64 * 8;
+const INFO_ARGS: u64 = STAMP_BYTES;
+/// Bytes of each chunk's slot there: the first four words of its
+/// `DrawIndexedIndirectArgs` (index count, instance count, first index, base vertex).
+/// Only the index count is read; a power-of-two slot keeps the offsets simple.
+const INFO_ARGS_STRIDE: u64 = 16;
 
 struct TargetBuffers {
     texture: wgpu::Texture,
@@ -699,7 +642,7 @@ impl Pass2Scratch {
                 }),
                 resolved: dev.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("pass2 timestamps"),
-                    size: STAMPS as u64 * 8,
+                    size: STAMP_BYTES,
                     usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
                     mapped_at_creation: false,
                 }),
@@ -717,7 +660,7 @@ impl Pass2Scratch {
                         } else {
                             self.compact.push(b);
                         }
-                        self.allocations += 5;
+                        self.allocations += super::compact::CompactBuffers::BUFFERS;
                     }
                 }
             }
@@ -725,7 +668,7 @@ impl Pass2Scratch {
         if self.info.is_none() || self.info_chunks < chunks.len() {
             self.info = Some(dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("pass2 info read-back"),
-                size: INFO_ARGS + 16 * chunks.len().max(1) as u64,
+                size: INFO_ARGS + INFO_ARGS_STRIDE * chunks.len().max(1) as u64,
                 usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }));
@@ -768,7 +711,7 @@ mod tests {
     /// with the other's specialisation.
     #[test]
     fn pipeline_slots_are_distinct() {
-        let mut seen = [false; 16];
+        let mut seen = [false; PIPELINE_SLOTS];
         for (m, perspective, compact) in pipeline_keys() {
             let i = pipeline_index(m, perspective, compact);
             assert!(!seen[i], "slot {i} reused");

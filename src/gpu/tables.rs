@@ -1,7 +1,10 @@
-//! Host-side tables pass 2 samples: the 1-D TF table, the Ψ table of partial
-//! pre-integration and the 3-D pre-integration table.
+//! The tables pass 2 samples, built on the host and uploaded as textures: the 1-D TF
+//! table, the Ψ table of partial pre-integration and the 3-D pre-integration table.
 
-use ptkit_reference::TransferFunction;
+use super::context::GpuContext;
+use super::upload::GpuMesh;
+use anyhow::{bail, Result};
+use ptkit_reference::{Method, TransferFunction};
 use rayon::prelude::*;
 
 /// Texels of the TF table (DESIGN.md: default 256).
@@ -12,66 +15,9 @@ pub const PSI_SIDE: usize = 512;
 pub const PREINT_SCALARS: usize = 64;
 pub const PREINT_THICKNESSES: usize = 32;
 
-/// 20-point Gauss–Legendre nodes and weights on [-1, 1] (positive half).
-const GL_X: [f64; 10] = [
-    0.076_526_521_133_497_33,
-    0.227_785_851_141_645_08,
-    0.373_706_088_715_419_56,
-    0.510_867_001_950_827_1,
-    0.636_053_680_726_515,
-    0.746_331_906_460_150_8,
-    0.839_116_971_822_218_8,
-    0.912_234_428_251_326,
-    0.963_971_927_277_913_8,
-    0.993_128_599_185_094_9,
-];
-const GL_W: [f64; 10] = [
-    0.152_753_387_130_725_85,
-    0.149_172_986_472_603_75,
-    0.142_096_109_318_382_05,
-    0.131_688_638_449_176_63,
-    0.118_194_531_961_518_42,
-    0.101_930_119_817_240_44,
-    0.083_276_741_576_704_75,
-    0.062_672_048_334_109_1,
-    0.040_601_429_800_386_94,
-    0.017_614_007_139_152_12,
-];
-
-fn gauss(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
-    let mut acc = 0.0;
-    for i in 0..10 {
-        acc += GL_W[i] * (f(m - h * GL_X[i]) + f(m + h * GL_X[i]));
-    }
-    acc * h
-}
-
-/// Ψ(D_f, D_b) = ∫₀¹ exp(−D_f t − (D_b − D_f) t²/2) dt by Gauss–Legendre on
-/// subintervals graded towards t = 0, where the integrand is sharp for large D.
-/// Infinite arguments (the table's last node) give 0.
-pub fn psi(d_f: f64, d_b: f64) -> f64 {
-    if !d_f.is_finite() || !d_b.is_finite() {
-        return 0.0;
-    }
-    let f = |t: f64| (-d_f * t - 0.5 * (d_b - d_f) * t * t).exp();
-    // Width over which the integrand falls by e: ~1/D_f or ~1/sqrt(D_b).
-    let scale = d_f.max(d_b.max(0.0).sqrt()).max(1.0);
-    let mut a = 0.0;
-    let mut h = 0.25 / scale;
-    let mut acc = 0.0;
-    while a < 1.0 {
-        let b = (a + h).min(1.0);
-        acc += gauss(&f, a, b);
-        a = b;
-        h *= 2.0;
-    }
-    acc
-}
-
 /// The Ψ table the GPU samples: the oracle's `PsiTable` (exact Ψ, γ nodes), row-major
 /// with index `i_b * n + i_f` (x axis = D_f), f32 — the same table `check` gives the
-/// oracle for L2. [`psi`] above is this module's own quadrature, kept to test it.
+/// oracle for L2.
 pub fn psi_table(n: usize) -> Vec<f32> {
     ptkit_reference::psi::PsiTable::build(n).data
 }
@@ -127,27 +73,204 @@ pub fn tf_table(tf: &TransferFunction, n: usize) -> anyhow::Result<Vec<[f32; 4]>
     Ok(tf.sample_table(n)?)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// The TF as pass 2 reads it: a 1-D texture of `n` (k, τ) texels, read with
+/// `textureLoad` and interpolated in the shader. A texture, not a storage buffer:
+/// lavapipe fetches texels with vector gathers but loads storage data one component
+/// and one lane at a time, and the two lookups per fragment were a third of pass 2
+/// (docs/performance.md, session 5).
+pub struct TfTable {
+    texture: wgpu::Texture,
+    pub(crate) view: wgpu::TextureView,
+    pub(crate) n: u32,
+    pub(crate) domain: (f32, f32),
+}
 
-    #[test]
-    fn psi_matches_design_values() {
-        for (df, db, want) in [
-            (0.0, 0.0, 1.0),
-            (1.0, 1.0, 0.632_120_558_828_557_7),
-            (1.0, 3.0, 0.507_071),
-            (3.0, 1.0, 0.370_808),
-            (10.0, 0.0, 0.115_705),
-        ] {
-            let got = psi(df, db);
-            assert!(
-                (got - want).abs() < 1e-6,
-                "psi({df},{db}) = {got}, want {want}"
+impl TfTable {
+    pub fn new(ctx: &GpuContext, tf: &TransferFunction, n: usize) -> Result<TfTable> {
+        let max = ctx.limits.max_texture_dimension_1d as usize;
+        if n > max {
+            bail!("TF table of {n} texels: this adapter's 1-D textures hold at most {max}");
+        }
+        let texels = tf_table(tf, n)?;
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("tf table"),
+            size: wgpu::Extent3d {
+                width: n as u32,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D1,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let mut table = TfTable {
+            texture,
+            view,
+            n: n as u32,
+            domain: (0.0, 0.0),
+        };
+        table.write(ctx, tf, &texels);
+        Ok(table)
+    }
+
+    /// Texels of the table.
+    pub fn texels(&self) -> usize {
+        self.n as usize
+    }
+
+    /// Rewrites the table in place for `tf` (same texel count; no new texture).
+    pub fn update(&mut self, ctx: &GpuContext, tf: &TransferFunction) -> Result<()> {
+        let texels = tf_table(tf, self.n as usize)?;
+        self.write(ctx, tf, &texels);
+        Ok(())
+    }
+
+    fn write(&mut self, ctx: &GpuContext, tf: &TransferFunction, texels: &[[f32; 4]]) {
+        ctx.queue.write_texture(
+            self.texture.as_image_copy(),
+            bytemuck::cast_slice(texels),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(self.n * 16),
+                rows_per_image: Some(1),
+            },
+            self.texture.size(),
+        );
+        let (s0, s1) = tf.domain();
+        self.domain = (s0 as f32, s1 as f32);
+    }
+}
+
+/// A 3-D pre-integration table on the GPU (tied to one TF and a thickness range).
+pub struct PreintTable {
+    pub(crate) view: wgpu::TextureView,
+    pub(crate) ns: u32,
+    pub(crate) nl: u32,
+    pub(crate) l_max: f32,
+}
+
+pub(crate) fn texture_3d(ctx: &GpuContext, data: &[[f32; 4]], n: [u32; 3]) -> wgpu::TextureView {
+    let size = wgpu::Extent3d {
+        width: n[0],
+        height: n[1],
+        depth_or_array_layers: n[2],
+    };
+    let dim = wgpu::TextureDimension::D3;
+    let format = wgpu::TextureFormat::Rgba32Float;
+    let texels = bytemuck::cast_slice(data);
+    table_texture(ctx, "preint table", dim, format, 16, size, texels)
+}
+
+/// A table read with `textureLoad` (no sampler), filled from `data` (x fastest, then y,
+/// then z), `texel_bytes` per texel.
+pub(crate) fn table_texture(
+    ctx: &GpuContext,
+    label: &str,
+    dimension: wgpu::TextureDimension,
+    format: wgpu::TextureFormat,
+    texel_bytes: u32,
+    size: wgpu::Extent3d,
+    data: &[u8],
+) -> wgpu::TextureView {
+    let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension,
+        format,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    ctx.queue.write_texture(
+        tex.as_image_copy(),
+        data,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(size.width * texel_bytes),
+            rows_per_image: Some(size.height),
+        },
+        size,
+    );
+    tex.create_view(&Default::default())
+}
+
+impl PreintTable {
+    /// Uploads a table built elsewhere (e.g. the oracle's, for an L2 check with the
+    /// same table): layout `data[(j·ns + i_b)·ns + i_f]`, scalar nodes on the TF's
+    /// domain, thickness nodes l_j = l_max·j/(nl − 1).
+    pub fn from_data(
+        ctx: &GpuContext,
+        data: &[[f32; 4]],
+        ns: usize,
+        nl: usize,
+        l_max: f32,
+    ) -> Result<PreintTable> {
+        if ns < 2 || nl < 2 || data.len() != ns * ns * nl {
+            bail!(
+                "pre-integration table has {} entries, expected {ns}×{ns}×{nl} with both sizes ≥ 2",
+                data.len()
             );
         }
-        // Homogeneous limit (1 − e^{−D})/D at large D.
-        let d: f64 = 1e4;
-        assert!((psi(d, d) - (1.0 - (-d).exp()) / d).abs() < 1e-12);
+        Ok(PreintTable {
+            view: texture_3d(ctx, data, [ns as u32, ns as u32, nl as u32]),
+            ns: ns as u32,
+            nl: nl as u32,
+            l_max: l_max.max(f32::MIN_POSITIVE),
+        })
     }
+}
+
+/// Builds the TF table and, for pre-integration, the 3-D table.
+pub fn tf_tables(
+    ctx: &GpuContext,
+    mesh: &GpuMesh,
+    tf: &TransferFunction,
+    method: Method,
+    tf_texels: usize,
+) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
+    tf_tables_with(ctx, mesh, tf, method, tf_texels, None)
+}
+
+/// [`tf_tables`] with an optional pre-built pre-integration table.
+pub fn tf_tables_with(
+    ctx: &GpuContext,
+    mesh: &GpuMesh,
+    tf: &TransferFunction,
+    method: Method,
+    tf_texels: usize,
+    prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
+) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
+    let table = TfTable::new(ctx, tf, tf_texels)?;
+    let preint = preint_table(ctx, mesh, tf, method, tf_texels, prebuilt)?;
+    Ok((table, preint))
+}
+
+/// The 3-D table for pre-integration (`prebuilt` when given), `None` for the other
+/// methods.
+pub fn preint_table(
+    ctx: &GpuContext,
+    mesh: &GpuMesh,
+    tf: &TransferFunction,
+    method: Method,
+    tf_texels: usize,
+    prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
+) -> anyhow::Result<Option<PreintTable>> {
+    if method != Method::PreIntegrated {
+        return Ok(None);
+    }
+    let built;
+    let t = match prebuilt {
+        Some(t) => t,
+        None => {
+            built = preint_with_l_max(&tf.table_tf(tf_texels)?, tf_texels, mesh.max_edge);
+            &built
+        }
+    };
+    let table = PreintTable::from_data(ctx, &t.data, t.n_s, t.n_l, t.l_max as f32)?;
+    Ok(Some(table))
 }

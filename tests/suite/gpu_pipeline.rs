@@ -144,9 +144,9 @@ fn psi_table_lookup_on_gpu_matches_cpu() {
     let psi = psi_bilinear(&table, n, d_f, d_b);
     // Table interpolation against the exact Ψ(4, 1): the table's own resolution.
     assert!(
-        (psi - tables::psi(d_f, d_b)).abs() < 1e-5,
+        (psi - ptkit_reference::psi::psi(d_f, d_b)).abs() < 1e-5,
         "{psi} vs {}",
-        tables::psi(d_f, d_b)
+        ptkit_reference::psi::psi(d_f, d_b)
     );
     let want = [1.0 - psi, 0.0, psi - zeta, 1.0 - zeta];
     let px = r.image.get(32, 32);
