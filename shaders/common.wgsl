@@ -19,19 +19,6 @@ struct Camera {
     frame: vec4<f32>,
 }
 
-// One row of the 81-row classification table. Rust twin: `ptkit::table::TableRow`.
-struct TableRow {
-    // Vertex permutation into basis-graph order: the thick vertex is the crossing of
-    // segments v[order.x]'v[order.z]' and v[order.y]'v[order.w]'.
-    order: vec4<u32>,
-    // 0: degenerate (discard), 1..4: Shirley–Tuchman class.
-    class_id: u32,
-    // Triangles in the fan: 3, 4, 2, 1 for classes 1..4; 0 when degenerate.
-    n_tri: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
 // The per-tet record of DESIGN.md "Pass 1". Rust twin: `ptkit::table_path::TetRecordGpu`.
 struct TetRecord {
     // Screen position (pixels) of the thick vertex.

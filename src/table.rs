@@ -14,7 +14,8 @@
 use bytemuck::{Pod, Zeroable};
 use std::sync::OnceLock;
 
-/// One row as the GPU sees it. Keep in sync with `TableRow` in `shaders/common.wgsl`.
+/// One row of the table. Pass 1 reads it packed into one word ([`TableRow::packed`]),
+/// not as a WGSL struct, so no shader declares a twin of it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
 pub struct TableRow {

@@ -355,20 +355,6 @@ mod tests {
             .collect();
         assert_eq!(members, rust);
 
-        let (members, span) = reflect(&m, "TableRow");
-        assert_eq!(span as usize, size_of::<TableRow>());
-        let rust: Vec<(String, u32)> = [
-            ("order", offset_of!(TableRow, order)),
-            ("class_id", offset_of!(TableRow, class_id)),
-            ("n_tri", offset_of!(TableRow, n_tri)),
-            ("_pad0", offset_of!(TableRow, _pad0)),
-            ("_pad1", offset_of!(TableRow, _pad1)),
-        ]
-        .iter()
-        .map(|(n, o)| (n.to_string(), *o as u32))
-        .collect();
-        assert_eq!(members, rust);
-
         let (members, span) = reflect(&m, "Pass1Params");
         assert_eq!(span as usize, size_of::<Pass1Params>());
         let rust: Vec<(String, u32)> = [
