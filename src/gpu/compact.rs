@@ -8,7 +8,7 @@
 //! get no triangles (docs/gpu.md "Compacted draw").
 
 use super::bind::{self, params_entry, storage_entry};
-use super::context::GpuContext;
+use super::context::GpuDevice;
 use super::pass1::Pass1Chunk;
 use bytemuck::{Pod, Zeroable};
 
@@ -55,7 +55,7 @@ impl CompactBuffers {
     /// Buffers one [`CompactBuffers`] creates (params, scan, blocks, indices, args).
     pub const BUFFERS: usize = 5;
 
-    pub fn new(ctx: &GpuContext, capacity: u32) -> CompactBuffers {
+    pub fn new(ctx: &GpuDevice, capacity: u32) -> CompactBuffers {
         let capacity = capacity.max(1);
         let dev = &ctx.device;
         let buffer = |label, size: u64, usage| {
@@ -110,7 +110,7 @@ impl CompactBuffers {
 impl Compactor {
     /// `pass2_source`: common.wgsl + pass2_raster.wgsl, as the render pipeline uses it;
     /// the compaction's own code is the context's `pass2_compact.wgsl`.
-    pub fn new(ctx: &GpuContext, pass2_source: &str) -> Compactor {
+    pub fn new(ctx: &GpuDevice, pass2_source: &str) -> Compactor {
         let dev = &ctx.device;
         let cs = wgpu::ShaderStages::COMPUTE;
         let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -161,7 +161,7 @@ impl Compactor {
     /// Records the chunk's three dispatches into `pass`.
     pub fn encode(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         pass: &mut wgpu::ComputePass<'_>,
         chunk: &Pass1Chunk,
         bufs: &CompactBuffers,

@@ -1,12 +1,19 @@
-//! The headless wgpu context: one adapter, one device, one queue.
+//! The headless wgpu device: one adapter, one device, one queue (a leaf: every pass
+//! takes it; the pipelines built on it live in [`super::pipelines`]).
 //!
 //! The adapter honours `WGPU_BACKEND` (through `InstanceDescriptor::with_env`) and
 //! `WGPU_ADAPTER_NAME` (a case-insensitive substring of the adapter name; wgpu's own
 //! helper panics when nothing matches, so the match is done here and a miss is a
 //! [`NoAdapter`] error).
 
-use super::NoAdapter;
 use std::fmt;
+
+/// No usable GPU adapter: the CLI maps this to exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("no GPU adapter found ({detail}). On Debian/Ubuntu without a GPU, install Mesa's software Vulkan driver: `apt-get install -y mesa-vulkan-drivers libvulkan1`")]
+pub struct NoAdapter {
+    pub detail: String,
+}
 
 /// Which adapter produced a result. Every output that shows GPU numbers prints it.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -53,7 +60,7 @@ impl TargetFormat {
     }
 }
 
-pub struct GpuContext {
+pub struct GpuDevice {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub adapter: AdapterSummary,
@@ -62,8 +69,7 @@ pub struct GpuContext {
     /// The device has `Features::TIMESTAMP_QUERY` (requested whenever the adapter
     /// offers it): pass 2 is then also timed on the GPU's clock.
     pub adapter_has_timestamps: bool,
-    pipelines: std::sync::OnceLock<super::Pipelines>,
-    shaders: super::shaders::ShaderSet,
+    pub(crate) shaders: super::shaders::ShaderSet,
 }
 
 fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
@@ -76,19 +82,10 @@ fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
     }
 }
 
-impl GpuContext {
-    /// Opens the adapter chosen by the environment (or wgpu's default).
-    pub fn new() -> Result<GpuContext, NoAdapter> {
-        pollster::block_on(Self::new_async(None))
-    }
-
-    /// As [`GpuContext::new`], but with the Rgba16Float fallback target even where
-    /// FLOAT32_BLENDABLE exists (to test the fallback on any adapter).
-    pub fn new_half_float() -> Result<GpuContext, NoAdapter> {
-        pollster::block_on(Self::new_async(Some(TargetFormat::Rgba16Float)))
-    }
-
-    async fn new_async(force: Option<TargetFormat>) -> Result<GpuContext, NoAdapter> {
+impl GpuDevice {
+    /// Opens the adapter chosen by the environment (or wgpu's default); `force` picks
+    /// the target format whatever the adapter offers.
+    pub async fn open(force: Option<TargetFormat>) -> Result<GpuDevice, NoAdapter> {
         // Vulkan, Metal, DX12 unless WGPU_BACKEND says otherwise: the GL backend's
         // probing is noisy on headless machines and it is not what CI validates.
         let instance = wgpu::Instance::new(
@@ -172,71 +169,20 @@ impl GpuContext {
             .map_err(|e| NoAdapter {
                 detail: format!("adapter {} refused a device: {e}", info.name),
             })?;
-        Ok(GpuContext {
+        Ok(GpuDevice {
             device,
             queue,
             adapter: summary(&info),
             limits,
             target_format: target,
             adapter_has_timestamps: timestamps,
-            pipelines: std::sync::OnceLock::new(),
             shaders: super::shaders::ShaderSet::built_in(),
         })
-    }
-
-    /// As [`GpuContext::new`], with shaders read from `dir` where present
-    /// (see [`super::shaders::ShaderSet::from_dir`]).
-    pub fn with_shader_dir(dir: &std::path::Path) -> anyhow::Result<GpuContext> {
-        GpuContext::with_options(Some(dir), false)
-    }
-
-    /// A context with shaders from `dir` where given and, if `half_float`, the
-    /// Rgba16Float target (`ptkit bench --shaders --half-float`).
-    pub fn with_options(
-        dir: Option<&std::path::Path>,
-        half_float: bool,
-    ) -> anyhow::Result<GpuContext> {
-        let shaders = dir.map(super::shaders::ShaderSet::from_dir).transpose()?;
-        let mut ctx = if half_float {
-            GpuContext::new_half_float()?
-        } else {
-            GpuContext::new()?
-        };
-        if let (Some(s), Some(dir)) = (shaders, dir) {
-            ctx.shaders = s;
-            ctx.build_pipelines_checked()
-                .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
-        }
-        Ok(ctx)
-    }
-
-    /// Builds every pipeline now, inside a validation error scope. naga has already
-    /// validated each file on its own; what only wgpu can see is a shader that does not
-    /// match ptkit's bind group layouts, or a pass 2 without the `METHOD` and
-    /// `PERSPECTIVE` override constants. Without the scope that is a panic in wgpu's
-    /// default error handler at the first frame.
-    fn build_pipelines_checked(&self) -> anyhow::Result<()> {
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        self.pipelines().renderer.build_all_pipelines(self);
-        match pollster::block_on(scope.pop()) {
-            None => Ok(()),
-            // wgpu's message already lists the chain of causes.
-            Some(e) => anyhow::bail!("the shaders do not fit ptkit's pipelines: {e}"),
-        }
     }
 
     /// The WGSL the pipelines are built from.
     pub fn shaders(&self) -> &super::shaders::ShaderSet {
         &self.shaders
-    }
-
-    /// Pass 1 and pass 2 pipelines and the Ψ table, built on first use.
-    pub fn pipelines(&self) -> &super::Pipelines {
-        self.pipelines.get_or_init(|| super::Pipelines {
-            pass1: super::pass1::Pass1::new(self),
-            renderer: super::pass2::Renderer::new(self),
-            sort: std::sync::OnceLock::new(),
-        })
     }
 
     /// Largest storage binding in bytes, as a host integer.

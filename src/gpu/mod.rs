@@ -9,9 +9,11 @@ pub mod compact;
 pub mod context;
 pub mod cull;
 pub mod frame;
+pub mod headless;
 pub mod layout;
 pub mod pass1;
 pub mod pass2;
+pub mod pipelines;
 pub mod readback;
 pub mod shaders;
 pub mod sort;
@@ -19,36 +21,16 @@ pub mod tables;
 pub mod upload;
 
 pub use crate::table_path::TetRecordGpu;
-pub use context::{AdapterSummary, GpuContext, TargetFormat};
+pub use context::{AdapterSummary, GpuDevice, NoAdapter, TargetFormat};
 pub use pass1::{OrderSource, Pass1, Pass1Output};
 pub use pass2::{DrawOptions, Pass2Scratch, Pass2Times, Renderer};
+pub use pipelines::{GpuContext, Pipelines};
 pub use sort::SortBackend;
 pub use tables::{preint_table, tf_tables, tf_tables_with, PreintTable, TfTable};
 pub use upload::GpuMesh;
 
 use ptkit_reference::{Camera, Image, Method, TetMesh, TransferFunction};
 use std::time::Instant;
-
-/// No usable GPU adapter: the CLI maps this to exit code 2.
-#[derive(Debug, thiserror::Error)]
-#[error("no GPU adapter found ({detail}). On Debian/Ubuntu without a GPU, install Mesa's software Vulkan driver: `apt-get install -y mesa-vulkan-drivers libvulkan1`")]
-pub struct NoAdapter {
-    pub detail: String,
-}
-
-/// Pipelines built once per context.
-pub struct Pipelines {
-    pub pass1: Pass1,
-    pub renderer: Renderer,
-    /// Built on first use: most runs on a software adapter never sort on the GPU.
-    pub sort: std::sync::OnceLock<sort::GpuSort>,
-}
-
-impl Pipelines {
-    pub fn gpu_sort(&self, ctx: &GpuContext) -> &sort::GpuSort {
-        self.sort.get_or_init(|| sort::GpuSort::new(ctx))
-    }
-}
 
 #[derive(Clone, Debug)]
 pub struct GpuRenderOptions {
@@ -383,7 +365,7 @@ pub fn dump_records(
 }
 
 /// All records of a pass-1 output, in its order.
-pub fn read_records(ctx: &GpuContext, out: &Pass1Output) -> anyhow::Result<Vec<TetRecordGpu>> {
+pub fn read_records(ctx: &GpuDevice, out: &Pass1Output) -> anyhow::Result<Vec<TetRecordGpu>> {
     let mut all = Vec::new();
     for c in &out.chunks {
         // Reused buffers may hold more than this view's `count` records.

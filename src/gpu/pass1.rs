@@ -3,7 +3,7 @@
 //! resident tet buffer one binding-sized page per dispatch.
 
 use super::bind::{self, params_entry, storage_entry};
-use super::context::GpuContext;
+use super::context::GpuDevice;
 use super::upload::GpuMesh;
 use crate::table_path::{camera_wgsl_in, Pass1Params, TetRecordGpu};
 use anyhow::Result;
@@ -17,7 +17,7 @@ const WORKGROUP: u32 = 64;
 const RECORD_BYTES: u64 = std::mem::size_of::<TetRecordGpu>() as u64;
 
 fn compute_pipeline(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     label: &str,
     source: String,
     entry: &str,
@@ -120,7 +120,7 @@ struct Pass1Stamps {
 }
 
 impl Pass1Stamps {
-    fn new(ctx: &GpuContext, count: u32) -> Pass1Stamps {
+    fn new(ctx: &GpuDevice, count: u32) -> Pass1Stamps {
         let buffer = |usage| {
             ctx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("pass1 timestamps"),
@@ -153,12 +153,12 @@ impl Pass1Output {
 }
 
 impl Pass1 {
-    pub fn new(ctx: &GpuContext) -> Pass1 {
+    pub fn new(ctx: &GpuDevice) -> Pass1 {
         Self::with_chunk(ctx, MAX_CHUNK_TETS)
     }
 
     /// Chunks of at most `max_chunk` tets (capped by the adapter's limits).
-    pub fn with_chunk(ctx: &GpuContext, max_chunk: u32) -> Pass1 {
+    pub fn with_chunk(ctx: &GpuDevice, max_chunk: u32) -> Pass1 {
         let cs = wgpu::ShaderStages::COMPUTE;
         let (classify, classify_bgl) = compute_pipeline(
             ctx,
@@ -203,7 +203,7 @@ impl Pass1 {
     /// Records for every tet of `order`, chunked; `order` holds tet ids.
     pub fn run(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         mesh: &GpuMesh,
         cam: &Camera,
         order: &[u32],
@@ -214,7 +214,7 @@ impl Pass1 {
     /// As [`Pass1::run`], with the order in host memory or already on the GPU.
     pub fn run_from(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         mesh: &GpuMesh,
         cam: &Camera,
         order: OrderSource<'_>,
@@ -226,7 +226,7 @@ impl Pass1 {
     /// large enough (same mesh paging), so a second frame creates no buffers.
     pub fn run_reusing(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         mesh: &GpuMesh,
         cam: &Camera,
         order: OrderSource<'_>,
@@ -377,7 +377,7 @@ impl Pass1 {
         })
     }
 
-    fn new_chunk(&self, ctx: &GpuContext, first: u32, n: u32, pages: usize) -> Pass1Chunk {
+    fn new_chunk(&self, ctx: &GpuDevice, first: u32, n: u32, pages: usize) -> Pass1Chunk {
         let dev = &ctx.device;
         let storage = |label, size: u64, extra| {
             dev.create_buffer(&wgpu::BufferDescriptor {

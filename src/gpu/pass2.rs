@@ -2,7 +2,7 @@
 //! back to front into the float target; then read back into an [`Image`].
 
 use super::bind::{self, params_entry, storage_entry, table_entry};
-use super::context::{GpuContext, TargetFormat};
+use super::context::{GpuDevice, TargetFormat};
 use super::layout::{self, CameraUniform, Pass2Params};
 use super::pass1::Pass1Output;
 use super::readback::{map_read, padded_row, read_target};
@@ -29,14 +29,14 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    pub fn new(ctx: &GpuContext) -> Renderer {
+    pub fn new(ctx: &GpuDevice) -> Renderer {
         Self::with_psi_table(ctx, &tables::psi_table(tables::PSI_SIDE), tables::PSI_SIDE)
             .expect("the built-in Ψ table is square")
     }
 
     /// A renderer sampling a Ψ table built elsewhere (e.g. the oracle's, so that an L2
     /// check uses the same table): `n`×`n`, `data[i_b·n + i_f]`, γ nodes i/(n−1).
-    pub fn with_psi_table(ctx: &GpuContext, psi: &[f32], n: usize) -> Result<Renderer> {
+    pub fn with_psi_table(ctx: &GpuDevice, psi: &[f32], n: usize) -> Result<Renderer> {
         if n < 2 || psi.len() != n * n {
             bail!(
                 "Ψ table has {} entries, expected {n}×{n} with n ≥ 2",
@@ -106,7 +106,7 @@ impl Renderer {
 
     /// Builds the pipeline of every (method, projection, draw) now (`--shaders`: so that a
     /// mismatched shader fails before the first frame).
-    pub(crate) fn build_all_pipelines(&self, ctx: &GpuContext) {
+    pub(crate) fn build_all_pipelines(&self, ctx: &GpuDevice) {
         for (method_id, perspective, compact) in pipeline_keys() {
             self.pipeline(ctx, method_id, perspective, compact);
         }
@@ -116,7 +116,7 @@ impl Renderer {
     /// the draw (compacted: `raster_compact_vs`; full: `raster_vs`).
     fn pipeline(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         method_id: u32,
         perspective: bool,
         compact: bool,
@@ -187,7 +187,7 @@ impl Renderer {
     /// frustum cull ([`DrawOptions::default`]).
     pub fn render(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         mesh: &GpuMesh,
         pass1: &Pass1Output,
         tf: &TfTable,
@@ -202,7 +202,7 @@ impl Renderer {
     /// has timestamp queries.
     pub fn render_timed(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         mesh: &GpuMesh,
         pass1: &Pass1Output,
         tf: &TfTable,
@@ -228,7 +228,7 @@ impl Renderer {
     #[allow(clippy::too_many_arguments)]
     pub fn render_with(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         mesh: &GpuMesh,
         pass1: &Pass1Output,
         tf: &TfTable,
@@ -309,7 +309,7 @@ impl Renderer {
     /// One bind group per chunk of `pass1`.
     fn bind_groups(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         mesh: &GpuMesh,
         pass1: &Pass1Output,
         tf: &TfTable,
@@ -343,7 +343,7 @@ impl Renderer {
     /// arguments ([`super::compact`]), timed between [`STAMP_COMPACT`] and the next slot.
     fn encode_compaction(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         enc: &mut wgpu::CommandEncoder,
         pass1: &Pass1Output,
         scratch: &Pass2Scratch,
@@ -443,7 +443,7 @@ fn encode_info(
 /// Reads the info buffer back: (triangles drawn, render pass seconds and compaction
 /// seconds on the device clock where it has timestamps).
 fn resolve_info(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     scratch: &Pass2Scratch,
     pass1: &Pass1Output,
     compact: bool,
@@ -583,7 +583,7 @@ pub struct Pass2Scratch {
 impl Pass2Scratch {
     fn prepare(
         &mut self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         format: TargetFormat,
         w: u32,
         h: u32,

@@ -1,18 +1,18 @@
 //! Read-back: buffers and the render target copied into host memory (a leaf: the
 //! context only).
 
-use super::context::{GpuContext, TargetFormat};
+use super::context::{GpuDevice, TargetFormat};
 use anyhow::Result;
 use half::f16;
 use ptkit_reference::Image;
 
 /// Copies a buffer into host memory.
-pub fn read_buffer(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>> {
+pub fn read_buffer(ctx: &GpuDevice, src: &wgpu::Buffer) -> Result<Vec<u8>> {
     read_buffer_range(ctx, src, src.size())
 }
 
 /// Copies the first `size` bytes of a buffer into host memory.
-pub fn read_buffer_range(ctx: &GpuContext, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>> {
+pub fn read_buffer_range(ctx: &GpuDevice, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>> {
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("staging"),
         size,
@@ -25,14 +25,14 @@ pub fn read_buffer_range(ctx: &GpuContext, src: &wgpu::Buffer, size: u64) -> Res
     map_read(ctx, &staging)
 }
 
-pub(crate) fn map_read(ctx: &GpuContext, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
+pub(crate) fn map_read(ctx: &GpuDevice, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
     map_read_range(ctx, staging, staging.size())
 }
 
 /// Maps the first `size` bytes of a MAP_READ buffer (after the queue is idle) and
 /// copies them out.
 pub(crate) fn map_read_range(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     staging: &wgpu::Buffer,
     size: u64,
 ) -> Result<Vec<u8>> {
@@ -63,7 +63,7 @@ pub(crate) fn padded_row(w: u32, fmt: TargetFormat) -> u32 {
 /// Copies the `w`×`h` target `tex` through `staging` (sized by [`padded_row`]) into an
 /// [`Image`].
 pub(crate) fn read_target(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     tex: &wgpu::Texture,
     staging: &wgpu::Buffer,
     fmt: TargetFormat,

@@ -9,7 +9,7 @@
 //! the drawn prefix is the CPU's `cull_order(centroid_order)` exactly.
 
 use super::bind::{self, params_entry, storage_entry};
-use super::context::{AdapterSummary, GpuContext};
+use super::context::{AdapterSummary, GpuDevice};
 use super::cull::{cull_order, EmptySpace};
 use super::upload::GpuMesh;
 use crate::order::CentroidKey;
@@ -110,7 +110,7 @@ impl SortedOrder {
     }
 
     /// The whole order, read back to the host (the oracle replays it in `check`).
-    pub fn read_order(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
+    pub fn read_order(&self, ctx: &GpuDevice) -> Result<Vec<u32>> {
         Ok(bytemuck::pod_collect_to_vec(&super::readback::read_buffer(
             ctx,
             &self.order,
@@ -118,7 +118,7 @@ impl SortedOrder {
     }
 
     /// The drawn prefix, read back.
-    pub fn read_drawn(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
+    pub fn read_drawn(&self, ctx: &GpuDevice) -> Result<Vec<u32>> {
         let mut v: Vec<u32> =
             bytemuck::pod_collect_to_vec(&super::readback::read_buffer(ctx, self.drawn_buffer())?);
         v.truncate(self.drawn as usize);
@@ -139,7 +139,7 @@ pub fn culled_mask(mesh: &TetMesh, space: &EmptySpace) -> (Vec<u32>, u32) {
 }
 
 fn pipeline(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     module: &wgpu::ShaderModule,
     layout: &wgpu::PipelineLayout,
     entry: &str,
@@ -156,7 +156,7 @@ fn pipeline(
 }
 
 fn module_and_layout(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     label: &str,
     source: &str,
     entries: &[wgpu::BindGroupLayoutEntry],
@@ -183,7 +183,7 @@ fn module_and_layout(
 }
 
 impl GpuSort {
-    pub fn new(ctx: &GpuContext) -> GpuSort {
+    pub fn new(ctx: &GpuDevice) -> GpuSort {
         let cs = wgpu::ShaderStages::COMPUTE;
         let (m, layout, keys_bgl) = module_and_layout(
             ctx,
@@ -224,7 +224,7 @@ impl GpuSort {
 
     /// Why a mesh of `n` tets cannot be sorted here (one binding per key array and
     /// one workgroup per 4096-element block), or `None`.
-    pub fn unsupported(ctx: &GpuContext, n: u32) -> Option<String> {
+    pub fn unsupported(ctx: &GpuDevice, n: u32) -> Option<String> {
         let bytes = n as u64 * 4;
         if bytes > ctx.max_storage_binding() {
             return Some(format!(
@@ -245,7 +245,7 @@ impl GpuSort {
     /// `culled` (from [`culled_mask`]) the drawn tets first.
     pub fn centroid_order(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         gmesh: &GpuMesh,
         key: &CentroidKey,
         culled: Option<(&[u32], u32)>,

@@ -1,11 +1,10 @@
 //! The tables pass 2 samples, built on the host and uploaded as textures: the 1-D TF
 //! table, the Ψ table of partial pre-integration and the 3-D pre-integration table.
 
-use super::context::GpuContext;
+use super::context::GpuDevice;
 use super::upload::GpuMesh;
 use anyhow::{bail, Result};
 use ptkit_reference::{Method, TransferFunction};
-use rayon::prelude::*;
 
 /// Texels of the TF table (DESIGN.md: default 256).
 pub const TF_TEXELS: usize = 256;
@@ -22,24 +21,9 @@ pub fn psi_table(n: usize) -> Vec<f32> {
     ptkit_reference::psi::PsiTable::build(n).data
 }
 
-/// Longest tet edge in f64: no chord of a tet is longer, so it bounds the thickness
-/// axis of the pre-integration table.
-pub fn max_edge(mesh: &ptkit_reference::TetMesh) -> f64 {
-    mesh.tets
-        .par_iter()
-        .map(|t| {
-            let p = t.map(|v| mesh.positions[v as usize].map(|c| c as f64));
-            let mut m = 0.0f64;
-            for a in 0..4 {
-                for b in a + 1..4 {
-                    let d = [0, 1, 2].map(|k| p[a][k] - p[b][k]);
-                    m = m.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
-                }
-            }
-            m
-        })
-        .reduce(|| 0.0, f64::max)
-}
+/// Longest tet edge (the resident mesh records it): the pre-integration table's
+/// thickness range.
+pub use super::upload::max_edge;
 
 /// The pre-integration table both paths use: the oracle's exact `PreIntTable` of the
 /// TF the GPU sees (`seen_tf` = `tf.table_tf(tf_texels)`), with
@@ -86,7 +70,7 @@ pub struct TfTable {
 }
 
 impl TfTable {
-    pub fn new(ctx: &GpuContext, tf: &TransferFunction, n: usize) -> Result<TfTable> {
+    pub fn new(ctx: &GpuDevice, tf: &TransferFunction, n: usize) -> Result<TfTable> {
         let max = ctx.limits.max_texture_dimension_1d as usize;
         if n > max {
             bail!("TF table of {n} texels: this adapter's 1-D textures hold at most {max}");
@@ -123,13 +107,13 @@ impl TfTable {
     }
 
     /// Rewrites the table in place for `tf` (same texel count; no new texture).
-    pub fn update(&mut self, ctx: &GpuContext, tf: &TransferFunction) -> Result<()> {
+    pub fn update(&mut self, ctx: &GpuDevice, tf: &TransferFunction) -> Result<()> {
         let texels = tf_table(tf, self.n as usize)?;
         self.write(ctx, tf, &texels);
         Ok(())
     }
 
-    fn write(&mut self, ctx: &GpuContext, tf: &TransferFunction, texels: &[[f32; 4]]) {
+    fn write(&mut self, ctx: &GpuDevice, tf: &TransferFunction, texels: &[[f32; 4]]) {
         ctx.queue.write_texture(
             self.texture.as_image_copy(),
             bytemuck::cast_slice(texels),
@@ -153,7 +137,7 @@ pub struct PreintTable {
     pub(crate) l_max: f32,
 }
 
-pub(crate) fn texture_3d(ctx: &GpuContext, data: &[[f32; 4]], n: [u32; 3]) -> wgpu::TextureView {
+pub(crate) fn texture_3d(ctx: &GpuDevice, data: &[[f32; 4]], n: [u32; 3]) -> wgpu::TextureView {
     let size = wgpu::Extent3d {
         width: n[0],
         height: n[1],
@@ -168,7 +152,7 @@ pub(crate) fn texture_3d(ctx: &GpuContext, data: &[[f32; 4]], n: [u32; 3]) -> wg
 /// A table read with `textureLoad` (no sampler), filled from `data` (x fastest, then y,
 /// then z), `texel_bytes` per texel.
 pub(crate) fn table_texture(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     label: &str,
     dimension: wgpu::TextureDimension,
     format: wgpu::TextureFormat,
@@ -204,7 +188,7 @@ impl PreintTable {
     /// same table): layout `data[(j·ns + i_b)·ns + i_f]`, scalar nodes on the TF's
     /// domain, thickness nodes l_j = l_max·j/(nl − 1).
     pub fn from_data(
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         data: &[[f32; 4]],
         ns: usize,
         nl: usize,
@@ -227,7 +211,7 @@ impl PreintTable {
 
 /// Builds the TF table and, for pre-integration, the 3-D table.
 pub fn tf_tables(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     mesh: &GpuMesh,
     tf: &TransferFunction,
     method: Method,
@@ -238,7 +222,7 @@ pub fn tf_tables(
 
 /// [`tf_tables`] with an optional pre-built pre-integration table.
 pub fn tf_tables_with(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     mesh: &GpuMesh,
     tf: &TransferFunction,
     method: Method,
@@ -253,7 +237,7 @@ pub fn tf_tables_with(
 /// The 3-D table for pre-integration (`prebuilt` when given), `None` for the other
 /// methods.
 pub fn preint_table(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     mesh: &GpuMesh,
     tf: &TransferFunction,
     method: Method,

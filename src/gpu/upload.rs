@@ -1,10 +1,12 @@
 //! The resident mesh: one vec4<f32> per vertex (x, y, z in the mesh frame, scalar) and
 //! one vec4<u32> per tet. Nothing else stays on the GPU between views.
 
-use super::context::GpuContext;
+use super::context::GpuDevice;
 use super::frame::MeshFrame;
 use anyhow::{bail, Result};
+use glam::DVec3;
 use ptkit_reference::TetMesh;
+use rayon::prelude::*;
 use wgpu::util::DeviceExt;
 
 pub struct GpuMesh {
@@ -23,7 +25,7 @@ pub struct GpuMesh {
 }
 
 impl GpuMesh {
-    pub fn upload(ctx: &GpuContext, mesh: &TetMesh) -> Result<GpuMesh> {
+    pub fn upload(ctx: &GpuDevice, mesh: &TetMesh) -> Result<GpuMesh> {
         let max_binding = ctx.max_storage_binding();
         let vertex_bytes = mesh.positions.len() as u64 * 16;
         let tet_bytes = mesh.tets.len() as u64 * 16;
@@ -80,7 +82,7 @@ impl GpuMesh {
         // submit now so that they, and any dropped earlier, are settled (without it a
         // loop of uploads with no other work never frees the dropped meshes).
         ctx.queue.submit([]);
-        let max_edge = super::tables::max_edge(mesh);
+        let max_edge = max_edge(mesh);
         Ok(GpuMesh {
             vertices,
             tets,
@@ -101,4 +103,22 @@ impl GpuMesh {
     pub fn bytes_per_tet(&self) -> f64 {
         self.resident_bytes() as f64 / self.n_tets as f64
     }
+}
+
+/// Longest tet edge in f64: no chord of a tet is longer, so it bounds the thickness
+/// axis of the pre-integration table.
+pub fn max_edge(mesh: &TetMesh) -> f64 {
+    mesh.tets
+        .par_iter()
+        .map(|t| {
+            let p = t.map(|v| DVec3::from_array(mesh.positions[v as usize].map(|c| c as f64)));
+            let mut m = 0.0f64;
+            for a in 0..4 {
+                for b in a + 1..4 {
+                    m = m.max((p[a] - p[b]).length());
+                }
+            }
+            m
+        })
+        .reduce(|| 0.0, f64::max)
 }

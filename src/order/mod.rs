@@ -7,7 +7,6 @@ pub mod l3;
 mod mpvonc;
 pub mod power;
 mod slab;
-mod vec3;
 
 pub use centroid::{centroid_depths, centroid_keys, centroid_order, quantise_bits, CentroidKey};
 pub use mpvonc::{face_adjacency, mpvonc_order, Adjacency};

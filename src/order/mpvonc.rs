@@ -4,7 +4,7 @@
 //! centroid depth (our MPVONC variant; what it does exactly is in docs/orders.md).
 
 use super::centroid_order;
-use super::vec3::{cross, dot, sub};
+use glam::DVec3;
 use ptkit_reference::{Camera, TetMesh};
 use rayon::prelude::*;
 use std::cmp::Reverse;
@@ -76,17 +76,17 @@ pub fn face_adjacency(mesh: &TetMesh) -> Adjacency {
 /// across it is in front of `t`), negative on `t`'s side, zero when the plane contains
 /// the view ray.
 fn eye_side(mesh: &TetMesh, cam: &Camera, t: usize, i: usize) -> f64 {
-    let p = mesh.tet_positions(t);
+    let p = mesh.tet_positions(t).map(DVec3::from_array);
     let (a, b, c) = (p[(i + 1) % 4], p[(i + 2) % 4], p[(i + 3) % 4]);
-    let mut n = cross(sub(b, a), sub(c, a));
-    if dot(n, sub(p[i], a)) > 0.0 {
-        n = [-n[0], -n[1], -n[2]];
+    let mut n = (b - a).cross(c - a);
+    if n.dot(p[i] - a) > 0.0 {
+        n = -n;
     }
     if cam.is_orthographic() {
         // The eye at infinity behind the image plane: its side is that of −forward.
-        -dot(n, cam.forward)
+        -n.dot(DVec3::from_array(cam.forward))
     } else {
-        dot(n, sub(cam.eye, a))
+        n.dot(DVec3::from_array(cam.eye) - a)
     }
 }
 

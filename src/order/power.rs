@@ -5,26 +5,20 @@
 //! exact order (and acyclic) for any viewpoint.
 
 use super::centroid_depths;
-use super::vec3::{cross, dot, sub};
+use glam::DVec3;
 use ptkit_reference::{Camera, TetMesh};
 use rayon::prelude::*;
 
 /// Circumcentre and squared radius of a tet, or `None` when it is flat.
 pub fn circumsphere(p: &[[f64; 3]; 4]) -> Option<([f64; 3], f64)> {
-    let (b, c, d) = (sub(p[1], p[0]), sub(p[2], p[0]), sub(p[3], p[0]));
-    let det = 2.0 * dot(b, cross(c, d));
+    let p0 = DVec3::from_array(p[0]);
+    let [b, c, d] = [p[1], p[2], p[3]].map(|q| DVec3::from_array(q) - p0);
+    let det = 2.0 * b.dot(c.cross(d));
     if det == 0.0 || !det.is_finite() {
         return None;
     }
-    let (cd, db, bc) = (cross(c, d), cross(d, b), cross(b, c));
-    let (bb, cc, dd) = (dot(b, b), dot(c, c), dot(d, d));
-    let o = [
-        (bb * cd[0] + cc * db[0] + dd * bc[0]) / det,
-        (bb * cd[1] + cc * db[1] + dd * bc[1]) / det,
-        (bb * cd[2] + cc * db[2] + dd * bc[2]) / det,
-    ];
-    let centre = [p[0][0] + o[0], p[0][1] + o[1], p[0][2] + o[2]];
-    Some((centre, dot(o, o)))
+    let o = (b.dot(b) * c.cross(d) + c.dot(c) * d.cross(b) + d.dot(d) * b.cross(c)) / det;
+    Some(((p0 + o).to_array(), o.dot(o)))
 }
 
 /// Per tet, a key whose descending order is the back-to-front power order.
@@ -40,11 +34,11 @@ pub fn power_keys(mesh: &TetMesh, cam: &Camera) -> Vec<f64> {
         .into_par_iter()
         .map(|t| match circumsphere(&mesh.tet_positions(t)) {
             Some((c, r2)) => {
-                let d = sub(c, cam.eye);
+                let d = DVec3::from_array(c) - DVec3::from_array(cam.eye);
                 if cam.is_orthographic() {
-                    dot(d, cam.forward)
+                    d.dot(DVec3::from_array(cam.forward))
                 } else {
-                    dot(d, d) - r2
+                    d.dot(d) - r2
                 }
             }
             None => fallback[t],
