@@ -4,9 +4,9 @@
 Reads every `src/**/*.rs`, takes each path that names another module (`crate::a::b`,
 `super::x`, `self::x`, inside `use` trees and in code), resolves names re-exported by a
 `pub use` to the module that defines them, and prints the strongly connected components
-of the module graph with more than one member (Tarjan). A `pub use` is not itself a
-dependency (it is the parent's face, not its use), and neither is a `mod` line, a comment
-or a doc link. `#[cfg(test)]` modules are left out: a test may use what it tests.
+of the module graph with more than one member (Tarjan). A `pub use` is a
+dependency only where the module's own code uses the name (otherwise it is the module's
+face, not its use); a `mod` line, a comment or a doc link is none. `#[cfg(test)]` modules are left out: a test may use what it tests.
 
 Usage: scripts/module_cycles.py [SRC_DIR] [--edges]   (exit 1 if a cycle exists)
 """
@@ -119,10 +119,13 @@ edges = {m: set() for m in modules}
 path_re = re.compile(r"\b(?:crate|super|self)(?:::\w+)+")
 for mod, text in files.items():
     paths = []
-    for m in use_re.finditer(text):
-        if not m.group(1):
-            paths += expand(m.group(3))
     code = use_re.sub("", text)
+    for m in use_re.finditer(text):
+        for path in expand(m.group(3)):
+            # A `pub use` is a dependency only where the module's own code uses the name.
+            used = re.search(r"\b%s\b" % re.escape(path.split("::")[-1]), code)
+            if not m.group(1) or used:
+                paths.append(path)
     paths += path_re.findall(code)
     for path in paths:
         segs = absolute(mod, path)
