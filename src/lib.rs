@@ -28,7 +28,6 @@ pub mod order;
 /// `ptkit report`: method (L4) and sort (L3) error over meshes, TFs and sweeps, with costs.
 pub mod report;
 /// Meshes with no file: Marschner–Lobb, jittered grids, single tets.
-pub mod synth;
 /// The 81-row classification table (the fast path's data).
 pub mod table;
 /// CPU mirror of `shaders/pass1_classify.wgsl`: the table-based per-tet computation.

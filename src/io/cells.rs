@@ -7,7 +7,8 @@
 //! not contain `v`. Faces through `v` are cut through `v` by the cone, which is the
 //! same diagonal the rule picks, so the split conforms across cells.
 
-use super::{grid::oriented, CellDataMode, LoadedMesh, ReadOptions};
+use super::grid::oriented;
+use super::loaded::{finish, CellDataMode, LoadedMesh, ReadOptions};
 
 /// VTK cell type numbers this reader knows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -377,7 +378,7 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
     if let Some((i, s)) = scalars.iter().enumerate().find(|(_, s)| !s.is_finite()) {
         anyhow::bail!("{what}: array `{scalar_name}`: value {s} at vertex {i} is not finite");
     }
-    let mut m = super::finish(what, positions, scalars, tets, scalar_name)?;
+    let mut m = finish(what, positions, scalars, tets, scalar_name)?;
     m.source_cells = ncells;
     m.skipped_cells = skipped;
     if skipped > 0 {

@@ -1,6 +1,6 @@
 //! Structured grids (PLOT3D, the built-in lattices) split into tets.
 
-use super::HexSplit;
+use super::loaded::HexSplit;
 use ptkit_reference::mesh::signed_volume;
 
 /// Corners of cell (i,j,k) in the datasets README numbering: v0=(i,j,k), v1=(i+1,j,k),

@@ -1,65 +1,22 @@
 //! Mesh readers and writers (.off, VTK legacy, VTK XML, PLOT3D), built-in meshes and
 //! the splitting of non-tet cells. Specs and formats are described in `docs/formats.md`.
 
-use ptkit_reference::{TetMesh, ValidationReport};
+use ptkit_reference::TetMesh;
 use std::path::{Path, PathBuf};
 
 mod cells;
 mod grid;
+mod loaded;
 mod off;
 mod plot3d;
+pub mod synth;
 mod text;
 mod vtk_legacy;
 mod vtu;
 
 pub use cells::{split_cell_count, CellType};
 pub use grid::structured_tets;
-
-/// How a hexahedron (PLOT3D cell, VTK hexahedron/voxel) becomes tets.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
-pub enum HexSplit {
-    /// 5 tets, alternating by cell parity so that faces conform.
-    #[default]
-    Five,
-    /// 6 tets around a main diagonal.
-    Six,
-}
-
-/// What to do with cell-centred data.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
-pub enum CellDataMode {
-    /// Average each cell value to the points it touches (volume-weighted).
-    #[default]
-    Average,
-    /// Keep one constant value per cell (vertices are duplicated per cell).
-    PerCell,
-}
-
-#[derive(Clone, Debug, Default)]
-pub struct ReadOptions {
-    /// Name of the scalar array (or PLOT3D quantity); `None` takes the first.
-    pub scalar: Option<String>,
-    pub split: HexSplit,
-    pub cell_data: CellDataMode,
-}
-
-/// A mesh as read, with what validation found and where it came from.
-#[derive(Clone, Debug)]
-pub struct LoadedMesh {
-    pub mesh: TetMesh,
-    pub report: ValidationReport,
-    /// The scalar array used.
-    pub scalar_name: String,
-    /// A human-readable description of the source (path or built-in name).
-    pub source: String,
-    /// Cells of the file that are not volume cells (vertices, lines, triangles, …)
-    /// and were skipped.
-    pub skipped_cells: usize,
-    /// Cells of the file before splitting (tets, hexes, … ; skipped ones included).
-    pub source_cells: usize,
-    /// Remarks on what the reader did (blanked points, trailing bytes, …).
-    pub notes: Vec<String>,
-}
+pub use loaded::{CellDataMode, HexSplit, LoadedMesh, ReadOptions};
 
 /// The data-set folder: `PTKIT_DATASETS` if set; else the first `shared/datasets`
 /// found beside the current directory or one of its ancestors (`../shared/datasets`
@@ -89,7 +46,7 @@ pub fn datasets_dir() -> Option<PathBuf> {
 /// built-in name. See `docs/formats.md`.
 pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
     if let Some(rest) = spec.strip_prefix("builtin:") {
-        return crate::synth::builtin(rest, opts);
+        return synth::builtin(rest, opts);
     }
     if let Some(name) = spec.strip_prefix("nasa:") {
         let file = match name {
@@ -223,28 +180,6 @@ pub fn write_mesh(path: &Path, mesh: &TetMesh, scalar_name: &str) -> anyhow::Res
         anyhow::anyhow!("{}: cannot write: {e}", path.display())
     })?;
     Ok(())
-}
-
-/// Validates and wraps; `what` names the source in errors.
-pub(crate) fn finish(
-    what: &str,
-    positions: Vec<[f32; 3]>,
-    scalars: Vec<f32>,
-    tets: Vec<[u32; 4]>,
-    scalar_name: String,
-) -> anyhow::Result<LoadedMesh> {
-    let source_cells = tets.len();
-    let (mesh, report) =
-        TetMesh::new(positions, scalars, tets).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
-    Ok(LoadedMesh {
-        mesh,
-        report,
-        scalar_name,
-        source: what.to_string(),
-        skipped_cells: 0,
-        source_cells,
-        notes: Vec::new(),
-    })
 }
 
 /// Counts faces by how many tets share them: (boundary = 1, interior = 2, > 2).

@@ -2,8 +2,8 @@
 //! `x y z s` per vertex, then `i j k l` (0-based) per tet. No magic word. Unlike
 //! PTINT we keep coordinates and scalars as stored (no rescaling to [−1,1] / [0,1]).
 
+use super::loaded::{finish, LoadedMesh};
 use super::text::Cursor;
-use super::LoadedMesh;
 use ptkit_reference::TetMesh;
 use std::fmt::Write;
 use std::path::Path;
@@ -49,7 +49,7 @@ pub fn read(path: &Path, data: &[u8]) -> anyhow::Result<LoadedMesh> {
     if !c.at_end() {
         return Err(c.err(format!("unexpected data after {nv} vertices and {nt} tets")));
     }
-    super::finish(
+    finish(
         &path.display().to_string(),
         positions,
         scalars,

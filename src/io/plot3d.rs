@@ -1,7 +1,8 @@
 //! PLOT3D whole-grid binary files: big-endian, float32, no record markers, optional
 //! int32 IBLANK after z (the NASA blunt fin, combustion chamber and oxygen post).
 
-use super::{grid::structured_tets, LoadedMesh, ReadOptions};
+use super::grid::structured_tets;
+use super::loaded::{finish, LoadedMesh, ReadOptions};
 use std::path::{Path, PathBuf};
 
 /// The quantities a Q file yields, by name.
@@ -213,7 +214,7 @@ pub fn read_bytes(
         ));
     }
     let cells = (dims[0] - 1) * (dims[1] - 1) * (dims[2] - 1);
-    let mut m = super::finish(&path.display().to_string(), positions, scalars, tets, name)?;
+    let mut m = finish(&path.display().to_string(), positions, scalars, tets, name)?;
     m.source_cells = cells;
     m.skipped_cells = dropped;
     m.notes = notes;

@@ -3,8 +3,8 @@
 //! VECTORS/NORMALS (by magnitude), FIELD arrays.
 
 use super::cells::{assemble, DataArray, Unstructured};
+use super::loaded::{LoadedMesh, ReadOptions};
 use super::text::Cursor;
-use super::{LoadedMesh, ReadOptions};
 use ptkit_reference::TetMesh;
 use std::path::Path;
 

@@ -3,7 +3,7 @@
 //! headers, little- or big-endian. Writes appended raw, UInt64 headers, uncompressed.
 
 use super::cells::{assemble, DataArray, Unstructured};
-use super::{LoadedMesh, ReadOptions};
+use super::loaded::{LoadedMesh, ReadOptions};
 use base64::Engine;
 use ptkit_reference::TetMesh;
 use std::io::Read;

@@ -1,6 +1,7 @@
 //! Meshes with no file (specs `builtin:NAME[:N]`, see `docs/formats.md`).
 
-use crate::io::{structured_tets, HexSplit, LoadedMesh, ReadOptions};
+use super::grid::structured_tets;
+use super::loaded::{finish, HexSplit, LoadedMesh, ReadOptions};
 use rand::{Rng, SeedableRng};
 
 /// Marschner & Lobb (1994) test signal on [−1,1]³ (f_M = 6, α = 0.25); range [0,1].
@@ -41,7 +42,7 @@ pub fn marschner_lobb_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMe
     let p = lattice(n);
     let s = ml_scalars(&p);
     let (tets, _) = structured_tets([n; 3], &p, split, |_| true);
-    crate::io::finish(
+    finish(
         &format!("builtin:marschner-lobb:{n}"),
         p,
         s,
@@ -70,7 +71,7 @@ pub fn jittered_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMesh> {
     }
     let s = ml_scalars(&p);
     let (tets, _) = structured_tets([n; 3], &p, split, |_| true);
-    crate::io::finish(
+    finish(
         &format!("builtin:jittered:{n}"),
         p,
         s,
@@ -81,7 +82,7 @@ pub fn jittered_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMesh> {
 
 /// One tet: the unit corner tet with scalars 0, 0.25, 0.5, 1.
 pub fn single_tet() -> anyhow::Result<LoadedMesh> {
-    crate::io::finish(
+    finish(
         "builtin:tet",
         vec![
             [0.0, 0.0, 0.0],
