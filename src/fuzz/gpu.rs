@@ -8,8 +8,8 @@
 //! C, α ∈ [0, 1]. Non-finite cases must already be rejected by [`TetMesh::new`], so
 //! they never reach the GPU.
 
-use super::checks::{guarded, tolerances, Outcome};
 use super::families::{generate, Case, Family};
+use super::outcome::{guarded, tolerances, Outcome};
 use super::FamilyStats;
 use crate::gpu::frame::MeshFrame;
 use crate::gpu::{dump_records, render_gpu, GpuContext, GpuRenderOptions};

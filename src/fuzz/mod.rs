@@ -7,6 +7,7 @@
 pub mod checks;
 pub mod families;
 pub mod gpu;
+pub mod outcome;
 pub mod pixels;
 pub mod rejection;
 pub mod repro;

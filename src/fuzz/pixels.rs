@@ -7,8 +7,8 @@
 //! emission integral in (l, s_front, s_back) applied to the records' actual
 //! differences, plus the exact integral's own accuracy (docs/fuzz.md "Tolerances").
 
-use super::checks::{Outcome, Tolerances};
 use super::families::{Case, Family};
+use super::outcome::{Outcome, Tolerances};
 use crate::table_path::TetRecordF64;
 use ptkit_reference::integrate::{exact_segment, Rgba};
 use ptkit_reference::psi::{psi, SERIES_DELTA};

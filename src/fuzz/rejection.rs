@@ -162,7 +162,7 @@ pub fn check_rejected(case: &Case) -> Option<String> {
         ];
         for (name, text, format) in files {
             let r =
-                super::checks::guarded(|| read_mesh_bytes(name, text.as_bytes(), format, &opts));
+                super::outcome::guarded(|| read_mesh_bytes(name, text.as_bytes(), format, &opts));
             match (r, repaired) {
                 (Err(m), _) => return Some(format!("panic: {name} reader on `{spelling}`: {m}")),
                 (Ok(Ok(_)), false) => {
@@ -182,7 +182,7 @@ pub fn check_rejected(case: &Case) -> Option<String> {
     let bad_value = if bad.is_nan() { f32::NAN } else { bad };
     for (value, repaired) in [(bad_value, false), (0.5, true)] {
         let (xyz, q) = plot3d_files(v.min(7), comp, value);
-        let r = super::checks::guarded(|| read_plot3d_bytes("fuzzxyz.bin", &xyz, &q, &opts));
+        let r = super::outcome::guarded(|| read_plot3d_bytes("fuzzxyz.bin", &xyz, &q, &opts));
         match (r, repaired) {
             (Err(m), _) => return Some(format!("panic: PLOT3D reader: {m}")),
             (Ok(Ok(_)), false) => {
