@@ -10,11 +10,10 @@ use crate::image_io::{display_rgb8, Background};
 use crate::Image;
 use serde::{Serialize, Serializer};
 
+mod files;
 mod maps;
-pub use maps::{
-    effective_scale, heat_map, magma, max_abs_map, write_error_maps, ErrorMap, ErrorMapFiles,
-    ErrorMapsError,
-};
+pub use files::{write_error_maps, ErrorMapFiles, ErrorMapsError};
+pub use maps::{effective_scale, heat_map, magma, max_abs_map, ErrorMap};
 
 /// Channel names in storage order.
 pub const CHANNELS: [&str; 4] = ["r", "g", "b", "a"];
