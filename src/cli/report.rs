@@ -59,7 +59,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         plan,
         sweep_mesh: args.sweep_mesh.clone(),
         gpu: !args.no_gpu,
-        progress: true,
+        progress: crate::cli::progress_bar("report", 0),
     })?;
     let main: Vec<&Row> = report.rows.iter().filter(|r| r.sweep == "main").collect();
     println!(

@@ -55,7 +55,9 @@ pub struct ReportOptions {
     /// The mesh the sweeps run on (default: the first of the plan's).
     pub sweep_mesh: Option<String>,
     pub gpu: bool,
-    pub progress: bool,
+    /// Ticks once per measurement; its length is set here. The CLI passes a styled bar on
+    /// stderr, tests a hidden one (the report does not know how it is shown).
+    pub progress: indicatif::ProgressBar,
 }
 
 /// Runs everything (reusing `out/cache/`) and writes the four files.
@@ -77,11 +79,8 @@ pub fn run(opts: &ReportOptions) -> anyhow::Result<Report> {
         + sweeps.len() * sweep_variants.len()
         + plan.meshes.len()
         + 1;
-    let bar = if opts.progress {
-        crate::cli::progress_bar("report", total as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = &opts.progress;
+    bar.set_length(total as u64);
     let tick = || bar.inc(1);
 
     let mut rows = Vec::new();

@@ -26,7 +26,7 @@ fn small_report_has_the_order_table_with_numbers() {
         plan,
         sweep_mesh: None,
         gpu: false,
-        progress: false,
+        progress: indicatif::ProgressBar::hidden(),
     };
     let r = run(&opts).unwrap();
     let rows = &r.orders.rows;
