@@ -75,7 +75,7 @@ fn info_of_builtin_default_and_closed_form_volume() {
     assert!(out.status.success());
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["tets"], 320_000);
-    assert!((j["volume_total"].as_f64().unwrap() - 8.0).abs() < 1e-9);
+    approx::assert_abs_diff_eq!(j["volume_total"].as_f64().unwrap(), 8.0, epsilon = 1e-9);
     assert_eq!(j["boundary_faces"], 6 * 40 * 40 * 2);
 }
 

@@ -53,12 +53,10 @@ fn constant_tf_has_the_closed_form_for_every_method() {
         assert!(ok, "{method}: {err}");
         let c = rgba(out.lines().next().unwrap());
         let want = [0.5 * alpha, 0.25 * alpha, alpha, alpha];
-        for i in 0..4 {
-            assert!(
-                (c[i] - want[i]).abs() < 1e-14,
-                "{method}: {c:?} vs {want:?}"
-            );
-        }
+        assert!(
+            approx::abs_diff_eq!(&c[..], &want[..], epsilon = 1e-14),
+            "{method}: {c:?} vs {want:?}"
+        );
     }
 }
 

@@ -52,8 +52,16 @@ fn planted_one_pixel_error_is_found_with_its_value_and_position() {
         assert_eq!((c.max_abs, c.rmse), (0.0, 0.0));
     }
     let n = 13.0 * 9.0;
-    assert!((m.per_channel.g.rmse - expected / f64::sqrt(n)).abs() < 1e-15);
-    assert!((m.overall.rmse - expected / f64::sqrt(4.0 * n)).abs() < 1e-15);
+    approx::assert_abs_diff_eq!(
+        m.per_channel.g.rmse,
+        expected / f64::sqrt(n),
+        epsilon = 1e-15
+    );
+    approx::assert_abs_diff_eq!(
+        m.overall.rmse,
+        expected / f64::sqrt(4.0 * n),
+        epsilon = 1e-15
+    );
     assert_eq!(m.overall.max_abs, expected);
     assert_eq!(m.over_threshold, 1);
     assert_eq!(m.over_threshold_fraction, 1.0 / n);
@@ -140,7 +148,11 @@ fn constant_offset_has_known_rmse_and_psnr() {
     }
     assert_eq!(m.overall.rmse, 0.25);
     // 10·log10(1/0.0625) = 20·log10(4) = 12.041199826559248 dB
-    assert!((m.psnr_db.expect("differs") - 12.041_199_826_559_248).abs() < 1e-12);
+    approx::assert_abs_diff_eq!(
+        m.psnr_db.expect("differs"),
+        12.041_199_826_559_248,
+        epsilon = 1e-12
+    );
     assert_eq!(m.over_threshold, 20);
 
     // The offset in R alone: MSE over the 4 channels is a quarter.

@@ -32,15 +32,12 @@ fn single_tet_constant_tf_matches_closed_form() {
         } else {
             2e-6
         };
-        for c in 0..4 {
-            assert!(
-                (px[c] as f64 - want[c]).abs() < tol,
-                "{method} ch {c}: got {} want {} (adapter {})",
-                px[c],
-                want[c],
-                r.adapter
-            );
-        }
+        let got = px.map(f64::from);
+        assert!(
+            approx::abs_diff_eq!(&got[..], &want[..], epsilon = tol),
+            "{method}: got {got:?} want {want:?} (adapter {})",
+            r.adapter
+        );
     }
     // Every pixel against the exact ray/tet clip: α = 1 − e^{−τ l(p)}. Coverage on the
     // silhouette can differ only where l → 0, so the bound holds everywhere.
@@ -100,14 +97,7 @@ fn blending_is_back_to_front_in_the_given_order() {
     // I = C_near + (1 − α_near)·C_far.
     let px = r.image.get(32, 32);
     let want = [a, 0.0, (1.0 - a) * a, a + (1.0 - a) * a];
-    for c in 0..4 {
-        assert!(
-            (px[c] as f64 - want[c]).abs() < 2e-6,
-            "ch {c}: {} vs {}",
-            px[c],
-            want[c]
-        );
-    }
+    approx::assert_abs_diff_eq!(&px.map(f64::from)[..], &want[..], epsilon = 2e-6);
     // The wrong order puts blue in front: the image follows the order it is given.
     let opts = GpuRenderOptions {
         order: Some(vec![0, 1]),
@@ -150,14 +140,7 @@ fn psi_table_lookup_on_gpu_matches_cpu() {
     );
     let want = [1.0 - psi, 0.0, psi - zeta, 1.0 - zeta];
     let px = r.image.get(32, 32);
-    for c in 0..4 {
-        assert!(
-            (px[c] as f64 - want[c]).abs() < 3e-6,
-            "ch {c}: {} vs {}",
-            px[c],
-            want[c]
-        );
-    }
+    approx::assert_abs_diff_eq!(&px.map(f64::from)[..], &want[..], epsilon = 3e-6);
 }
 
 #[test]
@@ -260,7 +243,7 @@ fn dump_records_are_in_tet_order() {
     // Apex inside the base triangle: class 1, three triangles, thick vertex = apex.
     assert_eq!(r.class_id, 1);
     assert_eq!(r.thick_vertex, [32.5, 32.5]);
-    assert!((r.thickness - 1.0).abs() < 1e-6);
+    approx::assert_abs_diff_eq!(r.thickness, 1.0, epsilon = 1e-6);
     assert!((r.s_front - 0.7).abs() < 1e-6 && (r.s_back - 0.2).abs() < 1e-6);
     let grid = jittered_grid(4);
     let recs = gpu::dump_records(&ctx, &grid, &oblique_camera(64)).unwrap();
@@ -329,14 +312,7 @@ fn external_psi_and_preint_tables_are_sampled_as_given() {
     let zeta = (-2.5f64).exp();
     let want = [0.75, 0.0, 0.25 - zeta, 1.0 - zeta];
     let px = image.get(32, 32);
-    for c in 0..4 {
-        assert!(
-            (px[c] as f64 - want[c]).abs() < 2e-6,
-            "ch {c}: {} vs {}",
-            px[c],
-            want[c]
-        );
-    }
+    approx::assert_abs_diff_eq!(&px.map(f64::from)[..], &want[..], epsilon = 2e-6);
     assert!(gpu::Renderer::with_psi_table(&ctx, &[0.25; 15], 4).is_err());
 
     // A pre-integration table holding one value: every covered pixel shows it.

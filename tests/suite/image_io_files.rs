@@ -85,12 +85,12 @@ fn srgb_transfer_function_known_values_and_inverse() {
     assert_eq!(srgb_encode(0.0), 0.0);
     assert_eq!(srgb_encode(1.0), 1.0);
     // 0.5 linear is 0.735357 encoded (IEC 61966-2-1).
-    assert!((srgb_encode(0.5) - 0.735_357).abs() < 1e-6);
+    approx::assert_abs_diff_eq!(srgb_encode(0.5), 0.735_357, epsilon = 1e-6);
     // The linear segment below 0.0031308.
-    assert!((srgb_encode(0.002) - 0.02584).abs() < 1e-7);
+    approx::assert_abs_diff_eq!(srgb_encode(0.002), 0.02584, epsilon = 1e-7);
     for i in 0..=100 {
         let v = i as f32 / 100.0;
-        assert!((srgb_decode(srgb_encode(v)) - v).abs() < 1e-6, "{v}");
+        approx::assert_abs_diff_eq!(srgb_decode(srgb_encode(v)), v, epsilon = 1e-6);
     }
 }
 
@@ -118,8 +118,8 @@ fn png_is_the_composite_over_the_background() {
     // code) of the composite.
     let half_step =
         |code: f32| (srgb_decode((code + 0.5) / 255.0) - srgb_decode((code - 0.5) / 255.0)) / 2.0;
-    assert!((p[0] - 0.75).abs() <= half_step(225.0), "{p:?}");
-    assert!((p[1] - 0.5).abs() <= half_step(188.0), "{p:?}");
+    approx::assert_abs_diff_eq!(p[0], 0.75, epsilon = half_step(225.0));
+    approx::assert_abs_diff_eq!(p[1], 0.5, epsilon = half_step(188.0));
     assert_eq!(p[3], 1.0);
     assert_eq!(p[0], srgb_decode(225.0 / 255.0));
 }

@@ -93,7 +93,7 @@ fn tf_args() {
     let t = parse(&["--tf", "builtin:grey-ramp"]).unwrap();
     let tf = t.tf.load((0.0, 2.0), BOX).unwrap();
     let d = 12f64.sqrt() / 4.0;
-    assert!((tf.eval(2.0).1 - 1.0 / d).abs() < 1e-12);
+    approx::assert_abs_diff_eq!(tf.eval(2.0).1, 1.0 / d, epsilon = 1e-12);
     let t = parse(&["--tf", "builtin:grey-ramp", "--unit-distance", "0.5"]).unwrap();
     assert_eq!(t.tf.load((0.0, 2.0), BOX).unwrap().eval(2.0).1, 2.0);
     assert_eq!(parse(&[]).unwrap().tf.tf_table_size, 256);

@@ -74,11 +74,11 @@ fn comb_matches_the_readme_ranges() {
     );
     let (b0, b1) = m.mesh.bounds();
     assert_eq!(b0[0], 0.0);
-    assert!((b1[0] - 16.51).abs() < 1e-5);
+    approx::assert_abs_diff_eq!(b1[0], 16.51, epsilon = 1e-5);
     let vol: f64 = (0..m.mesh.num_tets())
         .map(|t| m.mesh.signed_volume(t))
         .sum();
-    assert!((vol - 1061.70).abs() < 0.01, "{vol}");
+    approx::assert_abs_diff_eq!(vol, 1061.70, epsilon = 0.01);
     let v = read_mesh(
         "nasa:comb",
         &opts(Some("velocity-magnitude"), HexSplit::Five),
@@ -91,7 +91,7 @@ fn comb_matches_the_readme_ranges() {
         &opts(Some("momentum-magnitude"), HexSplit::Five),
     )
     .unwrap();
-    assert!((e.mesh.scalar_range().1 - 446.74).abs() < 0.01);
+    approx::assert_abs_diff_eq!(e.mesh.scalar_range().1, 446.74, epsilon = 0.01);
     assert!(read_mesh("nasa:comb", &opts(Some("pressure"), HexSplit::Five)).is_err());
 }
 

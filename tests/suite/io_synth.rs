@@ -1,8 +1,8 @@
 //! Built-in meshes: closed-form counts, volumes and values; conforming splits.
 
 use ptkit::io::face_counts;
+use ptkit::io::synth::marschner_lobb;
 use ptkit::io::{read_mesh, HexSplit, ReadOptions};
-use ptkit::synth::marschner_lobb;
 
 fn six() -> ReadOptions {
     ReadOptions {
@@ -21,7 +21,7 @@ fn marschner_lobb_grid_counts_volume_and_faces() {
         let vol: f64 = (0..m.mesh.num_tets())
             .map(|t| m.mesh.signed_volume(t))
             .sum();
-        assert!((vol - 8.0).abs() < 1e-9, "{vol}");
+        approx::assert_abs_diff_eq!(vol, 8.0, epsilon = 1e-9);
         // Conforming: the only unshared faces are the cube's 6·40²·2 boundary triangles.
         let (b, _, n) = face_counts(&m.mesh.tets);
         assert_eq!((b, n), (6 * 40 * 40 * 2, 0));
@@ -39,11 +39,11 @@ fn marschner_lobb_grid_counts_volume_and_faces() {
 #[test]
 fn marschner_lobb_closed_form_values() {
     // Axis r = 0: ρ_r = cos(2π·6·1) = 1, so ρ = (1 − sin(πz/2) + 0.5) / 2.5.
-    assert!((marschner_lobb(0.0, 0.0, 0.0) - 0.6).abs() < 1e-15);
-    assert!((marschner_lobb(0.0, 0.0, 1.0) - 0.2).abs() < 1e-15);
-    assert!((marschner_lobb(0.0, 0.0, -1.0) - 1.0).abs() < 1e-15);
+    approx::assert_abs_diff_eq!(marschner_lobb(0.0, 0.0, 0.0), 0.6, epsilon = 1e-15);
+    approx::assert_abs_diff_eq!(marschner_lobb(0.0, 0.0, 1.0), 0.2, epsilon = 1e-15);
+    approx::assert_abs_diff_eq!(marschner_lobb(0.0, 0.0, -1.0), 1.0, epsilon = 1e-15);
     // r = 1: ρ_r = cos(0) = 1 as well.
-    assert!((marschner_lobb(1.0, 0.0, 0.0) - 0.6).abs() < 1e-15);
+    approx::assert_abs_diff_eq!(marschner_lobb(1.0, 0.0, 0.0), 0.6, epsilon = 1e-15);
 }
 
 #[test]
@@ -55,7 +55,7 @@ fn jittered_mesh_is_irregular_positive_and_conforming() {
         let vol: f64 = (0..m.mesh.num_tets())
             .map(|t| m.mesh.signed_volume(t))
             .sum();
-        assert!((vol - 8.0).abs() < 1e-5, "{vol}");
+        approx::assert_abs_diff_eq!(vol, 8.0, epsilon = 1e-5);
         let (b, _, n) = face_counts(&m.mesh.tets);
         assert_eq!((b, n), (6 * 8 * 8 * 2, 0));
         // Interior vertices moved, boundary ones not.
@@ -134,7 +134,7 @@ fn shuffled_hex_grid_splits_conformingly() {
     let vol: f64 = (0..m.mesh.num_tets())
         .map(|t| m.mesh.signed_volume(t))
         .sum();
-    assert!((vol - 27.0).abs() < 1e-12);
+    approx::assert_abs_diff_eq!(vol, 27.0, epsilon = 1e-12);
     let (b, _, nm) = face_counts(&m.mesh.tets);
     assert_eq!((b, nm), (6 * 9 * 2, 0));
 }

@@ -113,7 +113,7 @@ fn check_tet(
     let extent = p.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()))
         + s.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let bound = 1e-9 * (1.0 + extent);
-    let close = |a: f64, b: f64| (a - b).abs() <= bound;
+    let close = |a: f64, b: f64| approx::abs_diff_eq!(a, b, epsilon = bound);
     prop_assert!(
         close(rec.thick_vertex[0], oracle.thick_vertex[0])
             && close(rec.thick_vertex[1], oracle.thick_vertex[1]),

@@ -15,9 +15,9 @@ fn our_format_extinction_is_taken_as_is() {
     assert_eq!((p[1].s, p[1].k, p[1].tau), (0.3, [0.0, 1.0, 0.0], 2.0));
     let (k, tau) = tf.eval(0.45);
     for (a, b) in k.iter().zip([0.5, 0.5, 0.0]) {
-        assert!((a - b).abs() < 1e-12);
+        approx::assert_abs_diff_eq!(*a, b, epsilon = 1e-12);
     }
-    assert!((tau - 1.0).abs() < 1e-12);
+    approx::assert_abs_diff_eq!(tau, 1.0, epsilon = 1e-12);
 }
 
 #[test]
@@ -89,7 +89,7 @@ fn default_tf_has_optical_depth_four_along_the_diagonal_at_full_opacity() {
     let bounds = ([0.0, 0.0, 0.0], [3.0, 4.0, 12.0]); // diagonal 13
     let tf = default_tf((0.0, 1.0), bounds).unwrap();
     let (_, tau) = tf.eval(1.0);
-    assert!((tau * 13.0 - 4.0).abs() < 1e-12, "{tau}");
+    approx::assert_abs_diff_eq!(tau * 13.0, 4.0, epsilon = 1e-12);
 }
 
 fn bad(v: serde_json::Value) -> String {
