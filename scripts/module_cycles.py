@@ -8,13 +8,23 @@ of the module graph with more than one member (Tarjan). A `pub use` is a
 dependency only where the module's own code uses the name (otherwise it is the module's
 face, not its use); a `mod` line, a comment or a doc link is none. `#[cfg(test)]` modules are left out: a test may use what it tests.
 
-Usage: scripts/module_cycles.py [SRC_DIR] [--edges]   (exit 1 if a cycle exists)
+`--depth N` merges every module into its first N path segments first (`--depth 1`: the
+crate's top-level modules, so `report -> cli -> report` shows even where the files
+involved differ).
+
+Usage: scripts/module_cycles.py [SRC_DIR] [--depth N] [--edges]   (exit 1 on a cycle)
 """
 import os
 import re
 import sys
 
-src = next((a for a in sys.argv[1:] if not a.startswith("--")), "src")
+args = sys.argv[1:]
+depth = None
+if "--depth" in args:
+    i = args.index("--depth")
+    depth = int(args[i + 1])
+    del args[i : i + 2]
+src = next((a for a in args if not a.startswith("--")), "src")
 show_edges = "--edges" in sys.argv
 
 
@@ -134,6 +144,14 @@ for mod, text in files.items():
         target = defining_module(segs)
         if target is not None and target != mod:
             edges[mod].add(target)
+
+if depth is not None:
+    merged = {}
+    for m, targets in edges.items():
+        key = m[:depth]
+        merged.setdefault(key, set()).update(t[:depth] for t in targets if t[:depth] != key)
+    edges = merged
+    modules = set(edges)
 
 # Tarjan's strongly connected components.
 index, low, stack, on, sccs, counter = {}, {}, [], set(), [], [0]
