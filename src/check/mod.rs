@@ -6,6 +6,7 @@ pub mod budget;
 pub mod corpus;
 pub mod l1;
 pub mod l2;
+pub mod l3;
 
 use crate::gpu::{GpuContext, GpuRenderOptions};
 use crate::reference::integrate::PsiSource;

@@ -3,7 +3,6 @@
 
 mod centroid;
 pub mod delaunay;
-pub mod l3;
 mod mpvonc;
 pub mod power;
 mod slab;

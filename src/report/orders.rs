@@ -1,12 +1,12 @@
 //! The report's visibility-order section: L3 per data set and order (docs/orders.md),
-//! computed with `order::l3::sort_error` (the oracle compositing in the order against
+//! computed with `check::l3::sort_error` (the oracle compositing in the order against
 //! the oracle's exact per-ray order, both with the exact integral of the TF table the
 //! GPU sees), and each order's CPU sort time. One cache entry per (case, order), so
 //! an interrupted report resumes order by order.
 
 use super::measure::{case_camera, case_tf, Engine};
 use super::plan::{Case, Plan, TfSpec};
-use crate::order::l3::{exact_image, sort_error};
+use crate::check::l3::{exact_image, sort_error};
 use crate::order::{visibility_order, Order, OrderOptions};
 use serde::{Deserialize, Serialize};
 

@@ -408,7 +408,7 @@ Sort time: one CPU `visibility_order` call (of the run that measured it). MPVONC
         r.orders.tf,
         r.orders.size,
         r.orders.size,
-        crate::order::l3::WRONG_PIXEL
+        crate::check::l3::WRONG_PIXEL
     )));
     b.push(Block::T(orders_table(r)));
 

@@ -2,8 +2,8 @@
 //! meshes (convex, acyclic for every view) against the oracle's per-ray order (L3), and
 //! the centroid sort failing on a mesh built to break it.
 
+use ptkit::check::l3::{exact_image, sort_error};
 use ptkit::order::delaunay::{delaunay_violations, graded_delaunay, jittered_delaunay};
-use ptkit::order::l3::{exact_image, sort_error};
 use ptkit::order::{visibility_order, Order, OrderOptions};
 use ptkit::Camera;
 

@@ -4,8 +4,8 @@
 //! `cargo test --test suite order_table:: -- --ignored --nocapture` (PTKIT_ORDER_SIZE, default
 //! 256, sets the image side).
 
+use ptkit::check::l3::{exact_image, sort_error};
 use ptkit::io::{datasets_dir, read_mesh, ReadOptions};
-use ptkit::order::l3::{exact_image, sort_error};
 use ptkit::order::{face_adjacency, visibility_order, Order, OrderOptions};
 use ptkit::Camera;
 
