@@ -2,11 +2,11 @@
 //! built-in presets. Formats and rules: `docs/formats.md` "Transfer functions".
 
 use ptkit_reference::{TfPoint, TransferFunction};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// How the `tau` column of a file is meant.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TauMode {
     /// τ is the extinction coefficient per world unit (DESIGN.md).
@@ -17,47 +17,50 @@ pub enum TauMode {
 }
 
 /// One control point of our format: `{"s":…, "r":…, "g":…, "b":…, "tau":…}`.
-#[derive(Clone, Copy, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct FilePoint {
-    s: f64,
-    r: f64,
-    g: f64,
-    b: f64,
-    tau: f64,
+pub(crate) struct FilePoint {
+    pub s: f64,
+    pub r: f64,
+    pub g: f64,
+    pub b: f64,
+    pub tau: f64,
 }
 
-/// Our TF file.
-#[derive(Clone, Debug, Deserialize)]
+/// Our TF file, read here and written by `view::tf_file` (one type both ways).
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct TfFile {
+pub(crate) struct TfFile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     #[serde(default)]
-    tau_mode: TauMode,
+    pub tau_mode: TauMode,
     /// World units per VTK "unit distance" (only with `opacity_per_unit_distance`).
-    #[serde(default)]
-    unit_distance: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit_distance: Option<f64>,
     /// Scalars given on [0,1] and rescaled to the mesh's scalar range.
-    #[serde(default)]
-    normalized: bool,
-    points: Vec<FilePoint>,
-    #[serde(default)]
-    #[allow(dead_code)]
-    name: Option<String>,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub normalized: bool,
+    pub points: Vec<FilePoint>,
 }
 
-/// The parts of a ParaView preset we use.
-#[derive(Clone, Debug, Deserialize)]
+/// The parts of a ParaView preset we use (read here, written by `view::tf_file`).
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(rename_all = "PascalCase")]
-struct ParaViewPreset {
-    #[serde(default)]
-    name: Option<String>,
+pub(crate) struct ParaViewPreset {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Read and ignored: ptkit interpolates colours in linear RGB.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color_space: Option<String>,
     #[serde(rename = "RGBPoints")]
-    rgb_points: Vec<f64>,
-    #[serde(default)]
-    points: Option<Vec<f64>>,
+    pub rgb_points: Vec<f64>,
+    /// Opacity (x, opacity, midpoint, sharpness) quadruples.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<f64>>,
     /// Not a ParaView key: `"Normalized": true` marks points on [0,1] to be rescaled.
-    #[serde(default)]
-    normalized: bool,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub normalized: bool,
 }
 
 /// Maps s ∈ [0,1] onto the scalar range (a point range for a constant field).

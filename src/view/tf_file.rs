@@ -1,18 +1,32 @@
 //! Writing transfer functions: ptkit's TF JSON and ParaView colour-map presets, both
 //! read back by [`crate::tf_io::load_tf`] (docs/formats.md "Transfer functions").
 
+use crate::tf_io::{FilePoint, ParaViewPreset, TauMode, TfFile};
 use crate::TransferFunction;
 use std::path::Path;
 
 /// Our format with absolute scalars and τ as extinction per world unit: it reloads to
 /// the identical TF (serde_json writes f64 so that it round-trips).
 pub fn to_ptkit_json(tf: &TransferFunction, name: &str) -> serde_json::Value {
-    let points: Vec<serde_json::Value> = tf
+    let points = tf
         .points()
         .iter()
-        .map(|p| serde_json::json!({"s": p.s, "r": p.k[0], "g": p.k[1], "b": p.k[2], "tau": p.tau}))
+        .map(|p| FilePoint {
+            s: p.s,
+            r: p.k[0],
+            g: p.k[1],
+            b: p.k[2],
+            tau: p.tau,
+        })
         .collect();
-    serde_json::json!({ "name": name, "tau_mode": "extinction", "points": points })
+    let file = TfFile {
+        name: Some(name.to_string()),
+        tau_mode: TauMode::Extinction,
+        unit_distance: None,
+        normalized: false,
+        points,
+    };
+    serde_json::to_value(file).expect("a TF file is plain data")
 }
 
 /// A ParaView preset list of one preset: `RGBPoints` (x, r, g, b) and opacity `Points`
@@ -30,12 +44,14 @@ pub fn to_paraview_preset(
         rgb.extend_from_slice(&[p.s, p.k[0], p.k[1], p.k[2]]);
         opacity.extend_from_slice(&[p.s, p.tau * unit_distance, 0.5, 0.0]);
     }
-    serde_json::json!([{
-        "Name": name,
-        "ColorSpace": "RGB",
-        "RGBPoints": rgb,
-        "Points": opacity,
-    }])
+    let preset = ParaViewPreset {
+        name: Some(name.to_string()),
+        color_space: Some("RGB".to_string()),
+        rgb_points: rgb,
+        points: Some(opacity),
+        normalized: false,
+    };
+    serde_json::to_value([preset]).expect("a preset is plain data")
 }
 
 /// Which of the two formats to write.
