@@ -15,6 +15,7 @@ pub mod pass1;
 pub mod pass2;
 pub mod pipelines;
 pub mod readback;
+pub mod scratch;
 pub mod shaders;
 pub mod sort;
 pub mod tables;
@@ -23,8 +24,9 @@ pub mod upload;
 pub use crate::table_path::TetRecordGpu;
 pub use context::{AdapterSummary, GpuDevice, NoAdapter, TargetFormat};
 pub use pass1::{OrderSource, Pass1, Pass1Output};
-pub use pass2::{DrawOptions, Pass2Scratch, Pass2Times, Renderer};
+pub use pass2::{DrawOptions, Pass2Times, Renderer};
 pub use pipelines::{GpuContext, Pipelines};
+pub use scratch::Pass2Scratch;
 pub use sort::SortBackend;
 pub use tables::{preint_table, tf_tables, tf_tables_with, PreintTable, TfTable};
 pub use upload::GpuMesh;
@@ -187,13 +189,84 @@ fn render_in(
     method: Method,
     opts: &GpuRenderOptions,
 ) -> anyhow::Result<GpuRender> {
+    let ctx = scene.ctx;
+    let mut timings = StageTimings::default();
+    timings.resident_bytes_per_tet = scene.gmesh.bytes_per_tet();
+    timings.tets = scene.mesh.tets.len();
+    let (order, records) = order_and_records(scene, cam, tf, method, opts, &mut timings)?;
+    timings.pass1_gpu = records.gpu_seconds;
+    timings.chunks = records.chunks.len();
+    let allocations_before = scene.pass2.allocations;
+
+    let t = Instant::now();
+    let table = match scene.tf_table.take() {
+        Some(mut t) if t.texels() == opts.tf_texels => {
+            t.update(ctx, tf)?;
+            t
+        }
+        _ => {
+            scene.pass2.allocations += 1;
+            TfTable::new(ctx, tf, opts.tf_texels)?
+        }
+    };
+    let preint = preint_table(
+        ctx,
+        &scene.gmesh,
+        tf,
+        method,
+        opts.tf_texels,
+        opts.preint.as_deref(),
+    )?;
+    timings.tables = t.elapsed().as_secs_f64();
+
+    let other_psi;
+    let renderer = if opts.psi_size == tables::PSI_SIDE {
+        &ctx.pipelines().renderer
+    } else {
+        other_psi =
+            Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
+        &other_psi
+    };
+    let (image, t2) = renderer.render_with(
+        ctx,
+        &scene.gmesh,
+        &records,
+        &table,
+        method,
+        preint.as_ref(),
+        opts.draw,
+        &mut scene.pass2,
+    )?;
+    timings.pass2 = t2.wall;
+    timings.pass2_gpu = t2.gpu;
+    timings.compact_gpu = t2.compact_gpu;
+    timings.triangles = t2.triangles;
+    timings.readback = t2.readback;
+    timings.allocations = records.allocations + scene.pass2.allocations - allocations_before;
+    scene.pass1 = Some(records);
+    scene.tf_table = Some(table);
+    Ok(GpuRender {
+        image,
+        order,
+        timings,
+        adapter: ctx.adapter.clone(),
+    })
+}
+
+/// The empty-space cull, the visibility order (host or device) and pass 1 over it:
+/// (the order of all tets, the drawn tets' records). Fills the cull, sort and pass-1
+/// fields of `timings`.
+fn order_and_records(
+    scene: &mut Scene,
+    cam: &Camera,
+    tf: &TransferFunction,
+    method: Method,
+    opts: &GpuRenderOptions,
+    timings: &mut StageTimings,
+) -> anyhow::Result<(Vec<u32>, Pass1Output)> {
     let (ctx, mesh) = (scene.ctx, scene.mesh);
     let pipes = ctx.pipelines();
-    let mut timings = StageTimings::default();
     let gmesh = &scene.gmesh;
-    timings.resident_bytes_per_tet = gmesh.bytes_per_tet();
-
-    timings.tets = mesh.tets.len();
     let t = Instant::now();
     let space = if opts.cull_empty {
         let grid = (method == Method::PreIntegrated).then(|| cull::PreintGrid {
@@ -217,7 +290,7 @@ fn render_in(
                     && sort::GpuSort::unsupported(ctx, gmesh.n_tets).is_none()
             }
         };
-    let (order, records) = if gpu_sort {
+    let result = if gpu_sort {
         let t = Instant::now();
         let culled = space.as_ref().map(|s| sort::culled_mask(mesh, s));
         timings.cull = space_seconds + t.elapsed().as_secs_f64();
@@ -273,63 +346,7 @@ fn render_in(
         timings.pass1 = t.elapsed().as_secs_f64();
         (order, records)
     };
-    timings.pass1_gpu = records.gpu_seconds;
-    timings.chunks = records.chunks.len();
-    let allocations_before = scene.pass2.allocations;
-
-    let t = Instant::now();
-    let table = match scene.tf_table.take() {
-        Some(mut t) if t.texels() == opts.tf_texels => {
-            t.update(ctx, tf)?;
-            t
-        }
-        _ => {
-            scene.pass2.allocations += 1;
-            TfTable::new(ctx, tf, opts.tf_texels)?
-        }
-    };
-    let preint = preint_table(
-        ctx,
-        gmesh,
-        tf,
-        method,
-        opts.tf_texels,
-        opts.preint.as_deref(),
-    )?;
-    timings.tables = t.elapsed().as_secs_f64();
-
-    let other_psi;
-    let renderer = if opts.psi_size == tables::PSI_SIDE {
-        &pipes.renderer
-    } else {
-        other_psi =
-            Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
-        &other_psi
-    };
-    let (image, t2) = renderer.render_with(
-        ctx,
-        gmesh,
-        &records,
-        &table,
-        method,
-        preint.as_ref(),
-        opts.draw,
-        &mut scene.pass2,
-    )?;
-    timings.pass2 = t2.wall;
-    timings.pass2_gpu = t2.gpu;
-    timings.compact_gpu = t2.compact_gpu;
-    timings.triangles = t2.triangles;
-    timings.readback = t2.readback;
-    timings.allocations = records.allocations + scene.pass2.allocations - allocations_before;
-    scene.pass1 = Some(records);
-    scene.tf_table = Some(table);
-    Ok(GpuRender {
-        image,
-        order,
-        timings,
-        adapter: ctx.adapter.clone(),
-    })
+    Ok(result)
 }
 
 fn check_order(order: &[u32], n: usize) -> anyhow::Result<()> {

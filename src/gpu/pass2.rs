@@ -5,7 +5,8 @@ use super::bind::{self, params_entry, storage_entry, table_entry};
 use super::context::{GpuDevice, TargetFormat};
 use super::layout::{self, CameraUniform, Pass2Params};
 use super::pass1::Pass1Output;
-use super::readback::{map_read, padded_row, read_target};
+use super::readback::read_target;
+use super::scratch::{encode_info, resolve_info, Pass2Scratch, STAMP_COMPACT, STAMP_DRAW};
 use super::tables::{self, table_texture, texture_3d, PreintTable, TfTable};
 use super::upload::GpuMesh;
 use anyhow::{bail, Result};
@@ -289,7 +290,15 @@ impl Renderer {
         ctx.queue.submit([enc.finish()]);
         ctx.wait()?;
         let wall = t0.elapsed().as_secs_f64();
-        let (triangles, gpu, compact_gpu) = resolve_info(ctx, scratch, pass1, draw.compact)?;
+        let (compacted, gpu, compact_gpu) = resolve_info(ctx, scratch, pass1, draw.compact)?;
+        let full_per_tet = (FULL_DRAW_VERTICES / 3) as u64;
+        let triangles = compacted.unwrap_or_else(|| {
+            pass1
+                .chunks
+                .iter()
+                .map(|c| full_per_tet * c.count as u64)
+                .sum()
+        });
         let t1 = std::time::Instant::now();
         let staging = &scratch.target.as_ref().expect("prepared").staging;
         let image = read_target(ctx, target, staging, self.target, w, h)?;
@@ -419,64 +428,6 @@ fn encode_draw(
     }
 }
 
-/// Copies the resolved timestamps and each chunk's drawn index count into the info
-/// read-back buffer, so one map per frame reads both.
-fn encode_info(
-    enc: &mut wgpu::CommandEncoder,
-    scratch: &Pass2Scratch,
-    chunks: usize,
-    compact: bool,
-) {
-    let info = scratch.info.as_ref().expect("prepared");
-    if let Some(s) = &scratch.stamps {
-        enc.resolve_query_set(&s.set, 0..STAMPS, &s.resolved, 0);
-        enc.copy_buffer_to_buffer(&s.resolved, 0, info, 0, STAMP_BYTES);
-    }
-    if compact {
-        for (i, bufs) in scratch.compact.iter().take(chunks).enumerate() {
-            let at = INFO_ARGS + INFO_ARGS_STRIDE * i as u64;
-            enc.copy_buffer_to_buffer(&bufs.args, 0, info, at, INFO_ARGS_STRIDE);
-        }
-    }
-}
-
-/// Reads the info buffer back: (triangles drawn, render pass seconds and compaction
-/// seconds on the device clock where it has timestamps).
-fn resolve_info(
-    ctx: &GpuDevice,
-    scratch: &Pass2Scratch,
-    pass1: &Pass1Output,
-    compact: bool,
-) -> Result<(u64, Option<f64>, Option<f64>)> {
-    let bytes = map_read(ctx, scratch.info.as_ref().expect("prepared"))?;
-    let words: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes);
-    let triangles = if compact {
-        // The first word of each chunk's draw arguments is its index count.
-        (0..pass1.chunks.len())
-            .map(|i| words[((INFO_ARGS + INFO_ARGS_STRIDE * i as u64) / 4) as usize] as u64 / 3)
-            .sum()
-    } else {
-        let per_tet = (FULL_DRAW_VERTICES / 3) as u64;
-        pass1.chunks.iter().map(|c| per_tet * c.count as u64).sum()
-    };
-    let (gpu, compact_gpu) = match scratch.stamps {
-        Some(_) => {
-            let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes[..STAMP_BYTES as usize]);
-            let period_ns = ctx.queue.get_timestamp_period() as f64;
-            let span = |i: u32| {
-                ticks[i as usize + 1].saturating_sub(ticks[i as usize]) as f64 * period_ns * 1e-9
-            };
-            let compacted = compact && !pass1.chunks.is_empty();
-            (
-                Some(span(STAMP_DRAW)),
-                compacted.then(|| span(STAMP_COMPACT)),
-            )
-        }
-        None => (None, None),
-    };
-    Ok((triangles, gpu, compact_gpu))
-}
-
 /// The id pass 2's `METHOD` override constant takes for `method`.
 fn gpu_method_id(method: Method) -> Result<u32> {
     Ok(match method {
@@ -537,153 +488,6 @@ impl Default for DrawOptions {
             compact: true,
             frustum: true,
         }
-    }
-}
-
-/// Timestamp query slots: compaction pass begin/end, render pass begin/end.
-const STAMP_COMPACT: u32 = 0;
-const STAMP_DRAW: u32 = 2;
-const STAMPS: u32 = 4;
-const STAMP_BYTES: u64 = STAMPS as u64 * wgpu::QUERY_SIZE as u64;
-/// Offset of the chunks' draw arguments in the info read-back buffer.
-const INFO_ARGS: u64 = STAMP_BYTES;
-/// Bytes of each chunk's slot there: the first four words of its
-/// `DrawIndexedIndirectArgs` (index count, instance count, first index, base vertex).
-/// Only the index count is read; a power-of-two slot keeps the offsets simple.
-const INFO_ARGS_STRIDE: u64 = 16;
-
-struct TargetBuffers {
-    texture: wgpu::Texture,
-    staging: wgpu::Buffer,
-    size: (u32, u32),
-    format: TargetFormat,
-}
-
-struct Stamps {
-    set: wgpu::QuerySet,
-    resolved: wgpu::Buffer,
-}
-
-/// Pass 2's per-frame buffers, kept between frames ([`Renderer::render_with`]):
-/// re-created only when the image size grows past them or a chunk outgrows its
-/// compaction buffers.
-#[derive(Default)]
-pub struct Pass2Scratch {
-    params: Option<wgpu::Buffer>,
-    target: Option<TargetBuffers>,
-    stamps: Option<Stamps>,
-    compact: Vec<super::compact::CompactBuffers>,
-    /// Timestamps and draw arguments, mapped once per frame.
-    info: Option<wgpu::Buffer>,
-    info_chunks: usize,
-    /// Buffers and textures created by this scratch so far.
-    pub allocations: usize,
-}
-
-impl Pass2Scratch {
-    fn prepare(
-        &mut self,
-        ctx: &GpuDevice,
-        format: TargetFormat,
-        w: u32,
-        h: u32,
-        chunks: &[super::pass1::Pass1Chunk],
-        compact: bool,
-    ) {
-        let dev = &ctx.device;
-        if self.params.is_none() {
-            self.params = Some(dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pass2 params"),
-                size: std::mem::size_of::<Pass2Params>() as u64,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            }));
-            self.allocations += 1;
-        }
-        if !self
-            .target
-            .as_ref()
-            .is_some_and(|t| t.size == (w, h) && t.format == format)
-        {
-            let texture = dev.create_texture(&wgpu::TextureDescriptor {
-                label: Some("target"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: format.wgpu(),
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            let staging = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("target read-back"),
-                size: padded_row(w, format) as u64 * h as u64,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.target = Some(TargetBuffers {
-                texture,
-                staging,
-                size: (w, h),
-                format,
-            });
-            self.allocations += 2;
-        }
-        if ctx.adapter_has_timestamps && self.stamps.is_none() {
-            self.stamps = Some(Stamps {
-                set: dev.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("pass2 timestamps"),
-                    ty: wgpu::QueryType::Timestamp,
-                    count: STAMPS,
-                }),
-                resolved: dev.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("pass2 timestamps"),
-                    size: STAMP_BYTES,
-                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                }),
-            });
-            self.allocations += 2;
-        }
-        if compact {
-            for (i, c) in chunks.iter().enumerate() {
-                match self.compact.get(i) {
-                    Some(b) if b.capacity() >= c.count => {}
-                    _ => {
-                        let b = super::compact::CompactBuffers::new(ctx, c.count);
-                        if i < self.compact.len() {
-                            self.compact[i] = b;
-                        } else {
-                            self.compact.push(b);
-                        }
-                        self.allocations += super::compact::CompactBuffers::BUFFERS;
-                    }
-                }
-            }
-        }
-        if self.info.is_none() || self.info_chunks < chunks.len() {
-            self.info = Some(dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pass2 info read-back"),
-                size: INFO_ARGS + INFO_ARGS_STRIDE * chunks.len().max(1) as u64,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            }));
-            self.info_chunks = chunks.len().max(1);
-            self.allocations += 1;
-        }
-    }
-
-    /// Bytes of the buffers and textures held.
-    pub fn bytes(&self) -> u64 {
-        let target = self.target.as_ref().map_or(0, |t| {
-            let (w, h) = t.size;
-            w as u64 * h as u64 * t.format.bytes_per_pixel() as u64 + t.staging.size()
-        });
-        target + self.compact.iter().map(|b| b.bytes()).sum::<u64>()
     }
 }
 
