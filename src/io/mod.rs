@@ -13,6 +13,8 @@ pub mod synth;
 mod text;
 mod vtk_legacy;
 mod vtu;
+mod vtu_data;
+mod xml;
 
 pub use cells::{split_cell_count, CellType};
 pub use grid::structured_tets;
