@@ -190,9 +190,11 @@ fn render_in(
     opts: &GpuRenderOptions,
 ) -> anyhow::Result<GpuRender> {
     let ctx = scene.ctx;
-    let mut timings = StageTimings::default();
-    timings.resident_bytes_per_tet = scene.gmesh.bytes_per_tet();
-    timings.tets = scene.mesh.tets.len();
+    let mut timings = StageTimings {
+        resident_bytes_per_tet: scene.gmesh.bytes_per_tet(),
+        tets: scene.mesh.tets.len(),
+        ..Default::default()
+    };
     let (order, records) = order_and_records(scene, cam, tf, method, opts, &mut timings)?;
     timings.pass1_gpu = records.gpu_seconds;
     timings.chunks = records.chunks.len();
