@@ -8,15 +8,14 @@
 //! culling, one more stable pass partitions by a host-made "culled" bit per tet, so
 //! the drawn prefix is the CPU's `cull_order(centroid_order)` exactly.
 
-use super::context::{AdapterSummary, GpuContext};
+use super::bind::{self, params_entry, storage_entry};
+use super::context::{AdapterSummary, GpuDevice};
 use super::cull::{cull_order, EmptySpace};
-use super::pass1::{params_entry, storage_entry};
 use super::upload::GpuMesh;
 use crate::order::CentroidKey;
 use anyhow::{bail, Result};
 use bytemuck::{Pod, Zeroable};
 use ptkit_reference::TetMesh;
-use std::num::NonZeroU64;
 use wgpu::util::DeviceExt;
 
 /// Where the centroid sort runs.
@@ -111,17 +110,17 @@ impl SortedOrder {
     }
 
     /// The whole order, read back to the host (the oracle replays it in `check`).
-    pub fn read_order(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
-        Ok(bytemuck::pod_collect_to_vec(&super::pass2::read_buffer(
+    pub fn read_order(&self, ctx: &GpuDevice) -> Result<Vec<u32>> {
+        Ok(bytemuck::pod_collect_to_vec(&super::readback::read_buffer(
             ctx,
             &self.order,
         )?))
     }
 
     /// The drawn prefix, read back.
-    pub fn read_drawn(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
+    pub fn read_drawn(&self, ctx: &GpuDevice) -> Result<Vec<u32>> {
         let mut v: Vec<u32> =
-            bytemuck::pod_collect_to_vec(&super::pass2::read_buffer(ctx, self.drawn_buffer())?);
+            bytemuck::pod_collect_to_vec(&super::readback::read_buffer(ctx, self.drawn_buffer())?);
         v.truncate(self.drawn as usize);
         Ok(v)
     }
@@ -140,7 +139,7 @@ pub fn culled_mask(mesh: &TetMesh, space: &EmptySpace) -> (Vec<u32>, u32) {
 }
 
 fn pipeline(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     module: &wgpu::ShaderModule,
     layout: &wgpu::PipelineLayout,
     entry: &str,
@@ -157,7 +156,7 @@ fn pipeline(
 }
 
 fn module_and_layout(
-    ctx: &GpuContext,
+    ctx: &GpuDevice,
     label: &str,
     source: &str,
     entries: &[wgpu::BindGroupLayoutEntry],
@@ -184,7 +183,7 @@ fn module_and_layout(
 }
 
 impl GpuSort {
-    pub fn new(ctx: &GpuContext) -> GpuSort {
+    pub fn new(ctx: &GpuDevice) -> GpuSort {
         let cs = wgpu::ShaderStages::COMPUTE;
         let (m, layout, keys_bgl) = module_and_layout(
             ctx,
@@ -225,7 +224,7 @@ impl GpuSort {
 
     /// Why a mesh of `n` tets cannot be sorted here (one binding per key array and
     /// one workgroup per 4096-element block), or `None`.
-    pub fn unsupported(ctx: &GpuContext, n: u32) -> Option<String> {
+    pub fn unsupported(ctx: &GpuDevice, n: u32) -> Option<String> {
         let bytes = n as u64 * 4;
         if bytes > ctx.max_storage_binding() {
             return Some(format!(
@@ -246,7 +245,7 @@ impl GpuSort {
     /// `culled` (from [`culled_mask`]) the drawn tets first.
     pub fn centroid_order(
         &self,
-        ctx: &GpuContext,
+        ctx: &GpuDevice,
         gmesh: &GpuMesh,
         key: &CentroidKey,
         culled: Option<(&[u32], u32)>,
@@ -303,18 +302,11 @@ impl GpuSort {
                 label: Some("centroid keys"),
                 layout: &self.keys_bgl,
                 entries: &[
-                    entry(0, params.as_entire_binding()),
-                    entry(1, gmesh.vertices.as_entire_binding()),
-                    entry(
-                        2,
-                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &gmesh.tets,
-                            offset: page_first as u64 * 16,
-                            size: NonZeroU64::new(page_len as u64 * 16),
-                        }),
-                    ),
-                    entry(3, keys_a.as_entire_binding()),
-                    entry(4, vals_a.as_entire_binding()),
+                    bind::buffer(0, &params),
+                    bind::buffer(1, &gmesh.vertices),
+                    bind::tet_page(2, &gmesh.tets, page_first, page_len),
+                    bind::buffer(3, &keys_a),
+                    bind::buffer(4, &vals_a),
                 ],
             });
             let groups = page_len
@@ -358,13 +350,13 @@ impl GpuSort {
                 label: Some("radix pass"),
                 layout: &self.sort_bgl,
                 entries: &[
-                    entry(0, params.as_entire_binding()),
-                    entry(1, src.0.as_entire_binding()),
-                    entry(2, src.1.as_entire_binding()),
-                    entry(3, dst.0.as_entire_binding()),
-                    entry(4, dst.1.as_entire_binding()),
-                    entry(5, hist.as_entire_binding()),
-                    entry(6, mask.as_entire_binding()),
+                    bind::buffer(0, &params),
+                    bind::buffer(1, src.0),
+                    bind::buffer(2, src.1),
+                    bind::buffer(3, dst.0),
+                    bind::buffer(4, dst.1),
+                    bind::buffer(5, &hist),
+                    bind::buffer(6, &mask),
                 ],
             });
             let mut pass = enc.begin_compute_pass(&Default::default());
@@ -385,10 +377,6 @@ impl GpuSort {
             drawn: culled.map_or(n, |c| c.1),
         })
     }
-}
-
-fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry { binding, resource }
 }
 
 #[cfg(test)]
