@@ -151,8 +151,13 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
         (s_back, s_front)
     };
     // Nodes strictly inside (lo, hi): indices [first, end).
-    let first = pts.partition_point(|p| p.s <= lo);
-    let end = pts.partition_point(|p| p.s < hi);
+    let first = tf.first_above(lo); // partition_point(|p| p.s <= lo)
+                                    // partition_point(|p| p.s < hi): the nodes are strictly increasing, so it is the
+                                    // first node above hi unless hi is itself a node.
+    let end = match tf.first_above(hi) {
+        i if i > 0 && pts[i - 1].s == hi => i - 1,
+        i => i,
+    };
     let (k0, t0) = tf.eval(s_front);
     let (k1, t1) = tf.eval(s_back);
     if first >= end {

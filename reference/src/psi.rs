@@ -193,8 +193,18 @@ fn series_terms(delta: f64) -> usize {
 /// relative error does not grow (and the dependency chain is one FMA per step).
 fn psi_series(a: f64, delta: f64) -> (f64, f64) {
     let n = series_terms(delta);
+    // The coefficient buffer is sized to the terms needed: zeroing all 41 slots on
+    // every call was a measurable share of the exact ray caster's profile.
+    if n < 12 {
+        psi_series_n::<12>(a, delta, n)
+    } else {
+        psi_series_n::<41>(a, delta, n)
+    }
+}
+
+fn psi_series_n<const N: usize>(a: f64, delta: f64, n: usize) -> (f64, f64) {
     let ea = (-a).exp();
-    let mut c = [0.0f64; 41];
+    let mut c = [0.0f64; N];
     c[0] = 1.0;
     for j in 1..=n {
         c[j] = c[j - 1] * (-0.5 * delta) * inv(j);

@@ -198,33 +198,73 @@ fn pixel_bbox(cam: &Camera, p: &[[f64; 3]; 4]) -> Option<[u32; 4]> {
     Some([x0 as u32, x1 as u32, y0 as u32, y1 as u32])
 }
 
-struct Prepared {
-    planes: Vec<TetPlanes>,
-    ids: Vec<u32>,
-    bbox: Vec<[u32; 4]>,
+/// The pixel rows and spans a tet's footprint may cover: its four projected vertices,
+/// or every pixel when a vertex is at or behind the eye (perspective).
+struct Footprint {
+    q: [[f64; 2]; 4],
+    everywhere: bool,
 }
 
-fn prepare(mesh: &TetMesh, cam: &Camera) -> Prepared {
-    let per: Vec<(TetPlanes, u32, [u32; 4])> = (0..mesh.num_tets())
-        .into_par_iter()
-        .filter_map(|t| {
-            let p = mesh.tet_positions(t);
-            let planes = TetPlanes::new(&p, &mesh.tet_scalars(t))?;
-            let bb = pixel_bbox(cam, &p)?;
-            Some((planes, t as u32, bb))
-        })
-        .collect();
-    let mut out = Prepared {
-        planes: Vec::with_capacity(per.len()),
-        ids: Vec::with_capacity(per.len()),
-        bbox: Vec::with_capacity(per.len()),
-    };
-    for (planes, id, bb) in per {
-        out.planes.push(planes);
-        out.ids.push(id);
-        out.bbox.push(bb);
+impl Footprint {
+    fn new(cam: &Camera, p: &[[f64; 3]; 4]) -> Footprint {
+        let q = p.map(|v| {
+            let s = cam.project(v);
+            [s[0], s[1]]
+        });
+        let everywhere = (!cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0))
+            || !q.iter().flatten().all(|c| c.is_finite());
+        Footprint { q, everywhere }
     }
-    out
+
+    /// Inclusive pixel columns [x0, x1] of row `y` whose centres lie within one pixel
+    /// (per axis) of the projected tet, clamped to [lo, hi]; `None` when there are none.
+    ///
+    /// The projected tet is the convex hull of its four projected vertices (straight
+    /// lines stay straight under both projections in front of the eye). Its part in the
+    /// band |y' − y_c| ≤ 1 around the row's centre y_c is convex, with its extreme x at
+    /// a vertex inside the band or where a hull edge crosses the band's border; all
+    /// hull edges are among the six vertex pairs, and each pair's segment lies in the
+    /// hull, so the pairs' parts in the band span exactly its x-range. The one pixel of
+    /// slack on both axes is the bounding box's of [`pixel_bbox`]: a centre whose ray
+    /// meets the tet lies in the exact projected hull, and the computed projection is
+    /// within rounding (≪ 1 pixel) of it.
+    fn span(&self, y: u32, lo: u32, hi: u32) -> Option<(u32, u32)> {
+        if self.everywhere {
+            return Some((lo, hi));
+        }
+        let yc = y as f64 + 0.5;
+        let (b0, b1) = (yc - 1.0, yc + 1.0);
+        let mut x_lo = f64::INFINITY;
+        let mut x_hi = f64::NEG_INFINITY;
+        for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+            let (a, b) = (self.q[i], self.q[j]);
+            let (ya, yb) = (a[1], b[1]);
+            if (ya < b0 && yb < b0) || (ya > b1 && yb > b1) {
+                continue;
+            }
+            let dy = yb - ya;
+            // The pair's parameter range [u0, u1] inside the band.
+            let (mut u0, mut u1) = (0.0f64, 1.0f64);
+            if dy != 0.0 {
+                let (ua, ub) = ((b0 - ya) / dy, (b1 - ya) / dy);
+                let (ua, ub) = if ua <= ub { (ua, ub) } else { (ub, ua) };
+                u0 = u0.max(ua);
+                u1 = u1.min(ub);
+                if u0 > u1 {
+                    continue;
+                }
+            }
+            for u in [u0, u1] {
+                let x = a[0] + (b[0] - a[0]) * u;
+                x_lo = x_lo.min(x);
+                x_hi = x_hi.max(x);
+            }
+        }
+        // Centre x + 0.5 ∈ [x_lo − 1, x_hi + 1], as in `pixel_bbox`.
+        let x0 = (x_lo - 1.5).ceil().max(lo as f64);
+        let x1 = (x_hi + 0.5).floor().min(hi as f64);
+        (x0 <= x1).then_some((x0 as u32, x1 as u32))
+    }
 }
 
 /// Every tet's segment on the centre ray of pixel (x, y), unsorted: (tet index,
@@ -317,7 +357,13 @@ fn shade_pixels<F>(
 where
     F: Fn(u32, u32, &mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
 {
-    let prep = prepare(mesh, cam);
+    // Only the pixel boxes are kept for the whole mesh (16 B per tet); each tile
+    // rebuilds the face planes of its candidates, which costs a few clips per tet and
+    // tile, instead of holding 264 B of planes per tet for the whole render.
+    let boxes: Vec<Option<[u32; 4]>> = (0..mesh.num_tets())
+        .into_par_iter()
+        .map(|t| pixel_bbox(cam, &mesh.tet_positions(t)))
+        .collect();
     let tiles_x = cam.width.div_ceil(TILE) as usize;
     let tiles_y = cam.height.div_ceil(TILE) as usize;
     let n_tiles = tiles_x * tiles_y;
@@ -328,7 +374,7 @@ where
         (tx0, tx1, ty0, ty1)
     };
     let mut start = vec![0usize; n_tiles + 1];
-    for bb in &prep.bbox {
+    for bb in boxes.iter().flatten() {
         let (tx0, tx1, ty0, ty1) = tile_range(bb);
         for ty in ty0..=ty1 {
             for tx in tx0..=tx1 {
@@ -341,72 +387,86 @@ where
     }
     let mut fill = start.clone();
     let mut binned = vec![0u32; start[n_tiles]];
-    for (k, bb) in prep.bbox.iter().enumerate() {
+    for (t, bb) in boxes.iter().enumerate() {
+        let Some(bb) = bb else { continue };
         let (tx0, tx1, ty0, ty1) = tile_range(bb);
         for ty in ty0..=ty1 {
             for tx in tx0..=tx1 {
                 let tile = ty * tiles_x + tx;
-                binned[fill[tile]] = k as u32;
+                binned[fill[tile]] = t as u32;
                 fill[tile] += 1;
             }
         }
     }
+    drop(fill);
     let done = AtomicUsize::new(0);
     let orthographic = cam.is_orthographic();
     let tiles: Vec<(usize, Vec<[f32; 4]>)> = (0..n_tiles)
         .into_par_iter()
-        .map_init(Vec::new, |lists: &mut Vec<Vec<(u32, Segment)>>, tile| {
-            let (tx, ty) = ((tile % tiles_x) as u32, (tile / tiles_x) as u32);
-            let x0 = tx * TILE;
-            let y0 = ty * TILE;
-            let x1 = (x0 + TILE).min(cam.width);
-            let y1 = (y0 + TILE).min(cam.height);
-            let tw = (x1 - x0) as usize;
-            let rays: Vec<Ray> = (y0..y1)
-                .flat_map(|y| (x0..x1).map(move |x| (x, y)))
-                .map(|(x, y)| cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5))
-                .collect();
-            lists.resize_with(rays.len(), Vec::new);
-            for l in lists.iter_mut() {
-                l.clear();
-            }
-            // Each candidate visits only the tile's pixels inside its box (instead of
-            // every pixel testing every candidate's box), in the tile's candidate
-            // order, so every pixel's list holds the same segments in the same order
-            // as a per-pixel scan.
-            for &k in &binned[start[tile]..start[tile + 1]] {
-                let bb = &prep.bbox[k as usize];
-                let (xa, xb) = (bb[0].max(x0), bb[1].min(x1 - 1));
-                let (ya, yb) = (bb[2].max(y0), bb[3].min(y1 - 1));
-                let planes = &prep.planes[k as usize];
-                let id = prep.ids[k as usize];
-                // Orthographic rays share one direction: its four dot products once
-                // per tet instead of once per pixel.
-                let dots = orthographic.then(|| planes.dir_dots(cam.forward));
-                for y in ya..=yb {
-                    let row = (y - y0) as usize * tw;
-                    for x in xa..=xb {
-                        let p = row + (x - x0) as usize;
-                        let seg = match &dots {
-                            Some(b) => planes.clip_with_dots(&rays[p], b),
-                            None => planes.clip(&rays[p]),
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(lists, rays): &mut (Vec<Vec<(u32, Segment)>>, Vec<Ray>), tile| {
+                let (tx, ty) = ((tile % tiles_x) as u32, (tile / tiles_x) as u32);
+                let x0 = tx * TILE;
+                let y0 = ty * TILE;
+                let x1 = (x0 + TILE).min(cam.width);
+                let y1 = (y0 + TILE).min(cam.height);
+                let tw = (x1 - x0) as usize;
+                rays.clear();
+                rays.extend(
+                    (y0..y1)
+                        .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+                        .map(|(x, y)| cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5)),
+                );
+                lists.resize_with(rays.len(), Vec::new);
+                for l in lists.iter_mut() {
+                    l.clear();
+                }
+                // Each candidate visits only the tile's pixels near its footprint, in
+                // the tile's candidate order (ascending tet index), so every pixel's
+                // list holds the same segments in the same order as a per-pixel scan.
+                for &t in &binned[start[tile]..start[tile + 1]] {
+                    let Some(bb) = &boxes[t as usize] else {
+                        continue;
+                    };
+                    let p = mesh.tet_positions(t as usize);
+                    let Some(planes) = TetPlanes::new(&p, &mesh.tet_scalars(t as usize)) else {
+                        continue;
+                    };
+                    let footprint = Footprint::new(cam, &p);
+                    let (xa, xb) = (bb[0].max(x0), bb[1].min(x1 - 1));
+                    let (ya, yb) = (bb[2].max(y0), bb[3].min(y1 - 1));
+                    // Orthographic rays share one direction: its four dot products
+                    // once per tet instead of once per pixel.
+                    let dots = orthographic.then(|| planes.dir_dots(cam.forward));
+                    for y in ya..=yb {
+                        let Some((sa, sb)) = footprint.span(y, xa, xb) else {
+                            continue;
                         };
-                        if let Some(seg) = seg.and_then(clip_to_eye) {
-                            lists[p].push((id, seg));
+                        let row = (y - y0) as usize * tw;
+                        for x in sa..=sb {
+                            let i = row + (x - x0) as usize;
+                            let seg = match &dots {
+                                Some(b) => planes.clip_with_dots(&rays[i], b),
+                                None => planes.clip(&rays[i]),
+                            };
+                            if let Some(seg) = seg.and_then(clip_to_eye) {
+                                lists[i].push((t, seg));
+                            }
                         }
                     }
                 }
-            }
-            let px: Vec<[f32; 4]> = lists[..rays.len()]
-                .iter_mut()
-                .enumerate()
-                .map(|(i, segs)| shade(x0 + (i % tw) as u32, y0 + (i / tw) as u32, segs))
-                .collect();
-            if let Some(p) = progress {
-                p(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
-            }
-            (tile, px)
-        })
+                let px: Vec<[f32; 4]> = lists[..rays.len()]
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(i, segs)| shade(x0 + (i % tw) as u32, y0 + (i / tw) as u32, segs))
+                    .collect();
+                if let Some(p) = progress {
+                    p(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
+                }
+                (tile, px)
+            },
+        )
         .collect();
     let mut img = Image::new(cam.width, cam.height);
     for (tile, px) in tiles {

@@ -69,6 +69,40 @@ impl TransferFunction {
         &self.points
     }
 
+    /// `points().partition_point(|p| p.s <= s)`: the index of the first point above `s`.
+    ///
+    /// The same index as the binary search, found faster for the tables the oracle
+    /// integrates by default (uniform nodes, DESIGN.md "Transfer function"): start where
+    /// `s` would fall if the nodes were uniform, step at most a few nodes to where the
+    /// predicate changes, and fall back to the binary search if that does not settle
+    /// it. The predicate is checked on both sides, so the answer never depends on the
+    /// guess.
+    pub fn first_above(&self, s: f64) -> usize {
+        let p = &self.points;
+        let n = p.len();
+        let (s0, s1) = (p[0].s, p[n - 1].s);
+        if !(s > s0 && s < s1) {
+            // Outside (or NaN): the binary search's answer is 0 or n at once.
+            return p.partition_point(|q| q.s <= s);
+        }
+        let guess = ((s - s0) / (s1 - s0) * (n - 1) as f64) as usize;
+        // s0 < s < s1, so the answer lies in 1..n: p[i - 1].s <= s < p[i].s.
+        let mut i = guess.clamp(1, n - 1);
+        for _ in 0..4 {
+            if p[i - 1].s > s {
+                i -= 1;
+            } else if p[i].s <= s {
+                i += 1;
+            } else {
+                return i;
+            }
+            if i == 0 || i == n {
+                break;
+            }
+        }
+        p.partition_point(|q| q.s <= s)
+    }
+
     /// The scalar range spanned by the control points.
     pub fn domain(&self) -> (f64, f64) {
         (self.points[0].s, self.points[self.points.len() - 1].s)
@@ -85,7 +119,7 @@ impl TransferFunction {
             return (p[last].k, p[last].tau);
         }
         // First point with p.s > s; s lies in [p[i-1].s, p[i].s).
-        let i = p.partition_point(|q| q.s <= s);
+        let i = self.first_above(s);
         let (a, b) = (&p[i - 1], &p[i]);
         let w = (s - a.s) / (b.s - a.s);
         let lerp = |x: f64, y: f64| x + (y - x) * w;
@@ -199,6 +233,38 @@ mod tests {
             s,
             k: [r, 0.5, 1.0 - r],
             tau,
+        }
+    }
+
+    #[test]
+    fn first_above_is_the_binary_search() {
+        // Uniform nodes (the table TF), clustered nodes (the guess walks and gives up),
+        // and one or two nodes; probes at, between and beside every node.
+        let uniform: Vec<TfPoint> = (0..257).map(|i| pt(i as f64 / 256.0, 0.5, 1.0)).collect();
+        let clustered: Vec<TfPoint> = (0..40)
+            .map(|i| pt((i as f64 / 39.0).powi(6) * 3.0 - 1.0, 0.5, 1.0))
+            .collect();
+        for pts in [
+            uniform,
+            clustered,
+            vec![pt(0.5, 0.5, 1.0)],
+            vec![pt(0.0, 0.0, 0.0), pt(1.0, 1.0, 1.0)],
+        ] {
+            let tf = TransferFunction::new(pts.clone()).unwrap();
+            let mut probes = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -5.0, 5.0];
+            for w in pts.windows(2) {
+                probes.extend([0.25, 0.5, 0.999999].map(|u| w[0].s + (w[1].s - w[0].s) * u));
+            }
+            for p in &pts {
+                probes.extend([p.s, p.s.next_up(), p.s.next_down()]);
+            }
+            for s in probes {
+                assert_eq!(
+                    tf.first_above(s),
+                    pts.partition_point(|q| q.s <= s),
+                    "s = {s}"
+                );
+            }
         }
     }
 

@@ -447,3 +447,55 @@ fn table_methods_render_close_to_exact() {
         max_diff(&pre)
     );
 }
+
+/// The tiled caster culls candidates by each tet's projected footprint; the brute-force
+/// [`pixel_segments`] clips every tet. Both must give every pixel exactly the same
+/// segments, bit for bit: on a jittered grid (irregular slivers and projections), from
+/// views where tets project small and large, along grid axes (rays in face planes),
+/// and in perspective with the eye inside the mesh (tets behind the eye).
+#[test]
+fn footprint_culling_keeps_every_segment() {
+    use ptkit_reference::raycast::per_pixel_at;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+    let mut mesh = grid_5tet([4, 3, 3], [-1.0, -0.8, -0.7], [1.0, 0.8, 0.7], |p| {
+        0.5 + 0.3 * p[0] - 0.2 * p[1] * p[2]
+    });
+    for p in &mut mesh.positions {
+        for c in p.iter_mut() {
+            *c += rng.random_range(-0.08f32..0.08);
+        }
+    }
+    let views = [
+        Camera::fit(mesh.bounds(), 30.0, 20.0, 1.0, 37, 29, false),
+        Camera::fit(mesh.bounds(), 0.0, 0.0, 3.0, 40, 40, false),
+        Camera::fit(mesh.bounds(), 90.0, 0.0, 0.5, 33, 31, false),
+        Camera::fit(mesh.bounds(), -60.0, 45.0, 1.5, 36, 30, true),
+        Camera::look_at(
+            [0.1, 0.05, 0.0],
+            [1.0, 0.2, 0.3],
+            [0.0, 1.0, 0.0],
+            34,
+            34,
+            Projection::Perspective { fov_y_deg: 70.0 },
+        ),
+    ];
+    for (v, cam) in views.iter().enumerate() {
+        let total = std::sync::atomic::AtomicUsize::new(0);
+        let img = per_pixel_at(&mesh, cam, |x, y, segs| {
+            let mut got = segs.clone();
+            let mut want = pixel_segments(&mesh, cam, x, y);
+            let key = |a: &(u32, ptkit_reference::clip::Segment)| a.0;
+            got.sort_by_key(key);
+            want.sort_by_key(key);
+            total.fetch_add(want.len(), std::sync::atomic::Ordering::Relaxed);
+            [(got == want) as u8 as f32, 0.0, 0.0, 0.0]
+        });
+        let bad = img.pixels.iter().filter(|p| p[0] != 1.0).count();
+        assert_eq!(bad, 0, "view {v}: {bad} pixels differ from the brute force");
+        assert!(
+            total.into_inner() > 500,
+            "view {v} sees too little of the mesh"
+        );
+    }
+}
