@@ -12,6 +12,7 @@ pub mod method;
 pub mod tf;
 
 // The oracle proper.
+pub mod cache;
 pub mod classify;
 pub mod integrate;
 pub mod preint;

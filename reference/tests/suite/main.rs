@@ -1,5 +1,6 @@
 //! The oracle's integration tests in one binary (one link instead of one per file).
 
+mod cache;
 mod classify_oracle;
 mod classify_record;
 mod integrate_accuracy;
