@@ -15,7 +15,8 @@
 //! **Location.** `$PTKIT_CACHE_DIR` if set, else `$XDG_CACHE_HOME/ptkit/oracle`, else
 //! `$HOME/.cache/ptkit/oracle`. `PTKIT_NO_CACHE=1` bypasses the cache (nothing read or
 //! written). One file per image, `<key hex>.img`: a header (magic, the key again,
-//! width, height) and the RGBA f32 pixels, little-endian. A file whose header or length
+//! width, height, the wall seconds the render took) and the RGBA f32 pixels,
+//! little-endian. A file whose header or length
 //! does not match is a miss.
 //!
 //! **Concurrency.** An entry is written to a temporary file unique to the process and
@@ -43,7 +44,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 pub const ORACLE_SOURCE_HASH: &str = env!("PTKIT_ORACLE_SOURCE_HASH");
 
 const MAGIC: &[u8; 8] = b"PTKORC1\n";
-const HEADER: usize = 8 + 32 + 4 + 4;
+const HEADER: usize = 8 + 32 + 4 + 4 + 8;
 const DEFAULT_MAX_MB: u64 = 2048;
 
 /// A content key: SHA-256 of every input of a render (see the module docs).
@@ -182,6 +183,16 @@ pub fn cache_key(
     CacheKey(h.0.finalize().into())
 }
 
+/// An image through the cache, with where it came from and what rendering it cost.
+#[derive(Clone, Debug)]
+pub struct Cached {
+    pub image: Image,
+    pub outcome: Outcome,
+    /// Wall seconds of the render that made the image: this call's, or on a hit the
+    /// first render's as stored with it (so reports of oracle cost stay meaningful).
+    pub render_s: f64,
+}
+
 /// Whether a render came from the cache.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Outcome {
@@ -248,6 +259,11 @@ impl OracleCache {
 
     /// The stored image for `key`, or `None` (absent, or not a whole entry for it).
     pub fn get(&self, key: &CacheKey) -> Option<Image> {
+        self.get_timed(key).map(|(img, _)| img)
+    }
+
+    /// [`OracleCache::get`] with the stored render's wall seconds.
+    pub fn get_timed(&self, key: &CacheKey) -> Option<(Image, f64)> {
         let path = self.path(key);
         let bytes = std::fs::read(&path).ok()?;
         if bytes.len() < HEADER || &bytes[..8] != MAGIC || bytes[8..40] != key.0 {
@@ -255,6 +271,7 @@ impl OracleCache {
         }
         let word = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
         let (width, height) = (word(40), word(44));
+        let render_s = f64::from_le_bytes(bytes[48..56].try_into().unwrap());
         let n = width as usize * height as usize;
         if bytes.len() != HEADER + 16 * n {
             return None;
@@ -269,21 +286,30 @@ impl OracleCache {
         if let Ok(f) = std::fs::File::options().append(true).open(&path) {
             let _ = f.set_modified(std::time::SystemTime::now());
         }
-        Some(Image {
-            width,
-            height,
-            pixels,
-        })
+        Some((
+            Image {
+                width,
+                height,
+                pixels,
+            },
+            render_s,
+        ))
     }
 
     /// Stores `img` under `key`: written to a temporary file, then renamed into place.
     pub fn put(&self, key: &CacheKey, img: &Image) -> std::io::Result<()> {
+        self.put_timed(key, img, 0.0)
+    }
+
+    /// [`OracleCache::put`] noting that the render took `render_s` wall seconds.
+    pub fn put_timed(&self, key: &CacheKey, img: &Image, render_s: f64) -> std::io::Result<()> {
         std::fs::create_dir_all(&self.dir)?;
         let mut bytes = Vec::with_capacity(HEADER + 16 * img.pixels.len());
         bytes.extend_from_slice(MAGIC);
         bytes.extend_from_slice(&key.0);
         bytes.extend_from_slice(&img.width.to_le_bytes());
         bytes.extend_from_slice(&img.height.to_le_bytes());
+        bytes.extend_from_slice(&render_s.to_le_bytes());
         for px in &img.pixels {
             for c in px {
                 bytes.extend_from_slice(&c.to_le_bytes());
@@ -373,18 +399,28 @@ impl OracleCache {
         tf: &TransferFunction,
         settings: &RenderSettings,
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
-    ) -> Result<(Image, Outcome), RenderError> {
+    ) -> Result<Cached, RenderError> {
         let key = cache_key(mesh, cam, tf, settings);
-        if let Some(img) = self.get(&key) {
-            if img.width == cam.width && img.height == cam.height {
-                return Ok((img, Outcome::Hit));
+        if let Some((image, render_s)) = self.get_timed(&key) {
+            if image.width == cam.width && image.height == cam.height {
+                return Ok(Cached {
+                    image,
+                    outcome: Outcome::Hit,
+                    render_s,
+                });
             }
         }
-        let img = raycast::render(mesh, cam, tf, settings, progress)?;
+        let t = std::time::Instant::now();
+        let image = raycast::render(mesh, cam, tf, settings, progress)?;
+        let render_s = t.elapsed().as_secs_f64();
         // A cache that cannot be written (read-only, full disk) costs only the next run
         // a render.
-        let _ = self.put(&key, &img);
-        Ok((img, Outcome::Miss))
+        let _ = self.put_timed(&key, &image, render_s);
+        Ok(Cached {
+            image,
+            outcome: Outcome::Miss,
+            render_s,
+        })
     }
 }
 
@@ -398,19 +434,28 @@ pub fn render_cached(
     settings: &RenderSettings,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<Image, RenderError> {
-    render_cached_outcome(mesh, cam, tf, settings, progress).map(|(img, _)| img)
+    render_cached_timed(mesh, cam, tf, settings, progress).map(|c| c.image)
 }
 
-/// [`render_cached`], also saying whether the image came from the cache.
-pub fn render_cached_outcome(
+/// [`render_cached`], also saying whether the image came from the cache and what its
+/// render cost.
+pub fn render_cached_timed(
     mesh: &TetMesh,
     cam: &Camera,
     tf: &TransferFunction,
     settings: &RenderSettings,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
-) -> Result<(Image, Outcome), RenderError> {
+) -> Result<Cached, RenderError> {
     match OracleCache::from_env() {
         Some(cache) => cache.render(mesh, cam, tf, settings, progress),
-        None => raycast::render(mesh, cam, tf, settings, progress).map(|i| (i, Outcome::Bypassed)),
+        None => {
+            let t = std::time::Instant::now();
+            let image = raycast::render(mesh, cam, tf, settings, progress)?;
+            Ok(Cached {
+                image,
+                outcome: Outcome::Bypassed,
+                render_s: t.elapsed().as_secs_f64(),
+            })
+        }
     }
 }

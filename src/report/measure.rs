@@ -8,7 +8,8 @@ use crate::io::{LoadedMesh, ReadOptions};
 use crate::reference::integrate::PsiSource;
 use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
-use crate::reference::raycast::{self, RayOrder, RenderSettings};
+use crate::reference::cache::render_cached_timed;
+use crate::reference::raycast::{RayOrder, RenderSettings};
 use crate::{Camera, Image, Method, TfPoint, TransferFunction};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
@@ -31,7 +32,8 @@ pub struct Measurement {
     /// `None` when the images are identical.
     pub psnr_db: Option<f64>,
     pub flip_mean: Option<f64>,
-    /// Wall seconds of the oracle render of this variant.
+    /// Wall seconds of the oracle render of this variant (on an oracle-cache hit, the
+    /// seconds of the render that made the cached image).
     pub oracle_s: f64,
     /// Wall seconds to build the table this variant reads (pre-integration only; the Ψ
     /// tables are built once per run, see the costs).
@@ -177,9 +179,8 @@ impl Engine {
                         preint: preint_table.as_ref(),
                         order: RayOrder::Exact,
                     };
-                    let t = Instant::now();
-                    let img = raycast::render(&mesh, &cam, &seen, &settings, None)?;
-                    (img, t.elapsed().as_secs_f64())
+                    let c = render_cached_timed(&mesh, &cam, &seen, &settings, None)?;
+                    (c.image, c.render_s)
                 }
                 Variant::CentroidOrder => {
                     let order = crate::order::centroid_order(&mesh, &cam);
@@ -187,14 +188,12 @@ impl Engine {
                         order: RayOrder::Given(&order),
                         ..RenderSettings::exact()
                     };
-                    let t = Instant::now();
-                    let img = raycast::render(&mesh, &cam, &seen, &settings, None)?;
-                    (img, t.elapsed().as_secs_f64())
+                    let c = render_cached_timed(&mesh, &cam, &seen, &settings, None)?;
+                    (c.image, c.render_s)
                 }
                 Variant::TfTable => {
-                    let t = Instant::now();
-                    let img = raycast::render(&mesh, &cam, &tf, &RenderSettings::exact(), None)?;
-                    (img, t.elapsed().as_secs_f64())
+                    let c = render_cached_timed(&mesh, &cam, &tf, &RenderSettings::exact(), None)?;
+                    (c.image, c.render_s)
                 }
             };
             let (image, oracle_s) = image;
@@ -258,7 +257,7 @@ impl Engine {
                 return Ok(img.image);
             }
         }
-        let img = raycast::render(mesh, cam, seen, &RenderSettings::exact(), None)?;
+        let img = render_cached_timed(mesh, cam, seen, &RenderSettings::exact(), None)?.image;
         crate::image_io::write_exr(&path, &img)?;
         Ok(img)
     }

@@ -13,7 +13,8 @@ use super::render_worker::Frame;
 use crate::compare::{max_abs_map, ErrorMap};
 use crate::reference::integrate::PsiSource;
 use crate::reference::psi::{PsiLookup, PsiTable};
-use crate::reference::raycast::{self, RayOrder, RenderSettings};
+use crate::reference::cache::render_cached;
+use crate::reference::raycast::{RayOrder, RenderSettings};
 use crate::{Image, Method, TetMesh};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -141,7 +142,7 @@ pub fn compute(mesh: &TetMesh, frame: &Frame, progress: &Progress) -> anyhow::Re
         }
     }
     progress.stage.store(0, Ordering::Relaxed);
-    let given_order = raycast::render(
+    let given_order = render_cached(
         mesh,
         cam,
         &seen,
@@ -154,7 +155,7 @@ pub fn compute(mesh: &TetMesh, frame: &Frame, progress: &Progress) -> anyhow::Re
         Some(&tick),
     )?;
     progress.stage.store(1, Ordering::Relaxed);
-    let exact_order = raycast::render(
+    let exact_order = render_cached(
         mesh,
         cam,
         &seen,
@@ -162,7 +163,7 @@ pub fn compute(mesh: &TetMesh, frame: &Frame, progress: &Progress) -> anyhow::Re
         Some(&tick),
     )?;
     progress.stage.store(2, Ordering::Relaxed);
-    let exact = raycast::render(mesh, cam, &seen, &RenderSettings::exact(), Some(&tick))?;
+    let exact = render_cached(mesh, cam, &seen, &RenderSettings::exact(), Some(&tick))?;
     progress.stage.store(3, Ordering::Relaxed);
     let levels = [
         level_errors(&frame.image, &given_order)?,

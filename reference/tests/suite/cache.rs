@@ -61,16 +61,19 @@ fn hit_is_the_render_and_renders_nothing() {
     let tick = |_: usize, _: usize| {
         calls.fetch_add(1, Ordering::Relaxed);
     };
-    let (first, o1) = cache
+    let first = cache
         .render(&mesh, &cam, &tf, &settings, Some(&tick))
         .unwrap();
-    assert_eq!(o1, Outcome::Miss);
+    assert_eq!(first.outcome, Outcome::Miss);
     let rendered_calls = calls.load(Ordering::Relaxed);
     assert!(rendered_calls > 0);
-    let (second, o2) = cache
+    let second = cache
         .render(&mesh, &cam, &tf, &settings, Some(&tick))
         .unwrap();
-    assert_eq!(o2, Outcome::Hit);
+    assert_eq!(second.outcome, Outcome::Hit);
+    // The hit reports the first render's cost, as stored with it.
+    assert_eq!(second.render_s.to_bits(), first.render_s.to_bits());
+    assert!(first.render_s > 0.0);
     assert_eq!(
         calls.load(Ordering::Relaxed),
         rendered_calls,
@@ -80,8 +83,8 @@ fn hit_is_the_render_and_renders_nothing() {
     let bits = |i: &ptkit_reference::Image| -> Vec<u32> {
         i.pixels.iter().flatten().map(|c| c.to_bits()).collect()
     };
-    assert_eq!(bits(&first), bits(&want));
-    assert_eq!(bits(&second), bits(&want));
+    assert_eq!(bits(&first.image), bits(&want));
+    assert_eq!(bits(&second.image), bits(&want));
     assert!(
         want.pixels.iter().any(|p| p[3] > 0.1),
         "the scene must show something"
@@ -216,9 +219,12 @@ fn any_input_change_is_a_miss() {
     let dir = scratch("miss");
     let cache = OracleCache::at(&dir, 1 << 30);
     cache.render(&mesh, &cam, &tf, &base, None).unwrap();
-    let (_, o) = cache.render(&mesh, &cam, &tf, &settings[6], None).unwrap();
+    let o = cache
+        .render(&mesh, &cam, &tf, &settings[6], None)
+        .unwrap()
+        .outcome;
     assert_eq!(o, Outcome::Miss);
-    let (_, o) = cache.render(&mesh, &cam, &tf, &base, None).unwrap();
+    let o = cache.render(&mesh, &cam, &tf, &base, None).unwrap().outcome;
     assert_eq!(o, Outcome::Hit);
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -275,7 +281,7 @@ fn directory_stays_within_its_bound() {
     let dir = scratch("bound");
     let (mesh, cam, tf) = scene();
     let img = render(&mesh, &cam, &tf, &RenderSettings::exact(), None).unwrap();
-    let entry = 48 + 16 * img.pixels.len() as u64;
+    let entry = 56 + 16 * img.pixels.len() as u64;
     // Room for three entries: the fourth write evicts the least recently used one.
     let cache = OracleCache::at(&dir, 3 * entry + entry / 2);
     let keys: Vec<_> = (0..4)
