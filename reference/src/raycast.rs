@@ -348,6 +348,10 @@ where
     shade_pixels(mesh, cam, None, shade)
 }
 
+/// A worker's per-tile buffers, reused across its tiles: each pixel's segment list and
+/// the tile's rays.
+type TileScratch = (Vec<Vec<(u32, Segment)>>, Vec<Ray>);
+
 fn shade_pixels<F>(
     mesh: &TetMesh,
     cam: &Camera,
@@ -405,7 +409,7 @@ where
         .into_par_iter()
         .map_init(
             || (Vec::new(), Vec::new()),
-            |(lists, rays): &mut (Vec<Vec<(u32, Segment)>>, Vec<Ray>), tile| {
+            |(lists, rays): &mut TileScratch, tile| {
                 let (tx, ty) = ((tile % tiles_x) as u32, (tile / tiles_x) as u32);
                 let x0 = tx * TILE;
                 let y0 = ty * TILE;
