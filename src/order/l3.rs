@@ -3,7 +3,8 @@
 //! with the exact integral (so nothing but the order differs).
 
 use crate::compare::{compare, CompareOptions};
-use ptkit_reference::raycast::{self, RayOrder, RenderSettings};
+use ptkit_reference::cache::render_cached;
+use ptkit_reference::raycast::{RayOrder, RenderSettings};
 use ptkit_reference::{Camera, Image, TetMesh, TransferFunction};
 use serde::Serialize;
 
@@ -19,9 +20,10 @@ pub struct SortError {
     pub wrong_fraction: f64,
 }
 
-/// The oracle's image with its exact per-ray order and the exact integral.
+/// The oracle's image with its exact per-ray order and the exact integral (through the
+/// oracle cache, `reference/src/cache.rs`, like every oracle image of a report).
 pub fn exact_image(mesh: &TetMesh, cam: &Camera, tf: &TransferFunction) -> anyhow::Result<Image> {
-    Ok(raycast::render(
+    Ok(render_cached(
         mesh,
         cam,
         tf,
@@ -42,7 +44,7 @@ pub fn sort_error(
         order: RayOrder::Given(order),
         ..RenderSettings::exact()
     };
-    let img = raycast::render(mesh, cam, tf, &settings, None)?;
+    let img = render_cached(mesh, cam, tf, &settings, None)?;
     let opts = CompareOptions {
         threshold: WRONG_PIXEL,
         flip: false,

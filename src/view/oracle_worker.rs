@@ -11,9 +11,9 @@
 
 use super::render_worker::Frame;
 use crate::compare::{max_abs_map, ErrorMap};
+use crate::reference::cache::render_cached;
 use crate::reference::integrate::PsiSource;
 use crate::reference::psi::{PsiLookup, PsiTable};
-use crate::reference::cache::render_cached;
 use crate::reference::raycast::{RayOrder, RenderSettings};
 use crate::{Image, Method, TetMesh};
 use std::sync::atomic::{AtomicUsize, Ordering};
