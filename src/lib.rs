@@ -37,3 +37,5 @@ pub mod table_path;
 pub mod tf_io;
 /// `ptkit view`: the interactive viewer.
 pub mod view;
+/// VTK cameras in ptkit's conventions.
+pub mod vtk_camera;

@@ -87,6 +87,37 @@ pub enum CorpusKind {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let (doc, results) = run_results(&args)?;
+    let passed = doc["pass"].as_bool() == Some(true);
+    let adapter = doc["adapter"].as_str().unwrap_or_default();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        print_table(&results, adapter);
+        println!(
+            "{} cases, {} checks, {} failed, {:.1} s; adapter {adapter}; report {}",
+            doc["cases"],
+            results.len(),
+            results.iter().filter(|r| !r.pass).count(),
+            doc["seconds"].as_f64().unwrap_or_default(),
+            args.out.join("check.json").display()
+        );
+        println!("{}", if passed { "PASS" } else { "FAIL" });
+    }
+    Ok(if passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// The document `ptkit check --json` prints (and writes to `check.json`), for library
+/// callers.
+pub fn run_doc(args: Args) -> anyhow::Result<serde_json::Value> {
+    Ok(run_results(&args)?.0)
+}
+
+fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResult>)> {
     let ctx = match &args.shaders {
         Some(dir) => crate::gpu::GpuContext::with_shader_dir(dir)?,
         None => crate::gpu::GpuContext::new()?,
@@ -147,25 +178,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.out.join("check.json"),
         serde_json::to_string_pretty(&doc)?,
     )?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&doc)?);
-    } else {
-        print_table(&results, &adapter);
-        println!(
-            "{} cases, {} checks, {} failed, {:.1} s; adapter {adapter}; report {}",
-            cases.len(),
-            results.len(),
-            results.iter().filter(|r| !r.pass).count(),
-            seconds,
-            args.out.join("check.json").display()
-        );
-        println!("{}", if passed { "PASS" } else { "FAIL" });
-    }
-    Ok(if passed {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+    Ok((doc, results))
 }
 
 /// The cases `args` names: the built-in corpus (docs/tolerances.md "The corpus"), or

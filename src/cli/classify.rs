@@ -22,27 +22,72 @@ pub struct Args {
     pub coords: Vec<f64>,
 }
 
+/// The document `ptkit classify --json` prints (the table's rows, or one tet's
+/// classification by both paths), for library callers.
+pub fn run_doc(args: Args) -> anyhow::Result<serde_json::Value> {
+    Ok(match classify_args(&args)? {
+        Outcome::Table => table_json(),
+        Outcome::One { json, .. } => json,
+    })
+}
+
+enum Outcome {
+    Table,
+    One {
+        json: serde_json::Value,
+        text: String,
+        agree: bool,
+    },
+}
+
+fn table_json() -> serde_json::Value {
+    let rows: Vec<_> = table_rows()
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "row": r.row,
+                "t": r.signs.map(|s| s + 1),
+                "class": r.gpu.class_id,
+                "order": r.gpu.order,
+                "n_tri": r.gpu.n_tri,
+                "witness": r.witness,
+            })
+        })
+        .collect();
+    serde_json::Value::Array(rows)
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.table || args.coords.is_empty() {
-        if args.json {
-            let rows: Vec<_> = table_rows()
-                .iter()
-                .map(|r| {
-                    serde_json::json!({
-                        "row": r.row,
-                        "t": r.signs.map(|s| s + 1),
-                        "class": r.gpu.class_id,
-                        "order": r.gpu.order,
-                        "n_tri": r.gpu.n_tri,
-                        "witness": r.witness,
-                    })
-                })
-                .collect();
-            println!("{}", serde_json::to_string_pretty(&rows)?);
-        } else {
-            print!("{}", format_table());
+    match classify_args(&args)? {
+        Outcome::Table => {
+            if args.json {
+                println!("{}", serde_json::to_string_pretty(&table_json())?);
+            } else {
+                print!("{}", format_table());
+            }
+            Ok(ExitCode::SUCCESS)
         }
-        return Ok(ExitCode::SUCCESS);
+        Outcome::One { json, text, agree } => {
+            if args.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&json).context("writing JSON")?
+                );
+            } else {
+                print!("{text}");
+            }
+            Ok(if agree {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+    }
+}
+
+fn classify_args(args: &Args) -> anyhow::Result<Outcome> {
+    if args.table || args.coords.is_empty() {
+        return Ok(Outcome::Table);
     }
     if args.coords.len() != 8 {
         bail!(
@@ -74,42 +119,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let entry = classification_table()[rec.row as usize];
     let c = table_path::orientation_tests(&q);
     let agree = rec.class_id == oracle.class.id();
-    if args.json {
-        let out = serde_json::json!({
-            "tests": c,
-            "table": {
-                "row": rec.row,
-                "class": rec.class_id,
-                "order": entry.order,
-                "n_tri": entry.n_tri,
-                "fan": rec.fan,
-                "thick_vertex": rec.thick_vertex,
-            },
-            "geometry": oracle,
-            "agree": agree,
-        });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).context("writing JSON")?
-        );
-    } else {
-        println!("tests c1..c4: {:?}", c);
-        println!(
-            "table:    row {} class {} order {:?} n_tri {} fan {:?} thick vertex {:?}",
-            rec.row, rec.class_id, entry.order, entry.n_tri, rec.fan, rec.thick_vertex
-        );
-        println!(
-            "geometry: class {} ({:?}) hull {:?} thick vertex {:?}",
-            oracle.class.id(),
-            oracle.class,
-            oracle.hull,
-            oracle.thick_vertex
-        );
-        println!("{}", if agree { "agree" } else { "DISAGREE" });
-    }
-    Ok(if agree {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+    let json = serde_json::json!({
+        "tests": c,
+        "table": {
+            "row": rec.row,
+            "class": rec.class_id,
+            "order": entry.order,
+            "n_tri": entry.n_tri,
+            "fan": rec.fan,
+            "thick_vertex": rec.thick_vertex,
+        },
+        "geometry": oracle,
+        "agree": agree,
+    });
+    let text = format!(
+        "tests c1..c4: {:?}\ntable:    row {} class {} order {:?} n_tri {} fan {:?} thick vertex {:?}\ngeometry: class {} ({:?}) hull {:?} thick vertex {:?}\n{}\n",
+        c,
+        rec.row,
+        rec.class_id,
+        entry.order,
+        entry.n_tri,
+        rec.fan,
+        rec.thick_vertex,
+        oracle.class.id(),
+        oracle.class,
+        oracle.hull,
+        oracle.thick_vertex,
+        if agree { "agree" } else { "DISAGREE" }
+    );
+    Ok(Outcome::One { json, text, agree })
 }

@@ -32,7 +32,81 @@ pub struct Args {
     pub no_repro: bool,
 }
 
+/// What one fuzz run found: the JSON document of `--json` and what the table prints.
+struct Outcome {
+    doc: serde_json::Value,
+    stats: Vec<FamilyStats>,
+    gpu_stats: Vec<FamilyStats>,
+    elapsed: f64,
+    gpu_elapsed: f64,
+    adapter: String,
+    failures: Vec<serde_json::Value>,
+    written: Vec<PathBuf>,
+}
+
+/// The document `ptkit fuzz --json` prints, for library callers.
+pub fn run_doc(args: Args) -> anyhow::Result<serde_json::Value> {
+    Ok(execute(&args)?.doc)
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let Outcome {
+        doc,
+        stats,
+        gpu_stats,
+        elapsed,
+        gpu_elapsed,
+        adapter,
+        failures,
+        written,
+    } = execute(&args)?;
+    let total_failures: u64 = stats.iter().chain(&gpu_stats).map(|s| s.failures).sum();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        print!("{}", format_table(&stats));
+        for st in &stats {
+            if !st.failure_kinds.is_empty() {
+                println!(
+                    "  {} failures by kind@magnitude: {:?}",
+                    st.family, st.failure_kinds
+                );
+            }
+        }
+        println!(
+            "oracle + table path: seed {}, {:.1} s, {} threads",
+            args.seed,
+            elapsed,
+            rayon::current_num_threads()
+        );
+        if args.gpu {
+            println!("\nGPU ({adapter}):");
+            print!("{}", format_table(&gpu_stats));
+            for st in &gpu_stats {
+                if !st.failure_kinds.is_empty() {
+                    println!(
+                        "  {} failures by kind@magnitude: {:?}",
+                        st.family, st.failure_kinds
+                    );
+                }
+            }
+            println!("{gpu_elapsed:.1} s on the GPU path");
+        }
+        for f in &failures {
+            println!("FAIL {f}");
+        }
+        for p in &written {
+            println!("reproducer written: {}", p.display());
+        }
+    }
+    Ok(if total_failures == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+fn execute(args: &Args) -> anyhow::Result<Outcome> {
     let families = if args.family.is_empty() {
         Family::ALL.to_vec()
     } else {
@@ -117,59 +191,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     std::panic::set_hook(hook);
-    let total_failures: u64 = stats.iter().chain(&gpu_stats).map(|s| s.failures).sum();
-    if args.json {
-        let v = serde_json::json!({
-            "seed": args.seed,
-            "cases": stats.iter().map(|s| s.cases).sum::<u64>(),
-            "seconds": elapsed,
-            "families": stats,
-            "gpu": if args.gpu { serde_json::json!({
-                "adapter": adapter, "seconds": gpu_elapsed, "families": gpu_stats,
-            }) } else { serde_json::Value::Null },
-            "failures": failures,
-            "reproducers": written,
-        });
-        println!("{}", serde_json::to_string_pretty(&v)?);
-    } else {
-        print!("{}", format_table(&stats));
-        for st in &stats {
-            if !st.failure_kinds.is_empty() {
-                println!(
-                    "  {} failures by kind@magnitude: {:?}",
-                    st.family, st.failure_kinds
-                );
-            }
-        }
-        println!(
-            "oracle + table path: seed {}, {:.1} s, {} threads",
-            args.seed,
-            elapsed,
-            rayon::current_num_threads()
-        );
-        if args.gpu {
-            println!("\nGPU ({adapter}):");
-            print!("{}", format_table(&gpu_stats));
-            for st in &gpu_stats {
-                if !st.failure_kinds.is_empty() {
-                    println!(
-                        "  {} failures by kind@magnitude: {:?}",
-                        st.family, st.failure_kinds
-                    );
-                }
-            }
-            println!("{gpu_elapsed:.1} s on the GPU path");
-        }
-        for f in &failures {
-            println!("FAIL {f}");
-        }
-        for p in &written {
-            println!("reproducer written: {}", p.display());
-        }
-    }
-    Ok(if total_failures == 0 {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
+    let doc = serde_json::json!({
+        "seed": args.seed,
+        "cases": stats.iter().map(|s| s.cases).sum::<u64>(),
+        "seconds": elapsed,
+        "families": stats,
+        "gpu": if args.gpu { serde_json::json!({
+            "adapter": adapter, "seconds": gpu_elapsed, "families": gpu_stats,
+        }) } else { serde_json::Value::Null },
+        "failures": failures,
+        "reproducers": written,
+    });
+    Ok(Outcome {
+        doc,
+        stats,
+        gpu_stats,
+        elapsed,
+        gpu_elapsed,
+        adapter,
+        failures,
+        written,
     })
 }

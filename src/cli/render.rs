@@ -113,95 +113,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let bounds = mesh.bounds();
     let cam = args.camera.camera(bounds)?;
     let tf = args.tf.load(mesh.scalar_range(), bounds)?;
-    let texels = args.tf.tf_table_size;
-    let t0 = Instant::now();
-    let mut summary = serde_json::json!({
-        "mesh": loaded.source,
-        "tets": mesh.num_tets(),
-        "method": args.method.name(),
-        "width": cam.width,
-        "height": cam.height,
-    });
-    let image: Image = match args.backend {
-        Backend::Gpu => {
-            if args.method == Method::Exact {
-                anyhow::bail!("--method exact is the oracle's; use --backend cpu");
-            }
-            if args.order == Some(OrderArg::Exact) {
-                anyhow::bail!("--order exact is the oracle's per-ray order; the GPU draws a global order (centroid, slab, mpvonc, power)");
-            }
-            let order = args
-                .order
-                .and_then(OrderArg::global)
-                .filter(|o| *o != crate::order::Order::Centroid)
-                .map(|o| global_order(o, mesh, &cam, args.slabs, &mut summary))
-                .transpose()?;
-            let ctx = crate::gpu::GpuContext::new()?;
-            eprintln!("adapter: {}", ctx.adapter);
-            let opts = crate::gpu::GpuRenderOptions {
-                tf_texels: texels,
-                psi_size: args.psi_size,
-                order,
-                sort: args.sort,
-                ..Default::default()
-            };
-            let r = crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts)?;
-            if let Some(path) = &args.dump_records {
-                let records = crate::gpu::dump_records(&ctx, mesh, &cam)?;
-                write_records(path, &records)?;
-            }
-            summary["adapter"] = serde_json::to_value(&r.adapter)?;
-            summary["timings"] = serde_json::to_value(r.timings)?;
-            r.image
-        }
-        Backend::Cpu => {
-            if args.dump_records.is_some() {
-                anyhow::bail!("--dump-records reads the GPU's pass-1 records; use --backend gpu");
-            }
-            let seen_tf = if args.tf_control_points {
-                tf.clone()
-            } else {
-                tf.table_tf(texels)?
-            };
-            let psi_table;
-            let psi = match args.psi {
-                PsiArg::Exact => PsiSource::Exact,
-                PsiArg::Table | PsiArg::TableFloor => {
-                    psi_table = PsiTable::build(args.psi_size);
-                    let mode = if args.psi == PsiArg::Table {
-                        PsiLookup::Bilinear
-                    } else {
-                        PsiLookup::Floor
-                    };
-                    PsiSource::Table(&psi_table, mode)
-                }
-            };
-            let preint = (args.method == Method::PreIntegrated)
-                .then(|| crate::gpu::tables::preint_for(&seen_tf, texels, mesh));
-            let order_vec;
-            let order = match args.order.unwrap_or(OrderArg::Exact).global() {
-                None => RayOrder::Exact,
-                Some(o) => {
-                    order_vec = global_order(o, mesh, &cam, args.slabs, &mut summary)?;
-                    RayOrder::Given(&order_vec)
-                }
-            };
-            let settings = RenderSettings {
-                method: args.method,
-                psi,
-                preint: preint.as_ref(),
-                order,
-            };
-            let bar = super::progress_bar("oracle tiles", 0);
-            let progress = |done: usize, total: usize| {
-                bar.set_length(total as u64);
-                bar.set_position(done as u64);
-            };
-            let img = raycast::render(mesh, &cam, &seen_tf, &settings, Some(&progress))?;
-            bar.finish_and_clear();
-            img
-        }
+    let request = RenderRequest {
+        backend: args.backend,
+        method: args.method,
+        order: args.order,
+        slabs: args.slabs,
+        sort: args.sort,
+        psi: args.psi,
+        psi_size: args.psi_size,
+        tf_table_size: args.tf.tf_table_size,
+        tf_control_points: args.tf_control_points,
+        dump_records: args.dump_records.clone(),
     };
+    let t0 = Instant::now();
+    let new_context = || -> anyhow::Result<std::sync::Arc<crate::gpu::GpuContext>> {
+        let ctx = crate::gpu::GpuContext::new()?;
+        eprintln!("adapter: {}", ctx.adapter);
+        Ok(std::sync::Arc::new(ctx))
+    };
+    let (image, mut summary) = render_image(mesh, &cam, &tf, &request, &new_context)?;
+    summary["mesh"] = serde_json::json!(loaded.source);
     summary["seconds"] = serde_json::json!(t0.elapsed().as_secs_f64());
     crate::image_io::write_exr(&args.out, &image)
         .with_context(|| format!("writing {}", args.out.display()))?;
@@ -223,6 +154,126 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The flags of `ptkit render` that choose how the image is made (the mesh, camera and
+/// TF come separately), so that library callers render exactly as the CLI does.
+#[derive(Clone, Debug)]
+pub struct RenderRequest {
+    pub backend: Backend,
+    pub method: Method,
+    /// `None`: centroid for the GPU, exact for the oracle.
+    pub order: Option<OrderArg>,
+    pub slabs: usize,
+    pub sort: crate::gpu::SortBackend,
+    pub psi: PsiArg,
+    pub psi_size: usize,
+    pub tf_table_size: usize,
+    pub tf_control_points: bool,
+    /// GPU: also write the pass-1 records here (JSON lines).
+    pub dump_records: Option<PathBuf>,
+}
+
+/// One image as `ptkit render` makes it, and the summary its `--json` prints (tets,
+/// method, size, order, adapter, timings). `gpu` is called only for the GPU backend,
+/// after the request is validated, so callers may create or reuse a context there.
+pub fn render_image(
+    mesh: &crate::TetMesh,
+    cam: &crate::Camera,
+    tf: &crate::TransferFunction,
+    req: &RenderRequest,
+    gpu: &dyn Fn() -> anyhow::Result<std::sync::Arc<crate::gpu::GpuContext>>,
+) -> anyhow::Result<(Image, serde_json::Value)> {
+    let texels = req.tf_table_size;
+    if texels < 2 {
+        anyhow::bail!("--tf-table-size {texels} is too small (need at least 2)");
+    }
+    let mut summary = serde_json::json!({
+        "tets": mesh.num_tets(),
+        "method": req.method.name(),
+        "width": cam.width,
+        "height": cam.height,
+    });
+    let image: Image = match req.backend {
+        Backend::Gpu => {
+            if req.method == Method::Exact {
+                anyhow::bail!("--method exact is the oracle's; use --backend cpu");
+            }
+            if req.order == Some(OrderArg::Exact) {
+                anyhow::bail!("--order exact is the oracle's per-ray order; the GPU draws a global order (centroid, slab, mpvonc, power)");
+            }
+            let order = req
+                .order
+                .and_then(OrderArg::global)
+                .filter(|o| *o != crate::order::Order::Centroid)
+                .map(|o| global_order(o, mesh, cam, req.slabs, &mut summary))
+                .transpose()?;
+            let ctx = gpu()?;
+            let opts = crate::gpu::GpuRenderOptions {
+                tf_texels: texels,
+                psi_size: req.psi_size,
+                order,
+                sort: req.sort,
+                ..Default::default()
+            };
+            let r = crate::gpu::render_gpu(&ctx, mesh, cam, tf, req.method, &opts)?;
+            if let Some(path) = &req.dump_records {
+                let records = crate::gpu::dump_records(&ctx, mesh, cam)?;
+                write_records(path, &records)?;
+            }
+            summary["adapter"] = serde_json::to_value(&r.adapter)?;
+            summary["timings"] = serde_json::to_value(r.timings)?;
+            r.image
+        }
+        Backend::Cpu => {
+            if req.dump_records.is_some() {
+                anyhow::bail!("--dump-records reads the GPU's pass-1 records; use --backend gpu");
+            }
+            let seen_tf = if req.tf_control_points {
+                tf.clone()
+            } else {
+                tf.table_tf(texels)?
+            };
+            let psi_table;
+            let psi = match req.psi {
+                PsiArg::Exact => PsiSource::Exact,
+                PsiArg::Table | PsiArg::TableFloor => {
+                    psi_table = PsiTable::build(req.psi_size);
+                    let mode = if req.psi == PsiArg::Table {
+                        PsiLookup::Bilinear
+                    } else {
+                        PsiLookup::Floor
+                    };
+                    PsiSource::Table(&psi_table, mode)
+                }
+            };
+            let preint = (req.method == Method::PreIntegrated)
+                .then(|| crate::gpu::tables::preint_for(&seen_tf, texels, mesh));
+            let order_vec;
+            let order = match req.order.unwrap_or(OrderArg::Exact).global() {
+                None => RayOrder::Exact,
+                Some(o) => {
+                    order_vec = global_order(o, mesh, cam, req.slabs, &mut summary)?;
+                    RayOrder::Given(&order_vec)
+                }
+            };
+            let settings = RenderSettings {
+                method: req.method,
+                psi,
+                preint: preint.as_ref(),
+                order,
+            };
+            let bar = super::progress_bar("oracle tiles", 0);
+            let progress = |done: usize, total: usize| {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            };
+            let img = raycast::render(mesh, cam, &seen_tf, &settings, Some(&progress))?;
+            bar.finish_and_clear();
+            img
+        }
+    };
+    Ok((image, summary))
 }
 
 /// Computes a global visibility order and notes its name, cost and cycles in `summary`.

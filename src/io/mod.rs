@@ -12,7 +12,7 @@ mod text;
 mod vtk_legacy;
 mod vtu;
 
-pub use cells::{split_cell_count, CellType};
+pub use cells::{assemble, split_cell_count, CellType, DataArray, Unstructured};
 pub use grid::structured_tets;
 
 /// How a hexahedron (PLOT3D cell, VTK hexahedron/voxel) becomes tets.

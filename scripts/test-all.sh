@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# The README's test command: the Rust suite, then the Python package built as a wheel,
+# installed into a fresh venv and tested with pytest (python/tests/). Fails, never
+# passes empty: pytest exits 5 when it collects no test, and `set -e` passes that on.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+cargo test --workspace
+
+# The wheel, in the dev profile: it reuses what `cargo test` just compiled (the same
+# workspace, lock file and build folder), where a release build would compile wgpu and
+# the rest again. `pip install ./python` is the users' (release) build of the same crate.
+VENV="${PTKIT_VENV:-target/py-venv}"
+PYTHON="${PYTHON:-python3}"
+[ -x "$VENV/bin/python" ] || "$PYTHON" -m venv "$VENV"
+"$VENV/bin/python" -m pip install -q --disable-pip-version-check \
+  'maturin>=1.16,<2' 'numpy>=1.21' pytest meshio 'vtk>=9.7,<9.8'
+rm -rf target/wheels-dev
+start=$(date +%s)
+"$VENV/bin/maturin" build --profile dev -m python/Cargo.toml --out target/wheels-dev
+echo "wheel built in $(( $(date +%s) - start )) s"
+"$VENV/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels-dev/*.whl
+
+# VTK renders offscreen through Mesa's EGL (libegl1 libegl-mesa0 libgl1-mesa-dri).
+export VTK_DEFAULT_OPENGL_WINDOW="${VTK_DEFAULT_OPENGL_WINDOW:-vtkEGLRenderWindow}"
+# Run from the tests folder against the installed wheel, not the source tree.
+cd python/tests
+"$VENV/bin/python" -m pytest -q -rs --durations=5 .
