@@ -113,9 +113,15 @@ def test_meshio_mesh_by_duck_typing():
     )
     mesh = ptkit.Mesh.from_any(m)
     ref = ptkit.Mesh.from_cells(HEX_POINTS, [8, *range(8)], [12], point_data={"t": np.arange(8.0)})
-    np.testing.assert_array_equal(mesh.tets, ref.tets)
+    # A skipped cell makes the reader renumber the points it keeps, so compare the tets
+    # by their corners' coordinates.
+    assert tet_corners(mesh) == tet_corners(ref)
     assert mesh.scalar_name == "temperature"
     assert mesh.skipped_cells == 1  # the triangle
+
+
+def tet_corners(m):
+    return sorted(tuple(map(tuple, m.points[t].tolist())) for t in m.tets)
 
 
 def test_pyvista_grid_by_duck_typing():

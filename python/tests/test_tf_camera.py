@@ -38,7 +38,7 @@ def test_builtin_unit_distance_rule_is_the_clis(tet):
     d = math.sqrt(3) / 4
     auto = ptkit.TF.load("builtin:grey-ramp", tet)
     explicit = ptkit.TF.load("builtin:grey-ramp", tet, unit_distance=d)
-    assert auto.points == pytest.approx(explicit.points)
+    np.testing.assert_allclose(np.array(auto.points), np.array(explicit.points))
     one = ptkit.TF.load("builtin:grey-ramp", tet, unit_distance=1.0)
     assert [p[4] for p in auto.points] == pytest.approx([p[4] / d for p in one.points])
     with pytest.raises(ptkit.PtkitError, match="unknown built-in TF"):

@@ -106,8 +106,19 @@ def test_tf_translation_on_one_tet(kind):
     err = np.abs(theirs[inner] - ours[inner]).max()
     err_alt = np.abs(theirs[inner] - alt[inner]).max()
     print(f"{kind}: max |VTK − ptkit(τ = o/D)| = {err:.4f}, |VTK − ptkit(1 − (1 − o)^(l/D))| = {err_alt:.4f}")
-    # VTK's picture is 8-bit (rounding: 0.5/255) and the PT mapper stores each vertex's
-    # colour in 8 bits and interpolates (another 0.5/255 per channel): 1/255 in all,
-    # and 2/255 where the ray integrators' 1024-entry tables floor the scalar.
-    assert err <= 2.0 / 255
-    assert err_alt > 10 * err and err_alt > 0.05
+    # VTK's picture is 8-bit (rounding: 0.5/255); the PT mapper also stores each vertex's
+    # colour and opacity in 8 bits and interpolates them (up to 0.5/255 per channel and
+    # 0.5/255 of opacity, times dα/do = l/D·e^{−τl} ≤ 1 here): 2/255 in all. With a
+    # constant TF the integrators' tables hold the exact values.
+    bound = 2.0 / 255
+    if kind != "pt":
+        # The ray caster samples its pixels off their centres: shifting the oracle's
+        # camera, its picture fits best one pixel off along x + y (half a pixel in each, rays
+        # through pixel corners, say; this tet cannot tell x from y)
+        # (docs/peers.md). On this tet that moves α by at most |∇α|·(√2/2 px), with
+        # |∇α| = τ·e^{−τl}·|∇l| ≤ τ·√2/s per pixel (l = 1 − x − y, s = 34.3 px/unit).
+        s = (cam.height / 2) / cam.half_height
+        bound += (o / d) * np.sqrt(2) / s * np.sqrt(2) / 2
+    assert err <= bound
+    # The other reading lies well outside that bound: the test tells the two apart.
+    assert err_alt > 3 * bound
