@@ -143,7 +143,7 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
         order: args.order,
         sort: args.sort,
     };
-    let mut cases = corpus_for(&args)?;
+    let mut cases = corpus_for(args)?;
     if let Some(only) = &args.only {
         cases.retain(|c| c.name.contains(only.as_str()));
         if cases.is_empty() {
