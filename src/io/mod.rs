@@ -16,7 +16,7 @@ mod vtu;
 mod vtu_data;
 mod xml;
 
-pub use cells::{split_cell_count, CellType};
+pub use cells::{assemble, split_cell_count, CellType, DataArray, Unstructured};
 pub use grid::structured_tets;
 pub use loaded::{CellDataMode, HexSplit, LoadedMesh, ReadOptions};
 
