@@ -167,3 +167,39 @@ fn psi_table_transposed_is_caught_by_l2() {
     );
     assert_caught("psi", PASS1, &bug, "L2", Some("partial-pre"));
 }
+
+#[test]
+fn tf_texel_index_rounded_is_caught_by_l2() {
+    // Issue 15's example: the texel index rounded, so the weight runs over [−0.5, 0.5).
+    // Off by up to half a texel's change of k and τ: the old global-Lipschitz budget
+    // passed it at 0.73 of itself.
+    let bug = mutate(
+        PASS2,
+        "let i = min(u32(floor(u)), n - 2u);",
+        "let i = min(u32(floor(u + 0.5)), n - 2u);",
+    );
+    assert_caught("tf-round", PASS1, &bug, "L2", None);
+}
+
+#[test]
+fn perspective_fragment_thickness_is_caught_by_l2() {
+    // Perspective views were never gated: the per-fragment clip could be broken at will.
+    let bug = mutate(
+        PASS2,
+        "return vec3<f32>(s_front, s_back, (t_out - t_in) * cam.frame.x);",
+        "return vec3<f32>(s_front, s_back, 1.01 * (t_out - t_in) * cam.frame.x);",
+    );
+    assert_caught("persp-l2", PASS1, &bug, "L2", None);
+}
+
+#[test]
+fn perspective_segment_parameter_is_caught_by_l1() {
+    // Pass 1's perspective branch (screen parameter → 3-D parameter) with the two
+    // depths swapped.
+    let bug = mutate(
+        PASS1,
+        "return u * fa / ((1.0 - u) * fb + u * fa);",
+        "return u * fb / ((1.0 - u) * fa + u * fb);",
+    );
+    assert_caught("persp-l1", &bug, PASS2, "L1", None);
+}
