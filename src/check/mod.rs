@@ -12,7 +12,7 @@ use crate::gpu::{GpuContext, GpuRenderOptions};
 use crate::reference::integrate::PsiSource;
 use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
-use crate::reference::raycast::{self, RayOrder, RenderSettings};
+use crate::reference::raycast::{RayOrder, RenderSettings};
 use crate::Method;
 use crate::TransferFunction;
 pub use corpus::Case;
@@ -147,7 +147,14 @@ pub fn run_case(
             preint: preint.as_deref(),
             order: RayOrder::Given(&gpu.order),
         };
-        let oracle = raycast::render(&case.mesh, &case.camera, &seen_tf, &settings, None)?;
+        // Content-keyed: a second check, or a mutant that leaves the order alone, reuses it.
+        let oracle = crate::reference::cache::render_cached(
+            &case.mesh,
+            &case.camera,
+            &seen_tf,
+            &settings,
+            None,
+        )?;
         let integrator =
             crate::reference::integrate::Integrator::new(method, settings.psi, settings.preint)?;
         let budget =
