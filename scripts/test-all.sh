@@ -10,7 +10,7 @@ cargo test --workspace
 # The wheel, in the dev profile: it reuses what `cargo test` just compiled (the same
 # workspace, lock file and build folder), where a release build would compile wgpu and
 # the rest again. `pip install ./python` is the users' (release) build of the same crate.
-VENV="${PTKIT_VENV:-target/py-venv}"
+VENV="${PTKIT_VENV:-$PWD/target/py-venv}"
 PYTHON="${PYTHON:-python3}"
 [ -x "$VENV/bin/python" ] || "$PYTHON" -m venv "$VENV"
 "$VENV/bin/python" -m pip install -q --disable-pip-version-check \
