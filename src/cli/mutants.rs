@@ -340,7 +340,8 @@ fn run_check(exe: &Path, dir: &Path, corpus: &str, timeout: Duration) -> GateRun
         let last = stderr
             .lines()
             .rfind(|l| !l.contains("XDG_RUNTIME_DIR"))
-            .unwrap_or("").to_string();
+            .unwrap_or("")
+            .to_string();
         return GateRun::NoReport(last);
     };
     let results = doc["results"].as_array().cloned().unwrap_or_default();
