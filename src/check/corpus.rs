@@ -59,6 +59,19 @@ pub fn tet_tf() -> TransferFunction {
     .expect("the built-in check TF is valid")
 }
 
+/// A row's integer witness on the single-tet image: rotated by `rot` quarter turns
+/// (rotations keep every orientation test's sign), scaled and placed off the pixel grid.
+fn witness_screen(w: &[[i64; 2]; 4], rot: u32) -> [[f64; 2]; 4] {
+    let centre = TET_IMAGE as f64 / 2.0 + GRID_OFFSET;
+    w.map(|p| {
+        let (mut x, mut y) = (p[0] as f64, p[1] as f64);
+        for _ in 0..rot {
+            (x, y) = (-y, x);
+        }
+        [centre + WITNESS_SCALE * x, centre + WITNESS_SCALE * y]
+    })
+}
+
 /// Screen point → world point at depth `z` under [`tet_camera`].
 fn world(screen: [f64; 2], z: f64) -> [f32; 3] {
     let half = TET_IMAGE as f64 / 2.0;
@@ -83,7 +96,6 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let cam = tet_camera();
     let tf = tet_tf();
-    let centre = TET_IMAGE as f64 / 2.0 + GRID_OFFSET;
     let mut cases = Vec::new();
     for info in table_rows().iter() {
         let Some(w) = info.witness else { continue };
@@ -92,13 +104,7 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
         }
         for rot in 0..4 {
             for variant in 0..2 {
-                let screen = w.map(|p| {
-                    let (mut x, mut y) = (p[0] as f64, p[1] as f64);
-                    for _ in 0..rot {
-                        (x, y) = (-y, x);
-                    }
-                    [centre + WITNESS_SCALE * x, centre + WITNESS_SCALE * y]
-                });
+                let screen = witness_screen(&w, rot);
                 let s = [0.0, 0.35, 0.7, 1.0].map(|v: f32| v);
                 let mut found = None;
                 for _ in 0..64 {
@@ -225,7 +231,6 @@ pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7065_7273);
     let cam = tet_camera_perspective();
     let tf = tet_tf();
-    let centre = TET_IMAGE as f64 / 2.0 + GRID_OFFSET;
     let mut cases = Vec::new();
     for info in table_rows().iter() {
         let Some(w) = info.witness else { continue };
@@ -234,13 +239,7 @@ pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
         }
         for rot in 0..2 {
             for &(label, z_lo, z_hi) in PERSPECTIVE_DEPTHS.iter().take(distances) {
-                let screen = w.map(|p| {
-                    let (mut x, mut y) = (p[0] as f64, p[1] as f64);
-                    for _ in 0..rot {
-                        (x, y) = (-y, x);
-                    }
-                    [centre + WITNESS_SCALE * x, centre + WITNESS_SCALE * y]
-                });
+                let screen = witness_screen(&w, rot);
                 let s = [0.0f32, 0.35, 0.7, 1.0];
                 let steps = ((z_hi - z_lo) * 4.0) as i64;
                 let mut found = None;
@@ -286,7 +285,6 @@ pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6571_7561);
     let cam = tet_camera();
     let tf = tet_tf();
-    let centre = TET_IMAGE as f64 / 2.0 + GRID_OFFSET;
     let mut cases = Vec::new();
     let rows: Vec<_> = table_rows()
         .iter()
@@ -294,12 +292,7 @@ pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
         .collect();
     for (k, info) in rows.iter().enumerate().take(3) {
         let w = info.witness.expect("filtered");
-        let screen = w.map(|p| {
-            [
-                centre + WITNESS_SCALE * p[0] as f64,
-                centre + WITNESS_SCALE * p[1] as f64,
-            ]
-        });
+        let screen = witness_screen(&w, 0);
         let o = info.gpu.order.map(|i| i as usize);
         // The diagonals o0–o2 and o1–o3 cross at parameters u (along o0→o2), t (o1→o3).
         let (a, b, c, d) = (screen[o[0]], screen[o[1]], screen[o[2]], screen[o[3]]);
