@@ -25,12 +25,15 @@ struct Pass2Params {
     pre_ns: u32,
     pre_nl: u32,
     pre_lmax: f32,
-    _pad: u32,
+    // Control points in `tf_nodes` (split-partial-pre; 0 for the other methods).
+    tf_nodes_n: u32,
 }
 
 const METHOD_AVERAGE_COLOUR: u32 = 0u;
 const METHOD_AVERAGE_SCALAR: u32 = 1u;
 const METHOD_PARTIAL_PRE: u32 = 2u;
+const METHOD_PRE_INTEGRATED: u32 = 3u;
+const METHOD_SPLIT_PARTIAL_PRE: u32 = 4u;
 
 // Both stages are specialised per pipeline (`Renderer::pipeline`): with the method and
 // the projection as runtime values, a SIMD rasterizer such as llvmpipe runs every arm of
@@ -57,6 +60,18 @@ override PERSPECTIVE: bool = false;
 // Pass 1's draw hints per record (`DRAW_*`).
 @group(0) @binding(7) var<storage, read> draw_flags: array<u32>;
 
+// One control point of the TF as the user gave it. Rust twin: `ptkit::gpu::layout::TfNode`.
+struct TfNode {
+    // (k, tau) at the node, as a table texel.
+    k_tau: vec4<f32>,
+    s: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+// The TF's control points, increasing s (split-partial-pre): params.tf_nodes_n of them.
+@group(0) @binding(8) var<storage, read> tf_nodes: array<TfNode>;
+
 struct Fragment {
     @builtin(position) position: vec4<f32>,
     // (s_front, s_back, thickness): screen-space linear, exact for orthographic views.
@@ -66,6 +81,19 @@ struct Fragment {
     // The record's thickness, the bound of every ray through the tet (`raster_fs`): a
     // flat varying, set up once per triangle, not a storage load per fragment.
     @location(2) @interpolate(flat) thickness: f32,
+}
+
+// `Fragment` with the tet's TF-node range, for split-partial-pre's own entry points
+// (`raster_split_vs`, `raster_split_compact_vs`, `raster_split_fs`): the other methods'
+// pipelines keep their interface, so their code and images do not change.
+struct SplitFragment {
+    @builtin(position) position: vec4<f32>,
+    @location(0) @interpolate(linear) segment: vec3<f32>,
+    @location(1) @interpolate(flat) record: u32,
+    @location(2) @interpolate(flat) thickness: f32,
+    // [first, end): the nodes strictly inside the tet's scalar range (`tet_node_range`),
+    // the bound of the fragment's split loop.
+    @location(3) @interpolate(flat) nodes: vec2<u32>,
 }
 
 fn fan_size(class_id: u32) -> u32 {
@@ -80,6 +108,16 @@ fn fan_size(class_id: u32) -> u32 {
 
 @vertex
 fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32) -> Fragment {
+    return full_draw_vertex(vid, iid);
+}
+
+@vertex
+fn raster_compact_vs(@builtin(vertex_index) vid: u32) -> Fragment {
+    return compact_draw_vertex(vid);
+}
+
+// `raster_vs` (an entry point cannot be called: `raster_split_vs` calls this).
+fn full_draw_vertex(vid: u32, iid: u32) -> Fragment {
     let rec = records[iid];
     let tri = vid / 3u;
     let corner = vid % 3u;
@@ -95,10 +133,61 @@ fn raster_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32)
     return fan_vertex(iid, tri, corner, corner != 0u && negative);
 }
 
-@vertex
-fn raster_compact_vs(@builtin(vertex_index) vid: u32) -> Fragment {
+// `raster_compact_vs`.
+fn compact_draw_vertex(vid: u32) -> Fragment {
     let k = vid % 5u;
     return fan_point(vid / 5u, k == 0u, k - 1u);
+}
+
+@vertex
+fn raster_split_vs(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32) -> SplitFragment {
+    return with_node_range(full_draw_vertex(vid, iid));
+}
+
+@vertex
+fn raster_split_compact_vs(@builtin(vertex_index) vid: u32) -> SplitFragment {
+    return with_node_range(compact_draw_vertex(vid));
+}
+
+fn with_node_range(f: Fragment) -> SplitFragment {
+    var out: SplitFragment;
+    out.position = f.position;
+    out.segment = f.segment;
+    out.record = f.record;
+    out.thickness = f.thickness;
+    out.nodes = tet_node_range(f.record);
+    return out;
+}
+
+// Partition point of the control points: the number with s <= x (`or_equal`) or s < x.
+fn nodes_before(x: f32, or_equal: bool) -> u32 {
+    var lo = 0u;
+    var hi = params.tf_nodes_n;
+    while lo < hi {
+        let mid = (lo + hi) / 2u;
+        let s = tf_nodes[mid].s;
+        if s < x || (or_equal && s == x) {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+// The nodes strictly inside the scalar range of the tet of record `iid` (its four
+// vertex scalars): every ray segment through the tet has its scalars in that range, so
+// its split points are among these. Two binary searches per fan vertex; the fragment
+// loop then visits only this range.
+fn tet_node_range(iid: u32) -> vec2<u32> {
+    let t = tets[iid];
+    let s0 = vertices[t.x].w;
+    let s1 = vertices[t.y].w;
+    let s2 = vertices[t.z].w;
+    let s3 = vertices[t.w].w;
+    let lo = min(min(s0, s1), min(s2, s3));
+    let hi = max(max(s0, s1), max(s2, s3));
+    return vec2<u32>(nodes_before(lo, true), nodes_before(hi, false));
 }
 
 // Corner `corner` of fan triangle `tri` of record `iid`; `negative`: the tet's
@@ -211,6 +300,82 @@ fn preint_lookup(s_f: f32, s_b: f32, l: f32) -> vec4<f32> {
     return acc;
 }
 
+// (k, tau) at scalar s from the control points, linear between them, clamped outside;
+// `range` is the tet's node range: every node before it lies at or below the tet's
+// scalar range and every node from its end on at or above it, so the bracket of any
+// s in the tet is found by scanning the range. The weight is clamped: a fragment whose
+// scalar rounding puts it a hair outside the tet's range gets the nearest node's value.
+fn tf_node_at(s: f32, range: vec2<u32>) -> vec4<f32> {
+    let n = params.tf_nodes_n;
+    var i = range.x;
+    while i < range.y && tf_nodes[i].s <= s {
+        i++;
+    }
+    if i == 0u {
+        return tf_nodes[0].k_tau;
+    }
+    if i >= n {
+        return tf_nodes[n - 1u].k_tau;
+    }
+    let a = tf_nodes[i - 1u];
+    let b = tf_nodes[i];
+    let w = clamp((s - a.s) / (b.s - a.s), 0.0, 1.0);
+    return mix(a.k_tau, b.k_tau, w);
+}
+
+// One piece on which k and tau are linear: partial pre-integration (Moreland & Angel
+// 2004), the METHOD_PARTIAL_PRE arm's arithmetic. (C, zeta) with C clamped to >= 0 as
+// the CPU twin (`linear_piece`) clamps a table Psi that falls below zeta.
+fn linear_piece(f: vec4<f32>, b: vec4<f32>, l: f32) -> vec4<f32> {
+    let d_f = f.w * l;
+    let d_b = b.w * l;
+    let alpha = one_minus_exp_neg(0.5 * (d_f + d_b));
+    let zeta = 1.0 - alpha;
+    let psi = psi_lookup(d_f, d_b);
+    return vec4<f32>(max(f.rgb * (1.0 - psi) + b.rgb * (psi - zeta), vec3<f32>(0.0)), zeta);
+}
+
+// Split partial pre-integration (Moreland & Angel 2004, section 4; VTK's
+// vtkUnstructuredGridPartialPreIntegration): the segment is split at every control
+// point strictly between s_f and s_b, in ray order; each piece is a linear piece; the
+// pieces composite front to back inside the fragment, C += T·C_piece, T *= zeta_piece,
+// and alpha = 1 - e^{-sum D} from the summed optical depth. CPU twin:
+// `ptkit_reference::integrate::split_segment`.
+fn split_partial_pre(s_f: f32, s_b: f32, l: f32, range: vec2<u32>) -> vec4<f32> {
+    let f = tf_node_at(s_f, range);
+    let b = tf_node_at(s_b, range);
+    let lo = min(s_f, s_b);
+    let hi = max(s_f, s_b);
+    let ds = s_b - s_f;
+    let descending = s_f > s_b;
+    var acc = vec3<f32>(0.0);
+    var trans = 1.0;
+    var depth = 0.0;
+    var prev = f;
+    var prev_s = s_f;
+    let count = range.y - min(range.x, range.y);
+    for (var j = 0u; j < count; j++) {
+        let i = select(range.x + j, range.y - 1u - j, descending);
+        let s = tf_nodes[i].s;
+        if s <= lo || s >= hi {
+            continue;
+        }
+        let next = tf_nodes[i].k_tau;
+        let lp = l * abs((s - prev_s) / ds);
+        let p = linear_piece(prev, next, lp);
+        acc += trans * p.rgb;
+        trans *= p.w;
+        depth += 0.5 * (prev.w + next.w) * lp;
+        prev = next;
+        prev_s = s;
+    }
+    let lp = l * select(1.0, abs((s_b - prev_s) / ds), ds != 0.0);
+    let p = linear_piece(prev, b, lp);
+    acc += trans * p.rgb;
+    depth += 0.5 * (prev.w + b.w) * lp;
+    return vec4<f32>(acc, one_minus_exp_neg(depth));
+}
+
 // Perspective views: entry and exit depths along a ray are hyperbolic in screen
 // position, so screen-linear (l, s_f, s_b) is only approximate. There the fan decides
 // coverage and the segment is clipped exactly against the tet's four face planes.
@@ -307,4 +472,15 @@ fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
             return preint_lookup(s_f, s_b, l);
         }
     }
+}
+
+@fragment
+fn raster_split_fs(in: SplitFragment) -> @location(0) vec4<f32> {
+    var seg = in.segment;
+    if PERSPECTIVE {
+        seg = perspective_segment(in.record, in.position.xy);
+    }
+    // The thickness clamp of `raster_fs`, for the same reason.
+    let l = clamp(seg.z, 0.0, in.thickness);
+    return split_partial_pre(seg.x, seg.y, l, in.nodes);
 }

@@ -32,6 +32,9 @@ pub enum Integrator<'a> {
     PartialPre(PsiSource<'a>),
     PreIntegrated(&'a PreIntTable),
     Exact,
+    /// The CPU twin of the GPU's `split-partial-pre` ([`split_segment`]): split at the
+    /// TF's nodes, Ψ per piece from the source (the GPU's table for L2, exact for L4).
+    SplitPartialPre(PsiSource<'a>),
 }
 
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
@@ -56,6 +59,7 @@ impl<'a> Integrator<'a> {
                 Integrator::PreIntegrated(preint.ok_or(IntegrateError::MissingPreIntTable)?)
             }
             Method::Exact => Integrator::Exact,
+            Method::SplitPartialPre => Integrator::SplitPartialPre(psi),
         })
     }
 
@@ -66,6 +70,7 @@ impl<'a> Integrator<'a> {
             Integrator::PartialPre(_) => Method::PartialPre,
             Integrator::PreIntegrated(_) => Method::PreIntegrated,
             Integrator::Exact => Method::Exact,
+            Integrator::SplitPartialPre(_) => Method::SplitPartialPre,
         }
     }
 
@@ -100,6 +105,7 @@ impl<'a> Integrator<'a> {
             }
             Integrator::PreIntegrated(table) => table.lookup(s_front, s_back, l),
             Integrator::Exact => exact_segment(tf, l, s_front, s_back),
+            Integrator::SplitPartialPre(source) => split_segment(tf, l, s_front, s_back, source),
         }
     }
 
@@ -188,6 +194,62 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
         }
     }
     emit(prev, (s_back, k1, t1), &mut depth);
+    [acc[0], acc[1], acc[2], -(-depth).exp_m1()]
+}
+
+/// Partial pre-integration split at the TF's nodes, the CPU twin of the
+/// `METHOD_SPLIT_PARTIAL_PRE` arm of `shaders/pass2_raster.wgsl` (same loop, same
+/// names, f64): every control point strictly between the end scalars starts a new
+/// piece, on which k and τ are linear; each piece is [`linear_piece`] with Ψ from
+/// `source`; pieces composite front to back with the running product of their ζ, and
+/// α = 1 − e^{−Σ D} from the summed optical depth. With `PsiSource::Exact` this is the
+/// exact integral ([`exact_segment`], bit for bit apart from summation order).
+pub fn split_segment(
+    tf: &TransferFunction,
+    l: f64,
+    s_front: f64,
+    s_back: f64,
+    source: PsiSource,
+) -> Rgba {
+    let pts = tf.points();
+    let (lo, hi) = if s_front <= s_back {
+        (s_front, s_back)
+    } else {
+        (s_back, s_front)
+    };
+    // Nodes strictly inside (lo, hi): indices [first, end). The GPU scans the tet's
+    // node range instead, which contains these.
+    let first = pts.partition_point(|p| p.s <= lo);
+    let end = pts.partition_point(|p| p.s < hi);
+    let (k0, t0) = tf.eval(s_front);
+    let (k1, t1) = tf.eval(s_back);
+    if first >= end {
+        return linear_piece(k0, t0 * l, k1, t1 * l, source);
+    }
+    let ds = s_back - s_front;
+    let mut acc = [0.0; 3];
+    let mut trans = 1.0; // transmittance in front of the current piece
+    let mut depth = 0.0; // optical depth in front of the current piece
+    let mut prev = (s_front, k0, t0);
+    let mut piece = |prev: (f64, [f64; 3], f64), next: (f64, [f64; 3], f64)| {
+        let lp = l * ((next.0 - prev.0) / ds).abs();
+        let (d_f, d_b) = (prev.2 * lp, next.2 * lp);
+        let c = linear_piece(prev.1, d_f, next.1, d_b, source);
+        for i in 0..3 {
+            acc[i] += trans * c[i];
+        }
+        trans *= (-0.5 * (d_f + d_b)).exp();
+        depth += 0.5 * (d_f + d_b);
+    };
+    let descending = s_front > s_back;
+    for j in 0..end - first {
+        let i = if descending { end - 1 - j } else { first + j };
+        let p = &pts[i];
+        let next = (p.s, p.k, p.tau);
+        piece(prev, next);
+        prev = next;
+    }
+    piece(prev, (s_back, k1, t1));
     [acc[0], acc[1], acc[2], -(-depth).exp_m1()]
 }
 

@@ -16,23 +16,29 @@ pub enum Method {
     PreIntegrated,
     /// Split at every TF node between s_f and s_b, exact Ψ per piece.
     Exact,
+    /// Moreland & Angel's own scheme on the GPU: the segment split at every TF control
+    /// point strictly between s_f and s_b, partial pre-integration per piece (Ψ from
+    /// the table), pieces composited front to back. Exact up to Ψ's table error.
+    SplitPartialPre,
 }
 
 impl Method {
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 6] = [
         Method::AverageColour,
         Method::AverageScalar,
         Method::PartialPre,
         Method::PreIntegrated,
         Method::Exact,
+        Method::SplitPartialPre,
     ];
 
     /// The methods the GPU path implements.
-    pub const GPU: [Method; 4] = [
+    pub const GPU: [Method; 5] = [
         Method::AverageColour,
         Method::AverageScalar,
         Method::PartialPre,
         Method::PreIntegrated,
+        Method::SplitPartialPre,
     ];
 
     pub fn name(self) -> &'static str {
@@ -42,6 +48,30 @@ impl Method {
             Method::PartialPre => "partial-pre",
             Method::PreIntegrated => "pre-integrated",
             Method::Exact => "exact",
+            Method::SplitPartialPre => "split-partial-pre",
+        }
+    }
+
+    /// Whether the method reads the TF's control points themselves rather than the
+    /// N-texel table the other GPU methods sample. The oracle image an L2 check
+    /// compares it with must integrate the same TF: [`Method::seen_tf`].
+    pub fn reads_control_points(self) -> bool {
+        self == Method::SplitPartialPre
+    }
+
+    /// The TF the GPU's method `self` integrates when the user gives `tf` and the
+    /// table has `texels` texels: the control points for
+    /// [`Method::SplitPartialPre`], the table's interpolant (`tf.table_tf(texels)`)
+    /// for the others. The oracle integrates this one in L2 (same TF, same Ψ table).
+    pub fn seen_tf(
+        self,
+        tf: &crate::tf::TransferFunction,
+        texels: usize,
+    ) -> Result<crate::tf::TransferFunction, crate::tf::TfError> {
+        if self.reads_control_points() {
+            Ok(tf.clone())
+        } else {
+            tf.table_tf(texels)
         }
     }
 }

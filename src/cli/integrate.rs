@@ -20,11 +20,14 @@ pub struct Args {
     /// τ = opacity / D for built-ins and ParaView presets.
     #[arg(long, default_value_t = 1.0, value_name = "D")]
     pub unit_distance: f64,
-    /// Integration method (average-colour, average-scalar, partial-pre, pre-integrated, exact).
+    /// Integration method (average-colour, average-scalar, partial-pre, pre-integrated,
+    /// exact, split-partial-pre: partial pre-integration split at every TF control point
+    /// inside a segment, the CPU twin of the GPU's method; with `--psi-table N` it reads
+    /// Ψ as the GPU does, without it Ψ is exact and it equals `exact`).
     #[arg(long, default_value = "exact")]
     pub method: Method,
-    /// Partial pre-integration: read Ψ from an N×N table (bilinear) instead of the
-    /// closed forms.
+    /// Partial pre-integration (plain or split): read Ψ from an N×N table (bilinear)
+    /// instead of the closed forms.
     #[arg(long, value_name = "N")]
     pub psi_table: Option<usize>,
     /// Pre-integration: the table's largest segment length (world units).

@@ -68,7 +68,9 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Backend::Gpu)]
     pub backend: Backend,
     /// Integration method: average-colour, average-scalar, partial-pre, pre-integrated,
-    /// exact (the oracle only).
+    /// split-partial-pre (partial pre-integration split at every TF control point inside
+    /// each segment, Moreland & Angel's own scheme: integrates the control points, not
+    /// the table, exact up to Ψ's table error), exact (the oracle only).
     #[arg(long, default_value = "partial-pre")]
     pub method: Method,
     /// Visibility order. Default: centroid for the GPU, exact for the oracle.
@@ -91,6 +93,7 @@ pub struct Args {
     pub psi_size: usize,
     /// Oracle: integrate the TF's control points instead of the N-texel table the GPU
     /// sees (DESIGN.md: the table is the default, so errors are the integration's).
+    /// Always so for split-partial-pre, which integrates the control points on the GPU.
     #[arg(long)]
     pub tf_control_points: bool,
     /// Output image, linear premultiplied RGBA f32 EXR.
@@ -161,7 +164,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let seen_tf = if args.tf_control_points {
                 tf.clone()
             } else {
-                tf.table_tf(texels)?
+                args.method.seen_tf(&tf, texels)?
             };
             let psi_table;
             let psi = match args.psi {

@@ -35,6 +35,9 @@ pub struct EmptySpace {
     /// `nonzero[i]` = number of texel nodes < i with τ ≠ 0 (length n + 1).
     nonzero: Vec<u32>,
     preint: Option<PreintGrid>,
+    /// Split-partial-pre: the scalars of the TF's control points, which it integrates
+    /// instead of the table (`nonzero` then counts control points, not texels).
+    points: Option<Vec<f64>>,
 }
 
 impl EmptySpace {
@@ -57,6 +60,33 @@ impl EmptySpace {
             n: texels.len(),
             nonzero,
             preint,
+            points: None,
+        }
+    }
+
+    /// For split-partial-pre, which reads the control points themselves: τ is zero on
+    /// an interval iff every control point bracketing it has τ = 0. The bracket is
+    /// widened by one node on each side, and the interval by 2⁻¹⁶ of its magnitude, so
+    /// that fragment scalars and node positions rounded to f32 cannot step past it.
+    pub fn for_control_points(tf: &TransferFunction) -> EmptySpace {
+        let pts = tf.points();
+        let mut nonzero = Vec::with_capacity(pts.len() + 1);
+        let mut acc = 0u32;
+        nonzero.push(0);
+        for p in pts {
+            // As f32, as the GPU reads it.
+            if p.tau as f32 != 0.0 {
+                acc += 1;
+            }
+            nonzero.push(acc);
+        }
+        EmptySpace {
+            s0: tf.domain().0,
+            s1: tf.domain().1,
+            n: pts.len(),
+            nonzero,
+            preint: None,
+            points: Some(pts.iter().map(|p| p.s).collect()),
         }
     }
 
@@ -101,6 +131,14 @@ impl EmptySpace {
         // NaN bounds compare false: never cull what cannot be reasoned about.
         if self.n < 2 || lo.is_nan() || hi.is_nan() || lo > hi {
             return false;
+        }
+        if let Some(points) = &self.points {
+            let margin = lo.abs().max(hi.abs()) * 2f64.powi(-16);
+            let (lo, hi) = (lo - margin, hi + margin);
+            // Nodes a..=b: the bracket of [lo, hi] and one more on each side.
+            let a = points.partition_point(|&s| s <= lo).saturating_sub(2);
+            let b = (points.partition_point(|&s| s < hi) + 1).min(self.n - 1);
+            return self.nonzero[b + 1] == self.nonzero[a];
         }
         let (mut lo, mut hi) = (lo, hi);
         if let Some(g) = self.preint {
@@ -179,6 +217,39 @@ mod tests {
         assert!(!e.is_empty(f64::NAN, 0.5));
         let nan = EmptySpace::new(&texels(&[0.0, f32::NAN, 0.0]), (0.0, 2.0), None);
         assert!(!nan.is_empty(0.0, 0.1));
+    }
+
+    #[test]
+    fn control_points_cull_on_their_own_nodes() {
+        use ptkit_reference::TfPoint;
+        let pt = |s: f64, tau: f64| TfPoint {
+            s,
+            k: [1.0; 3],
+            tau,
+        };
+        // A narrow peak at 0.505 that a 3-texel table (nodes 0, 0.5, 1) never sees.
+        let tf = TransferFunction::new(vec![
+            pt(0.0, 0.0),
+            pt(0.2, 0.0),
+            pt(0.3, 0.0),
+            pt(0.5, 0.0),
+            pt(0.505, 9.0),
+            pt(0.51, 0.0),
+            pt(1.0, 0.0),
+        ])
+        .unwrap();
+        let table = EmptySpace::for_tf(&tf, 3, None).unwrap();
+        assert!(table.is_empty(0.4, 0.6), "the table sees no τ");
+        let nodes = EmptySpace::for_control_points(&tf);
+        assert!(!nodes.is_empty(0.4, 0.6));
+        assert!(
+            !nodes.is_empty(0.51, 0.52),
+            "its bracket (0.505, 0.51] + 1 node"
+        );
+        // Bracket [0.2, 0.3] widened to nodes 0.0..=0.5: all zero.
+        assert!(nodes.is_empty(0.21, 0.29));
+        assert!(!nodes.is_empty(0.21, 0.49), "widened to 0.505");
+        assert!(nodes.is_empty(-1.0, 0.1), "clamped below the domain");
     }
 
     #[test]

@@ -62,6 +62,7 @@ pub const METHOD_AVERAGE_COLOUR: u32 = 0;
 pub const METHOD_AVERAGE_SCALAR: u32 = 1;
 pub const METHOD_PARTIAL_PRE: u32 = 2;
 pub const METHOD_PRE_INTEGRATED: u32 = 3;
+pub const METHOD_SPLIT_PARTIAL_PRE: u32 = 4;
 
 /// Keep in sync with `Pass2Params` in `shaders/pass2_raster.wgsl`.
 #[repr(C)]
@@ -79,9 +80,21 @@ pub struct Pass2Params {
     pub pre_ns: u32,
     pub pre_nl: u32,
     pub pre_lmax: f32,
-    /// Pads the struct to WGSL's 16-byte multiple. (The method is each pass-2
-    /// pipeline's `METHOD` override constant, not a field.)
-    pub _pad: u32,
+    /// Control points in the TF node buffer (split-partial-pre; 0 for the other
+    /// methods). (The method is each pass-2 pipeline's `METHOD` override constant, not
+    /// a field.)
+    pub tf_nodes_n: u32,
+}
+
+/// One TF control point as split-partial-pre reads it. Keep in sync with `TfNode` in
+/// `shaders/pass2_raster.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TfNode {
+    /// (k, τ) at the node, rounded to f32 like a table texel.
+    pub k_tau: [f32; 4],
+    pub s: f32,
+    pub _pad: [u32; 3],
 }
 
 #[cfg(test)]
@@ -159,12 +172,19 @@ mod tests {
             ("pre_ns", offset_of!(Pass2Params, pre_ns)),
             ("pre_nl", offset_of!(Pass2Params, pre_nl)),
             ("pre_lmax", offset_of!(Pass2Params, pre_lmax)),
-            ("_pad", offset_of!(Pass2Params, _pad)),
+            ("tf_nodes_n", offset_of!(Pass2Params, tf_nodes_n)),
         ];
         assert_eq!(members.len(), expect.len());
         for ((n, o), (en, eo)) in members.iter().zip(expect) {
             assert_eq!((n.as_str(), *o as usize), (en, eo));
         }
+
+        let (size, members) = reflect(&pass2, "TfNode");
+        assert_eq!(size as usize, size_of::<TfNode>());
+        assert_eq!(
+            (members[0].1 as usize, members[1].1 as usize),
+            (offset_of!(TfNode, k_tau), offset_of!(TfNode, s))
+        );
 
         // The record pass 2 reads is 48 bytes, as pass 1 writes it.
         let (size, members) = reflect(&pass2, "TetRecord");

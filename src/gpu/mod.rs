@@ -282,7 +282,12 @@ fn render_in(
                 |p| p.n_s,
             ),
         });
-        Some(cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?).filter(|s| !s.culls_nothing())
+        let space = if method.reads_control_points() {
+            cull::EmptySpace::for_control_points(tf)
+        } else {
+            cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?
+        };
+        Some(space).filter(|s| !s.culls_nothing())
     } else {
         None
     };

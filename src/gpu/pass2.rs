@@ -14,11 +14,101 @@ use ptkit_reference::{Image, Method, TransferFunction};
 /// lavapipe fetches texels with vector gathers but loads storage data one component
 /// and one lane at a time, and the two lookups per fragment were a third of pass 2
 /// (docs/performance.md, session 5).
+///
+/// Beside it, the TF's control points in a storage buffer ([`TfNodes`]), which
+/// split-partial-pre integrates instead of the table.
 pub struct TfTable {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
     n: u32,
     domain: (f32, f32),
+    nodes: TfNodes,
+}
+
+/// Most control points split-partial-pre takes. Each fragment's loop visits every node
+/// inside its tet's scalar range, so the cost of a fragment grows with the nodes a tet
+/// spans (docs/gpu.md "Split partial pre-integration"); past this a TF is better
+/// resampled (its table) and rendered with partial-pre. 65,536 nodes are 2 MiB.
+pub const MAX_TF_NODES: usize = 65_536;
+
+/// The TF's control points on the GPU (`tf_nodes` in `shaders/pass2_raster.wgsl`):
+/// one [`layout::TfNode`] each, s in f32. Rewritten in place when the TF changes; a new
+/// buffer only when the node count outgrows it.
+pub struct TfNodes {
+    buffer: wgpu::Buffer,
+    count: u32,
+    /// Why split-partial-pre cannot render this TF (too many nodes, or two nodes that
+    /// round to one f32 scalar); the other methods do not read the nodes.
+    unusable: Option<String>,
+}
+
+impl TfNodes {
+    fn new(ctx: &GpuContext, tf: &TransferFunction) -> TfNodes {
+        let mut nodes = TfNodes {
+            buffer: Self::buffer(ctx, tf.points().len().clamp(1, MAX_TF_NODES)),
+            count: 0,
+            unusable: None,
+        };
+        nodes.write(ctx, tf);
+        nodes
+    }
+
+    fn buffer(ctx: &GpuContext, n: usize) -> wgpu::Buffer {
+        ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tf nodes"),
+            size: (n * std::mem::size_of::<layout::TfNode>()) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Rewrites the nodes for `tf`; true when a new buffer had to be created.
+    fn write(&mut self, ctx: &GpuContext, tf: &TransferFunction) -> bool {
+        let pts = tf.points();
+        self.unusable = None;
+        self.count = 0;
+        if pts.len() > MAX_TF_NODES {
+            self.unusable = Some(format!(
+                "the TF has {} control points; split-partial-pre takes at most {MAX_TF_NODES} \
+                 (each fragment loops over the nodes in its tet's scalar range): resample it \
+                 or use partial-pre",
+                pts.len()
+            ));
+            return false;
+        }
+        let nodes = tf_nodes(tf);
+        if let Some(i) = (1..nodes.len()).find(|&i| nodes[i].s <= nodes[i - 1].s) {
+            self.unusable = Some(format!(
+                "TF control points {} and {i} (s = {} and {}) are one f32 scalar apart or \
+                 less; split-partial-pre needs them distinct in f32",
+                i - 1,
+                pts[i - 1].s,
+                pts[i].s
+            ));
+            return false;
+        }
+        let bytes = std::mem::size_of_val(nodes.as_slice()) as u64;
+        let grown = bytes > self.buffer.size();
+        if grown {
+            self.buffer = Self::buffer(ctx, nodes.len());
+        }
+        ctx.queue
+            .write_buffer(&self.buffer, 0, bytemuck::cast_slice(&nodes));
+        self.count = nodes.len() as u32;
+        grown
+    }
+}
+
+/// The f32 nodes split-partial-pre reads: (k, τ) and s of each control point.
+pub fn tf_nodes(tf: &TransferFunction) -> Vec<layout::TfNode> {
+    tf.points()
+        .iter()
+        .map(|p| layout::TfNode {
+            k_tau: [p.k[0] as f32, p.k[1] as f32, p.k[2] as f32, p.tau as f32],
+            s: p.s as f32,
+            _pad: [0; 3],
+        })
+        .collect()
 }
 
 impl TfTable {
@@ -48,6 +138,7 @@ impl TfTable {
             view,
             n: n as u32,
             domain: (0.0, 0.0),
+            nodes: TfNodes::new(ctx, tf),
         };
         table.write(ctx, tf, &texels);
         Ok(table)
@@ -62,7 +153,20 @@ impl TfTable {
     pub fn update(&mut self, ctx: &GpuContext, tf: &TransferFunction) -> Result<()> {
         let texels = tables::tf_table(tf, self.n as usize)?;
         self.write(ctx, tf, &texels);
+        self.nodes.write(ctx, tf);
         Ok(())
+    }
+
+    /// Rewrites only the control-point buffer for `tf` (split-partial-pre reads nothing
+    /// else of the TF): the viewer's TF edit with that method. True when the buffer had
+    /// to grow.
+    pub fn update_nodes(&mut self, ctx: &GpuContext, tf: &TransferFunction) -> bool {
+        self.nodes.write(ctx, tf)
+    }
+
+    /// Control points held for split-partial-pre.
+    pub fn nodes(&self) -> usize {
+        self.nodes.count as usize
     }
 
     fn write(&mut self, ctx: &GpuContext, tf: &TransferFunction, texels: &[[f32; 4]]) {
@@ -168,7 +272,7 @@ pub struct Renderer {
     /// One pipeline per (method, projection, draw), built on first use: the method and
     /// the projection are override constants of both stages (`METHOD`,
     /// `PERSPECTIVE` in `shaders/pass2_raster.wgsl`). Index: [`pipeline_index`].
-    pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; 16],
+    pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; PIPELINES],
     compactor: super::compact::Compactor,
     bgl: wgpu::BindGroupLayout,
     psi_view: wgpu::TextureView,
@@ -219,6 +323,9 @@ impl Renderer {
                     texture_entry(5, wgpu::TextureViewDimension::D2),
                     texture_entry(6, wgpu::TextureViewDimension::D3),
                     storage_entry(7, true, wgpu::ShaderStages::VERTEX),
+                    // The TF's control points: node ranges per fan vertex, the split loop
+                    // per fragment (split-partial-pre only).
+                    storage_entry(8, true, vs_fs),
                 ],
             });
         let layout = ctx
@@ -283,10 +390,19 @@ impl Renderer {
         compact: bool,
     ) -> &wgpu::RenderPipeline {
         self.pipelines[pipeline_index(method_id, perspective, compact)].get_or_init(|| {
-            let vertex_entry = if compact {
-                "raster_compact_vs"
+            // Split-partial-pre has its own entry points (a fragment interface with the
+            // tet's node range); the other methods' stay as they were.
+            let split = method_id == layout::METHOD_SPLIT_PARTIAL_PRE;
+            let vertex_entry = match (split, compact) {
+                (false, true) => "raster_compact_vs",
+                (false, false) => "raster_vs",
+                (true, true) => "raster_split_compact_vs",
+                (true, false) => "raster_split_vs",
+            };
+            let fragment_entry = if split {
+                "raster_split_fs"
             } else {
-                "raster_vs"
+                "raster_fs"
             };
             let constants = [
                 ("METHOD", method_id as f64),
@@ -323,7 +439,7 @@ impl Renderer {
                     multisample: Default::default(),
                     fragment: Some(wgpu::FragmentState {
                         module: &self.module,
-                        entry_point: Some("raster_fs"),
+                        entry_point: Some(fragment_entry),
                         compilation_options: wgpu::PipelineCompilationOptions {
                             constants: &constants,
                             ..Default::default()
@@ -412,6 +528,7 @@ impl Renderer {
             Method::AverageScalar => layout::METHOD_AVERAGE_SCALAR,
             Method::PartialPre => layout::METHOD_PARTIAL_PRE,
             Method::PreIntegrated => layout::METHOD_PRE_INTEGRATED,
+            Method::SplitPartialPre => layout::METHOD_SPLIT_PARTIAL_PRE,
             Method::Exact => bail!(
                 "method 'exact' is oracle-only; the GPU implements {:?}",
                 Method::GPU.map(|m| m.name())
@@ -419,6 +536,11 @@ impl Renderer {
         };
         if method == Method::PreIntegrated && preint.is_none() {
             bail!("method pre-integrated needs a pre-integration table");
+        }
+        if method == Method::SplitPartialPre {
+            if let Some(why) = &tf.nodes.unusable {
+                bail!("{why}");
+            }
         }
         let t0 = std::time::Instant::now();
         let params = Pass2Params {
@@ -430,7 +552,11 @@ impl Renderer {
             pre_ns: preint.map_or(2, |p| p.ns),
             pre_nl: preint.map_or(2, |p| p.nl),
             pre_lmax: preint.map_or(1.0, |p| p.l_max),
-            _pad: 0,
+            tf_nodes_n: if method == Method::SplitPartialPre {
+                tf.nodes.count
+            } else {
+                0
+            },
         };
         let pipeline = self.pipeline(ctx, method_id, !cam.is_orthographic(), draw.compact);
         let dev = &ctx.device;
@@ -480,6 +606,10 @@ impl Renderer {
                         wgpu::BindGroupEntry {
                             binding: 7,
                             resource: c.draw_flags.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 8,
+                            resource: tf.nodes.buffer.as_entire_binding(),
                         },
                     ],
                 })
@@ -603,6 +733,7 @@ fn pipeline_keys() -> impl Iterator<Item = (u32, bool, bool)> {
         layout::METHOD_AVERAGE_SCALAR,
         layout::METHOD_PARTIAL_PRE,
         layout::METHOD_PRE_INTEGRATED,
+        layout::METHOD_SPLIT_PARTIAL_PRE,
     ];
     methods.into_iter().flat_map(|m| {
         [(false, false), (false, true), (true, false), (true, true)]
@@ -611,9 +742,12 @@ fn pipeline_keys() -> impl Iterator<Item = (u32, bool, bool)> {
     })
 }
 
+/// Pass-2 pipelines: five methods × two projections × two draws.
+const PIPELINES: usize = 20;
+
 /// Slot of a pass-2 pipeline in [`Renderer`]'s table.
 fn pipeline_index(method_id: u32, perspective: bool, compact: bool) -> usize {
-    (method_id as usize & 3) << 2 | (perspective as usize) << 1 | compact as usize
+    (method_id as usize) << 2 | (perspective as usize) << 1 | compact as usize
 }
 
 /// How pass 2 sends its triangles.
@@ -920,7 +1054,7 @@ mod tests {
     /// with the other's specialisation.
     #[test]
     fn pipeline_slots_are_distinct() {
-        let mut seen = [false; 16];
+        let mut seen = [false; PIPELINES];
         for (m, perspective, compact) in pipeline_keys() {
             let i = pipeline_index(m, perspective, compact);
             assert!(!seen[i], "slot {i} reused");
