@@ -277,3 +277,66 @@ pub fn back_to_front(behind: Rgba, seg: Rgba) -> Rgba {
         seg[3] + t * behind[3],
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tf::TfPoint;
+
+    fn peaks() -> TransferFunction {
+        let pt = |s: f64, k: [f64; 3], tau: f64| TfPoint { s, k, tau };
+        TransferFunction::new(vec![
+            pt(0.0, [0.1, 0.2, 1.0], 0.0),
+            pt(0.3, [1.0, 1.0, 0.2], 6.0),
+            pt(0.35, [0.2, 1.0, 0.2], 0.1),
+            pt(0.7, [1.0, 0.1, 0.0], 9.0),
+            pt(1.0, [0.5, 0.5, 0.5], 0.5),
+        ])
+        .unwrap()
+    }
+
+    /// With exact Ψ the split method is the exact integral (same pieces, same Ψ; only
+    /// the transmittance product is formed from e^{−D} instead of 1 − α): a few ulps.
+    #[test]
+    fn split_with_exact_psi_is_the_exact_integral() {
+        let tf = peaks();
+        for &(l, a, b) in &[
+            (0.8, 0.1, 0.9),
+            (0.8, 0.9, 0.1),
+            (2.0, 0.31, 0.34),
+            (1e-6, 0.2, 0.8),
+            (3.0, 0.5, 0.5),
+            (1.0, -1.0, 2.0),
+        ] {
+            let s = split_segment(&tf, l, a, b, PsiSource::Exact);
+            let e = exact_segment(&tf, l, a, b);
+            for c in 0..4 {
+                assert!(
+                    (s[c] - e[c]).abs() <= 1e-14 * e[c].abs().max(1e-300),
+                    "l={l} {a}->{b} ch {c}: split {} exact {}",
+                    s[c],
+                    e[c]
+                );
+            }
+        }
+    }
+
+    /// With the GPU's table it is within the table's bilinear error of exact, and far
+    /// closer than one-piece partial pre-integration on a segment that spans peaks.
+    #[test]
+    fn split_with_table_psi_beats_one_piece() {
+        let tf = peaks();
+        let table = PsiTable::build(512);
+        let src = PsiSource::Table(&table, PsiLookup::Bilinear);
+        let split = Integrator::new(Method::SplitPartialPre, src, None).unwrap();
+        let plain = Integrator::new(Method::PartialPre, src, None).unwrap();
+        assert_eq!(split.method(), Method::SplitPartialPre);
+        let e = exact_segment(&tf, 0.8, 0.1, 0.9);
+        let s = split.segment(&tf, 0.8, 0.1, 0.9);
+        let p = plain.segment(&tf, 0.8, 0.1, 0.9);
+        let err = |x: Rgba| (0..4).map(|c| (x[c] - e[c]).abs()).fold(0.0, f64::max);
+        // Four pieces, each within 5.5e-6 in Ψ (512², D ≤ 10), colour k ≤ 1.
+        assert!(err(s) < 4.0 * 5.5e-6, "split error {}", err(s));
+        assert!(err(p) > 1e-2, "one piece error {}", err(p));
+    }
+}

@@ -1,7 +1,9 @@
 //! `ptkit integrate`: the oracle's integral of one ray, for looking at it closely.
 //!
 //! Reads JSON lines `{"segments": [[l, s_front, s_back], ...]}` (front to back) from
-//! stdin and prints the composited premultiplied RGBA of each line.
+//! stdin and prints the composited premultiplied RGBA of each line. A line may carry
+//! its own TF (`"tf": {...}`, the ptkit TF JSON of `--tf` files), so that many rays with
+//! different TFs share one process and one Ψ table.
 
 use crate::reference::integrate::{Integrator, PsiSource};
 use crate::reference::preint::PreIntTable;
@@ -14,8 +16,9 @@ use std::process::ExitCode;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Transfer function: `builtin:NAME` (placed on [0, 1]), a ptkit TF JSON file or a
-    /// ParaView preset. Scalars are in the TF's own units.
-    #[arg(long = "tf", value_name = "SPEC")]
+    /// ParaView preset. Scalars are in the TF's own units. Lines with a `tf` of their
+    /// own use that one instead.
+    #[arg(long = "tf", value_name = "SPEC", default_value = "builtin:rainbow")]
     pub tf: String,
     /// τ = opacity / D for built-ins and ParaView presets.
     #[arg(long, default_value_t = 1.0, value_name = "D")]
@@ -38,6 +41,9 @@ pub struct Args {
 #[derive(serde::Deserialize)]
 struct Line {
     segments: Vec<[f64; 3]>,
+    /// This ray's own TF (ptkit TF JSON).
+    #[serde(default)]
+    tf: Option<serde_json::Value>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -75,7 +81,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 );
             }
         }
-        let rgba = integrator.ray(&tf, &parsed.segments);
+        if parsed.tf.is_some() && args.method == Method::PreIntegrated {
+            anyhow::bail!(
+                "stdin line {}: a per-line tf needs its own pre-integration table; give \
+                 pre-integrated one TF with --tf",
+                n + 1
+            );
+        }
+        let own = parsed
+            .tf
+            .map(|v| {
+                crate::tf_io::parse_value(
+                    v,
+                    None,
+                    (0.0, 1.0),
+                    args.unit_distance,
+                    &format!("stdin line {}: tf", n + 1),
+                )
+            })
+            .transpose()?;
+        let rgba = integrator.ray(own.as_ref().unwrap_or(&tf), &parsed.segments);
         writeln!(out, "{}", serde_json::json!({ "rgba": rgba }))?;
     }
     Ok(ExitCode::SUCCESS)

@@ -14,7 +14,8 @@ pub struct Args {
     pub tf: TfArgs,
     #[command(flatten)]
     pub camera: CameraArgs,
-    /// Integration method (the GPU's four).
+    /// Integration method (the GPU's five: average-colour, average-scalar, partial-pre,
+    /// pre-integrated, split-partial-pre).
     #[arg(long, default_value = "partial-pre")]
     pub method: Method,
     /// Visibility order while the camera is still.

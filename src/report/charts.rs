@@ -114,54 +114,60 @@ pub fn line_chart(
     Ok(svg)
 }
 
-/// Error per method: x = the method's index among `labels` (tick labels are the
-/// indices; the caption under the chart names them), one series per data set.
+/// Error per method as horizontal bars: one row per method, named on the y axis (first
+/// method at the top), one bar per data set, error on a log x axis.
 pub fn per_method_chart(
     title: &str,
-    y_desc: &str,
+    x_desc: &str,
     labels: &[String],
     series: &[Series],
 ) -> anyhow::Result<String> {
-    let (y0, y1) = y_range(series);
-    let n = labels.len().max(1) as f64;
+    let (x0, x1) = y_range(series);
+    let n = labels.len().max(1);
+    let nf = n as f64;
+    // Rows of 26 px and a label column wide enough for the longest method name.
+    let label_px = 16 + 6 * labels.iter().map(|l| l.chars().count()).max().unwrap_or(8) as u32;
+    let height = 120 + 26 * n as u32;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (720, 400)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (720 + label_px, height)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
+        // Row i (method i) is centred on y = n − 1 − i, so the table's first row is on top.
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(40)
-            .y_label_area_size(64)
-            .build_cartesian_2d(-0.5f64..n - 0.5, (y0..y1).log_scale())
+            .y_label_area_size(label_px)
+            .build_cartesian_2d((x0..x1).log_scale(), -0.5f64..nf - 0.5)
             .map_err(err)?;
+        let name_of = |v: &f64| {
+            let i = v.round();
+            if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < n {
+                labels[n - 1 - i as usize].clone()
+            } else {
+                String::new()
+            }
+        };
         chart
             .configure_mesh()
-            .x_labels(labels.len() + 1)
-            .x_label_formatter(&|v| {
-                let i = v.round();
-                if (v - i).abs() < 1e-6 && i >= 0.0 {
-                    format!("{}", i as usize + 1)
-                } else {
-                    String::new()
-                }
-            })
-            .x_desc("method (numbered as in the table below)")
-            .y_desc(y_desc)
-            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .y_labels(n + 1)
+            .y_label_formatter(&name_of)
+            .x_desc(x_desc)
+            .x_label_formatter(&|v| format!("{v:.0e}"))
             .draw()
             .map_err(err)?;
         let k = series.len().max(1) as f64;
         for (si, (name, pts)) in series.iter().enumerate() {
             let colour = Palette99::pick(si).to_rgba();
-            // Side-by-side bars from the floor up, one per series.
+            // Bars side by side within the method's row, from the floor out, one per series.
             let w = 0.8 / k;
             let bars: Vec<Rectangle<(f64, f64)>> = pts
                 .iter()
-                .filter(|(_, y)| y.is_finite())
-                .map(|&(x, y)| {
-                    let left = x - 0.4 + w * si as f64;
-                    Rectangle::new([(left, y0), (left + w * 0.9, y.max(y0))], colour.filled())
+                .filter(|(_, e)| e.is_finite())
+                .map(|&(i, e)| {
+                    let row = nf - 1.0 - i;
+                    let top = row + 0.4 - w * si as f64;
+                    Rectangle::new([(x0, top), (e.max(x0), top - w * 0.9)], colour.filled())
                 })
                 .collect();
             chart
@@ -174,7 +180,7 @@ pub fn per_method_chart(
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::LowerRight)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 11))

@@ -54,7 +54,8 @@ pub fn measure(
     use_gpu: bool,
     tick: &dyn Fn(),
 ) -> anyhow::Result<Costs> {
-    let key = ("costs", 1u32, plan, use_gpu);
+    // 2: split-partial-pre joined `Method::GPU`; every method is timed in one run.
+    let key = ("costs", 2u32, plan, use_gpu);
     if let Some(c) = engine.cache.get::<Costs>(&key) {
         tick();
         return Ok(c);
@@ -137,10 +138,12 @@ pub fn measure(
                 crate::gpu::render_gpu(&ctx, &mesh, &cam, &tf, Method::AverageScalar, &opts)?;
                 for method in Method::GPU {
                     let (mut total, mut pass2, mut change) = (Vec::new(), Vec::new(), Vec::new());
-                    let cpu_tables = if method == Method::PreIntegrated {
-                        preint_s
-                    } else {
-                        tf_table_s
+                    // Split-partial-pre reads the control points, which need no CPU
+                    // table: its TF change is the node upload, in `timings.tables`.
+                    let cpu_tables = match method {
+                        Method::PreIntegrated => preint_s,
+                        Method::SplitPartialPre => 0.0,
+                        _ => tf_table_s,
                     };
                     for _ in 0..plan.gpu_repeats.max(1) {
                         let t = Instant::now();

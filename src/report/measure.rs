@@ -122,6 +122,9 @@ impl Engine {
             .with_context(|| format!("TF table of {} texels", case.tf_texels))?;
         let cam = case_camera(case, &mesh);
         let exact = self.exact_image(case, &mesh, &cam, &seen)?;
+        // Split-partial-pre integrates the control points, not the table: its truth is
+        // their exact integral (the TF-table row's image), made when first needed.
+        let mut exact_points: Option<Image> = None;
         if let Some(p) = &exact_png {
             crate::image_io::write_png(
                 &self.out.join(p),
@@ -136,6 +139,15 @@ impl Engine {
             }
             let t = Instant::now();
             let mut table_s = None;
+            let reads_points =
+                matches!(*v, Variant::Method { method, .. } if method.reads_control_points());
+            if reads_points && exact_points.is_none() {
+                exact_points = Some(self.exact_points_image(case, &mesh, &cam, &tf)?);
+            }
+            let truth = match (&exact_points, reads_points) {
+                (Some(img), true) => img,
+                _ => &exact,
+            };
             let image = match *v {
                 Variant::Method {
                     method,
@@ -177,8 +189,13 @@ impl Engine {
                         preint: preint_table.as_ref(),
                         order: RayOrder::Exact,
                     };
+                    let integrated = if method.reads_control_points() {
+                        &tf
+                    } else {
+                        &seen
+                    };
                     let t = Instant::now();
-                    let img = raycast::render(&mesh, &cam, &seen, &settings, None)?;
+                    let img = raycast::render(&mesh, &cam, integrated, &settings, None)?;
                     (img, t.elapsed().as_secs_f64())
                 }
                 Variant::CentroidOrder => {
@@ -201,7 +218,7 @@ impl Engine {
             let _ = t;
             let cmp = compare(
                 &image,
-                &exact,
+                truth,
                 &CompareOptions {
                     flip: self.flip,
                     ..CompareOptions::default()
@@ -209,7 +226,7 @@ impl Engine {
             )?;
             let (heat, heat_scale) = if images {
                 let rel = format!("img/{case_slug}_{}.png", v.slug());
-                let diff = crate::compare::difference_image(&image, &exact)?;
+                let diff = crate::compare::difference_image(&image, truth)?;
                 let map = crate::compare::max_abs_map(&diff);
                 let scale = crate::compare::effective_scale(&map, 0.0);
                 crate::image_io::save_rgb8_png(
@@ -242,6 +259,28 @@ impl Engine {
             results.into_iter().flatten().collect(),
             CaseImages { exact_png },
         ))
+    }
+
+    /// The exact integral of the control points themselves (exact order), cached as
+    /// EXR: split-partial-pre's truth.
+    fn exact_points_image(
+        &mut self,
+        case: &Case,
+        mesh: &crate::TetMesh,
+        cam: &Camera,
+        tf: &TransferFunction,
+    ) -> anyhow::Result<Image> {
+        let path = self
+            .cache
+            .path_for(&("exact-points", CACHE_VERSION, case), "exr");
+        if let Ok(img) = crate::image_io::read_exr(&path) {
+            if img.image.width == case.size && img.image.height == case.size {
+                return Ok(img.image);
+            }
+        }
+        let img = raycast::render(mesh, cam, tf, &RenderSettings::exact(), None)?;
+        crate::image_io::write_exr(&path, &img)?;
+        Ok(img)
     }
 
     /// The exact image (exact order, exact integral of the seen TF), cached as EXR.

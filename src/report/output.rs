@@ -273,7 +273,8 @@ fn blocks(r: &Report, out: &Path) -> anyhow::Result<Vec<Block>> {
         "Level L4 (method error): the oracle with exact per-ray order and method M against the oracle with the exact integral; \
 level L3 (sort error): the oracle compositing in the GPU's centroid order against exact per-ray order, both exact; \
 and the TF table's own error (exact integral of the control points against that of the {}-texel table the GPU sees). \
-The oracle integrates the TF table the GPU sees. Images {}×{} premultiplied linear RGBA, orthographic camera fitted at azimuth 30°, elevation 20°. \
+The oracle integrates the TF table the GPU sees, except for split-partial-pre, which integrates the control points themselves \
+(on the GPU too) and is measured against their exact integral: its error is its whole error against the TF the user gave. Images {}×{} premultiplied linear RGBA, orthographic camera fitted at azimuth 30°, elevation 20°. \
 Metrics over all four channels: max-abs and RMSE of linear values, PSNR (peak 1), mean FLIP of the images over black. \
 Ψ tables: {:?} per side, read bilinear and floor; pre-integration tables (scalar nodes² × thickness nodes) {:?}, l_max = the mesh's longest edge. \
 This run: {:.0} s (measurements found in cache/ are reused and keep the timings of the run that made them).",
@@ -459,15 +460,23 @@ the mesh upload, sort and pass 1 do not change.",
                 "method".into(),
                 "time per image".into(),
                 "pass 2".into(),
+                "pass 2 / partial-pre's".into(),
                 "CPU tables on a TF change".into(),
                 "TF change".into(),
             ]];
             for c in g {
+                // The fragment cost relative to the one-piece method, same mesh, same run.
+                let ratio = g
+                    .iter()
+                    .find(|o| o.mesh == c.mesh && o.method == crate::Method::PartialPre)
+                    .map(|o| format!("{:.2}", c.pass2_s / o.pass2_s))
+                    .unwrap_or_else(|| "—".into());
                 t.push(vec![
                     c.mesh.clone(),
                     c.method.name().into(),
                     secs(c.total_s),
                     secs(c.pass2_s),
+                    ratio,
                     secs(c.tf_tables_s),
                     secs(c.tf_change_s),
                 ]);

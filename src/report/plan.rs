@@ -81,6 +81,16 @@ impl Variant {
         }
     }
 
+    /// Split partial pre-integration as the GPU runs it: the control points, Ψ from a
+    /// `side`² table read bilinear.
+    pub fn split(side: usize) -> Variant {
+        Variant::Method {
+            method: Method::SplitPartialPre,
+            psi: PsiChoice::Table { side, floor: false },
+            preint: None,
+        }
+    }
+
     pub fn preint(n_s: usize, n_l: usize) -> Variant {
         Variant::Method {
             method: Method::PreIntegrated,
@@ -118,6 +128,14 @@ impl Variant {
                 preint: Some((n_s, n_l)),
                 ..
             } => format!("pre-integrated ({n_s}²×{n_l})"),
+            Variant::Method {
+                method: Method::SplitPartialPre,
+                psi: PsiChoice::Table { side, floor },
+                ..
+            } => format!(
+                "split-partial-pre (Ψ {side}² {})",
+                if floor { "floor" } else { "bilinear" }
+            ),
             Variant::Method { method, .. } => method.name().into(),
             Variant::CentroidOrder => "exact, centroid order".into(),
             Variant::TfTable => "exact, control points vs table".into(),
@@ -226,6 +244,7 @@ impl Plan {
         for &(n_s, n_l) in &self.preint_sizes {
             v.push(Variant::preint(n_s, n_l));
         }
+        v.push(Variant::split(self.psi_sides[0]));
         v.push(Variant::CentroidOrder);
         v.push(Variant::TfTable);
         v
@@ -239,6 +258,7 @@ impl Plan {
             Variant::method(Method::PartialPre),
             Variant::psi(self.psi_sides[0], false),
             Variant::preint(self.preint_default.0, self.preint_default.1),
+            Variant::split(self.psi_sides[0]),
         ]
     }
 

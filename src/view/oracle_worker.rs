@@ -118,7 +118,9 @@ fn level_errors(a: &Image, b: &Image) -> anyhow::Result<LevelErrors> {
 pub fn compute(mesh: &TetMesh, frame: &Frame, progress: &Progress) -> anyhow::Result<OracleResult> {
     let t0 = std::time::Instant::now();
     let req = &frame.request;
-    let seen = req.tf.table_tf(req.tf_texels)?;
+    // The TF the GPU's method integrates: the table, or split-partial-pre's control
+    // points (then L4 is against their exact integral too).
+    let seen = req.method.seen_tf(&req.tf, req.tf_texels)?;
     let psi = PsiTable::build(crate::gpu::tables::PSI_SIDE);
     let cam = &req.camera;
     let tick = |done: usize, total: usize| {

@@ -1,7 +1,8 @@
 //! The GPU render thread: owns the headless [`GpuContext`] and the resident mesh, draws
 //! the latest request, and keeps pass 1's records so that a TF or method change redraws
 //! with pass 2 only (the Ψ table is built once per context: partial pre-integration's
-//! point is that a TF edit changes the 1-D TF table and nothing else).
+//! point is that a TF edit changes the 1-D TF table and nothing else; with
+//! split-partial-pre it changes the control-point buffer and nothing else).
 
 use crate::gpu::{self, GpuContext, GpuMesh, Pass1Output};
 use crate::order::{Order, OrderOptions};
@@ -81,13 +82,14 @@ pub fn run(
         }
     };
     let mut cache: Option<Pass1Cache> = None;
+    let mut tables = TfTables::default();
     while let Ok(mut req) = requests.recv() {
         // Only the newest request matters: the window sends one per changed frame.
         while let Ok(newer) = requests.try_recv() {
             req = newer;
         }
         let serial = req.serial;
-        let event = match draw(&ctx, &mesh, &gmesh, &mut cache, req) {
+        let event = match draw(&ctx, &mesh, &gmesh, &mut cache, &mut tables, req) {
             Ok(f) => RenderEvent::Frame(Box::new(f)),
             Err(e) => RenderEvent::Error {
                 serial,
@@ -101,11 +103,54 @@ pub fn run(
     }
 }
 
+/// The TF on the GPU, kept between frames: the 1-D table and the control points, each
+/// with the TF it was last written for. A TF edit with split-partial-pre rewrites the
+/// node buffer only (that method reads nothing else of the TF); the table catches up
+/// when a table method is drawn.
+#[derive(Default)]
+struct TfTables {
+    table: Option<gpu::TfTable>,
+    texels_for: Option<TransferFunction>,
+    nodes_for: Option<TransferFunction>,
+}
+
+impl TfTables {
+    fn prepare(
+        &mut self,
+        ctx: &GpuContext,
+        tf: &TransferFunction,
+        method: Method,
+        texels: usize,
+    ) -> anyhow::Result<&gpu::TfTable> {
+        let table = match self.table.take() {
+            Some(t) if t.texels() == texels => t,
+            _ => {
+                self.texels_for = Some(tf.clone());
+                self.nodes_for = Some(tf.clone());
+                return Ok(self.table.insert(gpu::TfTable::new(ctx, tf, texels)?));
+            }
+        };
+        let table = self.table.insert(table);
+        if method.reads_control_points() {
+            if self.nodes_for.as_ref() != Some(tf) {
+                table.update_nodes(ctx, tf);
+                self.nodes_for = Some(tf.clone());
+            }
+        } else if self.texels_for.as_ref() != Some(tf) {
+            table.update(ctx, tf)?;
+            self.texels_for = Some(tf.clone());
+            self.nodes_for = Some(tf.clone());
+        }
+        Ok(table)
+    }
+}
+
 fn draw(
     ctx: &GpuContext,
     mesh: &TetMesh,
     gmesh: &GpuMesh,
     cache: &mut Option<Pass1Cache>,
+    tables: &mut TfTables,
     req: RenderRequest,
 ) -> anyhow::Result<Frame> {
     let t0 = Instant::now();
@@ -149,7 +194,7 @@ fn draw(
             )))
         })
         .transpose()?;
-    let (table, preint_gpu) = gpu::tf_tables_with(
+    let preint_gpu = gpu::preint_table(
         ctx,
         gmesh,
         &req.tf,
@@ -157,12 +202,13 @@ fn draw(
         req.tf_texels,
         preint.as_deref(),
     )?;
+    let table = tables.prepare(ctx, &req.tf, req.method, req.tf_texels)?;
     times.tables = t.elapsed().as_secs_f64();
     let (image, t2) = ctx.pipelines().renderer.render_timed(
         ctx,
         gmesh,
         &c.records,
-        &table,
+        table,
         req.method,
         preint_gpu.as_ref(),
     )?;

@@ -1,6 +1,7 @@
 //! The whole GPU pipeline (table pass 1, fans, integration, blending) against an f64
 //! per-pixel composite over the exact ray/tet clip, in the GPU's own order, with the
-//! same TF table and Ψ table: an L2-style gate that needs no oracle crate.
+//! same TF table and Ψ table: an L2-style gate that needs no oracle crate. (Split
+//! partial pre-integration reads the TF's control points instead of its table.)
 
 use crate::gpu_support::*;
 use ptkit::gpu::{self, tables};
@@ -81,6 +82,29 @@ fn segment(
             [c(0), c(1), c(2), 1.0 - zeta]
         }
         Method::PreIntegrated => pre.lookup(s_f, s_b, l),
+        Method::SplitPartialPre => {
+            // Moreland & Angel's split on `tf`'s control points: a partial-pre piece
+            // between consecutive split points, composited front to back.
+            let mut cuts = vec![s_f];
+            cuts.extend(tf.nodes_between(s_f, s_b));
+            cuts.push(s_b);
+            let mut acc = [0.0; 4];
+            let mut trans = 1.0;
+            for w in cuts.windows(2) {
+                let lp = if s_b == s_f {
+                    l
+                } else {
+                    l * ((w[1] - w[0]) / (s_b - s_f)).abs()
+                };
+                let p = segment(Method::PartialPre, tf, psi, pre, lp, w[0], w[1]);
+                for c in 0..3 {
+                    acc[c] += trans * p[c].max(0.0);
+                }
+                trans *= 1.0 - p[3];
+            }
+            acc[3] = 1.0 - trans;
+            acc
+        }
         Method::Exact => unreachable!("not a GPU method"),
     }
 }
@@ -226,7 +250,13 @@ fn check_mesh(mesh: &TetMesh, perspective: bool) {
     let on_edge = edge_pixels(mesh, &cam, 0.01);
     for method in Method::GPU {
         let r = gpu::render_gpu(&ctx, mesh, &cam, &tf, method, &Default::default()).unwrap();
-        let truth = composite(mesh, &cam, &r.order, method, &table_tf, &psi, &pre);
+        // Split-partial-pre integrates the control points themselves, the others the table.
+        let seen = if method.reads_control_points() {
+            &tf
+        } else {
+            &table_tf
+        };
+        let truth = composite(mesh, &cam, &r.order, method, seen, &psi, &pre);
         let (worst, at, edge_misses) = max_abs(&r.image, &truth, &on_edge, 1e-4);
         eprintln!(
             "{method} perspective={perspective}: max-abs {worst:.3e} at pixel {at} off edges; \

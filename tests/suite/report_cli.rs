@@ -75,8 +75,8 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("json"))
             .expect("report.json parses");
     let rows = json["rows"].as_array().expect("rows");
-    // Main: 1 mesh × 2 TFs × 11 variants; sweeps: (2 + 2 + 2 + 2) points × 5 variants.
-    assert_eq!(rows.len(), 2 * 11 + 8 * 5);
+    // Main: 1 mesh × 2 TFs × 12 variants; sweeps: (2 + 2 + 2 + 2) points × 6 variants.
+    assert_eq!(rows.len(), 2 * 12 + 8 * 6);
     for r in rows {
         for k in ["max_abs", "rmse", "oracle_s"] {
             let v = r[k].as_f64().unwrap_or(f64::NAN);
