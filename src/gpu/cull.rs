@@ -64,10 +64,11 @@ impl EmptySpace {
         }
     }
 
-    /// For split-partial-pre, which reads the control points themselves: τ is zero on
-    /// an interval iff every control point bracketing it has τ = 0. The bracket is
-    /// widened by one node on each side, and the interval by 2⁻¹⁶ of its magnitude, so
-    /// that fragment scalars and node positions rounded to f32 cannot step past it.
+    /// For split-partial-pre, which reads the control points themselves: τ is linear
+    /// between them, so τ is zero on an interval iff every control point from the last
+    /// at or below it to the first at or above it has τ = 0. The interval is first
+    /// widened by 2⁻¹⁶ of its magnitude, far more than f32 rounding of fragment scalars
+    /// and node positions (2⁻²⁴ relative), so they cannot step past the bracket.
     pub fn for_control_points(tf: &TransferFunction) -> EmptySpace {
         let pts = tf.points();
         let mut nonzero = Vec::with_capacity(pts.len() + 1);
@@ -135,9 +136,9 @@ impl EmptySpace {
         if let Some(points) = &self.points {
             let margin = lo.abs().max(hi.abs()) * 2f64.powi(-16);
             let (lo, hi) = (lo - margin, hi + margin);
-            // Nodes a..=b: the bracket of [lo, hi] and one more on each side.
-            let a = points.partition_point(|&s| s <= lo).saturating_sub(2);
-            let b = (points.partition_point(|&s| s < hi) + 1).min(self.n - 1);
+            // Nodes a..=b: the bracket of [lo, hi] (clamped ends: the end node).
+            let a = points.partition_point(|&s| s <= lo).saturating_sub(1);
+            let b = points.partition_point(|&s| s < hi).min(self.n - 1);
             return self.nonzero[b + 1] == self.nonzero[a];
         }
         let (mut lo, mut hi) = (lo, hi);
@@ -244,11 +245,13 @@ mod tests {
         assert!(!nodes.is_empty(0.4, 0.6));
         assert!(
             !nodes.is_empty(0.51, 0.52),
-            "its bracket (0.505, 0.51] + 1 node"
+            "widened by the margin below 0.51"
         );
-        // Bracket [0.2, 0.3] widened to nodes 0.0..=0.5: all zero.
+        assert!(nodes.is_empty(0.52, 0.9), "bracket 0.51..=1.0, all zero");
+        // Bracket 0.2..=0.5: all zero; past 0.5 the peak's slope begins.
         assert!(nodes.is_empty(0.21, 0.29));
-        assert!(!nodes.is_empty(0.21, 0.49), "widened to 0.505");
+        assert!(nodes.is_empty(0.21, 0.49));
+        assert!(!nodes.is_empty(0.21, 0.501));
         assert!(nodes.is_empty(-1.0, 0.1), "clamped below the domain");
     }
 

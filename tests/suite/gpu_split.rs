@@ -104,11 +104,13 @@ fn split_partial_pre_matches_its_cpu_twin() {
 
 /// Against the exact integral of the control points (same order, so only the method
 /// differs): partial-pre integrates each segment as one linear piece and misses the
-/// peaks inside it; split-partial-pre is exact up to the Ψ table's bilinear error
-/// (≤ 5.5e-6 per piece for D ≤ 10, docs/integration.md) times the few pieces a ray
-/// crosses, plus the f32 pipeline's error (the L2 budget above, ≤ 1e-4 here,
-/// `gpu_vs_raycast`). The bound 5e-4 covers both with room; partial-pre's error on
-/// this TF is O(0.1).
+/// peaks inside it. Split-partial-pre's error splits in two: GPU vs. its twin (L2, the
+/// test above) and the twin vs. exact, the Ψ table's bilinear error, asserted here:
+/// ≤ 5.5e-6 per piece for D ≤ 10 (docs/integration.md; here τ ≤ 8 and pieces shorter
+/// than a tet's 0.6, so D < 5) with k ≤ 1, times the pieces on a ray: at most ~20 tets
+/// deep on this 6³ grid and 3 pieces each (two peaks' nodes inside a tet's range), so
+/// ≤ 60 × 5.5e-6 = 3.3e-4. The GPU images are compared as they come, coverage
+/// differences on projected edges included (the L2 gate's business), by max and mean.
 #[test]
 fn split_partial_pre_beats_partial_pre_against_exact() {
     let Some(ctx) = gpu() else { return };
@@ -127,14 +129,25 @@ fn split_partial_pre_beats_partial_pre_against_exact() {
         PsiSource::Exact,
         &split.order,
     );
+    let psi = PsiTable::build(gpu::tables::PSI_SIDE);
+    let twin = oracle(
+        &mesh,
+        &cam,
+        &tf,
+        Method::SplitPartialPre,
+        PsiSource::Table(&psi, PsiLookup::Bilinear),
+        &split.order,
+    );
+    let (t_max, t_mean) = errors(&twin, &exact);
     let (s_max, s_mean) = errors(&split.image, &exact);
     let (p_max, p_mean) = errors(&plain.image, &exact);
     eprintln!(
-        "vs exact: split-partial-pre max {s_max:.3e} mean {s_mean:.3e}; partial-pre max \
+        "vs exact: CPU twin (Ψ 512² bilinear) max {t_max:.3e} mean {t_mean:.3e}; GPU \
+         split-partial-pre max {s_max:.3e} mean {s_mean:.3e}; GPU partial-pre max \
          {p_max:.3e} mean {p_mean:.3e} (adapter {})",
         split.adapter
     );
-    assert!(s_max < 5e-4, "split-partial-pre max-abs {s_max}");
+    assert!(t_max < 3.3e-4, "twin vs exact max-abs {t_max}");
     assert!(
         p_max > 100.0 * s_max,
         "partial-pre {p_max} vs split {s_max}"
