@@ -3,8 +3,9 @@
 //! control points), against the exact integral, and at its node limit.
 
 use crate::gpu_support::*;
-use ptkit::check::l2;
+use ptkit::check::{budget, l2};
 use ptkit::gpu::{self, GpuRenderOptions};
+use ptkit::reference::integrate::Integrator;
 use ptkit::reference::integrate::PsiSource;
 use ptkit::reference::psi::{PsiLookup, PsiTable};
 use ptkit::reference::raycast::{self, RayOrder, RenderSettings};
@@ -58,8 +59,9 @@ fn errors(a: &Image, b: &Image) -> (f64, f64) {
 
 /// L2 of the new method: GPU image vs. the CPU twin with the same Ψ table (512²,
 /// bilinear), the GPU's order and the same control points, under the L2 gate's
-/// per-pixel budget (`check::l2`: f32 geometry, snapping, blending and coverage; the
-/// TF's Lipschitz constants are the control points'). Both projections.
+/// per-pixel budget (`check::budget`: each segment's inputs perturbed by their f32 and
+/// snapping errors through this integrator on the control points, blending, coverage
+/// near projected edges). Both projections.
 #[test]
 fn split_partial_pre_matches_its_cpu_twin() {
     let Some(ctx) = gpu() else { return };
@@ -85,7 +87,13 @@ fn split_partial_pre_matches_its_cpu_twin() {
             PsiSource::Table(&psi, PsiLookup::Bilinear),
             &r.order,
         );
-        let budget = l2::budget_image(&mesh, &cam, &tf);
+        let integrator = Integrator::new(
+            Method::SplitPartialPre,
+            PsiSource::Table(&psi, PsiLookup::Bilinear),
+            None,
+        )
+        .unwrap();
+        let budget = budget::budget_image(&mesh, &cam, &tf, &integrator, &r.order);
         let o = l2::compare_images(&r.image, &twin, &budget);
         eprintln!(
             "split-partial-pre perspective={perspective}: max err {:.3e} (tol there {:.3e}), \
@@ -185,7 +193,14 @@ fn many_nodes_stay_inside_the_tet_range() {
         PsiSource::Table(&psi, PsiLookup::Bilinear),
         &r.order,
     );
-    let o = l2::compare_images(&r.image, &twin, &l2::budget_image(&mesh, &cam, &tf));
+    let integrator = Integrator::new(
+        Method::SplitPartialPre,
+        PsiSource::Table(&psi, PsiLookup::Bilinear),
+        None,
+    )
+    .unwrap();
+    let budget = budget::budget_image(&mesh, &cam, &tf, &integrator, &r.order);
+    let o = l2::compare_images(&r.image, &twin, &budget);
     eprintln!(
         "256 nodes: max err {:.3e}, worst err/budget {:.3}",
         o.worst_error, o.worst_ratio
