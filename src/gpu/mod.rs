@@ -4,48 +4,35 @@
 //! [`pass2::Renderer::render`] turns them into an image for a TF and method, so a TF
 //! change redraws without pass 1 and without rebuilding the Ψ table.
 
+pub mod bind;
 pub mod compact;
 pub mod context;
 pub mod cull;
 pub mod frame;
+pub mod headless;
 pub mod layout;
 pub mod pass1;
 pub mod pass2;
+pub mod pipelines;
+pub mod readback;
+pub mod scratch;
 pub mod shaders;
 pub mod sort;
 pub mod tables;
 pub mod upload;
 
 pub use crate::table_path::TetRecordGpu;
-pub use context::{AdapterSummary, GpuContext, TargetFormat};
+pub use context::{AdapterSummary, GpuDevice, NoAdapter, TargetFormat};
 pub use pass1::{OrderSource, Pass1, Pass1Output};
-pub use pass2::{DrawOptions, Pass2Scratch, Pass2Times, PreintTable, Renderer, TfTable};
+pub use pass2::{DrawOptions, Pass2Times, Renderer};
+pub use pipelines::{GpuContext, Pipelines};
+pub use scratch::Pass2Scratch;
 pub use sort::SortBackend;
+pub use tables::{preint_table, tf_tables, tf_tables_with, PreintTable, TfTable};
 pub use upload::GpuMesh;
 
 use ptkit_reference::{Camera, Image, Method, TetMesh, TransferFunction};
 use std::time::Instant;
-
-/// No usable GPU adapter: the CLI maps this to exit code 2.
-#[derive(Debug, thiserror::Error)]
-#[error("no GPU adapter found ({detail}). On Debian/Ubuntu without a GPU, install Mesa's software Vulkan driver: `apt-get install -y mesa-vulkan-drivers libvulkan1`")]
-pub struct NoAdapter {
-    pub detail: String,
-}
-
-/// Pipelines built once per context.
-pub struct Pipelines {
-    pub pass1: Pass1,
-    pub renderer: Renderer,
-    /// Built on first use: most runs on a software adapter never sort on the GPU.
-    pub sort: std::sync::OnceLock<sort::GpuSort>,
-}
-
-impl Pipelines {
-    pub fn gpu_sort(&self, ctx: &GpuContext) -> &sort::GpuSort {
-        self.sort.get_or_init(|| sort::GpuSort::new(ctx))
-    }
-}
 
 #[derive(Clone, Debug)]
 pub struct GpuRenderOptions {
@@ -133,71 +120,6 @@ pub struct GpuRender {
     pub adapter: AdapterSummary,
 }
 
-/// Builds the TF table and, for pre-integration, the 3-D table.
-pub fn tf_tables(
-    ctx: &GpuContext,
-    mesh: &GpuMesh,
-    tf: &TransferFunction,
-    method: Method,
-    tf_texels: usize,
-) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
-    tf_tables_with(ctx, mesh, tf, method, tf_texels, None)
-}
-
-/// [`tf_tables`] with an optional pre-built pre-integration table.
-pub fn tf_tables_with(
-    ctx: &GpuContext,
-    mesh: &GpuMesh,
-    tf: &TransferFunction,
-    method: Method,
-    tf_texels: usize,
-    prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
-) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
-    let table = TfTable::new(ctx, tf, tf_texels)?;
-    let preint = preint_table(ctx, mesh, tf, method, tf_texels, prebuilt)?;
-    Ok((table, preint))
-}
-
-/// The 3-D table for pre-integration (`prebuilt` when given), `None` for the other
-/// methods.
-pub fn preint_table(
-    ctx: &GpuContext,
-    mesh: &GpuMesh,
-    tf: &TransferFunction,
-    method: Method,
-    tf_texels: usize,
-    prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
-) -> anyhow::Result<Option<PreintTable>> {
-    let preint = if let (Method::PreIntegrated, Some(t)) = (method, prebuilt) {
-        Some(PreintTable::from_data(
-            ctx,
-            &t.data,
-            t.n_s,
-            t.n_l,
-            t.l_max as f32,
-        )?)
-    } else if method == Method::PreIntegrated {
-        let seen = tf.table_tf(tf_texels)?;
-        let ns = tf_texels.clamp(2, tables::PREINT_SCALARS);
-        let t = ptkit_reference::preint::PreIntTable::build(
-            &seen,
-            ns,
-            tables::PREINT_THICKNESSES,
-            mesh.max_edge,
-        );
-        Some(PreintTable::from_data(
-            ctx,
-            &t.data,
-            t.n_s,
-            t.n_l,
-            t.l_max as f32,
-        )?)
-    } else {
-        None
-    };
-    Ok(preint)
-}
-
 /// The whole pipeline for one image: upload, sort, pass 1, pass 2, read-back.
 pub fn render_gpu(
     ctx: &GpuContext,
@@ -267,13 +189,86 @@ fn render_in(
     method: Method,
     opts: &GpuRenderOptions,
 ) -> anyhow::Result<GpuRender> {
+    let ctx = scene.ctx;
+    let mut timings = StageTimings {
+        resident_bytes_per_tet: scene.gmesh.bytes_per_tet(),
+        tets: scene.mesh.tets.len(),
+        ..Default::default()
+    };
+    let (order, records) = order_and_records(scene, cam, tf, method, opts, &mut timings)?;
+    timings.pass1_gpu = records.gpu_seconds;
+    timings.chunks = records.chunks.len();
+    let allocations_before = scene.pass2.allocations;
+
+    let t = Instant::now();
+    let table = match scene.tf_table.take() {
+        Some(mut t) if t.texels() == opts.tf_texels => {
+            t.update(ctx, tf)?;
+            t
+        }
+        _ => {
+            scene.pass2.allocations += 1;
+            TfTable::new(ctx, tf, opts.tf_texels)?
+        }
+    };
+    let preint = preint_table(
+        ctx,
+        &scene.gmesh,
+        tf,
+        method,
+        opts.tf_texels,
+        opts.preint.as_deref(),
+    )?;
+    timings.tables = t.elapsed().as_secs_f64();
+
+    let other_psi;
+    let renderer = if opts.psi_size == tables::PSI_SIDE {
+        &ctx.pipelines().renderer
+    } else {
+        other_psi =
+            Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
+        &other_psi
+    };
+    let (image, t2) = renderer.render_with(
+        ctx,
+        &scene.gmesh,
+        &records,
+        &table,
+        method,
+        preint.as_ref(),
+        opts.draw,
+        &mut scene.pass2,
+    )?;
+    timings.pass2 = t2.wall;
+    timings.pass2_gpu = t2.gpu;
+    timings.compact_gpu = t2.compact_gpu;
+    timings.triangles = t2.triangles;
+    timings.readback = t2.readback;
+    timings.allocations = records.allocations + scene.pass2.allocations - allocations_before;
+    scene.pass1 = Some(records);
+    scene.tf_table = Some(table);
+    Ok(GpuRender {
+        image,
+        order,
+        timings,
+        adapter: ctx.adapter.clone(),
+    })
+}
+
+/// The empty-space cull, the visibility order (host or device) and pass 1 over it:
+/// (the order of all tets, the drawn tets' records). Fills the cull, sort and pass-1
+/// fields of `timings`.
+fn order_and_records(
+    scene: &mut Scene,
+    cam: &Camera,
+    tf: &TransferFunction,
+    method: Method,
+    opts: &GpuRenderOptions,
+    timings: &mut StageTimings,
+) -> anyhow::Result<(Vec<u32>, Pass1Output)> {
     let (ctx, mesh) = (scene.ctx, scene.mesh);
     let pipes = ctx.pipelines();
-    let mut timings = StageTimings::default();
     let gmesh = &scene.gmesh;
-    timings.resident_bytes_per_tet = gmesh.bytes_per_tet();
-
-    timings.tets = mesh.tets.len();
     let t = Instant::now();
     let space = if opts.cull_empty {
         let grid = (method == Method::PreIntegrated).then(|| cull::PreintGrid {
@@ -302,7 +297,7 @@ fn render_in(
                     && sort::GpuSort::unsupported(ctx, gmesh.n_tets).is_none()
             }
         };
-    let (order, records) = if gpu_sort {
+    let result = if gpu_sort {
         let t = Instant::now();
         let culled = space.as_ref().map(|s| sort::culled_mask(mesh, s));
         timings.cull = space_seconds + t.elapsed().as_secs_f64();
@@ -358,63 +353,7 @@ fn render_in(
         timings.pass1 = t.elapsed().as_secs_f64();
         (order, records)
     };
-    timings.pass1_gpu = records.gpu_seconds;
-    timings.chunks = records.chunks.len();
-    let allocations_before = scene.pass2.allocations;
-
-    let t = Instant::now();
-    let table = match scene.tf_table.take() {
-        Some(mut t) if t.texels() == opts.tf_texels => {
-            t.update(ctx, tf)?;
-            t
-        }
-        _ => {
-            scene.pass2.allocations += 1;
-            TfTable::new(ctx, tf, opts.tf_texels)?
-        }
-    };
-    let preint = preint_table(
-        ctx,
-        gmesh,
-        tf,
-        method,
-        opts.tf_texels,
-        opts.preint.as_deref(),
-    )?;
-    timings.tables = t.elapsed().as_secs_f64();
-
-    let other_psi;
-    let renderer = if opts.psi_size == tables::PSI_SIDE {
-        &pipes.renderer
-    } else {
-        other_psi =
-            Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
-        &other_psi
-    };
-    let (image, t2) = renderer.render_with(
-        ctx,
-        gmesh,
-        &records,
-        &table,
-        method,
-        preint.as_ref(),
-        opts.draw,
-        &mut scene.pass2,
-    )?;
-    timings.pass2 = t2.wall;
-    timings.pass2_gpu = t2.gpu;
-    timings.compact_gpu = t2.compact_gpu;
-    timings.triangles = t2.triangles;
-    timings.readback = t2.readback;
-    timings.allocations = records.allocations + scene.pass2.allocations - allocations_before;
-    scene.pass1 = Some(records);
-    scene.tf_table = Some(table);
-    Ok(GpuRender {
-        image,
-        order,
-        timings,
-        adapter: ctx.adapter.clone(),
-    })
+    Ok(result)
 }
 
 fn check_order(order: &[u32], n: usize) -> anyhow::Result<()> {
@@ -450,12 +389,12 @@ pub fn dump_records(
 }
 
 /// All records of a pass-1 output, in its order.
-pub fn read_records(ctx: &GpuContext, out: &Pass1Output) -> anyhow::Result<Vec<TetRecordGpu>> {
+pub fn read_records(ctx: &GpuDevice, out: &Pass1Output) -> anyhow::Result<Vec<TetRecordGpu>> {
     let mut all = Vec::new();
     for c in &out.chunks {
         // Reused buffers may hold more than this view's `count` records.
         let size = c.count as u64 * std::mem::size_of::<TetRecordGpu>() as u64;
-        let bytes = pass2::read_buffer_range(ctx, &c.records, size)?;
+        let bytes = readback::read_buffer_range(ctx, &c.records, size)?;
         all.extend_from_slice(&bytemuck::pod_collect_to_vec::<u8, TetRecordGpu>(&bytes));
     }
     Ok(all)

@@ -215,7 +215,7 @@ fn node_limit_and_f32_collisions_are_clear_errors() {
     let Some(ctx) = gpu() else { return };
     let mesh = jittered_grid(2);
     let cam = oblique_camera(16);
-    let n = gpu::pass2::MAX_TF_NODES + 1;
+    let n = gpu::tables::MAX_TF_NODES + 1;
     let pts: Vec<(f64, [f64; 3], f64)> = (0..n)
         .map(|i| (i as f64 / n as f64 * 5.0 - 2.0, [1.0; 3], 1.0))
         .collect();

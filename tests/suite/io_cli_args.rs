@@ -26,7 +26,15 @@ fn sizes() {
             height: 480
         })
     );
-    for bad in ["0x10", "10x0", "-5x5", "5", "axb", "100000x10", "5x5x5"] {
+    // `N` alone is a square (`ptkit check --size 256`).
+    assert_eq!(
+        "5".parse::<Size>(),
+        Ok(Size {
+            width: 5,
+            height: 5
+        })
+    );
+    for bad in ["0x10", "10x0", "-5x5", "0", "axb", "100000x10", "5x5x5"] {
         assert!(bad.parse::<Size>().is_err(), "{bad}");
         assert!(parse(&["--size", bad]).is_err(), "{bad}");
     }
@@ -93,7 +101,7 @@ fn tf_args() {
     let t = parse(&["--tf", "builtin:grey-ramp"]).unwrap();
     let tf = t.tf.load((0.0, 2.0), BOX).unwrap();
     let d = 12f64.sqrt() / 4.0;
-    assert!((tf.eval(2.0).1 - 1.0 / d).abs() < 1e-12);
+    approx::assert_abs_diff_eq!(tf.eval(2.0).1, 1.0 / d, epsilon = 1e-12);
     let t = parse(&["--tf", "builtin:grey-ramp", "--unit-distance", "0.5"]).unwrap();
     assert_eq!(t.tf.load((0.0, 2.0), BOX).unwrap().eval(2.0).1, 2.0);
     assert_eq!(parse(&[]).unwrap().tf.tf_table_size, 256);
