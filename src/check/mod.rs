@@ -131,6 +131,7 @@ pub fn run_case(
         .transpose()?
         .map(|r| r.order);
     for &method in &opts.methods {
+        let seen_tf = method.seen_tf(&case.tf, opts.tf_texels)?;
         let mut gpu_opts = GpuRenderOptions {
             tf_texels: opts.tf_texels,
             psi_size: opts.psi_size,
