@@ -339,8 +339,7 @@ fn run_check(exe: &Path, dir: &Path, corpus: &str, timeout: Duration) -> GateRun
     let Ok(doc) = serde_json::from_str::<serde_json::Value>(&stdout) else {
         let last = stderr
             .lines()
-            .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
-            .next_back()
+            .rfind(|l| !l.contains("XDG_RUNTIME_DIR"))
             .unwrap_or("")
             .to_string();
         return GateRun::NoReport(last);
