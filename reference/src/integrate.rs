@@ -32,6 +32,9 @@ pub enum Integrator<'a> {
     PartialPre(PsiSource<'a>),
     PreIntegrated(&'a PreIntTable),
     Exact,
+    /// The CPU twin of the GPU's `split-partial-pre` ([`split_segment`]): split at the
+    /// TF's nodes, Ψ per piece from the source (the GPU's table for L2, exact for L4).
+    SplitPartialPre(PsiSource<'a>),
 }
 
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
@@ -56,6 +59,7 @@ impl<'a> Integrator<'a> {
                 Integrator::PreIntegrated(preint.ok_or(IntegrateError::MissingPreIntTable)?)
             }
             Method::Exact => Integrator::Exact,
+            Method::SplitPartialPre => Integrator::SplitPartialPre(psi),
         })
     }
 
@@ -66,6 +70,7 @@ impl<'a> Integrator<'a> {
             Integrator::PartialPre(_) => Method::PartialPre,
             Integrator::PreIntegrated(_) => Method::PreIntegrated,
             Integrator::Exact => Method::Exact,
+            Integrator::SplitPartialPre(_) => Method::SplitPartialPre,
         }
     }
 
@@ -100,6 +105,7 @@ impl<'a> Integrator<'a> {
             }
             Integrator::PreIntegrated(table) => table.lookup(s_front, s_back, l),
             Integrator::Exact => exact_segment(tf, l, s_front, s_back),
+            Integrator::SplitPartialPre(source) => split_segment(tf, l, s_front, s_back, source),
         }
     }
 
@@ -196,6 +202,62 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
     [acc[0], acc[1], acc[2], -(-depth).exp_m1()]
 }
 
+/// Partial pre-integration split at the TF's nodes, the CPU twin of the
+/// `METHOD_SPLIT_PARTIAL_PRE` arm of `shaders/pass2_raster.wgsl` (same loop, same
+/// names, f64): every control point strictly between the end scalars starts a new
+/// piece, on which k and τ are linear; each piece is [`linear_piece`] with Ψ from
+/// `source`; pieces composite front to back with the running product of their ζ, and
+/// α = 1 − e^{−Σ D} from the summed optical depth. With `PsiSource::Exact` this is the
+/// exact integral ([`exact_segment`], bit for bit apart from summation order).
+pub fn split_segment(
+    tf: &TransferFunction,
+    l: f64,
+    s_front: f64,
+    s_back: f64,
+    source: PsiSource,
+) -> Rgba {
+    let pts = tf.points();
+    let (lo, hi) = if s_front <= s_back {
+        (s_front, s_back)
+    } else {
+        (s_back, s_front)
+    };
+    // Nodes strictly inside (lo, hi): indices [first, end). The GPU scans the tet's
+    // node range instead, which contains these.
+    let first = pts.partition_point(|p| p.s <= lo);
+    let end = pts.partition_point(|p| p.s < hi);
+    let (k0, t0) = tf.eval(s_front);
+    let (k1, t1) = tf.eval(s_back);
+    if first >= end {
+        return linear_piece(k0, t0 * l, k1, t1 * l, source);
+    }
+    let ds = s_back - s_front;
+    let mut acc = [0.0; 3];
+    let mut trans = 1.0; // transmittance in front of the current piece
+    let mut depth = 0.0; // optical depth in front of the current piece
+    let mut prev = (s_front, k0, t0);
+    let mut piece = |prev: (f64, [f64; 3], f64), next: (f64, [f64; 3], f64)| {
+        let lp = l * ((next.0 - prev.0) / ds).abs();
+        let (d_f, d_b) = (prev.2 * lp, next.2 * lp);
+        let c = linear_piece(prev.1, d_f, next.1, d_b, source);
+        for i in 0..3 {
+            acc[i] += trans * c[i];
+        }
+        trans *= (-0.5 * (d_f + d_b)).exp();
+        depth += 0.5 * (d_f + d_b);
+    };
+    let descending = s_front > s_back;
+    for j in 0..end - first {
+        let i = if descending { end - 1 - j } else { first + j };
+        let p = &pts[i];
+        let next = (p.s, p.k, p.tau);
+        piece(prev, next);
+        prev = next;
+    }
+    piece(prev, (s_back, k1, t1));
+    [acc[0], acc[1], acc[2], -(-depth).exp_m1()]
+}
+
 /// One front-to-back step: `acc` is what lies in front, `seg` the next segment behind
 /// it. C_acc += (1 − A)·C, A += (1 − A)·α.
 pub fn front_to_back(acc: Rgba, seg: Rgba) -> Rgba {
@@ -219,4 +281,67 @@ pub fn back_to_front(behind: Rgba, seg: Rgba) -> Rgba {
         seg[2] + t * behind[2],
         seg[3] + t * behind[3],
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tf::TfPoint;
+
+    fn peaks() -> TransferFunction {
+        let pt = |s: f64, k: [f64; 3], tau: f64| TfPoint { s, k, tau };
+        TransferFunction::new(vec![
+            pt(0.0, [0.1, 0.2, 1.0], 0.0),
+            pt(0.3, [1.0, 1.0, 0.2], 6.0),
+            pt(0.35, [0.2, 1.0, 0.2], 0.1),
+            pt(0.7, [1.0, 0.1, 0.0], 9.0),
+            pt(1.0, [0.5, 0.5, 0.5], 0.5),
+        ])
+        .unwrap()
+    }
+
+    /// With exact Ψ the split method is the exact integral (same pieces, same Ψ; only
+    /// the transmittance product is formed from e^{−D} instead of 1 − α): a few ulps.
+    #[test]
+    fn split_with_exact_psi_is_the_exact_integral() {
+        let tf = peaks();
+        for &(l, a, b) in &[
+            (0.8, 0.1, 0.9),
+            (0.8, 0.9, 0.1),
+            (2.0, 0.31, 0.34),
+            (1e-6, 0.2, 0.8),
+            (3.0, 0.5, 0.5),
+            (1.0, -1.0, 2.0),
+        ] {
+            let s = split_segment(&tf, l, a, b, PsiSource::Exact);
+            let e = exact_segment(&tf, l, a, b);
+            for c in 0..4 {
+                assert!(
+                    (s[c] - e[c]).abs() <= 1e-14 * e[c].abs().max(1e-300),
+                    "l={l} {a}->{b} ch {c}: split {} exact {}",
+                    s[c],
+                    e[c]
+                );
+            }
+        }
+    }
+
+    /// With the GPU's table it is within the table's bilinear error of exact, and far
+    /// closer than one-piece partial pre-integration on a segment that spans peaks.
+    #[test]
+    fn split_with_table_psi_beats_one_piece() {
+        let tf = peaks();
+        let table = PsiTable::build(512);
+        let src = PsiSource::Table(&table, PsiLookup::Bilinear);
+        let split = Integrator::new(Method::SplitPartialPre, src, None).unwrap();
+        let plain = Integrator::new(Method::PartialPre, src, None).unwrap();
+        assert_eq!(split.method(), Method::SplitPartialPre);
+        let e = exact_segment(&tf, 0.8, 0.1, 0.9);
+        let s = split.segment(&tf, 0.8, 0.1, 0.9);
+        let p = plain.segment(&tf, 0.8, 0.1, 0.9);
+        let err = |x: Rgba| (0..4).map(|c| (x[c] - e[c]).abs()).fold(0.0, f64::max);
+        // Four pieces, each within 5.5e-6 in Ψ (512², D ≤ 10), colour k ≤ 1.
+        assert!(err(s) < 4.0 * 5.5e-6, "split error {}", err(s));
+        assert!(err(p) > 1e-2, "one piece error {}", err(p));
+    }
 }

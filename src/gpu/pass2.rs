@@ -59,6 +59,9 @@ impl Renderer {
                     table_entry(5, wgpu::TextureViewDimension::D2),
                     table_entry(6, wgpu::TextureViewDimension::D3),
                     storage_entry(7, true, wgpu::ShaderStages::VERTEX),
+                    // The TF's control points: node ranges per fan vertex, the split loop
+                    // per fragment (split-partial-pre only).
+                    storage_entry(8, true, vs_fs),
                 ],
             });
         let layout = ctx
@@ -123,10 +126,19 @@ impl Renderer {
         compact: bool,
     ) -> &wgpu::RenderPipeline {
         self.pipelines[pipeline_index(method_id, perspective, compact)].get_or_init(|| {
-            let vertex_entry = if compact {
-                "raster_compact_vs"
+            // Split-partial-pre has its own entry points (a fragment interface with the
+            // tet's node range); the other methods' stay as they were.
+            let split = method_id == layout::METHOD_SPLIT_PARTIAL_PRE;
+            let vertex_entry = match (split, compact) {
+                (false, true) => "raster_compact_vs",
+                (false, false) => "raster_vs",
+                (true, true) => "raster_split_compact_vs",
+                (true, false) => "raster_split_vs",
+            };
+            let fragment_entry = if split {
+                "raster_split_fs"
             } else {
-                "raster_vs"
+                "raster_fs"
             };
             let constants = [
                 ("METHOD", method_id as f64),
@@ -163,7 +175,7 @@ impl Renderer {
                     multisample: Default::default(),
                     fragment: Some(wgpu::FragmentState {
                         module: &self.module,
-                        entry_point: Some("raster_fs"),
+                        entry_point: Some(fragment_entry),
                         compilation_options: wgpu::PipelineCompilationOptions {
                             constants: &constants,
                             ..Default::default()
@@ -251,6 +263,11 @@ impl Renderer {
         if method == Method::PreIntegrated && preint.is_none() {
             bail!("method pre-integrated needs a pre-integration table");
         }
+        if method == Method::SplitPartialPre {
+            if let Some(why) = &tf.nodes.unusable {
+                bail!("{why}");
+            }
+        }
         let t0 = std::time::Instant::now();
         let params = Pass2Params {
             camera: CameraUniform::in_frame(cam, &mesh.frame),
@@ -261,7 +278,11 @@ impl Renderer {
             pre_ns: preint.map_or(2, |p| p.ns),
             pre_nl: preint.map_or(2, |p| p.nl),
             pre_lmax: preint.map_or(1.0, |p| p.l_max),
-            _pad: 0,
+            tf_nodes_n: if method == Method::SplitPartialPre {
+                tf.nodes.count
+            } else {
+                0
+            },
         };
         let pipeline = self.pipeline(ctx, method_id, !cam.is_orthographic(), draw.compact);
         scratch.prepare(ctx, self.target, w, h, &pass1.chunks, draw.compact);
@@ -342,6 +363,7 @@ impl Renderer {
                         bind::texture(5, &self.psi_view),
                         bind::texture(6, preint_view),
                         bind::buffer(7, &c.draw_flags),
+                        bind::buffer(8, &tf.nodes.buffer),
                     ],
                 })
             })
@@ -435,6 +457,7 @@ fn gpu_method_id(method: Method) -> Result<u32> {
         Method::AverageScalar => layout::METHOD_AVERAGE_SCALAR,
         Method::PartialPre => layout::METHOD_PARTIAL_PRE,
         Method::PreIntegrated => layout::METHOD_PRE_INTEGRATED,
+        Method::SplitPartialPre => layout::METHOD_SPLIT_PARTIAL_PRE,
         Method::Exact => bail!(
             "method 'exact' is oracle-only; the GPU implements {:?}",
             Method::GPU.map(|m| m.name())
@@ -443,11 +466,12 @@ fn gpu_method_id(method: Method) -> Result<u32> {
 }
 
 /// Every method id pass 2 is specialised for.
-const GPU_METHODS: [u32; 4] = [
+const GPU_METHODS: [u32; 5] = [
     layout::METHOD_AVERAGE_COLOUR,
     layout::METHOD_AVERAGE_SCALAR,
     layout::METHOD_PARTIAL_PRE,
     layout::METHOD_PRE_INTEGRATED,
+    layout::METHOD_SPLIT_PARTIAL_PRE,
 ];
 /// Pipelines per method: orthographic or perspective, times full or compacted draw.
 const VARIANTS_PER_METHOD: usize = 4;

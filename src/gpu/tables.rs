@@ -1,7 +1,9 @@
 //! The tables pass 2 samples, built on the host and uploaded as textures: the 1-D TF
-//! table, the Ψ table of partial pre-integration and the 3-D pre-integration table.
+//! table, the Ψ table of partial pre-integration and the 3-D pre-integration table;
+//! beside the TF table, the TF's control points that split-partial-pre reads.
 
 use super::context::GpuDevice;
+use super::layout;
 use super::upload::GpuMesh;
 use anyhow::{bail, Result};
 use ptkit_reference::{Method, TransferFunction};
@@ -62,11 +64,101 @@ pub fn tf_table(tf: &TransferFunction, n: usize) -> anyhow::Result<Vec<[f32; 4]>
 /// lavapipe fetches texels with vector gathers but loads storage data one component
 /// and one lane at a time, and the two lookups per fragment were a third of pass 2
 /// (docs/performance.md, session 5).
+///
+/// Beside it, the TF's control points in a storage buffer ([`TfNodes`]), which
+/// split-partial-pre integrates instead of the table.
 pub struct TfTable {
     texture: wgpu::Texture,
     pub(crate) view: wgpu::TextureView,
     pub(crate) n: u32,
     pub(crate) domain: (f32, f32),
+    pub(crate) nodes: TfNodes,
+}
+
+/// Most control points split-partial-pre takes. Each fragment's loop visits every node
+/// inside its tet's scalar range, so the cost of a fragment grows with the nodes a tet
+/// spans (docs/gpu.md "Split partial pre-integration"); past this a TF is better
+/// resampled (its table) and rendered with partial-pre. 65,536 nodes are 2 MiB.
+pub const MAX_TF_NODES: usize = 65_536;
+
+/// The TF's control points on the GPU (`tf_nodes` in `shaders/pass2_raster.wgsl`):
+/// one [`layout::TfNode`] each, s in f32. Rewritten in place when the TF changes; a new
+/// buffer only when the node count outgrows it.
+pub struct TfNodes {
+    pub(crate) buffer: wgpu::Buffer,
+    pub(crate) count: u32,
+    /// Why split-partial-pre cannot render this TF (too many nodes, or two nodes that
+    /// round to one f32 scalar); the other methods do not read the nodes.
+    pub(crate) unusable: Option<String>,
+}
+
+impl TfNodes {
+    fn new(ctx: &GpuDevice, tf: &TransferFunction) -> TfNodes {
+        let mut nodes = TfNodes {
+            buffer: Self::buffer(ctx, tf.points().len().clamp(1, MAX_TF_NODES)),
+            count: 0,
+            unusable: None,
+        };
+        nodes.write(ctx, tf);
+        nodes
+    }
+
+    fn buffer(ctx: &GpuDevice, n: usize) -> wgpu::Buffer {
+        ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tf nodes"),
+            size: (n * std::mem::size_of::<layout::TfNode>()) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Rewrites the nodes for `tf`; true when a new buffer had to be created.
+    fn write(&mut self, ctx: &GpuDevice, tf: &TransferFunction) -> bool {
+        let pts = tf.points();
+        self.unusable = None;
+        self.count = 0;
+        if pts.len() > MAX_TF_NODES {
+            self.unusable = Some(format!(
+                "the TF has {} control points; split-partial-pre takes at most {MAX_TF_NODES} \
+                 (each fragment loops over the nodes in its tet's scalar range): resample it \
+                 or use partial-pre",
+                pts.len()
+            ));
+            return false;
+        }
+        let nodes = tf_nodes(tf);
+        if let Some(i) = (1..nodes.len()).find(|&i| nodes[i].s <= nodes[i - 1].s) {
+            self.unusable = Some(format!(
+                "TF control points {} and {i} (s = {} and {}) are one f32 scalar apart or \
+                 less; split-partial-pre needs them distinct in f32",
+                i - 1,
+                pts[i - 1].s,
+                pts[i].s
+            ));
+            return false;
+        }
+        let bytes = std::mem::size_of_val(nodes.as_slice()) as u64;
+        let grown = bytes > self.buffer.size();
+        if grown {
+            self.buffer = Self::buffer(ctx, nodes.len());
+        }
+        ctx.queue
+            .write_buffer(&self.buffer, 0, bytemuck::cast_slice(&nodes));
+        self.count = nodes.len() as u32;
+        grown
+    }
+}
+
+/// The f32 nodes split-partial-pre reads: (k, τ) and s of each control point.
+pub fn tf_nodes(tf: &TransferFunction) -> Vec<layout::TfNode> {
+    tf.points()
+        .iter()
+        .map(|p| layout::TfNode {
+            k_tau: [p.k[0] as f32, p.k[1] as f32, p.k[2] as f32, p.tau as f32],
+            s: p.s as f32,
+            _pad: [0; 3],
+        })
+        .collect()
 }
 
 impl TfTable {
@@ -96,6 +188,7 @@ impl TfTable {
             view,
             n: n as u32,
             domain: (0.0, 0.0),
+            nodes: TfNodes::new(ctx, tf),
         };
         table.write(ctx, tf, &texels);
         Ok(table)
@@ -110,7 +203,20 @@ impl TfTable {
     pub fn update(&mut self, ctx: &GpuDevice, tf: &TransferFunction) -> Result<()> {
         let texels = tf_table(tf, self.n as usize)?;
         self.write(ctx, tf, &texels);
+        self.nodes.write(ctx, tf);
         Ok(())
+    }
+
+    /// Rewrites only the control-point buffer for `tf` (split-partial-pre reads nothing
+    /// else of the TF): the viewer's TF edit with that method. True when the buffer had
+    /// to grow.
+    pub fn update_nodes(&mut self, ctx: &GpuDevice, tf: &TransferFunction) -> bool {
+        self.nodes.write(ctx, tf)
+    }
+
+    /// Control points held for split-partial-pre.
+    pub fn nodes(&self) -> usize {
+        self.nodes.count as usize
     }
 
     fn write(&mut self, ctx: &GpuDevice, tf: &TransferFunction, texels: &[[f32; 4]]) {
