@@ -9,7 +9,7 @@
 //! (`gpu::shaders::ShaderSet::validate`), so the lexer only has to avoid edits that are
 //! pointless (template brackets are not comparisons, a zero constant scaled is zero).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One mutation operator (the names are cargo-mutants' and the literature's).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -56,19 +56,54 @@ impl Mutant {
         )
     }
 
-    /// A one-line diff: `file:line: -old +new` with the line's text.
-    pub fn diff(&self, source: &str) -> String {
+    /// The mutated line before and after the edit, trimmed: what an [`Equivalent`]
+    /// entry names, so that it survives edits elsewhere in the file.
+    pub fn line_change(&self, source: &str) -> (String, String) {
         let start = source[..self.offset].rfind('\n').map_or(0, |i| i + 1);
         let end = source[self.offset..]
             .find('\n')
             .map_or(source.len(), |i| self.offset + i);
-        let before = source[start..end].trim();
         let mutated = self.apply(source);
         let m_end = mutated[start..]
             .find('\n')
             .map_or(mutated.len(), |i| start + i);
-        let after = mutated[start..m_end].trim();
+        (
+            source[start..end].trim().to_string(),
+            mutated[start..m_end].trim().to_string(),
+        )
+    }
+
+    /// A one-line diff: `file:line: -old +new` with the line's text.
+    pub fn diff(&self, source: &str) -> String {
+        let (before, after) = self.line_change(source);
         format!("{}:{}:\n- {before}\n+ {after}", self.file, self.line)
+    }
+}
+
+/// A mutant classified as equivalent (it cannot change any picture of valid input), with
+/// the reason: `shaders/mutants-equivalent.json`. `ptkit mutants` still runs it, so
+/// a classification that stops being true (the gate kills the mutant) is reported.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+pub struct Equivalent {
+    pub file: String,
+    pub before: String,
+    pub after: String,
+    pub reason: String,
+}
+
+/// The built-in classification of the built-in shaders.
+pub const EQUIVALENT_JSON: &str = include_str!("../shaders/mutants-equivalent.json");
+
+/// Parses a classification file (`shaders/mutants-equivalent.json`'s format).
+pub fn parse_equivalent(text: &str) -> Result<Vec<Equivalent>, serde_json::Error> {
+    serde_json::from_str(text)
+}
+
+impl Equivalent {
+    /// Whether this entry classifies mutant `m` of `source`.
+    pub fn matches(&self, m: &Mutant, source: &str) -> bool {
+        let (before, after) = m.line_change(source);
+        self.file == m.file && self.before == before && self.after == after
     }
 }
 

@@ -59,6 +59,17 @@ pub fn tet_tf() -> TransferFunction {
     .expect("the built-in check TF is valid")
 }
 
+/// The vertex scalars of a single-tet case. Variant 0 spans the TF's domain [0, 1]
+/// exactly; variant 1 reaches a quarter beyond it at both ends, as when a user narrows
+/// the colour map's range: every TF lookup must then clamp to the end nodes, and the
+/// fragments near the two outer vertices see only clamped values.
+fn tet_scalars(variant: u32) -> [f32; 4] {
+    match variant {
+        0 => [0.0, 0.35, 0.7, 1.0],
+        _ => [-0.25, 0.35, 0.7, 1.25],
+    }
+}
+
 /// A row's integer witness on the single-tet image: rotated by `rot` quarter turns
 /// (rotations keep every orientation test's sign), scaled and placed off the pixel grid.
 fn witness_screen(w: &[[i64; 2]; 4], rot: u32) -> [[f64; 2]; 4] {
@@ -90,8 +101,9 @@ fn single_tet(screen: [[f64; 2]; 4], z: [f64; 4], s: [f32; 4]) -> Option<TetMesh
 }
 
 /// Tets in every valid row: each row's integer witness, rotated by 0°, 90°, 180°, 270°
-/// (rotations keep every orientation test's sign), at two sets of random dyadic depths
-/// (negated when the volume comes out negative: that keeps the projection).
+/// (rotations keep every orientation test's sign), in two variants with their own random
+/// dyadic depths (negated when the volume comes out negative: that keeps the
+/// projection) and scalars ([`tet_scalars`]: within the TF's domain, and beyond it).
 pub fn single_tet_cases(seed: u64) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let cam = tet_camera();
@@ -105,7 +117,7 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
         for rot in 0..4 {
             for variant in 0..2 {
                 let screen = witness_screen(&w, rot);
-                let s = [0.0, 0.35, 0.7, 1.0].map(|v: f32| v);
+                let s = tet_scalars(variant);
                 let mut found = None;
                 for _ in 0..64 {
                     let z: [f64; 4] =
@@ -225,7 +237,7 @@ pub const PERSPECTIVE_DEPTHS: [(&str, f64, f64); 3] = [
 ];
 
 /// Every valid row seen in perspective: each row's witness on screen, rotated by 0° and
-/// 90°, at each of [`PERSPECTIVE_DEPTHS`] (`distances` of them: the quick corpus takes
+/// 90° (with the scalars of [`tet_scalars`] variants 0 and 1), at each of [`PERSPECTIVE_DEPTHS`] (`distances` of them: the quick corpus takes
 /// one), its vertices on their pixels' rays at random depths in that range.
 pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7065_7273);
@@ -240,7 +252,7 @@ pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
         for rot in 0..2 {
             for &(label, z_lo, z_hi) in PERSPECTIVE_DEPTHS.iter().take(distances) {
                 let screen = witness_screen(&w, rot);
-                let s = [0.0f32, 0.35, 0.7, 1.0];
+                let s = tet_scalars(rot);
                 let steps = ((z_hi - z_lo) * 4.0) as i64;
                 let mut found = None;
                 for _ in 0..64 {

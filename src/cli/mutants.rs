@@ -4,7 +4,7 @@
 //! quick corpus on its survivors, then (without `--quick`) the full corpus on theirs.
 
 use crate::gpu::shaders::{built_in_file, ShaderSet, FILES};
-use crate::mutants::{candidates, Mutant};
+use crate::mutants::{candidates, parse_equivalent, Equivalent, Mutant, EQUIVALENT_JSON};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::Serialize;
@@ -52,6 +52,8 @@ pub struct Args {
 pub enum Status {
     Killed,
     Survived,
+    /// Survived, and classified as equivalent in `mutants-equivalent.json`.
+    Equivalent,
     Invalid,
     Timeout,
 }
@@ -70,6 +72,8 @@ pub struct Outcome {
     pub killed_by: Option<String>,
     pub diff: String,
     pub seconds: f64,
+    /// Why the classification calls it equivalent (when it lists it).
+    pub equivalent: Option<String>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -95,6 +99,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|f| (*f, built_in_file(f).expect("known").to_string()))
             .collect(),
+    };
+    // The equivalence classification: DIR's own when it has one (its shaders are not the
+    // built-in ones), else the built-in.
+    let classification = match args
+        .shaders
+        .as_ref()
+        .map(|d| d.join("mutants-equivalent.json"))
+        .filter(|p| p.exists())
+    {
+        Some(p) => parse_equivalent(&std::fs::read_to_string(&p)?)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
+        None => parse_equivalent(EQUIVALENT_JSON).expect("the built-in classification parses"),
     };
     let wanted = |f: &str| {
         if !args.files.is_empty() {
@@ -161,7 +177,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&id) = order.get(k) else { break };
                 let m = &valid[id];
-                let outcome = gate(&exe, &args, &base, id, m, stages);
+                let mut outcome = gate(&exe, &args, &base, id, m, stages);
+                classify(&mut outcome, &classification, &base);
                 bar.set_message(format!("#{id} {:?}", outcome.status));
                 bar.inc(1);
                 results.lock().expect("no poisoned lock").push(outcome);
@@ -187,6 +204,35 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     println!("report: {}", args.out.join("mutants.json").display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// Applies the equivalence classification to a finished outcome: a listed survivor is
+/// equivalent; a listed mutant the gate kills keeps its verdict and is reported, since
+/// its classification no longer holds.
+fn classify(outcome: &mut Outcome, classification: &[Equivalent], base: &[(&'static str, String)]) {
+    let src = &base
+        .iter()
+        .find(|(f, _)| *f == outcome.mutant.file)
+        .expect("file")
+        .1;
+    let Some(entry) = classification
+        .iter()
+        .find(|e| e.matches(&outcome.mutant, src))
+    else {
+        return;
+    };
+    outcome.equivalent = Some(entry.reason.clone());
+    match outcome.status {
+        Status::Survived => outcome.status = Status::Equivalent,
+        Status::Killed | Status::Timeout => eprintln!(
+            "note: #{} is classified as equivalent but the gate killed it ({}); \
+             remove it from mutants-equivalent.json:\n{}",
+            outcome.id,
+            outcome.killed_by.as_deref().unwrap_or("timeout"),
+            outcome.diff
+        ),
+        Status::Invalid | Status::Equivalent => {}
+    }
 }
 
 /// The shader set with mutant `m` applied to its file.
@@ -244,6 +290,7 @@ fn gate(
         killed_by: None,
         diff: m.diff(src),
         seconds: 0.0,
+        equivalent: None,
     };
     if let Err(e) = write_dir(&dir, base, m) {
         outcome.status = Status::Invalid;
@@ -374,29 +421,31 @@ fn run_check(exe: &Path, dir: &Path, corpus: &str, timeout: Duration) -> GateRun
 
 fn print_table(results: &[Outcome], rejected: usize, seconds: f64) {
     println!(
-        "{:<22} {:>7} {:>7} {:>8} {:>8} {:>8} {:>10}",
-        "shader", "mutants", "killed", "survived", "timeout", "invalid", "kill rate"
+        "{:<22} {:>7} {:>7} {:>8} {:>10} {:>8} {:>8} {:>10}",
+        "shader", "mutants", "killed", "survived", "equivalent", "timeout", "invalid", "kill rate"
     );
     let mut files: Vec<&str> = results.iter().map(|o| o.mutant.file).collect();
     files.dedup();
     for f in files {
         let of: Vec<&Outcome> = results.iter().filter(|o| o.mutant.file == f).collect();
         let count = |s: Status| of.iter().filter(|o| o.status == s).count();
-        let (k, sv, t, inv) = (
+        let (k, sv, eq, t, inv) = (
             count(Status::Killed),
             count(Status::Survived),
+            count(Status::Equivalent),
             count(Status::Timeout),
             count(Status::Invalid),
         );
-        // Kill rate over the mutants the gate judged (timeouts count as killed: the
-        // gate did not pass them).
+        // Kill rate over the non-equivalent mutants the gate judged (timeouts count as
+        // killed: the gate did not pass them).
         let judged = k + sv + t;
         println!(
-            "{:<22} {:>7} {:>7} {:>8} {:>8} {:>8} {:>9.1}%",
+            "{:<22} {:>7} {:>7} {:>8} {:>10} {:>8} {:>8} {:>9.1}%",
             f,
             of.len(),
             k,
             sv,
+            eq,
             t,
             inv,
             if judged > 0 {

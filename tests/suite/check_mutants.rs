@@ -29,21 +29,30 @@ fn the_gate_kills_a_fixed_sample_of_shader_mutants() {
     let mutants = doc["mutants"].as_array().unwrap();
     assert_eq!(mutants.len(), 8, "the sample has 8 mutants");
     let status = |s: &str| mutants.iter().filter(|m| m["status"] == s).count();
-    let (killed, survived, invalid) = (status("killed"), status("survived"), status("invalid"));
+    let (killed, survived, equivalent) =
+        (status("killed"), status("survived"), status("equivalent"));
     eprintln!(
-        "killed {killed}, survived {survived}, invalid {invalid}, timeout {}",
+        "killed {killed}, survived {survived}, equivalent {equivalent}, invalid {}, timeout {}",
+        status("invalid"),
         status("timeout")
     );
-    // The quick run kills 22 of 24 (92 %, one survivor equivalent); a sample of 8 may
-    // hold one more equivalent mutant, not three.
-    assert!(
-        killed + status("timeout") >= 6,
-        "the gate let {survived} of 8 mutants through: {:#?}",
+    // Every mutant of the sample is either killed or classified as equivalent in
+    // shaders/mutants-equivalent.json (with its reason); none is invalid on lavapipe.
+    // A new survivor is a gap in the gate, or an equivalent mutant to classify there.
+    assert_eq!(
+        survived,
+        0,
+        "the gate let {survived} unclassified mutants through: {:#?}",
         mutants
             .iter()
-            .filter(|m| m["status"] != "killed")
+            .filter(|m| m["status"] == "survived")
             .map(|m| m["diff"].as_str().unwrap_or(""))
             .collect::<Vec<_>>()
+    );
+    assert_eq!(killed + equivalent + status("timeout"), 8, "{mutants:#?}");
+    assert!(
+        killed >= 5,
+        "the sample's non-equivalent mutants are at least 5 of 8"
     );
     let _ = std::fs::remove_dir_all(&out);
 }

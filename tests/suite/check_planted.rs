@@ -160,12 +160,26 @@ fn blend_factor_changed_is_caught_by_l2() {
 
 #[test]
 fn psi_table_transposed_is_caught_by_l2() {
+    // The METHOD_PARTIAL_PRE arm's lookup (the line after it is the arm's own return).
+    let arm = "let psi = psi_lookup(d_f, d_b);\n            return vec4<f32>(f.rgb";
     let bug = mutate(
         PASS2,
-        "let psi = psi_lookup(d_f, d_b);",
-        "let psi = psi_lookup(d_b, d_f);",
+        arm,
+        &arm.replace("psi_lookup(d_f, d_b)", "psi_lookup(d_b, d_f)"),
     );
     assert_caught("psi", PASS1, &bug, "L2", Some("partial-pre"));
+}
+
+#[test]
+fn split_piece_psi_transposed_is_caught_by_l2() {
+    // The same bug in `linear_piece`, which only split-partial-pre calls.
+    let piece = "let psi = psi_lookup(d_f, d_b);\n    return vec4<f32>(max(";
+    let bug = mutate(
+        PASS2,
+        piece,
+        &piece.replace("psi_lookup(d_f, d_b)", "psi_lookup(d_b, d_f)"),
+    );
+    assert_caught("split-psi", PASS1, &bug, "L2", Some("split-partial-pre"));
 }
 
 #[test]

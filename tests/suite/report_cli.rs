@@ -90,11 +90,37 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
             assert!(p.is_finite());
         }
     }
-    // The L4 methods are not exact on these TFs.
-    assert!(rows
+    // The seed's L4 methods are not exact on these TFs. Split-partial-pre is exact
+    // where each piece between control points has one colour, as every piece of the
+    // peaks TF does: there C = k(1 − ζ) whatever Ψ is, so Ψ's table error cancels and
+    // its image equals the exact one to f32 (the rainbow TF's colours vary per piece).
+    let split = |r: &serde_json::Value| {
+        r["label"]
+            .as_str()
+            .is_some_and(|l| l.starts_with("split-partial-pre"))
+    };
+    let l4: Vec<&serde_json::Value> = rows.iter().filter(|r| r["level"] == "L4").collect();
+    assert!(l4
         .iter()
-        .filter(|r| r["level"] == "L4")
+        .filter(|r| !split(r))
         .all(|r| r["rmse"].as_f64().unwrap_or(0.0) > 0.0));
+    let peaks = |r: &serde_json::Value| r["case"]["tf"].to_string().contains("peaks");
+    let (on_peaks, on_rainbow): (Vec<&serde_json::Value>, Vec<&serde_json::Value>) =
+        l4.iter().filter(|r| split(r)).partition(|r| peaks(r));
+    assert!(!on_peaks.is_empty() && !on_rainbow.is_empty());
+    for r in on_peaks {
+        // f32 output of an f64 integral: a few ulps of values ≤ 1.
+        assert!(
+            r["max_abs"].as_f64().unwrap() < 1e-6,
+            "split not exact: {r}"
+        );
+    }
+    for r in on_rainbow {
+        assert!(
+            r["rmse"].as_f64().unwrap() > 0.0,
+            "Ψ's table error vanished: {r}"
+        );
+    }
     assert!(json["costs"]["table_builds"]
         .as_array()
         .is_some_and(|t| t.len() == 5));
