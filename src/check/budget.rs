@@ -28,6 +28,7 @@ use crate::reference::record::tet_record;
 use crate::reference::{Camera, Image, Method, TetMesh, TransferFunction};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// f32 unit roundoff.
 pub const U: f64 = 1.0 / 16_777_216.0;
@@ -110,9 +111,34 @@ struct TetTerms {
     plane_px: f64,
     l_tv: f64,
     s_mag: f64,
-    /// Largest τ and k over the tet's scalar range (of the TF the GPU sees).
+}
+
+/// Largest τ and k over a tet's scalar range, of the TF one method sees: the only
+/// per-tet term that depends on the method.
+#[derive(Clone, Copy, Debug, Default)]
+struct TfBounds {
     tau_max: f64,
     k_max: [f64; 3],
+}
+
+impl TfBounds {
+    fn of(tf: &TransferFunction, mesh: &TetMesh, t: usize) -> TfBounds {
+        let s = mesh.tet_scalars(t);
+        let (s_lo, s_hi) = s
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let mut b = TfBounds::default();
+        for v in [s_lo, s_hi].into_iter().chain(tf.nodes_between(s_lo, s_hi)) {
+            let (k, tau) = tf.eval(v);
+            b.tau_max = b.tau_max.max(tau);
+            for c in 0..3 {
+                b.k_max[c] = b.k_max[c].max(k[c]);
+            }
+        }
+        b
+    }
 }
 
 /// The per-pixel L2 budget of one method: channel 0 the tolerance (max-abs over RGBA),
@@ -125,6 +151,20 @@ pub fn budget_image(
     integrator: &Integrator,
     order: &[u32],
 ) -> Image {
+    budget_images(mesh, cam, &[(seen_tf, integrator)], order)
+        .pop()
+        .expect("one method, one image")
+}
+
+/// [`budget_image`] of several methods (each with the TF it sees) under one GPU order:
+/// the geometry (the fan, its errors and the covers) and the oracle's segments of every
+/// pixel are found once for all of them.
+pub fn budget_images(
+    mesh: &TetMesh,
+    cam: &Camera,
+    methods: &[(&TransferFunction, &Integrator)],
+    order: &[u32],
+) -> Vec<Image> {
     let mut rank = vec![u32::MAX; mesh.num_tets()];
     for (position, &t) in order.iter().enumerate() {
         if let Some(r) = rank.get_mut(t as usize) {
@@ -132,16 +172,28 @@ pub fn budget_image(
         }
     }
     let frame = MeshFrame::for_mesh(mesh);
-    let ctx = Context {
-        mesh,
-        cam,
-        tf: seen_tf,
-        integrator,
-        frame_err: frame_rounding(mesh, cam, &frame),
-        s_domain: {
-            let (s0, s1) = seen_tf.domain();
-            s0.abs() + s1.abs()
-        },
+    let frame_err = frame_rounding(mesh, cam, &frame);
+    let ctxs: Vec<Context> = methods
+        .iter()
+        .map(|&(tf, integrator)| Context {
+            mesh,
+            cam,
+            tf,
+            integrator,
+            frame_err,
+            s_domain: {
+                let (s0, s1) = tf.domain();
+                s0.abs() + s1.abs()
+            },
+            bounds: (0..mesh.num_tets())
+                .into_par_iter()
+                .map(|t| TfBounds::of(tf, mesh, t))
+                .collect(),
+        })
+        .collect();
+    // The geometry is the methods' common part.
+    let Some(ctx) = ctxs.first() else {
+        return Vec::new();
     };
     let per_tet: Vec<(TetTerms, Vec<(u32, Cover)>)> = (0..mesh.num_tets())
         .into_par_iter()
@@ -162,12 +214,41 @@ pub fn budget_image(
     });
     let terms: Vec<TetTerms> = per_tet.into_iter().map(|(t, _)| t).collect();
     let width = cam.width;
-    per_pixel_at(mesh, cam, |x, y, segs| {
+    let n_px = (cam.width * cam.height) as usize;
+    // The other methods' tolerance and coverage share (channels 0 and 2), as f32 bits:
+    // the shading closure returns the first method's pixel.
+    let others: Vec<AtomicU32> = (0..2 * n_px * (ctxs.len() - 1))
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    let first = per_pixel_at(mesh, cam, |x, y, segs| {
         let pixel = y * width + x;
         let lo = covers.partition_point(|c| c.0 < pixel);
         let hi = covers.partition_point(|c| c.0 <= pixel);
-        ctx.pixel_budget(x, y, segs, &covers[lo..hi], &terms, &rank)
-    })
+        let mut out = [0.0; 4];
+        for (m, ctx) in ctxs.iter().enumerate() {
+            let b = ctx.pixel_budget(x, y, segs, &covers[lo..hi], &terms, &rank);
+            if m == 0 {
+                out = b;
+            } else {
+                let at = 2 * ((m - 1) * n_px + pixel as usize);
+                others[at].store(b[0].to_bits(), Ordering::Relaxed);
+                others[at + 1].store(b[2].to_bits(), Ordering::Relaxed);
+            }
+        }
+        out
+    });
+    let mut images = Vec::with_capacity(ctxs.len());
+    for m in 1..ctxs.len() {
+        let mut img = first.clone();
+        for (pixel, px) in img.pixels.iter_mut().enumerate() {
+            let at = 2 * ((m - 1) * n_px + pixel);
+            px[0] = f32::from_bits(others[at].load(Ordering::Relaxed));
+            px[2] = f32::from_bits(others[at + 1].load(Ordering::Relaxed));
+        }
+        images.push(img);
+    }
+    images.insert(0, first);
+    images
 }
 
 /// f32 rounding of a vertex's position in the mesh frame, in world units: the host
@@ -193,6 +274,8 @@ struct Context<'a> {
     /// |s0| + |s1| of the TF table's domain: the magnitude of a texel coordinate's
     /// rounding.
     s_domain: f64,
+    /// Per tet, of this method's TF.
+    bounds: Vec<TfBounds>,
 }
 
 /// A fan triangle's gradients (per pixel) of thickness and of the two scalars.
@@ -250,16 +333,6 @@ impl Context<'_> {
                 (a.min(x), b.max(x))
             });
         let mut terms = TetTerms::default();
-        for v in [s_lo, s_hi]
-            .into_iter()
-            .chain(self.tf.nodes_between(s_lo, s_hi))
-        {
-            let (k, tau) = self.tf.eval(v);
-            terms.tau_max = terms.tau_max.max(tau);
-            for c in 0..3 {
-                terms.k_max[c] = terms.k_max[c].max(k[c]);
-            }
-        }
         let rec = tet_record(&p, &s, cam);
         // A flat tet's record is discarded (its thick ray has no segment), but the GPU
         // classifies its projection like any other: budget it by the projection's class.
@@ -504,13 +577,9 @@ impl Context<'_> {
         let Some(seg) = seg else {
             // A fragment the oracle does not have: bounded by its thickness.
             let l_add = cover.outline.unwrap_or(0.0);
-            let alpha = -(-terms.tau_max * l_add).exp_m1();
-            let d = [
-                terms.k_max[0] * alpha,
-                terms.k_max[1] * alpha,
-                terms.k_max[2] * alpha,
-                alpha,
-            ];
+            let b = &self.bounds[t as usize];
+            let alpha = -(-b.tau_max * l_add).exp_m1();
+            let d = [b.k_max[0] * alpha, b.k_max[1] * alpha, b.k_max[2] * alpha, alpha];
             return ([0.0; 4], d, d.iter().fold(0.0, |a: f64, &b| a.max(b)));
         };
         let (l, sf, sb) = (seg.length(), seg.s_front, seg.s_back);
@@ -540,7 +609,7 @@ impl Context<'_> {
         add(self.secant(&f, l, sf, sb, e_l + ulps::LOOKUP * U * l, 0.0, 0.0));
         add(self.secant(&f, l, sf, sb, 0.0, e_sf + lookup(sf), 0.0));
         add(self.secant(&f, l, sf, sb, 0.0, 0.0, e_sb + lookup(sb)));
-        add(self.integration_rounding(&f, l, sf, sb, terms));
+        add(self.integration_rounding(&f, l, sf, sb, &self.bounds[t as usize]));
         let mut cov = [0.0; 4];
         if cover.dl > 0.0 || cover.ds > 0.0 {
             let a = self.secant(&f, l, sf, sb, cover.dl, 0.0, 0.0);
@@ -579,7 +648,7 @@ impl Context<'_> {
 
     /// The f32 rounding of the fragment's integration formula on exact inputs (the
     /// rounding of its table coordinates is an input perturbation, `item_error`).
-    fn integration_rounding(&self, f: &Rgba, l: f64, sf: f64, sb: f64, terms: &TetTerms) -> Rgba {
+    fn integration_rounding(&self, f: &Rgba, l: f64, sf: f64, sb: f64, bounds: &TfBounds) -> Rgba {
         let (kf, tf) = self.tf.eval(sf);
         let (kb, tb) = self.tf.eval(sb);
         // α = 1 − e^{−x}: WGSL's exp is within 3 + 2|x| ulps of e^{−x} ≤ 1, then the
@@ -607,7 +676,7 @@ impl Context<'_> {
                 }
                 // Trilinear over eight table corners, each ≤ k_max·α_max of the tet.
                 _ => {
-                    let corner = terms.k_max[c].max(1.0);
+                    let corner = bounds.k_max[c].max(1.0);
                     ulps::EVAL * U * (f[c].abs() + corner * f[3].max(U))
                 }
             }

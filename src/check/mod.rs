@@ -13,6 +13,7 @@ use crate::reference::integrate::PsiSource;
 use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
 use crate::reference::raycast::{RayOrder, RenderSettings};
+use crate::reference::Image;
 use crate::Method;
 use crate::TransferFunction;
 pub use corpus::Case;
@@ -130,6 +131,10 @@ pub fn run_case(
         })
         .transpose()?
         .map(|r| r.order);
+    // Each method's GPU image and oracle image first, so that one budget pass serves
+    // them all (the budget's geometry and the oracle's segments do not depend on the
+    // method).
+    let mut runs = Vec::with_capacity(opts.methods.len());
     for &method in &opts.methods {
         let seen_tf = method.seen_tf(&case.tf, opts.tf_texels)?;
         let mut gpu_opts = GpuRenderOptions {
@@ -156,10 +161,33 @@ pub fn run_case(
             &settings,
             None,
         )?;
-        let integrator =
-            crate::reference::integrate::Integrator::new(method, settings.psi, settings.preint)?;
-        let budget =
-            budget::budget_image(&case.mesh, &case.camera, &seen_tf, &integrator, &gpu.order);
+        let integrator = crate::reference::integrate::Integrator::new(
+            method,
+            PsiSource::Table(psi, PsiLookup::Bilinear),
+            preint.as_deref(),
+        )?;
+        runs.push((method, seen_tf, gpu, oracle, integrator));
+    }
+    // Methods that drew in one order share a budget pass (all of them, unless a mutant
+    // made the GPU's sort depend on the method).
+    let mut budgets: Vec<Option<Image>> = runs.iter().map(|_| None).collect();
+    for i in 0..runs.len() {
+        if budgets[i].is_some() {
+            continue;
+        }
+        let group: Vec<usize> = (i..runs.len())
+            .filter(|&j| budgets[j].is_none() && runs[j].2.order == runs[i].2.order)
+            .collect();
+        let methods: Vec<(&TransferFunction, &crate::reference::integrate::Integrator)> =
+            group.iter().map(|&j| (&runs[j].1, &runs[j].4)).collect();
+        let images =
+            budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order);
+        for (&j, img) in group.iter().zip(images) {
+            budgets[j] = Some(img);
+        }
+    }
+    for ((method, _, gpu, oracle, _), budget) in runs.into_iter().zip(budgets) {
+        let budget = budget.expect("every method has its budget");
         let o2 = l2::compare_images(&gpu.image, &oracle, &budget);
         let pass = o2.pass();
         if !pass {
