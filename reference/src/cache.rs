@@ -39,6 +39,7 @@ use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
 
 /// The fingerprint of the oracle's source that `build.rs` computed.
 pub const ORACLE_SOURCE_HASH: &str = env!("PTKIT_ORACLE_SOURCE_HASH");
@@ -54,6 +55,32 @@ pub struct CacheKey(pub [u8; 32]);
 impl CacheKey {
     pub fn hex(&self) -> String {
         self.0.iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+/// A table's content digest, computed on its first cache lookup and kept with the
+/// table: a check run looks the same Ψ table (and pre-integration table) up for every
+/// case and method, and hashing megabytes each time cost a tenth of the run. A clone
+/// starts empty and the memo never takes part in equality; a table's data must not
+/// change after its first lookup (tables are built, then only read).
+#[derive(Default)]
+pub struct DigestMemo(OnceLock<[u8; 32]>);
+
+impl Clone for DigestMemo {
+    fn clone(&self) -> Self {
+        DigestMemo::default()
+    }
+}
+
+impl PartialEq for DigestMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for DigestMemo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("DigestMemo")
     }
 }
 
@@ -91,6 +118,15 @@ impl KeyHasher {
         }
         self.0.update(&buf);
     }
+    /// A table's content, as its memoized digest (`fill` hashes the content).
+    fn table(&mut self, memo: &DigestMemo, fill: impl FnOnce(&mut KeyHasher)) {
+        let digest = memo.0.get_or_init(|| {
+            let mut inner = KeyHasher(Sha256::new());
+            fill(&mut inner);
+            inner.0.finalize().into()
+        });
+        self.bytes(digest);
+    }
     fn u32s(&mut self, v: &[u32]) {
         self.u64(v.len() as u64);
         let mut buf = Vec::with_capacity(4 * 4096);
@@ -113,7 +149,7 @@ pub fn cache_key(
     settings: &RenderSettings,
 ) -> CacheKey {
     let mut h = KeyHasher(Sha256::new());
-    h.tag("ptkit oracle image v1");
+    h.tag("ptkit oracle image v2");
     h.tag(ORACLE_SOURCE_HASH);
     h.tag(env!("CARGO_PKG_VERSION"));
     h.tag(std::env::consts::ARCH);
@@ -155,8 +191,10 @@ pub fn cache_key(
                 PsiLookup::Bilinear => "table-bilinear",
                 PsiLookup::Floor => "table-floor",
             });
-            h.u64(table.n as u64);
-            h.f32s(&table.data);
+            h.table(&table.digest, |h| {
+                h.u64(table.n as u64);
+                h.f32s(&table.data);
+            });
         }
     }
 
@@ -165,10 +203,12 @@ pub fn cache_key(
         None => h.tag("none"),
         Some(t) => {
             h.tag("table");
-            h.u64(t.n_s as u64);
-            h.u64(t.n_l as u64);
-            h.f64s(&[t.s0, t.s1, t.l_max]);
-            h.f32s(t.data.as_flattened());
+            h.table(&t.digest, |h| {
+                h.u64(t.n_s as u64);
+                h.u64(t.n_l as u64);
+                h.f64s(&[t.s0, t.s1, t.l_max]);
+                h.f32s(t.data.as_flattened());
+            });
         }
     }
 

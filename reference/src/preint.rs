@@ -20,6 +20,8 @@ pub struct PreIntTable {
     pub s1: f64,
     pub l_max: f64,
     pub data: Vec<[f32; 4]>,
+    /// The oracle cache's memo of the table's digest ([`crate::cache::DigestMemo`]).
+    pub digest: crate::cache::DigestMemo,
 }
 
 impl PreIntTable {
@@ -51,6 +53,7 @@ impl PreIntTable {
             s1,
             l_max,
             data,
+            digest: Default::default(),
         }
     }
 

@@ -300,6 +300,8 @@ pub enum PsiLookup {
 pub struct PsiTable {
     pub n: usize,
     pub data: Vec<f32>,
+    /// The oracle cache's memo of `data`'s digest ([`crate::cache::DigestMemo`]).
+    pub digest: crate::cache::DigestMemo,
 }
 
 /// γ = D/(D+1), mapping [0, ∞] onto [0, 1].
@@ -336,7 +338,16 @@ impl PsiTable {
                 psi(d[i_f], d[ib]) as f32
             })
             .collect();
-        PsiTable { n, data }
+        PsiTable::from_data(n, data)
+    }
+
+    /// A table of `n`×`n` values in [`PsiTable`]'s layout.
+    pub fn from_data(n: usize, data: Vec<f32>) -> PsiTable {
+        PsiTable {
+            n,
+            data,
+            digest: Default::default(),
+        }
     }
 
     /// Value at node (i_f, i_b).

@@ -106,14 +106,11 @@ fn hit_is_the_render_and_renders_nothing() {
 fn any_input_change_is_a_miss() {
     let (mesh, cam, tf) = scene();
     let psi = PsiTable::build(8);
-    let psi2 = PsiTable {
-        n: psi.n,
-        data: {
-            let mut d = psi.data.clone();
-            d[5] = f32::from_bits(d[5].to_bits() ^ 1);
-            d
-        },
-    };
+    let psi2 = PsiTable::from_data(psi.n, {
+        let mut d = psi.data.clone();
+        d[5] = f32::from_bits(d[5].to_bits() ^ 1);
+        d
+    });
     let pre = PreIntTable::build(&tf, 4, 3, 1.0);
     let pre2 = PreIntTable::build(&tf, 4, 3, 1.5);
     let order = [0u32, 1];
