@@ -30,7 +30,8 @@ struct TetRecord {
     thickness: f32,
     // Centroid depth: the visibility-order key (larger is farther).
     depth_key: f32,
-    // 0: discarded (degenerate projection; emits no fragments), 1..4: class.
+    // 0: discarded (degenerate projection; emits no fragments), 1..4: class,
+    // CLASS_STRADDLE: the tet straddles the eye plane (perspective only).
     class_id: u32,
     // Row of the 81-row table, 0..80.
     row: u32,
@@ -39,6 +40,14 @@ struct TetRecord {
     // and s_front = s_back = their own scalar.
     fan: vec4<u32>,
 }
+
+// A tet with vertices on both sides of the eye plane (perspective, the eye inside or
+// beside the mesh): its projection is unbounded, so it has no fan. Pass 2 draws it as
+// the viewport's two triangles and every fragment clips its own ray at the eye and the
+// tet's face planes (`perspective_segment`); a ray that misses the tet gets l = 0 and
+// adds exactly nothing. `thickness` holds the tet's longest edge, the longest chord.
+// Rust twin: `ptkit::table_path::CLASS_STRADDLE`.
+const CLASS_STRADDLE: u32 = 5u;
 
 // Pass 2's draw hints, one word per record, written by pass 1 (`draw_hints`).
 // The projected hull winds negatively: pass 2 swaps two corners of every fan triangle

@@ -84,6 +84,17 @@ fn fan(class_id: u32, o: vec4<u32>) -> vec4<u32> {
     }
 }
 
+// The longest of the six edges: no chord of a tet is longer.
+fn longest_edge(pv: array<vec4<f32>, 4>) -> f32 {
+    var m = 0.0;
+    for (var i = 0u; i < 3u; i++) {
+        for (var j = i + 1u; j < 4u; j++) {
+            m = max(m, distance(pick4(pv, i).xyz, pick4(pv, j).xyz));
+        }
+    }
+    return m;
+}
+
 fn view_depth(cam: Camera, p: vec3<f32>) -> f32 {
     return dot(p - cam.eye.xyz, cam.forward.xyz);
 }
@@ -126,10 +137,12 @@ fn classify(cam: Camera, pv: array<vec4<f32>, 4>) -> Classified {
     var q: array<vec2<f32>, 4>;
     var f: array<f32, 4>;
     var behind_eye = false;
+    var before_eye = false;
     for (var i = 0u; i < 4u; i++) {
         q[i] = project(cam, pv[i].xyz).xy;
         f[i] = view_depth(cam, pv[i].xyz);
         behind_eye = behind_eye || (!orthographic && f[i] <= 0.0);
+        before_eye = before_eye || f[i] > 0.0;
     }
     // The tests and the crossing parameters are ratios of screen-space products, so a
     // power of two common to the four points changes none of them. It keeps the products
@@ -165,6 +178,11 @@ fn classify(cam: Camera, pv: array<vec4<f32>, 4>) -> Classified {
     rec.class_id = 0u;
     rec.row = row;
     rec.fan = vec4<u32>(0u);
+    if behind_eye && before_eye {
+        rec.class_id = CLASS_STRADDLE;
+        rec.thickness = longest_edge(pv) * cam.frame.x;
+        return Classified(rec, 0u);
+    }
     if class_id == 0u || behind_eye {
         return Classified(rec, 0u);
     }

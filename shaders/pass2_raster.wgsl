@@ -102,6 +102,7 @@ fn fan_size(class_id: u32) -> u32 {
         case 2u: { return 4u; }
         case 3u: { return 2u; }
         case 4u: { return 1u; }
+        case CLASS_STRADDLE: { return 2u; }
         default: { return 0u; }
     }
 }
@@ -212,7 +213,14 @@ fn fan_point(iid: u32, thick: bool, slot: u32) -> Fragment {
     out.record = iid;
     out.thickness = records[iid].thickness;
     var xy: vec2<f32>;
-    if thick {
+    if PERSPECTIVE && records[iid].class_id == CLASS_STRADDLE {
+        // The viewport's corners (0, 0), (w, 0), (w, h), (0, h): the thick slot is the
+        // first, fan slot k the (k + 1)-th, so the two triangles wind positively.
+        let c = select(slot + 1u, 0u, thick);
+        let size = 2.0 * params.camera.viewport.xy;
+        xy = vec2<f32>(select(0.0, size.x, c == 1u || c == 2u), select(0.0, size.y, c >= 2u));
+        out.segment = vec3<f32>(0.0);
+    } else if thick {
         xy = records[iid].thick_vertex;
         out.segment = vec3<f32>(records[iid].s_front, records[iid].s_back, out.thickness);
     } else {

@@ -173,6 +173,22 @@ pub fn fan(class_id: u32, o: [u32; 4]) -> [u32; 4] {
     }
 }
 
+/// The class of a tet with vertices on both sides of the eye plane (perspective): no
+/// fan; pass 2 draws the viewport and clips each fragment's ray (`CLASS_STRADDLE` in
+/// shaders/common.wgsl, which says why).
+pub const CLASS_STRADDLE: u32 = 5;
+
+/// The longest of a tet's six edges: its longest chord.
+pub fn longest_edge(p: &[[f64; 3]; 4]) -> f64 {
+    let mut m = 0.0f64;
+    for i in 0..3 {
+        for j in i + 1..4 {
+            m = m.max(distance3(p[i], p[j]));
+        }
+    }
+    m
+}
+
 /// The per-tet record by the table method: mirror of `classify` in the WGSL.
 pub fn classify(
     cam: &Camera,
@@ -204,6 +220,13 @@ pub fn classify(
         fan: [0; 4],
     };
     let behind_eye = !orthographic && f.iter().any(|&x| x <= 0.0);
+    if behind_eye && f.iter().any(|&x| x > 0.0) {
+        return TetRecordF64 {
+            class_id: CLASS_STRADDLE,
+            thickness: longest_edge(p),
+            ..discarded
+        };
+    }
     if entry.class_id == 0 || behind_eye {
         return discarded;
     }

@@ -579,7 +579,12 @@ impl Context<'_> {
             let l_add = cover.outline.unwrap_or(0.0);
             let b = &self.bounds[t as usize];
             let alpha = -(-b.tau_max * l_add).exp_m1();
-            let d = [b.k_max[0] * alpha, b.k_max[1] * alpha, b.k_max[2] * alpha, alpha];
+            let d = [
+                b.k_max[0] * alpha,
+                b.k_max[1] * alpha,
+                b.k_max[2] * alpha,
+                alpha,
+            ];
             return ([0.0; 4], d, d.iter().fold(0.0, |a: f64, &b| a.max(b)));
         };
         let (l, sf, sb) = (seg.length(), seg.s_front, seg.s_back);

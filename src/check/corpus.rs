@@ -361,7 +361,8 @@ pub enum View {
     },
 }
 
-/// The eye-inside view the gate found the GPU wrong on (see [`mesh_views`]).
+/// The eye inside the mesh, off its centre (the view that found pass 1 dropping every
+/// tet across the eye plane).
 pub fn eye_inside() -> View {
     View::Inside {
         at: [0.42, 0.55, 0.61],
@@ -415,12 +416,9 @@ impl View {
     }
 }
 
-/// The views the default corpus adds for its smaller mesh: perspective from outside and
-/// close; zoomed in (tets many pixels wide); non-square.
-///
-/// Not yet the eye inside the mesh ([`eye_inside`]): the GPU path discards every tet
-/// with a vertex at or behind the eye plane, where the oracle clips the ray at the eye,
-/// so that view fails L2 by the missing tets (docs/tolerances.md "Known GPU defect").
+/// The views the default corpus adds for its smaller mesh: perspective from outside,
+/// close, and with the eye inside the mesh (the tets that straddle the eye plane:
+/// `CLASS_STRADDLE`); zoomed in (tets many pixels wide); non-square.
 pub fn mesh_views() -> Vec<View> {
     let fit = |zoom, width, height, perspective| View::Fit {
         zoom,
@@ -435,5 +433,6 @@ pub fn mesh_views() -> Vec<View> {
         fit(6.0, 256, 256, false),
         fit(1.0, 320, 180, false),
         fit(1.0, 180, 320, true),
+        eye_inside(),
     ]
 }

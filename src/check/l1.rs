@@ -12,7 +12,7 @@ use crate::reference::{Camera, TetMesh};
 use crate::table::{
     classification_table, f32_projection_magnitude, f32_test_error_bound, rows_within,
 };
-use crate::table_path::{orientation_tests, TetRecordGpu};
+use crate::table_path::{longest_edge, orientation_tests, TetRecordGpu, CLASS_STRADDLE};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -81,6 +81,9 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
                         g.class_id, g.thickness
                     ))
                 };
+            }
+            if let Some(v) = straddle_verdict(t, g, &p, cam) {
+                return v;
             }
             let oracle = tet_record(&p, &s, cam);
             let q = p.map(|v| cam.project(v));
@@ -155,6 +158,59 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
         }
     }
     out
+}
+
+/// Perspective tets with vertices on both sides of the eye plane get no fan but
+/// [`CLASS_STRADDLE`] with their longest edge as thickness (the oracle's record has no
+/// class for them: its rays are clipped at the eye one by one). A view depth within its
+/// f32 error of zero may put the tet on either side. Tets wholly behind the eye are
+/// discarded. `None`: wholly in front on both sides, judged by the table rules.
+fn straddle_verdict(
+    t: usize,
+    g: &TetRecordGpu,
+    p: &[[f64; 3]; 4],
+    cam: &Camera,
+) -> Option<TetVerdict> {
+    if cam.is_orthographic() {
+        return None;
+    }
+    let u = f64::powi(2.0, -24);
+    let f = p.map(|v| cam.view_depth(v));
+    let reach = p
+        .iter()
+        .map(|v| (0..3).map(|k| (v[k] - cam.eye[k]).abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let e_f = L1_ULPS * u * reach;
+    let behind = f.iter().any(|&x| x <= 0.0);
+    let straddles = behind && f.iter().any(|&x| x > 0.0);
+    let gpu_straddles = g.class_id == CLASS_STRADDLE;
+    if !behind && !gpu_straddles {
+        return None;
+    }
+    if behind && !straddles && g.class_id == 0 {
+        // Wholly behind the eye: discarded, whatever its (meaningless) projection.
+        return Some(TetVerdict::Exact(0.0));
+    }
+    if straddles != gpu_straddles {
+        return Some(if f.iter().any(|x| x.abs() <= e_f) {
+            TetVerdict::Near { other_class: true }
+        } else {
+            TetVerdict::Fail(format!(
+                "tet {t}: view depths {f:?} {} the eye plane, but the GPU gives class {}",
+                if straddles {
+                    "straddle"
+                } else {
+                    "do not straddle"
+                },
+                g.class_id
+            ))
+        });
+    }
+    // The longest of six f32 distances between frame-rounded positions.
+    let edge = longest_edge(p);
+    Some(TetVerdict::Exact(
+        (g.thickness as f64 - edge).abs() / ((edge + reach) * u),
+    ))
 }
 
 /// Worst of the record's float errors in conditioned f32 ulps.

@@ -180,8 +180,7 @@ pub fn run_case(
             .collect();
         let methods: Vec<(&TransferFunction, &crate::reference::integrate::Integrator)> =
             group.iter().map(|&j| (&runs[j].1, &runs[j].4)).collect();
-        let images =
-            budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order);
+        let images = budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order);
         for (&j, img) in group.iter().zip(images) {
             budgets[j] = Some(img);
         }

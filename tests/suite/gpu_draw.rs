@@ -26,7 +26,7 @@ fn same_image(a: &Image, b: &Image, what: &str) -> usize {
     lit
 }
 
-/// Σ n_tri over the records (3, 4, 2, 1 for classes 1..4), and those of tets whose
+/// Σ n_tri over the records (3, 4, 2, 1 for classes 1..4, 2 for a straddler), and those of tets whose
 /// projected vertices all lie more than a pixel off one side of the image, and the
 /// number of tets with a vertex at or behind the eye plane (perspective).
 fn expected_triangles(ctx: &GpuContext, mesh: &ptkit::TetMesh, cam: &Camera) -> (u64, u64, usize) {
@@ -36,11 +36,20 @@ fn expected_triangles(ctx: &GpuContext, mesh: &ptkit::TetMesh, cam: &Camera) -> 
     let mut behind = 0;
     for (t, r) in records.iter().enumerate() {
         let p = mesh.tet_positions(t);
+        let mut straddles = false;
         if !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0) {
             behind += 1;
-            assert_eq!(r.class_id, 0, "tet {t} crosses the eye plane but is drawn");
+            // Drawn as the viewport (two triangles, never culled) when part of it lies
+            // in front of the eye, discarded when all of it lies behind.
+            straddles = p.iter().any(|&v| cam.view_depth(v) > 0.0);
+            let want = if straddles {
+                ptkit::table_path::CLASS_STRADDLE
+            } else {
+                0
+            };
+            assert_eq!(r.class_id, want, "tet {t} at or behind the eye plane");
         }
-        let n = [0u64, 3, 4, 2, 1][r.class_id as usize];
+        let n = [0u64, 3, 4, 2, 1, 2][r.class_id as usize];
         all += n;
         let q: Vec<[f64; 3]> = p.iter().map(|&v| cam.project(v)).collect();
         let (w, h) = (cam.width as f64, cam.height as f64);
@@ -48,7 +57,7 @@ fn expected_triangles(ctx: &GpuContext, mesh: &ptkit::TetMesh, cam: &Camera) -> 
             || q.iter().all(|p| p[0] > w + 1.5)
             || q.iter().all(|p| p[1] < -1.5)
             || q.iter().all(|p| p[1] > h + 1.5);
-        if outside {
+        if outside && !straddles {
             off += n;
         }
     }

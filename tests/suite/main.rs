@@ -7,6 +7,7 @@
 mod gpu_support;
 
 mod check_datasets;
+mod check_eye_inside;
 mod check_mutants;
 mod check_planted;
 mod cli_info;
