@@ -8,6 +8,7 @@ use crate::mutants::{candidates, parse_equivalent, Equivalent, Mutant, EQUIVALEN
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::Serialize;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -39,7 +40,8 @@ pub struct Args {
     /// Only list the valid mutants (and count the invalid ones); run nothing.
     #[arg(long)]
     pub list: bool,
-    /// Output folder: `mutants.json` and each survivor's diff.
+    /// Output folder: `mutants.json` at the end, `mutants.jsonl` (one line per mutant as
+    /// it finishes) during the run.
     #[arg(long, default_value = "ptkit-mutants")]
     pub out: PathBuf,
     /// Only mutate these files (comma-separated names, e.g. pass2_raster.wgsl).
@@ -168,6 +170,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &["sample", "quick", "full"]
     };
     let start = Instant::now();
+    // One line per finished mutant as it finishes, so a long run can be watched and a
+    // killed one keeps what it found.
+    let progress_log = Mutex::new(std::fs::File::create(args.out.join("mutants.jsonl"))?);
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
     let bar = super::progress_bar("mutants", order.len() as u64);
@@ -179,6 +184,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 let m = &valid[id];
                 let mut outcome = gate(&exe, &args, &base, id, m, stages);
                 classify(&mut outcome, &classification, &base);
+                if let Ok(line) = serde_json::to_string(&outcome) {
+                    let mut f = progress_log.lock().expect("no poisoned lock");
+                    let _ = writeln!(f, "{line}");
+                }
                 bar.set_message(format!("#{id} {:?}", outcome.status));
                 bar.inc(1);
                 results.lock().expect("no poisoned lock").push(outcome);
