@@ -8,7 +8,7 @@
 
 use crate::method::Method;
 use crate::preint::PreIntTable;
-use crate::psi::{psi_with_complement, PsiLookup, PsiTable};
+use crate::psi::{expm1_small, piece_terms, PsiLookup, PsiTable};
 use crate::tf::TransferFunction;
 use thiserror::Error;
 
@@ -123,18 +123,13 @@ impl<'a> Integrator<'a> {
 /// `source`. Clamped to non-negative colour (a table Ψ may fall below ζ; the GPU clamps
 /// the same way).
 pub fn linear_piece(kf: [f64; 3], d_f: f64, kb: [f64; 3], d_b: f64, source: PsiSource) -> Rgba {
-    let half = 0.5 * (d_f + d_b);
-    let alpha = -(-half).exp_m1();
-    let (one_minus_psi, psi_minus_zeta) = match source {
-        PsiSource::Exact => {
-            let (_, c) = psi_with_complement(d_f, d_b);
-            // Ψ − ζ = (1 − ζ) − (1 − Ψ): both precise, and their difference is at least a
-            // third of either for short pieces, so no cancellation.
-            (c, (alpha - c).max(0.0))
-        }
+    let (one_minus_psi, psi_minus_zeta, alpha) = match source {
+        // Polynomials for short pieces, the closed forms otherwise (`piece_terms`).
+        PsiSource::Exact => piece_terms(d_f, d_b),
         PsiSource::Table(table, mode) => {
+            let half = 0.5 * (d_f + d_b);
             let p = table.lookup(d_f, d_b, mode);
-            (1.0 - p, p - (-half).exp())
+            (1.0 - p, p - (-half).exp(), -(-half).exp_m1())
         }
     };
     let mut out = [0.0, 0.0, 0.0, alpha];
@@ -149,57 +144,60 @@ pub fn linear_piece(kf: [f64; 3], d_f: f64, kb: [f64; 3], d_b: f64, source: PsiS
 /// The opacity comes from the summed optical depth, α = 1 − e^{−Σ}, so it stays exact
 /// for very short segments; the transmittance in front of each piece is the running
 /// product of the pieces' (1 − α), accurate to a few ulps relative.
+///
+/// A piece's length is |Δs|·(l/|s_b − s_f|), one rounding from l·|Δs/(s_b − s_f)|; the
+/// node search runs once per end.
 pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -> Rgba {
     let pts = tf.points();
-    let (lo, hi) = if s_front <= s_back {
-        (s_front, s_back)
+    let i_front = tf.first_above(s_front);
+    let i_back = tf.first_above(s_back);
+    let (k0, t0) = tf.eval_at(s_front, i_front);
+    let (k1, t1) = tf.eval_at(s_back, i_back);
+    // Nodes strictly inside (lo, hi): indices [first, end), first =
+    // partition_point(|p| p.s <= lo) and end = partition_point(|p| p.s < hi); the
+    // nodes are strictly increasing, so end is the first node above hi unless hi is
+    // itself a node.
+    let (first, above_hi, hi) = if s_front <= s_back {
+        (i_front, i_back, s_back)
     } else {
-        (s_back, s_front)
+        (i_back, i_front, s_front)
     };
-    // Nodes strictly inside (lo, hi): indices [first, end).
-    let first = tf.first_above(lo); // partition_point(|p| p.s <= lo)
-                                    // partition_point(|p| p.s < hi): the nodes are strictly increasing, so it is the
-                                    // first node above hi unless hi is itself a node.
-    let end = match tf.first_above(hi) {
+    let end = match above_hi {
         i if i > 0 && pts[i - 1].s == hi => i - 1,
         i => i,
     };
-    let (k0, t0) = tf.eval(s_front);
-    let (k1, t1) = tf.eval(s_back);
     if first >= end {
         return linear_piece(k0, t0 * l, k1, t1 * l, PsiSource::Exact);
     }
-    let ds = s_back - s_front;
+    let per_s = l / (s_back - s_front).abs();
     let mut acc = [0.0; 3];
     let mut depth = 0.0; // optical depth in front of the current piece
     let mut trans = 1.0; // transmittance in front of the current piece
-    let mut prev = (s_front, k0, t0);
-    let mut emit = |prev: (f64, [f64; 3], f64), next: (f64, [f64; 3], f64), depth: &mut f64| {
-        let lp = l * ((next.0 - prev.0) / ds).abs();
-        let piece = linear_piece(prev.1, prev.2 * lp, next.1, next.2 * lp, PsiSource::Exact);
+    let mut emit = |prev: (f64, [f64; 3], f64), next: (f64, [f64; 3], f64)| {
+        let lp = (next.0 - prev.0).abs() * per_s;
+        let (d_f, d_b) = (prev.2 * lp, next.2 * lp);
+        let piece = linear_piece(prev.1, d_f, next.1, d_b, PsiSource::Exact);
         for i in 0..3 {
             acc[i] += trans * piece[i];
         }
         trans *= 1.0 - piece[3];
-        *depth += 0.5 * (prev.2 + next.2) * lp;
+        depth += 0.5 * (d_f + d_b);
     };
-    let mut visit = |i: usize, depth: &mut f64| {
-        let p = &pts[i];
+    let mut prev = (s_front, k0, t0);
+    let descending = s_front > s_back;
+    for j in 0..end - first {
+        let p = &pts[if descending { end - 1 - j } else { first + j }];
         let next = (p.s, p.k, p.tau);
-        emit(prev, next, depth);
+        emit(prev, next);
         prev = next;
-    };
-    if s_front <= s_back {
-        for i in first..end {
-            visit(i, &mut depth);
-        }
-    } else {
-        for i in (first..end).rev() {
-            visit(i, &mut depth);
-        }
     }
-    emit(prev, (s_back, k1, t1), &mut depth);
-    [acc[0], acc[1], acc[2], -(-depth).exp_m1()]
+    emit(prev, (s_back, k1, t1));
+    let alpha = if depth <= 1.0 / 32.0 {
+        -expm1_small(-depth)
+    } else {
+        -(-depth).exp_m1()
+    };
+    [acc[0], acc[1], acc[2], alpha]
 }
 
 /// Partial pre-integration split at the TF's nodes, the CPU twin of the

@@ -21,6 +21,10 @@ pub struct TfPoint {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TransferFunction {
     points: Vec<TfPoint>,
+    /// (n − 1)/(s_last − s_first): where [`TransferFunction::first_above`] starts
+    /// looking, a function of `points` (0 for a single point).
+    #[serde(skip)]
+    guess_scale: f64,
 }
 
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -62,7 +66,13 @@ impl TransferFunction {
                 });
             }
         }
-        Ok(Self { points })
+        let n = points.len();
+        let span = points[n - 1].s - points[0].s;
+        let guess_scale = if n > 1 { (n - 1) as f64 / span } else { 0.0 };
+        Ok(Self {
+            points,
+            guess_scale,
+        })
     }
 
     pub fn points(&self) -> &[TfPoint] {
@@ -85,7 +95,9 @@ impl TransferFunction {
             // Outside (or NaN): the binary search's answer is 0 or n at once.
             return p.partition_point(|q| q.s <= s);
         }
-        let guess = ((s - s0) / (s1 - s0) * (n - 1) as f64) as usize;
+        // A start only (the predicate decides below), so its rounding does not matter;
+        // an infinite scale (a tiny span) saturates the cast and is clamped.
+        let guess = ((s - s0) * self.guess_scale) as usize;
         // s0 < s < s1, so the answer lies in 1..n: p[i - 1].s <= s < p[i].s.
         let mut i = guess.clamp(1, n - 1);
         for _ in 0..4 {
@@ -111,6 +123,16 @@ impl TransferFunction {
     /// (k, τ) at scalar `s`, linear between control points, clamped outside.
     pub fn eval(&self, s: f64) -> ([f64; 3], f64) {
         let p = &self.points;
+        if s <= p[0].s || s >= p[p.len() - 1].s {
+            return self.eval_at(s, 0);
+        }
+        self.eval_at(s, self.first_above(s))
+    }
+
+    /// [`TransferFunction::eval`] given `i = self.first_above(s)` (read only when `s`
+    /// lies strictly inside the domain), for callers that need the index too.
+    pub fn eval_at(&self, s: f64, i: usize) -> ([f64; 3], f64) {
+        let p = &self.points;
         if s <= p[0].s {
             return (p[0].k, p[0].tau);
         }
@@ -119,7 +141,7 @@ impl TransferFunction {
             return (p[last].k, p[last].tau);
         }
         // First point with p.s > s; s lies in [p[i-1].s, p[i].s).
-        let i = self.first_above(s);
+        debug_assert_eq!(i, self.first_above(s));
         let (a, b) = (&p[i - 1], &p[i]);
         let w = (s - a.s) / (b.s - a.s);
         let lerp = |x: f64, y: f64| x + (y - x) * w;
