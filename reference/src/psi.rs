@@ -294,27 +294,38 @@ const INV_FACT: [f64; 10] = {
     t
 };
 
-/// Σ_{j<N} a[j]·xʲ by Estrin's scheme (pairs, then pairs of pairs with x², x⁴, …): the
-/// same operations as Horner's, in a dependency chain of ⌈log₂ N⌉ steps instead of N,
-/// which is what the short pieces' polynomials wait on.
+/// Σ_{j<N} a[j]·xʲ for N ≤ 9 by Estrin's scheme (pairs a[2i] + x·a[2i+1], then pairs
+/// of pairs with x², x⁴, x⁸): the products and sums of Horner's rule regrouped into a
+/// dependency chain of ⌈log₂ N⌉ steps instead of N, which is what the short pieces'
+/// polynomials wait on. Written out: a loop over the levels was not unrolled.
 #[inline(always)]
-fn estrin<const N: usize>(mut a: [f64; N], x: f64) -> f64 {
-    let mut len = N;
-    let mut x = x;
-    while len > 1 {
-        for i in 0..len / 2 {
-            a[i] = a[2 * i] + x * a[2 * i + 1];
+fn estrin<const N: usize>(a: [f64; N], x: f64) -> f64 {
+    let mut c = [0.0; 9];
+    c[..N].copy_from_slice(&a);
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    // An odd N's last coefficient has no partner (N is a constant: these fold).
+    let pair = |i: usize| {
+        if 2 * i + 1 < N {
+            c[2 * i] + x * c[2 * i + 1]
+        } else {
+            c[2 * i]
         }
-        if len % 2 == 1 {
-            a[len / 2] = a[len - 1];
-        }
-        len = len.div_ceil(2);
-        x *= x;
+    };
+    let l1 = [pair(0), pair(1), pair(2), pair(3)];
+    let l2 = [l1[0] + x2 * l1[1], l1[2] + x2 * l1[3]];
+    match N {
+        0 => 0.0,
+        1 => c[0],
+        2 => l1[0],
+        3 | 4 => l2[0],
+        5 | 6 => l2[0] + x4 * l1[2],
+        7 | 8 => l2[0] + x4 * l2[1],
+        _ => l2[0] + x4 * l2[1] + (x4 * x4) * c[8],
     }
-    a[0]
 }
 
-/// e^x − 1 by its Taylor polynomial through x^N/N! (2 ≤ N ≤ 9), for |x| small: the
+/// e^x − 1 by its Taylor polynomial through x^N/N! (N = 5 or 8), for |x| small: the
 /// omitted terms relative to |x| sum to about |x|^N/(N+1)!. For |x| ≤ 1/32 and N = 8
 /// that is 2.5e-18 (0.02 ulp), for |x| ≤ 2⁻¹⁰ and N = 5 1.2e-18; x²·P(x) is at most
 /// |x|/64 beside x, so the rounding of P adds little to the final sum's: within 2 ulps
@@ -322,18 +333,11 @@ fn estrin<const N: usize>(mut a: [f64; N], x: f64) -> f64 {
 #[inline(always)]
 fn expm1_taylor<const N: usize>(x: f64) -> f64 {
     // P(x) = Σ_{j=2}^{N} xʲ⁻²/j!, N − 1 coefficients.
-    let mut c = [0.0; 8];
-    c[..N - 1].copy_from_slice(&INV_FACT[2..=N]);
+    let f = &INV_FACT;
     let p = match N {
-        5 => estrin([c[0], c[1], c[2], c[3]], x),
-        8 => estrin([c[0], c[1], c[2], c[3], c[4], c[5], c[6]], x),
-        _ => {
-            let mut p = 0.0;
-            for &ci in c[..N - 1].iter().rev() {
-                p = p * x + ci;
-            }
-            p
-        }
+        5 => estrin([f[2], f[3], f[4], f[5]], x),
+        8 => estrin([f[2], f[3], f[4], f[5], f[6], f[7], f[8]], x),
+        _ => unreachable!("expm1_taylor is instantiated for N = 5 and 8"),
     };
     x + x * x * p
 }
@@ -362,17 +366,8 @@ fn g_minus_one<const D: usize>(mu: f64, delta: f64) -> f64 {
     }
     match D {
         5 => estrin([p[0], p[1], p[2], p[3], p[4], p[5]], delta),
-        8 => estrin(
-            [p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8]],
-            delta,
-        ),
-        _ => {
-            let mut acc = 0.0;
-            for &pn in p[..=D].iter().rev() {
-                acc = acc * delta + pn;
-            }
-            acc
-        }
+        G_DEGREE => estrin(p, delta),
+        _ => unreachable!("g_minus_one is instantiated for D = 5 and G_DEGREE"),
     }
 }
 
