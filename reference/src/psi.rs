@@ -357,9 +357,9 @@ fn g_minus_one<const D: usize>(mu: f64, delta: f64) -> f64 {
     // chains, as μ ≤ 2⁻⁸ needs few powers.
     let mut p = [0.0; G_DEGREE + 1];
     for (n, pn) in p.iter_mut().enumerate().take(D + 1) {
-        let k0 = usize::from(n == 0);
-        let mut acc = 0.0;
-        for k in (k0..=(D - n) / 2).rev() {
+        let (k0, top) = (usize::from(n == 0), (D - n) / 2);
+        let mut acc = c[n][top];
+        for k in (k0..top).rev() {
             acc = acc * mu + c[n][k];
         }
         *pn = if n == 0 { acc * mu } else { acc };
@@ -409,6 +409,7 @@ fn short_piece<const D: usize, const N: usize>(m: f64, delta: f64) -> (f64, f64,
 ///
 /// Other pieces: the closed forms and δ-series of [`psi_with_complement`], α from
 /// libm's e^x − 1, exactly as before.
+#[inline(always)]
 pub fn piece_terms(d_f: f64, d_b: f64) -> (f64, f64, f64) {
     let m = 0.5 * (d_f + d_b);
     if d_f >= 0.0 && d_b >= 0.0 {
@@ -424,6 +425,7 @@ pub fn piece_terms(d_f: f64, d_b: f64) -> (f64, f64, f64) {
 
 /// [`piece_terms`] by the closed forms of [`psi_with_complement`] at every length: the
 /// oracle's arithmetic before the short-piece polynomials, kept as their reference.
+#[inline(never)]
 pub fn piece_terms_series(d_f: f64, d_b: f64) -> (f64, f64, f64) {
     let alpha = -(-0.5 * (d_f + d_b)).exp_m1();
     let (_, c) = psi_with_complement(d_f, d_b);

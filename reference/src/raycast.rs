@@ -201,8 +201,32 @@ fn pixel_bbox(cam: &Camera, p: &[[f64; 3]; 4]) -> Option<[u32; 4]> {
 /// The pixel rows and spans a tet's footprint may cover: its four projected vertices,
 /// or every pixel when a vertex is at or behind the eye (perspective).
 struct Footprint {
-    q: [[f64; 2]; 4],
+    /// The six vertex pairs: (x_a, x_b − x_a, y_a, y_b, 1/(y_b − y_a)), the reciprocal
+    /// taken once per tet instead of twice per pair and row.
+    pairs: [[f64; 5]; 6],
     everywhere: bool,
+}
+
+/// ⌈x⌉ and ⌊x⌋ without libm's call (the baseline x86-64 target has no rounding
+/// instruction): exact for |x| < 2⁶³, and for larger or infinite x the saturated
+/// cast lies beyond every pixel index, as the true value does. Only ever clamped to a
+/// pixel range afterwards.
+fn ceil_px(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t < x {
+        t + 1.0
+    } else {
+        t
+    }
+}
+
+fn floor_px(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
 }
 
 impl Footprint {
@@ -213,7 +237,11 @@ impl Footprint {
         });
         let everywhere = (!cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0))
             || !q.iter().flatten().all(|c| c.is_finite());
-        Footprint { q, everywhere }
+        let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)].map(|(i, j)| {
+            let (a, b) = (q[i], q[j]);
+            [a[0], b[0] - a[0], a[1], b[1], 1.0 / (b[1] - a[1])]
+        });
+        Footprint { pairs, everywhere }
     }
 
     /// Inclusive pixel columns [x0, x1] of row `y` whose centres lie within one pixel
@@ -226,8 +254,9 @@ impl Footprint {
     /// hull edges are among the six vertex pairs, and each pair's segment lies in the
     /// hull, so the pairs' parts in the band span exactly its x-range. The one pixel of
     /// slack on both axes is the bounding box's of [`pixel_bbox`]: a centre whose ray
-    /// meets the tet lies in the exact projected hull, and the computed projection is
-    /// within rounding (≪ 1 pixel) of it.
+    /// meets the tet lies in the exact projected hull, and the computed projection (and
+    /// the band's crossing, from the reciprocal of Δy) is within rounding (≪ 1 pixel)
+    /// of it.
     fn span(&self, y: u32, lo: u32, hi: u32) -> Option<(u32, u32)> {
         if self.everywhere {
             return Some((lo, hi));
@@ -236,17 +265,14 @@ impl Footprint {
         let (b0, b1) = (yc - 1.0, yc + 1.0);
         let mut x_lo = f64::INFINITY;
         let mut x_hi = f64::NEG_INFINITY;
-        for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-            let (a, b) = (self.q[i], self.q[j]);
-            let (ya, yb) = (a[1], b[1]);
+        for &[xa, dx, ya, yb, inv_dy] in &self.pairs {
             if (ya < b0 && yb < b0) || (ya > b1 && yb > b1) {
                 continue;
             }
-            let dy = yb - ya;
             // The pair's parameter range [u0, u1] inside the band.
             let (mut u0, mut u1) = (0.0f64, 1.0f64);
-            if dy != 0.0 {
-                let (ua, ub) = ((b0 - ya) / dy, (b1 - ya) / dy);
+            if ya != yb {
+                let (ua, ub) = ((b0 - ya) * inv_dy, (b1 - ya) * inv_dy);
                 let (ua, ub) = if ua <= ub { (ua, ub) } else { (ub, ua) };
                 u0 = u0.max(ua);
                 u1 = u1.min(ub);
@@ -255,14 +281,14 @@ impl Footprint {
                 }
             }
             for u in [u0, u1] {
-                let x = a[0] + (b[0] - a[0]) * u;
+                let x = xa + dx * u;
                 x_lo = x_lo.min(x);
                 x_hi = x_hi.max(x);
             }
         }
         // Centre x + 0.5 ∈ [x_lo − 1, x_hi + 1], as in `pixel_bbox`.
-        let x0 = (x_lo - 1.5).ceil().max(lo as f64);
-        let x1 = (x_hi + 0.5).floor().min(hi as f64);
+        let x0 = ceil_px(x_lo - 1.5).max(lo as f64);
+        let x1 = floor_px(x_hi + 0.5).min(hi as f64);
         (x0 <= x1).then_some((x0 as u32, x1 as u32))
     }
 }
@@ -485,7 +511,14 @@ where
     img
 }
 
-/// Integrates and composites one pixel's segments (reordered in place).
+/// An integer whose order is `f64::total_cmp`'s (the same bit map it uses).
+fn total_order_key(x: f64) -> i64 {
+    let b = x.to_bits() as i64;
+    b ^ (((b >> 63) as u64) >> 1) as i64
+}
+
+/// Integrates and composites one pixel's segments (reordered in place for a given
+/// order).
 fn composite(
     integrator: &Integrator,
     tf: &TransferFunction,
@@ -495,9 +528,25 @@ fn composite(
     let seg_rgba = |s: &Segment| integrator.segment(tf, s.length(), s.s_front, s.s_back);
     match rank {
         None => {
-            segs.sort_unstable_by(|a, b| a.1.t_front.total_cmp(&b.1.t_front).then(a.0.cmp(&b.0)));
-            segs.iter()
-                .fold([0.0; 4], |acc, (_, s)| front_to_back(acc, seg_rgba(s)))
+            // Sorted by (entry depth, tet) as `total_cmp` orders depths: the keys are
+            // that order's integer image, and sorting 16-byte (key, tet, index) entries
+            // moves less than sorting the 40-byte segments themselves.
+            thread_local! {
+                static ORDER: std::cell::RefCell<Vec<(i64, u32, u32)>> =
+                    const { std::cell::RefCell::new(Vec::new()) };
+            }
+            ORDER.with_borrow_mut(|order| {
+                order.clear();
+                order.extend(
+                    segs.iter()
+                        .enumerate()
+                        .map(|(i, (t, s))| (total_order_key(s.t_front), *t, i as u32)),
+                );
+                order.sort_unstable();
+                order.iter().fold([0.0; 4], |acc, &(_, _, i)| {
+                    front_to_back(acc, seg_rgba(&segs[i as usize].1))
+                })
+            })
         }
         Some(rank) => {
             segs.sort_unstable_by_key(|(t, _)| rank[*t as usize]);
