@@ -123,15 +123,26 @@ impl<'a> Integrator<'a> {
 /// `source`. Clamped to non-negative colour (a table Ψ may fall below ζ; the GPU clamps
 /// the same way).
 pub fn linear_piece(kf: [f64; 3], d_f: f64, kb: [f64; 3], d_b: f64, source: PsiSource) -> Rgba {
-    let (one_minus_psi, psi_minus_zeta, alpha) = match source {
-        // Polynomials for short pieces, the closed forms otherwise (`piece_terms`).
-        PsiSource::Exact => piece_terms(d_f, d_b),
+    match source {
+        PsiSource::Exact => exact_piece(kf, d_f, kb, d_b),
         PsiSource::Table(table, mode) => {
             let half = 0.5 * (d_f + d_b);
             let p = table.lookup(d_f, d_b, mode);
-            (1.0 - p, p - (-half).exp(), -(-half).exp_m1())
+            combine(kf, kb, 1.0 - p, p - (-half).exp(), -(-half).exp_m1())
         }
-    };
+    }
+}
+
+/// [`linear_piece`] with exact Ψ: polynomials for short pieces, the closed forms
+/// otherwise ([`piece_terms`]). Inlined into the exact integral's loop.
+#[inline(always)]
+fn exact_piece(kf: [f64; 3], d_f: f64, kb: [f64; 3], d_b: f64) -> Rgba {
+    let (one_minus_psi, psi_minus_zeta, alpha) = piece_terms(d_f, d_b);
+    combine(kf, kb, one_minus_psi, psi_minus_zeta, alpha)
+}
+
+#[inline(always)]
+fn combine(kf: [f64; 3], kb: [f64; 3], one_minus_psi: f64, psi_minus_zeta: f64, alpha: f64) -> Rgba {
     let mut out = [0.0, 0.0, 0.0, alpha];
     for i in 0..3 {
         out[i] = (kf[i] * one_minus_psi + kb[i] * psi_minus_zeta).max(0.0);
@@ -167,7 +178,7 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
         i => i,
     };
     if first >= end {
-        return linear_piece(k0, t0 * l, k1, t1 * l, PsiSource::Exact);
+        return exact_piece(k0, t0 * l, k1, t1 * l);
     }
     let per_s = l / (s_back - s_front).abs();
     let mut acc = [0.0; 3];
@@ -176,7 +187,7 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
     let mut emit = |prev: (f64, [f64; 3], f64), next: (f64, [f64; 3], f64)| {
         let lp = (next.0 - prev.0).abs() * per_s;
         let (d_f, d_b) = (prev.2 * lp, next.2 * lp);
-        let piece = linear_piece(prev.1, d_f, next.1, d_b, PsiSource::Exact);
+        let piece = exact_piece(prev.1, d_f, next.1, d_b);
         for i in 0..3 {
             acc[i] += trans * piece[i];
         }

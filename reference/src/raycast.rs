@@ -91,6 +91,7 @@ impl TetPlanes {
     }
 
     /// The exact segment of `ray` inside the tet, as `clip_ray_tet` computes it.
+    #[inline(always)]
     pub fn clip(&self, ray: &Ray) -> Option<Segment> {
         self.clip_by(ray, |i| dot(self.n[i], ray.dir))
     }
@@ -101,7 +102,9 @@ impl TetPlanes {
     }
 
     /// [`TetPlanes::clip`] for a ray whose `dir_dots` are `b` (the same values the
-    /// clip would compute, so the same segment bit for bit).
+    /// clip would compute, so the same segment bit for bit). Inlined: returning the
+    /// segment through memory stalled the tile loop that reads it.
+    #[inline(always)]
     pub fn clip_with_dots(&self, ray: &Ray, b: &[f64; 4]) -> Option<Segment> {
         self.clip_by(ray, |i| b[i])
     }
