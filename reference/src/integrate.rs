@@ -184,7 +184,17 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
     let mut acc = [0.0; 3];
     let mut depth = 0.0; // optical depth in front of the current piece
     let mut trans = 1.0; // transmittance in front of the current piece
-    let mut emit = |prev: (f64, [f64; 3], f64), next: (f64, [f64; 3], f64)| {
+    let mut prev = (s_front, k0, t0);
+    let descending = s_front > s_back;
+    let inner = end - first;
+    // Pieces between consecutive boundaries: the inner nodes, then the back end.
+    for j in 0..=inner {
+        let next = if j < inner {
+            let p = &pts[if descending { end - 1 - j } else { first + j }];
+            (p.s, p.k, p.tau)
+        } else {
+            (s_back, k1, t1)
+        };
         let lp = (next.0 - prev.0).abs() * per_s;
         let (d_f, d_b) = (prev.2 * lp, next.2 * lp);
         let piece = exact_piece(prev.1, d_f, next.1, d_b);
@@ -193,16 +203,8 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
         }
         trans *= 1.0 - piece[3];
         depth += 0.5 * (d_f + d_b);
-    };
-    let mut prev = (s_front, k0, t0);
-    let descending = s_front > s_back;
-    for j in 0..end - first {
-        let p = &pts[if descending { end - 1 - j } else { first + j }];
-        let next = (p.s, p.k, p.tau);
-        emit(prev, next);
         prev = next;
     }
-    emit(prev, (s_back, k1, t1));
     let alpha = if depth <= 1.0 / 32.0 {
         -expm1_small(-depth)
     } else {
