@@ -8,7 +8,7 @@
 
 use crate::method::Method;
 use crate::preint::PreIntTable;
-use crate::psi::{expm1_small, piece_terms, PsiLookup, PsiTable};
+use crate::psi::{expm1_small, piece_terms, piece_terms_series, PsiLookup, PsiTable};
 use crate::tf::TransferFunction;
 use thiserror::Error;
 
@@ -211,6 +211,56 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
         -(-depth).exp_m1()
     };
     [acc[0], acc[1], acc[2], alpha]
+}
+
+/// [`exact_segment`] as the oracle computed it before the short-piece polynomials: the
+/// same pieces with Ψ from the closed forms and δ-series at every length
+/// ([`piece_terms_series`]), piece lengths l·|Δs/(s_b − s_f)|, binary node search. Kept
+/// as the reference the faster form is measured against (tests, `oracle_f64`).
+pub fn exact_segment_series(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -> Rgba {
+    let l = l.max(0.0);
+    if l == 0.0 {
+        return [0.0; 4];
+    }
+    let pts = tf.points();
+    let (lo, hi) = if s_front <= s_back {
+        (s_front, s_back)
+    } else {
+        (s_back, s_front)
+    };
+    let first = pts.partition_point(|p| p.s <= lo);
+    let end = pts.partition_point(|p| p.s < hi);
+    let piece = |kf: [f64; 3], d_f: f64, kb: [f64; 3], d_b: f64| {
+        let (one_minus_psi, psi_minus_zeta, alpha) = piece_terms_series(d_f, d_b);
+        combine(kf, kb, one_minus_psi, psi_minus_zeta, alpha)
+    };
+    let (k0, t0) = tf.eval(s_front);
+    let (k1, t1) = tf.eval(s_back);
+    if first >= end {
+        return piece(k0, t0 * l, k1, t1 * l);
+    }
+    let ds = s_back - s_front;
+    let mut acc = [0.0; 3];
+    let mut depth = 0.0;
+    let mut trans = 1.0;
+    let mut prev = (s_front, k0, t0);
+    let mut nodes: Vec<(f64, [f64; 3], f64)> =
+        pts[first..end].iter().map(|p| (p.s, p.k, p.tau)).collect();
+    if s_front > s_back {
+        nodes.reverse();
+    }
+    nodes.push((s_back, k1, t1));
+    for next in nodes {
+        let lp = l * ((next.0 - prev.0) / ds).abs();
+        let c = piece(prev.1, prev.2 * lp, next.1, next.2 * lp);
+        for i in 0..3 {
+            acc[i] += trans * c[i];
+        }
+        trans *= 1.0 - c[3];
+        depth += 0.5 * (prev.2 + next.2) * lp;
+        prev = next;
+    }
+    [acc[0], acc[1], acc[2], -(-depth).exp_m1()]
 }
 
 /// Partial pre-integration split at the TF's nodes, the CPU twin of the

@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use ptkit_reference::integrate::{
-    back_to_front, exact_segment, front_to_back, Integrator, PsiSource,
+    back_to_front, exact_segment, exact_segment_series, front_to_back, Integrator, PsiSource,
 };
 use ptkit_reference::preint::PreIntTable;
 use ptkit_reference::psi::{PsiLookup, PsiTable};
@@ -275,6 +275,51 @@ fn short_segments_across_many_nodes() {
         }
     }
     println!("short segments: max rel error vs RK4 {worst_rel:.3e}");
+}
+
+/// The exact integral against its series form (the oracle's arithmetic before the
+/// short-piece polynomials) on the 256-node table of a rainbow-like TF, over segment
+/// lengths whose pieces fall in both polynomial tiers and beyond. Every piece's C and α
+/// agree to 16·ε relative (`psi_accuracy::piece_terms_match_the_series`), the pieces'
+/// sums have positive terms, and the transmittance in front of a piece carries the
+/// relative errors of the α before it (≤ 16·ε·Σα): 32·ε relative to the segment's α.
+#[test]
+fn exact_segment_matches_its_series_form() {
+    use rand::{Rng, SeedableRng};
+    let base = tf_from(&[
+        (0.0, [0.0, 0.0, 1.0], 0.1),
+        (0.25, [0.0, 1.0, 1.0], 0.325),
+        (0.25, [0.0, 1.0, 0.0], 0.55),
+        (0.25, [1.0, 1.0, 0.0], 0.775),
+        (0.25, [1.0, 0.0, 0.0], 1.0),
+    ]);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+    let mut worst = 0.0f64;
+    for scale in [1.0, 30.0, 1000.0] {
+        let tf = base.scale_tau(scale).unwrap().table_tf(256).unwrap();
+        for _ in 0..20_000 {
+            let l = 10f64.powf(rng.random_range(-9.0..0.0));
+            let sf = rng.random_range(-0.1..1.1);
+            let sb = if rng.random_bool(0.1) {
+                sf
+            } else {
+                sf + rng.random_range(-0.3..0.3)
+            };
+            let got = exact_segment(&tf, l, sf, sb);
+            let want = exact_segment_series(&tf, l, sf, sb);
+            for c in 0..4 {
+                let err = (got[c] - want[c]).abs();
+                worst = worst.max(err / want[3].max(f64::MIN_POSITIVE));
+                assert!(
+                    err <= 32.0 * f64::EPSILON * want[3],
+                    "l = {l:e}, {sf} → {sb}, τ×{scale}, c{c}: {:e} vs series {:e}",
+                    got[c],
+                    want[c]
+                );
+            }
+        }
+    }
+    println!("exact vs series form: worst |difference|/α = {worst:.2e}");
 }
 
 proptest! {

@@ -1,7 +1,10 @@
 //! Exact Ψ against 40-digit reference values, adaptive quadrature and its invariants.
 
 use proptest::prelude::*;
-use ptkit_reference::psi::{dawson, erfcx, psi, psi_with_complement};
+use ptkit_reference::psi::{
+    dawson, erfcx, expm1_small, piece_terms, piece_terms_series, psi, psi_with_complement,
+    SHORT_PIECE,
+};
 
 /// Gauss–Kronrod 7/15 on [a, b]: (K15 estimate, |K15 − G7|).
 fn gk15(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
@@ -240,6 +243,156 @@ fn complement_is_accurate_for_tiny_depths() {
             "1−Ψ({a},{b}) = {c:e} vs {want:e}"
         );
     }
+}
+
+/// Units in the last place of `want` that `got` is off by.
+fn ulps(got: f64, want: f64) -> f64 {
+    if got == want {
+        return 0.0;
+    }
+    let ulp = (want.abs().next_up() - want.abs()).max(f64::MIN_POSITIVE * f64::EPSILON);
+    (got - want).abs() / ulp
+}
+
+/// The polynomial e^x − 1 of the short pieces against libm's. `expm1_small` is within 2
+/// ulps of the true value (truncation ≤ 0.02 ulp, one rounding of the sum, P's rounding
+/// scaled by |x|/64) and glibc's `expm1` within 1, so they may differ by 3.
+#[test]
+fn expm1_small_within_2_ulps() {
+    let mut worst = (0.0f64, 0.0f64);
+    let mut n = 0;
+    let mut xs = vec![0.0, -0.0, 1.0 / 32.0, -1.0 / 32.0, f64::MIN_POSITIVE, 1e-300];
+    for i in 0..=20_000 {
+        let x = -1.0 / 32.0 + (i as f64) * (1.0 / 16.0 / 20_000.0);
+        xs.push(x);
+    }
+    let mut x: f64 = 1e-18;
+    while x < 1.0 / 32.0 {
+        xs.extend([x, -x, x.next_up(), -x.next_down()]);
+        x *= 1.37;
+    }
+    for x in xs {
+        let (got, want) = (expm1_small(x), x.exp_m1());
+        let u = ulps(got, want);
+        if u > worst.0 {
+            worst = (u, x);
+        }
+        n += 1;
+        assert!(u <= 3.0, "expm1_small({x:e}) = {got:e}, libm {want:e}: {u} ulps");
+    }
+    println!("expm1_small: {n} points, worst {:.2} ulps at x = {:e}", worst.0, worst.1);
+}
+
+/// (D_f, D_b) pairs over the short pieces' range and its tier ends: m = (D_f + D_b)/2
+/// from 1e-15 to past 1/16, and δ/(2m) from −1 (D_b = 0) through 0 to 1 (D_f = 0).
+fn short_piece_points() -> Vec<(f64, f64)> {
+    let mut ms = vec![1.0 / 512.0, 1.0 / 16.0, 0.02, 0.1];
+    for m in [1.0f64 / 512.0, 1.0 / 16.0] {
+        ms.extend([m.next_up(), m.next_down(), m * 1.001, m * 0.999]);
+    }
+    let mut m = 1e-15;
+    while m < 0.07 {
+        ms.push(m);
+        m *= 1.29;
+    }
+    let mut pts = Vec::new();
+    for &m in &ms {
+        for i in 0..=40 {
+            let r = -1.0 + i as f64 / 20.0; // δ = 2m·r
+            let (d_f, d_b) = (m * (1.0 - r), m * (1.0 + r));
+            pts.push((d_f, d_b));
+        }
+        pts.push((m, m * (1.0 + 1e-9)));
+    }
+    pts
+}
+
+/// The short pieces' polynomials against the closed forms and δ-series they replace,
+/// component by component, relative. The polynomials are within ≈ 10 ulps of the true
+/// values (`piece_terms`' derivation: truncation < 0.01 ulp, two terms at most twice the
+/// result, each a few ulps), the series a few ulps, so 16·ε (16 ulps of 1) bounds the
+/// difference.
+#[test]
+fn piece_terms_match_the_series() {
+    let mut worst = [(0.0f64, 0.0, 0.0); 3];
+    let pts = short_piece_points();
+    for &(d_f, d_b) in &pts {
+        let new = piece_terms(d_f, d_b);
+        let old = piece_terms_series(d_f, d_b);
+        let (new, old) = ([new.0, new.1, new.2], [old.0, old.1, old.2]);
+        for c in 0..3 {
+            let rel = if new[c] == old[c] {
+                0.0
+            } else {
+                (new[c] - old[c]).abs() / old[c].abs()
+            };
+            if rel > worst[c].0 {
+                worst[c] = (rel, d_f, d_b);
+            }
+            assert!(
+                rel <= 16.0 * f64::EPSILON,
+                "component {c} at ({d_f:e}, {d_b:e}): polynomial {:e}, series {:e}, rel {rel:e}",
+                new[c],
+                old[c]
+            );
+        }
+        if 0.5 * (d_f + d_b) > SHORT_PIECE {
+            assert_eq!(new, old, "above SHORT_PIECE the series itself is used");
+        }
+    }
+    println!(
+        "piece_terms vs series: {} points, worst rel (1−Ψ, Ψ−ζ, α) = {:.2e} at ({:e}, {:e}), {:.2e} at ({:e}, {:e}), {:.2e} at ({:e}, {:e})",
+        pts.len(),
+        worst[0].0, worst[0].1, worst[0].2,
+        worst[1].0, worst[1].1, worst[1].2,
+        worst[2].0, worst[2].1, worst[2].2,
+    );
+}
+
+/// Both forms against quadratures that do not cancel: 1 − Ψ = ∫₀¹ −expm1(−φ(t)) dt and
+/// Ψ − ζ = ζ·∫₀¹ expm1(φ(1) − φ(t)) dt with φ(1) − φ(t) = D_f(1 − t)²/2 + D_b(1 − t²)/2,
+/// φ(t) = D_f·t + δ·t²/2 (both integrands smooth and positive). The quadrature is good to
+/// ≈ 1e-16 relative, so 2e-15 leaves the forms their ≈ 10 ulps.
+#[test]
+fn piece_terms_match_quadrature() {
+    let mut worst = 0.0f64;
+    let pts: Vec<(f64, f64)> = short_piece_points().into_iter().step_by(7).collect();
+    for &(d_f, d_b) in &pts {
+        let delta = d_b - d_f;
+        let one_minus = quad(
+            &move |t: f64| -(-(d_f * t + 0.5 * delta * t * t)).exp_m1(),
+            &[0.0, 0.25, 0.5, 0.75, 1.0],
+            1e-17,
+        );
+        let zeta = (-0.5 * (d_f + d_b)).exp();
+        let psi_minus_zeta = zeta
+            * quad(
+                &move |t: f64| {
+                    (0.5 * d_f * (1.0 - t) * (1.0 - t) + 0.5 * d_b * (1.0 - t * t)).exp_m1()
+                },
+                &[0.0, 0.25, 0.5, 0.75, 1.0],
+                1e-17,
+            );
+        let alpha = -(-0.5 * (d_f + d_b)).exp_m1();
+        for (name, got) in [("poly", piece_terms(d_f, d_b)), ("series", piece_terms_series(d_f, d_b))] {
+            for (c, (g, w)) in [(got.0, one_minus), (got.1, psi_minus_zeta), (got.2, alpha)]
+                .into_iter()
+                .enumerate()
+            {
+                if w == 0.0 {
+                    assert_eq!(g, 0.0);
+                    continue;
+                }
+                let rel = (g - w).abs() / w;
+                worst = worst.max(rel);
+                assert!(
+                    rel <= 2e-15,
+                    "{name} component {c} at ({d_f:e}, {d_b:e}): {g:e} vs quadrature {w:e}, rel {rel:e}"
+                );
+            }
+        }
+    }
+    println!("piece_terms vs quadrature: {} points, worst rel {worst:.2e}", pts.len());
 }
 
 proptest! {
