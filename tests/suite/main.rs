@@ -31,6 +31,7 @@ mod io_cli_args;
 mod io_datasets;
 mod io_roundtrip;
 mod io_synth;
+mod oracle_f64;
 mod order_exact;
 mod order_gpu;
 mod order_gpu_sort;
