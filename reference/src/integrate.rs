@@ -142,7 +142,13 @@ fn exact_piece(kf: [f64; 3], d_f: f64, kb: [f64; 3], d_b: f64) -> Rgba {
 }
 
 #[inline(always)]
-fn combine(kf: [f64; 3], kb: [f64; 3], one_minus_psi: f64, psi_minus_zeta: f64, alpha: f64) -> Rgba {
+fn combine(
+    kf: [f64; 3],
+    kb: [f64; 3],
+    one_minus_psi: f64,
+    psi_minus_zeta: f64,
+    alpha: f64,
+) -> Rgba {
     let mut out = [0.0, 0.0, 0.0, alpha];
     for i in 0..3 {
         out[i] = (kf[i] * one_minus_psi + kb[i] * psi_minus_zeta).max(0.0);

@@ -383,7 +383,11 @@ fn short_piece<const D: usize, const N: usize>(m: f64, delta: f64) -> (f64, f64,
     let e = expm1_taylor::<N>(-0.5 * m);
     let q = 1.0 + e;
     let g = g_minus_one::<D>(m * m, delta);
-    ((-e - q * g).max(0.0), (q * (g - e)).max(0.0), -e * (1.0 + q))
+    (
+        (-e - q * g).max(0.0),
+        (q * (g - e)).max(0.0),
+        -e * (1.0 + q),
+    )
 }
 
 /// (1 − Ψ, Ψ − ζ, α = 1 − ζ) of a piece with optical depths D_f, D_b at its ends: what

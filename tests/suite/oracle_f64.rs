@@ -36,7 +36,10 @@ fn measure(spec: &str, size: u32) -> (f64, usize, f32, usize) {
         let mut old: Rgba = [0.0; 4];
         for (_, s) in segs.iter() {
             new = front_to_back(new, exact_segment(&tf, s.length(), s.s_front, s.s_back));
-            old = front_to_back(old, exact_segment_series(&tf, s.length(), s.s_front, s.s_back));
+            old = front_to_back(
+                old,
+                exact_segment_series(&tf, s.length(), s.s_front, s.s_back),
+            );
         }
         let mut st = stats.lock().unwrap();
         let mut f32_differs = false;
@@ -57,7 +60,9 @@ fn measure(spec: &str, size: u32) -> (f64, usize, f32, usize) {
 fn oracle_exact_f64_pixels_match_the_series_form() {
     let mut cases: Vec<(String, u32)> = vec![("builtin:marschner-lobb:13".into(), 64)];
     if let Ok(spec) = std::env::var("PTKIT_ORACLE_F64") {
-        let (meshes, size) = spec.split_once('@').expect("PTKIT_ORACLE_F64=SPEC[,SPEC…]@SIZE");
+        let (meshes, size) = spec
+            .split_once('@')
+            .expect("PTKIT_ORACLE_F64=SPEC[,SPEC…]@SIZE");
         let size: u32 = size.parse().expect("size");
         cases = meshes.split(',').map(|m| (m.to_string(), size)).collect();
     } else if ptkit::io::datasets_dir().is_some() {
@@ -73,6 +78,9 @@ fn oracle_exact_f64_pixels_match_the_series_form() {
         println!(
             "{spec} {size}²: f64 max-abs {max64:.3e}; f32 image: {px32} of {px} pixels differ, max-abs {max32:.3e}"
         );
-        assert!(max64 <= bound, "{spec}: f64 difference {max64:e} over {bound:e}");
+        assert!(
+            max64 <= bound,
+            "{spec}: f64 difference {max64:e} over {bound:e}"
+        );
     }
 }

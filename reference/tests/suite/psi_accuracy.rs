@@ -261,7 +261,14 @@ fn ulps(got: f64, want: f64) -> f64 {
 fn expm1_small_within_2_ulps() {
     let mut worst = (0.0f64, 0.0f64);
     let mut n = 0;
-    let mut xs = vec![0.0, -0.0, 1.0 / 32.0, -1.0 / 32.0, f64::MIN_POSITIVE, 1e-300];
+    let mut xs = vec![
+        0.0,
+        -0.0,
+        1.0 / 32.0,
+        -1.0 / 32.0,
+        f64::MIN_POSITIVE,
+        1e-300,
+    ];
     for i in 0..=20_000 {
         let x = -1.0 / 32.0 + (i as f64) * (1.0 / 16.0 / 20_000.0);
         xs.push(x);
@@ -278,9 +285,15 @@ fn expm1_small_within_2_ulps() {
             worst = (u, x);
         }
         n += 1;
-        assert!(u <= 3.0, "expm1_small({x:e}) = {got:e}, libm {want:e}: {u} ulps");
+        assert!(
+            u <= 3.0,
+            "expm1_small({x:e}) = {got:e}, libm {want:e}: {u} ulps"
+        );
     }
-    println!("expm1_small: {n} points, worst {:.2} ulps at x = {:e}", worst.0, worst.1);
+    println!(
+        "expm1_small: {n} points, worst {:.2} ulps at x = {:e}",
+        worst.0, worst.1
+    );
 }
 
 /// (D_f, D_b) pairs over the short pieces' range and its tier ends: m = (D_f + D_b)/2
@@ -374,7 +387,10 @@ fn piece_terms_match_quadrature() {
                 1e-17,
             );
         let alpha = -(-0.5 * (d_f + d_b)).exp_m1();
-        for (name, got) in [("poly", piece_terms(d_f, d_b)), ("series", piece_terms_series(d_f, d_b))] {
+        for (name, got) in [
+            ("poly", piece_terms(d_f, d_b)),
+            ("series", piece_terms_series(d_f, d_b)),
+        ] {
             for (c, (g, w)) in [(got.0, one_minus), (got.1, psi_minus_zeta), (got.2, alpha)]
                 .into_iter()
                 .enumerate()
@@ -392,7 +408,10 @@ fn piece_terms_match_quadrature() {
             }
         }
     }
-    println!("piece_terms vs quadrature: {} points, worst rel {worst:.2e}", pts.len());
+    println!(
+        "piece_terms vs quadrature: {} points, worst rel {worst:.2e}",
+        pts.len()
+    );
 }
 
 proptest! {
