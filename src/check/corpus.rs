@@ -46,10 +46,22 @@ pub fn tet_camera() -> Camera {
     )
 }
 
-/// A TF with colour and τ varying over [0, 1], τ per world unit sized so a 12-pixel
-/// tet has optical depth about 1.
+/// A TF with colour and τ varying over [0.5, 2.5], τ per world unit sized so a
+/// 12-pixel tet has optical depth about 1. The domain is neither [0, 1] nor of width 1,
+/// so a shader that multiplies by the width instead of dividing, or forgets the offset,
+/// draws a different picture.
 pub fn tet_tf() -> TransferFunction {
-    let p = |s: f64, k: [f64; 3], tau: f64| TfPoint { s, k, tau };
+    tet_tf_scaled(1.0)
+}
+
+/// [`tet_tf`] with τ × `tau_scale`: at 128, a 12-pixel tet has optical depth above 200,
+/// so Ψ and α are looked up near γ = D/(D + 1) → 1 and e^{−x} → 0 (opaque fragments).
+pub fn tet_tf_scaled(tau_scale: f64) -> TransferFunction {
+    let p = |s: f64, k: [f64; 3], tau: f64| TfPoint {
+        s: TET_S0 + TET_S_WIDTH * s,
+        k,
+        tau: tau * tau_scale,
+    };
     TransferFunction::new(vec![
         p(0.0, [0.1, 0.2, 0.9], 0.02),
         p(0.3, [0.2, 0.9, 0.3], 0.12),
@@ -59,15 +71,34 @@ pub fn tet_tf() -> TransferFunction {
     .expect("the built-in check TF is valid")
 }
 
-/// The vertex scalars of a single-tet case. Variant 0 spans the TF's domain [0, 1]
-/// exactly; variant 1 reaches a quarter beyond it at both ends, as when a user narrows
-/// the colour map's range: every TF lookup must then clamp to the end nodes, and the
-/// fragments near the two outer vertices see only clamped values.
-fn tet_scalars(variant: u32) -> [f32; 4] {
-    match variant {
-        0 => [0.0, 0.35, 0.7, 1.0],
-        _ => [-0.25, 0.35, 0.7, 1.25],
-    }
+/// The single-tet TF's domain: [TET_S0, TET_S0 + TET_S_WIDTH].
+const TET_S0: f64 = 0.5;
+const TET_S_WIDTH: f64 = 2.0;
+
+/// A scalar at `u` of the single-tet TF's domain (0 its start, 1 its end).
+fn tet_s(u: f64) -> f32 {
+    (TET_S0 + TET_S_WIDTH * u) as f32
+}
+
+/// The vertex scalars and the TF of a single-tet case. Variant 0 spans the TF's domain
+/// exactly; variant 1 reaches a quarter of it beyond both ends, as when a user narrows
+/// the colour map's range (every TF lookup near the two outer vertices clamps to an end
+/// node), and is opaque ([`tet_tf_scaled`] 128). Variant 2 has variant 0's scalars and
+/// is nearly transparent (τ × 2⁻¹²: optical depth below 10⁻³ everywhere, where α comes
+/// from `one_minus_exp_neg`'s series and its error is relative). `turn` rotates which
+/// vertex gets which scalar, so the smallest and largest are not always vertices 0
+/// and 3.
+fn tet_scalars(variant: u32, turn: usize) -> ([f32; 4], TransferFunction) {
+    let (mut s, tf) = match variant {
+        0 => ([0.0, 0.35, 0.7, 1.0].map(tet_s), tet_tf()),
+        1 => ([-0.25, 0.35, 0.7, 1.25].map(tet_s), tet_tf_scaled(128.0)),
+        _ => (
+            [0.0, 0.35, 0.7, 1.0].map(tet_s),
+            tet_tf_scaled(f64::powi(2.0, -12)),
+        ),
+    };
+    s.rotate_left(turn % 4);
+    (s, tf)
 }
 
 /// A row's integer witness on the single-tet image: rotated by `rot` quarter turns
@@ -107,7 +138,6 @@ fn single_tet(screen: [[f64; 2]; 4], z: [f64; 4], s: [f32; 4]) -> Option<TetMesh
 pub fn single_tet_cases(seed: u64) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let cam = tet_camera();
-    let tf = tet_tf();
     let mut cases = Vec::new();
     for info in table_rows().iter() {
         let Some(w) = info.witness else { continue };
@@ -117,7 +147,7 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
         for rot in 0..4 {
             for variant in 0..2 {
                 let screen = witness_screen(&w, rot);
-                let s = tet_scalars(variant);
+                let (s, tf) = tet_scalars(variant, info.row as usize + rot as usize);
                 let mut found = None;
                 for _ in 0..64 {
                     let z: [f64; 4] =
@@ -157,7 +187,10 @@ pub fn degenerate_cases() -> Vec<Case> {
     let cam = tet_camera();
     let tf = tet_tf();
     let c = TET_IMAGE as f64 / 2.0 + GRID_OFFSET;
-    let s = vec![0.0f32, 0.4, 0.8, 1.0];
+    let s = vec![0.0, 0.4, 0.8, 1.0]
+        .into_iter()
+        .map(tet_s)
+        .collect::<Vec<f32>>();
     let mk = |name: &str, screen: [[f64; 2]; 4], z: [f64; 4]| {
         let positions = (0..4).map(|i| world(screen[i], z[i])).collect();
         TetMesh::new(positions, s.clone(), vec![[0, 1, 2, 3]])
@@ -237,12 +270,11 @@ pub const PERSPECTIVE_DEPTHS: [(&str, f64, f64); 3] = [
 ];
 
 /// Every valid row seen in perspective: each row's witness on screen, rotated by 0° and
-/// 90° (with the scalars of [`tet_scalars`] variants 0 and 1), at each of [`PERSPECTIVE_DEPTHS`] (`distances` of them: the quick corpus takes
+/// 90° (with the scalars and TFs of [`tet_scalars`] variants 2 and 1), at each of [`PERSPECTIVE_DEPTHS`] (`distances` of them: the quick corpus takes
 /// one), its vertices on their pixels' rays at random depths in that range.
 pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7065_7273);
     let cam = tet_camera_perspective();
-    let tf = tet_tf();
     let mut cases = Vec::new();
     for info in table_rows().iter() {
         let Some(w) = info.witness else { continue };
@@ -252,7 +284,8 @@ pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
         for rot in 0..2 {
             for &(label, z_lo, z_hi) in PERSPECTIVE_DEPTHS.iter().take(distances) {
                 let screen = witness_screen(&w, rot);
-                let s = tet_scalars(rot);
+                // Rotation 0 nearly transparent, 90° clamped and opaque.
+                let (s, tf) = tet_scalars(2 - rot, info.row as usize + 1);
                 let steps = ((z_hi - z_lo) * 4.0) as i64;
                 let mut found = None;
                 for _ in 0..64 {
@@ -323,7 +356,7 @@ pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
             z[o[1]] = rng.random_range(-16..=16) as f64 * 0.25;
             let crossing = z[o[0]] + u * (z[o[2]] - z[o[0]]);
             z[o[3]] = z[o[1]] + (crossing + eps - z[o[1]]) / t;
-            let s = [0.0f32, 0.35, 0.7, 1.0];
+            let s = [0.0, 0.35, 0.7, 1.0].map(tet_s);
             let positions: Vec<[f32; 3]> = (0..4).map(|i| world(screen[i], z[i])).collect();
             let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) else {
                 continue;

@@ -81,7 +81,76 @@ impl PreintCache {
     }
 }
 
-/// Runs L1 and, per method, L2 on one case.
+/// The full draw (12 vertices per tet through `raster_vs` / `raster_split_vs`, no
+/// frustum cull) must give the compacted draw's image bit for bit (docs/gpu.md): the
+/// gate's L2 runs the compacted draw, so without this a bug in the other path, which
+/// users reach with `--no-compact`, would pass. One method per case, chosen by the case
+/// name, so the corpus covers every method's vertex path for the cost of one render.
+fn draw_paths_result(
+    ctx: &GpuContext,
+    case: &Case,
+    opts: &CheckOptions,
+    runs: &[(
+        Method,
+        TransferFunction,
+        crate::gpu::GpuRender,
+        Image,
+        crate::reference::integrate::Integrator,
+    )],
+    preint: &Option<Arc<PreIntTable>>,
+) -> anyhow::Result<Option<LevelResult>> {
+    if runs.is_empty() {
+        return Ok(None);
+    }
+    let k = case
+        .name
+        .bytes()
+        .fold(0usize, |a, b| a.wrapping_mul(31).wrapping_add(b as usize))
+        % runs.len();
+    let (method, _, compacted, _, _) = &runs[k];
+    let full = crate::gpu::render_gpu(
+        ctx,
+        &case.mesh,
+        &case.camera,
+        &case.tf,
+        *method,
+        &GpuRenderOptions {
+            tf_texels: opts.tf_texels,
+            psi_size: opts.psi_size,
+            preint: preint.clone(),
+            sort: opts.sort,
+            order: Some(compacted.order.clone()),
+            draw: crate::gpu::DrawOptions {
+                compact: false,
+                frustum: false,
+            },
+            ..Default::default()
+        },
+    )?;
+    let differ = full
+        .image
+        .pixels
+        .iter()
+        .zip(&compacted.image.pixels)
+        .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
+        .count();
+    Ok(Some(LevelResult {
+        case: case.name.clone(),
+        level: "draw",
+        method: None,
+        worst: differ as f64,
+        tolerance: 0.0,
+        pass: differ == 0,
+        detail: format!(
+            "{method}: full draw vs compacted draw, {differ} of {} pixels differ",
+            full.image.pixels.len()
+        ),
+        l1: None,
+        l2: None,
+    }))
+}
+
+/// Runs L1 and, per method, L2 on one case, and the draw-path identity.
 pub fn run_case(
     ctx: &GpuContext,
     case: &Case,
@@ -167,6 +236,9 @@ pub fn run_case(
             preint.as_deref(),
         )?;
         runs.push((method, seen_tf, gpu, oracle, integrator));
+    }
+    if let Some(r) = draw_paths_result(ctx, case, opts, &runs, &preint)? {
+        results.push(r);
     }
     // Methods that drew in one order share a budget pass (all of them, unless a mutant
     // made the GPU's sort depend on the method).
