@@ -146,8 +146,8 @@ pub struct Unstructured {
     pub cell_data: Vec<DataArray>,
 }
 
-/// Splits, picks the scalar and validates.
-pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+/// Counts, finite points and array sizes agree with the cells.
+fn validate(what: &str, u: &Unstructured) -> anyhow::Result<()> {
     let ncells = u.types.len();
     let npts = u.points.len();
     if u.offsets.len() != ncells + 1 {
@@ -165,74 +165,89 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
             anyhow::bail!("{what}: point {i}: non-finite coordinate {p:?}");
         }
     }
-    for a in u.point_data.iter() {
-        if a.values.len() != npts * a.ncomp {
-            anyhow::bail!(
-                "{what}: point array `{}` has {} values, expected {}×{}",
-                a.name,
-                a.values.len(),
-                npts,
-                a.ncomp
-            );
-        }
-    }
-    for a in u.cell_data.iter() {
-        if a.values.len() != ncells * a.ncomp {
-            anyhow::bail!(
-                "{what}: cell array `{}` has {} values, expected {}×{}",
-                a.name,
-                a.values.len(),
-                ncells,
-                a.ncomp
-            );
-        }
-    }
-    // Which array: by name (point data first), else the first point array, else the
-    // first cell array, else zero.
-    enum Pick<'a> {
-        Point(&'a DataArray),
-        Cell(&'a DataArray),
-        Zero,
-    }
-    let pick = match &opts.scalar {
-        Some(n) => {
-            if let Some(a) = u.point_data.iter().find(|a| &a.name == n) {
-                Pick::Point(a)
-            } else if let Some(a) = u.cell_data.iter().find(|a| &a.name == n) {
-                Pick::Cell(a)
-            } else {
-                let names: Vec<String> = u
-                    .point_data
-                    .iter()
-                    .map(|a| format!("`{}` (point)", a.name))
-                    .chain(u.cell_data.iter().map(|a| format!("`{}` (cell)", a.name)))
-                    .collect();
+    for (arrays, kind, n) in [
+        (&u.point_data, "point", npts),
+        (&u.cell_data, "cell", ncells),
+    ] {
+        for a in arrays.iter() {
+            if a.values.len() != n * a.ncomp {
                 anyhow::bail!(
-                    "{what}: no array named `{n}`; arrays: {}",
-                    if names.is_empty() {
-                        "none".into()
-                    } else {
-                        names.join(", ")
-                    }
+                    "{what}: {kind} array `{}` has {} values, expected {}×{}",
+                    a.name,
+                    a.values.len(),
+                    n,
+                    a.ncomp
                 );
             }
         }
-        None => match (u.point_data.first(), u.cell_data.first()) {
+    }
+    Ok(())
+}
+
+/// The array the scalar comes from.
+#[derive(Clone, Copy)]
+enum Pick<'a> {
+    Point(&'a DataArray),
+    Cell(&'a DataArray),
+    Zero,
+}
+
+/// By name (point data first), else the first point array, else the first cell array,
+/// else zero.
+fn pick_array<'a>(what: &str, u: &'a Unstructured, opts: &ReadOptions) -> anyhow::Result<Pick<'a>> {
+    let Some(n) = &opts.scalar else {
+        return Ok(match (u.point_data.first(), u.cell_data.first()) {
             (Some(a), _) => Pick::Point(a),
             (None, Some(a)) => Pick::Cell(a),
             _ => Pick::Zero,
-        },
+        });
     };
-    let per_cell = matches!(pick, Pick::Cell(_)) && opts.cell_data == CellDataMode::PerCell;
+    if let Some(a) = u.point_data.iter().find(|a| &a.name == n) {
+        return Ok(Pick::Point(a));
+    }
+    if let Some(a) = u.cell_data.iter().find(|a| &a.name == n) {
+        return Ok(Pick::Cell(a));
+    }
+    let names: Vec<String> = u
+        .point_data
+        .iter()
+        .map(|a| format!("`{}` (point)", a.name))
+        .chain(u.cell_data.iter().map(|a| format!("`{}` (cell)", a.name)))
+        .collect();
+    anyhow::bail!(
+        "{what}: no array named `{n}`; arrays: {}",
+        if names.is_empty() {
+            "none".into()
+        } else {
+            names.join(", ")
+        }
+    );
+}
 
+/// The tets of every volume cell, and what the scalar needs to know of them.
+#[derive(Default)]
+struct Split {
+    tets: Vec<[u32; 4]>,
+    /// The source cell of each tet (only when the scalar is cell data).
+    cell_of_tet: Vec<u32>,
+    /// Per-cell mode: every cell's own copies of its corners, and their (constant) scalar.
+    dup_points: Vec<[f32; 3]>,
+    dup_scalars: Vec<f32>,
+    /// Non-volume cells skipped.
+    skipped: usize,
+    /// Some points may be unused (skipped cells, higher-order nodes).
+    reduced: bool,
+}
+
+/// Splits every cell into tets; with `per_cell`, each cell gets its own vertices.
+fn split_cells(what: &str, u: &Unstructured, pick: Pick, per_cell: bool) -> anyhow::Result<Split> {
+    let ncells = u.types.len();
+    let npts = u.points.len();
     let mut corner_ids = [0u32; 8];
-    let mut tets: Vec<[u32; 4]> = Vec::with_capacity(ncells * 2);
-    let mut positions: Vec<[f32; 3]>;
-    let mut cell_of_tet: Vec<u32> = Vec::new();
-    let mut skipped = 0usize;
-    let mut reduced = false;
-    let mut dup_points: Vec<[f32; 3]> = Vec::new();
-    let mut dup_scalars: Vec<f32> = Vec::new();
+    let mut s = Split {
+        tets: Vec::with_capacity(ncells * 2),
+        ..Split::default()
+    };
     let track_cells = matches!(pick, Pick::Cell(_));
     let mut cell_tets: Vec<[u32; 4]> = Vec::with_capacity(8);
     for c in 0..ncells {
@@ -247,8 +262,8 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
             anyhow::anyhow!("{what}: cell {c}: unknown VTK cell type {}", u.types[c])
         })?;
         if kind == CellType::Skipped {
-            skipped += 1;
-            reduced = true;
+            s.skipped += 1;
+            s.reduced = true;
             continue;
         }
         if hi - lo < corners {
@@ -259,7 +274,7 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
             );
         }
         if hi - lo > corners {
-            reduced = true;
+            s.reduced = true;
         }
         for k in 0..corners {
             let i = u.connectivity[lo + k];
@@ -268,25 +283,25 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
             }
             corner_ids[k] = i as u32;
         }
-        let before = tets.len();
+        let before = s.tets.len();
         if per_cell {
             // Each cell gets its own copies of its corners, so the scalar is constant on it.
-            let base = dup_points.len() as u32;
+            let base = s.dup_points.len() as u32;
             let mut local = [0u32; 8];
             for k in 0..corners {
-                dup_points.push(u.points[corner_ids[k] as usize]);
+                s.dup_points.push(u.points[corner_ids[k] as usize]);
                 local[k] = base + k as u32;
             }
             let value = match pick {
                 Pick::Cell(a) => a.scalar(c) as f32,
                 _ => 0.0,
             };
-            dup_scalars.extend(std::iter::repeat_n(value, corners));
+            s.dup_scalars.extend(std::iter::repeat_n(value, corners));
             // Split with global ids to keep the conforming diagonals, then relabel.
             cell_tets.clear();
             split_cell(kind, &corner_ids[..corners], &u.points, &mut cell_tets);
             for t in cell_tets.iter() {
-                tets.push(t.map(|g| {
+                s.tets.push(t.map(|g| {
                     let k = corner_ids[..corners]
                         .iter()
                         .position(|&x| x == g)
@@ -295,86 +310,112 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
                 }));
             }
         } else {
-            split_cell(kind, &corner_ids[..corners], &u.points, &mut tets);
+            split_cell(kind, &corner_ids[..corners], &u.points, &mut s.tets);
         }
         if track_cells {
-            cell_of_tet.extend(std::iter::repeat_n(c as u32, tets.len() - before));
+            s.cell_of_tet
+                .extend(std::iter::repeat_n(c as u32, s.tets.len() - before));
         }
     }
-    let scalar_name;
-    let mut scalars: Vec<f32>;
-    if per_cell {
-        positions = dup_points;
-        scalars = dup_scalars;
-        scalar_name = match pick {
+    Ok(s)
+}
+
+/// The per-vertex scalar on the shared points: the point array, the volume-weighted
+/// average of the cell values around each point, or zero.
+fn point_scalars(pick: Pick, positions: &[[f32; 3]], split: &Split) -> (String, Vec<f32>) {
+    let npts = positions.len();
+    match pick {
+        Pick::Point(a) => (
+            a.name.clone(),
+            (0..npts).map(|i| a.scalar(i) as f32).collect(),
+        ),
+        Pick::Cell(a) => {
+            let mut sum = vec![0f64; npts];
+            let mut w = vec![0f64; npts];
+            for (t, tet) in split.tets.iter().enumerate() {
+                let p = tet.map(|v| {
+                    let q = positions[v as usize];
+                    [q[0] as f64, q[1] as f64, q[2] as f64]
+                });
+                let vol = ptkit_reference::mesh::signed_volume(&p).abs();
+                let val = a.scalar(split.cell_of_tet[t] as usize);
+                for &v in tet {
+                    sum[v as usize] += vol * val;
+                    w[v as usize] += vol;
+                }
+            }
+            let scalars = (0..npts)
+                .map(|i| {
+                    if w[i] > 0.0 {
+                        (sum[i] / w[i]) as f32
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            (a.name.clone(), scalars)
+        }
+        Pick::Zero => ("(none)".into(), vec![0.0; npts]),
+    }
+}
+
+/// Drops points no tet uses (mid-edge nodes, points of skipped cells), renumbering the
+/// rest in the order the tets first use them.
+fn drop_unused(
+    positions: &[[f32; 3]],
+    scalars: &[f32],
+    tets: &mut [[u32; 4]],
+) -> (Vec<[f32; 3]>, Vec<f32>) {
+    let mut map = vec![u32::MAX; positions.len()];
+    let mut next = 0u32;
+    for t in tets.iter_mut() {
+        for v in t.iter_mut() {
+            let m = &mut map[*v as usize];
+            if *m == u32::MAX {
+                *m = next;
+                next += 1;
+            }
+            *v = *m;
+        }
+    }
+    let mut np = vec![[0f32; 3]; next as usize];
+    let mut ns = vec![0f32; next as usize];
+    for (old, &new) in map.iter().enumerate() {
+        if new != u32::MAX {
+            np[new as usize] = positions[old];
+            ns[new as usize] = scalars[old];
+        }
+    }
+    (np, ns)
+}
+
+/// Splits, picks the scalar and validates.
+pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+    validate(what, &u)?;
+    let ncells = u.types.len();
+    let pick = pick_array(what, &u, opts)?;
+    let per_cell = matches!(pick, Pick::Cell(_)) && opts.cell_data == CellDataMode::PerCell;
+    let mut split = split_cells(what, &u, pick, per_cell)?;
+    let (scalar_name, positions, scalars) = if per_cell {
+        let name = match pick {
             Pick::Cell(a) => a.name.clone(),
             _ => String::new(),
         };
+        let (p, s) = (
+            std::mem::take(&mut split.dup_points),
+            std::mem::take(&mut split.dup_scalars),
+        );
+        (name, p, s)
     } else {
-        positions = u.points;
-        match pick {
-            Pick::Point(a) => {
-                scalar_name = a.name.clone();
-                scalars = (0..npts).map(|i| a.scalar(i) as f32).collect();
-            }
-            Pick::Cell(a) => {
-                // Volume-weighted average of the cell values around each point.
-                scalar_name = a.name.clone();
-                let mut sum = vec![0f64; npts];
-                let mut w = vec![0f64; npts];
-                for (t, tet) in tets.iter().enumerate() {
-                    let p = tet.map(|v| {
-                        let q = positions[v as usize];
-                        [q[0] as f64, q[1] as f64, q[2] as f64]
-                    });
-                    let vol = ptkit_reference::mesh::signed_volume(&p).abs();
-                    let val = a.scalar(cell_of_tet[t] as usize);
-                    for &v in tet {
-                        sum[v as usize] += vol * val;
-                        w[v as usize] += vol;
-                    }
-                }
-                scalars = (0..npts)
-                    .map(|i| {
-                        if w[i] > 0.0 {
-                            (sum[i] / w[i]) as f32
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect();
-            }
-            Pick::Zero => {
-                scalar_name = "(none)".into();
-                scalars = vec![0.0; npts];
-            }
+        let (name, s) = point_scalars(pick, &u.points, &split);
+        if split.reduced {
+            let (p, s) = drop_unused(&u.points, &s, &mut split.tets);
+            (name, p, s)
+        } else {
+            (name, u.points, s)
         }
-    }
-    if reduced && !per_cell {
-        // Drop points no tet uses (mid-edge nodes, points of skipped cells).
-        let mut map = vec![u32::MAX; positions.len()];
-        let mut next = 0u32;
-        for t in tets.iter_mut() {
-            for v in t.iter_mut() {
-                let m = &mut map[*v as usize];
-                if *m == u32::MAX {
-                    *m = next;
-                    next += 1;
-                }
-                *v = *m;
-            }
-        }
-        let mut np = vec![[0f32; 3]; next as usize];
-        let mut ns = vec![0f32; next as usize];
-        for (old, &new) in map.iter().enumerate() {
-            if new != u32::MAX {
-                np[new as usize] = positions[old];
-                ns[new as usize] = scalars[old];
-            }
-        }
-        positions = np;
-        scalars = ns;
-    }
+    };
+    let (tets, skipped) = (split.tets, split.skipped);
     if let Some((i, s)) = scalars.iter().enumerate().find(|(_, s)| !s.is_finite()) {
         anyhow::bail!("{what}: array `{scalar_name}`: value {s} at vertex {i} is not finite");
     }

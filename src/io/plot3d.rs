@@ -78,15 +78,18 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
     })
 }
 
-/// Reads an XYZ file already in memory; `load_q` supplies the Q file (its name for
-/// messages, and its bytes) once the grid has been read, so XYZ errors come first.
-pub fn read_bytes(
-    path: &Path,
-    xyz: &[u8],
-    opts: &ReadOptions,
-    load_q: impl FnOnce() -> anyhow::Result<(PathBuf, Vec<u8>)>,
-) -> anyhow::Result<LoadedMesh> {
-    let (dims, n) = read_dims(path, xyz)?;
+/// What an XYZ file holds.
+struct Xyz {
+    positions: Vec<[f32; 3]>,
+    /// Empty when the file has none.
+    iblank: Vec<i32>,
+    /// Counts of the IBLANK kinds, when there are IBLANK values.
+    iblank_note: Option<String>,
+}
+
+/// The grid's points (x block, y block, z block of big-endian f32), and its IBLANK
+/// values with a note that counts them.
+fn xyz_points(path: &Path, xyz: &[u8], dims: [usize; 3], n: usize) -> anyhow::Result<Xyz> {
     let plain = 12 + 12 * n as u128;
     let blanked = 12 + 16 * n as u128;
     let has_iblank = if xyz.len() as u128 == plain {
@@ -118,32 +121,50 @@ pub fn read_bytes(
         }
         positions.push(v);
     }
-    let mut notes = Vec::new();
-    let mut iblank: Vec<i32> = Vec::new();
-    if has_iblank {
-        let base = 12 + 12 * n;
-        iblank.reserve(n);
-        let (mut neg, mut zero) = (0usize, 0usize);
-        for p in 0..n {
-            let v = be_i32(xyz, base + 4 * p);
-            // 1 = field point, 0 = blanked (hole), < 0 = fringe point interpolated
-            // from grid |v| of an overset set; > 1 = in the overlap of grid v.
-            if v == 0 {
-                zero += 1;
-            } else if v < 0 {
-                neg += 1;
-            }
-            iblank.push(v);
-        }
-        notes.push(format!(
-            "IBLANK read: {} points, {zero} blanked (0), {neg} fringe (< 0), {} field (> 0)",
-            n,
-            n - zero - neg
-        ));
+    if !has_iblank {
+        return Ok(Xyz {
+            positions,
+            iblank: Vec::new(),
+            iblank_note: None,
+        });
     }
+    let base = 12 + 12 * n;
+    let mut iblank = Vec::with_capacity(n);
+    let (mut neg, mut zero) = (0usize, 0usize);
+    for p in 0..n {
+        let v = be_i32(xyz, base + 4 * p);
+        // 1 = field point, 0 = blanked (hole), < 0 = fringe point interpolated
+        // from grid |v| of an overset set; > 1 = in the overlap of grid v.
+        if v == 0 {
+            zero += 1;
+        } else if v < 0 {
+            neg += 1;
+        }
+        iblank.push(v);
+    }
+    let note = format!(
+        "IBLANK read: {} points, {zero} blanked (0), {neg} fringe (< 0), {} field (> 0)",
+        n,
+        n - zero - neg
+    );
+    Ok(Xyz {
+        positions,
+        iblank,
+        iblank_note: Some(note),
+    })
+}
 
-    let (qp, q) = load_q()?;
-    let (qdims, qn) = read_dims(&qp, &q)?;
+/// The chosen quantity of the Q file (density, momentum, energy or a magnitude) per
+/// point, with its name.
+fn q_scalars(
+    qp: &Path,
+    q: &[u8],
+    dims: [usize; 3],
+    n: usize,
+    opts: &ReadOptions,
+    notes: &mut Vec<String>,
+) -> anyhow::Result<(String, Vec<f32>)> {
+    let (qdims, qn) = read_dims(qp, q)?;
     if qdims != dims {
         anyhow::bail!(
             "{}: byte 0: Q dimensions {:?} differ from the grid's {:?}",
@@ -172,12 +193,12 @@ pub fn read_bytes(
         Some(s) => s.clone(),
         None => {
             // The oxygen post's density is 1.0 everywhere: default to a quantity that varies.
-            let d0 = be_f32(&q, 28);
-            let constant = (0..n).all(|p| be_f32(&q, 28 + 4 * p) == d0);
+            let d0 = be_f32(q, 28);
+            let constant = (0..n).all(|p| be_f32(q, 28 + 4 * p) == d0);
             if constant { "energy" } else { "density" }.to_string()
         }
     };
-    let qa = |c: usize, p: usize| be_f32(&q, 28 + 4 * (c * n + p)) as f64;
+    let qa = |c: usize, p: usize| be_f32(q, 28 + 4 * (c * n + p)) as f64;
     let mut scalars = Vec::with_capacity(n);
     for p in 0..n {
         let v = match name.as_str() {
@@ -205,6 +226,27 @@ pub fn read_bytes(
         }
         scalars.push(v);
     }
+    Ok((name, scalars))
+}
+
+/// Reads an XYZ file already in memory; `load_q` supplies the Q file (its name for
+/// messages, and its bytes) once the grid has been read, so XYZ errors come first.
+pub fn read_bytes(
+    path: &Path,
+    xyz: &[u8],
+    opts: &ReadOptions,
+    load_q: impl FnOnce() -> anyhow::Result<(PathBuf, Vec<u8>)>,
+) -> anyhow::Result<LoadedMesh> {
+    let (dims, n) = read_dims(path, xyz)?;
+    let Xyz {
+        positions,
+        iblank,
+        iblank_note,
+    } = xyz_points(path, xyz, dims, n)?;
+    let has_iblank = iblank_note.is_some();
+    let mut notes: Vec<String> = iblank_note.into_iter().collect();
+    let (qp, q) = load_q()?;
+    let (name, scalars) = q_scalars(&qp, &q, dims, n, opts, &mut notes)?;
     let (tets, dropped) = structured_tets(dims, &positions, opts.split, |c| {
         iblank.is_empty() || c.iter().all(|&v| iblank[v as usize] != 0)
     });

@@ -192,163 +192,320 @@ fn parse_count(r: &Reader, line: usize, tok: Option<&&str>, what: &str) -> anyho
     Ok(v as usize)
 }
 
-pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
-    let mut r = Reader {
-        c: Cursor::new(path, data),
-        binary: false,
-    };
-    let header = std::str::from_utf8(r.c.rest_of_line())
-        .unwrap_or("")
-        .to_string();
-    let version: f64 = header
-        .trim()
-        .strip_prefix("# vtk DataFile Version")
-        .and_then(|v| v.trim().parse().ok())
-        .ok_or_else(|| {
-            anyhow::anyhow!(
-                "{}:1: expected `# vtk DataFile Version x.y`, found `{}`",
-                path.display(),
-                header.trim()
-            )
-        })?;
-    r.c.rest_of_line(); // title
-    match r.line() {
-        Some((_, t)) if t[0].eq_ignore_ascii_case("ASCII") => {}
-        Some((_, t)) if t[0].eq_ignore_ascii_case("BINARY") => r.binary = true,
-        Some((l, t)) => {
-            return Err(r.err_at(l, format!("expected ASCII or BINARY, found `{}`", t[0])))
+/// What the sections read so far hold; `read` hands it to `assemble` at the end.
+#[derive(Default)]
+struct Sections {
+    points: Option<Vec<[f32; 3]>>,
+    offsets: Option<Vec<usize>>,
+    conn: Vec<i64>,
+    types: Option<Vec<u8>>,
+    point_data: Vec<DataArray>,
+    cell_data: Vec<DataArray>,
+    /// The attribute section now open (`POINT_DATA` or `CELL_DATA`), with its count.
+    section: Option<(Attach, usize)>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Attach {
+    Point,
+    Cell,
+}
+
+impl Sections {
+    fn push(&mut self, to: Attach, a: DataArray) {
+        match to {
+            Attach::Point => self.point_data.push(a),
+            Attach::Cell => self.cell_data.push(a),
         }
-        None => return Err(r.c.err("unexpected end of file, expected ASCII or BINARY")),
     }
-    match r.line() {
-        Some((_, t)) if t.len() >= 2 && t[0] == "DATASET" && t[1] == "UNSTRUCTURED_GRID" => {}
-        Some((l, t)) => {
-            return Err(r.err_at(
+}
+
+impl Reader<'_> {
+    /// The four header lines: version, title, ASCII/BINARY, `DATASET UNSTRUCTURED_GRID`.
+    fn header(&mut self) -> anyhow::Result<()> {
+        let header = std::str::from_utf8(self.c.rest_of_line())
+            .unwrap_or("")
+            .to_string();
+        // The version is checked for form only: 4.x and 5.x differ in CELLS, which is
+        // told apart by its content (an OFFSETS line or not).
+        let _version: f64 = header
+            .trim()
+            .strip_prefix("# vtk DataFile Version")
+            .and_then(|v| v.trim().parse().ok())
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}:1: expected `# vtk DataFile Version x.y`, found `{}`",
+                    self.c.file.display(),
+                    header.trim()
+                )
+            })?;
+        self.c.rest_of_line(); // title
+        match self.line() {
+            Some((_, t)) if t[0].eq_ignore_ascii_case("ASCII") => {}
+            Some((_, t)) if t[0].eq_ignore_ascii_case("BINARY") => self.binary = true,
+            Some((l, t)) => {
+                return Err(self.err_at(l, format!("expected ASCII or BINARY, found `{}`", t[0])))
+            }
+            None => {
+                return Err(self
+                    .c
+                    .err("unexpected end of file, expected ASCII or BINARY"))
+            }
+        }
+        match self.line() {
+            Some((_, t)) if t.len() >= 2 && t[0] == "DATASET" && t[1] == "UNSTRUCTURED_GRID" => {
+                Ok(())
+            }
+            Some((l, t)) => Err(self.err_at(
                 l,
                 format!(
                     "expected `DATASET UNSTRUCTURED_GRID`, found `{}`",
                     t.join(" ")
                 ),
-            ))
+            )),
+            None => Err(self.c.err("unexpected end of file, expected DATASET")),
         }
-        None => return Err(r.c.err("unexpected end of file, expected DATASET")),
     }
-    let mut points: Option<Vec<[f32; 3]>> = None;
-    let mut offsets: Option<Vec<usize>> = None;
-    let mut conn: Vec<i64> = Vec::new();
-    let mut types: Option<Vec<u8>> = None;
-    let mut point_data = Vec::new();
-    let mut cell_data = Vec::new();
-    // 0: none yet, 1: point data, 2: cell data
-    let mut section = 0u8;
-    let mut section_n = 0usize;
+
+    /// Skips to the blank line that ends a METADATA block.
+    fn skip_metadata(&mut self) {
+        while self.c.pos < self.c.data.len() {
+            let l = self.c.rest_of_line();
+            if l.iter().all(|b| b.is_ascii_whitespace()) {
+                break;
+            }
+        }
+    }
+
+    /// Reads the next line if it starts with `keyword` (an optional line), else leaves the
+    /// cursor where it was.
+    fn optional_line(&mut self, keyword: &str) {
+        let save = (self.c.pos, self.c.line);
+        match self.line() {
+            Some((_, t)) if t[0] == keyword => {}
+            _ => (self.c.pos, self.c.line) = save,
+        }
+    }
+
+    fn points(&mut self, line: usize, t: &[&str]) -> anyhow::Result<Vec<[f32; 3]>> {
+        let n = parse_count(self, line, t.get(1), "the point count")?;
+        let ty = t.get(2).copied().unwrap_or("float");
+        let v = self.values(
+            n.checked_mul(3)
+                .ok_or_else(|| self.err_at(line, "point count overflows"))?,
+            ty,
+            "POINTS",
+        )?;
+        Ok(v.chunks_exact(3)
+            .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+            .collect())
+    }
+
+    /// `CELLS a b`, either 5.x (OFFSETS and CONNECTIVITY follow) or 4.x (one list of
+    /// `k i0 … ik-1` per cell): the cell offsets and the connectivity.
+    fn cells(&mut self, line: usize, t: &[&str]) -> anyhow::Result<(Vec<usize>, Vec<i64>)> {
+        let a = parse_count(self, line, t.get(1), "the cell count")?;
+        let b = parse_count(self, line, t.get(2), "the cell list size")?;
+        let save = (self.c.pos, self.c.line);
+        match self.line() {
+            Some((l2, t2)) if t2[0] == "OFFSETS" => self.cells_5x(a, b, l2, &t2),
+            _ => {
+                (self.c.pos, self.c.line) = save;
+                self.cells_4x(a, b, line)
+            }
+        }
+    }
+
+    /// 5.x: `a` = number of offsets (cells + 1), `b` = connectivity length.
+    fn cells_5x(
+        &mut self,
+        a: usize,
+        b: usize,
+        l2: usize,
+        t2: &[&str],
+    ) -> anyhow::Result<(Vec<usize>, Vec<i64>)> {
+        let ty = t2.get(1).copied().unwrap_or("vtktypeint64");
+        let off = self.ints(a, ty, "OFFSETS")?;
+        let conn = match self.line() {
+            Some((_, t3)) if t3[0] == "CONNECTIVITY" => {
+                let ty = t3.get(1).copied().unwrap_or("vtktypeint64");
+                self.ints(b, ty, "CONNECTIVITY")?
+            }
+            _ => return Err(self.err_at(l2, "expected CONNECTIVITY after OFFSETS")),
+        };
+        let mut o = Vec::with_capacity(off.len().max(1));
+        for (i, &x) in off.iter().enumerate() {
+            if x < 0 || x as usize > conn.len() || (i > 0 && (x as usize) < o[i - 1]) {
+                return Err(self.err_at(
+                    l2,
+                    format!(
+                        "offset {i} = {x} is out of order or outside the connectivity (length {})",
+                        conn.len()
+                    ),
+                ));
+            }
+            o.push(x as usize);
+        }
+        if o.is_empty() {
+            o.push(0);
+        }
+        Ok((o, conn))
+    }
+
+    /// 4.x: `a` cells in one list of `b` numbers.
+    fn cells_4x(
+        &mut self,
+        a: usize,
+        b: usize,
+        line: usize,
+    ) -> anyhow::Result<(Vec<usize>, Vec<i64>)> {
+        let ty = if self.binary { "int" } else { "vtktypeint64" };
+        let list = self.ints(b, ty, "CELLS")?;
+        let mut o = Vec::with_capacity(a + 1);
+        o.push(0usize);
+        let mut conn = Vec::with_capacity(b.saturating_sub(a));
+        let mut i = 0usize;
+        for cell in 0..a {
+            let k = *list.get(i).ok_or_else(|| {
+                self.err_at(line, format!("cell {cell}: list ends early (size {b})"))
+            })?;
+            if k < 0 || (i + 1 + k as usize) > list.len() {
+                return Err(self.err_at(
+                    line,
+                    format!("cell {cell}: node count {k} runs past the list (size {b})"),
+                ));
+            }
+            conn.extend_from_slice(&list[i + 1..i + 1 + k as usize]);
+            i += 1 + k as usize;
+            o.push(conn.len());
+        }
+        if i != list.len() {
+            return Err(self.err_at(
+                line,
+                format!("CELLS size {b} does not match the {i} numbers its {a} cells use"),
+            ));
+        }
+        Ok((o, conn))
+    }
+
+    fn cell_types(&mut self, line: usize, t: &[&str]) -> anyhow::Result<Vec<u8>> {
+        let n = parse_count(self, line, t.get(1), "the cell-type count")?;
+        let v = self.ints(n, "int", "CELL_TYPES")?;
+        let mut ty = Vec::with_capacity(n);
+        for (i, x) in v.into_iter().enumerate() {
+            if !(0..=255).contains(&x) {
+                return Err(self.err_at(line, format!("cell {i}: cell type {x} out of range")));
+            }
+            ty.push(x as u8);
+        }
+        Ok(ty)
+    }
+
+    /// One attribute array (`SCALARS`, `VECTORS`, `NORMALS`, `TENSORS`,
+    /// `TEXTURE_COORDINATES`, `COLOR_SCALARS`) of `count` tuples.
+    fn attribute(&mut self, line: usize, t: &[&str], count: usize) -> anyhow::Result<DataArray> {
+        let name = decode_name(
+            t.get(1)
+                .ok_or_else(|| self.err_at(line, "missing array name"))?,
+        );
+        let (ncomp, ty) = match t[0] {
+            "SCALARS" => {
+                let ty = t.get(2).copied().unwrap_or("float");
+                let nc = match t.get(3) {
+                    Some(x) => parse_count(self, line, Some(x), "the component count")?.max(1),
+                    None => 1,
+                };
+                self.optional_line("LOOKUP_TABLE");
+                (nc, ty)
+            }
+            "VECTORS" | "NORMALS" => (3, t.get(2).copied().unwrap_or("float")),
+            "TENSORS" => (9, t.get(2).copied().unwrap_or("float")),
+            "TEXTURE_COORDINATES" => (
+                parse_count(self, line, t.get(2), "the dimension")?,
+                t.get(3).copied().unwrap_or("float"),
+            ),
+            _ => (
+                parse_count(self, line, t.get(2), "the component count")?,
+                if self.binary {
+                    "unsigned_char"
+                } else {
+                    "float"
+                },
+            ),
+        };
+        let n = count
+            .checked_mul(ncomp)
+            .ok_or_else(|| self.err_at(line, "array size overflows"))?;
+        let values = self.values(n, ty, &format!("array `{name}`"))?;
+        Ok(DataArray {
+            name,
+            ncomp,
+            values,
+        })
+    }
+
+    /// `FIELD name n`: n arrays; those with one tuple per point or cell of the open
+    /// attribute section become its arrays, the others (time, …) are skipped.
+    fn field(&mut self, line: usize, t: &[&str], s: &mut Sections) -> anyhow::Result<()> {
+        let n = parse_count(self, line, t.get(2), "the field array count")?;
+        for _ in 0..n {
+            let (l, ft) = self
+                .line()
+                .ok_or_else(|| self.c.err("unexpected end of file in FIELD"))?;
+            if ft[0] == "NULL_ARRAY" {
+                continue;
+            }
+            let name = decode_name(ft[0]);
+            let nc = parse_count(self, l, ft.get(1), "the component count")?;
+            let nt = parse_count(self, l, ft.get(2), "the tuple count")?;
+            let ty = ft.get(3).copied().unwrap_or("float");
+            let total = nc
+                .checked_mul(nt)
+                .ok_or_else(|| self.err_at(l, "array size overflows"))?;
+            let values = self.values(total, ty, &format!("field array `{name}`"))?;
+            // VTK 5+ may follow an array with a METADATA block.
+            let save = (self.c.pos, self.c.line);
+            match self.line() {
+                Some((_, t2)) if t2[0] == "METADATA" => self.skip_metadata(),
+                _ => (self.c.pos, self.c.line) = save,
+            }
+            let a = DataArray {
+                name,
+                ncomp: nc.max(1),
+                values,
+            };
+            match s.section {
+                Some((to, count)) if nt == count => s.push(to, a),
+                _ => {} // data-set level field data (time, …): not a mesh attribute
+            }
+        }
+        Ok(())
+    }
+}
+
+pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+    let mut r = Reader {
+        c: Cursor::new(path, data),
+        binary: false,
+    };
+    r.header()?;
+    let mut s = Sections::default();
     while let Some((line, t)) = r.line() {
         match t[0] {
-            "POINTS" => {
-                let n = parse_count(&r, line, t.get(1), "the point count")?;
-                let ty = t.get(2).copied().unwrap_or("float");
-                let v = r.values(
-                    n.checked_mul(3)
-                        .ok_or_else(|| r.err_at(line, "point count overflows"))?,
-                    ty,
-                    "POINTS",
-                )?;
-                points = Some(
-                    v.chunks_exact(3)
-                        .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
-                        .collect(),
-                );
-            }
-            "METADATA" => {
-                // Skip to the blank line that ends the block.
-                loop {
-                    if r.c.pos >= r.c.data.len() {
-                        break;
-                    }
-                    let l = r.c.rest_of_line();
-                    if l.iter().all(|b| b.is_ascii_whitespace()) {
-                        break;
-                    }
-                }
-            }
+            "POINTS" => s.points = Some(r.points(line, &t)?),
+            "METADATA" => r.skip_metadata(),
             "CELLS" => {
-                let a = parse_count(&r, line, t.get(1), "the cell count")?;
-                let b = parse_count(&r, line, t.get(2), "the cell list size")?;
-                let save = (r.c.pos, r.c.line);
-                let next = r.line();
-                if let Some((l2, t2)) = next.filter(|(_, t2)| t2[0] == "OFFSETS") {
-                    // 5.x: a = number of offsets (cells + 1), b = connectivity length.
-                    let ty = t2.get(1).copied().unwrap_or("vtktypeint64");
-                    let off = r.ints(a, ty, "OFFSETS")?;
-                    match r.line() {
-                        Some((_, t3)) if t3[0] == "CONNECTIVITY" => {
-                            let ty = t3.get(1).copied().unwrap_or("vtktypeint64");
-                            conn = r.ints(b, ty, "CONNECTIVITY")?;
-                        }
-                        _ => return Err(r.err_at(l2, "expected CONNECTIVITY after OFFSETS")),
-                    }
-                    let mut o = Vec::with_capacity(off.len().max(1));
-                    for (i, &x) in off.iter().enumerate() {
-                        if x < 0 || x as usize > conn.len() || (i > 0 && (x as usize) < o[i - 1]) {
-                            return Err(r.err_at(l2, format!("offset {i} = {x} is out of order or outside the connectivity (length {})", conn.len())));
-                        }
-                        o.push(x as usize);
-                    }
-                    if o.is_empty() {
-                        o.push(0);
-                    }
-                    offsets = Some(o);
-                } else {
-                    (r.c.pos, r.c.line) = save;
-                    let ty = if r.binary { "int" } else { "vtktypeint64" };
-                    let list = r.ints(b, ty, "CELLS")?;
-                    let mut o = Vec::with_capacity(a + 1);
-                    o.push(0usize);
-                    conn = Vec::with_capacity(b.saturating_sub(a));
-                    let mut i = 0usize;
-                    for cell in 0..a {
-                        let k = *list.get(i).ok_or_else(|| {
-                            r.err_at(line, format!("cell {cell}: list ends early (size {b})"))
-                        })?;
-                        if k < 0 || (i + 1 + k as usize) > list.len() {
-                            return Err(r.err_at(
-                                line,
-                                format!(
-                                    "cell {cell}: node count {k} runs past the list (size {b})"
-                                ),
-                            ));
-                        }
-                        conn.extend_from_slice(&list[i + 1..i + 1 + k as usize]);
-                        i += 1 + k as usize;
-                        o.push(conn.len());
-                    }
-                    if i != list.len() {
-                        return Err(r.err_at(
-                            line,
-                            format!(
-                                "CELLS size {b} does not match the {i} numbers its {a} cells use"
-                            ),
-                        ));
-                    }
-                    offsets = Some(o);
-                }
-                let _ = version;
+                let (offsets, conn) = r.cells(line, &t)?;
+                (s.offsets, s.conn) = (Some(offsets), conn);
             }
-            "CELL_TYPES" => {
-                let n = parse_count(&r, line, t.get(1), "the cell-type count")?;
-                let v = r.ints(n, "int", "CELL_TYPES")?;
-                let mut ty = Vec::with_capacity(n);
-                for (i, x) in v.into_iter().enumerate() {
-                    if !(0..=255).contains(&x) {
-                        return Err(r.err_at(line, format!("cell {i}: cell type {x} out of range")));
-                    }
-                    ty.push(x as u8);
-                }
-                types = Some(ty);
-            }
+            "CELL_TYPES" => s.types = Some(r.cell_types(line, &t)?),
             "POINT_DATA" | "CELL_DATA" => {
-                section = if t[0] == "POINT_DATA" { 1 } else { 2 };
-                section_n = parse_count(&r, line, t.get(1), "the data count")?;
+                let to = if t[0] == "POINT_DATA" {
+                    Attach::Point
+                } else {
+                    Attach::Cell
+                };
+                s.section = Some((to, parse_count(&r, line, t.get(1), "the data count")?));
             }
             "SCALARS"
             | "VECTORS"
@@ -356,111 +513,30 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             | "TENSORS"
             | "TEXTURE_COORDINATES"
             | "COLOR_SCALARS" => {
-                if section == 0 {
+                let Some((to, count)) = s.section else {
                     return Err(r.err_at(line, format!("{} before POINT_DATA or CELL_DATA", t[0])));
-                }
-                let name = decode_name(
-                    t.get(1)
-                        .ok_or_else(|| r.err_at(line, "missing array name"))?,
-                );
-                let (ncomp, ty) = match t[0] {
-                    "SCALARS" => {
-                        let ty = t.get(2).copied().unwrap_or("float");
-                        let nc = match t.get(3) {
-                            Some(x) => {
-                                parse_count(&r, line, Some(x), "the component count")?.max(1)
-                            }
-                            None => 1,
-                        };
-                        // Optional LOOKUP_TABLE line.
-                        let save = (r.c.pos, r.c.line);
-                        match r.line() {
-                            Some((_, t2)) if t2[0] == "LOOKUP_TABLE" => {}
-                            _ => (r.c.pos, r.c.line) = save,
-                        }
-                        (nc, ty)
-                    }
-                    "VECTORS" | "NORMALS" => (3, t.get(2).copied().unwrap_or("float")),
-                    "TENSORS" => (9, t.get(2).copied().unwrap_or("float")),
-                    "TEXTURE_COORDINATES" => (
-                        parse_count(&r, line, t.get(2), "the dimension")?,
-                        t.get(3).copied().unwrap_or("float"),
-                    ),
-                    _ => (
-                        parse_count(&r, line, t.get(2), "the component count")?,
-                        if r.binary { "unsigned_char" } else { "float" },
-                    ),
                 };
-                let n = section_n
-                    .checked_mul(ncomp)
-                    .ok_or_else(|| r.err_at(line, "array size overflows"))?;
-                let values = r.values(n, ty, &format!("array `{name}`"))?;
-                let a = DataArray {
-                    name,
-                    ncomp,
-                    values,
-                };
-                if section == 1 {
-                    point_data.push(a)
-                } else {
-                    cell_data.push(a)
-                }
+                let a = r.attribute(line, &t, count)?;
+                s.push(to, a);
             }
             "LOOKUP_TABLE" => {
                 let n = parse_count(&r, line, t.get(2), "the table size")?;
                 let ty = if r.binary { "unsigned_char" } else { "float" };
                 r.values(n.saturating_mul(4), ty, "LOOKUP_TABLE")?;
             }
-            "FIELD" => {
-                let n = parse_count(&r, line, t.get(2), "the field array count")?;
-                for _ in 0..n {
-                    let (l, ft) = r
-                        .line()
-                        .ok_or_else(|| r.c.err("unexpected end of file in FIELD"))?;
-                    if ft[0] == "NULL_ARRAY" {
-                        continue;
-                    }
-                    let name = decode_name(ft[0]);
-                    let nc = parse_count(&r, l, ft.get(1), "the component count")?;
-                    let nt = parse_count(&r, l, ft.get(2), "the tuple count")?;
-                    let ty = ft.get(3).copied().unwrap_or("float");
-                    let total = nc
-                        .checked_mul(nt)
-                        .ok_or_else(|| r.err_at(l, "array size overflows"))?;
-                    let values = r.values(total, ty, &format!("field array `{name}`"))?;
-                    // VTK 5+ may follow an array with a METADATA block.
-                    let save = (r.c.pos, r.c.line);
-                    match r.line() {
-                        Some((_, t2)) if t2[0] == "METADATA" => loop {
-                            if r.c.pos >= r.c.data.len() {
-                                break;
-                            }
-                            let l = r.c.rest_of_line();
-                            if l.iter().all(|b| b.is_ascii_whitespace()) {
-                                break;
-                            }
-                        },
-                        _ => (r.c.pos, r.c.line) = save,
-                    }
-                    let a = DataArray {
-                        name,
-                        ncomp: nc.max(1),
-                        values,
-                    };
-                    match section {
-                        1 if nt == section_n => point_data.push(a),
-                        2 if nt == section_n => cell_data.push(a),
-                        _ => {} // data-set level field data (time, …): not a mesh attribute
-                    }
-                }
-            }
+            "FIELD" => r.field(line, &t, &mut s)?,
             other => return Err(r.err_at(line, format!("unknown keyword `{other}`"))),
         }
     }
-    let points = points.ok_or_else(|| anyhow::anyhow!("{}: no POINTS section", path.display()))?;
-    let offsets = offsets.ok_or_else(|| anyhow::anyhow!("{}: no CELLS section", path.display()))?;
-    let types =
-        types.ok_or_else(|| anyhow::anyhow!("{}: no CELL_TYPES section", path.display()))?;
+    let points = s
+        .points
+        .ok_or_else(|| anyhow::anyhow!("{}: no POINTS section", path.display()))?;
+    let offsets = s
+        .offsets
+        .ok_or_else(|| anyhow::anyhow!("{}: no CELLS section", path.display()))?;
+    let types = s
+        .types
+        .ok_or_else(|| anyhow::anyhow!("{}: no CELL_TYPES section", path.display()))?;
     if types.len() + 1 != offsets.len() {
         anyhow::bail!(
             "{}: CELLS has {} cells but CELL_TYPES {}",
@@ -472,10 +548,10 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     let u = Unstructured {
         points,
         offsets,
-        connectivity: conn,
+        connectivity: s.conn,
         types,
-        point_data,
-        cell_data,
+        point_data: s.point_data,
+        cell_data: s.cell_data,
     };
     assemble(&path.display().to_string(), u, opts)
 }
