@@ -134,106 +134,100 @@ fn pack(raw: &[u8], zlib: bool, u64h: bool) -> (Vec<u8>, Vec<u8>) {
     (head, comp)
 }
 
-fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
-    let arrays: Vec<(&str, &str, usize, Vec<u8>, String)> = vec![
+/// One data array of the small mesh: name, VTK type, components, its bytes and its
+/// ASCII text.
+type Array = (&'static str, &'static str, usize, Vec<u8>, String);
+
+fn words<T>(v: &[T], f: impl Fn(&T) -> String) -> String {
+    v.iter().map(f).collect::<Vec<_>>().join(" ")
+}
+
+fn small_arrays(s: &Small) -> Vec<Array> {
+    vec![
         (
             "Points",
             "Float32",
             3,
             le(&s.pts, |x: f32| o(x.to_le_bytes())),
-            s.pts
-                .iter()
-                .map(|x| format!("{x:?}"))
-                .collect::<Vec<_>>()
-                .join(" "),
+            words(&s.pts, |x| format!("{x:?}")),
         ),
         (
             "connectivity",
             "Int64",
             1,
             le(&s.conn, |x: i64| o(x.to_le_bytes())),
-            s.conn
-                .iter()
-                .map(|x| x.to_string())
-                .collect::<Vec<_>>()
-                .join(" "),
+            words(&s.conn, |x| x.to_string()),
         ),
         (
             "offsets",
             "Int32",
             1,
             le(&s.offs, |x: i64| o((x as i32).to_le_bytes())),
-            s.offs
-                .iter()
-                .map(|x| x.to_string())
-                .collect::<Vec<_>>()
-                .join(" "),
+            words(&s.offs, |x| x.to_string()),
         ),
         (
             "types",
             "UInt8",
             1,
             s.types.clone(),
-            s.types
-                .iter()
-                .map(|x| x.to_string())
-                .collect::<Vec<_>>()
-                .join(" "),
+            words(&s.types, |x| x.to_string()),
         ),
         (
             "f",
             "Float32",
             1,
             le(&s.ps, |x: f32| o(x.to_le_bytes())),
-            s.ps.iter()
-                .map(|x| format!("{x:?}"))
-                .collect::<Vec<_>>()
-                .join(" "),
+            words(&s.ps, |x| format!("{x:?}")),
         ),
         (
             "c",
             "Float64",
             1,
             le(&s.cs, |x: f64| o(x.to_le_bytes())),
-            s.cs.iter()
-                .map(|x| format!("{x:?}"))
-                .collect::<Vec<_>>()
-                .join(" "),
+            words(&s.cs, |x| format!("{x:?}")),
         ),
-    ];
+    ]
+}
+
+/// The `<DataArray>` tag of one array in `format`; appended data goes to `appended`.
+fn data_array(a: &Array, format: &str, zlib: bool, u64h: bool, appended: &mut Vec<u8>) -> String {
     let b64 = base64::engine::general_purpose::STANDARD;
-    let mut appended: Vec<u8> = Vec::new();
-    let mut tags = Vec::new();
-    for (name, ty, nc, raw, text) in &arrays {
-        let attrs = format!(r#"type="{ty}" Name="{name}" NumberOfComponents="{nc}""#);
-        let tag = match format {
-            "ascii" => format!("<DataArray {attrs} format=\"ascii\">\n{text}\n</DataArray>"),
-            "binary" => {
-                let (h, d) = pack(raw, zlib, u64h);
-                let body = if zlib {
-                    format!("{}{}", b64.encode(&h), b64.encode(&d))
-                } else {
-                    b64.encode([h, d].concat())
-                };
-                format!("<DataArray {attrs} format=\"binary\">\n  {body}\n</DataArray>")
+    let (name, ty, nc, raw, text) = a;
+    let attrs = format!(r#"type="{ty}" Name="{name}" NumberOfComponents="{nc}""#);
+    match format {
+        "ascii" => format!("<DataArray {attrs} format=\"ascii\">\n{text}\n</DataArray>"),
+        "binary" => {
+            let (h, d) = pack(raw, zlib, u64h);
+            let body = if zlib {
+                format!("{}{}", b64.encode(&h), b64.encode(&d))
+            } else {
+                b64.encode([h, d].concat())
+            };
+            format!("<DataArray {attrs} format=\"binary\">\n  {body}\n</DataArray>")
+        }
+        _ => {
+            let off = appended.len();
+            let (h, d) = pack(raw, zlib, u64h);
+            if format == "raw" {
+                appended.extend(h);
+                appended.extend(d);
+            } else if zlib {
+                appended.extend(b64.encode(&h).bytes());
+                appended.extend(b64.encode(&d).bytes());
+            } else {
+                appended.extend(b64.encode([h, d].concat()).bytes());
             }
-            _ => {
-                let off = appended.len();
-                let (h, d) = pack(raw, zlib, u64h);
-                if format == "raw" {
-                    appended.extend(h);
-                    appended.extend(d);
-                } else if zlib {
-                    appended.extend(b64.encode(&h).bytes());
-                    appended.extend(b64.encode(&d).bytes());
-                } else {
-                    appended.extend(b64.encode([h, d].concat()).bytes());
-                }
-                format!("<DataArray {attrs} format=\"appended\" offset=\"{off}\"/>")
-            }
-        };
-        tags.push(tag);
+            format!("<DataArray {attrs} format=\"appended\" offset=\"{off}\"/>")
+        }
     }
+}
+
+fn vtu(s: &Small, format: &str, zlib: bool, u64h: bool) -> Vec<u8> {
+    let mut appended: Vec<u8> = Vec::new();
+    let tags: Vec<String> = small_arrays(s)
+        .iter()
+        .map(|a| data_array(a, format, zlib, u64h, &mut appended))
+        .collect();
     let comp = if zlib {
         r#" compressor="vtkZLibDataCompressor""#
     } else {

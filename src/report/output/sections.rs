@@ -1,13 +1,12 @@
-//! The four report files: `report.md` (linking `img/` and `charts/`), a self-contained
-//! `report.html` (images as base64 PNG, charts as inline SVG), `report.json` (everything)
-//! and `report.csv` (one line per measurement).
+//! The report's sections as blocks: what is measured, the headline, per-method and
+//! table-resolution charts, one part per data set and TF, the sweeps, the visibility
+//! orders and the costs.
 
-use super::charts::{self, Series};
-use super::plan::Variant;
-use super::{Report, Row};
-use anyhow::Context;
-use base64::Engine as _;
-use std::fmt::Write as _;
+use super::thumbs::{thumb, THUMB_SIDE};
+use super::{Block, Table};
+use crate::report::charts::{self, Series};
+use crate::report::plan::Variant;
+use crate::report::{Report, Row};
 use std::path::Path;
 
 fn fmt_e(v: f64) -> String {
@@ -34,55 +33,6 @@ fn secs(v: f64) -> String {
     } else {
         format!("{v:.2} s")
     }
-}
-
-/// A table as rows of cells; the first row is the header.
-struct Table {
-    rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    fn md(&self) -> String {
-        let mut s = String::new();
-        for (i, r) in self.rows.iter().enumerate() {
-            let _ = writeln!(s, "| {} |", r.join(" | "));
-            if i == 0 {
-                let _ = writeln!(s, "|{}", "---|".repeat(r.len()));
-            }
-        }
-        s
-    }
-    fn html(&self) -> String {
-        let mut s = String::from("<table>\n");
-        for (i, r) in self.rows.iter().enumerate() {
-            let tag = if i == 0 { "th" } else { "td" };
-            s.push_str("<tr>");
-            for c in r {
-                let _ = write!(s, "<{tag}>{}</{tag}>", esc(c));
-            }
-            s.push_str("</tr>\n");
-        }
-        s.push_str("</table>\n");
-        s
-    }
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-/// A document built once and rendered both as Markdown and as HTML.
-enum Block {
-    H(u8, String),
-    P(String),
-    T(Table),
-    /// (title, svg file stem, svg text).
-    Chart(String, String, String),
-    /// Figures: (caption, relative PNG path).
-    Images(Vec<(String, String)>),
 }
 
 fn main_rows<'a>(r: &'a Report, mesh: &str, tf: &str) -> Vec<&'a Row> {
@@ -209,62 +159,23 @@ fn sweep_param_name(sweep: &str) -> &'static str {
     }
 }
 
-/// Side of the images shown in the report (the full-size PNGs stay in `img/`).
-pub const THUMB_SIDE: u32 = 128;
-
-/// Writes `thumbs/NAME` for `img/NAME`: at most [`THUMB_SIDE`] per side, by block
-/// averages for an image and by the brightest pixel of each block for a heat map (so
-/// a one-pixel error stays visible). Returns its path relative to `out`.
-fn thumb(out: &Path, rel: &str, heat: bool) -> anyhow::Result<String> {
-    let name = Path::new(rel)
-        .file_name()
-        .ok_or_else(|| anyhow::anyhow!("{rel}: no file name"))?;
-    let dst_rel = format!("thumbs/{}", name.to_string_lossy());
-    let src = image::open(out.join(rel))
-        .with_context(|| format!("{}: cannot read", out.join(rel).display()))?
-        .to_rgb8();
-    let f = src.width().max(src.height()).div_ceil(THUMB_SIDE).max(1);
-    let (w, h) = (src.width().div_ceil(f), src.height().div_ceil(f));
-    let mut dst = image::RgbImage::new(w, h);
-    for y in 0..h {
-        for x in 0..w {
-            let mut sum = [0u32; 3];
-            let mut n = 0u32;
-            let mut best = [0u8; 3];
-            for yy in y * f..((y + 1) * f).min(src.height()) {
-                for xx in x * f..((x + 1) * f).min(src.width()) {
-                    let p = src.get_pixel(xx, yy).0;
-                    for c in 0..3 {
-                        sum[c] += p[c] as u32;
-                    }
-                    n += 1;
-                    let lum = |q: [u8; 3]| q.iter().map(|&v| v as u32).sum::<u32>();
-                    if lum(p) > lum(best) {
-                        best = p;
-                    }
-                }
-            }
-            let px = if heat {
-                best
-            } else {
-                let n = n.max(1);
-                [
-                    ((sum[0] + n / 2) / n) as u8,
-                    ((sum[1] + n / 2) / n) as u8,
-                    ((sum[2] + n / 2) / n) as u8,
-                ]
-            };
-            dst.put_pixel(x, y, image::Rgb(px));
-        }
-    }
-    std::fs::create_dir_all(out.join("thumbs"))?;
-    crate::image_io::save_rgb8_png(&out.join(&dst_rel), &dst)?;
-    Ok(dst_rel)
+/// The whole document, section by section.
+pub(super) fn blocks(r: &Report, out: &Path) -> anyhow::Result<Vec<Block>> {
+    let mut b = Vec::new();
+    intro(r, &mut b);
+    method_charts(r, &mut b)?;
+    resolution_chart(r, &mut b)?;
+    per_case(r, out, &mut b)?;
+    sweeps(r, &mut b)?;
+    orders(r, &mut b);
+    costs(r, &mut b);
+    gpu_costs(r, &mut b);
+    Ok(b)
 }
 
-fn blocks(r: &Report, out: &Path) -> anyhow::Result<Vec<Block>> {
+/// The title, what is measured and how, and the headline table.
+fn intro(r: &Report, b: &mut Vec<Block>) {
     let p = &r.plan;
-    let mut b = Vec::new();
     b.push(Block::H(
         1,
         "ptkit report: integration-method error and cost".into(),
@@ -290,9 +201,11 @@ This run: {:.0} s (measurements found in cache/ are reused and keep the timings 
         "Headline: each method vs exact, per data set".into(),
     ));
     b.push(Block::T(headline(r)));
+}
 
-    // Error per method charts, one per TF.
-    let variants = p.main_variants();
+/// RMSE per method, one chart per TF.
+fn method_charts(r: &Report, b: &mut Vec<Block>) -> anyhow::Result<()> {
+    let variants = r.plan.main_variants();
     let labels: Vec<String> = variants.iter().map(Variant::label).collect();
     for tf in dedup(r.main_cases.iter().map(|c| c.tf.clone())) {
         let series: Vec<Series> = r
@@ -317,12 +230,16 @@ This run: {:.0} s (measurements found in cache/ are reused and keep the timings 
         let svg = charts::per_method_chart(&title, "RMSE vs exact", &labels, &series)?;
         b.push(Block::Chart(
             title,
-            format!("per-method-{}", super::plan::slug(&tf)),
+            format!("per-method-{}", crate::report::plan::slug(&tf)),
             svg,
         ));
     }
+    Ok(())
+}
 
-    // Error against table resolution on the sweep mesh.
+/// RMSE against the Ψ and pre-integration table sizes on the sweep mesh.
+fn resolution_chart(r: &Report, b: &mut Vec<Block>) -> anyhow::Result<()> {
+    let p = &r.plan;
     let mut res_series: Vec<Series> = Vec::new();
     for c in r.main_cases.iter().filter(|c| c.mesh == r.sweep_mesh) {
         let rows = main_rows(r, &c.mesh, &c.tf);
@@ -353,7 +270,11 @@ This run: {:.0} s (measurements found in cache/ are reused and keep the timings 
     let title = format!("RMSE vs table resolution ({})", r.sweep_mesh);
     let svg = charts::line_chart(&title, "table side", "RMSE vs exact", &res_series, true)?;
     b.push(Block::Chart(title, "table-resolution".into(), svg));
+    Ok(())
+}
 
+/// One part per data set and TF: its table, the exact image and the heat maps.
+fn per_case(r: &Report, out: &Path, b: &mut Vec<Block>) -> anyhow::Result<()> {
     b.push(Block::H(2, "Per data set and TF".into()));
     b.push(Block::P(format!(
         "Images are shown at most {THUMB_SIDE}² (heat maps of |method − exact|, max over RGBA, magma scale from black = 0 to white = the stated error, keep each block's largest error; full size in img/)."
@@ -381,7 +302,12 @@ This run: {:.0} s (measurements found in cache/ are reused and keep the timings 
         }
         b.push(Block::Images(imgs));
     }
+    Ok(())
+}
 
+/// One table and chart per sweep.
+fn sweeps(r: &Report, b: &mut Vec<Block>) -> anyhow::Result<()> {
+    let p = &r.plan;
     b.push(Block::H(2, format!("Sweeps (on {})", r.sweep_mesh)));
     b.push(Block::P(format!(
         "Base case: TF rainbow, {}×{}, {} texels, τ scale 1. Image size: sides {:?}. TF sharpness: builtin:peaks-style bumps of half-width {:?} (sharpness = 1/half-width). TF table size: peaks (half-width 0.02) through {:?} texels. Opacity scale: τ × {:?}.",
@@ -395,11 +321,16 @@ This run: {:.0} s (measurements found in cache/ are reused and keep the timings 
         let svg = charts::line_chart(&title, sweep_param_name(&s), "RMSE vs exact", &series, true)?;
         b.push(Block::Chart(
             title,
-            format!("sweep-{}", super::plan::slug(&s)),
+            format!("sweep-{}", crate::report::plan::slug(&s)),
             svg,
         ));
     }
+    Ok(())
+}
 
+/// The visibility-order section (L3 per data set and order).
+fn orders(r: &Report, b: &mut Vec<Block>) {
+    let p = &r.plan;
     b.push(Block::H(2, "Visibility orders (L3 per data set)".into()));
     b.push(Block::P(format!(
         "Each global order of `--order` (docs/orders.md): the oracle compositing in that order against its exact per-ray order, \
@@ -412,7 +343,10 @@ Sort time: one CPU `visibility_order` call (of the run that measured it). MPVONC
         crate::check::l3::WRONG_PIXEL
     )));
     b.push(Block::T(orders_table(r)));
+}
 
+/// CPU table builds and oracle time per method.
+fn costs(r: &Report, b: &mut Vec<Block>) {
     b.push(Block::H(2, "Costs".into()));
     let mut t = vec![vec!["table".to_string(), "build time (CPU)".into()]];
     for tb in &r.costs.table_builds {
@@ -427,7 +361,7 @@ Sort time: one CPU `visibility_order` call (of the run that measured it). MPVONC
             .filter(|c| c.tf == "rainbow")
             .map(|c| c.mesh.clone()),
     );
-    for v in &variants {
+    for v in &r.plan.main_variants() {
         let mut line = vec![v.label()];
         for c in r.main_cases.iter().filter(|c| c.tf == "rainbow") {
             line.push(
@@ -441,6 +375,11 @@ Sort time: one CPU `visibility_order` call (of the run that measured it). MPVONC
         t.push(line);
     }
     b.push(Block::T(Table { rows: t }));
+}
+
+/// GPU time per image and per TF change, or why there is none.
+fn gpu_costs(r: &Report, b: &mut Vec<Block>) {
+    let p = &r.plan;
     match &r.costs.gpu {
         Ok(g) => {
             b.push(Block::P(format!(
@@ -485,7 +424,6 @@ the mesh upload, sort and pass 1 do not change.",
         }
         Err(e) => b.push(Block::P(format!("GPU timings: none ({e})."))),
     }
-    Ok(b)
 }
 
 fn orders_table(r: &Report) -> Table {
@@ -529,157 +467,4 @@ fn dedup(it: impl Iterator<Item = String>) -> Vec<String> {
         }
     }
     v
-}
-
-fn render_md(blocks: &[Block]) -> String {
-    let mut s = String::new();
-    for b in blocks {
-        match b {
-            Block::H(l, t) => {
-                let _ = writeln!(s, "{} {t}\n", "#".repeat(*l as usize));
-            }
-            Block::P(t) => {
-                let _ = writeln!(s, "{t}\n");
-            }
-            Block::T(t) => {
-                let _ = writeln!(s, "{}", t.md());
-            }
-            Block::Chart(title, stem, _) => {
-                let _ = writeln!(s, "![{title}](charts/{stem}.svg)\n");
-            }
-            Block::Images(imgs) => {
-                for (cap, path) in imgs {
-                    let _ = writeln!(s, "![{cap}]({path}) ");
-                }
-                s.push('\n');
-            }
-        }
-    }
-    s
-}
-
-fn render_html(blocks: &[Block], out: &Path) -> anyhow::Result<String> {
-    let mut s = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ptkit report</title>\n<style>\
-body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0 1em;color:#222}\
-table{border-collapse:collapse;margin:0.5em 0;font-size:13px}td,th{border:1px solid #bbb;padding:2px 6px;text-align:left}\
-th{background:#eee}figure{display:inline-block;margin:4px;vertical-align:top;width:200px}figure img{width:192px;height:192px;image-rendering:pixelated;background:#000}\
-figcaption{font-size:11px}.chart{display:inline-block;margin:6px}</style></head><body>\n",
-    );
-    for b in blocks {
-        match b {
-            Block::H(l, t) => {
-                let _ = writeln!(s, "<h{l}>{}</h{l}>", esc(t));
-            }
-            Block::P(t) => {
-                let _ = writeln!(s, "<p>{}</p>", esc(t));
-            }
-            Block::T(t) => s.push_str(&t.html()),
-            Block::Chart(title, stem, svg) => {
-                let _ = writeln!(
-                    s,
-                    "<div class=\"chart\" id=\"chart-{stem}\" title=\"{}\">{svg}</div>",
-                    esc(title)
-                );
-            }
-            Block::Images(imgs) => {
-                s.push_str("<div>\n");
-                for (cap, path) in imgs {
-                    let bytes = std::fs::read(out.join(path))
-                        .with_context(|| format!("{}: cannot read", out.join(path).display()))?;
-                    let _ = writeln!(
-                        s,
-                        "<figure><img alt=\"{}\" src=\"data:image/png;base64,{}\"><figcaption>{}</figcaption></figure>",
-                        esc(cap),
-                        base64::engine::general_purpose::STANDARD.encode(bytes),
-                        esc(cap)
-                    );
-                }
-                s.push_str("</div>\n");
-            }
-        }
-    }
-    s.push_str("</body></html>\n");
-    Ok(s)
-}
-
-/// A CSV text field: quoted, inner quotes doubled.
-fn csv_quote(t: &str) -> String {
-    format!("\"{}\"", t.replace('"', "\"\""))
-}
-
-fn csv(r: &Report) -> String {
-    let mut s = String::from(
-        "sweep,param,mesh,tf,size,tf_texels,tau_scale,level,variant,max_abs,rmse,psnr_db,flip_mean,oracle_s,table_s\n",
-    );
-    let q = csv_quote;
-    let o = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
-    for x in &r.rows {
-        let c = &x.m.case;
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            q(&x.sweep),
-            x.param,
-            q(&c.mesh),
-            q(&c.tf.label()),
-            c.size,
-            c.tf_texels,
-            c.tau_scale,
-            q(&x.m.level),
-            q(&x.m.label),
-            x.m.max_abs,
-            x.m.rmse,
-            o(x.m.psnr_db),
-            o(x.m.flip_mean),
-            x.m.oracle_s,
-            o(x.m.table_s)
-        );
-    }
-    s
-}
-
-/// The visibility-order section, one line per (data set, order): its columns are not a
-/// measurement's, so it is a file of its own beside `report.csv`.
-fn orders_csv(r: &Report) -> String {
-    let mut s = String::from("mesh,tets,order,tf,size,max_abs,rmse,wrong_fraction,cycles,sort_s\n");
-    let q = csv_quote;
-    for o in &r.orders.rows {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{}",
-            q(&o.mesh),
-            o.tets,
-            q(o.order.name()),
-            q(&r.orders.tf),
-            r.orders.size,
-            o.max_abs,
-            o.rmse,
-            o.wrong_fraction,
-            o.cycles,
-            o.sort_s
-        );
-    }
-    s
-}
-
-fn write(path: &Path, text: &str) -> anyhow::Result<()> {
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
-}
-
-/// Writes report.{md,html,json,csv}, orders.csv and charts/*.svg into `out`.
-pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
-    let blocks = blocks(r, out)?;
-    std::fs::create_dir_all(out.join("charts"))?;
-    for b in &blocks {
-        if let Block::Chart(_, stem, svg) = b {
-            write(&out.join(format!("charts/{stem}.svg")), svg)?;
-        }
-    }
-    write(&out.join("report.md"), &render_md(&blocks))?;
-    write(&out.join("report.html"), &render_html(&blocks, out)?)?;
-    write(&out.join("report.json"), &serde_json::to_string_pretty(r)?)?;
-    write(&out.join("report.csv"), &csv(r))?;
-    write(&out.join("orders.csv"), &orders_csv(r))?;
-    Ok(())
 }
