@@ -129,19 +129,63 @@ impl TfEditor {
 
     /// Draws the editor; true when the TF changed.
     pub fn ui(&mut self, ui: &mut egui::Ui) -> bool {
-        let mut changed = false;
+        let mut changed = self.plot(ui);
+        let (s0, s1) = self.scalar_range;
+        ui.label(format!(
+            "s from {s0:.4} to {s1:.4}, τ axis 0..{:.4} per unit; histogram: log counts of {} vertex scalars",
+            self.tau_max,
+            self.histogram.iter().map(|&c| c as u64).sum::<u64>()
+        ));
+        ui.small("drag points; double-click adds one");
+        changed |= self.point_controls(ui);
+        changed |= self.file_controls(ui);
+        if !self.status.is_empty() {
+            ui.small(&self.status);
+        }
+        if changed && self.tf().is_err() {
+            // A drag can only produce valid points; anything else is refused here.
+            self.status = "edit refused: the TF would be invalid".into();
+        }
+        changed
+    }
+
+    /// The plot: histogram, τ polyline, draggable points, double-click to add one;
+    /// true when the points changed.
+    fn plot(&mut self, ui: &mut egui::Ui) -> bool {
         let width = ui.available_width();
         let (resp, painter) = ui.allocate_painter(Vec2::new(width, 150.0), Sense::click());
-        let rect = resp.rect;
-        painter.rect_filled(rect, 0.0, Color32::from_gray(24));
-        let (s0, s1) = self.scalar_range;
-        let to_x = |s: f64| rect.left() + ((s - s0) / (s1 - s0)) as f32 * rect.width();
-        let from_x = |x: f32| s0 + ((x - rect.left()) / rect.width()) as f64 * (s1 - s0);
-        let tau_max = self.tau_max;
-        let to_y = |t: f64| rect.bottom() - (t / tau_max) as f32 * rect.height();
-        let from_y = |y: f32| ((rect.bottom() - y) / rect.height()) as f64 * tau_max;
+        let ax = Axes {
+            rect: resp.rect,
+            s: self.scalar_range,
+            tau_max: self.tau_max,
+        };
+        painter.rect_filled(ax.rect, 0.0, Color32::from_gray(24));
+        self.paint_histogram(&painter, &ax);
+        for w in self.points.windows(2) {
+            painter.line_segment(
+                [
+                    Pos2::new(ax.x_of(w[0].s), ax.y_of(w[0].tau)),
+                    Pos2::new(ax.x_of(w[1].s), ax.y_of(w[1].tau)),
+                ],
+                Stroke::new(2.0, colour(w[1].k)),
+            );
+        }
+        let drag = self.points_ui(ui, &painter, &resp, &ax);
+        if let Some((i, pos)) = drag {
+            self.drag_point(i, ax.rect.clamp(pos), &ax);
+            true
+        } else if resp.double_clicked() {
+            // Double click on the plot: a new point there, coloured by the current TF.
+            resp.interact_pointer_pos()
+                .is_some_and(|pos| self.add_point(pos, &ax))
+        } else {
+            false
+        }
+    }
 
-        // Histogram (log counts) behind, over the mesh's scalar range.
+    /// Histogram (log counts) behind, over the mesh's scalar range.
+    fn paint_histogram(&self, painter: &egui::Painter, ax: &Axes) {
+        let rect = ax.rect;
         let hmax = self.histogram.iter().copied().max().unwrap_or(0).max(1) as f32;
         let n = self.histogram.len() as f64;
         let (m0, m1) = self.mesh_range;
@@ -149,8 +193,8 @@ impl TfEditor {
             if c == 0 {
                 continue;
             }
-            let a = to_x(m0 + (m1 - m0) * i as f64 / n);
-            let b = to_x(m0 + (m1 - m0) * (i + 1) as f64 / n);
+            let a = ax.x_of(m0 + (m1 - m0) * i as f64 / n);
+            let b = ax.x_of(m0 + (m1 - m0) * (i + 1) as f64 / n);
             let h = (1.0 + c as f32).ln() / (1.0 + hmax).ln() * rect.height();
             painter.rect_filled(
                 Rect::from_min_max(
@@ -161,26 +205,19 @@ impl TfEditor {
                 Color32::from_gray(70),
             );
         }
-        // τ polyline, coloured by k.
-        let colour = |k: [f64; 3]| {
-            let c = |v: f64| {
-                (crate::image_io::srgb_encode(v.clamp(0.0, 1.0) as f32) * 255.0).round() as u8
-            };
-            Color32::from_rgb(c(k[0]), c(k[1]), c(k[2]))
-        };
-        for w in self.points.windows(2) {
-            painter.line_segment(
-                [
-                    Pos2::new(to_x(w[0].s), to_y(w[0].tau)),
-                    Pos2::new(to_x(w[1].s), to_y(w[1].tau)),
-                ],
-                Stroke::new(2.0, colour(w[1].k)),
-            );
-        }
-        // Draggable points.
-        let mut drag: Option<(usize, Pos2)> = None;
+    }
+
+    /// Draws the points and takes their clicks; the point being dragged, and where to.
+    fn points_ui(
+        &mut self,
+        ui: &egui::Ui,
+        painter: &egui::Painter,
+        resp: &egui::Response,
+        ax: &Axes,
+    ) -> Option<(usize, Pos2)> {
+        let mut drag = None;
         for (i, p) in self.points.iter().enumerate() {
-            let centre = Pos2::new(to_x(p.s), to_y(p.tau.min(tau_max)));
+            let centre = Pos2::new(ax.x_of(p.s), ax.y_of(p.tau.min(ax.tau_max)));
             let id = resp.id.with(("tf point", i));
             let r = ui.interact(
                 Rect::from_center_size(centre, Vec2::splat(4.0 * POINT_RADIUS)),
@@ -203,48 +240,52 @@ impl TfEditor {
             painter.circle_filled(centre, POINT_RADIUS, colour(p.k));
             painter.circle_stroke(centre, POINT_RADIUS, Stroke::new(1.5, stroke));
         }
-        if let Some((i, pos)) = drag {
-            let pos = rect.clamp(pos);
-            let mut s = from_x(pos.x);
-            // Keep the scalars strictly increasing: a point cannot pass its neighbours.
-            let span = (s1 - s0) * 1e-6;
-            if i > 0 {
-                s = s.max(self.points[i - 1].s + span);
-            }
-            if i + 1 < self.points.len() {
-                s = s.min(self.points[i + 1].s - span);
-            }
-            self.points[i].s = s;
-            self.points[i].tau = from_y(pos.y).max(0.0);
-            changed = true;
-        } else if resp.double_clicked() {
-            // Double click on the plot: a new point there, coloured by the current TF.
-            if let Some(pos) = resp.interact_pointer_pos() {
-                let s = from_x(pos.x);
-                if let Ok(tf) = self.tf() {
-                    let (k, _) = tf.eval(s);
-                    let at = self.points.partition_point(|p| p.s < s);
-                    if self.points.get(at).is_none_or(|p| p.s != s) {
-                        self.points.insert(
-                            at,
-                            TfPoint {
-                                s,
-                                k,
-                                tau: from_y(pos.y).max(0.0),
-                            },
-                        );
-                        self.selected = Some(at);
-                        changed = true;
-                    }
-                }
-            }
-        }
-        ui.label(format!(
-            "s from {s0:.4} to {s1:.4}, τ axis 0..{tau_max:.4} per unit; histogram: log counts of {} vertex scalars",
-            self.histogram.iter().map(|&c| c as u64).sum::<u64>()
-        ));
-        ui.small("drag points; double-click adds one");
+        drag
+    }
 
+    fn drag_point(&mut self, i: usize, pos: Pos2, ax: &Axes) {
+        let (s0, s1) = ax.s;
+        let mut s = ax.s_at(pos.x);
+        // Keep the scalars strictly increasing: a point cannot pass its neighbours.
+        let span = (s1 - s0) * 1e-6;
+        if i > 0 {
+            s = s.max(self.points[i - 1].s + span);
+        }
+        if i + 1 < self.points.len() {
+            s = s.min(self.points[i + 1].s - span);
+        }
+        self.points[i].s = s;
+        self.points[i].tau = ax.tau_at(pos.y).max(0.0);
+    }
+
+    /// A new point at `pos`, coloured by the current TF; false where one exists at
+    /// that scalar or the TF is invalid.
+    fn add_point(&mut self, pos: Pos2, ax: &Axes) -> bool {
+        let s = ax.s_at(pos.x);
+        let Ok(tf) = self.tf() else {
+            return false;
+        };
+        let (k, _) = tf.eval(s);
+        let at = self.points.partition_point(|p| p.s < s);
+        if self.points.get(at).is_some_and(|p| p.s == s) {
+            return false;
+        }
+        self.points.insert(
+            at,
+            TfPoint {
+                s,
+                k,
+                tau: ax.tau_at(pos.y).max(0.0),
+            },
+        );
+        self.selected = Some(at);
+        true
+    }
+
+    /// Colour, τ and delete for the selected point.
+    fn point_controls(&mut self, ui: &mut egui::Ui) -> bool {
+        let mut changed = false;
+        let tau_max = self.tau_max;
         if let Some(i) = self.selected.filter(|&i| i < self.points.len()) {
             ui.horizontal(|ui| {
                 ui.label(format!("point {i}"));
@@ -269,6 +310,12 @@ impl TfEditor {
                 }
             });
         }
+        changed
+    }
+
+    /// The file field with load, save and save-as-ParaView.
+    fn file_controls(&mut self, ui: &mut egui::Ui) -> bool {
+        let mut changed = false;
         ui.horizontal(|ui| {
             ui.label("file");
             ui.text_edit_singleline(&mut self.path);
@@ -303,15 +350,40 @@ impl TfEditor {
                 }
             }
         });
-        if !self.status.is_empty() {
-            ui.small(&self.status);
-        }
-        if changed && self.tf().is_err() {
-            // A drag can only produce valid points; anything else is refused here.
-            self.status = "edit refused: the TF would be invalid".into();
-        }
         changed
     }
+}
+
+/// The plot's mapping between (scalar, τ) and screen points.
+struct Axes {
+    rect: Rect,
+    /// The scalar axis, left to right.
+    s: (f64, f64),
+    /// τ at the top (0 at the bottom).
+    tau_max: f64,
+}
+
+impl Axes {
+    fn x_of(&self, s: f64) -> f32 {
+        let (s0, s1) = self.s;
+        self.rect.left() + ((s - s0) / (s1 - s0)) as f32 * self.rect.width()
+    }
+    fn s_at(&self, x: f32) -> f64 {
+        let (s0, s1) = self.s;
+        s0 + ((x - self.rect.left()) / self.rect.width()) as f64 * (s1 - s0)
+    }
+    fn y_of(&self, t: f64) -> f32 {
+        self.rect.bottom() - (t / self.tau_max) as f32 * self.rect.height()
+    }
+    fn tau_at(&self, y: f32) -> f64 {
+        ((self.rect.bottom() - y) / self.rect.height()) as f64 * self.tau_max
+    }
+}
+
+/// A TF colour k as the sRGB colour the plot draws it in.
+fn colour(k: [f64; 3]) -> Color32 {
+    let c = |v: f64| (crate::image_io::srgb_encode(v.clamp(0.0, 1.0) as f32) * 255.0).round() as u8;
+    Color32::from_rgb(c(k[0]), c(k[1]), c(k[2]))
 }
 
 #[cfg(test)]
