@@ -284,21 +284,35 @@ fn is_float_literal(text: &str) -> bool {
     !hex && (text.contains('.') || text.contains('e') || text.contains('E') || text.ends_with('f'))
 }
 
-/// The catalogue of candidate mutants of one file (validity not yet checked).
-pub fn candidates(file: &'static str, src: &str) -> Vec<Mutant> {
-    let toks = lex(src);
-    let line_of = |offset: usize| src[..offset].matches('\n').count() + 1;
-    let mut out = Vec::new();
-    let mut push = |offset: usize, len: usize, replacement: String, operator: Operator| {
-        out.push(Mutant {
-            file,
-            line: line_of(offset),
+/// The mutants found so far in one file.
+struct Sink<'a> {
+    file: &'static str,
+    src: &'a str,
+    out: Vec<Mutant>,
+}
+
+impl Sink<'_> {
+    fn push(&mut self, offset: usize, len: usize, replacement: String, operator: Operator) {
+        let src = self.src;
+        self.out.push(Mutant {
+            file: self.file,
+            line: src[..offset].matches('\n').count() + 1,
             offset,
             len,
             original: src[offset..offset + len].to_string(),
             replacement,
             operator,
         });
+    }
+}
+
+/// The catalogue of candidate mutants of one file (validity not yet checked).
+pub fn candidates(file: &'static str, src: &str) -> Vec<Mutant> {
+    let toks = lex(src);
+    let mut sink = Sink {
+        file,
+        src,
+        out: Vec::new(),
     };
     // Template-list depth: `>` closing one is no comparison.
     let mut template_depth = 0usize;
@@ -319,7 +333,7 @@ pub fn candidates(file: &'static str, src: &str) -> Vec<Mutant> {
                     "*" => "/",
                     _ => "*",
                 };
-                push(t.offset, 1, to.into(), Operator::ArithmeticSwap);
+                sink.push(t.offset, 1, to.into(), Operator::ArithmeticSwap);
             }
             (Kind::Punct, op @ ("<" | "<=" | ">" | ">=")) if ends_operand(prev) => {
                 let to = match op {
@@ -328,87 +342,97 @@ pub fn candidates(file: &'static str, src: &str) -> Vec<Mutant> {
                     ">" => ">=",
                     _ => ">",
                 };
-                push(t.offset, op.len(), to.into(), Operator::ComparisonBoundary);
+                sink.push(t.offset, op.len(), to.into(), Operator::ComparisonBoundary);
             }
             (Kind::Number, text) if is_float_literal(text) => {
                 for factor in [1.0 + 1.0 / 128.0, 1.0 - 1.0 / 128.0] {
                     if let Some(r) = scaled_float(text, factor) {
-                        push(t.offset, text.len(), r, Operator::FloatConstant);
+                        sink.push(t.offset, text.len(), r, Operator::FloatConstant);
                     }
                 }
             }
-            (Kind::Punct, "[") if ends_operand(prev) => {
-                if let Some((args, close)) = call_arguments(&toks, src, k) {
-                    if let [arg] = args[..] {
-                        let (a, b) = trimmed(src, arg);
-                        let _ = close;
-                        for shift in ["+ 1", "- 1"] {
-                            push(
-                                a,
-                                b - a,
-                                format!("({}) {shift}", &src[a..b]),
-                                Operator::IndexShift,
-                            );
-                        }
-                    }
-                }
-            }
+            (Kind::Punct, "[") if ends_operand(prev) => index_mutants(&toks, k, &mut sink),
             (Kind::Ident, name @ ("min" | "max"))
                 if toks.get(k + 1).is_some_and(|n| n.text == "(") =>
             {
                 let to = if name == "min" { "max" } else { "min" };
-                push(t.offset, 3, to.into(), Operator::MinMax);
+                sink.push(t.offset, 3, to.into(), Operator::MinMax);
             }
             (Kind::Ident, name) if toks.get(k + 1).is_some_and(|n| n.text == "(") => {
-                let Some((args, _)) = call_arguments(&toks, src, k + 1) else {
-                    continue;
-                };
-                let args: Vec<(usize, usize)> = args.iter().map(|&r| trimmed(src, r)).collect();
-                let swap = |i: usize, j: usize| -> (usize, usize, String) {
-                    let (a, b) = (args[i], args[j]);
-                    (
-                        a.0,
-                        b.1 - a.0,
-                        format!("{}{}{}", &src[b.0..b.1], &src[a.1..b.0], &src[a.0..a.1]),
-                    )
-                };
-                match name {
-                    "mix" | "select" if args.len() == 3 => {
-                        let (o, l, r) = swap(0, 1);
-                        push(o, l, r, Operator::SwapOperands);
-                    }
-                    "clamp" if args.len() == 3 => {
-                        let end = toks
-                            .iter()
-                            .find(|x| x.offset >= args[2].1 && x.text == ")")
-                            .map_or(args[2].1, |x| x.offset + 1);
-                        push(
-                            t.offset,
-                            end - t.offset,
-                            format!("({})", &src[args[0].0..args[0].1]),
-                            Operator::DropClamp,
-                        );
-                    }
-                    // Commutative built-ins and type constructors: a swap is either
-                    // equivalent or a different shape, not a plausible slip.
-                    "dot" | "cross" | "distance" | "vec2" | "vec3" | "vec4" | "array"
-                    | "mat2x2" | "mat3x3" | "mat4x4" | "fn" | "textureLoad" | "ldexp"
-                    | "workgroup_size" | "binding" | "group" | "location" | "builtin"
-                    | "interpolate" | "atomicAdd" | "atomicLoad" | "atomicStore"
-                    | "workgroupBarrier" | "storageBarrier" | "arrayLength" | "bitcast" => {}
-                    _ if args.len() >= 2 => {
-                        for i in 0..args.len() - 1 {
-                            let (o, l, r) = swap(i, i + 1);
-                            push(o, l, r, Operator::SwapArguments);
-                        }
-                    }
-                    _ => {}
-                }
+                call_mutants(&toks, k, name, &mut sink)
             }
             _ => {}
         }
     }
-    out
+    sink.out
+}
+
+/// `a[i]` → `a[(i) + 1]` and `a[(i) - 1]` (the `[` is token `k`).
+fn index_mutants(toks: &[Token], k: usize, sink: &mut Sink) {
+    let src = sink.src;
+    if let Some((args, _close)) = call_arguments(toks, src, k) {
+        if let [arg] = args[..] {
+            let (a, b) = trimmed(src, arg);
+            for shift in ["+ 1", "- 1"] {
+                sink.push(
+                    a,
+                    b - a,
+                    format!("({}) {shift}", &src[a..b]),
+                    Operator::IndexShift,
+                );
+            }
+        }
+    }
+}
+
+/// The call `name(…)` at token `k`: operands of `mix`/`select` swapped, `clamp`
+/// dropped, neighbouring arguments of other calls swapped.
+fn call_mutants(toks: &[Token], k: usize, name: &str, sink: &mut Sink) {
+    let src = sink.src;
+    let t = &toks[k];
+    let Some((args, _)) = call_arguments(toks, src, k + 1) else {
+        return;
+    };
+    let args: Vec<(usize, usize)> = args.iter().map(|&r| trimmed(src, r)).collect();
+    let swap = |i: usize, j: usize| -> (usize, usize, String) {
+        let (a, b) = (args[i], args[j]);
+        (
+            a.0,
+            b.1 - a.0,
+            format!("{}{}{}", &src[b.0..b.1], &src[a.1..b.0], &src[a.0..a.1]),
+        )
+    };
+    match name {
+        "mix" | "select" if args.len() == 3 => {
+            let (o, l, r) = swap(0, 1);
+            sink.push(o, l, r, Operator::SwapOperands);
+        }
+        "clamp" if args.len() == 3 => {
+            let end = toks
+                .iter()
+                .find(|x| x.offset >= args[2].1 && x.text == ")")
+                .map_or(args[2].1, |x| x.offset + 1);
+            sink.push(
+                t.offset,
+                end - t.offset,
+                format!("({})", &src[args[0].0..args[0].1]),
+                Operator::DropClamp,
+            );
+        }
+        // Commutative built-ins and type constructors: a swap is either
+        // equivalent or a different shape, not a plausible slip.
+        "dot" | "cross" | "distance" | "vec2" | "vec3" | "vec4" | "array" | "mat2x2" | "mat3x3"
+        | "mat4x4" | "fn" | "textureLoad" | "ldexp" | "workgroup_size" | "binding" | "group"
+        | "location" | "builtin" | "interpolate" | "atomicAdd" | "atomicLoad" | "atomicStore"
+        | "workgroupBarrier" | "storageBarrier" | "arrayLength" | "bitcast" => {}
+        _ if args.len() >= 2 => {
+            for i in 0..args.len() - 1 {
+                let (o, l, r) = swap(i, i + 1);
+                sink.push(o, l, r, Operator::SwapArguments);
+            }
+        }
+        _ => {}
+    }
 }
 
 #[cfg(test)]

@@ -170,6 +170,20 @@ fn frame_seconds(t: &StageTimings) -> f64 {
     t.upload + t.sort + t.cull + t.pass1 + t.tables + t.pass2 + t.readback
 }
 
+/// The timed frames of every variant, in rounds.
+struct Timed {
+    /// The warm-up frame of each variant (pipelines built in the first).
+    warm: Vec<GpuRender>,
+    /// Per variant, the timings of each frame.
+    frames: Vec<Vec<StageTimings>>,
+    /// Per variant, the process CPU seconds of each frame (empty off Linux).
+    cpu: Vec<Vec<f64>>,
+    /// Every image has the bits of the first variant's warm-up image.
+    identical: bool,
+    rss_start: Option<u64>,
+    rss_end: Option<u64>,
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.frames == 0 {
         anyhow::bail!("--frames must be at least 1");
@@ -225,19 +239,47 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Ok(r)
         }
     };
+    let timed = time_frames(&variants, args.frames, &mut scene, frame)?;
+    let b = Bench {
+        args: &args,
+        source: &loaded.source,
+        tets: mesh.num_tets(),
+        cam: &cam,
+        ctx: &ctx,
+        shaders: &shaders,
+        variants: &variants,
+        timed: &timed,
+        scene_upload,
+        scene_transient_bytes: scene.transient_bytes(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&b.json())?);
+    } else {
+        b.print();
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One warm-up frame per variant, then `rounds` rounds of one frame per variant.
+fn time_frames(
+    variants: &[Variant],
+    rounds: usize,
+    scene: &mut Scene,
+    frame: impl Fn(&Variant, &mut Scene) -> anyhow::Result<GpuRender>,
+) -> anyhow::Result<Timed> {
     let mut warm = Vec::new();
-    for v in &variants {
-        warm.push(frame(v, &mut scene)?);
+    for v in variants {
+        warm.push(frame(v, scene)?);
     }
     let reference = warm[0].image.clone();
     let mut identical = true;
     let rss_start = rss_bytes();
-    let mut frames: Vec<Vec<StageTimings>> = vec![Vec::with_capacity(args.frames); variants.len()];
-    let mut cpu: Vec<Vec<f64>> = vec![Vec::with_capacity(args.frames); variants.len()];
-    for _ in 0..args.frames {
+    let mut frames: Vec<Vec<StageTimings>> = vec![Vec::with_capacity(rounds); variants.len()];
+    let mut cpu: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); variants.len()];
+    for _ in 0..rounds {
         for (i, v) in variants.iter().enumerate() {
             let c0 = cpu_seconds();
-            let r = frame(v, &mut scene)?;
+            let r = frame(v, scene)?;
             if let (Some(a), Some(b)) = (c0, cpu_seconds()) {
                 cpu[i].push(b - a);
             }
@@ -245,117 +287,149 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             frames[i].push(r.timings);
         }
     }
-    let rss_end = rss_bytes();
-    let n = mesh.num_tets();
-    let summaries: Vec<serde_json::Value> = variants
-        .iter()
-        .zip(&frames)
-        .zip(&warm)
-        .zip(&cpu)
-        .map(|(((v, f), w), c)| variant_summary(v, f, &w.timings, c, n))
-        .collect();
-    let t = &frames[0][0];
-    let frame_s = spread(frames[0].iter().map(frame_seconds).collect());
-    let pass1 = spread(frames[0].iter().map(|t| t.pass1).collect());
-    let doc = serde_json::json!({
-        "mesh": loaded.source,
-        "tets": n,
-        "drawn": t.drawn,
-        "culled_fraction": 1.0 - t.drawn as f64 / n.max(1) as f64,
-        "method": args.method.name(),
-        "width": cam.width,
-        "height": cam.height,
-        "frames": args.frames,
-        "adapter": ctx.adapter,
-        "target_format": ctx.target_format,
-        "shaders": shaders,
-        "timer": if ctx.adapter_has_timestamps {
-            "wall-clock with a queue wait per stage; pass1_gpu, compact_gpu, pass2_gpu from timestamp queries"
-        } else {
-            "wall-clock with a queue wait per stage (no timestamp queries)"
-        },
-        "adapter_has_timestamp_query": ctx.adapter_has_timestamps,
-        "resident_bytes_per_tet": t.resident_bytes_per_tet,
-        "scene_upload_s": scene_upload,
-        "scene_transient_bytes": scene.transient_bytes(),
-        "chunks": t.chunks,
-        "sort": if t.gpu_sort { "gpu" } else { "cpu" },
-        "images_bit_identical": identical,
-        "rss_growth_per_frame_bytes": match (rss_start, rss_end) {
-            (Some(a), Some(b)) => serde_json::json!((b as f64 - a as f64) / (args.frames * variants.len()) as f64),
-            _ => serde_json::Value::Null,
-        },
-        // The first variant's figures (the only one without --compare).
-        "warmup_frame_s": summaries[0]["warmup_frame_s"],
-        "stages_s": summaries[0]["stages_s"],
-        "tets_per_s": n as f64 / frame_s.median,
-        "pass1_tets_per_s": t.drawn as f64 / pass1.median,
-        "variants": summaries,
-    });
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&doc)?);
-        return Ok(ExitCode::SUCCESS);
+    Ok(Timed {
+        warm,
+        frames,
+        cpu,
+        identical,
+        rss_start,
+        rss_end: rss_bytes(),
+    })
+}
+
+/// What a bench run reports, as JSON or as text.
+struct Bench<'a> {
+    args: &'a Args,
+    source: &'a str,
+    tets: usize,
+    cam: &'a crate::Camera,
+    ctx: &'a GpuContext,
+    shaders: &'a str,
+    variants: &'a [Variant],
+    timed: &'a Timed,
+    scene_upload: f64,
+    scene_transient_bytes: u64,
+}
+
+impl Bench<'_> {
+    fn json(&self) -> serde_json::Value {
+        let (args, ctx, cam, timed, variants) =
+            (self.args, self.ctx, self.cam, self.timed, self.variants);
+        let (n, frames, cpu, warm) = (self.tets, &timed.frames, &timed.cpu, &timed.warm);
+        let summaries: Vec<serde_json::Value> = variants
+            .iter()
+            .zip(frames)
+            .zip(warm)
+            .zip(cpu)
+            .map(|(((v, f), w), c)| variant_summary(v, f, &w.timings, c, n))
+            .collect();
+        let t = &frames[0][0];
+        let frame_s = spread(frames[0].iter().map(frame_seconds).collect());
+        let pass1 = spread(frames[0].iter().map(|t| t.pass1).collect());
+        serde_json::json!({
+            "mesh": self.source,
+            "tets": n,
+            "drawn": t.drawn,
+            "culled_fraction": 1.0 - t.drawn as f64 / n.max(1) as f64,
+            "method": args.method.name(),
+            "width": cam.width,
+            "height": cam.height,
+            "frames": args.frames,
+            "adapter": ctx.adapter,
+            "target_format": ctx.target_format,
+            "shaders": self.shaders,
+            "timer": if ctx.adapter_has_timestamps {
+                "wall-clock with a queue wait per stage; pass1_gpu, compact_gpu, pass2_gpu from timestamp queries"
+            } else {
+                "wall-clock with a queue wait per stage (no timestamp queries)"
+            },
+            "adapter_has_timestamp_query": ctx.adapter_has_timestamps,
+            "resident_bytes_per_tet": t.resident_bytes_per_tet,
+            "scene_upload_s": self.scene_upload,
+            "scene_transient_bytes": self.scene_transient_bytes,
+            "chunks": t.chunks,
+            "sort": if t.gpu_sort { "gpu" } else { "cpu" },
+            "images_bit_identical": timed.identical,
+            "rss_growth_per_frame_bytes": match (timed.rss_start, timed.rss_end) {
+                (Some(a), Some(b)) => serde_json::json!((b as f64 - a as f64) / (args.frames * variants.len()) as f64),
+                _ => serde_json::Value::Null,
+            },
+            // The first variant's figures (the only one without --compare).
+            "warmup_frame_s": summaries[0]["warmup_frame_s"],
+            "stages_s": summaries[0]["stages_s"],
+            "tets_per_s": n as f64 / frame_s.median,
+            "pass1_tets_per_s": t.drawn as f64 / pass1.median,
+            "variants": summaries,
+        })
     }
-    println!("adapter: {}", ctx.adapter);
-    println!("target: {:?}; shaders: {shaders}", ctx.target_format);
-    println!(
-        "sort: {} (--sort {})",
-        if t.gpu_sort { "gpu" } else { "cpu" },
-        args.sort.name()
-    );
-    println!(
-        "timer: wall-clock with a queue wait per stage; {}",
-        if ctx.adapter_has_timestamps {
-            "*_gpu from GPU timestamp queries"
-        } else {
-            "adapter has no timestamp queries"
-        }
-    );
-    println!(
-        "mesh: {} ({n} tets, {} drawn after the empty-space cull, {:.1}% culled), {}x{}, {}, {} frames",
-        loaded.source,
-        t.drawn,
-        100.0 * (1.0 - t.drawn as f64 / n.max(1) as f64),
-        cam.width,
-        cam.height,
-        args.method.name(),
-        args.frames
-    );
-    for ((v, f), c) in variants.iter().zip(&frames).zip(&cpu) {
+
+    fn print(&self) {
+        let (args, ctx, cam, timed) = (self.args, self.ctx, self.cam, self.timed);
+        let (n, frames, cpu) = (self.tets, &timed.frames, &timed.cpu);
+        let t = &frames[0][0];
+        let frame_s = spread(frames[0].iter().map(frame_seconds).collect());
+        let pass1 = spread(frames[0].iter().map(|t| t.pass1).collect());
+        let shaders = self.shaders;
+        println!("adapter: {}", ctx.adapter);
+        println!("target: {:?}; shaders: {shaders}", ctx.target_format);
         println!(
-            "variant {}: {} triangles, {} allocations per frame",
-            v.name, f[0].triangles, f[0].allocations
+            "sort: {} (--sort {})",
+            if t.gpu_sort { "gpu" } else { "cpu" },
+            args.sort.name()
         );
-        if !c.is_empty() {
-            let s = spread(c.clone());
+        println!(
+            "timer: wall-clock with a queue wait per stage; {}",
+            if ctx.adapter_has_timestamps {
+                "*_gpu from GPU timestamp queries"
+            } else {
+                "adapter has no timestamp queries"
+            }
+        );
+        println!(
+            "mesh: {} ({n} tets, {} drawn after the empty-space cull, {:.1}% culled), {}x{}, {}, {} frames",
+            self.source,
+            t.drawn,
+            100.0 * (1.0 - t.drawn as f64 / n.max(1) as f64),
+            cam.width,
+            cam.height,
+            args.method.name(),
+            args.frames
+        );
+        for ((v, f), c) in self.variants.iter().zip(frames).zip(cpu) {
             println!(
-                "process CPU s/frame (all threads): median {:.3}, min {:.3}, max {:.3}",
-                s.median, s.min, s.max
+                "variant {}: {} triangles, {} allocations per frame",
+                v.name, f[0].triangles, f[0].allocations
             );
+            if !c.is_empty() {
+                let s = spread(c.clone());
+                println!(
+                    "process CPU s/frame (all threads): median {:.3}, min {:.3}, max {:.3}",
+                    s.median, s.min, s.max
+                );
+            }
+            println!(
+                "{:<11} {:>10} {:>10} {:>10}",
+                "stage", "median s", "min s", "max s"
+            );
+            for (name, st) in STAGES {
+                let s = spread(f.iter().map(st).collect());
+                println!(
+                    "{name:<11} {:>10.4} {:>10.4} {:>10.4}",
+                    s.median, s.min, s.max
+                );
+            }
+        }
+        if args.compare {
+            println!("images bit-identical across variants: {}", timed.identical);
         }
         println!(
-            "{:<11} {:>10} {:>10} {:>10}",
-            "stage", "median s", "min s", "max s"
+            "throughput: {:.3} M tets/s full frame, pass 1 {:.2} M tets/s (drawn tets); resident {:.1} bytes/tet; scene upload {:.3} s",
+            n as f64 / frame_s.median / 1e6,
+            t.drawn as f64 / pass1.median / 1e6,
+            t.resident_bytes_per_tet,
+            self.scene_upload
         );
-        for (name, st) in STAGES {
-            let s = spread(f.iter().map(st).collect());
-            println!(
-                "{name:<11} {:>10.4} {:>10.4} {:>10.4}",
-                s.median, s.min, s.max
-            );
-        }
     }
-    if args.compare {
-        println!("images bit-identical across variants: {identical}");
-    }
-    println!(
-        "throughput: {:.3} M tets/s full frame, pass 1 {:.2} M tets/s (drawn tets); resident {:.1} bytes/tet; scene upload {:.3} s",
-        n as f64 / frame_s.median / 1e6,
-        t.drawn as f64 / pass1.median / 1e6,
-        t.resident_bytes_per_tet,
-        scene_upload
-    );
-    Ok(ExitCode::SUCCESS)
 }
 
 fn same_bits(a: &crate::Image, b: &crate::Image) -> bool {

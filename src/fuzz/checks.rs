@@ -148,38 +148,16 @@ pub fn judge(
     let mut out = Outcome::default();
     let p = case.positions.map(|v| v.map(|c| c as f64));
     let cam = &case.camera;
-    if !record_finite(twin) {
-        out.fail(format!("nonfinite: table path record {twin:?}"));
-    }
-    if !oracle_finite(oracle) {
-        out.fail(format!("nonfinite: oracle record {oracle:?}"));
-    }
-    if out.failure.is_some() {
+    if !finite_records(twin, oracle, &mut out) {
         return out;
     }
-    if twin.class_id == 0 && twin.thickness != 0.0 {
-        out.fail(format!(
-            "discard: table path discards with thickness {}",
-            twin.thickness
-        ));
-    }
-    if oracle.class_id == 0 && oracle.thickness != 0.0 {
-        out.fail(format!(
-            "discard: oracle discards with thickness {}",
-            oracle.thickness
-        ));
-    }
-
-    let Geometry {
-        q, c, dist, tol, ..
-    } = geometry(case);
-
+    let g = geometry(case);
     if signed_volume(&p) == 0.0 {
         for (name, l) in [("table path", twin.thickness), ("oracle", oracle.thickness)] {
-            if l > tol.length {
+            if l > g.tol.length {
                 out.fail(format!(
                     "zero-volume: {name} thickness {l:e} > tolerance {:e}",
-                    tol.length
+                    g.tol.length
                 ));
             }
         }
@@ -196,7 +174,60 @@ pub fn judge(
         out.discarded = true;
         return out;
     }
+    if !check_rows(&g, twin, oracle, table, &mut out) {
+        return out;
+    }
+    if twin.class_id != oracle.class_id {
+        class_mismatch(&g, twin, oracle, &mut out);
+        out.near_degenerate = true;
+        return out;
+    }
+    if twin.class_id == 0 {
+        out.discarded = true;
+        return out;
+    }
+    compare_fields(&g, twin, oracle, &mut out);
+    // Thickness 0 with s_front ≠ s_back is harmless; thickness > 0 must be ordered.
+    out
+}
 
+/// Both records finite, and a discard has thickness 0; false when judging must stop.
+fn finite_records(twin: &TetRecordF64, oracle: &OracleRecord, out: &mut Outcome) -> bool {
+    if !record_finite(twin) {
+        out.fail(format!("nonfinite: table path record {twin:?}"));
+    }
+    if !oracle_finite(oracle) {
+        out.fail(format!("nonfinite: oracle record {oracle:?}"));
+    }
+    if out.failure.is_some() {
+        return false;
+    }
+    if twin.class_id == 0 && twin.thickness != 0.0 {
+        out.fail(format!(
+            "discard: table path discards with thickness {}",
+            twin.thickness
+        ));
+    }
+    if oracle.class_id == 0 && oracle.thickness != 0.0 {
+        out.fail(format!(
+            "discard: oracle discards with thickness {}",
+            oracle.thickness
+        ));
+    }
+    true
+}
+
+/// The table's class of the exact signs against the oracle's geometry, and the twin's
+/// row against the exact signs (the consistency rule with f64's bound); false when the
+/// twin's row is out of range.
+fn check_rows(
+    g: &Geometry,
+    twin: &TetRecordF64,
+    oracle: &OracleRecord,
+    table: &[TableRow; 81],
+    out: &mut Outcome,
+) -> bool {
+    let (q, c, tol) = (&g.q, &g.c, &g.tol);
     // Exact signs of the four tests, by the oracle's predicate on the same points.
     let exact = [
         orient2d(q[0], q[1], q[2]),
@@ -219,7 +250,7 @@ pub fn judge(
     let row = twin.row as usize;
     if row >= 81 {
         out.fail(format!("class: table path row {row} out of range"));
-        return out;
+        return false;
     }
     // A discarded record keeps the row it computed (eye plane, zero denominator).
     if twin.class_id != 0 && table[row].class_id != twin.class_id {
@@ -239,36 +270,40 @@ pub fn judge(
             tol.eps_test
         ));
     }
-    if twin.class_id != oracle.class_id {
-        let one_discards = (twin.class_id == 0) != (oracle.class_id == 0);
-        if one_discards {
-            let sliver = geometry(case).sliver;
-            let kept = if twin.class_id == 0 {
-                oracle.thickness
-            } else {
-                twin.thickness
-            };
-            // A zero-volume tet with a non-zero projection: the clip finds no segment
-            // (the oracle discards), the twin finds one of length ~0. Both contribute
-            // nothing.
-            let empty = kept <= tol.length;
-            if !(sliver || empty) {
-                out.fail(format!(
-                    "class: table class {} vs oracle class {}, Σ|c|/2 = {:e} > 4ε₆₄ and thickness {kept:e} > {:e}",
-                    twin.class_id,
-                    oracle.class_id,
-                    c.iter().map(|x| x.abs()).sum::<f64>() / 2.0,
-                    tol.length
-                ));
-            }
+    true
+}
+
+/// The two paths disagree on the class: allowed only where one discards a sliver or a
+/// tet whose kept segment is empty (both contribute nothing).
+fn class_mismatch(g: &Geometry, twin: &TetRecordF64, oracle: &OracleRecord, out: &mut Outcome) {
+    let c = &g.c;
+    let one_discards = (twin.class_id == 0) != (oracle.class_id == 0);
+    if one_discards {
+        let sliver = g.sliver;
+        let kept = if twin.class_id == 0 {
+            oracle.thickness
+        } else {
+            twin.thickness
+        };
+        // A zero-volume tet with a non-zero projection: the clip finds no segment
+        // (the oracle discards), the twin finds one of length ~0. Both contribute
+        // nothing.
+        let empty = kept <= g.tol.length;
+        if !(sliver || empty) {
+            out.fail(format!(
+                "class: table class {} vs oracle class {}, Σ|c|/2 = {:e} > 4ε₆₄ and thickness {kept:e} > {:e}",
+                twin.class_id,
+                oracle.class_id,
+                c.iter().map(|x| x.abs()).sum::<f64>() / 2.0,
+                g.tol.length
+            ));
         }
-        out.near_degenerate = true;
-        return out;
     }
-    if twin.class_id == 0 {
-        out.discarded = true;
-        return out;
-    }
+}
+
+/// Thick vertex, thickness, scalars and depth key within their tolerances.
+fn compare_fields(g: &Geometry, twin: &TetRecordF64, oracle: &OracleRecord, out: &mut Outcome) {
+    let (dist, tol) = (g.dist, &g.tol);
     // The scalars at the ends of the thick ray are interpolated at depth parameters
     // whose absolute error is ~u·dist: relative to a thickness l that is u·dist/l, so
     // the scalar tolerance widens by dist/l (a thin tet's scalars matter only in
@@ -306,8 +341,6 @@ pub fn judge(
             ));
         }
     }
-    // Thickness 0 with s_front ≠ s_back is harmless; thickness > 0 must be ordered.
-    out
 }
 
 /// The oracle's classes 1 and 2 clip the thick ray; on a zero-volume tet the clip has
