@@ -7,6 +7,7 @@ pub mod corpus;
 pub mod l1;
 pub mod l2;
 pub mod l3;
+pub mod l4;
 
 use crate::gpu::{GpuContext, GpuRenderOptions};
 use crate::reference::integrate::PsiSource;

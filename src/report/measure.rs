@@ -1,15 +1,14 @@
-//! Levels L3 and L4 on one case: the exact image and every variant against it, each
-//! result cached under `DIR/cache/` by the JSON of its parameters.
+//! The report's measurements on one case: the exact image and every variant against it
+//! (L4 from `check::l4`, the centroid order's L3, the TF table's error), each result
+//! cached under `DIR/cache/` by the JSON of its parameters, with its heat map.
 
 use super::cache::Cache;
 use super::plan::{slug, Case, PsiChoice, TfSpec, Variant};
-use crate::compare::{compare, CompareOptions};
+use crate::check::l4;
 use crate::io::{LoadedMesh, ReadOptions};
-use crate::reference::cache::render_cached_timed;
 use crate::reference::integrate::PsiSource;
 use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
-use crate::reference::raycast::{RayOrder, RenderSettings};
 use crate::{Camera, Image, Method, TfPoint, TransferFunction};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
@@ -123,7 +122,13 @@ impl Engine {
             .table_tf(case.tf_texels)
             .with_context(|| format!("TF table of {} texels", case.tf_texels))?;
         let cam = case_camera(case, &mesh);
-        let exact = self.exact_image(case, &mesh, &cam, &seen)?;
+        let scene = l4::Scene {
+            mesh: &mesh,
+            camera: &cam,
+            tf: &tf,
+            seen: &seen,
+        };
+        let exact = self.exact_image(case, &scene, "exact", &seen)?;
         // Split-partial-pre integrates the control points, not the table: its truth is
         // their exact integral (the TF-table row's image), made when first needed.
         let mut exact_points: Option<Image> = None;
@@ -139,100 +144,21 @@ impl Engine {
                 tick();
                 continue;
             }
-            let t = Instant::now();
-            let mut table_s = None;
             let reads_points =
                 matches!(*v, Variant::Method { method, .. } if method.reads_control_points());
             if reads_points && exact_points.is_none() {
-                exact_points = Some(self.exact_points_image(case, &mesh, &cam, &tf)?);
+                exact_points = Some(self.exact_image(case, &scene, "exact-points", &tf)?);
             }
             let truth = match (&exact_points, reads_points) {
                 (Some(img), true) => img,
                 _ => &exact,
             };
-            let image = match *v {
-                Variant::Method {
-                    method,
-                    psi,
-                    preint,
-                } => {
-                    let preint_table = match (method, preint) {
-                        (Method::PreIntegrated, Some((n_s, n_l))) => {
-                            let t = Instant::now();
-                            let table = PreIntTable::build(
-                                &seen,
-                                n_s,
-                                n_l,
-                                crate::gpu::tables::max_edge(&mesh),
-                            );
-                            table_s = Some(t.elapsed().as_secs_f64());
-                            Some(table)
-                        }
-                        (Method::PreIntegrated, None) => {
-                            anyhow::bail!("pre-integration variant without a table size")
-                        }
-                        _ => None,
-                    };
-                    let psi_source = match psi {
-                        PsiChoice::Exact => PsiSource::Exact,
-                        PsiChoice::Table { side, floor } => {
-                            self.psi_table(side);
-                            let lookup = if floor {
-                                PsiLookup::Floor
-                            } else {
-                                PsiLookup::Bilinear
-                            };
-                            PsiSource::Table(&self.psi[&side], lookup)
-                        }
-                    };
-                    let settings = RenderSettings {
-                        method,
-                        psi: psi_source,
-                        preint: preint_table.as_ref(),
-                        order: RayOrder::Exact,
-                    };
-                    let integrated = if method.reads_control_points() {
-                        &tf
-                    } else {
-                        &seen
-                    };
-                    let c = render_cached_timed(&mesh, &cam, integrated, &settings, None)?;
-                    (c.image, c.render_s)
-                }
-                Variant::CentroidOrder => {
-                    let order = crate::order::centroid_order(&mesh, &cam);
-                    let settings = RenderSettings {
-                        order: RayOrder::Given(&order),
-                        ..RenderSettings::exact()
-                    };
-                    let c = render_cached_timed(&mesh, &cam, &seen, &settings, None)?;
-                    (c.image, c.render_s)
-                }
-                Variant::TfTable => {
-                    let c = render_cached_timed(&mesh, &cam, &tf, &RenderSettings::exact(), None)?;
-                    (c.image, c.render_s)
-                }
-            };
-            let (image, oracle_s) = image;
-            let _ = t;
-            let cmp = compare(
-                &image,
-                truth,
-                &CompareOptions {
-                    flip: self.flip,
-                    ..CompareOptions::default()
-                },
-            )?;
+            let (image, table_s) = self.variant_image(v, &scene)?;
+            let error = l4::image_error(&image.image, truth, self.flip)?;
             let (heat, heat_scale) = if images {
                 let rel = format!("img/{case_slug}_{}.png", v.slug());
-                let diff = crate::compare::difference_image(&image, truth)?;
-                let map = crate::compare::max_abs_map(&diff);
-                let scale = crate::compare::effective_scale(&map, 0.0);
-                crate::image_io::save_rgb8_png(
-                    &self.out.join(&rel),
-                    &crate::compare::heat_map(&map, scale),
-                )?;
-                (Some(rel), Some(scale as f64))
+                let scale = self.write_heat_map(&rel, &image.image, truth)?;
+                (Some(rel), Some(scale))
             } else {
                 (None, None)
             };
@@ -241,11 +167,11 @@ impl Engine {
                 variant: *v,
                 level: v.level().to_string(),
                 label: v.label(),
-                max_abs: cmp.metrics.overall.max_abs,
-                rmse: cmp.metrics.overall.rmse,
-                psnr_db: cmp.metrics.psnr_db,
-                flip_mean: cmp.flip.map(|f| f.mean),
-                oracle_s,
+                max_abs: error.max_abs,
+                rmse: error.rmse,
+                psnr_db: error.psnr_db,
+                flip_mean: error.flip_mean,
+                oracle_s: image.render_s,
                 table_s,
                 heat,
                 heat_scale,
@@ -260,43 +186,94 @@ impl Engine {
         ))
     }
 
-    /// The exact integral of the control points themselves (exact order), cached as
-    /// EXR: split-partial-pre's truth.
-    fn exact_points_image(
+    /// The oracle image of one variant (check::l4 for the methods and the TF table,
+    /// the centroid order's L3 image), with the seconds its pre-integration table took.
+    fn variant_image(
         &mut self,
-        case: &Case,
-        mesh: &crate::TetMesh,
-        cam: &Camera,
-        tf: &TransferFunction,
-    ) -> anyhow::Result<Image> {
-        let path = self
-            .cache
-            .path_for(&("exact-points", CACHE_VERSION, case), "exr");
-        if let Ok(img) = crate::image_io::read_exr(&path) {
-            if img.image.width == case.size && img.image.height == case.size {
-                return Ok(img.image);
+        v: &Variant,
+        scene: &l4::Scene,
+    ) -> anyhow::Result<(l4::Timed, Option<f64>)> {
+        match *v {
+            Variant::Method {
+                method,
+                psi,
+                preint,
+            } => {
+                let mut table_s = None;
+                let preint_table = match (method, preint) {
+                    (Method::PreIntegrated, Some((n_s, n_l))) => {
+                        let t = Instant::now();
+                        let table = PreIntTable::build(
+                            scene.seen,
+                            n_s,
+                            n_l,
+                            crate::gpu::tables::max_edge(scene.mesh),
+                        );
+                        table_s = Some(t.elapsed().as_secs_f64());
+                        Some(table)
+                    }
+                    (Method::PreIntegrated, None) => {
+                        anyhow::bail!("pre-integration variant without a table size")
+                    }
+                    _ => None,
+                };
+                let psi_source = match psi {
+                    PsiChoice::Exact => PsiSource::Exact,
+                    PsiChoice::Table { side, floor } => {
+                        self.psi_table(side);
+                        let lookup = if floor {
+                            PsiLookup::Floor
+                        } else {
+                            PsiLookup::Bilinear
+                        };
+                        PsiSource::Table(&self.psi[&side], lookup)
+                    }
+                };
+                let integration = l4::Integration {
+                    method,
+                    psi: psi_source,
+                    preint: preint_table.as_ref(),
+                };
+                Ok((scene.method_image(&integration)?, table_s))
             }
+            Variant::CentroidOrder => {
+                let order = crate::order::centroid_order(scene.mesh, scene.camera);
+                Ok((scene.order_image(&order)?, None))
+            }
+            Variant::TfTable => Ok((scene.exact(scene.tf)?, None)),
         }
-        let img = render_cached_timed(mesh, cam, tf, &RenderSettings::exact(), None)?.image;
-        crate::image_io::write_exr(&path, &img)?;
-        Ok(img)
     }
 
-    /// The exact image (exact order, exact integral of the seen TF), cached as EXR.
+    /// Writes the heat map of |image − truth| (max over RGBA) to `rel`; returns the
+    /// error at the top of its colour scale.
+    fn write_heat_map(&self, rel: &str, image: &Image, truth: &Image) -> anyhow::Result<f64> {
+        let diff = crate::compare::difference_image(image, truth)?;
+        let map = crate::compare::max_abs_map(&diff);
+        let scale = crate::compare::effective_scale(&map, 0.0);
+        crate::image_io::save_rgb8_png(
+            &self.out.join(rel),
+            &crate::compare::heat_map(&map, scale),
+        )?;
+        Ok(scale as f64)
+    }
+
+    /// The exact image of `tf` (exact order, exact integral), cached as EXR under the
+    /// restart cache by `what` ("exact": the seen TF; "exact-points": the control
+    /// points, split-partial-pre's truth).
     fn exact_image(
         &mut self,
         case: &Case,
-        mesh: &crate::TetMesh,
-        cam: &Camera,
-        seen: &TransferFunction,
+        scene: &l4::Scene,
+        what: &str,
+        tf: &TransferFunction,
     ) -> anyhow::Result<Image> {
-        let path = self.cache.path_for(&("exact", CACHE_VERSION, case), "exr");
+        let path = self.cache.path_for(&(what, CACHE_VERSION, case), "exr");
         if let Ok(img) = crate::image_io::read_exr(&path) {
             if img.image.width == case.size && img.image.height == case.size {
                 return Ok(img.image);
             }
         }
-        let img = render_cached_timed(mesh, cam, seen, &RenderSettings::exact(), None)?.image;
+        let img = scene.exact(tf)?.image;
         crate::image_io::write_exr(&path, &img)?;
         Ok(img)
     }
