@@ -136,7 +136,7 @@ impl Mesh {
     fn write(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
         let loaded = &self.loaded;
         py.detach(|| ptkit::io::write_mesh(&path, &loaded.mesh, &loaded.scalar_name))
-            .map_err(py_err)
+            .map_err(|e| py_err(e.into()))
     }
     fn __repr__(&self) -> String {
         format!(
@@ -170,7 +170,7 @@ fn mesh_read(
     let opts = read_options(scalar, split, cell_data)?;
     let loaded = py
         .detach(|| ptkit::io::read_mesh(&spec, &opts))
-        .map_err(py_err)?;
+        .map_err(|e| py_err(e.into()))?;
     Ok(Mesh {
         loaded: Arc::new(loaded),
     })
@@ -240,7 +240,7 @@ fn mesh_from_cells<'py>(
     };
     let loaded = py
         .detach(|| ptkit::io::assemble(&what, u, &opts))
-        .map_err(py_err)?;
+        .map_err(|e| py_err(e.into()))?;
     Ok(Mesh {
         loaded: Arc::new(Mesh::with_source(loaded, &what)),
     })

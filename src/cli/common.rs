@@ -25,14 +25,14 @@ pub const DEFAULT_MESH: &str = "builtin:marschner-lobb";
 impl MeshArgs {
     pub fn load(&self) -> anyhow::Result<LoadedMesh> {
         let spec = self.mesh.as_deref().unwrap_or(DEFAULT_MESH);
-        crate::io::read_mesh(
+        Ok(crate::io::read_mesh(
             spec,
             &ReadOptions {
                 scalar: self.scalar.clone(),
                 split: self.split,
                 cell_data: self.cell_data,
             },
-        )
+        )?)
     }
 }
 

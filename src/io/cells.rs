@@ -7,6 +7,7 @@
 //! not contain `v`. Faces through `v` are cut through `v` by the cone, which is the
 //! same diagonal the rule picks, so the split conforms across cells.
 
+use super::error::{MeshIoError, Result};
 use super::grid::oriented;
 use super::loaded::{finish, CellDataMode, LoadedMesh, ReadOptions};
 
@@ -147,22 +148,31 @@ pub struct Unstructured {
 }
 
 /// Counts, finite points and array sizes agree with the cells.
-fn validate(what: &str, u: &Unstructured) -> anyhow::Result<()> {
+fn validate(what: &str, u: &Unstructured) -> Result<()> {
     let ncells = u.types.len();
     let npts = u.points.len();
     if u.offsets.len() != ncells + 1 {
-        anyhow::bail!(
-            "{what}: {} cell types but {} cells in the connectivity",
-            ncells,
-            u.offsets.len().saturating_sub(1)
-        );
+        return Err(MeshIoError::in_file(
+            what,
+            format!(
+                "{} cell types but {} cells in the connectivity",
+                ncells,
+                u.offsets.len().saturating_sub(1)
+            ),
+        ));
     }
     if npts > u32::MAX as usize {
-        anyhow::bail!("{what}: {npts} points do not fit 32-bit vertex indices");
+        return Err(MeshIoError::in_file(
+            what,
+            format!("{npts} points do not fit 32-bit vertex indices"),
+        ));
     }
     for (i, p) in u.points.iter().enumerate() {
         if !p.iter().all(|c| c.is_finite()) {
-            anyhow::bail!("{what}: point {i}: non-finite coordinate {p:?}");
+            return Err(MeshIoError::in_file(
+                what,
+                format!("point {i}: non-finite coordinate {p:?}"),
+            ));
         }
     }
     for (arrays, kind, n) in [
@@ -171,13 +181,16 @@ fn validate(what: &str, u: &Unstructured) -> anyhow::Result<()> {
     ] {
         for a in arrays.iter() {
             if a.values.len() != n * a.ncomp {
-                anyhow::bail!(
-                    "{what}: {kind} array `{}` has {} values, expected {}×{}",
-                    a.name,
-                    a.values.len(),
-                    n,
-                    a.ncomp
-                );
+                return Err(MeshIoError::in_file(
+                    what,
+                    format!(
+                        "{kind} array `{}` has {} values, expected {}×{}",
+                        a.name,
+                        a.values.len(),
+                        n,
+                        a.ncomp
+                    ),
+                ));
             }
         }
     }
@@ -194,7 +207,7 @@ enum Pick<'a> {
 
 /// By name (point data first), else the first point array, else the first cell array,
 /// else zero.
-fn pick_array<'a>(what: &str, u: &'a Unstructured, opts: &ReadOptions) -> anyhow::Result<Pick<'a>> {
+fn pick_array<'a>(what: &str, u: &'a Unstructured, opts: &ReadOptions) -> Result<Pick<'a>> {
     let Some(n) = &opts.scalar else {
         return Ok(match (u.point_data.first(), u.cell_data.first()) {
             (Some(a), _) => Pick::Point(a),
@@ -214,14 +227,17 @@ fn pick_array<'a>(what: &str, u: &'a Unstructured, opts: &ReadOptions) -> anyhow
         .map(|a| format!("`{}` (point)", a.name))
         .chain(u.cell_data.iter().map(|a| format!("`{}` (cell)", a.name)))
         .collect();
-    anyhow::bail!(
-        "{what}: no array named `{n}`; arrays: {}",
-        if names.is_empty() {
-            "none".into()
-        } else {
-            names.join(", ")
-        }
-    );
+    Err(MeshIoError::in_file(
+        what,
+        format!(
+            "no array named `{n}`; arrays: {}",
+            if names.is_empty() {
+                "none".into()
+            } else {
+                names.join(", ")
+            }
+        ),
+    ))
 }
 
 /// The tets of every volume cell, and what the scalar needs to know of them.
@@ -240,7 +256,7 @@ struct Split {
 }
 
 /// Splits every cell into tets; with `per_cell`, each cell gets its own vertices.
-fn split_cells(what: &str, u: &Unstructured, pick: Pick, per_cell: bool) -> anyhow::Result<Split> {
+fn split_cells(what: &str, u: &Unstructured, pick: Pick, per_cell: bool) -> Result<Split> {
     let ncells = u.types.len();
     let npts = u.points.len();
     let mut corner_ids = [0u32; 8];
@@ -253,13 +269,19 @@ fn split_cells(what: &str, u: &Unstructured, pick: Pick, per_cell: bool) -> anyh
     for c in 0..ncells {
         let (lo, hi) = (u.offsets[c], u.offsets[c + 1]);
         if lo > hi || hi > u.connectivity.len() {
-            anyhow::bail!(
-                "{what}: cell {c}: offsets {lo}..{hi} outside the connectivity (length {})",
-                u.connectivity.len()
-            );
+            return Err(MeshIoError::in_file(
+                what,
+                format!(
+                    "cell {c}: offsets {lo}..{hi} outside the connectivity (length {})",
+                    u.connectivity.len()
+                ),
+            ));
         }
         let (kind, corners) = CellType::from_vtk(u.types[c]).ok_or_else(|| {
-            anyhow::anyhow!("{what}: cell {c}: unknown VTK cell type {}", u.types[c])
+            MeshIoError::in_file(
+                what,
+                format!("cell {c}: unknown VTK cell type {}", u.types[c]),
+            )
         })?;
         if kind == CellType::Skipped {
             s.skipped += 1;
@@ -267,11 +289,14 @@ fn split_cells(what: &str, u: &Unstructured, pick: Pick, per_cell: bool) -> anyh
             continue;
         }
         if hi - lo < corners {
-            anyhow::bail!(
-                "{what}: cell {c}: type {} needs at least {corners} nodes, has {}",
-                u.types[c],
-                hi - lo
-            );
+            return Err(MeshIoError::in_file(
+                what,
+                format!(
+                    "cell {c}: type {} needs at least {corners} nodes, has {}",
+                    u.types[c],
+                    hi - lo
+                ),
+            ));
         }
         if hi - lo > corners {
             s.reduced = true;
@@ -279,7 +304,10 @@ fn split_cells(what: &str, u: &Unstructured, pick: Pick, per_cell: bool) -> anyh
         for k in 0..corners {
             let i = u.connectivity[lo + k];
             if i < 0 || i as u64 >= npts as u64 {
-                anyhow::bail!("{what}: cell {c}: point index {i} out of range (0..{npts})");
+                return Err(MeshIoError::in_file(
+                    what,
+                    format!("cell {c}: point index {i} out of range (0..{npts})"),
+                ));
             }
             corner_ids[k] = i as u32;
         }
@@ -390,7 +418,7 @@ fn drop_unused(
 }
 
 /// Splits, picks the scalar and validates.
-pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> Result<LoadedMesh> {
     validate(what, &u)?;
     let ncells = u.types.len();
     let pick = pick_array(what, &u, opts)?;
@@ -417,7 +445,10 @@ pub fn assemble(what: &str, u: Unstructured, opts: &ReadOptions) -> anyhow::Resu
     };
     let (tets, skipped) = (split.tets, split.skipped);
     if let Some((i, s)) = scalars.iter().enumerate().find(|(_, s)| !s.is_finite()) {
-        anyhow::bail!("{what}: array `{scalar_name}`: value {s} at vertex {i} is not finite");
+        return Err(MeshIoError::in_file(
+            what,
+            format!("array `{scalar_name}`: value {s} at vertex {i} is not finite"),
+        ));
     }
     let mut m = finish(what, positions, scalars, tets, scalar_name)?;
     m.source_cells = ncells;

@@ -1,6 +1,7 @@
 //! What every reader returns and the options it takes (a leaf of `io`: the readers and
 //! the built-in meshes use it, the dispatch in `io` re-exports it).
 
+use super::error::{MeshIoError, Result};
 use ptkit_reference::{TetMesh, ValidationReport};
 
 /// How a hexahedron (PLOT3D cell, VTK hexahedron/voxel) becomes tets.
@@ -56,10 +57,13 @@ pub(crate) fn finish(
     scalars: Vec<f32>,
     tets: Vec<[u32; 4]>,
     scalar_name: String,
-) -> anyhow::Result<LoadedMesh> {
+) -> Result<LoadedMesh> {
     let source_cells = tets.len();
     let (mesh, report) =
-        TetMesh::new(positions, scalars, tets).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
+        TetMesh::new(positions, scalars, tets).map_err(|cause| MeshIoError::Mesh {
+            what: what.to_string(),
+            cause,
+        })?;
     Ok(LoadedMesh {
         mesh,
         report,

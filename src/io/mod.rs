@@ -1,10 +1,12 @@
 //! Mesh readers and writers (.off, VTK legacy, VTK XML, PLOT3D), built-in meshes and
 //! the splitting of non-tet cells. Specs and formats are described in `docs/formats.md`.
 
+use error::Result;
 use ptkit_reference::TetMesh;
 use std::path::{Path, PathBuf};
 
 mod cells;
+mod error;
 mod grid;
 mod loaded;
 mod off;
@@ -17,6 +19,7 @@ mod vtu_data;
 mod xml;
 
 pub use cells::{assemble, split_cell_count, CellType, DataArray, Unstructured};
+pub use error::{MeshIoError, Place};
 pub use grid::structured_tets;
 pub use loaded::{CellDataMode, HexSplit, LoadedMesh, ReadOptions};
 
@@ -46,7 +49,7 @@ pub fn datasets_dir() -> Option<PathBuf> {
 
 /// Reads a mesh from a spec: a file path (format from extension/content) or a
 /// built-in name. See `docs/formats.md`.
-pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+pub fn read_mesh(spec: &str, opts: &ReadOptions) -> Result<LoadedMesh> {
     if let Some(rest) = spec.strip_prefix("builtin:") {
         return synth::builtin(rest, opts);
     }
@@ -55,14 +58,14 @@ pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
             "bluntfin" => "bluntfinxyz.bin",
             "comb" => "combxyz.bin",
             "post" => "postxyz.bin",
-            _ => anyhow::bail!(
-                "unknown NASA data set `{name}` in `{spec}` (expected bluntfin, comb or post)"
-            ),
+            _ => {
+                return Err(MeshIoError::Spec(format!(
+                    "unknown NASA data set `{name}` in `{spec}` (expected bluntfin, comb or post)"
+                )))
+            }
         };
         let dir = datasets_dir().ok_or_else(|| {
-            anyhow::anyhow!(
-                "`{spec}`: data-set folder not found (set PTKIT_DATASETS or place it at ../shared/datasets)"
-            )
+            MeshIoError::Spec(format!("`{spec}`: data-set folder not found (set PTKIT_DATASETS or place it at ../shared/datasets)"))
         })?;
         let mut m = plot3d::read(&dir.join(file), opts)?;
         m.source = format!("{spec} ({})", dir.join(file).display());
@@ -79,36 +82,29 @@ pub fn read_mesh(spec: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
         m.source = path.display().to_string();
         return Ok(m);
     }
-    let data =
-        std::fs::read(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+    let data = std::fs::read(path).map_err(|cause| MeshIoError::Read {
+        path: path.to_path_buf(),
+        cause,
+    })?;
     let head = &data[..data.len().min(256)];
     let starts = |m: &[u8]| head.windows(m.len()).any(|w| w == m);
     let mut loaded = match ext.as_str() {
         "vtk" => {
             if !head.starts_with(b"# vtk DataFile") {
-                anyhow::bail!(
-                    "{}: byte 0: not a legacy VTK file (expected `# vtk DataFile Version`)",
-                    path.display()
-                );
+                return Err(MeshIoError::at_byte(path.display(), 0, "not a legacy VTK file (expected `# vtk DataFile Version`)"));
             }
             vtk_legacy::read(path, &data, opts)?
         }
         "vtu" => {
             if !starts(b"<VTKFile") {
-                anyhow::bail!(
-                    "{}: not a VTK XML file (no `<VTKFile` element in the first bytes)",
-                    path.display()
-                );
+                return Err(MeshIoError::in_file(path.display(), "not a VTK XML file (no `<VTKFile` element in the first bytes)"));
             }
             vtu::read(path, &data, opts)?
         }
         "off" => off::read(path, &data)?,
         _ if head.starts_with(b"# vtk DataFile") => vtk_legacy::read(path, &data, opts)?,
         _ if starts(b"<VTKFile") => vtu::read(path, &data, opts)?,
-        _ => anyhow::bail!(
-            "{}: unknown mesh format (expected .off, .vtk, .vtu or a PLOT3D xyz .bin; built-ins are `builtin:NAME`, NASA sets `nasa:NAME`)",
-            path.display()
-        ),
+        _ => return Err(MeshIoError::in_file(path.display(), "unknown mesh format (expected .off, .vtk, .vtu or a PLOT3D xyz .bin; built-ins are `builtin:NAME`, NASA sets `nasa:NAME`)")),
     };
     loaded.source = path.display().to_string();
     Ok(loaded)
@@ -130,7 +126,7 @@ pub fn read_mesh_bytes(
     data: &[u8],
     format: MeshFormat,
     opts: &ReadOptions,
-) -> anyhow::Result<LoadedMesh> {
+) -> Result<LoadedMesh> {
     let path = Path::new(name);
     let mut loaded = match format {
         MeshFormat::Off => off::read(path, data)?,
@@ -147,7 +143,7 @@ pub fn read_plot3d_bytes(
     xyz: &[u8],
     q: &[u8],
     opts: &ReadOptions,
-) -> anyhow::Result<LoadedMesh> {
+) -> Result<LoadedMesh> {
     let path = Path::new(name);
     let q_name = plot3d::q_path(path).unwrap_or_else(|| path.with_extension("q"));
     let mut loaded = plot3d::read_bytes(path, xyz, opts, || Ok((q_name, q.to_vec())))?;
@@ -157,7 +153,7 @@ pub fn read_plot3d_bytes(
 
 /// Writes a mesh; the format follows the extension (.off, .vtk, .vtu). The file is
 /// written to a temporary name first, so an error leaves no partial output.
-pub fn write_mesh(path: &Path, mesh: &TetMesh, scalar_name: &str) -> anyhow::Result<()> {
+pub fn write_mesh(path: &Path, mesh: &TetMesh, scalar_name: &str) -> Result<()> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -167,19 +163,26 @@ pub fn write_mesh(path: &Path, mesh: &TetMesh, scalar_name: &str) -> anyhow::Res
         "off" => off::write(mesh),
         "vtk" => vtk_legacy::write(mesh, scalar_name),
         "vtu" => vtu::write(mesh, scalar_name),
-        _ => anyhow::bail!(
-            "{}: cannot write this format (expected .off, .vtk or .vtu)",
-            path.display()
-        ),
+        _ => {
+            return Err(MeshIoError::in_file(
+                path.display(),
+                "cannot write this format (expected .off, .vtk or .vtu)",
+            ))
+        }
     };
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".ptkit-tmp");
     let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, &bytes)
-        .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))?;
+    std::fs::write(&tmp, &bytes).map_err(|cause| MeshIoError::Write {
+        path: path.to_path_buf(),
+        cause,
+    })?;
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
-        anyhow::anyhow!("{}: cannot write: {e}", path.display())
+        MeshIoError::Write {
+            path: path.to_path_buf(),
+            cause: e,
+        }
     })?;
     Ok(())
 }

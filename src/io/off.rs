@@ -2,13 +2,14 @@
 //! `x y z s` per vertex, then `i j k l` (0-based) per tet. No magic word. Unlike
 //! PTINT we keep coordinates and scalars as stored (no rescaling to [−1,1] / [0,1]).
 
+use super::error::{MeshIoError, Result};
 use super::loaded::{finish, LoadedMesh};
 use super::text::Cursor;
 use ptkit_reference::TetMesh;
 use std::fmt::Write;
 use std::path::Path;
 
-pub fn read(path: &Path, data: &[u8]) -> anyhow::Result<LoadedMesh> {
+pub fn read(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
     let mut c = Cursor::new(path, data);
     // Each vertex needs at least 8 bytes of text (4 numbers and separators), each tet 8.
     let nv = c.count("the vertex count", data.len() / 8)?;
@@ -21,10 +22,11 @@ pub fn read(path: &Path, data: &[u8]) -> anyhow::Result<LoadedMesh> {
         let p = [c.f32("x")?, c.f32("y")?, c.f32("z")?];
         let s = c.f32("scalar")?;
         if !p.iter().all(|x| x.is_finite()) || !s.is_finite() {
-            anyhow::bail!(
-                "{}:{line}: vertex {v}: non-finite value ({p:?}, {s})",
-                path.display()
-            );
+            return Err(MeshIoError::at_line(
+                path.display(),
+                line,
+                format!("vertex {v}: non-finite value ({p:?}, {s})"),
+            ));
         }
         positions.push(p);
         scalars.push(s);
@@ -37,10 +39,11 @@ pub fn read(path: &Path, data: &[u8]) -> anyhow::Result<LoadedMesh> {
         for slot in &mut q {
             let i = c.i64("a vertex index")?;
             if i < 0 || i as u64 >= nv as u64 {
-                anyhow::bail!(
-                    "{}:{line}: tet {t}: vertex index {i} out of range (0..{nv})",
-                    path.display()
-                );
+                return Err(MeshIoError::at_line(
+                    path.display(),
+                    line,
+                    format!("tet {t}: vertex index {i} out of range (0..{nv})"),
+                ));
             }
             *slot = i as u32;
         }

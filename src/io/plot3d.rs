@@ -1,6 +1,7 @@
 //! PLOT3D whole-grid binary files: big-endian, float32, no record markers, optional
 //! int32 IBLANK after z (the NASA blunt fin, combustion chamber and oxygen post).
 
+use super::error::{MeshIoError, Result};
 use super::grid::structured_tets;
 use super::loaded::{finish, LoadedMesh, ReadOptions};
 use std::path::{Path, PathBuf};
@@ -30,48 +31,47 @@ pub fn q_path(xyz: &Path) -> Option<PathBuf> {
     Some(xyz.with_file_name(format!("{}q{}", &name[..at], &name[at + 3..])))
 }
 
-fn read_dims(path: &Path, b: &[u8]) -> anyhow::Result<([usize; 3], usize)> {
+fn read_dims(path: &Path, b: &[u8]) -> Result<([usize; 3], usize)> {
     if b.len() < 12 {
-        anyhow::bail!(
-            "{}: byte {}: truncated PLOT3D header (need 12 bytes of nx ny nz, file has {})",
+        return Err(MeshIoError::at_byte(
             path.display(),
             b.len(),
-            b.len()
-        );
+            format!(
+                "truncated PLOT3D header (need 12 bytes of nx ny nz, file has {})",
+                b.len()
+            ),
+        ));
     }
     let d = [be_i32(b, 0), be_i32(b, 4), be_i32(b, 8)];
     if d.iter().any(|&n| n < 2) {
-        anyhow::bail!(
-            "{}: byte 0: PLOT3D dimensions {:?} are not all ≥ 2 (is this a big-endian whole-grid file without record markers?)",
-            path.display(),
-            d
-        );
+        return Err(MeshIoError::at_byte(path.display(), 0, format!("PLOT3D dimensions {:?} are not all ≥ 2 (is this a big-endian whole-grid file without record markers?)", d)));
     }
     let n = (d[0] as usize)
         .checked_mul(d[1] as usize)
         .and_then(|n| n.checked_mul(d[2] as usize))
         .filter(|&n| n <= u32::MAX as usize)
         .ok_or_else(|| {
-            anyhow::anyhow!("{}: byte 0: dimensions {:?} overflow", path.display(), d)
+            MeshIoError::at_byte(path.display(), 0, format!("dimensions {:?} overflow", d))
         })?;
     Ok((d.map(|x| x as usize), n))
 }
 
-pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
-    let xyz =
-        std::fs::read(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+pub fn read(path: &Path, opts: &ReadOptions) -> Result<LoadedMesh> {
+    let xyz = std::fs::read(path).map_err(|cause| MeshIoError::Read {
+        path: path.to_path_buf(),
+        cause,
+    })?;
     read_bytes(path, &xyz, opts, || {
         let qp = q_path(path).ok_or_else(|| {
-            anyhow::anyhow!(
-                "{}: cannot derive the Q file name (no `xyz` in the file name)",
-                path.display()
+            MeshIoError::in_file(
+                path.display(),
+                "cannot derive the Q file name (no `xyz` in the file name)",
             )
         })?;
         let q = std::fs::read(&qp).map_err(|e| {
-            anyhow::anyhow!(
-                "{}: cannot read the Q file {}: {e}",
+            MeshIoError::in_file(
                 path.display(),
-                qp.display()
+                format!("cannot read the Q file {}: {e}", qp.display()),
             )
         })?;
         Ok((qp, q))
@@ -89,7 +89,7 @@ struct Xyz {
 
 /// The grid's points (x block, y block, z block of big-endian f32), and its IBLANK
 /// values with a note that counts them.
-fn xyz_points(path: &Path, xyz: &[u8], dims: [usize; 3], n: usize) -> anyhow::Result<Xyz> {
+fn xyz_points(path: &Path, xyz: &[u8], dims: [usize; 3], n: usize) -> Result<Xyz> {
     let plain = 12 + 12 * n as u128;
     let blanked = 12 + 16 * n as u128;
     let has_iblank = if xyz.len() as u128 == plain {
@@ -97,27 +97,29 @@ fn xyz_points(path: &Path, xyz: &[u8], dims: [usize; 3], n: usize) -> anyhow::Re
     } else if xyz.len() as u128 == blanked {
         true
     } else {
-        anyhow::bail!(
-            "{}: file is {} bytes; a {}×{}×{} grid needs {} (xyz) or {} (xyz + IBLANK)",
+        return Err(MeshIoError::in_file(
             path.display(),
-            xyz.len(),
-            dims[0],
-            dims[1],
-            dims[2],
-            plain,
-            blanked
-        );
+            format!(
+                "file is {} bytes; a {}×{}×{} grid needs {} (xyz) or {} (xyz + IBLANK)",
+                xyz.len(),
+                dims[0],
+                dims[1],
+                dims[2],
+                plain,
+                blanked
+            ),
+        ));
     };
     let mut positions = Vec::with_capacity(n);
     for p in 0..n {
         let at = |c: usize| 12 + 4 * (c * n + p);
         let v = [be_f32(xyz, at(0)), be_f32(xyz, at(1)), be_f32(xyz, at(2))];
         if !v.iter().all(|c| c.is_finite()) {
-            anyhow::bail!(
-                "{}: byte {}: point {p}: non-finite coordinate {v:?}",
+            return Err(MeshIoError::at_byte(
                 path.display(),
-                at(0)
-            );
+                at(0),
+                format!("point {p}: non-finite coordinate {v:?}"),
+            ));
         }
         positions.push(v);
     }
@@ -163,25 +165,22 @@ fn q_scalars(
     n: usize,
     opts: &ReadOptions,
     notes: &mut Vec<String>,
-) -> anyhow::Result<(String, Vec<f32>)> {
+) -> Result<(String, Vec<f32>)> {
     let (qdims, qn) = read_dims(qp, q)?;
     if qdims != dims {
-        anyhow::bail!(
-            "{}: byte 0: Q dimensions {:?} differ from the grid's {:?}",
+        return Err(MeshIoError::at_byte(
             qp.display(),
-            qdims,
-            dims
-        );
+            0,
+            format!("Q dimensions {:?} differ from the grid's {:?}", qdims, dims),
+        ));
     }
     let need = 12 + 16 + 20 * qn as u128;
     if (q.len() as u128) < need {
-        anyhow::bail!(
-            "{}: byte {}: truncated Q file (a {:?} grid needs {} bytes)",
+        return Err(MeshIoError::at_byte(
             qp.display(),
             q.len(),
-            dims,
-            need
-        );
+            format!("truncated Q file (a {:?} grid needs {} bytes)", dims, need),
+        ));
     }
     if q.len() as u128 > need {
         notes.push(format!(
@@ -215,14 +214,21 @@ fn q_scalars(
                     m / qa(0, p)
                 }
             }
-            _ => anyhow::bail!(
-                "{}: unknown PLOT3D quantity `{name}` (expected one of {})",
-                qp.display(),
-                QUANTITIES.join(", ")
-            ),
+            _ => {
+                return Err(MeshIoError::in_file(
+                    qp.display(),
+                    format!(
+                        "unknown PLOT3D quantity `{name}` (expected one of {})",
+                        QUANTITIES.join(", ")
+                    ),
+                ))
+            }
         } as f32;
         if !v.is_finite() {
-            anyhow::bail!("{}: point {p}: {name} is not finite ({v})", qp.display());
+            return Err(MeshIoError::in_file(
+                qp.display(),
+                format!("point {p}: {name} is not finite ({v})"),
+            ));
         }
         scalars.push(v);
     }
@@ -235,8 +241,8 @@ pub fn read_bytes(
     path: &Path,
     xyz: &[u8],
     opts: &ReadOptions,
-    load_q: impl FnOnce() -> anyhow::Result<(PathBuf, Vec<u8>)>,
-) -> anyhow::Result<LoadedMesh> {
+    load_q: impl FnOnce() -> Result<(PathBuf, Vec<u8>)>,
+) -> Result<LoadedMesh> {
     let (dims, n) = read_dims(path, xyz)?;
     let Xyz {
         positions,

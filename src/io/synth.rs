@@ -1,5 +1,6 @@
 //! Meshes with no file (specs `builtin:NAME[:N]`, see `docs/formats.md`).
 
+use super::error::{MeshIoError, Result};
 use super::grid::structured_tets;
 use super::loaded::{finish, HexSplit, LoadedMesh, ReadOptions};
 use rand::{Rng, SeedableRng};
@@ -37,7 +38,7 @@ fn ml_scalars(p: &[[f32; 3]]) -> Vec<f32> {
 }
 
 /// The Marschner–Lobb signal sampled on an n³ lattice over [−1,1]³.
-pub fn marschner_lobb_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMesh> {
+pub fn marschner_lobb_mesh(n: usize, split: HexSplit) -> Result<LoadedMesh> {
     check_n(n)?;
     let p = lattice(n);
     let s = ml_scalars(&p);
@@ -54,7 +55,7 @@ pub fn marschner_lobb_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMe
 /// An irregular mesh: the n³ lattice with every interior vertex moved by a
 /// deterministic (seeded) offset of up to ±0.15 of the spacing per axis; the boundary
 /// stays on the cube. The scalar is the Marschner–Lobb signal at the moved points.
-pub fn jittered_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMesh> {
+pub fn jittered_mesh(n: usize, split: HexSplit) -> Result<LoadedMesh> {
     check_n(n)?;
     let mut p = lattice(n);
     let h = 2.0 / (n - 1) as f64;
@@ -81,7 +82,7 @@ pub fn jittered_mesh(n: usize, split: HexSplit) -> anyhow::Result<LoadedMesh> {
 }
 
 /// One tet: the unit corner tet with scalars 0, 0.25, 0.5, 1.
-pub fn single_tet() -> anyhow::Result<LoadedMesh> {
+pub fn single_tet() -> Result<LoadedMesh> {
     finish(
         "builtin:tet",
         vec![
@@ -96,20 +97,22 @@ pub fn single_tet() -> anyhow::Result<LoadedMesh> {
     )
 }
 
-fn check_n(n: usize) -> anyhow::Result<()> {
+fn check_n(n: usize) -> Result<()> {
     if !(2..=1024).contains(&n) {
-        anyhow::bail!("grid size {n} out of range (2 ≤ N ≤ 1024 points per axis)");
+        return Err(MeshIoError::Spec(format!(
+            "grid size {n} out of range (2 ≤ N ≤ 1024 points per axis)"
+        )));
     }
     Ok(())
 }
 
 /// Resolves `NAME[:N]` after `builtin:`.
-pub fn builtin(rest: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+pub fn builtin(rest: &str, opts: &ReadOptions) -> Result<LoadedMesh> {
     let (name, n) = match rest.split_once(':') {
         Some((a, b)) => {
-            let n: usize = b
-                .parse()
-                .map_err(|_| anyhow::anyhow!("builtin:{rest}: `{b}` is not a grid size"))?;
+            let n: usize = b.parse().map_err(|_| {
+                MeshIoError::Spec(format!("builtin:{rest}: `{b}` is not a grid size"))
+            })?;
             (a, Some(n))
         }
         None => (rest, None),
@@ -119,15 +122,15 @@ pub fn builtin(rest: &str, opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
         .as_deref()
         .is_some_and(|s| s != "marschner-lobb" && s != "scalar")
     {
-        anyhow::bail!(
+        return Err(MeshIoError::Spec(format!(
             "builtin:{rest}: has only one scalar (`marschner-lobb`, or `scalar` for builtin:tet)"
-        );
+        )));
     }
     let mut m = match name {
         "marschner-lobb" => marschner_lobb_mesh(n.unwrap_or(41), opts.split)?,
         "jittered" => jittered_mesh(n.unwrap_or(17), opts.split)?,
         "tet" if n.is_none() => single_tet()?,
-        _ => anyhow::bail!("unknown built-in mesh `builtin:{rest}` (expected marschner-lobb[:N], jittered[:N] or tet)"),
+        _ => return Err(MeshIoError::Spec(format!("unknown built-in mesh `builtin:{rest}` (expected marschner-lobb[:N], jittered[:N] or tet)"))),
     };
     m.source = format!("builtin:{rest}");
     Ok(m)

@@ -1,5 +1,6 @@
 //! A byte cursor for the text (and mixed text/binary) formats that knows its line.
 
+use super::error::{MeshIoError, Result};
 use std::path::Path;
 
 pub struct Cursor<'a> {
@@ -20,8 +21,8 @@ impl<'a> Cursor<'a> {
     }
 
     /// An error at the current line.
-    pub fn err(&self, msg: impl std::fmt::Display) -> anyhow::Error {
-        anyhow::anyhow!("{}:{}: {msg}", self.file.display(), self.line)
+    pub fn err(&self, msg: impl std::fmt::Display) -> MeshIoError {
+        MeshIoError::at_line(self.file.display(), self.line, msg)
     }
 
     pub fn skip_ws(&mut self) {
@@ -48,37 +49,37 @@ impl<'a> Cursor<'a> {
         (self.pos > start).then(|| &self.data[start..self.pos])
     }
 
-    pub fn expect_token(&mut self, what: &str) -> anyhow::Result<&'a [u8]> {
+    pub fn expect_token(&mut self, what: &str) -> Result<&'a [u8]> {
         self.token()
             .ok_or_else(|| self.err(format!("unexpected end of file, expected {what}")))
     }
 
-    pub fn str_token(&mut self, what: &str) -> anyhow::Result<&'a str> {
+    pub fn str_token(&mut self, what: &str) -> Result<&'a str> {
         let t = self.expect_token(what)?;
         std::str::from_utf8(t)
             .map_err(|_| self.err(format!("expected {what}, found non-UTF-8 bytes")))
     }
 
-    pub fn f64(&mut self, what: &str) -> anyhow::Result<f64> {
+    pub fn f64(&mut self, what: &str) -> Result<f64> {
         let t = self.str_token(what)?;
         t.parse::<f64>()
             .map_err(|_| self.err(format!("expected {what} (a number), found `{t}`")))
     }
 
-    pub fn f32(&mut self, what: &str) -> anyhow::Result<f32> {
+    pub fn f32(&mut self, what: &str) -> Result<f32> {
         let t = self.str_token(what)?;
         t.parse::<f32>()
             .map_err(|_| self.err(format!("expected {what} (a number), found `{t}`")))
     }
 
-    pub fn i64(&mut self, what: &str) -> anyhow::Result<i64> {
+    pub fn i64(&mut self, what: &str) -> Result<i64> {
         let t = self.str_token(what)?;
         t.parse::<i64>()
             .map_err(|_| self.err(format!("expected {what} (an integer), found `{t}`")))
     }
 
     /// A count: a non-negative integer no larger than `max`.
-    pub fn count(&mut self, what: &str, max: usize) -> anyhow::Result<usize> {
+    pub fn count(&mut self, what: &str, max: usize) -> Result<usize> {
         let v = self.i64(what)?;
         if v < 0 {
             return Err(self.err(format!("{what} is negative ({v})")));

@@ -3,6 +3,7 @@
 //! VECTORS/NORMALS (by magnitude), FIELD arrays.
 
 use super::cells::{assemble, DataArray, Unstructured};
+use super::error::{MeshIoError, Result};
 use super::loaded::{LoadedMesh, ReadOptions};
 use super::text::Cursor;
 use ptkit_reference::TetMesh;
@@ -41,12 +42,12 @@ impl<'a> Reader<'a> {
         }
     }
 
-    fn err_at(&self, line: usize, msg: impl std::fmt::Display) -> anyhow::Error {
-        anyhow::anyhow!("{}:{line}: {msg}", self.c.file.display())
+    fn err_at(&self, line: usize, msg: impl std::fmt::Display) -> MeshIoError {
+        MeshIoError::at_line(self.c.file.display(), line, format!("{msg}"))
     }
 
     /// `n` values of type `ty` as f64 (after the section's header line).
-    fn values(&mut self, n: usize, ty: &str, what: &str) -> anyhow::Result<Vec<f64>> {
+    fn values(&mut self, n: usize, ty: &str, what: &str) -> Result<Vec<f64>> {
         let ty = &ty.to_ascii_lowercase();
         let size = type_size(ty)
             .ok_or_else(|| self.c.err(format!("{what}: unsupported data type `{ty}`")))?;
@@ -72,23 +73,26 @@ impl<'a> Reader<'a> {
     }
 
     /// The next `n` binary values of `size` bytes, bounds-checked, and the cursor past them.
-    fn binary_block(&mut self, n: usize, size: usize, what: &str) -> anyhow::Result<&[u8]> {
+    fn binary_block(&mut self, n: usize, size: usize, what: &str) -> Result<&[u8]> {
         let bytes = n
             .checked_mul(size)
             .ok_or_else(|| self.c.err(format!("{what}: size overflows")))?;
         let start = self.c.pos;
         if self.c.data.len() - start < bytes {
-            anyhow::bail!(
-                "{}: byte {start}: {what}: truncated binary data (need {bytes} bytes, {} left)",
+            return Err(MeshIoError::at_byte(
                 self.c.file.display(),
-                self.c.data.len() - start
-            );
+                start,
+                format!(
+                    "{what}: truncated binary data (need {bytes} bytes, {} left)",
+                    self.c.data.len() - start
+                ),
+            ));
         }
         self.c.pos += bytes;
         Ok(&self.c.data[start..start + bytes])
     }
 
-    fn ints(&mut self, n: usize, ty: &str, what: &str) -> anyhow::Result<Vec<i64>> {
+    fn ints(&mut self, n: usize, ty: &str, what: &str) -> Result<Vec<i64>> {
         let ty = &ty.to_ascii_lowercase();
         if self.binary {
             let size = type_size(ty)
@@ -172,7 +176,7 @@ fn encode_name(s: &str) -> String {
     out
 }
 
-fn parse_count(r: &Reader, line: usize, tok: Option<&&str>, what: &str) -> anyhow::Result<usize> {
+fn parse_count(r: &Reader, line: usize, tok: Option<&&str>, what: &str) -> Result<usize> {
     let t = tok.ok_or_else(|| r.err_at(line, format!("missing {what}")))?;
     let v: i64 = t
         .parse()
@@ -222,7 +226,7 @@ impl Sections {
 
 impl Reader<'_> {
     /// The four header lines: version, title, ASCII/BINARY, `DATASET UNSTRUCTURED_GRID`.
-    fn header(&mut self) -> anyhow::Result<()> {
+    fn header(&mut self) -> Result<()> {
         let header = std::str::from_utf8(self.c.rest_of_line())
             .unwrap_or("")
             .to_string();
@@ -233,10 +237,13 @@ impl Reader<'_> {
             .strip_prefix("# vtk DataFile Version")
             .and_then(|v| v.trim().parse().ok())
             .ok_or_else(|| {
-                anyhow::anyhow!(
-                    "{}:1: expected `# vtk DataFile Version x.y`, found `{}`",
+                MeshIoError::at_line(
                     self.c.file.display(),
-                    header.trim()
+                    1,
+                    format!(
+                        "expected `# vtk DataFile Version x.y`, found `{}`",
+                        header.trim()
+                    ),
                 )
             })?;
         self.c.rest_of_line(); // title
@@ -287,7 +294,7 @@ impl Reader<'_> {
         }
     }
 
-    fn points(&mut self, line: usize, t: &[&str]) -> anyhow::Result<Vec<[f32; 3]>> {
+    fn points(&mut self, line: usize, t: &[&str]) -> Result<Vec<[f32; 3]>> {
         let n = parse_count(self, line, t.get(1), "the point count")?;
         let ty = t.get(2).copied().unwrap_or("float");
         let v = self.values(
@@ -303,7 +310,7 @@ impl Reader<'_> {
 
     /// `CELLS a b`, either 5.x (OFFSETS and CONNECTIVITY follow) or 4.x (one list of
     /// `k i0 … ik-1` per cell): the cell offsets and the connectivity.
-    fn cells(&mut self, line: usize, t: &[&str]) -> anyhow::Result<(Vec<usize>, Vec<i64>)> {
+    fn cells(&mut self, line: usize, t: &[&str]) -> Result<(Vec<usize>, Vec<i64>)> {
         let a = parse_count(self, line, t.get(1), "the cell count")?;
         let b = parse_count(self, line, t.get(2), "the cell list size")?;
         let save = (self.c.pos, self.c.line);
@@ -323,7 +330,7 @@ impl Reader<'_> {
         b: usize,
         l2: usize,
         t2: &[&str],
-    ) -> anyhow::Result<(Vec<usize>, Vec<i64>)> {
+    ) -> Result<(Vec<usize>, Vec<i64>)> {
         let ty = t2.get(1).copied().unwrap_or("vtktypeint64");
         let off = self.ints(a, ty, "OFFSETS")?;
         let conn = match self.line() {
@@ -353,12 +360,7 @@ impl Reader<'_> {
     }
 
     /// 4.x: `a` cells in one list of `b` numbers.
-    fn cells_4x(
-        &mut self,
-        a: usize,
-        b: usize,
-        line: usize,
-    ) -> anyhow::Result<(Vec<usize>, Vec<i64>)> {
+    fn cells_4x(&mut self, a: usize, b: usize, line: usize) -> Result<(Vec<usize>, Vec<i64>)> {
         let ty = if self.binary { "int" } else { "vtktypeint64" };
         let list = self.ints(b, ty, "CELLS")?;
         let mut o = Vec::with_capacity(a + 1);
@@ -388,7 +390,7 @@ impl Reader<'_> {
         Ok((o, conn))
     }
 
-    fn cell_types(&mut self, line: usize, t: &[&str]) -> anyhow::Result<Vec<u8>> {
+    fn cell_types(&mut self, line: usize, t: &[&str]) -> Result<Vec<u8>> {
         let n = parse_count(self, line, t.get(1), "the cell-type count")?;
         let v = self.ints(n, "int", "CELL_TYPES")?;
         let mut ty = Vec::with_capacity(n);
@@ -403,7 +405,7 @@ impl Reader<'_> {
 
     /// One attribute array (`SCALARS`, `VECTORS`, `NORMALS`, `TENSORS`,
     /// `TEXTURE_COORDINATES`, `COLOR_SCALARS`) of `count` tuples.
-    fn attribute(&mut self, line: usize, t: &[&str], count: usize) -> anyhow::Result<DataArray> {
+    fn attribute(&mut self, line: usize, t: &[&str], count: usize) -> Result<DataArray> {
         let name = decode_name(
             t.get(1)
                 .ok_or_else(|| self.err_at(line, "missing array name"))?,
@@ -446,7 +448,7 @@ impl Reader<'_> {
 
     /// `FIELD name n`: n arrays; those with one tuple per point or cell of the open
     /// attribute section become its arrays, the others (time, …) are skipped.
-    fn field(&mut self, line: usize, t: &[&str], s: &mut Sections) -> anyhow::Result<()> {
+    fn field(&mut self, line: usize, t: &[&str], s: &mut Sections) -> Result<()> {
         let n = parse_count(self, line, t.get(2), "the field array count")?;
         for _ in 0..n {
             let (l, ft) = self
@@ -483,7 +485,7 @@ impl Reader<'_> {
     }
 }
 
-pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> Result<LoadedMesh> {
     let mut r = Reader {
         c: Cursor::new(path, data),
         binary: false,
@@ -530,20 +532,22 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
     }
     let points = s
         .points
-        .ok_or_else(|| anyhow::anyhow!("{}: no POINTS section", path.display()))?;
+        .ok_or_else(|| MeshIoError::in_file(path.display(), "no POINTS section"))?;
     let offsets = s
         .offsets
-        .ok_or_else(|| anyhow::anyhow!("{}: no CELLS section", path.display()))?;
+        .ok_or_else(|| MeshIoError::in_file(path.display(), "no CELLS section"))?;
     let types = s
         .types
-        .ok_or_else(|| anyhow::anyhow!("{}: no CELL_TYPES section", path.display()))?;
+        .ok_or_else(|| MeshIoError::in_file(path.display(), "no CELL_TYPES section"))?;
     if types.len() + 1 != offsets.len() {
-        anyhow::bail!(
-            "{}: CELLS has {} cells but CELL_TYPES {}",
+        return Err(MeshIoError::in_file(
             path.display(),
-            offsets.len() - 1,
-            types.len()
-        );
+            format!(
+                "CELLS has {} cells but CELL_TYPES {}",
+                offsets.len() - 1,
+                types.len()
+            ),
+        ));
     }
     let u = Unstructured {
         points,

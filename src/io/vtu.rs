@@ -3,6 +3,7 @@
 //! headers, little- or big-endian. Writes appended raw, UInt64 headers, uncompressed.
 
 use super::cells::{assemble, DataArray, Unstructured};
+use super::error::{MeshIoError, Result};
 use super::loaded::{LoadedMesh, ReadOptions};
 use super::vtu_data::{binary_values, decode_b64, type_size, unpack, Header};
 use super::xml::{line_of, parse_tag, Tag};
@@ -38,7 +39,7 @@ struct Declared<'a> {
     ncells: usize,
 }
 
-pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<LoadedMesh> {
+pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> Result<LoadedMesh> {
     let file = path.display().to_string();
     // Tags are scanned only up to the appended block: raw data may hold any byte.
     let appended_at = data.windows(13).position(|w| w == b"<AppendedData");
@@ -71,12 +72,15 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
             .find(|a| a.section == s && (n.is_empty() || a.name == n))
     };
     let pa = find(Section::Points, "")
-        .ok_or_else(|| anyhow::anyhow!("{file}: no <Points> DataArray"))?;
+        .ok_or_else(|| MeshIoError::in_file(&file, "no <Points> DataArray"))?;
     let total = npoints
         .checked_mul(3)
-        .ok_or_else(|| anyhow::anyhow!("{file}: NumberOfPoints overflows"))?;
+        .ok_or_else(|| MeshIoError::in_file(&file, "NumberOfPoints overflows"))?;
     if total > data.len().saturating_mul(64) {
-        anyhow::bail!("{file}: NumberOfPoints={npoints} is larger than the file could hold");
+        return Err(MeshIoError::in_file(
+            &file,
+            format!("NumberOfPoints={npoints} is larger than the file could hold"),
+        ));
     }
     let pv = payload.fetch(pa, total)?;
     let points: Vec<[f32; 3]> = pv
@@ -84,7 +88,8 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
         .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
         .collect();
     let cell_array = |n: &str| {
-        find(Section::Cells, n).ok_or_else(|| anyhow::anyhow!("{file}: no Cells `{n}` array"))
+        find(Section::Cells, n)
+            .ok_or_else(|| MeshIoError::in_file(&file, format!("no Cells `{n}` array")))
     };
     let (off_a, con_a, typ_a) = (
         cell_array("offsets")?,
@@ -92,7 +97,10 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
         cell_array("types")?,
     );
     if ncells > data.len().saturating_mul(64) {
-        anyhow::bail!("{file}: NumberOfCells={ncells} is larger than the file could hold");
+        return Err(MeshIoError::in_file(
+            &file,
+            format!("NumberOfCells={ncells} is larger than the file could hold"),
+        ));
     }
     let off = payload.fetch(off_a, ncells)?;
     let ty = payload.fetch(typ_a, ncells)?;
@@ -114,7 +122,7 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
         };
         let count = n
             .checked_mul(a.ncomp)
-            .ok_or_else(|| anyhow::anyhow!("{file}:{}: array size overflows", a.line))?;
+            .ok_or_else(|| MeshIoError::at_line(&file, a.line, "array size overflows"))?;
         dst.push(DataArray {
             name: a.name.clone(),
             ncomp: a.ncomp,
@@ -134,7 +142,7 @@ pub fn read(path: &Path, data: &[u8], opts: &ReadOptions) -> anyhow::Result<Load
 
 /// Walks the tags before the appended block: the file's encoding, the piece's counts
 /// and every DataArray with the section it is in.
-fn scan<'a>(path: &Path, data: &'a [u8], xml_end: usize) -> anyhow::Result<Declared<'a>> {
+fn scan<'a>(path: &Path, data: &'a [u8], xml_end: usize) -> Result<Declared<'a>> {
     let file = path.display().to_string();
     let mut header = Header {
         uint64: false,
@@ -151,22 +159,25 @@ fn scan<'a>(path: &Path, data: &'a [u8], xml_end: usize) -> anyhow::Result<Decla
         let start = at + p;
         if data[start..].starts_with(b"<?") || data[start..].starts_with(b"<!") {
             let Some(close) = data[start..xml_end].iter().position(|&b| b == b'>') else {
-                anyhow::bail!(
-                    "{file}:{}: `{}` is never closed by `>`",
+                return Err(MeshIoError::at_line(
+                    &file,
                     line_of(data, start),
-                    String::from_utf8_lossy(&data[start..start + 2])
-                );
+                    format!(
+                        "`{}` is never closed by `>`",
+                        String::from_utf8_lossy(&data[start..start + 2])
+                    ),
+                ));
             };
             at = start + close + 1;
             continue;
         }
         let tag = parse_tag(path, data, start)?;
         if tag.end > xml_end {
-            anyhow::bail!(
-                "{file}:{}: tag `{}` runs into the appended data",
+            return Err(MeshIoError::at_line(
+                &file,
                 line_of(data, start),
-                tag.name
-            );
+                format!("tag `{}` runs into the appended data", tag.name),
+            ));
         }
         at = tag.end;
         if tag.closing {
@@ -186,9 +197,11 @@ fn scan<'a>(path: &Path, data: &'a [u8], xml_end: usize) -> anyhow::Result<Decla
                 let line = line();
                 pieces += 1;
                 if pieces > 1 {
-                    anyhow::bail!(
-                        "{file}:{line}: more than one Piece (multi-piece files are not supported)"
-                    );
+                    return Err(MeshIoError::at_line(
+                        &file,
+                        line,
+                        "more than one Piece (multi-piece files are not supported)",
+                    ));
                 }
                 npoints = Some(piece_count(&file, line, &tag, "NumberOfPoints")?);
                 ncells = Some(piece_count(&file, line, &tag, "NumberOfCells")?);
@@ -206,9 +219,9 @@ fn scan<'a>(path: &Path, data: &'a [u8], xml_end: usize) -> anyhow::Result<Decla
         }
     }
     if !saw_vtkfile {
-        anyhow::bail!("{file}: no <VTKFile> element");
+        return Err(MeshIoError::in_file(&file, "no <VTKFile> element"));
     }
-    let npoints = npoints.ok_or_else(|| anyhow::anyhow!("{file}: no <Piece> element"))?;
+    let npoints = npoints.ok_or_else(|| MeshIoError::in_file(&file, "no <Piece> element"))?;
     Ok(Declared {
         header,
         arrays,
@@ -218,19 +231,27 @@ fn scan<'a>(path: &Path, data: &'a [u8], xml_end: usize) -> anyhow::Result<Decla
 }
 
 /// The encoding `<VTKFile>` declares (at `line`).
-fn vtkfile_header(file: &str, line: usize, tag: &Tag) -> anyhow::Result<Header> {
+fn vtkfile_header(file: &str, line: usize, tag: &Tag) -> Result<Header> {
     if tag.attr("type") != Some("UnstructuredGrid") {
-        anyhow::bail!(
-            "{file}:{line}: VTKFile type is {:?}, expected UnstructuredGrid",
-            tag.attr("type")
-        );
+        return Err(MeshIoError::at_line(
+            file,
+            line,
+            format!(
+                "VTKFile type is {:?}, expected UnstructuredGrid",
+                tag.attr("type")
+            ),
+        ));
     }
     let zlib = match tag.attr("compressor") {
         None | Some("") => false,
         Some("vtkZLibDataCompressor") => true,
-        Some(c) => anyhow::bail!(
-            "{file}:{line}: unsupported compressor `{c}` (only vtkZLibDataCompressor)"
-        ),
+        Some(c) => {
+            return Err(MeshIoError::at_line(
+                file,
+                line,
+                format!("unsupported compressor `{c}` (only vtkZLibDataCompressor)"),
+            ))
+        }
     };
     Ok(Header {
         uint64: tag.attr("header_type") == Some("UInt64"),
@@ -240,16 +261,20 @@ fn vtkfile_header(file: &str, line: usize, tag: &Tag) -> anyhow::Result<Header> 
 }
 
 /// A `<Piece>` count attribute `k` (at `line`): a non-negative integer.
-fn piece_count(file: &str, line: usize, tag: &Tag, k: &str) -> anyhow::Result<usize> {
+fn piece_count(file: &str, line: usize, tag: &Tag, k: &str) -> Result<usize> {
     let v = tag
         .attr(k)
-        .ok_or_else(|| anyhow::anyhow!("{file}:{line}: Piece has no {k}"))?;
+        .ok_or_else(|| MeshIoError::at_line(file, line, format!("Piece has no {k}")))?;
     let n: i64 = v
         .trim()
         .parse()
-        .map_err(|_| anyhow::anyhow!("{file}:{line}: {k}=\"{v}\" is not an integer"))?;
+        .map_err(|_| MeshIoError::at_line(file, line, format!("{k}=\"{v}\" is not an integer")))?;
     if n < 0 {
-        anyhow::bail!("{file}:{line}: {k} is negative ({n})");
+        return Err(MeshIoError::at_line(
+            file,
+            line,
+            format!("{k} is negative ({n})"),
+        ));
     }
     Ok(n as usize)
 }
@@ -263,14 +288,14 @@ fn data_array<'a>(
     xml_end: usize,
     tag: &Tag,
     section: Section,
-) -> anyhow::Result<(ArrayRef<'a>, usize)> {
+) -> Result<(ArrayRef<'a>, usize)> {
     let mut inline: &[u8] = &[];
     let mut next = tag.end;
     if !tag.self_closing {
         let close = data[tag.end..xml_end]
             .windows(12)
             .position(|w| w == b"</DataArray>")
-            .ok_or_else(|| anyhow::anyhow!("{file}:{line}: DataArray is not closed"))?
+            .ok_or_else(|| MeshIoError::at_line(file, line, "DataArray is not closed"))?
             + tag.end;
         let body = &data[tag.end..close];
         // Child elements (InformationKey) may come after the data or
@@ -286,7 +311,11 @@ fn data_array<'a>(
     }
     let ty = tag.attr("type").unwrap_or("").to_string();
     if type_size(&ty).is_none() && tag.attr("format") != Some("ascii") {
-        anyhow::bail!("{file}:{line}: DataArray type `{ty}` is not supported");
+        return Err(MeshIoError::at_line(
+            file,
+            line,
+            format!("DataArray type `{ty}` is not supported"),
+        ));
     }
     let ncomp: usize = match tag.attr("NumberOfComponents") {
         Some(v) => v
@@ -294,14 +323,16 @@ fn data_array<'a>(
             .parse()
             .ok()
             .filter(|n: &usize| (1..1 << 16).contains(n))
-            .ok_or_else(|| anyhow::anyhow!("{file}:{line}: bad NumberOfComponents=\"{v}\""))?,
+            .ok_or_else(|| {
+                MeshIoError::at_line(file, line, format!("bad NumberOfComponents=\"{v}\""))
+            })?,
         None => 1,
     };
     let offset = match tag.attr("offset") {
         Some(v) => v
             .trim()
             .parse()
-            .map_err(|_| anyhow::anyhow!("{file}:{line}: bad offset=\"{v}\""))?,
+            .map_err(|_| MeshIoError::at_line(file, line, format!("bad offset=\"{v}\"")))?,
         None => 0,
     };
     let array = ArrayRef {
@@ -323,7 +354,7 @@ fn appended_block<'a>(
     path: &Path,
     data: &'a [u8],
     appended_at: Option<usize>,
-) -> anyhow::Result<(&'a [u8], bool)> {
+) -> Result<(&'a [u8], bool)> {
     let Some(a) = appended_at else {
         return Ok((&[], false));
     };
@@ -333,10 +364,7 @@ fn appended_block<'a>(
         .iter()
         .position(|&b| b == b'_')
         .ok_or_else(|| {
-            anyhow::anyhow!(
-                "{file}:{}: AppendedData has no `_` marker",
-                line_of(data, a)
-            )
+            MeshIoError::at_line(&file, line_of(data, a), "AppendedData has no `_` marker")
         })?
         + tag.end
         + 1;
@@ -361,9 +389,10 @@ struct Payload<'a> {
 
 impl Payload<'_> {
     /// The `count` values of array `a`, as f64.
-    fn fetch(&self, a: &ArrayRef, count: usize) -> anyhow::Result<Vec<f64>> {
+    fn fetch(&self, a: &ArrayRef, count: usize) -> Result<Vec<f64>> {
         let (file, header, appended) = (self.file, self.header, self.appended);
-        let what = |m: &str| anyhow::anyhow!("{file}:{}: DataArray `{}`: {m}", a.line, a.name);
+        let what =
+            |m: &str| MeshIoError::at_line(file, a.line, format!("DataArray `{}`: {m}", a.name));
         let vals = match a.format.as_str() {
             "ascii" => {
                 let s =
@@ -424,15 +453,16 @@ impl Payload<'_> {
 
 /// VTK's per-cell end offsets (array `a`) with a leading 0: non-negative integers, not
 /// decreasing.
-fn cell_offsets(file: &str, a: &ArrayRef, off: &[f64]) -> anyhow::Result<Vec<usize>> {
+fn cell_offsets(file: &str, a: &ArrayRef, off: &[f64]) -> Result<Vec<usize>> {
     let mut offsets = Vec::with_capacity(off.len() + 1);
     offsets.push(0usize);
     for (c, &o) in off.iter().enumerate() {
         if !(o >= 0.0 && o.fract() == 0.0) || (o as usize) < offsets[c] {
-            anyhow::bail!(
-                "{file}:{}: cell {c}: offset {o} is negative or decreasing",
-                a.line
-            );
+            return Err(MeshIoError::at_line(
+                file,
+                a.line,
+                format!("cell {c}: offset {o} is negative or decreasing"),
+            ));
         }
         offsets.push(o as usize);
     }
@@ -440,11 +470,15 @@ fn cell_offsets(file: &str, a: &ArrayRef, off: &[f64]) -> anyhow::Result<Vec<usi
 }
 
 /// VTK cell type codes (array `a`), each in 0..=255.
-fn cell_types(file: &str, a: &ArrayRef, ty: &[f64]) -> anyhow::Result<Vec<u8>> {
+fn cell_types(file: &str, a: &ArrayRef, ty: &[f64]) -> Result<Vec<u8>> {
     let mut types = Vec::with_capacity(ty.len());
     for (c, &t) in ty.iter().enumerate() {
         if !(0.0..=255.0).contains(&t) {
-            anyhow::bail!("{file}:{}: cell {c}: cell type {t} out of range", a.line);
+            return Err(MeshIoError::at_line(
+                file,
+                a.line,
+                format!("cell {c}: cell type {t} out of range"),
+            ));
         }
         types.push(t as u8);
     }

@@ -1,6 +1,7 @@
 //! The payload of a VTK XML array: base64 that may be several padded pieces, zlib
 //! blocks behind their UInt32/UInt64 header, and binary values of any VTK type.
 
+use super::error::{MeshIoError, Result};
 use base64::Engine;
 use std::io::Read;
 
@@ -60,13 +61,9 @@ pub(super) fn decode_b64(s: &[u8]) -> Result<Vec<u8>, String> {
 
 /// The raw bytes of one array from its (decoded) header + payload. Returns the bytes
 /// and how many input bytes were used.
-pub(super) fn unpack(
-    h: &Header,
-    b: &[u8],
-    what: &dyn Fn(&str) -> anyhow::Error,
-) -> anyhow::Result<Vec<u8>> {
+pub(super) fn unpack(h: &Header, b: &[u8], what: &dyn Fn(&str) -> MeshIoError) -> Result<Vec<u8>> {
     let hs = if h.uint64 { 8 } else { 4 };
-    let need = |n: usize| -> anyhow::Result<()> {
+    let need = |n: usize| -> Result<()> {
         if b.len() < n {
             Err(what(&format!(
                 "truncated data: need {n} bytes, have {}",

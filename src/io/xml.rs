@@ -1,6 +1,7 @@
 //! The small XML tag reader of the VTK XML formats: tags and quoted attributes with the
 //! five predefined entities, nothing else (no DTD, no namespaces, no CDATA).
 
+use super::error::{MeshIoError, Result};
 use std::path::Path;
 
 /// One tag: `<name attr="…">`, `</name>` or `<name/>`.
@@ -40,8 +41,8 @@ fn unescape(s: &str) -> String {
 }
 
 /// Parses the tag starting at `at` (a `<`).
-pub(super) fn parse_tag<'a>(path: &Path, xml: &'a [u8], at: usize) -> anyhow::Result<Tag<'a>> {
-    let err = |msg: &str| anyhow::anyhow!("{}:{}: {msg}", path.display(), line_of(xml, at));
+pub(super) fn parse_tag<'a>(path: &Path, xml: &'a [u8], at: usize) -> Result<Tag<'a>> {
+    let err = |msg: &str| MeshIoError::at_line(path.display(), line_of(xml, at), msg.to_string());
     let close = xml[at..]
         .iter()
         .position(|&b| b == b'>')

@@ -46,17 +46,23 @@ fn parser_crash_inputs_are_errors() {
         for f in dir.filter_map(|e| e.ok().map(|e| e.path())) {
             let data = std::fs::read(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
             let result = std::panic::catch_unwind(|| -> Result<(), String> {
-                let r = match target {
-                    "off" => read_mesh_bytes("x.off", &data, MeshFormat::Off, &opts).map(|_| ()),
-                    "vtk_legacy" => {
-                        read_mesh_bytes("x.vtk", &data, MeshFormat::VtkLegacy, &opts).map(|_| ())
-                    }
-                    "vtu" => read_mesh_bytes("x.vtu", &data, MeshFormat::Vtu, &opts).map(|_| ()),
+                let r: anyhow::Result<()> = match target {
+                    "off" => read_mesh_bytes("x.off", &data, MeshFormat::Off, &opts)
+                        .map(|_| ())
+                        .map_err(Into::into),
+                    "vtk_legacy" => read_mesh_bytes("x.vtk", &data, MeshFormat::VtkLegacy, &opts)
+                        .map(|_| ())
+                        .map_err(Into::into),
+                    "vtu" => read_mesh_bytes("x.vtu", &data, MeshFormat::Vtu, &opts)
+                        .map(|_| ())
+                        .map_err(Into::into),
                     "plot3d" => {
                         let k =
                             (u16::from_be_bytes([data[0], data[1]]) as usize).min(data.len() - 2);
                         let (xyz, q) = data[2..].split_at(k);
-                        read_plot3d_bytes("xxyz.bin", xyz, q, &opts).map(|_| ())
+                        read_plot3d_bytes("xxyz.bin", xyz, q, &opts)
+                            .map(|_| ())
+                            .map_err(Into::into)
                     }
                     _ => serde_json::from_slice::<serde_json::Value>(&data)
                         .map_err(anyhow::Error::from)
