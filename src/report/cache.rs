@@ -2,7 +2,7 @@
 //! FNV-1a hash of the JSON of its parameters (the JSON is stored beside the value and
 //! compared on read, so a hash collision is a miss, never a wrong number).
 
-use anyhow::Context;
+use super::error::{ReportError, Result};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -27,9 +27,8 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 impl Cache {
-    pub fn new(dir: &Path) -> anyhow::Result<Cache> {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create", dir.display()))?;
+    pub fn new(dir: &Path) -> Result<Cache> {
+        std::fs::create_dir_all(dir).map_err(ReportError::file(dir, "cannot create"))?;
         Ok(Cache {
             dir: dir.to_path_buf(),
         })
@@ -55,7 +54,7 @@ impl Cache {
 
     /// Stores `value`, written to a temporary name and renamed, so an interrupted run
     /// never leaves a truncated entry.
-    pub fn put<T: Serialize>(&self, key: &impl Serialize, value: &T) -> anyhow::Result<()> {
+    pub fn put<T: Serialize>(&self, key: &impl Serialize, value: &T) -> Result<()> {
         let path = self.path_for(key, "json");
         let tmp = path.with_extension("json.tmp");
         let entry = Entry {
@@ -63,9 +62,9 @@ impl Cache {
             value,
         };
         std::fs::write(&tmp, serde_json::to_vec(&entry)?)
-            .with_context(|| format!("{}: cannot write", tmp.display()))?;
+            .map_err(ReportError::file(&tmp, "cannot write"))?;
         std::fs::rename(&tmp, &path)
-            .with_context(|| format!("{}: cannot rename into place", path.display()))?;
+            .map_err(ReportError::file(&path, "cannot rename into place"))?;
         Ok(())
     }
 }

@@ -1,5 +1,6 @@
 //! The report's charts as SVG strings (plotters' SVG backend), for inlining in HTML.
 
+use super::error::{ReportError, Result};
 use plotters::prelude::*;
 
 /// A named series of (x, y) points.
@@ -23,8 +24,8 @@ fn y_range(series: &[Series]) -> (f64, f64) {
     ((lo / 2.0).max(FLOOR), hi * 2.0)
 }
 
-fn err(e: impl std::fmt::Display) -> anyhow::Error {
-    anyhow::anyhow!("chart: {e}")
+fn err(e: impl std::fmt::Display) -> ReportError {
+    ReportError::Chart(e.to_string())
 }
 
 /// Log–log (or lin-x, log-y) lines with markers and a legend.
@@ -34,7 +35,7 @@ pub fn line_chart(
     y_desc: &str,
     series: &[Series],
     log_x: bool,
-) -> anyhow::Result<String> {
+) -> Result<String> {
     let (y0, y1) = y_range(series);
     let xs: Vec<f64> = series
         .iter()
@@ -121,7 +122,7 @@ pub fn per_method_chart(
     x_desc: &str,
     labels: &[String],
     series: &[Series],
-) -> anyhow::Result<String> {
+) -> Result<String> {
     let (x0, x1) = y_range(series);
     let n = labels.len().max(1);
     let nf = n as f64;

@@ -1,6 +1,7 @@
 //! What each method costs: GPU time per image (lavapipe where there is no GPU), table
 //! build times, and the cost of a TF change per method.
 
+use super::error::Result;
 use super::measure::{case_camera, case_tf};
 use super::plan::{Case, Plan, TfSpec};
 use crate::gpu::{GpuContext, GpuRenderOptions};
@@ -59,10 +60,7 @@ fn rainbow_case(plan: &Plan, mesh: &str) -> Case {
 
 /// Ψ table, TF table and pre-integration table build times (the latter two on the first
 /// mesh's rainbow TF).
-fn table_builds(
-    plan: &Plan,
-    engine: &mut super::measure::Engine,
-) -> anyhow::Result<Vec<TableBuild>> {
+fn table_builds(plan: &Plan, engine: &mut super::measure::Engine) -> Result<Vec<TableBuild>> {
     let mut table_builds = Vec::new();
     for &side in &plan.psi_sides {
         let t = Instant::now();
@@ -100,7 +98,7 @@ fn gpu_costs(
     engine: &mut super::measure::Engine,
     ctx: &GpuContext,
     spec: &str,
-) -> anyhow::Result<Vec<GpuCost>> {
+) -> Result<Vec<GpuCost>> {
     let mesh = engine.mesh(spec)?.mesh.clone();
     let case = rainbow_case(plan, spec);
     let tf = case_tf(&case, &mesh)?;
@@ -161,7 +159,7 @@ pub fn measure(
     engine: &mut super::measure::Engine,
     use_gpu: bool,
     tick: &dyn Fn(),
-) -> anyhow::Result<Costs> {
+) -> Result<Costs> {
     // 2: split-partial-pre joined `Method::GPU`; every method is timed in one run.
     let key = ("costs", 2u32, plan, use_gpu);
     if let Some(c) = engine.cache.get::<Costs>(&key) {

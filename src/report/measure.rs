@@ -3,6 +3,7 @@
 //! cached under `DIR/cache/` by the JSON of its parameters, with its heat map.
 
 use super::cache::Cache;
+use super::error::{ReportError, Result};
 use super::plan::{slug, Case, PsiChoice, TfSpec, Variant};
 use crate::check::l4;
 use crate::io::{LoadedMesh, ReadOptions};
@@ -10,7 +11,6 @@ use crate::reference::integrate::PsiSource;
 use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
 use crate::{Camera, Image, Method, TfPoint, TransferFunction};
-use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -58,9 +58,9 @@ pub struct Engine {
 }
 
 impl Engine {
-    pub fn new(out: &Path, flip: bool) -> anyhow::Result<Engine> {
+    pub fn new(out: &Path, flip: bool) -> Result<Engine> {
         std::fs::create_dir_all(out.join("img"))
-            .with_context(|| format!("{}: cannot create", out.join("img").display()))?;
+            .map_err(ReportError::file(&out.join("img"), "cannot create"))?;
         Ok(Engine {
             out: out.to_path_buf(),
             cache: Cache::new(&out.join("cache"))?,
@@ -70,10 +70,14 @@ impl Engine {
         })
     }
 
-    pub fn mesh(&mut self, spec: &str) -> anyhow::Result<&LoadedMesh> {
+    pub fn mesh(&mut self, spec: &str) -> Result<&LoadedMesh> {
         if !self.meshes.contains_key(spec) {
-            let m = crate::io::read_mesh(spec, &ReadOptions::default())
-                .with_context(|| format!("report: mesh `{spec}`"))?;
+            let m = crate::io::read_mesh(spec, &ReadOptions::default()).map_err(|cause| {
+                ReportError::Mesh {
+                    spec: spec.to_string(),
+                    cause,
+                }
+            })?;
             self.meshes.insert(spec.to_string(), m);
         }
         Ok(&self.meshes[spec])
@@ -93,7 +97,7 @@ impl Engine {
         variants: &[Variant],
         images: bool,
         tick: &dyn Fn(),
-    ) -> anyhow::Result<(Vec<Measurement>, CaseImages)> {
+    ) -> Result<(Vec<Measurement>, CaseImages)> {
         let case_slug = case_slug(case);
         let exact_png = images.then(|| format!("img/{case_slug}_exact.png"));
         let mut results: Vec<Option<Measurement>> = variants
@@ -120,7 +124,10 @@ impl Engine {
         let tf = case_tf(case, &mesh)?;
         let seen = tf
             .table_tf(case.tf_texels)
-            .with_context(|| format!("TF table of {} texels", case.tf_texels))?;
+            .map_err(|cause| ReportError::TfTable {
+                texels: case.tf_texels,
+                cause,
+            })?;
         let cam = case_camera(case, &mesh);
         let scene = l4::Scene {
             mesh: &mesh,
@@ -192,7 +199,7 @@ impl Engine {
         &mut self,
         v: &Variant,
         scene: &l4::Scene,
-    ) -> anyhow::Result<(l4::Timed, Option<f64>)> {
+    ) -> Result<(l4::Timed, Option<f64>)> {
         match *v {
             Variant::Method {
                 method,
@@ -213,7 +220,9 @@ impl Engine {
                         Some(table)
                     }
                     (Method::PreIntegrated, None) => {
-                        anyhow::bail!("pre-integration variant without a table size")
+                        return Err(ReportError::Plan(
+                            "pre-integration variant without a table size".into(),
+                        ))
                     }
                     _ => None,
                 };
@@ -246,7 +255,7 @@ impl Engine {
 
     /// Writes the heat map of |image − truth| (max over RGBA) to `rel`; returns the
     /// error at the top of its colour scale.
-    fn write_heat_map(&self, rel: &str, image: &Image, truth: &Image) -> anyhow::Result<f64> {
+    fn write_heat_map(&self, rel: &str, image: &Image, truth: &Image) -> Result<f64> {
         let diff = crate::compare::difference_image(image, truth)?;
         let map = crate::compare::max_abs_map(&diff);
         let scale = crate::compare::effective_scale(&map, 0.0);
@@ -266,7 +275,7 @@ impl Engine {
         scene: &l4::Scene,
         what: &str,
         tf: &TransferFunction,
-    ) -> anyhow::Result<Image> {
+    ) -> Result<Image> {
         let path = self.cache.path_for(&(what, CACHE_VERSION, case), "exr");
         if let Ok(img) = crate::image_io::read_exr(&path) {
             if img.image.width == case.size && img.image.height == case.size {
@@ -300,7 +309,7 @@ pub fn case_camera(case: &Case, mesh: &crate::TetMesh) -> Camera {
 }
 
 /// The case's TF as given (control points), before the GPU's table.
-pub fn case_tf(case: &Case, mesh: &crate::TetMesh) -> anyhow::Result<TransferFunction> {
+pub fn case_tf(case: &Case, mesh: &crate::TetMesh) -> Result<TransferFunction> {
     let range = mesh.scalar_range();
     let unit = crate::tf_io::default_unit_distance(mesh.bounds());
     let tf = match &case.tf {
@@ -312,15 +321,11 @@ pub fn case_tf(case: &Case, mesh: &crate::TetMesh) -> anyhow::Result<TransferFun
 
 /// `builtin:peaks` with another half-width: three hat bumps of opacity 8 at 0.25, 0.5,
 /// 0.75 of the scalar range, transparent between.
-pub fn peaks(
-    half_width: f64,
-    range: (f64, f64),
-    unit_distance: f64,
-) -> anyhow::Result<TransferFunction> {
+pub fn peaks(half_width: f64, range: (f64, f64), unit_distance: f64) -> Result<TransferFunction> {
     if !(half_width > 0.0 && half_width < 0.125) {
-        anyhow::bail!(
+        return Err(ReportError::Plan(format!(
             "peak half-width {half_width} must lie in (0, 0.125) so the bumps do not overlap"
-        );
+        )));
     }
     let at = |t: f64| range.0 + t * (range.1 - range.0);
     let mut pts = vec![TfPoint {

@@ -1,16 +1,19 @@
 //! `ptkit report`: levels L3 (sort error) and L4 (method error) of DESIGN.md's
 //! verification ladder over meshes × TFs × integration methods, sweeps of image size,
 //! TF sharpness, TF table size and opacity scale, and what each method costs; written
-//! as Markdown, self-contained HTML, JSON and CSV. See docs/report.md.
+//! as Markdown, self-contained HTML, JSON and CSV. See docs/report.md. L4 is measured
+//! by `check::l4`; this module plans, caches, charts and formats.
 
 pub mod cache;
 pub mod charts;
 pub mod costs;
+pub mod error;
 pub mod measure;
 pub mod orders;
 pub mod output;
 pub mod plan;
 
+use error::{ReportError, Result};
 use measure::{Engine, Measurement};
 use plan::{Case, Plan, TfSpec};
 use serde::Serialize;
@@ -61,11 +64,13 @@ pub struct ReportOptions {
 }
 
 /// Runs everything (reusing `out/cache/`) and writes the four files.
-pub fn run(opts: &ReportOptions) -> anyhow::Result<Report> {
+pub fn run(opts: &ReportOptions) -> Result<Report> {
     let start = std::time::Instant::now();
     let plan = &opts.plan;
     if plan.meshes.is_empty() || plan.tfs.is_empty() {
-        anyhow::bail!("report: need at least one mesh and one TF");
+        return Err(ReportError::Plan(
+            "report: need at least one mesh and one TF".into(),
+        ));
     }
     let mut engine = Engine::new(&opts.out, plan.flip)?;
     let sweep_mesh = opts

@@ -4,6 +4,7 @@
 //! GPU sees), and each order's CPU sort time. One cache entry per (case, order), so
 //! an interrupted report resumes order by order.
 
+use super::error::Result;
 use super::measure::{case_camera, case_tf, Engine};
 use super::plan::{Case, Plan, TfSpec};
 use crate::check::l3::{exact_image, sort_error};
@@ -49,7 +50,7 @@ fn case_for(plan: &Plan, mesh: &str) -> Case {
 }
 
 /// Every order of [`Order::ALL`] on every mesh of the plan; `tick` runs once a mesh.
-pub fn measure(plan: &Plan, engine: &mut Engine, tick: &dyn Fn()) -> anyhow::Result<OrdersSection> {
+pub fn measure(plan: &Plan, engine: &mut Engine, tick: &dyn Fn()) -> Result<OrdersSection> {
     let mut rows = Vec::new();
     for spec in &plan.meshes {
         let case = case_for(plan, spec);

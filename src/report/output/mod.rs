@@ -10,7 +10,7 @@ mod sections;
 mod thumbs;
 
 use super::Report;
-use anyhow::Context;
+use crate::report::error::{ReportError, Result};
 use std::path::Path;
 
 pub use thumbs::THUMB_SIDE;
@@ -31,14 +31,15 @@ enum Block {
     Images(Vec<(String, String)>),
 }
 
-fn write(path: &Path, text: &str) -> anyhow::Result<()> {
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+fn write(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(ReportError::file(path, "cannot write"))
 }
 
 /// Writes report.{md,html,json,csv}, orders.csv and charts/*.svg into `out`.
-pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
+pub fn write_all(r: &Report, out: &Path) -> Result<()> {
     let blocks = sections::blocks(r, out)?;
-    std::fs::create_dir_all(out.join("charts"))?;
+    std::fs::create_dir_all(out.join("charts"))
+        .map_err(ReportError::file(&out.join("charts"), "cannot create"))?;
     for b in &blocks {
         if let Block::Chart(_, stem, svg) = b {
             write(&out.join(format!("charts/{stem}.svg")), svg)?;

@@ -1,8 +1,8 @@
 //! Rendering the blocks: Markdown and self-contained HTML; the CSV files.
 
 use super::{Block, Table};
+use crate::report::error::{ReportError, Result};
 use crate::report::Report;
-use anyhow::Context;
 use base64::Engine as _;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -67,7 +67,7 @@ pub(super) fn md(blocks: &[Block]) -> String {
     s
 }
 
-pub(super) fn html(blocks: &[Block], out: &Path) -> anyhow::Result<String> {
+pub(super) fn html(blocks: &[Block], out: &Path) -> Result<String> {
     let mut s = String::from(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ptkit report</title>\n<style>\
 body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0 1em;color:#222}\
@@ -95,7 +95,7 @@ figcaption{font-size:11px}.chart{display:inline-block;margin:6px}</style></head>
                 s.push_str("<div>\n");
                 for (cap, path) in imgs {
                     let bytes = std::fs::read(out.join(path))
-                        .with_context(|| format!("{}: cannot read", out.join(path).display()))?;
+                        .map_err(ReportError::file(&out.join(path), "cannot read"))?;
                     let _ = writeln!(
                         s,
                         "<figure><img alt=\"{}\" src=\"data:image/png;base64,{}\"><figcaption>{}</figcaption></figure>",

@@ -5,6 +5,7 @@
 use super::thumbs::{thumb, THUMB_SIDE};
 use super::{Block, Table};
 use crate::report::charts::{self, Series};
+use crate::report::error::Result;
 use crate::report::plan::Variant;
 use crate::report::{Report, Row};
 use std::path::Path;
@@ -160,7 +161,7 @@ fn sweep_param_name(sweep: &str) -> &'static str {
 }
 
 /// The whole document, section by section.
-pub(super) fn blocks(r: &Report, out: &Path) -> anyhow::Result<Vec<Block>> {
+pub(super) fn blocks(r: &Report, out: &Path) -> Result<Vec<Block>> {
     let mut b = Vec::new();
     intro(r, &mut b);
     method_charts(r, &mut b)?;
@@ -204,7 +205,7 @@ This run: {:.0} s (measurements found in cache/ are reused and keep the timings 
 }
 
 /// RMSE per method, one chart per TF.
-fn method_charts(r: &Report, b: &mut Vec<Block>) -> anyhow::Result<()> {
+fn method_charts(r: &Report, b: &mut Vec<Block>) -> Result<()> {
     let variants = r.plan.main_variants();
     let labels: Vec<String> = variants.iter().map(Variant::label).collect();
     for tf in dedup(r.main_cases.iter().map(|c| c.tf.clone())) {
@@ -238,7 +239,7 @@ fn method_charts(r: &Report, b: &mut Vec<Block>) -> anyhow::Result<()> {
 }
 
 /// RMSE against the Ψ and pre-integration table sizes on the sweep mesh.
-fn resolution_chart(r: &Report, b: &mut Vec<Block>) -> anyhow::Result<()> {
+fn resolution_chart(r: &Report, b: &mut Vec<Block>) -> Result<()> {
     let p = &r.plan;
     let mut res_series: Vec<Series> = Vec::new();
     for c in r.main_cases.iter().filter(|c| c.mesh == r.sweep_mesh) {
@@ -274,7 +275,7 @@ fn resolution_chart(r: &Report, b: &mut Vec<Block>) -> anyhow::Result<()> {
 }
 
 /// One part per data set and TF: its table, the exact image and the heat maps.
-fn per_case(r: &Report, out: &Path, b: &mut Vec<Block>) -> anyhow::Result<()> {
+fn per_case(r: &Report, out: &Path, b: &mut Vec<Block>) -> Result<()> {
     b.push(Block::H(2, "Per data set and TF".into()));
     b.push(Block::P(format!(
         "Images are shown at most {THUMB_SIDE}² (heat maps of |method − exact|, max over RGBA, magma scale from black = 0 to white = the stated error, keep each block's largest error; full size in img/)."
@@ -306,7 +307,7 @@ fn per_case(r: &Report, out: &Path, b: &mut Vec<Block>) -> anyhow::Result<()> {
 }
 
 /// One table and chart per sweep.
-fn sweeps(r: &Report, b: &mut Vec<Block>) -> anyhow::Result<()> {
+fn sweeps(r: &Report, b: &mut Vec<Block>) -> Result<()> {
     let p = &r.plan;
     b.push(Block::H(2, format!("Sweeps (on {})", r.sweep_mesh)));
     b.push(Block::P(format!(

@@ -1,6 +1,6 @@
 //! Thumbnails of the report's images (the full-size PNGs stay in `img/`).
 
-use anyhow::Context;
+use crate::report::error::{ReportError, Result};
 use std::path::Path;
 
 /// Side of the images shown in the report (the full-size PNGs stay in `img/`).
@@ -9,13 +9,16 @@ pub const THUMB_SIDE: u32 = 128;
 /// Writes `thumbs/NAME` for `img/NAME`: at most [`THUMB_SIDE`] per side, by block
 /// averages for an image and by the brightest pixel of each block for a heat map (so
 /// a one-pixel error stays visible). Returns its path relative to `out`.
-pub(super) fn thumb(out: &Path, rel: &str, heat: bool) -> anyhow::Result<String> {
+pub(super) fn thumb(out: &Path, rel: &str, heat: bool) -> Result<String> {
     let name = Path::new(rel)
         .file_name()
-        .ok_or_else(|| anyhow::anyhow!("{rel}: no file name"))?;
+        .ok_or_else(|| ReportError::Plan(format!("{rel}: no file name")))?;
     let dst_rel = format!("thumbs/{}", name.to_string_lossy());
     let src = image::open(out.join(rel))
-        .with_context(|| format!("{}: cannot read", out.join(rel).display()))?
+        .map_err(|cause| ReportError::Decode {
+            path: out.join(rel),
+            cause,
+        })?
         .to_rgb8();
     let f = src.width().max(src.height()).div_ceil(THUMB_SIDE).max(1);
     let (w, h) = (src.width().div_ceil(f), src.height().div_ceil(f));
@@ -51,7 +54,8 @@ pub(super) fn thumb(out: &Path, rel: &str, heat: bool) -> anyhow::Result<String>
             dst.put_pixel(x, y, image::Rgb(px));
         }
     }
-    std::fs::create_dir_all(out.join("thumbs"))?;
+    std::fs::create_dir_all(out.join("thumbs"))
+        .map_err(ReportError::file(&out.join("thumbs"), "cannot create"))?;
     crate::image_io::save_rgb8_png(&out.join(&dst_rel), &dst)?;
     Ok(dst_rel)
 }
