@@ -10,47 +10,10 @@ use ptkit::gpu::{self, GpuContext, GpuMesh};
 use ptkit::{Camera, Method, TetMesh, TfPoint, TransferFunction};
 use std::time::{Duration, Instant};
 
-fn jittered_grid(n: u32) -> TetMesh {
-    let m = n + 1;
-    let idx = |i: u32, j: u32, k: u32| (i * m + j) * m + k;
-    let h = 2.0 / n as f32;
-    let (mut positions, mut scalars) = (Vec::new(), Vec::new());
-    for i in 0..m {
-        for j in 0..m {
-            for k in 0..m {
-                let mut hash = idx(i, j, k).wrapping_mul(2_654_435_761);
-                let mut jitter = |a: u32| {
-                    hash ^= hash >> 13;
-                    hash = hash.wrapping_mul(0x5bd1_e995);
-                    if a > 0 && a < n {
-                        ((hash >> 8) as f32 / (1u32 << 24) as f32 - 0.5) * 0.3 * h
-                    } else {
-                        0.0
-                    }
-                };
-                let p = [
-                    -1.0 + i as f32 * h + jitter(i),
-                    -1.0 + j as f32 * h + jitter(j),
-                    -1.0 + k as f32 * h + jitter(k),
-                ];
-                scalars.push(p[0] + p[1] * p[1] - p[2]);
-                positions.push(p);
-            }
-        }
-    }
-    let mut tets = Vec::new();
-    for i in 0..n {
-        for j in 0..n {
-            for k in 0..n {
-                let c = |d: u32| idx(i + (d & 1), j + ((d >> 1) & 1), k + ((d >> 2) & 1));
-                for (a, b) in [(1, 3), (1, 5), (2, 3), (2, 6), (4, 5), (4, 6)] {
-                    tets.push([c(0), c(a), c(b), c(7)]);
-                }
-            }
-        }
-    }
-    TetMesh::new(positions, scalars, tets).expect("grid").0
-}
+// The GPU tests' grid (tests/suite/gpu_support/grid.rs), one source for both.
+#[path = "../tests/suite/gpu_support/grid.rs"]
+mod grid;
+use grid::jittered_grid;
 
 /// A three-point TF over [lo, hi]; τ scaled so a ray across the mesh's bounding
 /// radius sees optical depth of order one.
@@ -64,18 +27,6 @@ fn tf(lo: f64, hi: f64, tau: f64) -> TransferFunction {
         p(hi, [1.0, 0.1, 0.0], tau),
     ])
     .expect("tf")
-}
-
-fn bounds(mesh: &TetMesh) -> ([f64; 3], [f64; 3]) {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &mesh.positions {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a] as f64);
-            hi[a] = hi[a].max(p[a] as f64);
-        }
-    }
-    (lo, hi)
 }
 
 fn meshes() -> Vec<(String, TetMesh)> {
@@ -112,7 +63,7 @@ fn stages(c: &mut Criterion) {
 }
 
 fn bench_mesh(c: &mut Criterion, ctx: &GpuContext, name: &str, mesh: &TetMesh) {
-    let b = bounds(mesh);
+    let b = mesh.bounds();
     let cam = Camera::fit(b, 33.0, 21.0, 1.0, 512, 512, false);
     let d = [0, 1, 2].map(|a| b.1[a] - b.0[a]);
     let radius = 0.5 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
