@@ -2,17 +2,21 @@
 //! whose cause has been fixed, so each must now pass every check.
 
 use ptkit::fuzz::checks::replay;
+use ptkit::fuzz::outcome::Outcome;
 use ptkit::fuzz::repro;
 use std::path::Path;
 
-#[test]
-fn reproducers_pass() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fuzz");
+/// Replays every reproducer in `fixtures/<sub>` with `replay` (here, and the GPU's in
+/// `fuzz_gpu`): each must pass now.
+pub fn every_reproducer_passes(sub: &str, replay: impl Fn(&Path, &repro::Reproducer) -> Outcome) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(sub);
     let files = repro::files_in(&dir).unwrap_or_else(|e| panic!("{e:#}"));
     assert!(!files.is_empty(), "no reproducers in {}", dir.display());
     for f in &files {
         let r = repro::read(f).unwrap_or_else(|e| panic!("{e:#}"));
-        let out = replay(&r.case);
+        let out = replay(f, &r);
         assert!(
             out.failure.is_none(),
             "{}: was `{}`, now `{}`",
@@ -22,6 +26,11 @@ fn reproducers_pass() {
         );
         println!("{}: ok (was: {})", f.display(), r.failure);
     }
+}
+
+#[test]
+fn reproducers_pass() {
+    every_reproducer_passes("fuzz", |_, r| replay(&r.case));
 }
 
 /// Inputs that crashed a reader under cargo-fuzz (`fixtures/fuzz/parsers/<target>/`):

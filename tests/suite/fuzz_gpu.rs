@@ -42,23 +42,10 @@ fn fuzz_families_on_the_gpu() {
 #[test]
 fn gpu_reproducers_pass() {
     use ptkit::fuzz::gpu::replay_gpu;
-    use ptkit::fuzz::repro;
     let Some(ctx) = crate::gpu_support::gpu() else {
         return;
     };
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fuzz/gpu");
-    let files = repro::files_in(&dir).unwrap_or_else(|e| panic!("{e:#}"));
-    assert!(!files.is_empty(), "no reproducers in {}", dir.display());
-    for f in &files {
-        let r = repro::read(f).unwrap_or_else(|e| panic!("{e:#}"));
-        let out = replay_gpu(&ctx, &r.case).unwrap_or_else(|e| panic!("{}: {e:#}", f.display()));
-        assert!(
-            out.failure.is_none(),
-            "{}: was `{}`, now `{}`",
-            f.display(),
-            r.failure,
-            out.failure.unwrap_or_default()
-        );
-        println!("{}: ok (was: {})", f.display(), r.failure);
-    }
+    crate::fuzz_fixtures::every_reproducer_passes("fuzz/gpu", |f, r| {
+        replay_gpu(&ctx, &r.case).unwrap_or_else(|e| panic!("{}: {e:#}", f.display()))
+    });
 }
