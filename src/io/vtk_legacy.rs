@@ -59,16 +59,7 @@ impl<'a> Reader<'a> {
             }
             Ok(out)
         } else {
-            if n > self.c.data.len() {
-                return Err(self
-                    .c
-                    .err(format!("{what}: count {n} is larger than the file")));
-            }
-            let mut out = Vec::with_capacity(n);
-            for _ in 0..n {
-                out.push(self.c.f64(what)?);
-            }
-            Ok(out)
+            self.ascii(n, what, Cursor::f64)
         }
     }
 
@@ -92,6 +83,26 @@ impl<'a> Reader<'a> {
         Ok(&self.c.data[start..start + bytes])
     }
 
+    /// `n` ASCII numbers, each read by `read`; a count beyond the file's size is refused
+    /// before anything is allocated.
+    fn ascii<T>(
+        &mut self,
+        n: usize,
+        what: &str,
+        read: fn(&mut Cursor<'a>, &str) -> Result<T>,
+    ) -> Result<Vec<T>> {
+        if n > self.c.data.len() {
+            return Err(self
+                .c
+                .err(format!("{what}: count {n} is larger than the file")));
+        }
+        let mut out = Vec::with_capacity(n);
+        for _ in 0..n {
+            out.push(read(&mut self.c, what)?);
+        }
+        Ok(out)
+    }
+
     fn ints(&mut self, n: usize, ty: &str, what: &str) -> Result<Vec<i64>> {
         let ty = &ty.to_ascii_lowercase();
         if self.binary {
@@ -100,16 +111,7 @@ impl<'a> Reader<'a> {
             let b = self.binary_block(n, size, what)?;
             Ok(b.chunks_exact(size).map(|ch| be_int(ty, ch)).collect())
         } else {
-            if n > self.c.data.len() {
-                return Err(self
-                    .c
-                    .err(format!("{what}: count {n} is larger than the file")));
-            }
-            let mut out = Vec::with_capacity(n);
-            for _ in 0..n {
-                out.push(self.c.i64(what)?);
-            }
-            Ok(out)
+            self.ascii(n, what, Cursor::i64)
         }
     }
 }

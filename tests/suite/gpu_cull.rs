@@ -1,6 +1,7 @@
 //! Exact empty-space culling changes no pixel: the same render with and without the
 //! cull, on a TF with zero-τ ranges, for every GPU method and both projections.
 
+use crate::gpu_support::same_image;
 use ptkit::gpu::{self, GpuContext, GpuRenderOptions};
 use ptkit::{Camera, Method, TfPoint, TransferFunction};
 
@@ -57,19 +58,8 @@ fn culling_changes_no_pixel() {
             // for pre-integration, whose 3-D table blends wider scalar cells).
             assert!(t.drawn * 10 < t.tets * 9, "drew {} of {}", t.drawn, t.tets);
             assert!(t.drawn > 0);
-            let mut lit = 0;
-            for y in 0..cam.height {
-                for x in 0..cam.width {
-                    let (a, c) = (all.image.get(x, y), culled.image.get(x, y));
-                    assert_eq!(
-                        a.map(f32::to_bits),
-                        c.map(f32::to_bits),
-                        "{} perspective={perspective} pixel ({x}, {y}): {a:?} vs {c:?}",
-                        method.name()
-                    );
-                    lit += usize::from(a[3] > 0.0);
-                }
-            }
+            let what = format!("{} perspective={perspective}", method.name());
+            let lit = same_image(&all.image, &culled.image, &what);
             assert!(lit > 100, "only {lit} lit pixels");
         }
     }
@@ -95,32 +85,9 @@ fn culling_changes_no_pixel_on_comb() {
     let mesh = ptkit::io::read_mesh("nasa:comb", &Default::default())
         .expect("nasa:comb")
         .mesh;
-    let (lo, hi) = mesh.scalar_range();
-    let at = |u: f64| lo + (hi - lo) * u;
-    let mut points = vec![TfPoint {
-        s: lo,
-        k: [0.0; 3],
-        tau: 0.0,
-    }];
-    for (c, k) in [
-        (0.25, [0.2, 0.4, 1.0]),
-        (0.5, [0.2, 1.0, 0.3]),
-        (0.75, [1.0, 0.5, 0.1]),
-    ] {
-        for (du, tau) in [(-0.02, 0.0), (0.0, 8.0), (0.02, 0.0)] {
-            points.push(TfPoint {
-                s: at(c + du),
-                k,
-                tau,
-            });
-        }
-    }
-    points.push(TfPoint {
-        s: hi,
-        k: [0.0; 3],
-        tau: 0.0,
-    });
-    let tf = TransferFunction::new(points).expect("tf");
+    // builtin:peaks (the report's, half-width 0.02), τ 8 per world unit at the peaks:
+    // three opaque bumps with τ = 0 between them, the cull's best case.
+    let tf = ptkit::report::measure::peaks(0.02, mesh.scalar_range(), 1.0).expect("tf");
     let cam = Camera::fit(mesh.bounds(), 33.0, 21.0, 1.0, 128, 128, false);
     let render = |cull_empty| {
         let opts = GpuRenderOptions {
@@ -135,13 +102,6 @@ fn culling_changes_no_pixel_on_comb() {
         culled.timings.drawn, culled.timings.tets
     );
     assert!(culled.timings.drawn * 2 < culled.timings.tets);
-    let mut lit = 0;
-    for y in 0..cam.height {
-        for x in 0..cam.width {
-            let (a, c) = (all.image.get(x, y), culled.image.get(x, y));
-            assert_eq!(a.map(f32::to_bits), c.map(f32::to_bits), "pixel ({x}, {y})");
-            lit += usize::from(a[3] > 0.0);
-        }
-    }
+    let lit = same_image(&all.image, &culled.image, "comb");
     assert!(lit > 100, "only {lit} lit pixels");
 }

@@ -7,24 +7,9 @@
 //! and gives the same image.
 
 use ptkit::gpu::{self, DrawOptions, GpuContext, GpuRenderOptions, Scene};
-use ptkit::{Camera, Image, Method};
+use ptkit::{Camera, Method};
 
-fn same_image(a: &Image, b: &Image, what: &str) -> usize {
-    assert_eq!((a.width, a.height), (b.width, b.height));
-    let mut lit = 0;
-    for y in 0..a.height {
-        for x in 0..a.width {
-            let (p, q) = (a.get(x, y), b.get(x, y));
-            assert_eq!(
-                p.map(f32::to_bits),
-                q.map(f32::to_bits),
-                "{what}: pixel ({x}, {y}): {p:?} vs {q:?}"
-            );
-            lit += usize::from(p[3] > 0.0);
-        }
-    }
-    lit
-}
+use crate::gpu_support::same_image;
 
 /// Σ n_tri over the records (3, 4, 2, 1 for classes 1..4, 2 for a straddler), and those of tets whose
 /// projected vertices all lie more than a pixel off one side of the image, and the

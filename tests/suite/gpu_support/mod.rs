@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use ptkit::gpu::GpuContext;
-use ptkit::{Camera, Projection, TetMesh, TfPoint, TransferFunction};
+use ptkit::{Camera, Image, Projection, TetMesh, TfPoint, TransferFunction};
 
 mod grid;
 pub use grid::jittered_grid;
@@ -80,4 +80,23 @@ pub fn psi_bilinear(table: &[f32], n: usize, d_f: f64, d_b: f64) -> f64 {
     let t = |i: usize, j: usize| table[j * n + i] as f64;
     (t(i, j) * (1.0 - wf) + t(i + 1, j) * wf) * (1.0 - wb)
         + (t(i, j + 1) * (1.0 - wf) + t(i + 1, j + 1) * wf) * wb
+}
+
+/// Asserts `a` and `b` bit-identical pixel by pixel (naming `what` and the pixel);
+/// returns the count of lit pixels (α > 0), so a test can check it saw something.
+pub fn same_image(a: &Image, b: &Image, what: &str) -> usize {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let mut lit = 0;
+    for y in 0..a.height {
+        for x in 0..a.width {
+            let (p, q) = (a.get(x, y), b.get(x, y));
+            assert_eq!(
+                p.map(f32::to_bits),
+                q.map(f32::to_bits),
+                "{what}: pixel ({x}, {y}): {p:?} vs {q:?}"
+            );
+            lit += usize::from(p[3] > 0.0);
+        }
+    }
+    lit
 }
