@@ -14,6 +14,7 @@ mod plot3d;
 pub mod synth;
 mod text;
 mod vtk_legacy;
+mod vtk_legacy_data;
 mod vtu;
 mod vtu_data;
 mod xml;
