@@ -78,8 +78,10 @@ pub struct Outcome {
     pub equivalent: Option<String>,
 }
 
-pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let base = match &args.shaders {
+/// The six WGSL files the mutants start from: `--shaders DIR`'s where it has them, else
+/// the built-in ones.
+fn base_shaders(args: &Args) -> anyhow::Result<Vec<(&'static str, String)>> {
+    Ok(match &args.shaders {
         Some(dir) => {
             ShaderSet::from_dir(dir)?;
             FILES
@@ -101,19 +103,52 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|f| (*f, built_in_file(f).expect("known").to_string()))
             .collect(),
-    };
-    // The equivalence classification: DIR's own when it has one (its shaders are not the
-    // built-in ones), else the built-in.
-    let classification = match args
-        .shaders
-        .as_ref()
-        .map(|d| d.join("mutants-equivalent.json"))
-        .filter(|p| p.exists())
-    {
-        Some(p) => parse_equivalent(&std::fs::read_to_string(&p)?)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
-        None => parse_equivalent(EQUIVALENT_JSON).expect("the built-in classification parses"),
-    };
+    })
+}
+
+/// The equivalence classification: DIR's own when it has one (its shaders are not the
+/// built-in ones), else the built-in.
+fn load_classification(args: &Args) -> anyhow::Result<Vec<Equivalent>> {
+    Ok(
+        match args
+            .shaders
+            .as_ref()
+            .map(|d| d.join("mutants-equivalent.json"))
+            .filter(|p| p.exists())
+        {
+            Some(p) => parse_equivalent(&std::fs::read_to_string(&p)?)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
+            None => parse_equivalent(EQUIVALENT_JSON).expect("the built-in classification parses"),
+        },
+    )
+}
+
+/// The catalogue of the wanted files, split by naga into valid and invalid mutants.
+fn catalogue(
+    base: &[(&'static str, String)],
+    wanted: &dyn Fn(&str) -> bool,
+) -> (Vec<Mutant>, Vec<Mutant>) {
+    let mut valid = Vec::new();
+    let mut invalid = Vec::new();
+    for (file, src) in base {
+        if !wanted(file) {
+            continue;
+        }
+        for m in candidates(file, src) {
+            let set = shader_set(base, &m);
+            if set.validate().is_ok() {
+                valid.push(m);
+            } else {
+                invalid.push(m);
+            }
+        }
+    }
+    (valid, invalid)
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let base = base_shaders(&args)?;
+    let classification = load_classification(&args)?;
     let wanted = |f: &str| {
         if !args.files.is_empty() {
             args.files.iter().any(|w| w == f)
@@ -123,22 +158,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             true
         }
     };
-    // The catalogue, validated by naga.
-    let mut valid = Vec::new();
-    let mut invalid = Vec::new();
-    for (file, src) in &base {
-        if !wanted(file) {
-            continue;
-        }
-        for m in candidates(file, src) {
-            let set = shader_set(&base, &m);
-            if set.validate().is_ok() {
-                valid.push(m);
-            } else {
-                invalid.push(m);
-            }
-        }
-    }
+    let (valid, invalid) = catalogue(&base, &wanted);
     eprintln!(
         "{} valid mutants ({} rejected by naga) over {} files",
         valid.len(),

@@ -34,11 +34,8 @@ fn cache_entries(out: &Path) -> Vec<(String, std::time::SystemTime)> {
     v
 }
 
-#[test]
-fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
-    let out = tmp("quick");
-    run_quick(&out);
-
+/// Every section of report.md.
+fn check_md(out: &Path) {
     let md = std::fs::read_to_string(out.join("report.md")).expect("report.md");
     for section in [
         "## Headline: each method vs exact, per data set",
@@ -56,7 +53,10 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
     ] {
         assert!(md.contains(section), "report.md lacks `{section}`");
     }
+}
 
+/// report.html is whole and self-contained: one inline PNG per image, every chart.
+fn check_html(out: &Path) {
     let html = std::fs::read_to_string(out.join("report.html")).expect("report.html");
     assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
     // Self-contained: every image is inline, no file is referenced.
@@ -70,13 +70,10 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
     assert_eq!(images, thumbs, "every PNG of img/ has its thumbnail");
     // Two per-method charts, the table-resolution chart, one per sweep.
     assert_eq!(html.matches("<svg").count(), 3 + 4);
+}
 
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("json"))
-            .expect("report.json parses");
-    let rows = json["rows"].as_array().expect("rows");
-    // Main: 1 mesh × 2 TFs × 12 variants; sweeps: (2 + 2 + 2 + 2) points × 6 variants.
-    assert_eq!(rows.len(), 2 * 12 + 8 * 6);
+/// Every row's numbers are finite and ordered (RMSE ≤ max-abs).
+fn check_rows(rows: &[serde_json::Value]) {
     for r in rows {
         for k in ["max_abs", "rmse", "oracle_s"] {
             let v = r[k].as_f64().unwrap_or(f64::NAN);
@@ -90,6 +87,10 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
             assert!(p.is_finite());
         }
     }
+}
+
+/// L4 is not zero for the seed's methods; split-partial-pre is exact where it must be.
+fn check_l4(rows: &[serde_json::Value]) {
     // The seed's L4 methods are not exact on these TFs. Split-partial-pre is exact
     // where each piece between control points has one colour, as every piece of the
     // peaks TF does: there C = k(1 − ζ) whatever Ψ is, so Ψ's table error cancels and
@@ -121,10 +122,10 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
             "Ψ's table error vanished: {r}"
         );
     }
-    assert!(json["costs"]["table_builds"]
-        .as_array()
-        .is_some_and(|t| t.len() == 5));
+}
 
+/// report.csv: one line per row, a number in every RMSE field.
+fn check_csv(out: &Path, rows: &[serde_json::Value]) {
     let csv = std::fs::read_to_string(out.join("report.csv")).expect("report.csv");
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
@@ -145,7 +146,10 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
             .expect("number");
         assert!(v.is_finite());
     }
+}
 
+/// orders.csv: the JSON's orders rows, one line each.
+fn check_orders_csv(out: &Path, json: &serde_json::Value) {
     // One line per (data set, order), the same rows as the JSON's orders section.
     let orders_csv = std::fs::read_to_string(out.join("orders.csv")).expect("orders.csv");
     let orders_json = json["orders"]["rows"].as_array().expect("orders rows");
@@ -165,6 +169,27 @@ fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
         let rmse: f64 = fields[6].parse().expect("rmse");
         assert_eq!(Some(rmse), row["rmse"].as_f64());
     }
+}
+
+#[test]
+fn quick_report_writes_four_files_with_finite_numbers_and_reuses_its_cache() {
+    let out = tmp("quick");
+    run_quick(&out);
+    check_md(&out);
+    check_html(&out);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("json"))
+            .expect("report.json parses");
+    let rows = json["rows"].as_array().expect("rows");
+    // Main: 1 mesh × 2 TFs × 12 variants; sweeps: (2 + 2 + 2 + 2) points × 6 variants.
+    assert_eq!(rows.len(), 2 * 12 + 8 * 6);
+    check_rows(rows);
+    check_l4(rows);
+    assert!(json["costs"]["table_builds"]
+        .as_array()
+        .is_some_and(|t| t.len() == 5));
+    check_csv(&out, rows);
+    check_orders_csv(&out, &json);
 
     // A rerun measures nothing again: the cache keeps its files and their times, and
     // the numbers are the same.
