@@ -1,17 +1,16 @@
-//! Levels L3 and L4 on one case: the exact image and every variant against it, each
-//! result cached under `DIR/cache/` by the JSON of its parameters.
+//! The report's measurements on one case: the exact image and every variant against it
+//! (L4 from `check::l4`, the centroid order's L3, the TF table's error), each result
+//! cached under `DIR/cache/` by the JSON of its parameters, with its heat map.
 
 use super::cache::Cache;
+use super::error::{ReportError, Result};
 use super::plan::{slug, Case, PsiChoice, TfSpec, Variant};
-use crate::compare::{compare, CompareOptions};
+use crate::check::l4;
 use crate::io::{LoadedMesh, ReadOptions};
-use crate::reference::cache::render_cached_timed;
 use crate::reference::integrate::PsiSource;
 use crate::reference::preint::PreIntTable;
 use crate::reference::psi::{PsiLookup, PsiTable};
-use crate::reference::raycast::{RayOrder, RenderSettings};
 use crate::{Camera, Image, Method, TfPoint, TransferFunction};
-use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -59,9 +58,9 @@ pub struct Engine {
 }
 
 impl Engine {
-    pub fn new(out: &Path, flip: bool) -> anyhow::Result<Engine> {
+    pub fn new(out: &Path, flip: bool) -> Result<Engine> {
         std::fs::create_dir_all(out.join("img"))
-            .with_context(|| format!("{}: cannot create", out.join("img").display()))?;
+            .map_err(ReportError::file(&out.join("img"), "cannot create"))?;
         Ok(Engine {
             out: out.to_path_buf(),
             cache: Cache::new(&out.join("cache"))?,
@@ -71,10 +70,14 @@ impl Engine {
         })
     }
 
-    pub fn mesh(&mut self, spec: &str) -> anyhow::Result<&LoadedMesh> {
+    pub fn mesh(&mut self, spec: &str) -> Result<&LoadedMesh> {
         if !self.meshes.contains_key(spec) {
-            let m = crate::io::read_mesh(spec, &ReadOptions::default())
-                .with_context(|| format!("report: mesh `{spec}`"))?;
+            let m = crate::io::read_mesh(spec, &ReadOptions::default()).map_err(|cause| {
+                ReportError::Mesh {
+                    spec: spec.to_string(),
+                    cause,
+                }
+            })?;
             self.meshes.insert(spec.to_string(), m);
         }
         Ok(&self.meshes[spec])
@@ -94,7 +97,7 @@ impl Engine {
         variants: &[Variant],
         images: bool,
         tick: &dyn Fn(),
-    ) -> anyhow::Result<(Vec<Measurement>, CaseImages)> {
+    ) -> Result<(Vec<Measurement>, CaseImages)> {
         let case_slug = case_slug(case);
         let exact_png = images.then(|| format!("img/{case_slug}_exact.png"));
         let mut results: Vec<Option<Measurement>> = variants
@@ -121,9 +124,18 @@ impl Engine {
         let tf = case_tf(case, &mesh)?;
         let seen = tf
             .table_tf(case.tf_texels)
-            .with_context(|| format!("TF table of {} texels", case.tf_texels))?;
+            .map_err(|cause| ReportError::TfTable {
+                texels: case.tf_texels,
+                cause,
+            })?;
         let cam = case_camera(case, &mesh);
-        let exact = self.exact_image(case, &mesh, &cam, &seen)?;
+        let scene = l4::Scene {
+            mesh: &mesh,
+            camera: &cam,
+            tf: &tf,
+            seen: &seen,
+        };
+        let exact = self.exact_image(case, &scene, "exact", &seen)?;
         // Split-partial-pre integrates the control points, not the table: its truth is
         // their exact integral (the TF-table row's image), made when first needed.
         let mut exact_points: Option<Image> = None;
@@ -139,100 +151,21 @@ impl Engine {
                 tick();
                 continue;
             }
-            let t = Instant::now();
-            let mut table_s = None;
             let reads_points =
                 matches!(*v, Variant::Method { method, .. } if method.reads_control_points());
             if reads_points && exact_points.is_none() {
-                exact_points = Some(self.exact_points_image(case, &mesh, &cam, &tf)?);
+                exact_points = Some(self.exact_image(case, &scene, "exact-points", &tf)?);
             }
             let truth = match (&exact_points, reads_points) {
                 (Some(img), true) => img,
                 _ => &exact,
             };
-            let image = match *v {
-                Variant::Method {
-                    method,
-                    psi,
-                    preint,
-                } => {
-                    let preint_table = match (method, preint) {
-                        (Method::PreIntegrated, Some((n_s, n_l))) => {
-                            let t = Instant::now();
-                            let table = PreIntTable::build(
-                                &seen,
-                                n_s,
-                                n_l,
-                                crate::gpu::tables::max_edge(&mesh),
-                            );
-                            table_s = Some(t.elapsed().as_secs_f64());
-                            Some(table)
-                        }
-                        (Method::PreIntegrated, None) => {
-                            anyhow::bail!("pre-integration variant without a table size")
-                        }
-                        _ => None,
-                    };
-                    let psi_source = match psi {
-                        PsiChoice::Exact => PsiSource::Exact,
-                        PsiChoice::Table { side, floor } => {
-                            self.psi_table(side);
-                            let lookup = if floor {
-                                PsiLookup::Floor
-                            } else {
-                                PsiLookup::Bilinear
-                            };
-                            PsiSource::Table(&self.psi[&side], lookup)
-                        }
-                    };
-                    let settings = RenderSettings {
-                        method,
-                        psi: psi_source,
-                        preint: preint_table.as_ref(),
-                        order: RayOrder::Exact,
-                    };
-                    let integrated = if method.reads_control_points() {
-                        &tf
-                    } else {
-                        &seen
-                    };
-                    let c = render_cached_timed(&mesh, &cam, integrated, &settings, None)?;
-                    (c.image, c.render_s)
-                }
-                Variant::CentroidOrder => {
-                    let order = crate::order::centroid_order(&mesh, &cam);
-                    let settings = RenderSettings {
-                        order: RayOrder::Given(&order),
-                        ..RenderSettings::exact()
-                    };
-                    let c = render_cached_timed(&mesh, &cam, &seen, &settings, None)?;
-                    (c.image, c.render_s)
-                }
-                Variant::TfTable => {
-                    let c = render_cached_timed(&mesh, &cam, &tf, &RenderSettings::exact(), None)?;
-                    (c.image, c.render_s)
-                }
-            };
-            let (image, oracle_s) = image;
-            let _ = t;
-            let cmp = compare(
-                &image,
-                truth,
-                &CompareOptions {
-                    flip: self.flip,
-                    ..CompareOptions::default()
-                },
-            )?;
+            let (image, table_s) = self.variant_image(v, &scene)?;
+            let error = l4::image_error(&image.image, truth, self.flip)?;
             let (heat, heat_scale) = if images {
                 let rel = format!("img/{case_slug}_{}.png", v.slug());
-                let diff = crate::compare::difference_image(&image, truth)?;
-                let map = crate::compare::max_abs_map(&diff);
-                let scale = crate::compare::effective_scale(&map, 0.0);
-                crate::image_io::save_rgb8_png(
-                    &self.out.join(&rel),
-                    &crate::compare::heat_map(&map, scale),
-                )?;
-                (Some(rel), Some(scale as f64))
+                let scale = self.write_heat_map(&rel, &image.image, truth)?;
+                (Some(rel), Some(scale))
             } else {
                 (None, None)
             };
@@ -241,11 +174,11 @@ impl Engine {
                 variant: *v,
                 level: v.level().to_string(),
                 label: v.label(),
-                max_abs: cmp.metrics.overall.max_abs,
-                rmse: cmp.metrics.overall.rmse,
-                psnr_db: cmp.metrics.psnr_db,
-                flip_mean: cmp.flip.map(|f| f.mean),
-                oracle_s,
+                max_abs: error.max_abs,
+                rmse: error.rmse,
+                psnr_db: error.psnr_db,
+                flip_mean: error.flip_mean,
+                oracle_s: image.render_s,
                 table_s,
                 heat,
                 heat_scale,
@@ -260,43 +193,96 @@ impl Engine {
         ))
     }
 
-    /// The exact integral of the control points themselves (exact order), cached as
-    /// EXR: split-partial-pre's truth.
-    fn exact_points_image(
+    /// The oracle image of one variant (check::l4 for the methods and the TF table,
+    /// the centroid order's L3 image), with the seconds its pre-integration table took.
+    fn variant_image(
         &mut self,
-        case: &Case,
-        mesh: &crate::TetMesh,
-        cam: &Camera,
-        tf: &TransferFunction,
-    ) -> anyhow::Result<Image> {
-        let path = self
-            .cache
-            .path_for(&("exact-points", CACHE_VERSION, case), "exr");
-        if let Ok(img) = crate::image_io::read_exr(&path) {
-            if img.image.width == case.size && img.image.height == case.size {
-                return Ok(img.image);
+        v: &Variant,
+        scene: &l4::Scene,
+    ) -> Result<(l4::Timed, Option<f64>)> {
+        match *v {
+            Variant::Method {
+                method,
+                psi,
+                preint,
+            } => {
+                let mut table_s = None;
+                let preint_table = match (method, preint) {
+                    (Method::PreIntegrated, Some((n_s, n_l))) => {
+                        let t = Instant::now();
+                        let table = PreIntTable::build(
+                            scene.seen,
+                            n_s,
+                            n_l,
+                            crate::gpu::tables::max_edge(scene.mesh),
+                        );
+                        table_s = Some(t.elapsed().as_secs_f64());
+                        Some(table)
+                    }
+                    (Method::PreIntegrated, None) => {
+                        return Err(ReportError::Plan(
+                            "pre-integration variant without a table size".into(),
+                        ))
+                    }
+                    _ => None,
+                };
+                let psi_source = match psi {
+                    PsiChoice::Exact => PsiSource::Exact,
+                    PsiChoice::Table { side, floor } => {
+                        self.psi_table(side);
+                        let lookup = if floor {
+                            PsiLookup::Floor
+                        } else {
+                            PsiLookup::Bilinear
+                        };
+                        PsiSource::Table(&self.psi[&side], lookup)
+                    }
+                };
+                let integration = l4::Integration {
+                    method,
+                    psi: psi_source,
+                    preint: preint_table.as_ref(),
+                };
+                Ok((scene.method_image(&integration)?, table_s))
             }
+            Variant::CentroidOrder => {
+                let order = crate::order::centroid_order(scene.mesh, scene.camera);
+                Ok((scene.order_image(&order)?, None))
+            }
+            Variant::TfTable => Ok((scene.exact(scene.tf)?, None)),
         }
-        let img = render_cached_timed(mesh, cam, tf, &RenderSettings::exact(), None)?.image;
-        crate::image_io::write_exr(&path, &img)?;
-        Ok(img)
     }
 
-    /// The exact image (exact order, exact integral of the seen TF), cached as EXR.
+    /// Writes the heat map of |image − truth| (max over RGBA) to `rel`; returns the
+    /// error at the top of its colour scale.
+    fn write_heat_map(&self, rel: &str, image: &Image, truth: &Image) -> Result<f64> {
+        let diff = crate::compare::difference_image(image, truth)?;
+        let map = crate::compare::max_abs_map(&diff);
+        let scale = crate::compare::effective_scale(&map, 0.0);
+        crate::image_io::save_rgb8_png(
+            &self.out.join(rel),
+            &crate::compare::heat_map(&map, scale),
+        )?;
+        Ok(scale as f64)
+    }
+
+    /// The exact image of `tf` (exact order, exact integral), cached as EXR under the
+    /// restart cache by `what` ("exact": the seen TF; "exact-points": the control
+    /// points, split-partial-pre's truth).
     fn exact_image(
         &mut self,
         case: &Case,
-        mesh: &crate::TetMesh,
-        cam: &Camera,
-        seen: &TransferFunction,
-    ) -> anyhow::Result<Image> {
-        let path = self.cache.path_for(&("exact", CACHE_VERSION, case), "exr");
+        scene: &l4::Scene,
+        what: &str,
+        tf: &TransferFunction,
+    ) -> Result<Image> {
+        let path = self.cache.path_for(&(what, CACHE_VERSION, case), "exr");
         if let Ok(img) = crate::image_io::read_exr(&path) {
             if img.image.width == case.size && img.image.height == case.size {
                 return Ok(img.image);
             }
         }
-        let img = render_cached_timed(mesh, cam, seen, &RenderSettings::exact(), None)?.image;
+        let img = scene.exact(tf)?.image;
         crate::image_io::write_exr(&path, &img)?;
         Ok(img)
     }
@@ -323,7 +309,7 @@ pub fn case_camera(case: &Case, mesh: &crate::TetMesh) -> Camera {
 }
 
 /// The case's TF as given (control points), before the GPU's table.
-pub fn case_tf(case: &Case, mesh: &crate::TetMesh) -> anyhow::Result<TransferFunction> {
+pub fn case_tf(case: &Case, mesh: &crate::TetMesh) -> Result<TransferFunction> {
     let range = mesh.scalar_range();
     let unit = crate::tf_io::default_unit_distance(mesh.bounds());
     let tf = match &case.tf {
@@ -335,15 +321,11 @@ pub fn case_tf(case: &Case, mesh: &crate::TetMesh) -> anyhow::Result<TransferFun
 
 /// `builtin:peaks` with another half-width: three hat bumps of opacity 8 at 0.25, 0.5,
 /// 0.75 of the scalar range, transparent between.
-pub fn peaks(
-    half_width: f64,
-    range: (f64, f64),
-    unit_distance: f64,
-) -> anyhow::Result<TransferFunction> {
+pub fn peaks(half_width: f64, range: (f64, f64), unit_distance: f64) -> Result<TransferFunction> {
     if !(half_width > 0.0 && half_width < 0.125) {
-        anyhow::bail!(
+        return Err(ReportError::Plan(format!(
             "peak half-width {half_width} must lie in (0, 0.125) so the bumps do not overlap"
-        );
+        )));
     }
     let at = |t: f64| range.0 + t * (range.1 - range.0);
     let mut pts = vec![TfPoint {

@@ -2,17 +2,21 @@
 //! whose cause has been fixed, so each must now pass every check.
 
 use ptkit::fuzz::checks::replay;
+use ptkit::fuzz::outcome::Outcome;
 use ptkit::fuzz::repro;
 use std::path::Path;
 
-#[test]
-fn reproducers_pass() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fuzz");
+/// Replays every reproducer in `fixtures/<sub>` with `replay` (here, and the GPU's in
+/// `fuzz_gpu`): each must pass now.
+pub fn every_reproducer_passes(sub: &str, replay: impl Fn(&Path, &repro::Reproducer) -> Outcome) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(sub);
     let files = repro::files_in(&dir).unwrap_or_else(|e| panic!("{e:#}"));
     assert!(!files.is_empty(), "no reproducers in {}", dir.display());
     for f in &files {
         let r = repro::read(f).unwrap_or_else(|e| panic!("{e:#}"));
-        let out = replay(&r.case);
+        let out = replay(f, &r);
         assert!(
             out.failure.is_none(),
             "{}: was `{}`, now `{}`",
@@ -22,6 +26,11 @@ fn reproducers_pass() {
         );
         println!("{}: ok (was: {})", f.display(), r.failure);
     }
+}
+
+#[test]
+fn reproducers_pass() {
+    every_reproducer_passes("fuzz", |_, r| replay(&r.case));
 }
 
 /// Inputs that crashed a reader under cargo-fuzz (`fixtures/fuzz/parsers/<target>/`):
@@ -46,17 +55,23 @@ fn parser_crash_inputs_are_errors() {
         for f in dir.filter_map(|e| e.ok().map(|e| e.path())) {
             let data = std::fs::read(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
             let result = std::panic::catch_unwind(|| -> Result<(), String> {
-                let r = match target {
-                    "off" => read_mesh_bytes("x.off", &data, MeshFormat::Off, &opts).map(|_| ()),
-                    "vtk_legacy" => {
-                        read_mesh_bytes("x.vtk", &data, MeshFormat::VtkLegacy, &opts).map(|_| ())
-                    }
-                    "vtu" => read_mesh_bytes("x.vtu", &data, MeshFormat::Vtu, &opts).map(|_| ()),
+                let r: anyhow::Result<()> = match target {
+                    "off" => read_mesh_bytes("x.off", &data, MeshFormat::Off, &opts)
+                        .map(|_| ())
+                        .map_err(Into::into),
+                    "vtk_legacy" => read_mesh_bytes("x.vtk", &data, MeshFormat::VtkLegacy, &opts)
+                        .map(|_| ())
+                        .map_err(Into::into),
+                    "vtu" => read_mesh_bytes("x.vtu", &data, MeshFormat::Vtu, &opts)
+                        .map(|_| ())
+                        .map_err(Into::into),
                     "plot3d" => {
                         let k =
                             (u16::from_be_bytes([data[0], data[1]]) as usize).min(data.len() - 2);
                         let (xyz, q) = data[2..].split_at(k);
-                        read_plot3d_bytes("xxyz.bin", xyz, q, &opts).map(|_| ())
+                        read_plot3d_bytes("xxyz.bin", xyz, q, &opts)
+                            .map(|_| ())
+                            .map_err(Into::into)
                     }
                     _ => serde_json::from_slice::<serde_json::Value>(&data)
                         .map_err(anyhow::Error::from)
