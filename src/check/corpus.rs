@@ -147,7 +147,7 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
         for rot in 0..4 {
             for variant in 0..2 {
                 let screen = witness_screen(&w, rot);
-                let (s, tf) = tet_scalars(variant, info.row as usize + rot as usize);
+                let (s, tf) = tet_scalars(variant, info.row + rot as usize);
                 let mut found = None;
                 for _ in 0..64 {
                     let z: [f64; 4] =
@@ -285,7 +285,7 @@ pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
             for &(label, z_lo, z_hi) in PERSPECTIVE_DEPTHS.iter().take(distances) {
                 let screen = witness_screen(&w, rot);
                 // Rotation 0 nearly transparent, 90° clamped and opaque.
-                let (s, tf) = tet_scalars(2 - rot, info.row as usize + 1);
+                let (s, tf) = tet_scalars(2 - rot, info.row + 1);
                 let steps = ((z_hi - z_lo) * 4.0) as i64;
                 let mut found = None;
                 for _ in 0..64 {
