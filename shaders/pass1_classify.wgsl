@@ -181,6 +181,8 @@ fn classify(cam: Camera, pv: array<vec4<f32>, 4>) -> Classified {
     if behind_eye && before_eye {
         rec.class_id = CLASS_STRADDLE;
         rec.thickness = longest_edge(pv) * cam.frame.x;
+        // No thick vertex: vertex 0's projection may be at infinity (on the eye plane).
+        rec.thick_vertex = vec2<f32>(0.0);
         return Classified(rec, 0u);
     }
     if class_id == 0u || behind_eye {

@@ -222,6 +222,7 @@ pub fn classify(
     let behind_eye = !orthographic && f.iter().any(|&x| x <= 0.0);
     if behind_eye && f.iter().any(|&x| x > 0.0) {
         return TetRecordF64 {
+            thick_vertex: [0.0, 0.0],
             class_id: CLASS_STRADDLE,
             thickness: longest_edge(p),
             ..discarded

@@ -230,6 +230,16 @@ fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
     cases.extend(corpus::near_equal_depth_cases(args.seed));
     cases.extend(corpus::degenerate_cases());
     if kind != CorpusKind::Full {
+        // A small mesh with the eye inside, so the sample and quick corpora draw
+        // straddlers (`CLASS_STRADDLE`) and a whole mesh's records in order.
+        let loaded = read_mesh("builtin:jittered:6", &ReadOptions::default())?;
+        let view = corpus::View::Inside {
+            at: [0.42, 0.55, 0.61],
+            width: 48,
+            height: 32,
+        };
+        let camera = view.camera(loaded.mesh.bounds());
+        cases.push(mesh_case(loaded, camera, Some(view.label()))?);
         return Ok(cases);
     }
     let fitted = |size: super::common::Size| corpus::View::Fit {

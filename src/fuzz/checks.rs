@@ -165,9 +165,18 @@ pub fn judge(
 
     let behind = !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0);
     if behind {
-        if twin.class_id != 0 || oracle.class_id != 0 {
+        // Across the eye plane the table path draws the tet as a straddler (pass 2
+        // clips each fragment at the eye); wholly behind, it discards. The oracle's
+        // record has no class for either (its rays are clipped one by one).
+        let straddles = p.iter().any(|&v| cam.view_depth(v) > 0.0);
+        let want = if straddles {
+            crate::table_path::CLASS_STRADDLE
+        } else {
+            0
+        };
+        if twin.class_id != want || oracle.class_id != 0 {
             out.fail(format!(
-                "behind-eye: classes {} (table) / {} (oracle), both must discard",
+                "behind-eye: classes {} (table) / {} (oracle), expected {want} / 0",
                 twin.class_id, oracle.class_id
             ));
         }

@@ -56,20 +56,42 @@ pub fn judge_gpu(
     // A discarded record keeps the row it computed (eye-plane and zero-denominator
     // discards), so only a kept record must have its row's class.
     let row = gpu.row as usize;
-    if row >= 81 || (gpu.class_id != 0 && table[row].class_id != gpu.class_id) {
+    let straddler = gpu.class_id == table_path::CLASS_STRADDLE;
+    if row >= 81 || (gpu.class_id != 0 && !straddler && table[row].class_id != gpu.class_id) {
         out.fail(format!(
             "gpu-class: row {row} does not give class {}",
             gpu.class_id
         ));
         return out;
     }
-    let behind = !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0);
-    if behind {
-        if gpu.class_id != 0 {
+    let f = p.map(|v| cam.view_depth(v));
+    let behind = !cam.is_orthographic() && f.iter().any(|&x| x <= 0.0);
+    if behind || straddler {
+        // Across the eye plane: a straddler with its longest edge as thickness; wholly
+        // behind: discarded. A view depth within f32 rounding of 0 may go either way.
+        let reach = p
+            .iter()
+            .map(|v| (0..3).map(|k| (v[k] - cam.eye[k]).abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let near_plane = f.iter().any(|x| x.abs() <= 64.0 * U32 * reach);
+        let straddles = behind && f.iter().any(|&x| x > 0.0);
+        if straddler != straddles && !near_plane {
             out.fail(format!(
-                "gpu-behind-eye: class {} for a tet crossing the eye plane",
+                "gpu-behind-eye: class {} for view depths {f:?}",
                 gpu.class_id
             ));
+        }
+        if straddler {
+            let edge = table_path::longest_edge(p);
+            let diff = (gpu.thickness as f64 - edge).abs();
+            let tol = 64.0 * U32 * (edge + reach);
+            out.disagreement = out.disagreement.max(diff / tol);
+            if diff > tol {
+                out.fail(format!(
+                    "gpu-record: straddler thickness {} vs longest edge {edge:e}",
+                    gpu.thickness
+                ));
+            }
         }
         out.discarded = true;
         return out;
