@@ -189,6 +189,14 @@ pub fn longest_edge(p: &[[f64; 3]; 4]) -> f64 {
     m
 }
 
+/// The largest L1 distance of a vertex from the eye: the magnitude of the f32 rounding of
+/// a view depth, `dot(p − eye, forward)`, and of a straddler's edge lengths.
+pub fn eye_reach(cam: &Camera, p: &[[f64; 3]; 4]) -> f64 {
+    p.iter()
+        .map(|v| (0..3).map(|k| (v[k] - cam.eye[k]).abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 /// The per-tet record by the table method: mirror of `classify` in the WGSL.
 pub fn classify(
     cam: &Camera,

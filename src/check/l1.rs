@@ -12,7 +12,7 @@ use crate::reference::{Camera, TetMesh};
 use crate::table::{
     classification_table, f32_projection_magnitude, f32_test_error_bound, rows_within,
 };
-use crate::table_path::{longest_edge, orientation_tests, TetRecordGpu, CLASS_STRADDLE};
+use crate::table_path::{eye_reach, longest_edge, orientation_tests, TetRecordGpu, CLASS_STRADDLE};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -176,10 +176,7 @@ fn straddle_verdict(
     }
     let u = f64::powi(2.0, -24);
     let f = p.map(|v| cam.view_depth(v));
-    let reach = p
-        .iter()
-        .map(|v| (0..3).map(|k| (v[k] - cam.eye[k]).abs()).sum::<f64>())
-        .fold(0.0, f64::max);
+    let reach = eye_reach(cam, p);
     let e_f = L1_ULPS * u * reach;
     let behind = f.iter().any(|&x| x <= 0.0);
     let straddles = behind && f.iter().any(|&x| x > 0.0);

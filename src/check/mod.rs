@@ -90,7 +90,7 @@ impl PreintCache {
 fn draw_paths_result(
     ctx: &GpuContext,
     case: &Case,
-    opts: &CheckOptions,
+    gpu_base: &GpuRenderOptions,
     runs: &[(
         Method,
         TransferFunction,
@@ -98,7 +98,6 @@ fn draw_paths_result(
         Image,
         crate::reference::integrate::Integrator,
     )],
-    preint: &Option<Arc<PreIntTable>>,
 ) -> anyhow::Result<Option<LevelResult>> {
     if runs.is_empty() {
         return Ok(None);
@@ -116,16 +115,12 @@ fn draw_paths_result(
         &case.tf,
         *method,
         &GpuRenderOptions {
-            tf_texels: opts.tf_texels,
-            psi_size: opts.psi_size,
-            preint: preint.clone(),
-            sort: opts.sort,
             order: Some(compacted.order.clone()),
             draw: crate::gpu::DrawOptions {
                 compact: false,
                 frustum: false,
             },
-            ..Default::default()
+            ..gpu_base.clone()
         },
     )?;
     let differ = full
@@ -201,20 +196,24 @@ pub fn run_case(
         })
         .transpose()?
         .map(|r| r.order);
+    // What every GPU render of this case shares.
+    let gpu_base = GpuRenderOptions {
+        tf_texels: opts.tf_texels,
+        psi_size: opts.psi_size,
+        preint: preint.clone(),
+        sort: opts.sort,
+        ..Default::default()
+    };
     // Each method's GPU image and oracle image first, so that one budget pass serves
     // them all (the budget's geometry and the oracle's segments do not depend on the
     // method).
     let mut runs = Vec::with_capacity(opts.methods.len());
     for &method in &opts.methods {
         let seen_tf = method.seen_tf(&case.tf, opts.tf_texels)?;
-        let mut gpu_opts = GpuRenderOptions {
-            tf_texels: opts.tf_texels,
-            psi_size: opts.psi_size,
-            preint: preint.clone(),
-            sort: opts.sort,
-            ..Default::default()
+        let gpu_opts = GpuRenderOptions {
+            order: order.clone(),
+            ..gpu_base.clone()
         };
-        gpu_opts.order = order.clone();
         let gpu =
             crate::gpu::render_gpu(ctx, &case.mesh, &case.camera, &case.tf, method, &gpu_opts)?;
         let settings = RenderSettings {
@@ -238,7 +237,7 @@ pub fn run_case(
         )?;
         runs.push((method, seen_tf, gpu, oracle, integrator));
     }
-    if let Some(r) = draw_paths_result(ctx, case, opts, &runs, &preint)? {
+    if let Some(r) = draw_paths_result(ctx, case, &gpu_base, &runs)? {
         results.push(r);
     }
     // Methods that drew in one order share a budget pass (all of them, unless a mutant

@@ -69,10 +69,7 @@ pub fn judge_gpu(
     if behind || straddler {
         // Across the eye plane: a straddler with its longest edge as thickness; wholly
         // behind: discarded. A view depth within f32 rounding of 0 may go either way.
-        let reach = p
-            .iter()
-            .map(|v| (0..3).map(|k| (v[k] - cam.eye[k]).abs()).sum::<f64>())
-            .fold(0.0, f64::max);
+        let reach = table_path::eye_reach(cam, p);
         let near_plane = f.iter().any(|x| x.abs() <= 64.0 * U32 * reach);
         let straddles = behind && f.iter().any(|&x| x > 0.0);
         if straddler != straddles && !near_plane {
