@@ -2,8 +2,8 @@
 //! direct-geometry record, on random tets under a fitted orthographic camera.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use ptkit::cpu::pass1_classify;
 use ptkit::table::classification_table;
-use ptkit::table_path;
 use ptkit_reference::record::tet_record;
 use ptkit_reference::Camera;
 use rand::{Rng, SeedableRng};
@@ -31,7 +31,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("table_path_f64", |b| {
         b.iter(|| {
             data.iter()
-                .map(|(p, s)| table_path::classify(&cam, p, s, table).class_id)
+                .map(|(p, s)| pass1_classify::classify(&cam, p, s, table).class_id)
                 .sum::<u32>()
         })
     });

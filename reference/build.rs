@@ -2,46 +2,9 @@
 //! (`src/cache.rs`): a changed oracle gets a new cache key, so it never serves images
 //! rendered by older code.
 
-use std::path::Path;
-
-fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let p = e.path();
-        if p.is_dir() {
-            files(&p, out);
-        } else {
-            out.push(p);
-        }
-    }
-}
+include!("fingerprint.rs");
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let src = root.join("src");
-    println!("cargo:rerun-if-changed=src");
-    println!("cargo:rerun-if-changed=Cargo.toml");
-    let mut list = Vec::new();
-    files(&src, &mut list);
-    list.push(root.join("Cargo.toml"));
-    list.sort();
-    // FNV-1a, 64 bit, over (relative path, length, bytes) of each file: a version
-    // tag, not a defence against crafted collisions (the cache key itself is SHA-256).
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bytes: &[u8]| {
-        for &b in bytes {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
-    for p in &list {
-        let rel = p.strip_prefix(root).unwrap_or(p);
-        let bytes = std::fs::read(p).unwrap_or_default();
-        eat(rel.to_string_lossy().as_bytes());
-        eat(&(bytes.len() as u64).to_le_bytes());
-        eat(&bytes);
-    }
-    println!("cargo:rustc-env=PTKIT_ORACLE_SOURCE_HASH={h:016x}");
+    println!("cargo:rerun-if-changed=fingerprint.rs");
+    emit_source_fingerprint("PTKIT_ORACLE_SOURCE_HASH");
 }

@@ -7,7 +7,7 @@
 // q = floor(p * 2^k) per coordinate, S = sum of the four q (four times the centroid);
 // orthographic K = F . S (F = forward * 2^30), perspective K = |S - E|^2 (E = 4 eye 2^k);
 // key = the high word of K (orthographic: of K + 2^63), inverted: farthest first.
-// Rust twin of CentroidKeyParams: `ptkit::gpu::sort::CentroidKeyParams`.
+// Rust twin of CentroidKeyParams: `ptkit::gpu::layout::CentroidKeyParams`.
 
 struct CentroidKeyParams {
     page_first: u32,

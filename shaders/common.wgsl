@@ -1,7 +1,7 @@
 // Shared declarations of ptkit's GPU passes. The Rust side concatenates this file in
 // front of each pass's source (WGSL has no #include).
 //
-// Every struct here has a `#[repr(C)]` bytemuck twin in Rust; a naga test checks
+// Every struct here has a `#[repr(C)]` bytemuck twin in `src/gpu/layout.rs`, whose naga test checks
 // sizes and offsets. Keep both in sync.
 
 // The camera, DESIGN.md "Camera". Rust twin: `ptkit::gpu::layout::CameraUniform`.
@@ -19,7 +19,7 @@ struct Camera {
     frame: vec4<f32>,
 }
 
-// The per-tet record of DESIGN.md "Pass 1". Rust twin: `ptkit::table_path::TetRecordGpu`.
+// The per-tet record of DESIGN.md "Pass 1". Rust twin: `ptkit::gpu::layout::TetRecordGpu`.
 struct TetRecord {
     // Screen position (pixels) of the thick vertex.
     thick_vertex: vec2<f32>,
@@ -46,7 +46,7 @@ struct TetRecord {
 // the viewport's two triangles and every fragment clips its own ray at the eye and the
 // tet's face planes (`perspective_segment`); a ray that misses the tet gets l = 0 and
 // adds exactly nothing. `thickness` holds the tet's longest edge, the longest chord.
-// Rust twin: `ptkit::table_path::CLASS_STRADDLE`.
+// Rust twin: `ptkit::gpu::layout::CLASS_STRADDLE`.
 const CLASS_STRADDLE: u32 = 5u;
 
 // Pass 2's draw hints, one word per record, written by pass 1 (`draw_hints`).

@@ -1,9 +1,9 @@
 // Pass 1 (compute): per tet, project, classify with the 81-row table, and compute the
 // thick vertex, thickness, front and back scalars and depth key (DESIGN.md "Pass 1").
-// Concatenated after common.wgsl (`ptkit::table_path::pass1_source`). CPU twin, with the
-// same names and the derivation of every step: `src/table_path.rs`.
+// Concatenated after common.wgsl (`ptkit::gpu::shaders::pass1_source`). CPU twin, with the
+// same names and the derivation of every step: `src/cpu/pass1_classify.rs`.
 
-// Rust twin: `ptkit::table_path::Pass1Params` (112 bytes).
+// Rust twin: `ptkit::gpu::layout::Pass1Params` (112 bytes).
 struct Pass1Params {
     camera: Camera,
     // Entries of this chunk's `order`; records[i] is tet order[i].

@@ -18,7 +18,7 @@
 //    (5i, 5i+1+k, 5i+1+(k+1)%4) for triangle k, the last two swapped when the hull
 //    winds negatively (the vertex ids of `raster_compact_vs`).
 
-// Rust twin: `ptkit::gpu::compact::CompactParams`.
+// Rust twin: `ptkit::gpu::layout::CompactParams`.
 struct CompactParams {
     // Records in the chunk.
     count: u32,
@@ -27,7 +27,7 @@ struct CompactParams {
     _pad: vec2<u32>,
 }
 
-// Records per workgroup of `count_main` and `scatter_main` (Rust: `compact::SCAN_GROUP`).
+// Records per workgroup of `count_main` and `scatter_main` (Rust: `gpu::layout::SCAN_GROUP`).
 const SCAN_GROUP: u32 = 256u;
 const RECORDS_PER_INVOCATION: u32 = 4u;
 // Invocations per workgroup of `count_main` and `scatter_main`.

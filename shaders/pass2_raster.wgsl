@@ -441,6 +441,22 @@ fn perspective_segment(record: u32, pixel: vec2<f32>) -> vec3<f32> {
     return vec3<f32>(s_front, s_back, (t_out - t_in) * cam.frame.x);
 }
 
+// The fragment's thickness from its segment. Orthographic: no ray through a tet is
+// longer than the thick vertex's, and a pixel centre the rasterizer gives to a sliver
+// fan triangle it lies a hair outside of (sub-pixel snapping) extrapolates the
+// thickness beyond that; the clamp bounds the error by the thickness change across the
+// snapping distance. Perspective: the segment is the fragment's own ray clipped against
+// the face planes, never extrapolated, and a ray from the eye may cross the tet longer
+// than the ray through the thick vertex does (the chord is not linear on the screen),
+// so that clamp cut true segments short (`ptkit check --seed 2`: up to 8.8e-3 on a
+// near perspective tet, docs/tolerances.md).
+fn fragment_thickness(l: f32, record_thickness: f32) -> f32 {
+    if PERSPECTIVE {
+        return l;
+    }
+    return clamp(l, 0.0, record_thickness);
+}
+
 @fragment
 fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
     var seg = in.segment;
@@ -449,11 +465,7 @@ fn raster_fs(in: Fragment) -> @location(0) vec4<f32> {
     }
     let s_f = seg.x;
     let s_b = seg.y;
-    // No ray through a tet is longer than the thick vertex's. A pixel centre the
-    // rasterizer gives to a sliver fan triangle it lies a hair outside of (sub-pixel
-    // snapping) extrapolates the thickness beyond that; the clamp bounds the error by
-    // the thickness change across the snapping distance.
-    let l = clamp(seg.z, 0.0, in.thickness);
+    let l = fragment_thickness(seg.z, in.thickness);
     switch METHOD {
         case METHOD_AVERAGE_COLOUR: {
             let f = tf_at(s_f);
@@ -488,7 +500,6 @@ fn raster_split_fs(in: SplitFragment) -> @location(0) vec4<f32> {
     if PERSPECTIVE {
         seg = perspective_segment(in.record, in.position.xy);
     }
-    // The thickness clamp of `raster_fs`, for the same reason.
-    let l = clamp(seg.z, 0.0, in.thickness);
+    let l = fragment_thickness(seg.z, in.thickness);
     return split_partial_pre(seg.x, seg.y, l, in.nodes);
 }

@@ -8,7 +8,7 @@
 // bit): one such pass is a stable partition, drawn tets first.
 //
 // Sizes within WebGPU's default limits: 256 invocations, 9.3 KiB of workgroup memory (of 16 KiB).
-// Rust twin of SortParams: `ptkit::gpu::sort::SortParams`.
+// Rust twin of SortParams: `ptkit::gpu::layout::SortParams`.
 
 struct SortParams {
     n: u32,

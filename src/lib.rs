@@ -13,6 +13,10 @@ pub mod check;
 pub mod cli;
 /// Image metrics, difference images, FLIP.
 pub mod compare;
+/// CPU twins of the shaders, one per shader file (the table path of pass 1).
+pub mod cpu;
+/// The mesh frame: where the GPU's f32 coordinates live.
+pub mod frame;
 /// `ptkit fuzz`: degenerate-tet families checked through the table path and the oracle.
 pub mod fuzz;
 /// The wgpu pipeline.
@@ -27,11 +31,8 @@ pub mod mutants;
 pub mod order;
 /// `ptkit report`: method (L4) and sort (L3) error over meshes, TFs and sweeps, with costs.
 pub mod report;
-/// Meshes with no file: Marschner–Lobb, jittered grids, single tets.
 /// The 81-row classification table (the fast path's data).
 pub mod table;
-/// CPU mirror of `shaders/pass1_classify.wgsl`: the table-based per-tet computation.
-pub mod table_path;
 /// Transfer-function files, ParaView presets and built-in presets.
 pub mod tf_io;
 /// `ptkit view`: the interactive viewer.

@@ -15,23 +15,30 @@
 //! **Location.** `$PTKIT_CACHE_DIR` if set, else `$XDG_CACHE_HOME/ptkit/oracle`, else
 //! `$HOME/.cache/ptkit/oracle`. `PTKIT_NO_CACHE=1` bypasses the cache (nothing read or
 //! written). One file per image, `<key hex>.img`: a header (magic, the key again,
-//! width, height, the wall seconds the render took) and the RGBA f32 pixels,
-//! little-endian. A file whose header or length
+//! width, height, the wall seconds the render took, the SHA-256 of the pixel bytes)
+//! and the RGBA f32 pixels, little-endian. A file whose header, length or pixel digest
 //! does not match is a miss.
 //!
 //! **Concurrency.** An entry is written to a temporary file unique to the process and
 //! call, then renamed into place (atomic on one file system), so readers see either no
-//! entry or a whole one; two runs writing the same key write the same bytes.
+//! entry or a whole one; two runs writing the same key write the same bytes. Entries
+//! are not synced to disk before the rename: a check writes thousands, and a sync each
+//! made a cold check's wall time five times its CPU time. An entry a crash of the
+//! machine leaves torn fails its pixel digest, so it is a miss, never a wrong image.
 //!
-//! **Size.** After each write the directory is trimmed to `$PTKIT_CACHE_MAX_MB`
-//! (default 2048) by deleting the least recently used entries (a hit refreshes an
-//! entry's modification time). To clear it, delete the directory, or call
+//! **Size.** The directory is trimmed to `$PTKIT_CACHE_MAX_MB` (default 2048) by
+//! deleting the least recently used entries (a hit refreshes an entry's modification
+//! time): on a process's first write, then each time it has written another 1/32 of
+//! the limit. So a run overshoots the limit by at most that much; trimming after every
+//! write listed the whole directory (tens of thousands of entries) thousands of times
+//! per check. To clear it, delete the directory, or call
 //! [`OracleCache::clear`].
 
 use crate::camera::{Camera, Projection};
 use crate::image::Image;
 use crate::integrate::PsiSource;
 use crate::mesh::TetMesh;
+use crate::preint::PreIntTable;
 use crate::psi::PsiLookup;
 use crate::raycast::{self, RayOrder, RenderError, RenderSettings};
 use crate::tf::TransferFunction;
@@ -44,8 +51,9 @@ use std::sync::OnceLock;
 /// The fingerprint of the oracle's source that `build.rs` computed.
 pub const ORACLE_SOURCE_HASH: &str = env!("PTKIT_ORACLE_SOURCE_HASH");
 
-const MAGIC: &[u8; 8] = b"PTKORC1\n";
-const HEADER: usize = 8 + 32 + 4 + 4 + 8;
+const MAGIC: &[u8; 8] = b"PTKORC2\n";
+/// Magic, key, width, height, render seconds, pixel digest.
+const HEADER: usize = 8 + 32 + 4 + 4 + 8 + 32;
 const DEFAULT_MAX_MB: u64 = 2048;
 
 /// A content key: SHA-256 of every input of a render (see the module docs).
@@ -89,6 +97,27 @@ impl std::fmt::Debug for DigestMemo {
 struct KeyHasher(Sha256);
 
 impl KeyHasher {
+    /// A hasher for keys of `kind`, versioned by the oracle's source fingerprint, the
+    /// crate version and the target architecture.
+    fn versioned(kind: &str) -> KeyHasher {
+        let mut h = KeyHasher(Sha256::new());
+        h.tag(kind);
+        h.tag(ORACLE_SOURCE_HASH);
+        h.tag(env!("CARGO_PKG_VERSION"));
+        h.tag(std::env::consts::ARCH);
+        h
+    }
+    fn finish(self) -> CacheKey {
+        CacheKey(self.0.finalize().into())
+    }
+    /// Every control point of `tf`, as f64 bits.
+    fn tf(&mut self, tf: &TransferFunction) {
+        self.tag("tf");
+        self.u64(tf.points().len() as u64);
+        for p in tf.points() {
+            self.f64s(&[p.s, p.k[0], p.k[1], p.k[2], p.tau]);
+        }
+    }
     fn bytes(&mut self, b: &[u8]) {
         self.0.update((b.len() as u64).to_le_bytes());
         self.0.update(b);
@@ -148,11 +177,7 @@ pub fn cache_key(
     tf: &TransferFunction,
     settings: &RenderSettings,
 ) -> CacheKey {
-    let mut h = KeyHasher(Sha256::new());
-    h.tag("ptkit oracle image v2");
-    h.tag(ORACLE_SOURCE_HASH);
-    h.tag(env!("CARGO_PKG_VERSION"));
-    h.tag(std::env::consts::ARCH);
+    let mut h = KeyHasher::versioned("ptkit oracle image v2");
 
     h.tag("mesh");
     h.f32s(mesh.positions.as_flattened());
@@ -174,11 +199,7 @@ pub fn cache_key(
         }
     }
 
-    h.tag("tf");
-    h.u64(tf.points().len() as u64);
-    for p in tf.points() {
-        h.f64s(&[p.s, p.k[0], p.k[1], p.k[2], p.tau]);
-    }
+    h.tf(tf);
 
     h.tag("method");
     h.tag(settings.method.name());
@@ -220,7 +241,40 @@ pub fn cache_key(
             h.u32s(order);
         }
     }
-    CacheKey(h.0.finalize().into())
+    h.finish()
+}
+
+/// The key of `PreIntTable::build(tf, n_s, n_l, l_max)`: the table is the oracle's
+/// exact integral at its nodes, so it depends on the oracle's code and these inputs only.
+pub fn preint_key(tf: &TransferFunction, n_s: usize, n_l: usize, l_max: f64) -> CacheKey {
+    let mut h = KeyHasher::versioned("ptkit pre-integration table v1");
+    h.tf(tf);
+    h.u64(n_s as u64);
+    h.u64(n_l as u64);
+    h.f64s(&[l_max]);
+    h.finish()
+}
+
+/// The key of something code outside this crate derives from a render's inputs and
+/// nothing else (the check's per-pixel error budgets): `base` is the render's
+/// [`cache_key`], `tag` names what is derived, and `code` fingerprints the deriving
+/// code, so that changed code never reads an entry of older code.
+pub fn derived_key(base: &CacheKey, tag: &str, code: &str) -> CacheKey {
+    let mut h = KeyHasher(Sha256::new());
+    h.tag("ptkit derived entry v1");
+    h.tag(tag);
+    h.tag(code);
+    h.bytes(&base.0);
+    h.finish()
+}
+
+/// `PreIntTable::build` through the cache the environment names ([`OracleCache::preint`]),
+/// or straight through when it is bypassed.
+pub fn preint_cached(tf: &TransferFunction, n_s: usize, n_l: usize, l_max: f64) -> PreIntTable {
+    match OracleCache::from_env() {
+        Some(cache) => cache.preint(tf, n_s, n_l, l_max),
+        None => PreIntTable::build(tf, n_s, n_l, l_max),
+    }
 }
 
 /// An image through the cache, with where it came from and what rendering it cost.
@@ -251,6 +305,8 @@ pub struct OracleCache {
 }
 
 static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+/// Bytes this process has written since it last trimmed (+1 once it has trimmed).
+static UNTRIMMED_BYTES: AtomicU64 = AtomicU64::new(0);
 
 impl OracleCache {
     /// The cache at `dir` (created on first write), holding at most `max_bytes`.
@@ -313,7 +369,7 @@ impl OracleCache {
         let (width, height) = (word(40), word(44));
         let render_s = f64::from_le_bytes(bytes[48..56].try_into().unwrap());
         let n = width as usize * height as usize;
-        if bytes.len() != HEADER + 16 * n {
+        if bytes.len() != HEADER + 16 * n || bytes[56..88] != Sha256::digest(&bytes[HEADER..])[..] {
             return None;
         }
         let pixels = bytes[HEADER..]
@@ -350,11 +406,14 @@ impl OracleCache {
         bytes.extend_from_slice(&img.width.to_le_bytes());
         bytes.extend_from_slice(&img.height.to_le_bytes());
         bytes.extend_from_slice(&render_s.to_le_bytes());
+        bytes.extend_from_slice(&[0; 32]);
         for px in &img.pixels {
             for c in px {
                 bytes.extend_from_slice(&c.to_le_bytes());
             }
         }
+        let digest = Sha256::digest(&bytes[HEADER..]);
+        bytes[56..88].copy_from_slice(&digest);
         let tmp = self.dir.join(format!(
             ".{}.{}.{}.tmp",
             key.hex(),
@@ -364,14 +423,19 @@ impl OracleCache {
         let written = (|| {
             let mut f = std::fs::File::create(&tmp)?;
             f.write_all(&bytes)?;
-            f.sync_data()?;
             std::fs::rename(&tmp, self.path(key))
         })();
         if written.is_err() {
             let _ = std::fs::remove_file(&tmp);
         }
         written?;
-        self.trim();
+        // The first write of the process trims (the directory may be over the limit
+        // from earlier runs), and then every 1/32 of the limit written.
+        let since = UNTRIMMED_BYTES.fetch_add(bytes.len() as u64, Ordering::Relaxed);
+        if since == 0 || since + bytes.len() as u64 >= self.max_bytes / 32 {
+            UNTRIMMED_BYTES.store(1, Ordering::Relaxed);
+            self.trim();
+        }
         Ok(())
     }
 
@@ -427,6 +491,28 @@ impl OracleCache {
             }
         }
         Ok(())
+    }
+
+    /// `PreIntTable::build` through this cache: a check builds one table per mesh case
+    /// (each mesh has its own longest edge), and every mutant's check builds them again.
+    /// The table is stored as an image `n_s` wide and `n_s · n_l` high (its nodes in
+    /// their storage order); a hit is the built table bit for bit.
+    pub fn preint(&self, tf: &TransferFunction, n_s: usize, n_l: usize, l_max: f64) -> PreIntTable {
+        let key = preint_key(tf, n_s, n_l, l_max);
+        if let Some(img) = self.get(&key) {
+            if let Some(table) = PreIntTable::from_nodes(tf, n_s, n_l, l_max, img.pixels) {
+                return table;
+            }
+        }
+        let table = PreIntTable::build(tf, n_s, n_l, l_max);
+        let img = Image {
+            width: table.n_s as u32,
+            height: (table.n_s * table.n_l) as u32,
+            pixels: table.data.clone(),
+        };
+        // A cache that cannot be written costs only the next run a build.
+        let _ = self.put(&key, &img);
+        table
     }
 
     /// `raycast::render` through this cache: the stored image when there is one,

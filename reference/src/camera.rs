@@ -154,10 +154,16 @@ impl Camera {
     /// non-positive `dot(p − eye, forward)`; callers must handle them (see
     /// [`Camera::view_depth`]).
     pub fn project(&self, p: [f64; 3]) -> [f64; 3] {
+        self.project_scaled(p, self.pixel_scale())
+    }
+
+    /// [`Camera::project`] given `s = self.pixel_scale()`, for callers that project
+    /// many points (the scale costs a division, or a tangent under perspective).
+    #[inline]
+    pub fn project_scaled(&self, p: [f64; 3], s: f64) -> [f64; 3] {
         let d = sub(p, self.eye);
         let (x, y, f) = (dot(d, self.right), dot(d, self.up), dot(d, self.forward));
         let (w2, h2) = (0.5 * self.width as f64, 0.5 * self.height as f64);
-        let s = self.pixel_scale();
         match self.projection {
             Projection::Orthographic { .. } => [w2 + x * s, h2 - y * s, f],
             Projection::Perspective { .. } => [w2 + s * x / f, h2 - s * y / f, dot(d, d).sqrt()],

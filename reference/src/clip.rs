@@ -26,57 +26,118 @@ impl Segment {
 /// tets sharing that face (the one whose inward normal is lexicographically positive),
 /// so shared faces never double-count.
 pub fn clip_ray_tet(ray: &Ray, p: &[[f64; 3]; 4], s: &[f64; 4]) -> Option<Segment> {
-    let mut t_lo = f64::NEG_INFINITY;
-    let mut t_hi = f64::INFINITY;
-    // Barycentric coordinate i of origin + t·dir is (a_i + b_i·t) / h_i.
-    let mut a = [0.0; 4];
-    let mut b = [0.0; 4];
-    let mut h = [0.0; 4];
-    for i in 0..4 {
-        let (j, k, l) = ((i + 1) % 4, (i + 2) % 4, (i + 3) % 4);
-        let mut n = cross(sub(p[k], p[j]), sub(p[l], p[j]));
-        let mut hi = dot(n, sub(p[i], p[j]));
-        if hi == 0.0 {
-            return None;
-        }
-        if hi < 0.0 {
-            n = [-n[0], -n[1], -n[2]];
-            hi = -hi;
-        }
-        let ai = dot(n, sub(ray.origin, p[j]));
-        let bi = dot(n, ray.dir);
-        a[i] = ai;
-        b[i] = bi;
-        h[i] = hi;
-        if bi == 0.0 {
-            let inside = ai > 0.0 || (ai == 0.0 && lexicographically_positive(n));
-            if !inside {
+    TetPlanes::new(p, s)?.clip(ray)
+}
+
+/// A tet prepared for clipping: the four inward face normals and heights. One set-up
+/// for [`clip_ray_tet`] and the ray caster, which builds it once per tet and tile and
+/// clips many rays with it.
+#[derive(Clone, Copy, Debug)]
+pub struct TetPlanes {
+    n: [[f64; 3]; 4],
+    h: [f64; 4],
+    base: [[f64; 3]; 4],
+    s: [f64; 4],
+    lex_pos: [bool; 4],
+}
+
+impl TetPlanes {
+    /// `None` for a zero-volume tet (some vertex lies in the opposite face's plane).
+    pub fn new(p: &[[f64; 3]; 4], s: &[f64; 4]) -> Option<TetPlanes> {
+        let mut t = TetPlanes {
+            n: [[0.0; 3]; 4],
+            h: [0.0; 4],
+            base: [[0.0; 3]; 4],
+            s: *s,
+            lex_pos: [false; 4],
+        };
+        for i in 0..4 {
+            // Face i is the one opposite vertex i; its plane passes through p[j].
+            let (j, k, l) = ((i + 1) % 4, (i + 2) % 4, (i + 3) % 4);
+            let mut n = cross(sub(p[k], p[j]), sub(p[l], p[j]));
+            let mut hi = dot(n, sub(p[i], p[j]));
+            if hi == 0.0 {
                 return None;
             }
-        } else {
-            let t = -ai / bi;
-            if bi > 0.0 {
-                t_lo = t_lo.max(t);
+            if hi < 0.0 {
+                n = [-n[0], -n[1], -n[2]];
+                hi = -hi;
+            }
+            t.n[i] = n;
+            t.h[i] = hi;
+            t.base[i] = p[j];
+            t.lex_pos[i] = lexicographically_positive(n);
+        }
+        Some(t)
+    }
+
+    /// The exact segment of `ray` inside the tet.
+    #[inline(always)]
+    pub fn clip(&self, ray: &Ray) -> Option<Segment> {
+        self.clip_by(ray, |i| dot(self.n[i], ray.dir))
+    }
+
+    /// `n_i · dir` of the four face normals: constant over an orthographic image.
+    pub fn dir_dots(&self, dir: [f64; 3]) -> [f64; 4] {
+        [0, 1, 2, 3].map(|i| dot(self.n[i], dir))
+    }
+
+    /// [`TetPlanes::clip`] for a ray whose `dir_dots` are `b` (the same values the
+    /// clip would compute, so the same segment bit for bit). Inlined: returning the
+    /// segment through memory stalled the tile loop that reads it.
+    #[inline(always)]
+    pub fn clip_with_dots(&self, ray: &Ray, b: &[f64; 4]) -> Option<Segment> {
+        self.clip_by(ray, |i| b[i])
+    }
+
+    /// Barycentric coordinate i of origin + t·dir is (a_i + b_i·t) / h_i; the ray is
+    /// inside where all four are positive. `!(t_lo < t_hi)` also rejects NaN; once it
+    /// holds it holds to the end (t_lo only grows, t_hi only shrinks), so the early
+    /// exits change no result.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    #[inline(always)]
+    fn clip_by(&self, ray: &Ray, dir_dot: impl Fn(usize) -> f64) -> Option<Segment> {
+        let mut t_lo = f64::NEG_INFINITY;
+        let mut t_hi = f64::INFINITY;
+        let mut a = [0.0; 4];
+        let mut b = [0.0; 4];
+        for i in 0..4 {
+            let ai = dot(self.n[i], sub(ray.origin, self.base[i]));
+            let bi = dir_dot(i);
+            a[i] = ai;
+            b[i] = bi;
+            if bi == 0.0 {
+                // In the face's plane or parallel to it: the tie-break of shared faces.
+                if !(ai > 0.0 || (ai == 0.0 && self.lex_pos[i])) {
+                    return None;
+                }
             } else {
-                t_hi = t_hi.min(t);
+                let t = -ai / bi;
+                if bi > 0.0 {
+                    t_lo = t_lo.max(t);
+                } else {
+                    t_hi = t_hi.min(t);
+                }
+                if !(t_lo < t_hi) {
+                    return None;
+                }
             }
         }
+        if !(t_lo < t_hi) || !t_lo.is_finite() || !t_hi.is_finite() {
+            return None;
+        }
+        let scalar = |t: f64| -> f64 {
+            (0..4)
+                .map(|i| ((a[i] + b[i] * t) / self.h[i]).clamp(0.0, 1.0) * self.s[i])
+                .sum()
+        };
+        Some(Segment {
+            t_front: t_lo,
+            t_back: t_hi,
+            s_front: scalar(t_lo),
+            s_back: scalar(t_hi),
+        })
     }
-    // NaN bounds fail the finiteness tests.
-    if !t_lo.is_finite() || !t_hi.is_finite() || t_lo >= t_hi {
-        return None;
-    }
-    let scalar = |t: f64| -> f64 {
-        (0..4)
-            .map(|i| ((a[i] + b[i] * t) / h[i]).clamp(0.0, 1.0) * s[i])
-            .sum()
-    };
-    Some(Segment {
-        t_front: t_lo,
-        t_back: t_hi,
-        s_front: scalar(t_lo),
-        s_back: scalar(t_hi),
-    })
 }
 
 fn lexicographically_positive(n: [f64; 3]) -> bool {

@@ -8,7 +8,9 @@
 
 use crate::method::Method;
 use crate::preint::PreIntTable;
-use crate::psi::{expm1_small, piece_terms, piece_terms_series, PsiLookup, PsiTable};
+use crate::psi::{
+    expm1_small, piece_terms, piece_terms_series, piece_terms_x2, PsiLookup, PsiTable,
+};
 use crate::tf::TransferFunction;
 use thiserror::Error;
 
@@ -193,23 +195,46 @@ pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -
     let mut prev = (s_front, k0, t0);
     let descending = s_front > s_back;
     let inner = end - first;
-    // Pieces between consecutive boundaries: the inner nodes, then the back end.
-    for j in 0..=inner {
-        let next = if j < inner {
+    // Piece j ends at boundary j: the inner nodes, then the back end.
+    let boundary = |j: usize| {
+        if j < inner {
             let p = &pts[if descending { end - 1 - j } else { first + j }];
             (p.s, p.k, p.tau)
         } else {
             (s_back, k1, t1)
-        };
-        let lp = (next.0 - prev.0).abs() * per_s;
-        let (d_f, d_b) = (prev.2 * lp, next.2 * lp);
-        let piece = exact_piece(prev.1, d_f, next.1, d_b);
+        }
+    };
+    // Composited in order, one piece after the other, exactly as piece by piece.
+    let mut add_piece = |kf: [f64; 3], kb: [f64; 3], d: (f64, f64), terms: (f64, f64, f64)| {
+        let piece = combine(kf, kb, terms.0, terms.1, terms.2);
         for i in 0..3 {
             acc[i] += trans * piece[i];
         }
         trans *= 1.0 - piece[3];
-        depth += 0.5 * (d_f + d_b);
+        depth += 0.5 * (d.0 + d.1);
+    };
+    // The pieces two at a time: their Ψ terms are independent, and two in one
+    // register's lanes ([`piece_terms_x2`]) cost about what one did.
+    let mut j = 0;
+    while j < inner {
+        let (mid, next) = (boundary(j), boundary(j + 1));
+        let (la, lb) = (
+            (mid.0 - prev.0).abs() * per_s,
+            (next.0 - mid.0).abs() * per_s,
+        );
+        let a = (prev.2 * la, mid.2 * la);
+        let b = (mid.2 * lb, next.2 * lb);
+        let [ta, tb] = piece_terms_x2([a.0, b.0], [a.1, b.1]);
+        add_piece(prev.1, mid.1, a, ta);
+        add_piece(mid.1, next.1, b, tb);
         prev = next;
+        j += 2;
+    }
+    if j == inner {
+        let next = boundary(j);
+        let lp = (next.0 - prev.0).abs() * per_s;
+        let d = (prev.2 * lp, next.2 * lp);
+        add_piece(prev.1, next.1, d, piece_terms(d.0, d.1));
     }
     let alpha = if depth <= 1.0 / 32.0 {
         -expm1_small(-depth)

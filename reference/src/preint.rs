@@ -28,13 +28,7 @@ impl PreIntTable {
     /// Builds the table from the exact integral of `tf` (rayon over entries). `n_s`,
     /// `n_l` are raised to at least 2; a non-positive `l_max` gives an all-zero table.
     pub fn build(tf: &TransferFunction, n_s: usize, n_l: usize, l_max: f64) -> PreIntTable {
-        let (n_s, n_l) = (n_s.max(2), n_l.max(2));
-        let (s0, s1) = tf.domain();
-        let l_max = if l_max.is_finite() {
-            l_max.max(0.0)
-        } else {
-            0.0
-        };
+        let (n_s, n_l, l_max) = Self::axes(n_s, n_l, l_max);
         let data = (0..n_s * n_s * n_l)
             .into_par_iter()
             .map(|idx| {
@@ -46,7 +40,32 @@ impl PreIntTable {
                 [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]
             })
             .collect();
-        PreIntTable {
+        Self::from_nodes(tf, n_s, n_l, l_max, data).expect("one node per entry")
+    }
+
+    /// The axes `build` uses: at least 2 nodes each, `l_max` finite and ≥ 0.
+    fn axes(n_s: usize, n_l: usize, l_max: f64) -> (usize, usize, f64) {
+        let l_max = if l_max.is_finite() {
+            l_max.max(0.0)
+        } else {
+            0.0
+        };
+        (n_s.max(2), n_l.max(2), l_max)
+    }
+
+    /// The table [`PreIntTable::build`] makes for these inputs, from its nodes as
+    /// `build` stores them (the oracle cache's entry); `None` when `data` has the wrong
+    /// length for them.
+    pub fn from_nodes(
+        tf: &TransferFunction,
+        n_s: usize,
+        n_l: usize,
+        l_max: f64,
+        data: Vec<[f32; 4]>,
+    ) -> Option<PreIntTable> {
+        let (n_s, n_l, l_max) = Self::axes(n_s, n_l, l_max);
+        let (s0, s1) = tf.domain();
+        (data.len() == n_s * n_s * n_l).then(|| PreIntTable {
             n_s,
             n_l,
             s0,
@@ -54,7 +73,7 @@ impl PreIntTable {
             l_max,
             data,
             digest: Default::default(),
-        }
+        })
     }
 
     pub fn node(&self, i_f: usize, i_b: usize, j: usize) -> [f32; 4] {

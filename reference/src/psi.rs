@@ -12,6 +12,7 @@
 //! ζ = e^{−(D_f+D_b)/2}. Neither closed form ever builds e^{x²}·erf(x).
 
 use std::f64::consts::PI;
+use std::ops::{Add, Mul, Neg, Sub};
 
 const FRAC_2_SQRT_PI: f64 = std::f64::consts::FRAC_2_SQRT_PI;
 
@@ -299,8 +300,8 @@ const INV_FACT: [f64; 10] = {
 /// dependency chain of ⌈log₂ N⌉ steps instead of N, which is what the short pieces'
 /// polynomials wait on. Written out: a loop over the levels was not unrolled.
 #[inline(always)]
-fn estrin<const N: usize>(a: [f64; N], x: f64) -> f64 {
-    let mut c = [0.0; 9];
+fn estrin<const N: usize, L: Lane>(a: [L; N], x: L) -> L {
+    let mut c = [L::splat(0.0); 9];
     c[..N].copy_from_slice(&a);
     let x2 = x * x;
     let x4 = x2 * x2;
@@ -315,7 +316,7 @@ fn estrin<const N: usize>(a: [f64; N], x: f64) -> f64 {
     let l1 = [pair(0), pair(1), pair(2), pair(3)];
     let l2 = [l1[0] + x2 * l1[1], l1[2] + x2 * l1[3]];
     match N {
-        0 => 0.0,
+        0 => L::splat(0.0),
         1 => c[0],
         2 => l1[0],
         3 | 4 => l2[0],
@@ -331,9 +332,9 @@ fn estrin<const N: usize>(a: [f64; N], x: f64) -> f64 {
 /// |x|/64 beside x, so the rounding of P adds little to the final sum's: within 2 ulps
 /// of e^x − 1 (`psi_accuracy::expm1_small_within_2_ulps` measures it against libm).
 #[inline(always)]
-fn expm1_taylor<const N: usize>(x: f64) -> f64 {
+fn expm1_taylor<const N: usize, L: Lane>(x: L) -> L {
     // P(x) = Σ_{j=2}^{N} xʲ⁻²/j!, N − 1 coefficients.
-    let f = &INV_FACT;
+    let f = INV_FACT.map(L::splat);
     let p = match N {
         5 => estrin([f[2], f[3], f[4], f[5]], x),
         8 => estrin([f[2], f[3], f[4], f[5], f[6], f[7], f[8]], x),
@@ -345,22 +346,22 @@ fn expm1_taylor<const N: usize>(x: f64) -> f64 {
 /// e^x − 1 for |x| ≤ 1/32 (through x⁸/8!, see [`expm1_taylor`]): within 2 ulps.
 pub fn expm1_small(x: f64) -> f64 {
     debug_assert!(x.abs() <= 1.0 / 32.0);
-    expm1_taylor::<8>(x)
+    expm1_taylor::<8, f64>(x)
 }
 
 /// G(m, δ) − 1 by the double series of [`piece_terms`], the terms with n + 2k ≤ D
 /// (D ≤ G_DEGREE), μ = m².
 #[inline(always)]
-fn g_minus_one<const D: usize>(mu: f64, delta: f64) -> f64 {
+fn g_minus_one<const D: usize, L: Lane>(mu: L, delta: L) -> L {
     let c = &G_COEF;
     // P_n(μ) = Σ_{k ≤ (D − n)/2} c_{n,k}·μᵏ (for n = 0 without c_{0,0} = 1): short
     // chains, as μ ≤ 2⁻⁸ needs few powers.
-    let mut p = [0.0; G_DEGREE + 1];
+    let mut p = [L::splat(0.0); G_DEGREE + 1];
     for (n, pn) in p.iter_mut().enumerate().take(D + 1) {
         let (k0, top) = (usize::from(n == 0), (D - n) / 2);
-        let mut acc = c[n][top];
+        let mut acc = L::splat(c[n][top]);
         for k in (k0..top).rev() {
-            acc = acc * mu + c[n][k];
+            acc = acc * mu + L::splat(c[n][k]);
         }
         *pn = if n == 0 { acc * mu } else { acc };
     }
@@ -379,15 +380,73 @@ const SHORTER_PIECE: f64 = 1.0 / 512.0;
 /// The short-piece arithmetic of [`piece_terms`] with G through total degree D and
 /// e^{−m/2} − 1 through degree N.
 #[inline(always)]
-fn short_piece<const D: usize, const N: usize>(m: f64, delta: f64) -> (f64, f64, f64) {
-    let e = expm1_taylor::<N>(-0.5 * m);
-    let q = 1.0 + e;
-    let g = g_minus_one::<D>(m * m, delta);
-    (
-        (-e - q * g).max(0.0),
-        (q * (g - e)).max(0.0),
-        -e * (1.0 + q),
-    )
+fn short_piece<const D: usize, const N: usize, L: Lane>(m: L, delta: L) -> (L, L, L) {
+    let one = L::splat(1.0);
+    let e = expm1_taylor::<N, L>(L::splat(-0.5) * m);
+    let q = one + e;
+    let g = g_minus_one::<D, L>(m * m, delta);
+    ((-e - q * g).max0(), (q * (g - e)).max0(), -e * (one + q))
+}
+
+/// What the short-piece polynomials compute on: one f64, or two pieces at once
+/// ([`F64x2`]). Both run the same generic code, so each lane performs exactly the IEEE
+/// operations of the scalar form, in the same order, and gets the same bits.
+trait Lane:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    fn splat(x: f64) -> Self;
+    /// `f64::max(x, 0.0)` per lane.
+    fn max0(self) -> Self;
+}
+
+impl Lane for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn max0(self) -> f64 {
+        self.max(0.0)
+    }
+}
+
+/// Two f64 lanes, operated on lane by lane (the compiler packs them into one SSE2
+/// register): the short-piece arithmetic of two pieces in the instructions of one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct F64x2([f64; 2]);
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F64x2 {
+            type Output = F64x2;
+            #[inline(always)]
+            fn $f(self, o: F64x2) -> F64x2 {
+                F64x2([self.0[0] $op o.0[0], self.0[1] $op o.0[1]])
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+
+impl Neg for F64x2 {
+    type Output = F64x2;
+    #[inline(always)]
+    fn neg(self) -> F64x2 {
+        F64x2([-self.0[0], -self.0[1]])
+    }
+}
+
+impl Lane for F64x2 {
+    #[inline(always)]
+    fn splat(x: f64) -> F64x2 {
+        F64x2([x, x])
+    }
+    #[inline(always)]
+    fn max0(self) -> F64x2 {
+        F64x2([self.0[0].max(0.0), self.0[1].max(0.0)])
+    }
 }
 
 /// (1 − Ψ, Ψ − ζ, α = 1 − ζ) of a piece with optical depths D_f, D_b at its ends: what
@@ -418,13 +477,35 @@ pub fn piece_terms(d_f: f64, d_b: f64) -> (f64, f64, f64) {
     let m = 0.5 * (d_f + d_b);
     if d_f >= 0.0 && d_b >= 0.0 {
         if m <= SHORTER_PIECE {
-            return short_piece::<5, 5>(m, d_b - d_f);
+            return short_piece::<5, 5, f64>(m, d_b - d_f);
         }
         if m <= SHORT_PIECE {
-            return short_piece::<G_DEGREE, 8>(m, d_b - d_f);
+            return short_piece::<G_DEGREE, 8, f64>(m, d_b - d_f);
         }
     }
     piece_terms_series(d_f, d_b)
+}
+
+/// [`piece_terms`] of two pieces, (D_f, D_b) = (d_f[i], d_b[i]): bit for bit the two
+/// scalar calls. When both pieces fall in the same polynomial tier, their arithmetic
+/// runs in two lanes of one register ([`F64x2`]); otherwise piece by piece.
+#[inline(always)]
+pub fn piece_terms_x2(d_f: [f64; 2], d_b: [f64; 2]) -> [(f64, f64, f64); 2] {
+    let m = [0.5 * (d_f[0] + d_b[0]), 0.5 * (d_f[1] + d_b[1])];
+    let short = |i: usize| d_f[i] >= 0.0 && d_b[i] >= 0.0 && m[i] <= SHORT_PIECE;
+    if short(0) && short(1) {
+        let shorter = [m[0] <= SHORTER_PIECE, m[1] <= SHORTER_PIECE];
+        if shorter[0] == shorter[1] {
+            let (m2, delta) = (F64x2(m), F64x2([d_b[0] - d_f[0], d_b[1] - d_f[1]]));
+            let (a, b, c) = if shorter[0] {
+                short_piece::<5, 5, F64x2>(m2, delta)
+            } else {
+                short_piece::<G_DEGREE, 8, F64x2>(m2, delta)
+            };
+            return [(a.0[0], b.0[0], c.0[0]), (a.0[1], b.0[1], c.0[1])];
+        }
+    }
+    [piece_terms(d_f[0], d_b[0]), piece_terms(d_f[1], d_b[1])]
 }
 
 /// [`piece_terms`] by the closed forms of [`psi_with_complement`] at every length: the

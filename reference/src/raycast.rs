@@ -5,6 +5,7 @@
 
 use crate::camera::{Camera, Ray};
 use crate::clip::Segment;
+pub use crate::clip::TetPlanes;
 use crate::image::Image;
 use crate::integrate::{back_to_front, front_to_back, IntegrateError, Integrator, PsiSource, Rgba};
 use crate::mesh::{cross, dot, sub, TetMesh};
@@ -15,7 +16,7 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Tile edge in pixels.
-pub const TILE: u32 = 16;
+pub const TILE: u32 = 32;
 
 /// In which order a pixel's segments are composited.
 #[derive(Clone, Copy, Debug)]
@@ -45,113 +46,6 @@ impl<'a> RenderSettings<'a> {
             preint: None,
             order: RayOrder::Exact,
         }
-    }
-}
-
-/// A tet prepared for clipping: the four inward face normals and heights, computed
-/// once with exactly the arithmetic of [`crate::clip::clip_ray_tet`] so the segments
-/// (and its shared-face tie-break) are bit-identical to it.
-#[derive(Clone, Copy, Debug)]
-pub struct TetPlanes {
-    n: [[f64; 3]; 4],
-    h: [f64; 4],
-    base: [[f64; 3]; 4],
-    s: [f64; 4],
-    lex_pos: [bool; 4],
-}
-
-impl TetPlanes {
-    /// `None` for a zero-volume tet (some vertex lies in the opposite face's plane).
-    pub fn new(p: &[[f64; 3]; 4], s: &[f64; 4]) -> Option<TetPlanes> {
-        let mut t = TetPlanes {
-            n: [[0.0; 3]; 4],
-            h: [0.0; 4],
-            base: [[0.0; 3]; 4],
-            s: *s,
-            lex_pos: [false; 4],
-        };
-        for i in 0..4 {
-            let (j, k, l) = ((i + 1) % 4, (i + 2) % 4, (i + 3) % 4);
-            let mut n = cross(sub(p[k], p[j]), sub(p[l], p[j]));
-            let mut hi = dot(n, sub(p[i], p[j]));
-            if hi == 0.0 {
-                return None;
-            }
-            if hi < 0.0 {
-                n = [-n[0], -n[1], -n[2]];
-                hi = -hi;
-            }
-            t.n[i] = n;
-            t.h[i] = hi;
-            t.base[i] = p[j];
-            t.lex_pos[i] =
-                n[0] > 0.0 || (n[0] == 0.0 && (n[1] > 0.0 || (n[1] == 0.0 && n[2] > 0.0)));
-        }
-        Some(t)
-    }
-
-    /// The exact segment of `ray` inside the tet, as `clip_ray_tet` computes it.
-    #[inline(always)]
-    pub fn clip(&self, ray: &Ray) -> Option<Segment> {
-        self.clip_by(ray, |i| dot(self.n[i], ray.dir))
-    }
-
-    /// `n_i · dir` of the four face normals: constant over an orthographic image.
-    pub fn dir_dots(&self, dir: [f64; 3]) -> [f64; 4] {
-        [0, 1, 2, 3].map(|i| dot(self.n[i], dir))
-    }
-
-    /// [`TetPlanes::clip`] for a ray whose `dir_dots` are `b` (the same values the
-    /// clip would compute, so the same segment bit for bit). Inlined: returning the
-    /// segment through memory stalled the tile loop that reads it.
-    #[inline(always)]
-    pub fn clip_with_dots(&self, ray: &Ray, b: &[f64; 4]) -> Option<Segment> {
-        self.clip_by(ray, |i| b[i])
-    }
-
-    // `!(t_lo < t_hi)` also rejects NaN, as clip_ray_tet does.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    #[inline(always)]
-    fn clip_by(&self, ray: &Ray, dir_dot: impl Fn(usize) -> f64) -> Option<Segment> {
-        let mut t_lo = f64::NEG_INFINITY;
-        let mut t_hi = f64::INFINITY;
-        let mut a = [0.0; 4];
-        let mut b = [0.0; 4];
-        for i in 0..4 {
-            let ai = dot(self.n[i], sub(ray.origin, self.base[i]));
-            let bi = dir_dot(i);
-            a[i] = ai;
-            b[i] = bi;
-            if bi == 0.0 {
-                if !(ai > 0.0 || (ai == 0.0 && self.lex_pos[i])) {
-                    return None;
-                }
-            } else {
-                let t = -ai / bi;
-                if bi > 0.0 {
-                    t_lo = t_lo.max(t);
-                } else {
-                    t_hi = t_hi.min(t);
-                }
-                if !(t_lo < t_hi) {
-                    return None;
-                }
-            }
-        }
-        if !(t_lo < t_hi) || !t_lo.is_finite() || !t_hi.is_finite() {
-            return None;
-        }
-        let scalar = |t: f64| -> f64 {
-            (0..4)
-                .map(|i| ((a[i] + b[i] * t) / self.h[i]).clamp(0.0, 1.0) * self.s[i])
-                .sum()
-        };
-        Some(Segment {
-            t_front: t_lo,
-            t_back: t_hi,
-            s_front: scalar(t_lo),
-            s_back: scalar(t_hi),
-        })
     }
 }
 
@@ -207,6 +101,9 @@ struct Footprint {
     /// The six vertex pairs: (x_a, x_b − x_a, y_a, y_b, 1/(y_b − y_a)), the reciprocal
     /// taken once per tet instead of twice per pair and row.
     pairs: [[f64; 5]; 6],
+    /// How far (pixels, per axis) outside the computed projected tet a pixel centre
+    /// may lie and still have its ray clipped to a segment ([`clip_slack`]).
+    slack: f64,
     everywhere: bool,
 }
 
@@ -232,10 +129,77 @@ fn floor_px(x: f64) -> f64 {
     }
 }
 
+/// The footprint's slack for a well-conditioned tet in an orthographic view.
+const TIGHT_SLACK: f64 = 1.0 / 1024.0;
+
+/// A pair whose |Δy| is below this (pixels) counts as level: its whole x-range is taken
+/// when its y-range meets the band, because the band border's crossing, (b − y_a)/Δy,
+/// is ill-conditioned there.
+const LEVEL_DY: f64 = 1.0 / 16.0;
+
+/// |v|₁ ≥ |v|: the bound below needs upper bounds of lengths only, without a root.
+fn norm1(v: [f64; 3]) -> f64 {
+    v[0].abs() + v[1].abs() + v[2].abs()
+}
+
+/// How far (pixels, per axis) outside the computed projected tet `q` a pixel centre may
+/// lie and still have [`TetPlanes::clip`] give its ray a segment: [`TIGHT_SLACK`] where
+/// the rounding bound below is at most a quarter of it, else one pixel (the slack of
+/// [`pixel_bbox`], so the search never leaves the tet's box). Perspective views keep
+/// the pixel (their rays' rounding depends on the depth, and they are not the bench).
+///
+/// The bound, for an orthographic camera (ε = 2⁻⁵², twice the unit roundoff; e = the
+/// longest edge, r = 6V/e³ the tet's relative volume, D = |eye| + |p₀| + |eye − p₀| + e +
+/// the image's half diagonal in world units, s = pixels per world unit; lengths are
+/// bounded above by their 1-norms, which only makes B larger):
+/// - a hit needs some t with the computed a_i + b_i·t ≥ −ε|a_i| on every face (the
+///   division −a_i/b_i rounds once); a_i, b_i are dot products of f64 differences, so
+///   the point o + t·dir lies within ρ₁ = 10εD of each face plane through p_j with the
+///   *computed* normal (6ε|o − p_j| + 3ε|t| + rounding of the ray's origin; |o − p_j|
+///   and |t| are both ≤ D);
+/// - the computed normal n' = (p_k − p_j) × (p_l − p_j) is within 4εe² of the true n,
+///   and |n| = 2·area ≥ 6V/e = r·e², so that plane passes within ρ₂ = 4εe/r of the
+///   face's other vertices: the point lies within ρ = ρ₁ + ρ₂ outside each true face;
+/// - moving each face of a tet out by ρ moves each vertex by at most 3ρ/det(n̂_a, n̂_b,
+///   n̂_c) over the three faces meeting there, and that determinant of unit normals is
+///   (6V)²/(8·A_a·A_b·A_c) ≥ r² (areas ≤ e²/2): the ray passes within 3ρ/r² (world,
+///   an orthographic projection does not stretch it) of the true projected tet;
+/// - the projected vertices `q` and the pixel ray's origin are off by ≤ 16ε(s·D + W + H
+///   + max|q|) pixels, the span's band crossings (Δy ≥ [`LEVEL_DY`]) by less.
+///
+/// So B = 3sρ/r² + 32ε(s·D + W + H + max|q|) pixels, with a factor 2 to spare on the
+/// last term and 4 on the whole; NaN or infinite terms give the pixel. `s` is
+/// `cam.pixel_scale()`.
+fn clip_slack(cam: &Camera, s: f64, p: &[[f64; 3]; 4], q: &[[f64; 2]; 4]) -> f64 {
+    if !cam.is_orthographic() {
+        return 1.0;
+    }
+    let (w, h) = (cam.width as f64, cam.height as f64);
+    let edges = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+    let e = edges
+        .iter()
+        .map(|&(i, j)| norm1(sub(p[j], p[i])))
+        .fold(0.0f64, f64::max);
+    let vol6 = dot(cross(sub(p[1], p[0]), sub(p[2], p[0])), sub(p[3], p[0])).abs();
+    // A lower bound of r, as e is an upper bound of the longest edge.
+    let r = vol6 / (e * e * e);
+    let half_diagonal = 0.5 * (w + h) / s;
+    let d = norm1(cam.eye) + norm1(p[0]) + norm1(sub(cam.eye, p[0])) + e + half_diagonal;
+    let rho = f64::EPSILON * (10.0 * d + 4.0 * e / r);
+    let q_max = q.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
+    let bound = 3.0 * s * rho / (r * r) + 32.0 * f64::EPSILON * (s * d + w + h + q_max);
+    if bound <= 0.25 * TIGHT_SLACK {
+        TIGHT_SLACK
+    } else {
+        1.0
+    }
+}
+
 impl Footprint {
-    fn new(cam: &Camera, p: &[[f64; 3]; 4]) -> Footprint {
+    /// `scale` is `cam.pixel_scale()`.
+    fn new(cam: &Camera, scale: f64, p: &[[f64; 3]; 4]) -> Footprint {
         let q = p.map(|v| {
-            let s = cam.project(v);
+            let s = cam.project_scaled(v, scale);
             [s[0], s[1]]
         });
         let everywhere = (!cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0))
@@ -244,28 +208,32 @@ impl Footprint {
             let (a, b) = (q[i], q[j]);
             [a[0], b[0] - a[0], a[1], b[1], 1.0 / (b[1] - a[1])]
         });
-        Footprint { pairs, everywhere }
+        let slack = clip_slack(cam, scale, p, &q);
+        Footprint {
+            pairs,
+            slack,
+            everywhere,
+        }
     }
 
-    /// Inclusive pixel columns [x0, x1] of row `y` whose centres lie within one pixel
+    /// Inclusive pixel columns [x0, x1] of row `y` whose centres lie within `slack`
     /// (per axis) of the projected tet, clamped to [lo, hi]; `None` when there are none.
     ///
     /// The projected tet is the convex hull of its four projected vertices (straight
     /// lines stay straight under both projections in front of the eye). Its part in the
-    /// band |y' − y_c| ≤ 1 around the row's centre y_c is convex, with its extreme x at
-    /// a vertex inside the band or where a hull edge crosses the band's border; all
+    /// band |y' − y_c| ≤ slack around the row's centre y_c is convex, with its extreme x
+    /// at a vertex inside the band or where a hull edge crosses the band's border; all
     /// hull edges are among the six vertex pairs, and each pair's segment lies in the
-    /// hull, so the pairs' parts in the band span exactly its x-range. The one pixel of
-    /// slack on both axes is the bounding box's of [`pixel_bbox`]: a centre whose ray
-    /// meets the tet lies in the exact projected hull, and the computed projection (and
-    /// the band's crossing, from the reciprocal of Δy) is within rounding (≪ 1 pixel)
-    /// of it.
+    /// hull, so the pairs' parts in the band span exactly its x-range (a level pair, see
+    /// [`LEVEL_DY`], adds its whole x-range, which only widens the span). A centre whose
+    /// ray meets the tet lies within the slack of the computed hull ([`clip_slack`]).
     fn span(&self, y: u32, lo: u32, hi: u32) -> Option<(u32, u32)> {
         if self.everywhere {
             return Some((lo, hi));
         }
+        let sl = self.slack;
         let yc = y as f64 + 0.5;
-        let (b0, b1) = (yc - 1.0, yc + 1.0);
+        let (b0, b1) = (yc - sl, yc + sl);
         let mut x_lo = f64::INFINITY;
         let mut x_hi = f64::NEG_INFINITY;
         for &[xa, dx, ya, yb, inv_dy] in &self.pairs {
@@ -274,7 +242,7 @@ impl Footprint {
             }
             // The pair's parameter range [u0, u1] inside the band.
             let (mut u0, mut u1) = (0.0f64, 1.0f64);
-            if ya != yb {
+            if (yb - ya).abs() >= LEVEL_DY {
                 let (ua, ub) = ((b0 - ya) * inv_dy, (b1 - ya) * inv_dy);
                 let (ua, ub) = if ua <= ub { (ua, ub) } else { (ub, ua) };
                 u0 = u0.max(ua);
@@ -289,9 +257,9 @@ impl Footprint {
                 x_hi = x_hi.max(x);
             }
         }
-        // Centre x + 0.5 ∈ [x_lo − 1, x_hi + 1], as in `pixel_bbox`.
-        let x0 = ceil_px(x_lo - 1.5).max(lo as f64);
-        let x1 = floor_px(x_hi + 0.5).min(hi as f64);
+        // Centre x + 0.5 ∈ [x_lo − slack, x_hi + slack].
+        let x0 = ceil_px(x_lo - 0.5 - sl).max(lo as f64);
+        let x1 = floor_px(x_hi - 0.5 + sl).min(hi as f64);
         (x0 <= x1).then_some((x0 as u32, x1 as u32))
     }
 }
@@ -381,6 +349,129 @@ where
 /// the tile's rays.
 type TileScratch = (Vec<Vec<(u32, Segment)>>, Vec<Ray>);
 
+/// The tets binned into the tiles their pixel boxes meet.
+struct TileBins {
+    /// Each tet's pixel box ([`pixel_bbox`]): only these are kept for the whole mesh
+    /// (16 B per tet); each tile rebuilds the face planes of its candidates, which costs
+    /// a few clips per tet and tile, instead of holding 264 B of planes per tet for the
+    /// whole render.
+    boxes: Vec<Option<[u32; 4]>>,
+    tiles_x: usize,
+    /// Tile i's candidates are `tets[start[i]..start[i + 1]]`, ascending.
+    start: Vec<usize>,
+    tets: Vec<u32>,
+}
+
+impl TileBins {
+    fn new(mesh: &TetMesh, cam: &Camera) -> TileBins {
+        let boxes: Vec<Option<[u32; 4]>> = (0..mesh.num_tets())
+            .into_par_iter()
+            .map(|t| pixel_bbox(cam, &mesh.tet_positions(t)))
+            .collect();
+        let tiles_x = cam.width.div_ceil(TILE) as usize;
+        let n_tiles = tiles_x * cam.height.div_ceil(TILE) as usize;
+        let tile_range = |bb: &[u32; 4]| {
+            let (tx0, tx1) = ((bb[0] / TILE) as usize, (bb[1] / TILE) as usize);
+            let (ty0, ty1) = ((bb[2] / TILE) as usize, (bb[3] / TILE) as usize);
+            (ty0..=ty1).flat_map(move |ty| (tx0..=tx1).map(move |tx| ty * tiles_x + tx))
+        };
+        // A counting sort: count per tile, prefix sums, fill.
+        let mut start = vec![0usize; n_tiles + 1];
+        for bb in boxes.iter().flatten() {
+            for tile in tile_range(bb) {
+                start[tile + 1] += 1;
+            }
+        }
+        for i in 0..n_tiles {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut tets = vec![0u32; start[n_tiles]];
+        for (t, bb) in boxes.iter().enumerate() {
+            let Some(bb) = bb else { continue };
+            for tile in tile_range(bb) {
+                tets[fill[tile]] = t as u32;
+                fill[tile] += 1;
+            }
+        }
+        TileBins {
+            boxes,
+            tiles_x,
+            start,
+            tets,
+        }
+    }
+
+    fn n_tiles(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    /// The tile's pixels [x0, x1) × [y0, y1).
+    fn rect(&self, cam: &Camera, tile: usize) -> [u32; 4] {
+        let (tx, ty) = ((tile % self.tiles_x) as u32, (tile / self.tiles_x) as u32);
+        let (x0, y0) = (tx * TILE, ty * TILE);
+        [
+            x0,
+            (x0 + TILE).min(cam.width),
+            y0,
+            (y0 + TILE).min(cam.height),
+        ]
+    }
+}
+
+/// Fills `lists` with the segments of the tile's pixels (row-major within the tile),
+/// given their centre rays.
+///
+/// Each candidate visits only the tile's pixels near its footprint, in the tile's
+/// candidate order (ascending tet index), so every pixel's list holds the same segments
+/// in the same order as a per-pixel scan.
+fn tile_segments(
+    mesh: &TetMesh,
+    cam: &Camera,
+    bins: &TileBins,
+    tile: usize,
+    rays: &[Ray],
+    lists: &mut [Vec<(u32, Segment)>],
+) {
+    let [x0, x1, y0, y1] = bins.rect(cam, tile);
+    let tw = (x1 - x0) as usize;
+    let orthographic = cam.is_orthographic();
+    let scale = cam.pixel_scale();
+    for &t in &bins.tets[bins.start[tile]..bins.start[tile + 1]] {
+        let Some(bb) = &bins.boxes[t as usize] else {
+            continue;
+        };
+        let p = mesh.tet_positions(t as usize);
+        let Some(planes) = TetPlanes::new(&p, &mesh.tet_scalars(t as usize)) else {
+            continue;
+        };
+        let footprint = Footprint::new(cam, scale, &p);
+        let (xa, xb) = (bb[0].max(x0), bb[1].min(x1 - 1));
+        let (ya, yb) = (bb[2].max(y0), bb[3].min(y1 - 1));
+        // Orthographic rays share one direction: its four dot products once per tet
+        // instead of once per pixel.
+        let dots = orthographic.then(|| planes.dir_dots(cam.forward));
+        for y in ya..=yb {
+            let Some((sa, sb)) = footprint.span(y, xa, xb) else {
+                continue;
+            };
+            let row = (y - y0) as usize * tw;
+            for x in sa..=sb {
+                let i = row + (x - x0) as usize;
+                let seg = match &dots {
+                    Some(b) => planes.clip_with_dots(&rays[i], b),
+                    None => planes.clip(&rays[i]),
+                };
+                if let Some(seg) = seg.and_then(clip_to_eye) {
+                    lists[i].push((t, seg));
+                }
+            }
+        }
+    }
+}
+
+/// Runs `shade(x, y, segments)` on every pixel's exact segments and collects the
+/// results into an image, tile by tile in parallel.
 fn shade_pixels<F>(
     mesh: &TetMesh,
     cam: &Camera,
@@ -390,60 +481,15 @@ fn shade_pixels<F>(
 where
     F: Fn(u32, u32, &mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
 {
-    // Only the pixel boxes are kept for the whole mesh (16 B per tet); each tile
-    // rebuilds the face planes of its candidates, which costs a few clips per tet and
-    // tile, instead of holding 264 B of planes per tet for the whole render.
-    let boxes: Vec<Option<[u32; 4]>> = (0..mesh.num_tets())
-        .into_par_iter()
-        .map(|t| pixel_bbox(cam, &mesh.tet_positions(t)))
-        .collect();
-    let tiles_x = cam.width.div_ceil(TILE) as usize;
-    let tiles_y = cam.height.div_ceil(TILE) as usize;
-    let n_tiles = tiles_x * tiles_y;
-    // Bin the tets into the tiles their pixel boxes meet (counting sort).
-    let tile_range = |bb: &[u32; 4]| {
-        let (tx0, tx1) = ((bb[0] / TILE) as usize, (bb[1] / TILE) as usize);
-        let (ty0, ty1) = ((bb[2] / TILE) as usize, (bb[3] / TILE) as usize);
-        (tx0, tx1, ty0, ty1)
-    };
-    let mut start = vec![0usize; n_tiles + 1];
-    for bb in boxes.iter().flatten() {
-        let (tx0, tx1, ty0, ty1) = tile_range(bb);
-        for ty in ty0..=ty1 {
-            for tx in tx0..=tx1 {
-                start[ty * tiles_x + tx + 1] += 1;
-            }
-        }
-    }
-    for i in 0..n_tiles {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut binned = vec![0u32; start[n_tiles]];
-    for (t, bb) in boxes.iter().enumerate() {
-        let Some(bb) = bb else { continue };
-        let (tx0, tx1, ty0, ty1) = tile_range(bb);
-        for ty in ty0..=ty1 {
-            for tx in tx0..=tx1 {
-                let tile = ty * tiles_x + tx;
-                binned[fill[tile]] = t as u32;
-                fill[tile] += 1;
-            }
-        }
-    }
-    drop(fill);
+    let bins = TileBins::new(mesh, cam);
+    let n_tiles = bins.n_tiles();
     let done = AtomicUsize::new(0);
-    let orthographic = cam.is_orthographic();
     let tiles: Vec<(usize, Vec<[f32; 4]>)> = (0..n_tiles)
         .into_par_iter()
         .map_init(
             || (Vec::new(), Vec::new()),
             |(lists, rays): &mut TileScratch, tile| {
-                let (tx, ty) = ((tile % tiles_x) as u32, (tile / tiles_x) as u32);
-                let x0 = tx * TILE;
-                let y0 = ty * TILE;
-                let x1 = (x0 + TILE).min(cam.width);
-                let y1 = (y0 + TILE).min(cam.height);
+                let [x0, x1, y0, y1] = bins.rect(cam, tile);
                 let tw = (x1 - x0) as usize;
                 rays.clear();
                 rays.extend(
@@ -455,40 +501,7 @@ where
                 for l in lists.iter_mut() {
                     l.clear();
                 }
-                // Each candidate visits only the tile's pixels near its footprint, in
-                // the tile's candidate order (ascending tet index), so every pixel's
-                // list holds the same segments in the same order as a per-pixel scan.
-                for &t in &binned[start[tile]..start[tile + 1]] {
-                    let Some(bb) = &boxes[t as usize] else {
-                        continue;
-                    };
-                    let p = mesh.tet_positions(t as usize);
-                    let Some(planes) = TetPlanes::new(&p, &mesh.tet_scalars(t as usize)) else {
-                        continue;
-                    };
-                    let footprint = Footprint::new(cam, &p);
-                    let (xa, xb) = (bb[0].max(x0), bb[1].min(x1 - 1));
-                    let (ya, yb) = (bb[2].max(y0), bb[3].min(y1 - 1));
-                    // Orthographic rays share one direction: its four dot products
-                    // once per tet instead of once per pixel.
-                    let dots = orthographic.then(|| planes.dir_dots(cam.forward));
-                    for y in ya..=yb {
-                        let Some((sa, sb)) = footprint.span(y, xa, xb) else {
-                            continue;
-                        };
-                        let row = (y - y0) as usize * tw;
-                        for x in sa..=sb {
-                            let i = row + (x - x0) as usize;
-                            let seg = match &dots {
-                                Some(b) => planes.clip_with_dots(&rays[i], b),
-                                None => planes.clip(&rays[i]),
-                            };
-                            if let Some(seg) = seg.and_then(clip_to_eye) {
-                                lists[i].push((t, seg));
-                            }
-                        }
-                    }
-                }
+                tile_segments(mesh, cam, &bins, tile, rays, &mut lists[..rays.len()]);
                 let px: Vec<[f32; 4]> = lists[..rays.len()]
                     .iter_mut()
                     .enumerate()
@@ -503,10 +516,8 @@ where
         .collect();
     let mut img = Image::new(cam.width, cam.height);
     for (tile, px) in tiles {
-        let (tx, ty) = ((tile % tiles_x) as u32, (tile / tiles_x) as u32);
-        let x0 = tx * TILE;
-        let y0 = ty * TILE;
-        let w = (x0 + TILE).min(cam.width) - x0;
+        let [x0, x1, y0, _] = bins.rect(cam, tile);
+        let w = x1 - x0;
         for (i, v) in px.into_iter().enumerate() {
             img.set(x0 + i as u32 % w, y0 + i as u32 / w, v);
         }

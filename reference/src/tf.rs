@@ -86,7 +86,9 @@ impl TransferFunction {
     /// `s` would fall if the nodes were uniform, step at most a few nodes to where the
     /// predicate changes, and fall back to the binary search if that does not settle
     /// it. The predicate is checked on both sides, so the answer never depends on the
-    /// guess.
+    /// guess. Inlined: the exact integral calls it twice per segment and waited on
+    /// the call's result.
+    #[inline(always)]
     pub fn first_above(&self, s: f64) -> usize {
         let p = &self.points;
         let n = p.len();
@@ -130,7 +132,9 @@ impl TransferFunction {
     }
 
     /// [`TransferFunction::eval`] given `i = self.first_above(s)` (read only when `s`
-    /// lies strictly inside the domain), for callers that need the index too.
+    /// lies strictly inside the domain), for callers that need the index too. Inlined
+    /// for the same reason as [`TransferFunction::first_above`].
+    #[inline(always)]
     pub fn eval_at(&self, s: f64, i: usize) -> ([f64; 3], f64) {
         let p = &self.points;
         if s <= p[0].s {

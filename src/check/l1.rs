@@ -1,18 +1,18 @@
 //! Level L1: the GPU's pass-1 records against the oracle's per-tet records.
 //!
 //! Classes must agree exactly, except for near-degenerate tets: when an orientation
-//! test lies within the f32 error bound of zero (`table::f32_test_error_bound`), the
+//! test lies within the f32 error bound of zero (`f32_bounds::f32_test_error_bound`), the
 //! GPU's row must be one the perturbed signs can reach (`table::rows_within`), with that
 //! row's class; when only one side discards the tet, its projection must be an
 //! ε-sliver (docs/classification.md). Floats are compared in f32 ulps of the magnitudes
 //! involved, scaled by the conditioning of the diagonal crossing (docs/tolerances.md).
 
+use super::f32_bounds::{eye_reach, f32_projection_magnitude, f32_test_error_bound};
+use crate::cpu::pass1_classify::{longest_edge, orientation_tests};
+use crate::gpu::layout::{TetRecordGpu, CLASS_STRADDLE};
 use crate::reference::record::tet_record;
 use crate::reference::{Camera, TetMesh};
-use crate::table::{
-    classification_table, f32_projection_magnitude, f32_test_error_bound, rows_within,
-};
-use crate::table_path::{eye_reach, longest_edge, orientation_tests, TetRecordGpu, CLASS_STRADDLE};
+use crate::table::{classification_table, rows_within};
 use rayon::prelude::*;
 use serde::Serialize;
 

@@ -4,6 +4,7 @@
 
 pub mod budget;
 pub mod corpus;
+pub mod f32_bounds;
 pub mod l1;
 pub mod l2;
 pub mod l3;
@@ -74,7 +75,7 @@ impl PreintCache {
         {
             return t.clone();
         }
-        let t = Arc::new(crate::gpu::tables::preint_with_l_max(
+        let t = Arc::new(crate::gpu::tables::preint_with_l_max_cached(
             seen_tf, tf_texels, l_max,
         ));
         self.0.push((seen_tf.clone(), l_max.to_bits(), t.clone()));
@@ -91,13 +92,7 @@ fn draw_paths_result(
     ctx: &GpuContext,
     case: &Case,
     gpu_base: &GpuRenderOptions,
-    runs: &[(
-        Method,
-        TransferFunction,
-        crate::gpu::GpuRender,
-        Image,
-        crate::reference::integrate::Integrator,
-    )],
+    runs: &[MethodRun<'_>],
 ) -> anyhow::Result<Option<LevelResult>> {
     if runs.is_empty() {
         return Ok(None);
@@ -146,15 +141,77 @@ fn draw_paths_result(
     }))
 }
 
-/// Runs L1 and, per method, L2 on one case, and the draw-path identity.
-pub fn run_case(
-    ctx: &GpuContext,
+/// One method's renders of a case: the method, the TF it sees, the GPU's render, the
+/// oracle's image in the GPU's order, and the oracle's integrator.
+type MethodRun<'t> = (
+    Method,
+    TransferFunction,
+    crate::gpu::GpuRender,
+    Image,
+    crate::reference::integrate::Integrator<'t>,
+);
+
+/// The per-pixel budget of each run ([`budget::budget_images`]), through the oracle
+/// cache. A budget depends only on what the oracle's image of the run depends on (mesh,
+/// camera, seen TF, method, tables, the GPU's order) and on ptkit's own code, so its
+/// key is the oracle image's key with ptkit's source fingerprint: a mutant that leaves
+/// the order alone, or a second check, reads the budgets instead of deriving them again
+/// (they were half of a warm check). Methods that drew in one order share a budget
+/// pass (all of them, unless a mutant made the GPU's sort depend on the method).
+fn budgets_cached(
     case: &Case,
-    opts: &CheckOptions,
     psi: &PsiTable,
-    preint_cache: &mut PreintCache,
-) -> anyhow::Result<Vec<LevelResult>> {
-    let mut results = Vec::new();
+    preint: Option<&PreIntTable>,
+    runs: &[MethodRun<'_>],
+) -> Vec<Image> {
+    use crate::reference::cache::{cache_key, derived_key, OracleCache};
+    let cache = OracleCache::from_env();
+    let keys: Vec<_> = runs
+        .iter()
+        .map(|(method, seen_tf, gpu, _, _)| {
+            let settings = RenderSettings {
+                method: *method,
+                psi: PsiSource::Table(psi, PsiLookup::Bilinear),
+                preint,
+                order: RayOrder::Given(&gpu.order),
+            };
+            let base = cache_key(&case.mesh, &case.camera, seen_tf, &settings);
+            derived_key(&base, "check budget", env!("PTKIT_SOURCE_HASH"))
+        })
+        .collect();
+    let mut budgets: Vec<Option<Image>> = keys
+        .iter()
+        .map(|k| {
+            let img = cache.as_ref()?.get(k)?;
+            (img.width == case.camera.width && img.height == case.camera.height).then_some(img)
+        })
+        .collect();
+    for i in 0..runs.len() {
+        if budgets[i].is_some() {
+            continue;
+        }
+        let group: Vec<usize> = (i..runs.len())
+            .filter(|&j| budgets[j].is_none() && runs[j].2.order == runs[i].2.order)
+            .collect();
+        let methods: Vec<(&TransferFunction, &crate::reference::integrate::Integrator)> =
+            group.iter().map(|&j| (&runs[j].1, &runs[j].4)).collect();
+        let images = budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order);
+        for (&j, img) in group.iter().zip(images) {
+            if let Some(c) = &cache {
+                // A cache that cannot be written costs only the next run a budget pass.
+                let _ = c.put(&keys[j], &img);
+            }
+            budgets[j] = Some(img);
+        }
+    }
+    budgets
+        .into_iter()
+        .map(|b| b.expect("every method has its budget"))
+        .collect()
+}
+
+/// L1 on one case: the GPU's pass-1 records against the oracle's.
+fn l1_result(ctx: &GpuContext, case: &Case) -> anyhow::Result<LevelResult> {
     let records = crate::gpu::dump_records(ctx, &case.mesh, &case.camera)?;
     let o1 = l1::compare_records(&case.mesh, &case.camera, &records);
     let detail = match &o1.first_class_failure {
@@ -164,7 +221,7 @@ pub fn run_case(
             o1.tets, o1.exact, o1.near_degenerate, o1.near_other_class, o1.zero_volume
         ),
     };
-    results.push(LevelResult {
+    Ok(LevelResult {
         case: case.name.clone(),
         level: "L1",
         method: None,
@@ -178,7 +235,18 @@ pub fn run_case(
         detail,
         l1: Some(o1),
         l2: None,
-    });
+    })
+}
+
+/// Runs L1 and, per method, L2 on one case, and the draw-path identity.
+pub fn run_case(
+    ctx: &GpuContext,
+    case: &Case,
+    opts: &CheckOptions,
+    psi: &PsiTable,
+    preint_cache: &mut PreintCache,
+) -> anyhow::Result<Vec<LevelResult>> {
+    let mut results = vec![l1_result(ctx, case)?];
 
     let seen_tf = case.tf.table_tf(opts.tf_texels)?;
     let preint = opts
@@ -240,25 +308,8 @@ pub fn run_case(
     if let Some(r) = draw_paths_result(ctx, case, &gpu_base, &runs)? {
         results.push(r);
     }
-    // Methods that drew in one order share a budget pass (all of them, unless a mutant
-    // made the GPU's sort depend on the method).
-    let mut budgets: Vec<Option<Image>> = runs.iter().map(|_| None).collect();
-    for i in 0..runs.len() {
-        if budgets[i].is_some() {
-            continue;
-        }
-        let group: Vec<usize> = (i..runs.len())
-            .filter(|&j| budgets[j].is_none() && runs[j].2.order == runs[i].2.order)
-            .collect();
-        let methods: Vec<(&TransferFunction, &crate::reference::integrate::Integrator)> =
-            group.iter().map(|&j| (&runs[j].1, &runs[j].4)).collect();
-        let images = budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order);
-        for (&j, img) in group.iter().zip(images) {
-            budgets[j] = Some(img);
-        }
-    }
+    let budgets = budgets_cached(case, psi, preint.as_deref(), &runs);
     for ((method, _, gpu, oracle, _), budget) in runs.into_iter().zip(budgets) {
-        let budget = budget.expect("every method has its budget");
         let o2 = l2::compare_images(&gpu.image, &oracle, &budget);
         let pass = o2.pass();
         if !pass {

@@ -76,6 +76,10 @@ pub struct Args {
     /// Print one JSON document on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Stop at the first case that fails (the report then holds the cases up to it):
+    /// `ptkit mutants` needs only the verdict of a mutant the gate kills.
+    #[arg(long)]
+    pub fail_fast: bool,
 }
 
 /// The built-in corpora, smallest first.
@@ -155,10 +159,17 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
     let start = std::time::Instant::now();
     let mut results: Vec<LevelResult> = Vec::new();
     let mut preint = check::PreintCache::default();
+    let mut cases_run = 0;
     for case in &cases {
         bar.set_message(case.name.clone());
-        results.extend(check::run_case(&ctx, case, &opts, &psi, &mut preint)?);
+        cases_run += 1;
+        let case_results = check::run_case(&ctx, case, &opts, &psi, &mut preint)?;
+        let failed = case_results.iter().any(|r| !r.pass);
+        results.extend(case_results);
         bar.inc(1);
+        if failed && args.fail_fast {
+            break;
+        }
     }
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
@@ -171,7 +182,7 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
         "seconds": seconds,
         "order": args.order.name(),
         "sort": args.sort.resolve(&ctx.adapter).name(),
-        "cases": cases.len(),
+        "cases": cases_run,
         "results": results,
     });
     std::fs::write(

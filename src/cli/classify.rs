@@ -1,8 +1,8 @@
 //! `ptkit classify`: print the 81-row table, or classify one projected tet by both the
 //! table (the GPU's method) and direct geometry (the oracle's).
 
+use crate::cpu::pass1_classify;
 use crate::table::{classification_table, format_table, table_rows};
-use crate::table_path;
 use anyhow::{bail, Context};
 use ptkit_reference::classify::classify_projection;
 use ptkit_reference::{Camera, Projection};
@@ -115,9 +115,9 @@ fn classify_args(args: &Args) -> anyhow::Result<Outcome> {
         Projection::Orthographic { half_height: 32.0 },
     );
     let world = q.map(|v| [v[0] - 32.0, 32.0 - v[1], 0.0]);
-    let rec = table_path::classify(&cam, &world, &[0.0; 4], classification_table());
+    let rec = pass1_classify::classify(&cam, &world, &[0.0; 4], classification_table());
     let entry = classification_table()[rec.row as usize];
-    let c = table_path::orientation_tests(&q);
+    let c = pass1_classify::orientation_tests(&q);
     let agree = rec.class_id == oracle.class.id();
     let json = serde_json::json!({
         "tests": c,

@@ -34,7 +34,9 @@ pub struct Args {
     /// Mutants gated at once (child processes).
     #[arg(long, default_value_t = 2)]
     pub jobs: usize,
-    /// Seconds a gate run may take before its mutant counts as a timeout.
+    /// Seconds a gate run may take before its mutant counts as a timeout: at least
+    /// this, and at least 3 × jobs × what the unmutated shaders took on that corpus
+    /// (measured first, so that a slow machine does not turn survivors into timeouts).
     #[arg(long, default_value_t = 120)]
     pub timeout: u64,
     /// Only list the valid mutants (and count the invalid ones); run nothing.
@@ -190,6 +192,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &["sample", "quick", "full"]
     };
     let start = Instant::now();
+    let timeouts = baseline(&exe, &args, &base, stages)?;
     // One line per finished mutant as it finishes, so a long run can be watched and a
     // killed one keeps what it found.
     let progress_log = Mutex::new(std::fs::File::create(args.out.join("mutants.jsonl"))?);
@@ -202,7 +205,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&id) = order.get(k) else { break };
                 let m = &valid[id];
-                let mut outcome = gate(&exe, &args, &base, id, m, stages);
+                let mut outcome = gate(&exe, &base, id, m, stages, &timeouts);
                 classify(&mut outcome, &classification, &base);
                 if let Ok(line) = serde_json::to_string(&outcome) {
                     let mut f = progress_log.lock().expect("no poisoned lock");
@@ -298,14 +301,57 @@ fn write_dir(dir: &Path, base: &[(&'static str, String)], m: &Mutant) -> std::io
     Ok(())
 }
 
-/// Runs the gate's stages on mutant `m` until one fails it.
-fn gate(
+/// Runs the unmutated shaders through every stage, once: each must pass (else no
+/// mutant's verdict means anything), and what each took sets its timeout.
+fn baseline(
     exe: &Path,
     args: &Args,
+    base: &[(&'static str, String)],
+    stages: &[&'static str],
+) -> anyhow::Result<Vec<Duration>> {
+    let dir = std::env::temp_dir().join(format!("ptkit-mutant-{}-base", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    for (f, s) in base {
+        std::fs::write(dir.join(f), s)?;
+    }
+    let mut timeouts = Vec::new();
+    for &stage in stages {
+        let t = Instant::now();
+        let run = run_check(exe, &dir, stage, Duration::from_secs(3600));
+        let took = t.elapsed();
+        match run {
+            GateRun::Report { pass: true, .. } => {}
+            GateRun::Report { first_failure, .. } => anyhow::bail!(
+                "the unmutated shaders fail the {stage} corpus ({}): the gate itself fails, so no mutant's verdict would mean anything",
+                first_failure.unwrap_or_default()
+            ),
+            GateRun::NoReport(why) => {
+                anyhow::bail!("the unmutated shaders give no {stage} report: {why}")
+            }
+            GateRun::Timeout => anyhow::bail!("the unmutated shaders' {stage} run took over an hour"),
+        }
+        let floor = Duration::from_secs(args.timeout);
+        let timeout = floor.max(took * (3 * args.jobs.max(1) as u32));
+        eprintln!(
+            "unmutated shaders: {stage} corpus passes in {:.1} s; mutants' timeout there {:.0} s",
+            took.as_secs_f64(),
+            timeout.as_secs_f64()
+        );
+        timeouts.push(timeout);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(timeouts)
+}
+
+/// Runs the gate's stages on mutant `m` until one fails it; `timeouts[i]` bounds
+/// stage i.
+fn gate(
+    exe: &Path,
     base: &[(&'static str, String)],
     id: usize,
     m: &Mutant,
     stages: &[&'static str],
+    timeouts: &[Duration],
 ) -> Outcome {
     let src = &base.iter().find(|(f, _)| *f == m.file).expect("file").1;
     let dir = std::env::temp_dir().join(format!("ptkit-mutant-{}-{id}", std::process::id()));
@@ -326,9 +372,9 @@ fn gate(
         outcome.killed_by = Some(format!("cannot write {}: {e}", dir.display()));
         return outcome;
     }
-    for &stage in stages {
+    for (&stage, &timeout) in stages.iter().zip(timeouts) {
         outcome.stage = stage;
-        match run_check(exe, &dir, stage, Duration::from_secs(args.timeout)) {
+        match run_check(exe, &dir, stage, timeout) {
             GateRun::Timeout => {
                 outcome.status = Status::Timeout;
                 break;
@@ -372,7 +418,14 @@ enum GateRun {
 fn run_check(exe: &Path, dir: &Path, corpus: &str, timeout: Duration) -> GateRun {
     let out = dir.join(format!("out-{corpus}"));
     let child = Command::new(exe)
-        .args(["check", "--json", "--corpus", corpus, "--shaders"])
+        .args([
+            "check",
+            "--json",
+            "--fail-fast",
+            "--corpus",
+            corpus,
+            "--shaders",
+        ])
         .arg(dir)
         .arg("--out")
         .arg(&out)

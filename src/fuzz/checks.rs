@@ -10,8 +10,8 @@
 //! rejected by [`TetMesh::new`] and by every reader.
 
 use super::families::{Case, Family};
+use crate::cpu::pass1_classify::{self, TetRecordF64};
 use crate::table::{row_of_signs, signs_of_row, TableRow};
-use crate::table_path::{self, TetRecordF64};
 use ptkit_reference::classify::orient2d;
 use ptkit_reference::record::{tet_record, OracleRecord};
 use ptkit_reference::{mesh::signed_volume, TetMesh};
@@ -71,7 +71,7 @@ fn check_inner(case: &Case, table: &[TableRow; 81]) -> Outcome {
     let s = case.scalars.map(|x| x as f64);
     let cam = &case.camera;
 
-    let twin = match guarded(|| table_path::classify(cam, &p, &s, table)) {
+    let twin = match guarded(|| pass1_classify::classify(cam, &p, &s, table)) {
         Ok(r) => r,
         Err(m) => {
             out.fail(format!("panic: table path: {m}"));
@@ -113,7 +113,7 @@ pub fn geometry(case: &Case) -> Geometry {
         let r = cam.project(v);
         [r[0], r[1]]
     });
-    let c = table_path::orientation_tests(&q);
+    let c = pass1_classify::orientation_tests(&q);
     let m = q.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs()));
     let dist = p.iter().fold(0.0f64, |a, &v| {
         let d = [0, 1, 2].map(|k| v[k] - cam.eye[k]);
@@ -170,7 +170,7 @@ pub fn judge(
         // record has no class for either (its rays are clipped one by one).
         let straddles = p.iter().any(|&v| cam.view_depth(v) > 0.0);
         let want = if straddles {
-            crate::table_path::CLASS_STRADDLE
+            crate::gpu::layout::CLASS_STRADDLE
         } else {
             0
         };

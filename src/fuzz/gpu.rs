@@ -11,12 +11,14 @@
 use super::families::{generate, Case, Family};
 use super::outcome::{guarded, tolerances, Outcome};
 use super::FamilyStats;
-use crate::gpu::frame::MeshFrame;
-use crate::gpu::{dump_records, render_gpu, GpuContext, GpuRenderOptions};
-use crate::table::{
-    f32_projection_magnitude, f32_test_error_bound, px_per_unit, rows_within, TableRow,
+use crate::check::f32_bounds::{
+    eye_reach, f32_projection_magnitude, f32_test_error_bound, px_per_unit, world_magnitude,
 };
-use crate::table_path::{self, TetRecordGpu};
+use crate::cpu::pass1_classify;
+use crate::frame::MeshFrame;
+use crate::gpu::layout::{TetRecordGpu, CLASS_STRADDLE};
+use crate::gpu::{dump_records, render_gpu, GpuContext, GpuRenderOptions};
+use crate::table::{rows_within, TableRow};
 use ptkit_reference::{Method, TetMesh, TransferFunction};
 use rayon::prelude::*;
 
@@ -56,7 +58,7 @@ pub fn judge_gpu(
     // A discarded record keeps the row it computed (eye-plane and zero-denominator
     // discards), so only a kept record must have its row's class.
     let row = gpu.row as usize;
-    let straddler = gpu.class_id == table_path::CLASS_STRADDLE;
+    let straddler = gpu.class_id == CLASS_STRADDLE;
     if row >= 81 || (gpu.class_id != 0 && !straddler && table[row].class_id != gpu.class_id) {
         out.fail(format!(
             "gpu-class: row {row} does not give class {}",
@@ -67,40 +69,69 @@ pub fn judge_gpu(
     let f = p.map(|v| cam.view_depth(v));
     let behind = !cam.is_orthographic() && f.iter().any(|&x| x <= 0.0);
     if behind || straddler {
-        // Across the eye plane: a straddler with its longest edge as thickness; wholly
-        // behind: discarded. A view depth within f32 rounding of 0 may go either way.
-        let reach = table_path::eye_reach(cam, p);
-        let near_plane = f.iter().any(|x| x.abs() <= 64.0 * U32 * reach);
-        let straddles = behind && f.iter().any(|&x| x > 0.0);
-        if straddler != straddles && !near_plane {
+        judge_eye_plane(cam, p, gpu, (f, behind), &mut out);
+    } else {
+        judge_against_twin(cam, p, s, gpu, table, &mut out);
+    }
+    out
+}
+
+/// A tet with a vertex at or behind the eye plane (perspective: `behind`, with the view
+/// depths `f`), or a GPU straddler: across the eye plane it is a straddler with its
+/// longest edge as thickness; wholly behind, discarded. A view depth within f32
+/// rounding of 0 may go either way.
+fn judge_eye_plane(
+    cam: &ptkit_reference::Camera,
+    p: &[[f64; 3]; 4],
+    gpu: &TetRecordGpu,
+    (f, behind): ([f64; 4], bool),
+    out: &mut Outcome,
+) {
+    let straddler = gpu.class_id == CLASS_STRADDLE;
+    let reach = eye_reach(cam, p);
+    let near_plane = f.iter().any(|x| x.abs() <= 64.0 * U32 * reach);
+    let straddles = behind && f.iter().any(|&x| x > 0.0);
+    if straddler != straddles && !near_plane {
+        out.fail(format!(
+            "gpu-behind-eye: class {} for view depths {f:?}",
+            gpu.class_id
+        ));
+    }
+    if straddler {
+        let edge = pass1_classify::longest_edge(p);
+        let diff = (gpu.thickness as f64 - edge).abs();
+        let tol = 64.0 * U32 * (edge + reach);
+        out.disagreement = out.disagreement.max(diff / tol);
+        if diff > tol {
             out.fail(format!(
-                "gpu-behind-eye: class {} for view depths {f:?}",
-                gpu.class_id
+                "gpu-record: straddler thickness {} vs longest edge {edge:e}",
+                gpu.thickness
             ));
         }
-        if straddler {
-            let edge = table_path::longest_edge(p);
-            let diff = (gpu.thickness as f64 - edge).abs();
-            let tol = 64.0 * U32 * (edge + reach);
-            out.disagreement = out.disagreement.max(diff / tol);
-            if diff > tol {
-                out.fail(format!(
-                    "gpu-record: straddler thickness {} vs longest edge {edge:e}",
-                    gpu.thickness
-                ));
-            }
-        }
-        out.discarded = true;
-        return out;
     }
-    let twin = table_path::classify(cam, p, s, table);
+    out.discarded = true;
+}
+
+/// A tet wholly in front of the eye against the f64 twin: the row within ε₃₂ of the
+/// tests, the class the twin's (or an accepted near-degenerate disagreement), and every
+/// record field within the f32 rescaling of the fuzzer's f64 tolerances.
+fn judge_against_twin(
+    cam: &ptkit_reference::Camera,
+    p: &[[f64; 3]; 4],
+    s: &[f64; 4],
+    gpu: &TetRecordGpu,
+    table: &[TableRow; 81],
+    out: &mut Outcome,
+) {
+    let row = gpu.row as usize;
+    let twin = pass1_classify::classify(cam, p, s, table);
     let q = p.map(|v| {
         let r = cam.project(v);
         [r[0], r[1]]
     });
-    let c = table_path::orientation_tests(&q);
+    let c = pass1_classify::orientation_tests(&q);
     let m = q.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs()));
-    let r = crate::table::world_magnitude(cam, p);
+    let r = world_magnitude(cam, p);
     let smax = s.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
     // M' = max(M, R·px per unit): docs/fuzz.md "GPU".
     let m = m.max(f32_projection_magnitude(cam, p));
@@ -113,7 +144,7 @@ pub fn judge_gpu(
         out.fail(format!(
             "gpu-class: row {row} is not within ε₃₂ = {eps:e} of the tests {c:?}"
         ));
-        return out;
+        return;
     }
     if gpu.class_id != twin.class_id {
         out.near_degenerate = true;
@@ -131,11 +162,11 @@ pub fn judge_gpu(
                 ));
             }
         }
-        return out;
+        return;
     }
     if gpu.class_id == 0 {
         out.discarded = true;
-        return out;
+        return;
     }
     let l = twin.thickness.max(gpu.thickness as f64);
     let tol_sl = tol_s * (1.0 + r / l.max(f64::MIN_POSITIVE));
@@ -161,7 +192,6 @@ pub fn judge_gpu(
             ));
         }
     }
-    out
 }
 
 fn mesh_of(cases: &[Case]) -> Result<TetMesh, String> {
@@ -180,7 +210,7 @@ fn mesh_of(cases: &[Case]) -> Result<TetMesh, String> {
 }
 
 /// Why a case lies outside what f32 arithmetic can resolve, if it does. The GPU holds
-/// positions in the mesh frame (`gpu::frame`), so what may overflow or underflow is the
+/// positions in the mesh frame (`crate::frame`), so what may overflow or underflow is the
 /// magnitude in that frame, R_f = max(|p − o|, |eye − o|, |p − eye|) / scale: above
 /// √(f32::MAX) squared lengths overflow, below √(f32::MIN_POSITIVE) they underflow
 /// (a tet far smaller than the frame's scale, or an eye 10¹⁹ frames away). Otherwise an

@@ -134,7 +134,10 @@ pub fn run_family(
 
 /// The largest of |pᵢ|, |pᵢ − eye| and |eye|: the magnitude f32 arithmetic must hold.
 pub fn world_magnitude(case: &Case) -> f64 {
-    crate::table::world_magnitude(&case.camera, &case.positions.map(|v| v.map(f64::from)))
+    crate::check::f32_bounds::world_magnitude(
+        &case.camera,
+        &case.positions.map(|v| v.map(f64::from)),
+    )
 }
 
 /// Splits `total` cases over `families` as evenly as possible.

@@ -9,7 +9,7 @@
 
 use super::families::{Case, Family};
 use super::outcome::{Outcome, Tolerances};
-use crate::table_path::TetRecordF64;
+use crate::cpu::pass1_classify::TetRecordF64;
 use ptkit_reference::integrate::{exact_segment, Rgba};
 use ptkit_reference::psi::{psi, SERIES_DELTA};
 use ptkit_reference::raycast::{render, RenderSettings};

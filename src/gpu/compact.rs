@@ -9,24 +9,13 @@
 
 use super::bind::{self, params_entry, storage_entry};
 use super::context::GpuDevice;
+use super::layout::{CompactParams, SCAN_GROUP};
 use super::pass1::Pass1Chunk;
-use bytemuck::{Pod, Zeroable};
 
-/// Records per workgroup of the scan (`SCAN_GROUP` in the shader).
-pub const SCAN_GROUP: u32 = 256;
 /// Fan triangles per tet at most (class 2).
 const MAX_TRIANGLES: u64 = 4;
 /// `wgpu::util::DrawIndexedIndirectArgs`: five u32.
 const DRAW_ARGS_BYTES: u64 = 20;
-
-/// Keep in sync with `CompactParams` in `shaders/pass2_compact.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct CompactParams {
-    pub count: u32,
-    pub frustum: u32,
-    pub _pad: [u32; 2],
-}
 
 /// The compaction's pipelines, built once per renderer (from the same pass-2 source,
 /// so `ptkit check --shaders` edits reach both).

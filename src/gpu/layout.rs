@@ -1,7 +1,10 @@
-//! `#[repr(C)]` twins of the WGSL structs the GPU passes read. Each names its WGSL
-//! struct; `tests` below checks every size and offset against naga's reflection.
+//! Every `#[repr(C)]` twin of a WGSL struct, and every constant the host shares with a
+//! shader, in one place. Each names its WGSL declaration; the one test below checks
+//! every size, member offset and shared constant against naga's reflection of the
+//! modules the pipelines compile. The passes (`gpu::pass1`, `pass2`, `compact`, `sort`)
+//! and the CPU twin of pass 1 (`cpu::pass1_classify`) take their layouts from here.
 
-use super::frame::MeshFrame;
+use crate::frame::MeshFrame;
 use bytemuck::{Pod, Zeroable};
 use ptkit_reference::Camera;
 
@@ -94,123 +97,263 @@ pub struct TfNode {
     /// (k, τ) at the node, rounded to f32 like a table texel.
     pub k_tau: [f32; 4],
     pub s: f32,
-    pub _pad: [u32; 3],
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
+
+/// The record as the GPU writes it. Keep in sync with `TetRecord` in
+/// `shaders/common.wgsl` (48 bytes; `fan` at offset 32 by vec4 alignment). Its f64
+/// counterpart, before rounding, is `cpu::pass1_classify::TetRecordF64`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TetRecordGpu {
+    pub thick_vertex: [f32; 2],
+    pub s_front: f32,
+    pub s_back: f32,
+    pub thickness: f32,
+    pub depth_key: f32,
+    pub class_id: u32,
+    pub row: u32,
+    pub fan: [u32; 4],
+}
+
+/// The class of a tet with vertices on both sides of the eye plane (perspective): no
+/// fan; pass 2 draws the viewport and clips each fragment's ray (`CLASS_STRADDLE` in
+/// shaders/common.wgsl, which says why).
+pub const CLASS_STRADDLE: u32 = 5;
+
+/// Parameter block of pass 1 (binding 0, read-only storage). Keep in sync with
+/// `Pass1Params` in `shaders/pass1_classify.wgsl` (112 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Pass1Params {
+    pub camera: CameraUniform,
+    /// Entries of the chunk's visibility order; record i of the output is tet `order[i]`.
+    pub count: u32,
+    /// The bound page of the tet buffer holds tets `page_first .. page_first + page_len`;
+    /// the dispatch classifies the order's tets that lie in it.
+    pub page_first: u32,
+    pub page_len: u32,
+    pub _pad: u32,
+}
+
+/// Invocations per workgroup of pass 1's `classify_main`.
+pub const PASS1_WORKGROUP_SIZE: u32 = 64;
+
+/// Keep in sync with `CompactParams` in `shaders/pass2_compact.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct CompactParams {
+    pub count: u32,
+    pub frustum: u32,
+    pub _pad: [u32; 2],
+}
+
+/// Records per workgroup of the compaction's scan (`SCAN_GROUP` in
+/// `shaders/pass2_compact.wgsl`).
+pub const SCAN_GROUP: u32 = 256;
+
+/// Keep in sync with `CentroidKeyParams` in `shaders/centroid_keys.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct CentroidKeyParams {
+    pub page_first: u32,
+    pub page_len: u32,
+    pub perspective: u32,
+    pub scale_exp: i32,
+    /// `CentroidKey::dir_or_eye`, w unused.
+    pub dir_or_eye: [i32; 4],
+}
+
+/// Invocations per workgroup of the key pass (`keys_main` in
+/// `shaders/centroid_keys.wgsl`).
+pub const KEY_WORKGROUP_SIZE: u32 = 256;
+
+/// Keep in sync with `SortParams` in `shaders/radix_sort.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SortParams {
+    pub n: u32,
+    pub blocks: u32,
+    /// Bit offset of this pass's 4-bit digit.
+    pub shift: u32,
+    /// 0: digit of the key; 1: the value's bit in the mask (a stable partition).
+    pub mode: u32,
+}
+
+/// Elements per radix workgroup (`BLOCK` in `shaders/radix_sort.wgsl`).
+pub const RADIX_BLOCK: u32 = 4096;
+/// Bins of one radix digit (`BINS` there): 2^4, a 4-bit digit per pass.
+pub const RADIX_BINS: u32 = 16;
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gpu::shaders;
-    use crate::table_path::{Pass1Params, TetRecordGpu};
+    use crate::gpu::shaders::{self, ShaderSet};
     use std::mem::{offset_of, size_of};
 
-    /// (size, member offsets) of a named struct in a validated module.
-    fn reflect(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
+    /// A Rust twin as the test sees it: (WGSL name, size, members in order).
+    type Twin = (&'static str, usize, Vec<(&'static str, usize)>);
+
+    /// `twin!(Type as "WgslName" { field, … })`: the size and the offset of every member,
+    /// in declaration order, which must be the WGSL struct's member order too.
+    macro_rules! twin {
+        ($t:ty as $name:literal { $($f:ident),* $(,)? }) => {
+            ($name, size_of::<$t>(), vec![$((stringify!($f), offset_of!($t, $f))),*])
+        };
+    }
+
+    /// (size, members) of the WGSL struct `name` by naga's layouter.
+    fn reflect(module: &naga::Module, name: &str) -> (usize, Vec<(String, usize)>) {
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).expect("layout");
         let (handle, ty) = module
             .types
             .iter()
             .find(|(_, t)| t.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("struct {name} not in module"));
+            .unwrap_or_else(|| panic!("struct {name} not in the module"));
         match &ty.inner {
             naga::TypeInner::Struct { members, .. } => (
-                layouter[handle].size,
+                layouter[handle].size as usize,
                 members
                     .iter()
-                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
                     .collect(),
             ),
             other => panic!("{name} is not a struct: {other:?}"),
         }
     }
 
-    fn validated(src: &str, what: &str) -> naga::Module {
-        let module = naga::front::wgsl::parse_str(src)
-            .unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(src)));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::all(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(src)));
-        module
-    }
-
-    #[test]
-    fn every_shader_parses_and_validates() {
-        for (what, src) in shaders::all_sources() {
-            validated(&src, what);
+    /// The value of the WGSL `const name` of a module (a u32 literal).
+    fn constant(module: &naga::Module, name: &str) -> u32 {
+        let (_, c) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("const {name} not in the module"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref other => panic!("const {name} is not a u32 literal: {other:?}"),
         }
     }
 
+    fn workgroup_size(module: &naga::Module, entry: &str) -> [u32; 3] {
+        module
+            .entry_points
+            .iter()
+            .find(|e| e.name == entry)
+            .unwrap_or_else(|| panic!("no entry point {entry}"))
+            .workgroup_size
+    }
+
+    /// Every twin of this module against the WGSL it mirrors, in the composed modules
+    /// the pipelines compile (so a struct of `common.wgsl` is checked in each pass that
+    /// includes it), and every shared constant.
     #[test]
     fn rust_twins_match_naga_reflection() {
-        let pass2 = validated(&shaders::pass2_source(), "pass2");
-        let (size, members) = reflect(&pass2, "Camera");
-        assert_eq!(size as usize, size_of::<CameraUniform>());
-        let expect = [
-            ("eye", offset_of!(CameraUniform, eye)),
-            ("right", offset_of!(CameraUniform, right)),
-            ("up", offset_of!(CameraUniform, up)),
-            ("forward", offset_of!(CameraUniform, forward)),
-            ("viewport", offset_of!(CameraUniform, viewport)),
-            ("frame", offset_of!(CameraUniform, frame)),
+        let modules: Vec<(&str, naga::Module)> = ShaderSet::built_in()
+            .modules()
+            .into_iter()
+            .map(|(name, src)| (name, shaders::module(&src).expect(name)))
+            .collect();
+        let module = |file: &str| {
+            &modules
+                .iter()
+                .find(|(n, _)| *n == file)
+                .unwrap_or_else(|| panic!("no module {file}"))
+                .1
+        };
+        let camera = twin!(CameraUniform as "Camera" { eye, right, up, forward, viewport, frame });
+        let record = twin!(TetRecordGpu as "TetRecord" {
+            thick_vertex, s_front, s_back, thickness, depth_key, class_id, row, fan
+        });
+        let twins: Vec<(&str, Twin)> = vec![
+            ("pass1_classify.wgsl", camera.clone()),
+            ("pass1_classify.wgsl", record.clone()),
+            (
+                "pass1_classify.wgsl",
+                twin!(Pass1Params as "Pass1Params" { camera, count, page_first, page_len, _pad }),
+            ),
+            ("pass2_raster.wgsl", camera),
+            ("pass2_raster.wgsl", record.clone()),
+            (
+                "pass2_raster.wgsl",
+                twin!(Pass2Params as "Pass2Params" {
+                    camera, tf_n, tf_s0, tf_s1, psi_n, pre_ns, pre_nl, pre_lmax, tf_nodes_n
+                }),
+            ),
+            (
+                "pass2_raster.wgsl",
+                twin!(TfNode as "TfNode" { k_tau, s, _pad0, _pad1, _pad2 }),
+            ),
+            ("pass2_compact.wgsl", record),
+            (
+                "pass2_compact.wgsl",
+                twin!(CompactParams as "CompactParams" { count, frustum, _pad }),
+            ),
+            (
+                "centroid_keys.wgsl",
+                twin!(CentroidKeyParams as "CentroidKeyParams" {
+                    page_first, page_len, perspective, scale_exp, dir_or_eye
+                }),
+            ),
+            (
+                "radix_sort.wgsl",
+                twin!(SortParams as "SortParams" { n, blocks, shift, mode }),
+            ),
         ];
-        for ((n, o), (en, eo)) in members.iter().zip(expect) {
-            assert_eq!((n.as_str(), *o as usize), (en, eo));
+        for (file, (name, size, members)) in twins {
+            let (wgsl_size, wgsl_members) = reflect(module(file), name);
+            let rust: Vec<(String, usize)> =
+                members.iter().map(|&(n, o)| (n.to_string(), o)).collect();
+            assert_eq!(
+                (wgsl_size, wgsl_members),
+                (size, rust),
+                "{name} in {file}: (size, members) WGSL left, Rust right"
+            );
         }
 
-        let (size, members) = reflect(&pass2, "Pass2Params");
-        assert_eq!(size as usize, size_of::<Pass2Params>());
-        let expect = [
-            ("camera", offset_of!(Pass2Params, camera)),
-            ("tf_n", offset_of!(Pass2Params, tf_n)),
-            ("tf_s0", offset_of!(Pass2Params, tf_s0)),
-            ("tf_s1", offset_of!(Pass2Params, tf_s1)),
-            ("psi_n", offset_of!(Pass2Params, psi_n)),
-            ("pre_ns", offset_of!(Pass2Params, pre_ns)),
-            ("pre_nl", offset_of!(Pass2Params, pre_nl)),
-            ("pre_lmax", offset_of!(Pass2Params, pre_lmax)),
-            ("tf_nodes_n", offset_of!(Pass2Params, tf_nodes_n)),
+        let constants = [
+            ("pass1_classify.wgsl", "CLASS_STRADDLE", CLASS_STRADDLE),
+            (
+                "pass2_raster.wgsl",
+                "METHOD_AVERAGE_COLOUR",
+                METHOD_AVERAGE_COLOUR,
+            ),
+            (
+                "pass2_raster.wgsl",
+                "METHOD_AVERAGE_SCALAR",
+                METHOD_AVERAGE_SCALAR,
+            ),
+            (
+                "pass2_raster.wgsl",
+                "METHOD_PARTIAL_PRE",
+                METHOD_PARTIAL_PRE,
+            ),
+            (
+                "pass2_raster.wgsl",
+                "METHOD_PRE_INTEGRATED",
+                METHOD_PRE_INTEGRATED,
+            ),
+            (
+                "pass2_raster.wgsl",
+                "METHOD_SPLIT_PARTIAL_PRE",
+                METHOD_SPLIT_PARTIAL_PRE,
+            ),
+            ("pass2_compact.wgsl", "SCAN_GROUP", SCAN_GROUP),
+            ("radix_sort.wgsl", "BLOCK", RADIX_BLOCK),
+            ("radix_sort.wgsl", "BINS", RADIX_BINS),
         ];
-        assert_eq!(members.len(), expect.len());
-        for ((n, o), (en, eo)) in members.iter().zip(expect) {
-            assert_eq!((n.as_str(), *o as usize), (en, eo));
+        for (file, name, rust) in constants {
+            assert_eq!(constant(module(file), name), rust, "{name} in {file}");
         }
-
-        let (size, members) = reflect(&pass2, "TfNode");
-        assert_eq!(size as usize, size_of::<TfNode>());
-        assert_eq!(
-            (members[0].1 as usize, members[1].1 as usize),
-            (offset_of!(TfNode, k_tau), offset_of!(TfNode, s))
-        );
-
-        // The record pass 2 reads is 48 bytes, as pass 1 writes it.
-        let (size, members) = reflect(&pass2, "TetRecord");
-        assert_eq!(size, 48);
-        assert_eq!(members.last().map(|m| m.1), Some(32));
-
-        let pass1 = validated(&shaders::pass1_source(), "pass1");
-        let (size, members) = reflect(&pass1, "Pass1Params");
-        assert_eq!(size as usize, size_of::<Pass1Params>());
-        assert_eq!(members[1].1 as usize, offset_of!(Pass1Params, count));
-        assert_eq!(members[2].1 as usize, offset_of!(Pass1Params, page_first));
-        assert_eq!(members[3].1 as usize, offset_of!(Pass1Params, page_len));
-        let (size, members) = reflect(&pass1, "TetRecord");
-        assert_eq!(size as usize, size_of::<TetRecordGpu>());
-        let expect = [
-            ("thick_vertex", offset_of!(TetRecordGpu, thick_vertex)),
-            ("s_front", offset_of!(TetRecordGpu, s_front)),
-            ("s_back", offset_of!(TetRecordGpu, s_back)),
-            ("thickness", offset_of!(TetRecordGpu, thickness)),
-            ("depth_key", offset_of!(TetRecordGpu, depth_key)),
-            ("class_id", offset_of!(TetRecordGpu, class_id)),
-            ("row", offset_of!(TetRecordGpu, row)),
-            ("fan", offset_of!(TetRecordGpu, fan)),
+        let workgroups = [
+            ("pass1_classify.wgsl", "classify_main", PASS1_WORKGROUP_SIZE),
+            ("centroid_keys.wgsl", "keys_main", KEY_WORKGROUP_SIZE),
         ];
-        for ((n, o), (en, eo)) in members.iter().zip(expect) {
-            assert_eq!((n.as_str(), *o as usize), (en, eo));
+        for (file, entry, rust) in workgroups {
+            assert_eq!(workgroup_size(module(file), entry), [rust, 1, 1], "{entry}");
         }
     }
 

@@ -8,7 +8,6 @@ pub mod bind;
 pub mod compact;
 pub mod context;
 pub mod cull;
-pub mod frame;
 pub mod headless;
 pub mod layout;
 pub mod pass1;
@@ -21,8 +20,8 @@ pub mod sort;
 pub mod tables;
 pub mod upload;
 
-pub use crate::table_path::TetRecordGpu;
 pub use context::{AdapterSummary, GpuDevice, NoAdapter, TargetFormat};
+pub use layout::TetRecordGpu;
 pub use pass1::{OrderSource, Pass1, Pass1Output};
 pub use pass2::{DrawOptions, Pass2Times, Renderer};
 pub use pipelines::{GpuContext, Pipelines};

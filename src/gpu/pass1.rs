@@ -4,8 +4,8 @@
 
 use super::bind::{self, params_entry, storage_entry};
 use super::context::GpuDevice;
+use super::layout::{CameraUniform, Pass1Params, TetRecordGpu, PASS1_WORKGROUP_SIZE};
 use super::upload::GpuMesh;
-use crate::table_path::{camera_wgsl_in, Pass1Params, TetRecordGpu};
 use anyhow::Result;
 use ptkit_reference::Camera;
 use wgpu::util::DeviceExt;
@@ -13,7 +13,6 @@ use wgpu::util::DeviceExt;
 /// Most tets one chunk holds: 1M records = 48 MB, well inside lavapipe's 128 MiB
 /// binding, and 1M / 64 workgroups stays under the 65535 dispatch limit.
 pub const MAX_CHUNK_TETS: u32 = 1 << 20;
-const WORKGROUP: u32 = 64;
 const RECORD_BYTES: u64 = std::mem::size_of::<TetRecordGpu>() as u64;
 
 fn compute_pipeline(
@@ -142,6 +141,37 @@ impl Pass1Stamps {
     }
 }
 
+/// Submits `enc` and waits; with `stamps`, resolves their first `count` slots and
+/// returns the device seconds between each chunk's pair.
+fn resolve_seconds(
+    ctx: &GpuDevice,
+    mut enc: wgpu::CommandEncoder,
+    stamps: Option<&Pass1Stamps>,
+    count: u32,
+) -> Result<Option<f64>> {
+    match stamps {
+        Some(s) if count > 0 => {
+            let size = count as u64 * 8;
+            enc.resolve_query_set(&s.set, 0..count, &s.resolved, 0);
+            enc.copy_buffer_to_buffer(&s.resolved, 0, &s.staging, 0, size);
+            ctx.queue.submit([enc.finish()]);
+            let bytes = super::readback::map_read_range(ctx, &s.staging, size)?;
+            let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
+            let period_ns = ctx.queue.get_timestamp_period() as f64;
+            let ticks_sum: u64 = ticks
+                .chunks_exact(2)
+                .map(|p| p[1].saturating_sub(p[0]))
+                .sum();
+            Ok(Some(ticks_sum as f64 * period_ns * 1e-9))
+        }
+        _ => {
+            ctx.queue.submit([enc.finish()]);
+            ctx.wait()?;
+            Ok(None)
+        }
+    }
+}
+
 impl Pass1Output {
     /// Transient bytes held for this view (tets in record order, records, draw hints).
     pub fn bytes(&self) -> u64 {
@@ -183,7 +213,7 @@ impl Pass1 {
             .min(
                 ctx.limits
                     .max_compute_workgroups_per_dimension
-                    .saturating_mul(WORKGROUP),
+                    .saturating_mul(PASS1_WORKGROUP_SIZE),
             );
         let table = ctx
             .device
@@ -232,7 +262,7 @@ impl Pass1 {
         order: OrderSource<'_>,
         previous: Option<Pass1Output>,
     ) -> Result<Pass1Output> {
-        let camera = camera_wgsl_in(cam, &mesh.frame);
+        let camera = CameraUniform::in_frame(cam, &mesh.frame);
         let total = match order {
             OrderSource::Host(o) => o.len() as u32,
             OrderSource::Device { count, .. } => count,
@@ -288,86 +318,20 @@ impl Pass1 {
                     n as u64 * 4,
                 ),
             }
-            let groups = n.div_ceil(WORKGROUP);
             let stamp = |k: u32| {
                 stamps
                     .as_ref()
                     .map(|s| (&s.set, 2 * ci as u32 + k))
                     .filter(|&(_, i)| i < count)
             };
-            let mut page_first = 0u32;
-            for page in 0..pages {
-                let page_len = mesh.page_tets.min(mesh.n_tets - page_first);
-                ctx.queue.write_buffer(
-                    &chunk.params[page],
-                    0,
-                    bytemuck::bytes_of(&Pass1Params {
-                        camera,
-                        count: n,
-                        page_first,
-                        page_len,
-                        _pad: 0,
-                    }),
-                );
-                let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("pass1"),
-                    layout: &self.classify_bgl,
-                    entries: &[
-                        bind::buffer(0, &chunk.params[page]),
-                        bind::buffer(1, &mesh.vertices),
-                        bind::tet_page(2, &mesh.tets, page_first, page_len),
-                        bind::buffer(3, &self.table),
-                        bind::buffer(4, &chunk.order),
-                        bind::buffer(5, &chunk.records),
-                        bind::buffer(6, &chunk.tets),
-                        bind::buffer(7, &chunk.draw_flags),
-                    ],
-                });
-                let begin = if page == 0 { stamp(0) } else { None };
-                let end = if page + 1 == pages { stamp(1) } else { None };
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("pass1"),
-                    timestamp_writes: (begin.is_some() || end.is_some()).then(|| {
-                        wgpu::ComputePassTimestampWrites {
-                            query_set: begin.or(end).expect("one of them").0,
-                            beginning_of_pass_write_index: begin.map(|(_, i)| i),
-                            end_of_pass_write_index: end.map(|(_, i)| i),
-                        }
-                    }),
-                });
-                pass.set_pipeline(&self.classify);
-                pass.set_bind_group(0, &bg, &[]);
-                pass.dispatch_workgroups(groups, 1, 1);
-                drop(pass);
-                page_first += page_len;
-            }
+            self.encode_chunk(ctx, &mut enc, mesh, camera, &chunk, [stamp(0), stamp(1)]);
             // One submission per chunk (as before reuse): the queue's staged writes
             // for a chunk (order, parameter blocks) are held only until its submission.
             let done = std::mem::replace(&mut enc, dev.create_command_encoder(&Default::default()));
             ctx.queue.submit([done.finish()]);
             chunks.push(chunk);
         }
-        let gpu_seconds = match &stamps {
-            Some(s) if count > 0 => {
-                let size = count as u64 * 8;
-                enc.resolve_query_set(&s.set, 0..count, &s.resolved, 0);
-                enc.copy_buffer_to_buffer(&s.resolved, 0, &s.staging, 0, size);
-                ctx.queue.submit([enc.finish()]);
-                let bytes = super::readback::map_read_range(ctx, &s.staging, size)?;
-                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
-                let period_ns = ctx.queue.get_timestamp_period() as f64;
-                let ticks_sum: u64 = ticks
-                    .chunks_exact(2)
-                    .map(|p| p[1].saturating_sub(p[0]))
-                    .sum();
-                Some(ticks_sum as f64 * period_ns * 1e-9)
-            }
-            _ => {
-                ctx.queue.submit([enc.finish()]);
-                ctx.wait()?;
-                None
-            }
-        };
+        let gpu_seconds = resolve_seconds(ctx, enc, stamps.as_ref(), count)?;
         Ok(Pass1Output {
             chunks,
             camera: *cam,
@@ -375,6 +339,67 @@ impl Pass1 {
             allocations,
             stamps,
         })
+    }
+
+    /// One chunk's dispatches, one per page of the resident tet buffer; `stamps` are the
+    /// query slots written before the first page and after the last, where timed.
+    fn encode_chunk(
+        &self,
+        ctx: &GpuDevice,
+        enc: &mut wgpu::CommandEncoder,
+        mesh: &GpuMesh,
+        camera: CameraUniform,
+        chunk: &Pass1Chunk,
+        stamps: [Option<(&wgpu::QuerySet, u32)>; 2],
+    ) {
+        let pages = chunk.params.len();
+        let groups = chunk.count.div_ceil(PASS1_WORKGROUP_SIZE);
+        let mut page_first = 0u32;
+        for page in 0..pages {
+            let page_len = mesh.page_tets.min(mesh.n_tets - page_first);
+            ctx.queue.write_buffer(
+                &chunk.params[page],
+                0,
+                bytemuck::bytes_of(&Pass1Params {
+                    camera,
+                    count: chunk.count,
+                    page_first,
+                    page_len,
+                    _pad: 0,
+                }),
+            );
+            let bg = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("pass1"),
+                layout: &self.classify_bgl,
+                entries: &[
+                    bind::buffer(0, &chunk.params[page]),
+                    bind::buffer(1, &mesh.vertices),
+                    bind::tet_page(2, &mesh.tets, page_first, page_len),
+                    bind::buffer(3, &self.table),
+                    bind::buffer(4, &chunk.order),
+                    bind::buffer(5, &chunk.records),
+                    bind::buffer(6, &chunk.tets),
+                    bind::buffer(7, &chunk.draw_flags),
+                ],
+            });
+            let begin = if page == 0 { stamps[0] } else { None };
+            let end = if page + 1 == pages { stamps[1] } else { None };
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("pass1"),
+                timestamp_writes: (begin.is_some() || end.is_some()).then(|| {
+                    wgpu::ComputePassTimestampWrites {
+                        query_set: begin.or(end).expect("one of them").0,
+                        beginning_of_pass_write_index: begin.map(|(_, i)| i),
+                        end_of_pass_write_index: end.map(|(_, i)| i),
+                    }
+                }),
+            });
+            pass.set_pipeline(&self.classify);
+            pass.set_bind_group(0, &bg, &[]);
+            pass.dispatch_workgroups(groups, 1, 1);
+            drop(pass);
+            page_first += page_len;
+        }
     }
 
     fn new_chunk(&self, ctx: &GpuDevice, first: u32, n: u32, pages: usize) -> Pass1Chunk {

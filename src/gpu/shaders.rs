@@ -1,4 +1,7 @@
-//! WGSL sources. WGSL has no `#include`: every pass is `common.wgsl` + its own file.
+//! Every WGSL source ptkit builds, included here and nowhere else. WGSL has no
+//! `#include`: every pass is `common.wgsl` + its own file. naga parses and validates
+//! them (at `--shaders DIR` load time, and in the tests below, so a machine with no GPU
+//! still fails on a shader error); `gpu::layout` checks the Rust twins against them.
 
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
@@ -6,9 +9,10 @@ const CENTROID_KEYS: &str = include_str!("../../shaders/centroid_keys.wgsl");
 const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 const COMPACT: &str = include_str!("../../shaders/pass2_compact.wgsl");
 const PASS1: &str = include_str!("../../shaders/pass1_classify.wgsl");
-/// Pass 1 is the table path's shader (`shaders/pass1_classify.wgsl`).
+/// WGSL of pass 1: `shaders/common.wgsl` followed by `shaders/pass1_classify.wgsl` (the
+/// shader `cpu::pass1_classify` mirrors).
 pub fn pass1_source() -> String {
-    crate::table_path::pass1_source()
+    format!("{COMMON}\n{PASS1}")
 }
 
 pub fn pass2_source() -> String {
@@ -115,6 +119,12 @@ impl ShaderSet {
 
 /// naga's WGSL front end and validator (all capabilities: the adapter decides those).
 pub fn validate_wgsl(src: &str) -> Result<(), String> {
+    module(src).map(|_| ())
+}
+
+/// The validated naga module of `src`, or naga's message (the reflection tests read
+/// layouts, constants and entry points from it).
+pub fn module(src: &str) -> Result<naga::Module, String> {
     let module = naga::front::wgsl::parse_str(src).map_err(|e| e.emit_to_string(src))?;
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
@@ -122,7 +132,7 @@ pub fn validate_wgsl(src: &str) -> Result<(), String> {
     )
     .validate(&module)
     .map_err(|e| e.emit_to_string(src))?;
-    Ok(())
+    Ok(module)
 }
 
 pub fn centroid_keys_source() -> String {
@@ -136,4 +146,54 @@ pub fn radix_sort_source() -> String {
 /// Every shader this module owns, for the naga validation test.
 pub fn all_sources() -> Vec<(&'static str, String)> {
     ShaderSet::built_in().modules()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shader_parses_and_validates() {
+        for (what, src) in all_sources() {
+            if let Err(e) = module(&src) {
+                panic!("{what}: {e}");
+            }
+        }
+    }
+
+    /// The GPU sort runs where a hardware adapter is, so it stays inside WebGPU's
+    /// default limits (workgroup memory, storage bindings, invocations per workgroup).
+    #[test]
+    fn sort_shaders_fit_webgpu_default_limits() {
+        let defaults = wgpu::Limits::default();
+        for src in [centroid_keys_source(), radix_sort_source()] {
+            let module = module(&src).expect("valid");
+            let mut layouter = naga::proc::Layouter::default();
+            layouter.update(module.to_ctx()).expect("layout");
+            let shared: u32 = module
+                .global_variables
+                .iter()
+                .filter(|(_, g)| g.space == naga::AddressSpace::WorkGroup)
+                .map(|(_, g)| layouter[g.ty].size)
+                .sum();
+            assert!(
+                shared <= defaults.max_compute_workgroup_storage_size,
+                "{shared} B"
+            );
+            let storage = module
+                .global_variables
+                .iter()
+                .filter(|(_, g)| matches!(g.space, naga::AddressSpace::Storage { .. }))
+                .count() as u32;
+            assert!(storage <= defaults.max_storage_buffers_per_shader_stage);
+            for e in &module.entry_points {
+                let n: u32 = e.workgroup_size.iter().product();
+                assert!(
+                    n <= defaults.max_compute_invocations_per_workgroup,
+                    "{}",
+                    e.name
+                );
+            }
+        }
+    }
 }

@@ -11,10 +11,10 @@
 use super::bind::{self, params_entry, storage_entry};
 use super::context::{AdapterSummary, GpuDevice};
 use super::cull::{cull_order, EmptySpace};
+use super::layout::{CentroidKeyParams, SortParams, KEY_WORKGROUP_SIZE, RADIX_BINS, RADIX_BLOCK};
 use super::upload::GpuMesh;
 use crate::order::CentroidKey;
 use anyhow::{bail, Result};
-use bytemuck::{Pod, Zeroable};
 use ptkit_reference::TetMesh;
 use wgpu::util::DeviceExt;
 
@@ -52,33 +52,7 @@ impl SortBackend {
     }
 }
 
-/// Keep in sync with `CentroidKeyParams` in `shaders/centroid_keys.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct CentroidKeyParams {
-    pub page_first: u32,
-    pub page_len: u32,
-    pub perspective: u32,
-    pub scale_exp: i32,
-    /// `CentroidKey::dir_or_eye`, w unused.
-    pub dir_or_eye: [i32; 4],
-}
-
-/// Keep in sync with `SortParams` in `shaders/radix_sort.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct SortParams {
-    pub n: u32,
-    pub blocks: u32,
-    /// Bit offset of this pass's 4-bit digit.
-    pub shift: u32,
-    /// 0: digit of the key; 1: the value's bit in the mask (a stable partition).
-    pub mode: u32,
-}
-
-/// Elements per radix workgroup (`BLOCK` in the shader).
-const BLOCK: u32 = 4096;
-const KEY_WORKGROUP: u32 = 256;
+/// Bits of one radix digit: [`RADIX_BINS`] = 2^4 bins per pass.
 const DIGIT_BITS: u32 = 4;
 
 /// Pipelines of the key pass and the three radix kernels.
@@ -232,7 +206,7 @@ impl GpuSort {
                 ctx.adapter.name
             ));
         }
-        let blocks = n.div_ceil(BLOCK);
+        let blocks = n.div_ceil(RADIX_BLOCK);
         if blocks > ctx.limits.max_compute_workgroups_per_dimension {
             return Some(format!(
                 "{n} tets need {blocks} radix workgroups, more than the adapter dispatches"
@@ -254,36 +228,34 @@ impl GpuSort {
         if let Some(why) = Self::unsupported(ctx, n) {
             bail!("GPU sort: {why}");
         }
-        let dev = &ctx.device;
-        let array = |label: &str| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: (n.max(1) as u64) * 4,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            })
-        };
-        let (keys_a, vals_a, keys_b, vals_b) = (
-            array("sort keys a"),
-            array("sort values a"),
-            array("sort keys b"),
-            array("sort values b"),
-        );
-        let blocks = n.div_ceil(BLOCK);
-        let hist = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("radix histograms"),
-            size: (16 * blocks.max(1)) as u64 * 4,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
-        let mask = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("culled mask"),
-            contents: bytemuck::cast_slice(culled.map_or(&[0u32][..], |c| c.0)),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
-        let mut enc = dev.create_command_encoder(&Default::default());
+        let bufs = SortBuffers::new(ctx, n, culled.map(|c| c.0));
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        self.encode_keys(ctx, &mut enc, gmesh, key, &bufs);
+        let partition = culled.is_some_and(|c| c.1 < n);
+        self.encode_radix_passes(ctx, &mut enc, &bufs, partition);
+        ctx.queue.submit([enc.finish()]);
+        ctx.wait()?;
+        let [sorted, partitioned] = bufs.vals;
+        Ok(SortedOrder {
+            order: sorted,
+            partitioned: partition.then_some(partitioned),
+            tets: n,
+            drawn: culled.map_or(n, |c| c.1),
+        })
+    }
 
-        // Keys, page by page of the resident tet buffer.
+    /// The key pass, page by page of the resident tet buffer: keys and tet ids into
+    /// the first (key, value) pair of `bufs`.
+    fn encode_keys(
+        &self,
+        ctx: &GpuDevice,
+        enc: &mut wgpu::CommandEncoder,
+        gmesh: &GpuMesh,
+        key: &CentroidKey,
+        bufs: &SortBuffers,
+    ) {
+        let dev = &ctx.device;
+        let n = gmesh.n_tets;
         let mut page_first = 0u32;
         while page_first < n {
             let page_len = gmesh.page_tets.min(n - page_first);
@@ -305,12 +277,12 @@ impl GpuSort {
                     bind::buffer(0, &params),
                     bind::buffer(1, &gmesh.vertices),
                     bind::tet_page(2, &gmesh.tets, page_first, page_len),
-                    bind::buffer(3, &keys_a),
-                    bind::buffer(4, &vals_a),
+                    bind::buffer(3, &bufs.keys[0]),
+                    bind::buffer(4, &bufs.vals[0]),
                 ],
             });
             let groups = page_len
-                .div_ceil(KEY_WORKGROUP)
+                .div_ceil(KEY_WORKGROUP_SIZE)
                 .min(ctx.limits.max_compute_workgroups_per_dimension);
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_pipeline(&self.keys);
@@ -319,8 +291,19 @@ impl GpuSort {
             drop(pass);
             page_first += page_len;
         }
+    }
 
-        // 8 digit passes a→b, b→a, …: the sorted pairs end in a.
+    /// The radix passes: 8 digit passes a→b, b→a, …, so the sorted pairs end in a;
+    /// with `partition`, one more stable pass by the culled bit, into b.
+    fn encode_radix_passes(
+        &self,
+        ctx: &GpuDevice,
+        enc: &mut wgpu::CommandEncoder,
+        bufs: &SortBuffers,
+        partition: bool,
+    ) {
+        let dev = &ctx.device;
+        let (n, blocks) = (bufs.n, bufs.blocks);
         let mut passes: Vec<SortParams> = (0..32 / DIGIT_BITS)
             .map(|p| SortParams {
                 n,
@@ -329,7 +312,6 @@ impl GpuSort {
                 mode: 0,
             })
             .collect();
-        let partition = culled.is_some_and(|c| c.1 < n);
         if partition {
             passes.push(SortParams {
                 n,
@@ -338,9 +320,8 @@ impl GpuSort {
                 mode: 1,
             });
         }
-        let bufs = [(&keys_a, &vals_a), (&keys_b, &vals_b)];
         for (p, sp) in passes.iter().enumerate() {
-            let (src, dst) = (bufs[p % 2], bufs[(p + 1) % 2]);
+            let (src, dst) = (p % 2, (p + 1) % 2);
             let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("radix params"),
                 contents: bytemuck::bytes_of(sp),
@@ -351,12 +332,12 @@ impl GpuSort {
                 layout: &self.sort_bgl,
                 entries: &[
                     bind::buffer(0, &params),
-                    bind::buffer(1, src.0),
-                    bind::buffer(2, src.1),
-                    bind::buffer(3, dst.0),
-                    bind::buffer(4, dst.1),
-                    bind::buffer(5, &hist),
-                    bind::buffer(6, &mask),
+                    bind::buffer(1, &bufs.keys[src]),
+                    bind::buffer(2, &bufs.vals[src]),
+                    bind::buffer(3, &bufs.keys[dst]),
+                    bind::buffer(4, &bufs.vals[dst]),
+                    bind::buffer(5, &bufs.histograms),
+                    bind::buffer(6, &bufs.mask),
                 ],
             });
             let mut pass = enc.begin_compute_pass(&Default::default());
@@ -368,110 +349,55 @@ impl GpuSort {
             pass.set_pipeline(&self.scatter);
             pass.dispatch_workgroups(blocks, 1, 1);
         }
-        ctx.queue.submit([enc.finish()]);
-        ctx.wait()?;
-        Ok(SortedOrder {
-            order: vals_a,
-            partitioned: partition.then_some(vals_b),
-            tets: n,
-            drawn: culled.map_or(n, |c| c.1),
-        })
+    }
+}
+
+/// One sort's device buffers: two (key, value) ping-pong pairs, the per-block digit
+/// histograms and the culled mask.
+struct SortBuffers {
+    n: u32,
+    blocks: u32,
+    keys: [wgpu::Buffer; 2],
+    vals: [wgpu::Buffer; 2],
+    histograms: wgpu::Buffer,
+    mask: wgpu::Buffer,
+}
+
+impl SortBuffers {
+    fn new(ctx: &GpuDevice, n: u32, culled: Option<&[u32]>) -> SortBuffers {
+        let dev = &ctx.device;
+        let array = |label: &str| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: (n.max(1) as u64) * 4,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            })
+        };
+        let blocks = n.div_ceil(RADIX_BLOCK);
+        SortBuffers {
+            n,
+            blocks,
+            keys: [array("sort keys a"), array("sort keys b")],
+            vals: [array("sort values a"), array("sort values b")],
+            histograms: dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("radix histograms"),
+                size: (RADIX_BINS * blocks.max(1)) as u64 * 4,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            }),
+            mask: dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("culled mask"),
+                contents: bytemuck::cast_slice(culled.unwrap_or(&[0u32][..])),
+                usage: wgpu::BufferUsages::STORAGE,
+            }),
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::mem::{offset_of, size_of};
-
-    fn members(src: &str, name: &str) -> (u32, Vec<(String, u32)>) {
-        let module = naga::front::wgsl::parse_str(src).expect("parse");
-        let mut layouter = naga::proc::Layouter::default();
-        layouter.update(module.to_ctx()).expect("layout");
-        let (h, ty) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some(name))
-            .expect("struct");
-        match &ty.inner {
-            naga::TypeInner::Struct { members, .. } => (
-                layouter[h].size,
-                members
-                    .iter()
-                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
-                    .collect(),
-            ),
-            _ => panic!("{name} is not a struct"),
-        }
-    }
-
-    #[test]
-    fn rust_twins_match_naga_reflection() {
-        let (size, m) = members(
-            &super::super::shaders::centroid_keys_source(),
-            "CentroidKeyParams",
-        );
-        assert_eq!(size as usize, size_of::<CentroidKeyParams>());
-        let expect = [
-            ("page_first", offset_of!(CentroidKeyParams, page_first)),
-            ("page_len", offset_of!(CentroidKeyParams, page_len)),
-            ("perspective", offset_of!(CentroidKeyParams, perspective)),
-            ("scale_exp", offset_of!(CentroidKeyParams, scale_exp)),
-            ("dir_or_eye", offset_of!(CentroidKeyParams, dir_or_eye)),
-        ];
-        assert_eq!(m.len(), expect.len());
-        for ((n, o), (en, eo)) in m.iter().zip(expect) {
-            assert_eq!((n.as_str(), *o as usize), (en, eo));
-        }
-        let (size, m) = members(&super::super::shaders::radix_sort_source(), "SortParams");
-        assert_eq!(size as usize, size_of::<SortParams>());
-        let expect = [
-            ("n", offset_of!(SortParams, n)),
-            ("blocks", offset_of!(SortParams, blocks)),
-            ("shift", offset_of!(SortParams, shift)),
-            ("mode", offset_of!(SortParams, mode)),
-        ];
-        for ((n, o), (en, eo)) in m.iter().zip(expect) {
-            assert_eq!((n.as_str(), *o as usize), (en, eo));
-        }
-    }
-
-    #[test]
-    fn shaders_fit_webgpu_default_limits() {
-        let defaults = wgpu::Limits::default();
-        for src in [
-            super::super::shaders::centroid_keys_source(),
-            super::super::shaders::radix_sort_source(),
-        ] {
-            let module = naga::front::wgsl::parse_str(&src).expect("parse");
-            let mut layouter = naga::proc::Layouter::default();
-            layouter.update(module.to_ctx()).expect("layout");
-            let shared: u32 = module
-                .global_variables
-                .iter()
-                .filter(|(_, g)| g.space == naga::AddressSpace::WorkGroup)
-                .map(|(_, g)| layouter[g.ty].size)
-                .sum();
-            assert!(
-                shared <= defaults.max_compute_workgroup_storage_size,
-                "{shared} B"
-            );
-            let storage = module
-                .global_variables
-                .iter()
-                .filter(|(_, g)| matches!(g.space, naga::AddressSpace::Storage { .. }))
-                .count() as u32;
-            assert!(storage <= defaults.max_storage_buffers_per_shader_stage);
-            for e in &module.entry_points {
-                let n: u32 = e.workgroup_size.iter().product();
-                assert!(
-                    n <= defaults.max_compute_invocations_per_workgroup,
-                    "{}",
-                    e.name
-                );
-            }
-        }
-    }
 
     #[test]
     fn auto_is_cpu_on_software_adapters_only() {

@@ -48,10 +48,31 @@ pub fn preint_with_l_max(
 ) -> ptkit_reference::preint::PreIntTable {
     ptkit_reference::preint::PreIntTable::build(
         seen_tf,
-        tf_texels.clamp(2, PREINT_SCALARS),
+        preint_scalars(tf_texels),
         PREINT_THICKNESSES,
         l_max,
     )
+}
+
+/// [`preint_with_l_max`] through the oracle cache (`ptkit_reference::cache`): the table
+/// is the oracle's exact integral at its nodes, and a check (or each mutant's check)
+/// builds one per mesh case. `render` and `bench` build theirs, whose cost they report.
+pub fn preint_with_l_max_cached(
+    seen_tf: &TransferFunction,
+    tf_texels: usize,
+    l_max: f64,
+) -> ptkit_reference::preint::PreIntTable {
+    ptkit_reference::cache::preint_cached(
+        seen_tf,
+        preint_scalars(tf_texels),
+        PREINT_THICKNESSES,
+        l_max,
+    )
+}
+
+/// Scalar nodes of the pre-integration table for a TF table of `tf_texels`.
+fn preint_scalars(tf_texels: usize) -> usize {
+    tf_texels.clamp(2, PREINT_SCALARS)
 }
 
 /// The TF table pass 2 samples: RGBA = (k, τ) at `table_node(i, n)`.
@@ -156,7 +177,9 @@ pub fn tf_nodes(tf: &TransferFunction) -> Vec<layout::TfNode> {
         .map(|p| layout::TfNode {
             k_tau: [p.k[0] as f32, p.k[1] as f32, p.k[2] as f32, p.tau as f32],
             s: p.s as f32,
-            _pad: [0; 3],
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
         })
         .collect()
 }

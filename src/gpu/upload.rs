@@ -2,7 +2,7 @@
 //! one vec4<u32> per tet. Nothing else stays on the GPU between views.
 
 use super::context::GpuDevice;
-use super::frame::MeshFrame;
+use crate::frame::MeshFrame;
 use anyhow::{bail, Result};
 use glam::DVec3;
 use ptkit_reference::TetMesh;

@@ -9,7 +9,7 @@
 //! of the coordinates, 2⁻²³), so the order only differs from an f64 sort between tets
 //! whose centroid depths agree to ~8 significant digits.
 
-use crate::gpu::frame::MeshFrame;
+use crate::frame::MeshFrame;
 use ptkit_reference::{Camera, TetMesh};
 use rayon::prelude::*;
 
@@ -49,7 +49,7 @@ const DIR_SCALE: f64 = (1u64 << 30) as f64;
 ///   squared distance orders like the distance). Key = high 32 bits of K, inverted.
 ///
 /// The coordinates are those the GPU holds: positions and eye in the mesh frame
-/// (`gpu::frame`, (p − centre)/2ʲ rounded to f32), so the key pass reads the resident
+/// (`crate::frame`, (p − centre)/2ʲ rounded to f32), so the key pass reads the resident
 /// vertex buffer and agrees with the CPU bit for bit; the frame is a translation and a
 /// positive scale, so it changes no depth comparison beyond that rounding.
 ///

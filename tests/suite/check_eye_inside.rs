@@ -4,8 +4,8 @@
 //!
 //! Needs a GPU adapter (lavapipe in CI); `PTKIT_SKIP_GPU=1` skips loudly.
 
+use crate::gpu_support::{has_l2_failure, ptkit_check};
 use std::path::Path;
-use std::process::Command;
 
 const PASS1: &str = include_str!("../../shaders/pass1_classify.wgsl");
 const MESH: &str = "builtin:jittered:6";
@@ -26,20 +26,8 @@ fn check(dir: &Path, shaders: Option<&Path>) -> (i32, String) {
     .camera(mesh.bounds());
     let cam_file = dir.join("inside.json");
     std::fs::write(&cam_file, serde_json::to_string(&cam).unwrap()).unwrap();
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ptkit"));
-    cmd.args(["check", MESH, "--camera"]).arg(&cam_file);
-    if let Some(s) = shaders {
-        cmd.arg("--shaders").arg(s);
-    }
-    let out = cmd
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .expect("run ptkit");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-    )
+    let cam_arg = cam_file.to_str().expect("a UTF-8 temp path");
+    ptkit_check(&[MESH, "--camera", cam_arg], shaders, &dir.join("out"))
 }
 
 #[test]
@@ -70,11 +58,6 @@ fn eye_inside_the_mesh_passes_and_the_old_discard_is_caught() {
     let (code, stdout) = check(&dir, Some(&planted));
     println!("{stdout}");
     assert_ne!(code, 0, "the gate passed tets across the eye plane dropped");
-    assert!(
-        stdout
-            .lines()
-            .any(|l| l.contains(" L2 ") && l.contains("FAIL")),
-        "expected an L2 failure:\n{stdout}"
-    );
+    assert!(has_l2_failure(&stdout), "expected an L2 failure:\n{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,10 +1,10 @@
 //! The fuzz families make what they say, and the checks catch what they should.
 
+use ptkit::cpu::pass1_classify;
 use ptkit::fuzz::checks::{check_case, judge, replay};
 use ptkit::fuzz::families::{generate, top_camera, Case, Family};
 use ptkit::fuzz::{run_family, shrink};
 use ptkit::table::classification_table;
-use ptkit::table_path;
 use ptkit_reference::record::tet_record;
 use ptkit_reference::{TetMesh, TfPoint};
 
@@ -41,7 +41,7 @@ fn exact_families_land_exactly() {
         assert!(r.class_id == 4 || r.class_id == 0, "{c:?}");
         class4 += (r.class_id == 4) as u32;
         assert_eq!(
-            table_path::classify(&c.camera, &p, &s, t).class_id,
+            pass1_classify::classify(&c.camera, &p, &s, t).class_id,
             r.class_id
         );
     }
@@ -52,7 +52,7 @@ fn exact_families_land_exactly() {
         let r = tet_record(&p, &s, &c.camera);
         class3 += (r.class_id == 3) as u32;
         assert_eq!(
-            table_path::classify(&c.camera, &p, &s, t).class_id,
+            pass1_classify::classify(&c.camera, &p, &s, t).class_id,
             r.class_id
         );
     }
@@ -63,12 +63,12 @@ fn exact_families_land_exactly() {
             let r = c.camera.project(v);
             [r[0], r[1]]
         });
-        let zeros = table_path::orientation_tests(&q)
+        let zeros = pass1_classify::orientation_tests(&q)
             .iter()
             .filter(|&&x| x == 0.0)
             .count();
         assert!(zeros >= 3, "{zeros} zero tests: {c:?}");
-        assert_eq!(table_path::classify(&c.camera, &p, &s, t).class_id, 0);
+        assert_eq!(pass1_classify::classify(&c.camera, &p, &s, t).class_id, 0);
         assert_eq!(tet_record(&p, &s, &c.camera).class_id, 0);
     }
 }
@@ -158,7 +158,7 @@ fn wrong_records_are_caught() {
     let t = classification_table();
     let c = class1_case();
     let (p, s) = f64s(&c);
-    let twin = table_path::classify(&c.camera, &p, &s, t);
+    let twin = pass1_classify::classify(&c.camera, &p, &s, t);
     let oracle = tet_record(&p, &s, &c.camera);
     assert_eq!((twin.class_id, oracle.class_id), (1, 1));
     assert_eq!(twin.thickness, 3.0);

@@ -38,7 +38,7 @@ fn fuzz_families_on_the_gpu() {
 
 /// The GPU reproducers (`fixtures/fuzz/gpu/`): `scales` cases whose squared lengths
 /// overflowed or underflowed f32 in world units, before the mesh frame
-/// (`ptkit::gpu::frame`). Each must now pass every GPU check on its own mesh.
+/// (`ptkit::frame`). Each must now pass every GPU check on its own mesh.
 #[test]
 fn gpu_reproducers_pass() {
     use ptkit::fuzz::gpu::replay_gpu;

@@ -28,7 +28,7 @@ fn expected_triangles(ctx: &GpuContext, mesh: &ptkit::TetMesh, cam: &Camera) -> 
             // in front of the eye, discarded when all of it lies behind.
             straddles = p.iter().any(|&v| cam.view_depth(v) > 0.0);
             let want = if straddles {
-                ptkit::table_path::CLASS_STRADDLE
+                ptkit::gpu::layout::CLASS_STRADDLE
             } else {
                 0
             };

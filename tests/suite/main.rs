@@ -9,6 +9,7 @@ mod gpu_support;
 mod check_datasets;
 mod check_eye_inside;
 mod check_mutants;
+mod check_perspective_chord;
 mod check_planted;
 mod cli_info;
 mod cli_integrate;

@@ -1,16 +1,16 @@
 //! L1 for pass 1 alone: `shaders/pass1_classify.wgsl` run on a wgpu adapter (lavapipe
-//! in CI) against its f64 CPU twin `ptkit::table_path::classify`.
+//! in CI) against its f64 CPU twin `ptkit::cpu::pass1_classify::classify`.
 //!
 //! No adapter is a failure; `PTKIT_SKIP_GPU=1` skips loudly (the project-wide rule). Classes must be equal except where a test lies within the f32 error
-//! bound of zero (`ptkit::table::f32_test_error_bound`): there the GPU's row must be one
+//! bound of zero (`ptkit::check::f32_bounds::f32_test_error_bound`): there the GPU's row must be one
 //! of `ptkit::table::rows_within`, with that row's class (docs/classification.md).
 
 use bytemuck::Zeroable;
-use ptkit::table::{
-    classification_table, f32_test_error_bound, packed_classification_table, rows_within,
-    table_rows,
-};
-use ptkit::table_path::{self, camera_wgsl, Pass1Params, TetRecordGpu, WORKGROUP_SIZE};
+use ptkit::check::f32_bounds::f32_test_error_bound;
+use ptkit::cpu::pass1_classify;
+use ptkit::gpu::layout::{CameraUniform, Pass1Params, TetRecordGpu, PASS1_WORKGROUP_SIZE};
+use ptkit::gpu::shaders::pass1_source;
+use ptkit::table::{classification_table, packed_classification_table, rows_within, table_rows};
 use ptkit_reference::{Camera, Projection};
 use rand::{Rng, SeedableRng};
 use wgpu::util::DeviceExt;
@@ -41,7 +41,7 @@ fn run_pass1(
 ) -> Vec<TetRecordGpu> {
     let n = tets.len();
     let params = Pass1Params {
-        camera: camera_wgsl(cam),
+        camera: CameraUniform::from_camera(cam),
         count: n as u32,
         page_first: 0,
         page_len: n as u32,
@@ -96,7 +96,7 @@ fn run_pass1(
     });
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("pass1"),
-        source: wgpu::ShaderSource::Wgsl(table_path::pass1_source().into()),
+        source: wgpu::ShaderSource::Wgsl(pass1_source().into()),
     });
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some("pass1"),
@@ -134,7 +134,7 @@ fn run_pass1(
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &bind_group, &[]);
-        pass.dispatch_workgroups((n as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+        pass.dispatch_workgroups((n as u32).div_ceil(PASS1_WORKGROUP_SIZE), 1, 1);
     }
     encoder.copy_buffer_to_buffer(&b_records, 0, &b_read, 0, size);
     queue.submit([encoder.finish()]);
@@ -218,10 +218,10 @@ fn pass1_on_the_gpu_equals_the_cpu_twin() {
                 [x[0] as f64, x[1] as f64, x[2] as f64]
             });
             let s = tet.map(|v| vertices[v as usize][3] as f64);
-            let cpu = table_path::classify(cam, &p, &s, classification_table());
+            let cpu = pass1_classify::classify(cam, &p, &s, classification_table());
             let q = p.map(|v| cam.project(v));
             let scr = q.map(|v| [v[0], v[1]]);
-            let c = table_path::orientation_tests(&scr);
+            let c = pass1_classify::orientation_tests(&scr);
             let m = scr.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
             let eps = f32_test_error_bound(m);
             let near_zero = c.iter().any(|x| x.abs() <= eps);

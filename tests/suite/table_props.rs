@@ -15,8 +15,8 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use ptkit::cpu::pass1_classify::{self, TetRecordF64};
 use ptkit::table::{self, classification_table, table_rows, TableRow, N_TRI};
-use ptkit::table_path::{self, TetRecordF64};
 use ptkit_reference::classify::{classify_projection, polygon_area2};
 use ptkit_reference::record::{tet_record, OracleRecord};
 use ptkit_reference::{Camera, Projection};
@@ -100,7 +100,7 @@ fn check_tet(
     expect_row: Option<usize>,
 ) -> Result<(TetRecordF64, OracleRecord), TestCaseError> {
     let table: &[TableRow; 81] = classification_table();
-    let rec = table_path::classify(cam, p, s, table);
+    let rec = pass1_classify::classify(cam, p, s, table);
     let oracle = tet_record(p, s, cam);
     if let Some(row) = expect_row {
         prop_assert_eq!(rec.row as usize, row);
@@ -266,7 +266,7 @@ proptest! {
         let q = screen(&cam, &p);
         // Keep clear of near-degenerate projections, where the f64 rounding of the
         // projection itself decides the class.
-        let c = table_path::orientation_tests(&q);
+        let c = pass1_classify::orientation_tests(&q);
         prop_assume!(c.iter().all(|x| x.abs() > 1e-6));
         check_tet(&cam, &p, &s, None)?;
     }

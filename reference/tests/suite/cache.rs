@@ -278,7 +278,8 @@ fn directory_stays_within_its_bound() {
     let dir = scratch("bound");
     let (mesh, cam, tf) = scene();
     let img = render(&mesh, &cam, &tf, &RenderSettings::exact(), None).unwrap();
-    let entry = 56 + 16 * img.pixels.len() as u64;
+    // The header (magic, key, size, seconds, pixel digest), then RGBA f32 pixels.
+    let entry = 88 + 16 * img.pixels.len() as u64;
     // Room for three entries: the fourth write evicts the least recently used one.
     let cache = OracleCache::at(&dir, 3 * entry + entry / 2);
     let keys: Vec<_> = (0..4)
@@ -340,4 +341,76 @@ fn environment_names_the_directory() {
         Some(PathBuf::from("/h/.cache/ptkit/oracle"))
     );
     assert_eq!(dir(&[]), None);
+}
+
+#[test]
+fn preint_table_hit_is_the_built_table_and_its_inputs_are_in_the_key() {
+    let dir = scratch("preint");
+    let (_, _, tf) = scene();
+    let cache = OracleCache::at(&dir, 1 << 30);
+    let built = PreIntTable::build(&tf, 9, 5, 1.7);
+    let first = cache.preint(&tf, 9, 5, 1.7); // a miss: built and stored
+    let second = cache.preint(&tf, 9, 5, 1.7); // a hit: read back
+    assert!(cache.size() > 0, "the miss stored the table");
+    for t in [&first, &second] {
+        assert_eq!(
+            (t.n_s, t.n_l, t.s0, t.s1, t.l_max),
+            (9, 5, built.s0, built.s1, 1.7)
+        );
+        let bits = |d: &[[f32; 4]]| d.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&t.data), bits(&built.data));
+    }
+    let key = ptkit_reference::cache::preint_key(&tf, 9, 5, 1.7);
+    assert_ne!(key, ptkit_reference::cache::preint_key(&tf, 9, 5, 1.75));
+    assert_ne!(key, ptkit_reference::cache::preint_key(&tf, 9, 6, 1.7));
+    assert_ne!(key, ptkit_reference::cache::preint_key(&tf, 8, 5, 1.7));
+    let other_tf = TransferFunction::new(vec![
+        TfPoint {
+            s: 0.0,
+            k: [1.0, 0.0, 0.0],
+            tau: 0.5,
+        },
+        TfPoint {
+            s: 1.0,
+            k: [0.0, 0.0, 1.0],
+            tau: 0.5,
+        },
+    ])
+    .unwrap();
+    assert_ne!(
+        key,
+        ptkit_reference::cache::preint_key(&other_tf, 9, 5, 1.7)
+    );
+    // A stored entry of the wrong size for the key's axes is a miss, not a table.
+    let wrong = ptkit_reference::Image {
+        width: 2,
+        height: 2,
+        pixels: vec![[0.0; 4]; 4],
+    };
+    cache.put(&key, &wrong).unwrap();
+    let rebuilt = cache.preint(&tf, 9, 5, 1.7);
+    assert_eq!(rebuilt.data.len(), built.data.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_torn_entry_is_a_miss() {
+    let dir = scratch("torn");
+    let cache = OracleCache::at(&dir, 1 << 30);
+    let (mesh, cam, tf) = scene();
+    let settings = RenderSettings::exact();
+    let key = cache_key(&mesh, &cam, &tf, &settings);
+    cache.render(&mesh, &cam, &tf, &settings, None).unwrap();
+    assert!(cache.get(&key).is_some());
+    // One pixel byte changed, as a crash between write and rename could leave it
+    // (entries are not synced): the header still matches, the pixel digest does not.
+    let path = dir.join(format!("{}.img", key.hex()));
+    let mut bytes = std::fs::read(&path).unwrap();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0x40;
+    std::fs::write(&path, &bytes).unwrap();
+    assert!(cache.get(&key).is_none(), "a torn entry must not be served");
+    let again = cache.render(&mesh, &cam, &tf, &settings, None).unwrap();
+    assert_eq!(again.outcome, Outcome::Miss);
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -2,8 +2,8 @@
 
 use proptest::prelude::*;
 use ptkit_reference::psi::{
-    dawson, erfcx, expm1_small, piece_terms, piece_terms_series, psi, psi_with_complement,
-    SHORT_PIECE,
+    dawson, erfcx, expm1_small, piece_terms, piece_terms_series, piece_terms_x2, psi,
+    psi_with_complement, SHORT_PIECE,
 };
 
 /// Gauss–Kronrod 7/15 on [a, b]: (K15 estimate, |K15 − G7|).
@@ -318,6 +318,24 @@ fn short_piece_points() -> Vec<(f64, f64)> {
         pts.push((m, m * (1.0 + 1e-9)));
     }
     pts
+}
+
+/// Two pieces at once are the two scalar calls bit for bit, for every pairing of the
+/// short-piece points (both tiers, tier ends, mixed tiers, longer pieces, zero depths),
+/// in both lane orders.
+#[test]
+fn piece_terms_x2_is_two_piece_terms() {
+    let mut pts = short_piece_points();
+    pts.extend([(0.0, 0.0), (0.0, 0.3), (2.0, 5.0), (1e-300, 0.0)]);
+    let bits = |t: (f64, f64, f64)| [t.0.to_bits(), t.1.to_bits(), t.2.to_bits()];
+    let stride = 7; // every 7th partner keeps the pairs many but the test short
+    for (i, &a) in pts.iter().enumerate() {
+        for &b in pts.iter().skip(i % stride).step_by(stride) {
+            let [ta, tb] = piece_terms_x2([a.0, b.0], [a.1, b.1]);
+            assert_eq!(bits(ta), bits(piece_terms(a.0, a.1)), "{a:?} beside {b:?}");
+            assert_eq!(bits(tb), bits(piece_terms(b.0, b.1)), "{b:?} beside {a:?}");
+        }
+    }
 }
 
 /// The short pieces' polynomials against the closed forms and δ-series they replace,

@@ -322,13 +322,15 @@ fn zero_volume_tets_contribute_nothing_and_progress_reports() {
     )
     .unwrap()
     .0;
+    // 2×2 tiles, the last row and column partial.
+    let side = 2 * ptkit_reference::raycast::TILE - 4;
     let cam = Camera::fit(
         ([0.0, 0.0, -0.5], [1.0, 1.0, 0.5]),
         20.0,
         30.0,
         1.0,
-        20,
-        20,
+        side,
+        side,
         false,
     );
     let calls = std::sync::atomic::AtomicUsize::new(0);
@@ -349,9 +351,32 @@ fn zero_volume_tets_contribute_nothing_and_progress_reports() {
     assert!(pixel_segments(&mesh, &cam, 10, 10).is_empty());
 }
 
+/// `clip_ray_tet` is `TetPlanes::clip`, so this checks the clip against geometry
+/// computed another way: barycentric coordinates from signed volumes (Cramer's rule),
+/// not face planes. At the segment's midpoint all four are ≥ 0, at either end one is 0,
+/// and the scalars are the barycentric interpolant there (tolerances: a few hundred ε
+/// for coordinates O(1) on tets of volume ≳ 10⁻⁴). The orthographic path's
+/// `clip_with_dots` gives the same segment bit for bit.
 #[test]
-fn prepared_planes_clip_exactly_like_clip_ray_tet() {
+fn clip_segments_lie_in_the_tet() {
     use rand::{Rng, SeedableRng};
+    fn vol(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+        let (u, v, w) = (
+            [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+            [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+            [d[0] - a[0], d[1] - a[1], d[2] - a[2]],
+        );
+        u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+            + u[2] * (v[0] * w[1] - v[1] * w[0])
+    }
+    let bary = |p: &[[f64; 3]; 4], x: [f64; 3]| {
+        let total = vol(p[0], p[1], p[2], p[3]);
+        [0, 1, 2, 3].map(|i| {
+            let mut q = *p;
+            q[i] = x;
+            vol(q[0], q[1], q[2], q[3]) / total
+        })
+    };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut hits = 0;
     for _ in 0..20000 {
@@ -381,12 +406,30 @@ fn prepared_planes_clip_exactly_like_clip_ray_tet() {
             ],
             dir: [d[0] / n, d[1] / n, d[2] / n],
         };
-        let want = clip_ray_tet(&ray, &p, &s);
-        let got = TetPlanes::new(&p, &s).and_then(|t| t.clip(&ray));
-        assert_eq!(got, want);
-        hits += want.is_some() as usize;
+        let seg = clip_ray_tet(&ray, &p, &s);
+        let planes = TetPlanes::new(&p, &s);
+        let with_dots = planes.and_then(|t| t.clip_with_dots(&ray, &t.dir_dots(ray.dir)));
+        assert_eq!(with_dots, seg);
+        if vol(p[0], p[1], p[2], p[3]).abs() < 1e-4 {
+            continue;
+        }
+        let Some(seg) = seg else { continue };
+        hits += 1;
+        let at = |t: f64| [0, 1, 2].map(|k| ray.origin[k] + t * ray.dir[k]);
+        let mid = bary(&p, at(0.5 * (seg.t_front + seg.t_back)));
+        assert!(
+            mid.iter().all(|&l| l >= -1e-12),
+            "midpoint outside: {mid:?}"
+        );
+        for (t, scalar) in [(seg.t_front, seg.s_front), (seg.t_back, seg.s_back)] {
+            let l = bary(&p, at(t));
+            let lowest = l.iter().fold(f64::INFINITY, |m, &x| m.min(x.abs()));
+            assert!(lowest < 1e-10, "end not on a face: {l:?}");
+            let want: f64 = (0..4).map(|i| l[i].clamp(0.0, 1.0) * s[i]).sum();
+            assert!((want - scalar).abs() < 1e-10, "scalar {scalar} vs {want}");
+        }
     }
-    assert!(hits > 1000);
+    assert!(hits > 1000, "{hits} hits");
 }
 
 #[test]
@@ -480,11 +523,28 @@ fn footprint_culling_keeps_every_segment() {
             Projection::Perspective { fov_y_deg: 70.0 },
         ),
     ];
-    for (v, cam) in views.iter().enumerate() {
+    // An unjittered grid seen along −z with its vertices on pixel centres: many centres
+    // lie exactly on projected edges and vertices, where the tight slack is thinnest.
+    let aligned = grid_5tet([4, 4, 2], [-1.0, -1.0, -0.5], [1.0, 1.0, 0.5], |p| {
+        0.5 + 0.3 * p[0] - 0.2 * p[1] * p[2]
+    });
+    let on_centres = Camera::look_at(
+        [1.0 / 32.0, -1.0 / 32.0, 5.0],
+        [1.0 / 32.0, -1.0 / 32.0, 0.0],
+        [0.0, 1.0, 0.0],
+        32,
+        32,
+        Projection::Orthographic { half_height: 1.0 },
+    );
+    let cases = views
+        .iter()
+        .map(|cam| (&mesh, cam))
+        .chain([(&aligned, &on_centres)]);
+    for (v, (mesh, cam)) in cases.enumerate() {
         let total = std::sync::atomic::AtomicUsize::new(0);
-        let img = per_pixel_at(&mesh, cam, |x, y, segs| {
+        let img = per_pixel_at(mesh, cam, |x, y, segs| {
             let mut got = segs.clone();
-            let mut want = pixel_segments(&mesh, cam, x, y);
+            let mut want = pixel_segments(mesh, cam, x, y);
             let key = |a: &(u32, ptkit_reference::clip::Segment)| a.0;
             got.sort_by_key(key);
             want.sort_by_key(key);

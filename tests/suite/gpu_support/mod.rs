@@ -3,6 +3,8 @@
 
 use ptkit::gpu::GpuContext;
 use ptkit::{Camera, Image, Projection, TetMesh, TfPoint, TransferFunction};
+use std::path::Path;
+use std::process::Command;
 
 mod grid;
 pub use grid::jittered_grid;
@@ -99,4 +101,26 @@ pub fn same_image(a: &Image, b: &Image, what: &str) -> usize {
         }
     }
     lit
+}
+
+/// `ptkit check ARGS [--shaders DIR] --out OUT`, as a user runs it: (exit code, stdout,
+/// which holds the table).
+pub fn ptkit_check(args: &[&str], shaders: Option<&Path>, out: &Path) -> (i32, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ptkit"));
+    cmd.arg("check").args(args);
+    if let Some(s) = shaders {
+        cmd.arg("--shaders").arg(s);
+    }
+    let run = cmd.arg("--out").arg(out).output().expect("run ptkit");
+    (
+        run.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&run.stdout).into_owned(),
+    )
+}
+
+/// Whether `ptkit check`'s table has a failing L2 line.
+pub fn has_l2_failure(table: &str) -> bool {
+    table
+        .lines()
+        .any(|l| l.contains(" L2 ") && l.contains("FAIL"))
 }

@@ -1,5 +1,10 @@
 //! The mesh frame: where the GPU's f32 coordinates live.
 //!
+//! A leaf beside `gpu/`, not in it: the upload (`gpu::upload`), the camera twin
+//! (`gpu::layout::CameraUniform::in_frame`), the exact centroid keys (`order::centroid`,
+//! which must agree with the GPU's key pass bit for bit) and the f32 budgets of `check/`
+//! all map into this frame, and `gpu` itself depends on `order`.
+//!
 //! The GPU never sees world coordinates. The host maps each vertex to
 //! `(p − origin) / scale` in f64 and rounds once to f32, with `origin` the centre of the
 //! mesh's bounding box and `scale` the power of two nearest its largest side, so every
@@ -36,14 +41,8 @@ impl MeshFrame {
     /// nearest the f32 spacing at the mesh's magnitude when that is larger (1 for an
     /// empty mesh or a single point at the origin).
     pub fn for_mesh(mesh: &TetMesh) -> MeshFrame {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in &mesh.positions {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k] as f64);
-                hi[k] = hi[k].max(p[k] as f64);
-            }
-        }
+        // ±∞ for an empty mesh.
+        let (lo, hi) = mesh.bounds();
         if !(0..3).all(|k| lo[k].is_finite() && hi[k].is_finite()) {
             return MeshFrame::IDENTITY;
         }

@@ -1,4 +1,5 @@
-//! CPU twin of `shaders/pass1_classify.wgsl`: the table-based per-tet computation in f64.
+//! CPU twin of `shaders/pass1_classify.wgsl`: the table-based per-tet computation in f64
+//! (the table path).
 //!
 //! Same stages, function names and field names as the shader (`classify`,
 //! `thick_vertex`, `s_front`, `s_back`, `thickness`), so a difference between the GPU's
@@ -21,8 +22,8 @@
     reason = "keeps the code comparable to the WGSL"
 )]
 
+use crate::gpu::layout::CLASS_STRADDLE;
 use crate::table::TableRow;
-use bytemuck::{Pod, Zeroable};
 use ptkit_reference::Camera;
 
 /// The per-tet record in f64: what the shader computes, before rounding to f32.
@@ -36,76 +37,6 @@ pub struct TetRecordF64 {
     pub class_id: u32,
     pub row: u32,
     pub fan: [u32; 4],
-}
-
-/// The record as the GPU writes it. Keep in sync with `TetRecord` in
-/// `shaders/common.wgsl` (48 bytes; `fan` at offset 32 by vec4 alignment).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct TetRecordGpu {
-    pub thick_vertex: [f32; 2],
-    pub s_front: f32,
-    pub s_back: f32,
-    pub thickness: f32,
-    pub depth_key: f32,
-    pub class_id: u32,
-    pub row: u32,
-    pub fan: [u32; 4],
-}
-
-impl From<&TetRecordF64> for TetRecordGpu {
-    fn from(r: &TetRecordF64) -> Self {
-        TetRecordGpu {
-            thick_vertex: r.thick_vertex.map(|x| x as f32),
-            s_front: r.s_front as f32,
-            s_back: r.s_back as f32,
-            thickness: r.thickness as f32,
-            depth_key: r.depth_key as f32,
-            class_id: r.class_id,
-            row: r.row,
-            fan: r.fan,
-        }
-    }
-}
-
-/// `Camera` of `shaders/common.wgsl` as six vec4s (eye, right, up, forward, viewport,
-/// frame), byte-compatible with the GPU host's `CameraUniform`.
-pub type CameraWgsl = [[f32; 4]; 6];
-
-/// The camera in the layout of `Camera` in `shaders/common.wgsl` for vertices in world
-/// coordinates: the GPU host's conversion, viewed as six vec4s.
-pub fn camera_wgsl(cam: &Camera) -> CameraWgsl {
-    bytemuck::cast(crate::gpu::layout::CameraUniform::from_camera(cam))
-}
-
-/// [`camera_wgsl`] for vertices uploaded in `frame` (what `GpuMesh` holds).
-pub fn camera_wgsl_in(cam: &Camera, frame: &crate::gpu::frame::MeshFrame) -> CameraWgsl {
-    bytemuck::cast(crate::gpu::layout::CameraUniform::in_frame(cam, frame))
-}
-
-/// Parameter block of pass 1 (binding 0, read-only storage). Keep in sync with `Pass1Params` in
-/// `shaders/pass1_classify.wgsl` (112 bytes).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct Pass1Params {
-    pub camera: CameraWgsl,
-    /// Entries of the chunk's visibility order; record i of the output is tet `order[i]`.
-    pub count: u32,
-    /// The bound page of the tet buffer holds tets `page_first .. page_first + page_len`;
-    /// the dispatch classifies the order's tets that lie in it.
-    pub page_first: u32,
-    pub page_len: u32,
-    pub _pad: u32,
-}
-
-/// Invocations per workgroup of `classify_main`.
-pub const WORKGROUP_SIZE: u32 = 64;
-
-/// WGSL of pass 1: `shaders/common.wgsl` followed by `shaders/pass1_classify.wgsl`.
-pub fn pass1_source() -> String {
-    let common = include_str!("../shaders/common.wgsl");
-    let pass1 = include_str!("../shaders/pass1_classify.wgsl");
-    format!("{common}\n{pass1}")
 }
 
 fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -173,11 +104,6 @@ pub fn fan(class_id: u32, o: [u32; 4]) -> [u32; 4] {
     }
 }
 
-/// The class of a tet with vertices on both sides of the eye plane (perspective): no
-/// fan; pass 2 draws the viewport and clips each fragment's ray (`CLASS_STRADDLE` in
-/// shaders/common.wgsl, which says why).
-pub const CLASS_STRADDLE: u32 = 5;
-
 /// The longest of a tet's six edges: its longest chord.
 pub fn longest_edge(p: &[[f64; 3]; 4]) -> f64 {
     let mut m = 0.0f64;
@@ -187,14 +113,6 @@ pub fn longest_edge(p: &[[f64; 3]; 4]) -> f64 {
         }
     }
     m
-}
-
-/// The largest L1 distance of a vertex from the eye: the magnitude of the f32 rounding of
-/// a view depth, `dot(p − eye, forward)`, and of a straddler's edge lengths.
-pub fn eye_reach(cam: &Camera, p: &[[f64; 3]; 4]) -> f64 {
-    p.iter()
-        .map(|v| (0..3).map(|k| (v[k] - cam.eye[k]).abs()).sum::<f64>())
-        .fold(0.0, f64::max)
 }
 
 /// The per-tet record by the table method: mirror of `classify` in the WGSL.
@@ -313,95 +231,5 @@ pub fn classify(
         class_id: entry.class_id,
         row,
         fan: fan(entry.class_id, entry.order),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::mem::{offset_of, size_of};
-
-    fn module() -> naga::Module {
-        let src = pass1_source();
-        let module = match naga::front::wgsl::parse_str(&src) {
-            Ok(m) => m,
-            Err(e) => panic!("{}", e.emit_to_string(&src)),
-        };
-        let mut validator = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::empty(),
-        );
-        if let Err(e) = validator.validate(&module) {
-            panic!("{}", e.emit_to_string(&src));
-        }
-        module
-    }
-
-    /// (member name, offset) and the span of the WGSL struct `name`.
-    fn reflect(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
-        for (_, ty) in module.types.iter() {
-            if ty.name.as_deref() == Some(name) {
-                if let naga::TypeInner::Struct { members, span } = &ty.inner {
-                    let m = members
-                        .iter()
-                        .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
-                        .collect();
-                    return (m, *span);
-                }
-            }
-        }
-        panic!("no struct {name} in the WGSL");
-    }
-
-    #[test]
-    fn pass1_validates_and_has_its_entry_point() {
-        let m = module();
-        let ep = m
-            .entry_points
-            .iter()
-            .find(|e| e.name == "classify_main")
-            .expect("entry point");
-        assert_eq!(ep.stage, naga::ShaderStage::Compute);
-        assert_eq!(ep.workgroup_size, [WORKGROUP_SIZE, 1, 1]);
-    }
-
-    #[test]
-    fn rust_layouts_equal_naga_reflection() {
-        let m = module();
-        let (members, span) = reflect(&m, "TetRecord");
-        assert_eq!(span as usize, size_of::<TetRecordGpu>());
-        assert_eq!(size_of::<TetRecordGpu>(), 48);
-        let rust = [
-            ("thick_vertex", offset_of!(TetRecordGpu, thick_vertex)),
-            ("s_front", offset_of!(TetRecordGpu, s_front)),
-            ("s_back", offset_of!(TetRecordGpu, s_back)),
-            ("thickness", offset_of!(TetRecordGpu, thickness)),
-            ("depth_key", offset_of!(TetRecordGpu, depth_key)),
-            ("class_id", offset_of!(TetRecordGpu, class_id)),
-            ("row", offset_of!(TetRecordGpu, row)),
-            ("fan", offset_of!(TetRecordGpu, fan)),
-        ];
-        let rust: Vec<(String, u32)> = rust
-            .iter()
-            .map(|(n, o)| (n.to_string(), *o as u32))
-            .collect();
-        assert_eq!(members, rust);
-
-        let (members, span) = reflect(&m, "Pass1Params");
-        assert_eq!(span as usize, size_of::<Pass1Params>());
-        let rust: Vec<(String, u32)> = [
-            ("camera", offset_of!(Pass1Params, camera)),
-            ("count", offset_of!(Pass1Params, count)),
-            ("page_first", offset_of!(Pass1Params, page_first)),
-            ("page_len", offset_of!(Pass1Params, page_len)),
-            ("_pad", offset_of!(Pass1Params, _pad)),
-        ]
-        .iter()
-        .map(|(n, o)| (n.to_string(), *o as u32))
-        .collect();
-        assert_eq!(members, rust);
-
-        let (_, span) = reflect(&m, "Camera");
-        assert_eq!(span as usize, size_of::<CameraWgsl>());
     }
 }

@@ -1,0 +1,328 @@
+//! The L2 error budget: per pixel, how far the GPU's f32 pipeline may legitimately be
+//! from the oracle rendering the same method, the GPU's own order and the same tables.
+//! The derivation of every term is in docs/tolerances.md; this module is its code.
+//!
+//! Each error source is budgeted only where it acts:
+//! * **arithmetic**, on every segment: the f32 rounding of the segment's inputs
+//!   (l, s_f, s_b) — in pass 1 and the rasterizer's interpolation (orthographic), or in
+//!   the fragment's own clip (perspective) — and of the fragment's integration formula.
+//!   An input error becomes an output error through the method itself: the oracle's
+//!   integrator is re-evaluated at the perturbed inputs (a secant, so a TF kink inside
+//!   the perturbation is covered), never through worst-case Lipschitz constants;
+//! * **coverage**, only for pixel centres within the rasterizer's snapping distance of
+//!   one of the tet's projected fan edges (the CPU knows the fan exactly): there the
+//!   GPU may drop the tet's fragment, add one the oracle does not have, or give it to
+//!   the neighbouring fan triangle, which extrapolates;
+//! * **blending**, one rounding per channel and step.
+//!
+//! A segment's error reaches the pixel attenuated by the transmittance in front of it,
+//! and its α error is weighted by what lies behind it (I = C + (1 − α)·I_behind): both
+//! from the oracle's own composite. The order contributes nothing: L2 replays the
+//! GPU's order.
+
+use crate::frame::MeshFrame;
+use crate::reference::clip::Segment;
+use crate::reference::integrate::{back_to_front, Integrator, Rgba};
+use crate::reference::raycast::per_pixel_at;
+use crate::reference::{Camera, Image, TetMesh, TransferFunction};
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+mod fan;
+mod formula;
+mod inputs;
+mod pixels;
+mod terms;
+
+pub use terms::{snap_distance, SUBPIXEL_BITS, U};
+use terms::{ulps, Context, Cover, TetTerms, TfBounds};
+
+/// The per-pixel L2 budget of one method: channel 0 the tolerance (max-abs over RGBA),
+/// 1 the number of oracle segments on the ray, 2 the coverage share of the tolerance,
+/// 3 the number of tets whose fan edges pass within the snapping distance.
+pub fn budget_image(
+    mesh: &TetMesh,
+    cam: &Camera,
+    seen_tf: &TransferFunction,
+    integrator: &Integrator,
+    order: &[u32],
+) -> Image {
+    budget_images(mesh, cam, &[(seen_tf, integrator)], order)
+        .pop()
+        .expect("one method, one image")
+}
+
+/// [`budget_image`] of several methods (each with the TF it sees) under one GPU order:
+/// the geometry (the fan, its errors and the covers) and the oracle's segments of every
+/// pixel are found once for all of them.
+pub fn budget_images(
+    mesh: &TetMesh,
+    cam: &Camera,
+    methods: &[(&TransferFunction, &Integrator)],
+    order: &[u32],
+) -> Vec<Image> {
+    let mut rank = vec![u32::MAX; mesh.num_tets()];
+    for (position, &t) in order.iter().enumerate() {
+        if let Some(r) = rank.get_mut(t as usize) {
+            *r = position as u32;
+        }
+    }
+    let frame = MeshFrame::for_mesh(mesh);
+    let frame_err = frame_rounding(mesh, cam, &frame);
+    let ctxs: Vec<Context> = methods
+        .iter()
+        .map(|&(tf, integrator)| Context {
+            mesh,
+            cam,
+            tf,
+            integrator,
+            frame_err,
+            frame,
+            s_domain: {
+                let (s0, s1) = tf.domain();
+                s0.abs() + s1.abs()
+            },
+            bounds: (0..mesh.num_tets())
+                .into_par_iter()
+                .map(|t| TfBounds::of(tf, mesh, t))
+                .collect(),
+        })
+        .collect();
+    // The geometry is the methods' common part.
+    let Some(ctx) = ctxs.first() else {
+        return Vec::new();
+    };
+    let per_tet: Vec<(TetTerms, Vec<(u32, Cover)>)> = (0..mesh.num_tets())
+        .into_par_iter()
+        .map(|t| ctx.tet_terms(t))
+        .collect();
+    let mut covers: Vec<(u32, u32, Cover)> = Vec::new();
+    for (t, (_, list)) in per_tet.iter().enumerate() {
+        covers.extend(list.iter().map(|&(p, c)| (p, t as u32, c)));
+    }
+    covers.par_sort_unstable_by_key(|&(p, t, _)| (p, t));
+    covers.dedup_by(|b, a| {
+        if a.0 == b.0 && a.1 == b.1 {
+            a.2.merge(&b.2);
+            true
+        } else {
+            false
+        }
+    });
+    let terms: Vec<TetTerms> = per_tet.into_iter().map(|(t, _)| t).collect();
+    let width = cam.width;
+    let n_px = (cam.width * cam.height) as usize;
+    // The other methods' tolerance and coverage share (channels 0 and 2), as f32 bits:
+    // the shading closure returns the first method's pixel.
+    let others: Vec<AtomicU32> = (0..2 * n_px * (ctxs.len() - 1))
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    let first = per_pixel_at(mesh, cam, |x, y, segs| {
+        let pixel = y * width + x;
+        let lo = covers.partition_point(|c| c.0 < pixel);
+        let hi = covers.partition_point(|c| c.0 <= pixel);
+        let mut out = [0.0; 4];
+        for (m, ctx) in ctxs.iter().enumerate() {
+            let b = ctx.pixel_budget(x, y, segs, &covers[lo..hi], &terms, &rank);
+            if m == 0 {
+                out = b;
+            } else {
+                let at = 2 * ((m - 1) * n_px + pixel as usize);
+                others[at].store(b[0].to_bits(), Ordering::Relaxed);
+                others[at + 1].store(b[2].to_bits(), Ordering::Relaxed);
+            }
+        }
+        out
+    });
+    let mut images = Vec::with_capacity(ctxs.len());
+    for m in 1..ctxs.len() {
+        let mut img = first.clone();
+        for (pixel, px) in img.pixels.iter_mut().enumerate() {
+            let at = 2 * ((m - 1) * n_px + pixel);
+            px[0] = f32::from_bits(others[at].load(Ordering::Relaxed));
+            px[2] = f32::from_bits(others[at + 1].load(Ordering::Relaxed));
+        }
+        images.push(img);
+    }
+    images.insert(0, first);
+    images
+}
+
+/// f32 rounding of a vertex's position in the mesh frame, in world units: the host
+/// rounds (p − origin)/scale once to f32, and the eye likewise.
+fn frame_rounding(mesh: &TetMesh, cam: &Camera, frame: &MeshFrame) -> f64 {
+    let o = DVec3::from(frame.origin);
+    let (lo, hi) = mesh.bounds();
+    let far = (DVec3::from(lo) - o)
+        .abs()
+        .max(DVec3::from(hi) - o)
+        .max_element();
+    let eye = (DVec3::from(cam.eye) - o).abs().max_element();
+    U * (far.max(eye) + frame.scale * f64::from(f32::MIN_POSITIVE))
+}
+
+impl Context<'_> {
+    fn pixel_budget(
+        &self,
+        x: u32,
+        y: u32,
+        segs: &mut [(u32, Segment)],
+        covers: &[(u32, u32, Cover)],
+        terms: &[TetTerms],
+        rank: &[u32],
+    ) -> [f32; 4] {
+        let n_segs = segs.len();
+        // The pixel's items in the GPU's order, back to front: the oracle's segments and
+        // the tets that may add a fragment the oracle does not have.
+        let mut items: Vec<(u32, u32, Option<Segment>, Cover)> = Vec::with_capacity(segs.len());
+        for &(t, seg) in segs.iter() {
+            if rank[t as usize] == u32::MAX {
+                continue;
+            }
+            let cover = covers
+                .binary_search_by_key(&t, |c| c.1)
+                .map(|i| covers[i].2)
+                .unwrap_or_default();
+            items.push((rank[t as usize], t, Some(seg), cover));
+        }
+        for &(_, t, cover) in covers {
+            if cover.outline.is_some()
+                && rank[t as usize] != u32::MAX
+                && !segs.iter().any(|(s, _)| *s == t)
+            {
+                items.push((rank[t as usize], t, None, cover));
+            }
+        }
+        items.sort_unstable_by_key(|i| i.0);
+        let ray = self.cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5);
+        // (oracle value, error bound per channel, coverage share) per item.
+        let evaluated: Vec<(Rgba, Rgba, f64)> = items
+            .iter()
+            .map(|&(_, t, seg, cover)| {
+                let pixel = (x as f64 + 0.5, y as f64 + 0.5);
+                self.item_error(t, seg, cover, &terms[t as usize], &ray, pixel)
+            })
+            .collect();
+        let mut behind = [0.0; 4];
+        let mut behind_of = Vec::with_capacity(items.len());
+        for (f, _, _) in &evaluated {
+            behind_of.push(behind);
+            behind = back_to_front(behind, *f);
+        }
+        let mut budget = [0.0f64; 4];
+        let mut coverage = 0.0f64;
+        let mut transmittance = 1.0f64;
+        for i in (0..evaluated.len()).rev() {
+            let (f, d, cov) = evaluated[i];
+            let ib = behind_of[i];
+            for c in 0..3 {
+                budget[c] += transmittance
+                    * (d[c] + ib[c] * d[3] + ulps::BLEND * U * (f[c].abs() + ib[c].abs()));
+            }
+            budget[3] +=
+                transmittance * ((1.0 - ib[3]).max(0.0) * d[3] + ulps::BLEND * U * (f[3] + ib[3]));
+            coverage += transmittance * cov;
+            transmittance *= (1.0 - f[3]).max(0.0);
+        }
+        // The oracle's image is rounded once to f32; the GPU's target holds f32.
+        for c in 0..4 {
+            budget[c] += 2.0 * U * behind[c].abs();
+        }
+        let tol = budget.iter().fold(0.0f64, |a, &b| a.max(b));
+        [
+            tol as f32,
+            n_segs as f32,
+            coverage as f32,
+            covers.len() as f32,
+        ]
+    }
+
+    /// One item's oracle value, its error bound per channel (C, α) and the coverage part
+    /// of that bound (max over channels).
+    fn item_error(
+        &self,
+        t: u32,
+        seg: Option<Segment>,
+        cover: Cover,
+        terms: &TetTerms,
+        ray: &crate::reference::camera::Ray,
+        pixel: (f64, f64),
+    ) -> (Rgba, Rgba, f64) {
+        let Some(seg) = seg else {
+            // A fragment the oracle does not have: bounded by its thickness.
+            let l_add = cover.outline.unwrap_or(0.0);
+            let b = &self.bounds[t as usize];
+            let alpha = -(-b.tau_max * l_add).exp_m1();
+            let d = [
+                b.k_max[0] * alpha,
+                b.k_max[1] * alpha,
+                b.k_max[2] * alpha,
+                alpha,
+            ];
+            return ([0.0; 4], d, d.iter().fold(0.0, |a: f64, &b| a.max(b)));
+        };
+        let (l, sf, sb) = (seg.length(), seg.s_front, seg.s_back);
+        let f = self.eval(l, sf, sb);
+        let (e_l, e_sf, e_sb) = if self.cam.is_orthographic() {
+            // Interpolated at the pixel on its fan triangle: the thick vertex's own value
+            // error, the fan vertices' position error moving the plane, and the plane's
+            // evaluation.
+            let g = terms.triangle_at(DVec2::new(pixel.0, pixel.1));
+            let e_l = terms.e_l
+                + g.l * terms.e_pos
+                + ulps::INTERP * U * (terms.l_tv + g.l * terms.plane_px);
+            let e_s = terms.e_s
+                + g.s * terms.e_pos
+                + ulps::INTERP * U * (terms.s_mag + g.s * terms.plane_px);
+            (e_l, e_s, e_s)
+        } else {
+            self.perspective_errors(t as usize, &seg, ray)
+        };
+        let lookup = |s: f64| ulps::LOOKUP * U * (s.abs() + self.s_domain);
+        let mut d = [0.0; 4];
+        let mut add = |g: Rgba| {
+            for c in 0..4 {
+                d[c] += g[c];
+            }
+        };
+        add(self.secant(&f, l, sf, sb, e_l + ulps::LOOKUP * U * l, 0.0, 0.0));
+        add(self.secant(&f, l, sf, sb, 0.0, e_sf + lookup(sf), 0.0));
+        add(self.secant(&f, l, sf, sb, 0.0, 0.0, e_sb + lookup(sb)));
+        add(self.integration_rounding(&f, l, sf, sb, &self.bounds[t as usize]));
+        let mut cov = [0.0; 4];
+        if cover.dl > 0.0 || cover.ds > 0.0 {
+            let a = self.secant(&f, l, sf, sb, cover.dl, 0.0, 0.0);
+            let b = self.secant(&f, l, sf, sb, 0.0, cover.ds, 0.0);
+            let c = self.secant(&f, l, sf, sb, 0.0, 0.0, cover.ds);
+            for k in 0..4 {
+                cov[k] += a[k] + b[k] + c[k];
+            }
+        }
+        if cover.outline.is_some() {
+            // The GPU may drop this fragment.
+            for k in 0..4 {
+                cov[k] += f[k].abs();
+            }
+        }
+        for k in 0..4 {
+            d[k] += cov[k];
+        }
+        (f, d, cov.iter().fold(0.0, |a: f64, &b| a.max(b)))
+    }
+
+    fn eval(&self, l: f64, sf: f64, sb: f64) -> Rgba {
+        self.integrator.segment(self.tf, l, sf, sb)
+    }
+
+    /// max over ± of |F(inputs ± e) − F(inputs)|, per channel.
+    #[allow(clippy::too_many_arguments)]
+    fn secant(&self, f: &Rgba, l: f64, sf: f64, sb: f64, dl: f64, dsf: f64, dsb: f64) -> Rgba {
+        if dl == 0.0 && dsf == 0.0 && dsb == 0.0 {
+            return [0.0; 4];
+        }
+        let up = self.eval(l + dl, sf + dsf, sb + dsb);
+        let down = self.eval((l - dl).max(0.0), sf - dsf, sb - dsb);
+        std::array::from_fn(|c| (up[c] - f[c]).abs().max((down[c] - f[c]).abs()))
+    }
+}

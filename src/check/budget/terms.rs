@@ -1,0 +1,139 @@
+//! The budget's units, rounding counts and per-tet state, shared by its parts.
+
+use crate::frame::MeshFrame;
+use crate::reference::integrate::Integrator;
+use crate::reference::{Camera, TetMesh, TransferFunction};
+use glam::DVec2;
+
+/// f32 unit roundoff.
+pub const U: f64 = 1.0 / 16_777_216.0;
+/// Rasterizer sub-pixel precision: Vulkan guarantees ≥ 4 bits, lavapipe and desktop
+/// GPUs have 8. A snapped vertex moves at most half a step per axis (≤ 0.71 step); we
+/// take a whole step.
+pub const SUBPIXEL_BITS: i32 = 8;
+
+/// Rounding ulps of one f32 chain, each counted from the operations the shader does
+/// (every operation rounds once, by at most one ulp of its result; the magnitude each
+/// is taken of is named where it is used).
+pub(super) mod ulps {
+    /// Thick-vertex crossing: two 2-D cross products of differences and a division.
+    pub const CROSSING: f64 = 6.0;
+    /// Pass 1's 3-D interpolation of the segment ends (`mix`), the distance (sub, three
+    /// squares, two sums, sqrt) and the frame scale.
+    pub const RECORD: f64 = 8.0;
+    /// The rasterizer's attribute plane a0 + da/dx·x + da/dy·y, with the plane set up
+    /// from three vertices (two differences, a 2×2 solve).
+    pub const INTERP: f64 = 6.0;
+    /// A table coordinate (s − s0)/(s1 − s0)·(n − 1), or D/(D + 1)·(n − 1): three
+    /// operations, then the weight `u − floor(u)`.
+    pub const LOOKUP: f64 = 4.0;
+    /// The fragment's integration formula beyond its inputs (`integration_rounding`).
+    pub const EVAL: f64 = 4.0;
+    /// One blend: 1 − α, the product and the sum.
+    pub const BLEND: f64 = 3.0;
+    /// Perspective fragment clip of one face plane: the edge differences and the cross
+    /// product (3), the two dot products (3 each), the division.
+    pub const CLIP: f64 = 10.0;
+}
+
+/// Snapping distance in pixels.
+pub fn snap_distance() -> f64 {
+    f64::powi(2.0, -SUBPIXEL_BITS)
+}
+
+/// What can happen to a tet's fragment at a pixel centre near one of its projected fan
+/// edges (merged over the tet's edges near that centre).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Cover {
+    /// Near an interior fan edge: the fragment may be interpolated on the neighbouring
+    /// triangle, extrapolated by up to these amounts of thickness and scalar.
+    pub(super) dl: f64,
+    pub(super) ds: f64,
+    /// Near the projected outline: the fragment may be dropped, or added with a
+    /// thickness up to this (the oracle has no segment there).
+    pub(super) outline: Option<f64>,
+}
+
+impl Cover {
+    pub(super) fn merge(&mut self, o: &Cover) {
+        self.dl = self.dl.max(o.dl);
+        self.ds = self.ds.max(o.ds);
+        self.outline = match (self.outline, o.outline) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+    }
+}
+
+/// Per-tet constants of the budget.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct TetTerms {
+    /// Orthographic: the f32 error of every fragment's l and scalars from pass 1 (the
+    /// thick vertex's values), before the interpolation (perspective: per fragment).
+    pub(super) e_l: f64,
+    pub(super) e_s: f64,
+    /// Orthographic: the fan (thick vertex, then the hull corners) and each triangle's
+    /// gradients: a fragment's interpolation error depends on its own triangle's.
+    pub(super) fan: [DVec2; 5],
+    pub(super) fan_len: usize,
+    pub(super) grads: [FanGradient; 4],
+    /// Position error of the fan's vertices (pixels), the rasterizer's plane magnitude
+    /// (extent + largest coordinate, pixels), and the thick vertex's l and |s|.
+    pub(super) e_pos: f64,
+    pub(super) plane_px: f64,
+    pub(super) l_tv: f64,
+    pub(super) s_mag: f64,
+}
+
+/// Largest τ and k over a tet's scalar range, of the TF one method sees: the only
+/// per-tet term that depends on the method.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct TfBounds {
+    pub(super) tau_max: f64,
+    pub(super) k_max: [f64; 3],
+}
+
+impl TfBounds {
+    pub(super) fn of(tf: &TransferFunction, mesh: &TetMesh, t: usize) -> TfBounds {
+        let s = mesh.tet_scalars(t);
+        let (s_lo, s_hi) = s
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let mut b = TfBounds::default();
+        for v in [s_lo, s_hi].into_iter().chain(tf.nodes_between(s_lo, s_hi)) {
+            let (k, tau) = tf.eval(v);
+            b.tau_max = b.tau_max.max(tau);
+            for c in 0..3 {
+                b.k_max[c] = b.k_max[c].max(k[c]);
+            }
+        }
+        b
+    }
+}
+
+/// A fan triangle's gradients (per pixel) of thickness and of the two scalars.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct FanGradient {
+    pub(super) l: f64,
+    pub(super) s: f64,
+}
+
+/// One method's budget of one case: the scene, the method and what every tet's terms
+/// need.
+pub(super) struct Context<'a> {
+    pub(super) mesh: &'a TetMesh,
+    pub(super) cam: &'a Camera,
+    pub(super) tf: &'a TransferFunction,
+    pub(super) integrator: &'a Integrator<'a>,
+    /// World-unit rounding of every resident position (`frame_rounding`).
+    pub(super) frame_err: f64,
+    /// The mesh frame the GPU's coordinates live in.
+    pub(super) frame: MeshFrame,
+    /// |s0| + |s1| of the TF table's domain: the magnitude of a texel coordinate's
+    /// rounding.
+    pub(super) s_domain: f64,
+    /// Per tet, of this method's TF.
+    pub(super) bounds: Vec<TfBounds>,
+}
