@@ -185,7 +185,13 @@ fn classify(cam: Camera, pv: array<vec4<f32>, 4>) -> Classified {
         rec.thick_vertex = vec2<f32>(0.0);
         return Classified(rec, 0u);
     }
-    if class_id == 0u || behind_eye {
+    if behind_eye {
+        // Wholly behind the eye: discarded. No thick vertex, as for a straddler: a
+        // vertex on the eye plane projects to infinity.
+        rec.thick_vertex = vec2<f32>(0.0);
+        return Classified(rec, 0u);
+    }
+    if class_id == 0u {
         return Classified(rec, 0u);
     }
     // Reorder into basis-graph order.

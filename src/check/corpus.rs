@@ -374,6 +374,113 @@ pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
     cases
 }
 
+/// Tets on either side of pass 1's class 1 / class 2 decision (`u > 1`: whether the
+/// crossing of the diagonals o0→o2 and o1→o3 lies beyond o2), within 2⁻⁸ and 2⁻¹² of
+/// it: in class 2, o2 just past the line o1–o3 (the crossing at u = 1 − ε, the thick
+/// vertex next to o2); in class 1, o2 just inside the triangle (u = 1 + ε). Random
+/// witnesses land there with probability ~ε, so without these a decision made a few
+/// percent off 1 would pass the gate.
+pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x636c_6173);
+    let cam = tet_camera();
+    let tf = tet_tf();
+    let cross = |p: [f64; 2], q: [f64; 2]| p[0] * q[1] - p[1] * q[0];
+    let sub = |p: [f64; 2], q: [f64; 2]| [p[0] - q[0], p[1] - q[1]];
+    let mut cases = Vec::new();
+    for class_id in [1u32, 2] {
+        // Rows whose four orientation tests are all non-zero, so moving o2 a little
+        // along o0→o2 keeps the row.
+        let rows: Vec<_> = table_rows()
+            .iter()
+            .filter(|r| {
+                r.gpu.class_id == class_id
+                    && r.witness.is_some()
+                    && crate::table::signs_of_row(r.row).iter().all(|&g| g != 0)
+            })
+            .collect();
+        for (k, info) in rows.iter().enumerate().take(2) {
+            let mut screen = witness_screen(&info.witness.expect("filtered"), k as u32);
+            let o = info.gpu.order.map(|i| i as usize);
+            let (a, b, d) = (screen[o[0]], screen[o[1]], screen[o[3]]);
+            let d02 = sub(screen[o[2]], a);
+            let d13 = sub(d, b);
+            let u = cross(sub(b, a), d13) / cross(d02, d13);
+            for exp in [8, 12] {
+                let eps = f64::powi(2.0, -exp);
+                let u_target = if class_id == 1 { 1.0 + eps } else { 1.0 - eps };
+                // o2 on the same ray from o0, at u / u_target of its distance.
+                let r = u / u_target;
+                screen[o[2]] = [a[0] + r * d02[0], a[1] + r * d02[1]];
+                let q = screen
+                    .map(|p| world(p, 0.0))
+                    .map(|w| [w[0] as f64, -(w[1] as f64)]);
+                let c = [
+                    cross(sub(q[1], q[0]), sub(q[2], q[0])),
+                    cross(sub(q[1], q[0]), sub(q[3], q[0])),
+                    cross(sub(q[2], q[0]), sub(q[3], q[0])),
+                    cross(sub(q[2], q[1]), sub(q[3], q[1])),
+                ];
+                if crate::cpu::pass1_classify::table_row(c) as usize != info.row {
+                    continue;
+                }
+                let s = [0.0, 0.35, 0.7, 1.0].map(tet_s);
+                let z: [f64; 4] = std::array::from_fn(|_| rng.random_range(-24..=24) as f64 * 0.25);
+                let Some(mesh) =
+                    single_tet(screen, z, s).or_else(|| single_tet(screen, z.map(|v| -v), s))
+                else {
+                    continue;
+                };
+                cases.push(Case {
+                    name: format!(
+                        "class-edge-row{:02}-c{class_id}-u1{}2^-{exp}",
+                        info.row,
+                        if class_id == 1 { "+" } else { "-" }
+                    ),
+                    mesh,
+                    camera: cam,
+                    tf: tf.clone(),
+                    row: Some(info.row),
+                    preint_l_max: Some(TET_L_MAX),
+                });
+            }
+        }
+    }
+    cases
+}
+
+/// Tets with a vertex exactly on the eye plane (view depth 0, where its projection is
+/// at infinity), seen by [`tet_camera_perspective`]: the other three in front (a
+/// straddler: pass 1's `f <= 0` must count the vertex as behind) or behind (the tet
+/// lies wholly behind the eye and draws nothing). A user's eye placed on a grid
+/// layer of a structured mesh, looking along an axis, makes such tets.
+pub fn eye_plane_cases() -> Vec<Case> {
+    let cam = tet_camera_perspective();
+    let tf = tet_tf();
+    let s = [0.0, 0.35, 0.7, 1.0].map(tet_s);
+    let mut cases = Vec::new();
+    for (label, side) in [("front", 1.0f32), ("behind", -1.0)] {
+        // View depth is −z; the first vertex is on the plane z = 0, off the axis.
+        let positions = vec![
+            [1.5, -0.75, 0.0],
+            [-2.0, -1.5, -2.5 * side],
+            [1.0, 2.25, -3.5 * side],
+            [2.75, 0.5, -5.0 * side],
+        ];
+        let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) else {
+            continue;
+        };
+        cases.push(Case {
+            name: format!("eye-plane-vertex-{label}"),
+            mesh,
+            camera: cam,
+            tf: tf.clone(),
+            row: None,
+            preint_l_max: Some(TET_L_MAX),
+        });
+    }
+    cases
+}
+
 /// A view of a mesh case: how the camera is placed relative to the mesh's bounds.
 #[derive(Clone, Copy, Debug)]
 pub enum View {

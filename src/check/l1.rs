@@ -121,7 +121,8 @@ pub fn compare_records(mesh: &TetMesh, cam: &Camera, gpu: &[TetRecordGpu]) -> L1
             let ulps = if oracle.class_id == 0 || g.class_id != oracle.class_id {
                 0.0
             } else {
-                float_ulps(g, &oracle, &p, &s, c, m, cam)
+                let den = crossing_denominator(&screen, c, g.class_id);
+                float_ulps(g, &oracle, &p, &s, den, m, cam)
             };
             if near {
                 TetVerdict::Near { other_class: g.class_id != oracle.class_id }
@@ -210,20 +211,38 @@ fn straddle_verdict(
     ))
 }
 
-/// Worst of the record's float errors in conditioned f32 ulps.
+/// |den| of pass 1's crossing parameters, u = (w×d13)/den and t = (w×d02)/den with
+/// den = d02×d13 over the diagonals of the basis-graph order (classes 1 and 2): the
+/// crossing, and every float of the record after it, is conditioned by 1/|den|. Other
+/// classes have no crossing; for them the smallest |cᵢ| stands in (a bound, since a
+/// zero test makes the tet near-degenerate and its floats go unjudged).
+fn crossing_denominator(screen: &[[f64; 2]; 4], c: [f64; 4], class_id: u32) -> f64 {
+    let smallest = c.iter().fold(f64::INFINITY, |a, x| a.min(x.abs()));
+    if class_id != 1 && class_id != 2 {
+        return smallest;
+    }
+    let row = crate::cpu::pass1_classify::table_row(c) as usize;
+    let o = classification_table()[row]
+        .order
+        .map(|i| screen[i as usize]);
+    let d02 = [o[2][0] - o[0][0], o[2][1] - o[0][1]];
+    let d13 = [o[3][0] - o[1][0], o[3][1] - o[1][1]];
+    (d02[0] * d13[1] - d02[1] * d13[0]).abs()
+}
+
+/// Worst of the record's float errors in conditioned f32 ulps; `den` from
+/// [`crossing_denominator`].
 fn float_ulps(
     g: &TetRecordGpu,
     o: &crate::reference::record::OracleRecord,
     p: &[[f64; 3]; 4],
     s: &[f64; 4],
-    c: [f64; 4],
+    den: f64,
     m: f64,
     cam: &Camera,
 ) -> f64 {
     let u = f64::powi(2.0, -24);
-    // The crossing of the diagonals is ill-conditioned by |w||d13|/|den|, bounded by
-    // 4M²/min|cᵢ|.
-    let den = c.iter().fold(f64::INFINITY, |a, x| a.min(x.abs()));
+    // The crossing of the diagonals is ill-conditioned by |w||d13|/|den| ≤ 4M²/|den|.
     let cond = (4.0 * m * m / den).max(1.0);
     let extent = p.iter().flatten().fold(1.0f64, |a, x| a.max(x.abs()));
     let depth_scale = cam.project([0.0; 3])[2].abs().max(extent) + extent;

@@ -103,9 +103,14 @@ fn draw_paths_result(
         .fold(0usize, |a, b| a.wrapping_mul(31).wrapping_add(b as usize))
         % runs.len();
     let (method, _, compacted, _, _) = &runs[k];
-    let full = crate::gpu::render_gpu(
-        ctx,
-        &case.mesh,
+    let mut scene = crate::gpu::Scene::new(ctx, &case.mesh)?;
+    // Three pages or more (a mesh of a few hundred tets and up), as a mesh larger than
+    // one storage binding would be: pass 1 then classifies each page's tets in its own
+    // dispatch, and a slip in the page arithmetic reads another page's tets.
+    let n_tets = scene.gmesh.n_tets;
+    scene.gmesh.limit_page_tets(ctx, n_tets.div_ceil(3));
+    let pages = n_tets.div_ceil(scene.gmesh.page_tets.max(1));
+    let full = scene.render(
         &case.camera,
         &case.tf,
         *method,
@@ -133,7 +138,8 @@ fn draw_paths_result(
         tolerance: 0.0,
         pass: differ == 0,
         detail: format!(
-            "{method}: full draw vs compacted draw, {differ} of {} pixels differ",
+            "{method}: full draw ({pages} tet page{}) vs compacted draw, {differ} of {} pixels differ",
+            if pages == 1 { "" } else { "s" },
             full.image.pixels.len()
         ),
         l1: None,

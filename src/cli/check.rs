@@ -80,6 +80,10 @@ pub struct Args {
     /// `ptkit mutants` needs only the verdict of a mutant the gate kills.
     #[arg(long)]
     pub fail_fast: bool,
+    /// Leave out the cases that this smaller built-in corpus also has: `ptkit mutants`
+    /// ran them in its previous stage, so running them again decides nothing.
+    #[arg(long, value_enum, value_name = "CORPUS", hide = true)]
+    pub skip_corpus: Option<CorpusKind>,
 }
 
 /// The built-in corpora, smallest first.
@@ -217,28 +221,48 @@ fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
         (None, true) => CorpusKind::Quick,
         (None, false) => CorpusKind::Full,
     };
+    let mut cases = builtin_corpus(kind, args.seed, args.size)?;
+    if let Some(skip) = args.skip_corpus {
+        let seen: std::collections::HashSet<String> = builtin_corpus(skip, args.seed, args.size)?
+            .into_iter()
+            .map(|c| c.name)
+            .collect();
+        cases.retain(|c| !seen.contains(&c.name));
+    }
+    Ok(cases)
+}
+
+/// The built-in corpus `kind` (docs/tolerances.md "The corpus").
+fn builtin_corpus(
+    kind: CorpusKind,
+    seed: u64,
+    size: super::common::Size,
+) -> anyhow::Result<Vec<check::Case>> {
+    let mut cases = Vec::new();
     if kind == CorpusKind::Sample {
         // One pose per row and projection: rotation 0, first variant, near distance.
         cases.extend(
-            corpus::single_tet_cases(args.seed)
+            corpus::single_tet_cases(seed)
                 .into_iter()
                 .filter(|c| c.name.ends_with("-rot0-0")),
         );
         cases.extend(
-            corpus::perspective_tet_cases(args.seed, 1)
+            corpus::perspective_tet_cases(seed, 1)
                 .into_iter()
                 .filter(|c| c.name.contains("-rot0-")),
         );
     } else {
-        cases.extend(corpus::single_tet_cases(args.seed));
+        cases.extend(corpus::single_tet_cases(seed));
         let distances = if kind == CorpusKind::Quick {
             1
         } else {
             corpus::PERSPECTIVE_DEPTHS.len()
         };
-        cases.extend(corpus::perspective_tet_cases(args.seed, distances));
+        cases.extend(corpus::perspective_tet_cases(seed, distances));
     }
-    cases.extend(corpus::near_equal_depth_cases(args.seed));
+    cases.extend(corpus::near_equal_depth_cases(seed));
+    cases.extend(corpus::class_boundary_cases(seed));
+    cases.extend(corpus::eye_plane_cases());
     cases.extend(corpus::degenerate_cases());
     if kind != CorpusKind::Full {
         // A small mesh with the eye inside, so the sample and quick corpora draw
@@ -263,7 +287,7 @@ fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
         (
             "builtin:marschner-lobb",
             vec![
-                fitted(args.size),
+                fitted(size),
                 // Tets smaller than a pixel.
                 fitted(super::common::Size {
                     width: 48,
@@ -272,14 +296,14 @@ fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
             ],
         ),
         ("builtin:jittered", {
-            let mut v = vec![fitted(args.size)];
+            let mut v = vec![fitted(size)];
             v.extend(corpus::mesh_views());
             v
         }),
     ];
     if std::env::var_os("PTKIT_DATASETS").is_some() {
         for spec in ["nasa:bluntfin", "nasa:comb", "nasa:post"] {
-            specs.push((spec, vec![fitted(args.size)]));
+            specs.push((spec, vec![fitted(size)]));
         }
     }
     for (spec, views) in specs {

@@ -315,9 +315,10 @@ fn baseline(
         std::fs::write(dir.join(f), s)?;
     }
     let mut timeouts = Vec::new();
-    for &stage in stages {
+    for (i, &stage) in stages.iter().enumerate() {
         let t = Instant::now();
-        let run = run_check(exe, &dir, stage, Duration::from_secs(3600));
+        let skip = i.checked_sub(1).map(|j| stages[j]);
+        let run = run_check(exe, &dir, stage, skip, Duration::from_secs(3600));
         let took = t.elapsed();
         match run {
             GateRun::Report { pass: true, .. } => {}
@@ -372,9 +373,10 @@ fn gate(
         outcome.killed_by = Some(format!("cannot write {}: {e}", dir.display()));
         return outcome;
     }
-    for (&stage, &timeout) in stages.iter().zip(timeouts) {
+    for (i, (&stage, &timeout)) in stages.iter().zip(timeouts).enumerate() {
         outcome.stage = stage;
-        match run_check(exe, &dir, stage, timeout) {
+        let skip = i.checked_sub(1).map(|j| stages[j]);
+        match run_check(exe, &dir, stage, skip, timeout) {
             GateRun::Timeout => {
                 outcome.status = Status::Timeout;
                 break;
@@ -415,18 +417,30 @@ enum GateRun {
     Timeout,
 }
 
-fn run_check(exe: &Path, dir: &Path, corpus: &str, timeout: Duration) -> GateRun {
+/// One stage of the gate in a child `ptkit check`: the `corpus` cases, less those of
+/// the previous stage's corpus `skip` (which the mutant already passed).
+fn run_check(
+    exe: &Path,
+    dir: &Path,
+    corpus: &str,
+    skip: Option<&str>,
+    timeout: Duration,
+) -> GateRun {
     let out = dir.join(format!("out-{corpus}"));
-    let child = Command::new(exe)
-        .args([
-            "check",
-            "--json",
-            "--fail-fast",
-            "--corpus",
-            corpus,
-            "--shaders",
-        ])
-        .arg(dir)
+    let mut cmd = Command::new(exe);
+    cmd.args([
+        "check",
+        "--json",
+        "--fail-fast",
+        "--corpus",
+        corpus,
+        "--shaders",
+    ])
+    .arg(dir);
+    if let Some(skip) = skip {
+        cmd.args(["--skip-corpus", skip]);
+    }
+    let child = cmd
         .arg("--out")
         .arg(&out)
         .stdin(Stdio::null())

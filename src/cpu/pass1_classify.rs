@@ -154,7 +154,14 @@ pub fn classify(
             ..discarded
         };
     }
-    if entry.class_id == 0 || behind_eye {
+    if behind_eye {
+        // Wholly behind the eye: a vertex on the eye plane projects to infinity.
+        return TetRecordF64 {
+            thick_vertex: [0.0, 0.0],
+            ..discarded
+        };
+    }
+    if entry.class_id == 0 {
         return discarded;
     }
     // Reorder into basis-graph order.

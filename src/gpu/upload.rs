@@ -94,6 +94,17 @@ impl GpuMesh {
         })
     }
 
+    /// Pages of about `max_tets` tets (rounded up to the adapter's storage offset
+    /// alignment, never longer than the binding allows), as if one binding held no more:
+    /// the gate's draw-path render pages its small meshes this way, so pass 1's paged
+    /// dispatches (`page_first`) are checked without a mesh larger than a binding.
+    pub fn limit_page_tets(&mut self, ctx: &GpuDevice, max_tets: u32) {
+        let align = ctx.limits.min_storage_buffer_offset_alignment.max(16) / 16;
+        self.page_tets = (max_tets.div_ceil(align) * align)
+            .max(align)
+            .min(self.page_tets);
+    }
+
     /// Bytes that stay on the GPU for this mesh.
     pub fn resident_bytes(&self) -> u64 {
         self.vertices.size() + self.tets.size()
