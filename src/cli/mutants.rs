@@ -49,6 +49,13 @@ pub struct Args {
     /// Only mutate these files (comma-separated names, e.g. pass2_raster.wgsl).
     #[arg(long, value_delimiter = ',')]
     pub files: Vec<String>,
+    /// Run the mutants classified as equivalent (`mutants-equivalent.json`) through the
+    /// full corpus too. By default they stop after the quick corpus: their
+    /// classification argues the change invisible, the sample and quick corpora catch
+    /// one that went stale, and the full corpus on each would be a third of a
+    /// whole-catalogue run.
+    #[arg(long)]
+    pub recheck_equivalents: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -205,6 +212,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&id) = order.get(k) else { break };
                 let m = &valid[id];
+                let listed = is_listed(&classification, &base, m);
+                let stages = if listed && !args.recheck_equivalents {
+                    &stages[..stages.len().min(2)]
+                } else {
+                    stages
+                };
                 let mut outcome = gate(&exe, &base, id, m, stages, &timeouts);
                 classify(&mut outcome, &classification, &base);
                 if let Ok(line) = serde_json::to_string(&outcome) {
@@ -236,6 +249,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     println!("report: {}", args.out.join("mutants.json").display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// Whether `mutants-equivalent.json` lists mutant `m`.
+fn is_listed(classification: &[Equivalent], base: &[(&'static str, String)], m: &Mutant) -> bool {
+    let src = &base.iter().find(|(f, _)| *f == m.file).expect("file").1;
+    classification.iter().any(|e| e.matches(m, src))
 }
 
 /// Applies the equivalence classification to a finished outcome: a listed survivor is
