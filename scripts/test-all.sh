@@ -5,6 +5,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# wgpu's Vulkan probe makes libwayland print a harmless "error: XDG_RUNTIME_DIR is
+# invalid or not set" per adapter enumeration where no runtime directory is set
+# (src/gpu/headless.rs). `ptkit` sets a private one in main; the test binaries, which
+# create GPU contexts on many threads, get one here, before they start.
+if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
+  XDG_RUNTIME_DIR="$(mktemp -d)"
+  export XDG_RUNTIME_DIR
+fi
+
 cargo test --workspace
 
 # The wheel, in the dev profile: it reuses what `cargo test` just compiled (the same

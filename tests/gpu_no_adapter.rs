@@ -3,6 +3,8 @@
 
 #[test]
 fn unmatched_adapter_name_is_no_adapter() {
+    // As `ptkit`'s main does, so the probe prints no false "error:" line.
+    ptkit::gpu::headless::quiet_wayland_probe();
     std::env::set_var("WGPU_ADAPTER_NAME", "no-such-adapter-ptkit-test");
     match ptkit::gpu::GpuContext::new() {
         Ok(ctx) => panic!("got adapter {}", ctx.adapter),
