@@ -491,6 +491,11 @@ pub enum View {
         height: u32,
         perspective: bool,
     },
+    /// VTK's and ParaView's default camera: perspective (30°), the eye on the +z axis
+    /// through the bounds' centre, looking along −z. On a lattice with a vertex plane
+    /// through the centre, those vertices share the eye's x or y exactly (offsets from
+    /// the eye with a zero component: `scaled_length`'s scale must not come from it).
+    Front { width: u32, height: u32 },
     /// Perspective with the eye inside the bounding box, at `at` (fractions of the box,
     /// 0.5 = centre), looking towards the box's centre from there (or along −z at the
     /// centre), 60° field of view.
@@ -523,6 +528,7 @@ impl View {
                 "{} zoom {zoom} {width}x{height}",
                 if perspective { "persp" } else { "ortho" }
             ),
+            View::Front { width, height } => format!("persp front {width}x{height}"),
             View::Inside { width, height, .. } => format!("persp eye-inside {width}x{height}"),
         }
     }
@@ -535,6 +541,9 @@ impl View {
                 height,
                 perspective,
             } => Camera::fit(bounds, 30.0, 20.0, zoom, width, height, perspective),
+            View::Front { width, height } => {
+                Camera::fit(bounds, 0.0, 0.0, 1.0, width, height, true)
+            }
             View::Inside { at, width, height } => {
                 let (lo, hi) = bounds;
                 let eye: [f64; 3] = std::array::from_fn(|k| lo[k] + at[k] * (hi[k] - lo[k]));

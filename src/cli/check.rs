@@ -293,6 +293,11 @@ fn builtin_corpus(
                     width: 48,
                     height: 48,
                 }),
+                // An odd size: the axis through the eye runs through pixel centres.
+                corpus::View::Front {
+                    width: 97,
+                    height: 97,
+                },
             ],
         ),
         ("builtin:jittered", {
