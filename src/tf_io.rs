@@ -3,7 +3,95 @@
 
 use ptkit_reference::{TfPoint, TransferFunction};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// A TF that cannot be loaded: which file, spec or preset, where in it, and what was
+/// expected (`what` is the file, or the file and its preset's name). As in
+/// `io::MeshIoError`, a cause's text is part of the message rather than a `source()`,
+/// so `{e}` and the CLI's `{e:#}` print one line. Not the oracle's
+/// `reference::TfError` (control points that make no TF), which [`TfError::Points`]
+/// carries.
+#[derive(Debug, thiserror::Error)]
+pub enum TfError {
+    /// The file cannot be read.
+    #[error("{}: cannot read: {cause}", path.display())]
+    Read {
+        path: PathBuf,
+        cause: std::io::Error,
+    },
+    /// The file is not JSON.
+    #[error("{file}: line {line}, column {column}: {cause}")]
+    Json {
+        file: String,
+        line: usize,
+        column: usize,
+        cause: serde_json::Error,
+    },
+    /// JSON that is not a TF of the format its keys say (a missing or unknown field, a
+    /// wrong type); serde's message names the field and position.
+    #[error("{what}: {cause}")]
+    Schema {
+        what: String,
+        cause: serde_json::Error,
+    },
+    /// Neither of the two formats.
+    #[error("{what}: neither a ptkit TF (`points`) nor a ParaView preset (`RGBPoints`)")]
+    UnknownFormat { what: String },
+    /// A preset list without the preset asked for (`name`), or without any preset with
+    /// `RGBPoints` (`name` is `None`).
+    #[error("{what}: no preset {}", .name.as_ref().map_or("with RGBPoints".to_string(), |n| format!("named `{n}`")))]
+    NoPreset { what: String, name: Option<String> },
+    /// `unit_distance` given with `tau_mode` extinction.
+    #[error("{what}: `unit_distance` is only meaningful with \"tau_mode\": \"opacity_per_unit_distance\"")]
+    UnitDistanceWithoutMode { what: String },
+    /// A unit distance that is zero, negative or not finite; `name` is how the message
+    /// calls it (`unit_distance`, the file's key, or `unit distance`, the argument).
+    #[error("{what}: {name} must be positive and finite, got {value}")]
+    UnitDistance {
+        what: String,
+        name: &'static str,
+        value: f64,
+    },
+    /// A ParaView list whose length is not a multiple of 4; `list` and `fields` name it
+    /// and its quadruples (`RGBPoints`, `x,r,g,b`).
+    #[error("{what}: {list} must hold {fields} quadruples (has {numbers} numbers)")]
+    Quadruples {
+        what: String,
+        list: &'static str,
+        fields: &'static str,
+        numbers: usize,
+    },
+    /// A ParaView point whose x is not finite.
+    #[error("{what}: {list} point {index}: non-finite x")]
+    NonFiniteX {
+        what: String,
+        list: &'static str,
+        index: usize,
+    },
+    /// ParaView points out of order.
+    #[error("{what}: {list} point {index}: x = {x} is not greater than the previous x = {previous} (points must be sorted and distinct)")]
+    UnsortedX {
+        what: String,
+        list: &'static str,
+        index: usize,
+        x: f64,
+        previous: f64,
+    },
+    /// `load_tf`'s scalar range is empty, reversed or not finite.
+    #[error("TF `{spec}`: bad scalar range {range:?}")]
+    ScalarRange { spec: String, range: (f64, f64) },
+    /// `builtin:NAME` with a name that is not one of [`BUILTIN_NAMES`].
+    #[error("unknown built-in TF `{spec}` (expected builtin:{})", BUILTIN_NAMES.join(", builtin:"))]
+    UnknownBuiltin { spec: String },
+    /// Control points that make no TF (the oracle's rules: sorted, finite, τ ≥ 0, …).
+    #[error("{what}: {cause}")]
+    Points {
+        what: String,
+        cause: ptkit_reference::TfError,
+    },
+}
+
+pub type Result<T, E = TfError> = std::result::Result<T, E>;
 
 /// How the `tau` column of a file is meant.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
@@ -68,8 +156,19 @@ fn rescale(t: f64, range: (f64, f64)) -> f64 {
     range.0 + t * (range.1 - range.0)
 }
 
-fn build(points: Vec<TfPoint>, what: &str) -> anyhow::Result<TransferFunction> {
-    TransferFunction::new(points).map_err(|e| anyhow::anyhow!("{what}: {e}"))
+fn build(points: Vec<TfPoint>, what: &str) -> Result<TransferFunction> {
+    TransferFunction::new(points).map_err(|cause| TfError::Points {
+        what: what.to_string(),
+        cause,
+    })
+}
+
+/// serde's error turning JSON into one of the file types, for `what`.
+fn schema(what: &str) -> impl FnOnce(serde_json::Error) -> TfError + '_ {
+    move |cause| TfError::Schema {
+        what: what.to_string(),
+        cause,
+    }
 }
 
 /// Rescaled [0,1] points collapse when the mesh's scalar range is a single value:
@@ -95,23 +194,25 @@ fn pwl(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     ys[i - 1] + w * (ys[i] - ys[i - 1])
 }
 
-fn parse_ours(
-    v: serde_json::Value,
-    range: (f64, f64),
-    what: &str,
-) -> anyhow::Result<TransferFunction> {
-    let f: TfFile = serde_json::from_value(v).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
+fn parse_ours(v: serde_json::Value, range: (f64, f64), what: &str) -> Result<TransferFunction> {
+    let f: TfFile = serde_json::from_value(v).map_err(schema(what))?;
     let scale = match f.tau_mode {
         TauMode::Extinction => {
             if f.unit_distance.is_some() {
-                anyhow::bail!("{what}: `unit_distance` is only meaningful with \"tau_mode\": \"opacity_per_unit_distance\"");
+                return Err(TfError::UnitDistanceWithoutMode {
+                    what: what.to_string(),
+                });
             }
             1.0
         }
         TauMode::OpacityPerUnitDistance => {
             let d = f.unit_distance.unwrap_or(1.0);
             if !(d.is_finite() && d > 0.0) {
-                anyhow::bail!("{what}: unit_distance must be positive and finite, got {d}");
+                return Err(TfError::UnitDistance {
+                    what: what.to_string(),
+                    name: "unit_distance",
+                    value: d,
+                });
             }
             1.0 / d
         }
@@ -142,38 +243,54 @@ fn parse_paraview(
     range: (f64, f64),
     unit_distance: f64,
     what: &str,
-) -> anyhow::Result<TransferFunction> {
-    let p: ParaViewPreset =
-        serde_json::from_value(v).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
+) -> Result<TransferFunction> {
+    let p: ParaViewPreset = serde_json::from_value(v).map_err(schema(what))?;
     let what = match &p.name {
         Some(n) => format!("{what} (preset `{n}`)"),
         None => what.to_string(),
     };
     if p.rgb_points.is_empty() || !p.rgb_points.len().is_multiple_of(4) {
-        anyhow::bail!(
-            "{what}: RGBPoints must hold x,r,g,b quadruples (has {} numbers)",
-            p.rgb_points.len()
-        );
+        return Err(TfError::Quadruples {
+            what,
+            list: "RGBPoints",
+            fields: "x,r,g,b",
+            numbers: p.rgb_points.len(),
+        });
     }
     let cx: Vec<f64> = p.rgb_points.chunks(4).map(|c| c[0]).collect();
     let cr: Vec<[f64; 3]> = p.rgb_points.chunks(4).map(|c| [c[1], c[2], c[3]]).collect();
     let (ox, oy): (Vec<f64>, Vec<f64>) = match &p.points {
         Some(o) => {
             if o.is_empty() || !o.len().is_multiple_of(4) {
-                anyhow::bail!("{what}: opacity Points must hold x,opacity,midpoint,sharpness quadruples (has {} numbers)", o.len());
+                return Err(TfError::Quadruples {
+                    what,
+                    list: "opacity Points",
+                    fields: "x,opacity,midpoint,sharpness",
+                    numbers: o.len(),
+                });
             }
             o.chunks(4).map(|c| (c[0], c[1])).unzip()
         }
         // No opacity: ParaView's default ramp from 0 to 1 over the colour range.
         None => (vec![cx[0], cx[cx.len() - 1]], vec![0.0, 1.0]),
     };
-    let check = |xs: &[f64], name: &str| -> anyhow::Result<()> {
-        if let Some(i) = xs.iter().position(|x| !x.is_finite()) {
-            anyhow::bail!("{what}: {name} point {i}: non-finite x");
+    let check = |xs: &[f64], list: &'static str| -> Result<()> {
+        if let Some(index) = xs.iter().position(|x| !x.is_finite()) {
+            return Err(TfError::NonFiniteX {
+                what: what.clone(),
+                list,
+                index,
+            });
         }
         for (i, w) in xs.windows(2).enumerate() {
             if w[1] <= w[0] {
-                anyhow::bail!("{what}: {name} point {}: x = {} is not greater than the previous x = {} (points must be sorted and distinct)", i + 1, w[1], w[0]);
+                return Err(TfError::UnsortedX {
+                    what: what.clone(),
+                    list,
+                    index: i + 1,
+                    x: w[1],
+                    previous: w[0],
+                });
             }
         }
         Ok(())
@@ -181,7 +298,11 @@ fn parse_paraview(
     check(&cx, "RGBPoints")?;
     check(&ox, "opacity")?;
     if !(unit_distance.is_finite() && unit_distance > 0.0) {
-        anyhow::bail!("{what}: unit distance must be positive and finite, got {unit_distance}");
+        return Err(TfError::UnitDistance {
+            what,
+            name: "unit distance",
+            value: unit_distance,
+        });
     }
     let mut xs: Vec<f64> = cx.iter().chain(&ox).copied().collect();
     xs.sort_by(f64::total_cmp);
@@ -249,24 +370,26 @@ pub fn load_tf(
     spec: &str,
     scalar_range: (f64, f64),
     unit_distance: f64,
-) -> anyhow::Result<TransferFunction> {
+) -> Result<TransferFunction> {
     if !(scalar_range.0.is_finite()
         && scalar_range.1.is_finite()
         && scalar_range.0 <= scalar_range.1)
     {
-        anyhow::bail!("TF `{spec}`: bad scalar range {scalar_range:?}");
+        return Err(TfError::ScalarRange {
+            spec: spec.to_string(),
+            range: scalar_range,
+        });
     }
     if !(unit_distance.is_finite() && unit_distance > 0.0) {
-        anyhow::bail!(
-            "TF `{spec}`: unit distance must be positive and finite, got {unit_distance}"
-        );
+        return Err(TfError::UnitDistance {
+            what: format!("TF `{spec}`"),
+            name: "unit distance",
+            value: unit_distance,
+        });
     }
     if let Some(name) = spec.strip_prefix("builtin:") {
-        let p = builtin_points(name).ok_or_else(|| {
-            anyhow::anyhow!(
-                "unknown built-in TF `{spec}` (expected builtin:{})",
-                BUILTIN_NAMES.join(", builtin:")
-            )
+        let p = builtin_points(name).ok_or_else(|| TfError::UnknownBuiltin {
+            spec: spec.to_string(),
         })?;
         let pts = p
             .into_iter()
@@ -282,10 +405,16 @@ pub fn load_tf(
         Some((f, n)) if Path::new(f).is_file() => (f, Some(n)),
         _ => (spec, None),
     };
-    let text =
-        std::fs::read_to_string(file).map_err(|e| anyhow::anyhow!("{file}: cannot read: {e}"))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{file}: line {}, column {}: {e}", e.line(), e.column()))?;
+    let text = std::fs::read_to_string(file).map_err(|cause| TfError::Read {
+        path: PathBuf::from(file),
+        cause,
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|cause| TfError::Json {
+        file: file.to_string(),
+        line: cause.line(),
+        column: cause.column(),
+        cause,
+    })?;
     parse_value(v, pick, scalar_range, unit_distance, file)
 }
 
@@ -296,7 +425,7 @@ pub fn parse_value(
     scalar_range: (f64, f64),
     unit_distance: f64,
     what: &str,
-) -> anyhow::Result<TransferFunction> {
+) -> Result<TransferFunction> {
     match v {
         serde_json::Value::Array(list) => {
             let found = match pick {
@@ -305,19 +434,17 @@ pub fn parse_value(
                     .find(|p| p.get("Name").and_then(|x| x.as_str()) == Some(n)),
                 None => list.into_iter().find(|p| p.get("RGBPoints").is_some()),
             };
-            let p = found.ok_or_else(|| {
-                anyhow::anyhow!(
-                    "{what}: no preset {}",
-                    pick.map_or("with RGBPoints".to_string(), |n| format!("named `{n}`"))
-                )
+            let p = found.ok_or_else(|| TfError::NoPreset {
+                what: what.to_string(),
+                name: pick.map(str::to_string),
             })?;
             parse_paraview(p, scalar_range, unit_distance, what)
         }
         v if v.get("RGBPoints").is_some() => parse_paraview(v, scalar_range, unit_distance, what),
         v if v.get("points").is_some() => parse_ours(v, scalar_range, what),
-        _ => anyhow::bail!(
-            "{what}: neither a ptkit TF (`points`) nor a ParaView preset (`RGBPoints`)"
-        ),
+        _ => Err(TfError::UnknownFormat {
+            what: what.to_string(),
+        }),
     }
 }
 
@@ -333,7 +460,7 @@ pub fn diagonal(bounds: ([f64; 3], [f64; 3])) -> f64 {
 pub fn default_tf(
     scalar_range: (f64, f64),
     bounds: ([f64; 3], [f64; 3]),
-) -> anyhow::Result<TransferFunction> {
+) -> Result<TransferFunction> {
     load_tf(
         "builtin:rainbow",
         scalar_range,

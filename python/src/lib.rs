@@ -360,7 +360,8 @@ fn tf_parse(
         )));
     }
     Ok(Tf {
-        inner: ptkit::tf_io::parse_value(v, pick, scalar_range, d, what).map_err(py_err)?,
+        inner: ptkit::tf_io::parse_value(v, pick, scalar_range, d, what)
+            .map_err(|e| py_err(e.into()))?,
     })
 }
 

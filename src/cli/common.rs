@@ -75,7 +75,7 @@ impl TfArgs {
             }
             None => 1.0,
         };
-        crate::tf_io::load_tf(spec, scalar_range, d)
+        Ok(crate::tf_io::load_tf(spec, scalar_range, d)?)
     }
 }
 

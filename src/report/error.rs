@@ -50,6 +50,9 @@ pub enum ReportError {
         path: PathBuf,
         cause: image::ImageError,
     },
+    /// A TF spec of the plan that cannot be loaded.
+    #[error(transparent)]
+    TfFile(#[from] crate::tf_io::TfError),
     #[error(transparent)]
     Other(#[from] anyhow::Error),
 }

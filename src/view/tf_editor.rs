@@ -72,7 +72,7 @@ impl TfEditor {
     }
 
     /// Loads a TF spec with the rules of `ptkit render --tf` for this mesh.
-    pub fn load_spec(&self, spec: &str) -> anyhow::Result<TransferFunction> {
+    pub fn load_spec(&self, spec: &str) -> Result<TransferFunction, crate::tf_io::TfError> {
         let d = match self.explicit_unit_distance {
             Some(d) => d,
             None if spec.starts_with("builtin:") => {

@@ -76,7 +76,9 @@ fn parser_crash_inputs_are_errors() {
                     _ => serde_json::from_slice::<serde_json::Value>(&data)
                         .map_err(anyhow::Error::from)
                         .and_then(|v| {
-                            ptkit::tf_io::parse_value(v, None, (0.0, 1.0), 1.0, "x").map(|_| ())
+                            ptkit::tf_io::parse_value(v, None, (0.0, 1.0), 1.0, "x")
+                                .map(|_| ())
+                                .map_err(Into::into)
                         }),
                 };
                 r.map_err(|e| format!("{e:#}"))
