@@ -4,6 +4,7 @@
 //! thousand points. The empty-sphere property is checked by [`delaunay_violations`].
 
 use super::power::circumsphere;
+use super::OrderError;
 use ptkit_reference::mesh::signed_volume;
 use ptkit_reference::TetMesh;
 use rand::{Rng, SeedableRng};
@@ -22,24 +23,22 @@ fn to64(p: [f32; 3]) -> [f64; 3] {
     [p[0] as f64, p[1] as f64, p[2] as f64]
 }
 
-fn cell(pts: &[[f64; 3]], mut v: [usize; 4]) -> anyhow::Result<Cell> {
+fn cell(pts: &[[f64; 3]], mut v: [usize; 4]) -> Result<Cell, OrderError> {
     let mut p = v.map(|i| pts[i]);
     if signed_volume(&p) < 0.0 {
         v.swap(2, 3);
         p.swap(2, 3);
     }
-    let (centre, r2) = circumsphere(&p).ok_or_else(|| {
-        anyhow::anyhow!("Bowyer–Watson: flat tet {v:?} (points not in general position)")
-    })?;
+    let (centre, r2) = circumsphere(&p).ok_or(OrderError::FlatTet { tet: v })?;
     Ok(Cell { v, centre, r2 })
 }
 
 /// Delaunay tetrahedralisation of `points` (distinct, in general position), as tets
 /// of point indices. Errors if the points are too degenerate for the f64 predicates.
-pub fn delaunay(points: &[[f32; 3]]) -> anyhow::Result<Vec<[u32; 4]>> {
+pub fn delaunay(points: &[[f32; 3]]) -> Result<Vec<[u32; 4]>, OrderError> {
     let n = points.len();
     if n < 4 {
-        anyhow::bail!("Delaunay needs at least 4 points, got {n}");
+        return Err(OrderError::TooFewPoints { points: n });
     }
     let mut pts: Vec<[f64; 3]> = points.iter().map(|&p| to64(p)).collect();
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
@@ -85,7 +84,7 @@ pub fn delaunay(points: &[[f32; 3]]) -> anyhow::Result<Vec<[u32; 4]>> {
             }
         }
         if faces.is_empty() {
-            anyhow::bail!("Bowyer–Watson: point {i} lies in no circumsphere (duplicate point?)");
+            return Err(OrderError::OutsideEverySphere { point: i });
         }
         // The cavity's boundary: faces of exactly one removed cell.
         faces.sort_unstable_by_key(|f| f.0);
@@ -132,14 +131,14 @@ fn scalar(p: [f32; 3]) -> f32 {
     (0.5 + 0.25 * (x + 0.5 * y - 0.3 * z) + 0.25 * (-4.0 * (x * x + y * y + z * z)).exp()) as f32
 }
 
-fn mesh_of(points: Vec<[f32; 3]>) -> anyhow::Result<TetMesh> {
+fn mesh_of(points: Vec<[f32; 3]>) -> Result<TetMesh, OrderError> {
     let tets = delaunay(&points)?;
     let s = points.iter().map(|&p| scalar(p)).collect();
     Ok(TetMesh::new(points, s, tets)?.0)
 }
 
 /// Delaunay mesh of `n` seeded uniform random points in [−1, 1]³.
-pub fn jittered_delaunay(n: usize, seed: u64) -> anyhow::Result<TetMesh> {
+pub fn jittered_delaunay(n: usize, seed: u64) -> Result<TetMesh, OrderError> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let pts = (0..n)
         .map(|_| std::array::from_fn(|_| rng.random_range(-1.0f32..1.0)))
@@ -151,7 +150,7 @@ pub fn jittered_delaunay(n: usize, seed: u64) -> anyhow::Result<TetMesh> {
 /// by orders of magnitude. `sparse` uniform points in [−1, 1]³ surround `dense` points
 /// in a ball of radius 0.2 about (0.1, 0.05, 0); the tets bridging the two are long
 /// and thin, and their centroids misorder them against their small neighbours.
-pub fn graded_delaunay(sparse: usize, dense: usize, seed: u64) -> anyhow::Result<TetMesh> {
+pub fn graded_delaunay(sparse: usize, dense: usize, seed: u64) -> Result<TetMesh, OrderError> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut pts: Vec<[f32; 3]> = (0..sparse)
         .map(|_| std::array::from_fn(|_| rng.random_range(-1.0f32..1.0)))

@@ -15,6 +15,27 @@ pub use slab::slab_order;
 use ptkit_reference::{Camera, TetMesh};
 use std::time::Instant;
 
+/// The orders' error: options no sort can honour, and the Delaunay test meshes'
+/// failures (points too degenerate for Bowyer–Watson, a mesh `TetMesh::new` refuses).
+#[derive(Debug, thiserror::Error)]
+pub enum OrderError {
+    /// `--slabs` past what the slab sort takes.
+    #[error("slab count {slabs} is absurd (at most 2^24)")]
+    SlabCount { slabs: usize },
+    /// Fewer than 4 points for a tetrahedralisation.
+    #[error("Delaunay needs at least 4 points, got {points}")]
+    TooFewPoints { points: usize },
+    /// A new Bowyer–Watson cell without a circumsphere.
+    #[error("Bowyer–Watson: flat tet {tet:?} (points not in general position)")]
+    FlatTet { tet: [usize; 4] },
+    /// A point inside no cell's circumsphere.
+    #[error("Bowyer–Watson: point {point} lies in no circumsphere (duplicate point?)")]
+    OutsideEverySphere { point: usize },
+    /// The tetrahedralisation does not make a valid mesh (the oracle's error, unchanged).
+    #[error(transparent)]
+    Mesh(#[from] ptkit_reference::MeshError),
+}
+
 /// A visibility order the GPU can draw (and the oracle can reproduce, `RayOrder::Given`).
 #[derive(
     Clone,
@@ -105,9 +126,9 @@ pub fn visibility_order(
     mesh: &TetMesh,
     cam: &Camera,
     opts: &OrderOptions,
-) -> anyhow::Result<OrderResult> {
+) -> Result<OrderResult, OrderError> {
     if opts.slabs > 1 << 24 {
-        anyhow::bail!("slab count {} is absurd (at most 2^24)", opts.slabs);
+        return Err(OrderError::SlabCount { slabs: opts.slabs });
     }
     let t0 = Instant::now();
     let (ids, cycles) = match order {

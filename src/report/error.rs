@@ -54,6 +54,8 @@ pub enum ReportError {
     #[error(transparent)]
     TfFile(#[from] crate::tf_io::TfError),
     #[error(transparent)]
+    Order(#[from] crate::order::OrderError),
+    #[error(transparent)]
     Other(#[from] anyhow::Error),
 }
 
