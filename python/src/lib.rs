@@ -29,7 +29,7 @@ pyo3::create_exception!(
 /// The CLI's `error: {e:#}` message, as the exception that fits it.
 fn py_err(e: anyhow::Error) -> PyErr {
     let msg = format!("{e:#}");
-    if e.downcast_ref::<ptkit::gpu::NoAdapter>().is_some() {
+    if ptkit::cli::no_adapter(&e) {
         NoAdapterError::new_err(msg)
     } else {
         PtkitError::new_err(msg)

@@ -232,7 +232,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let scene_upload = t.elapsed().as_secs_f64();
     let frame = |v: &Variant, scene: &mut Scene| -> anyhow::Result<GpuRender> {
         if v.fresh {
-            crate::gpu::render_gpu(&ctx, mesh, &cam, &tf, args.method, &opts(v))
+            Ok(crate::gpu::render_gpu(
+                &ctx,
+                mesh,
+                &cam,
+                &tf,
+                args.method,
+                &opts(v),
+            )?)
         } else {
             let mut r = scene.render(&cam, &tf, args.method, &opts(v))?;
             r.timings.upload = 0.0;

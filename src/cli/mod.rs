@@ -85,15 +85,29 @@ pub fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<crate::gpu::NoAdapter>().is_some()
-                || e.downcast_ref::<crate::view::NoDisplay>().is_some()
-            {
+            if no_device(&e) {
                 ExitCode::from(EXIT_NO_ADAPTER)
             } else {
                 ExitCode::FAILURE
             }
         }
     }
+}
+
+/// The library's typed errors reach the CLI inside anyhow (`?`); these two look
+/// through them (`downcast_ref` sees the outermost type only, and the typed errors wrap
+/// [`crate::gpu::NoAdapter`] `transparent`ly, which hides it from `chain()` too).
+///
+/// No GPU adapter: the CLI's exit code 2, the Python module's `NoAdapterError`.
+pub fn no_adapter(e: &anyhow::Error) -> bool {
+    e.downcast_ref::<crate::gpu::NoAdapter>().is_some()
+        || e.downcast_ref::<crate::gpu::GpuError>()
+            .is_some_and(|e| e.no_adapter().is_some())
+}
+
+/// No GPU adapter or no window: the CLI's exit code 2.
+pub fn no_device(e: &anyhow::Error) -> bool {
+    no_adapter(e) || e.downcast_ref::<crate::view::NoDisplay>().is_some()
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).

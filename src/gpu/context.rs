@@ -6,14 +6,8 @@
 //! helper panics when nothing matches, so the match is done here and a miss is a
 //! [`NoAdapter`] error).
 
+use super::error::NoAdapter;
 use std::fmt;
-
-/// No usable GPU adapter: the CLI maps this to exit code 2.
-#[derive(Debug, thiserror::Error)]
-#[error("no GPU adapter found ({detail}). On Debian/Ubuntu without a GPU, install Mesa's software Vulkan driver: `apt-get install -y mesa-vulkan-drivers libvulkan1`")]
-pub struct NoAdapter {
-    pub detail: String,
-}
 
 /// Which adapter produced a result. Every output that shows GPU numbers prints it.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -191,10 +185,10 @@ impl GpuDevice {
     }
 
     /// Blocks until the queue is idle.
-    pub fn wait(&self) -> anyhow::Result<()> {
+    pub fn wait(&self) -> super::error::Result<()> {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| anyhow::anyhow!("device poll failed: {e}"))?;
+            .map_err(|cause| super::error::GpuError::Poll { cause })?;
         Ok(())
     }
 }

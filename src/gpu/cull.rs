@@ -95,7 +95,7 @@ impl EmptySpace {
         tf: &TransferFunction,
         texels: usize,
         preint: Option<PreintGrid>,
-    ) -> anyhow::Result<EmptySpace> {
+    ) -> super::Result<EmptySpace> {
         let t = super::tables::tf_table(tf, texels)?;
         Ok(Self::new(&t, tf.domain(), preint))
     }

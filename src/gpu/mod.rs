@@ -8,6 +8,7 @@ pub mod bind;
 pub mod compact;
 pub mod context;
 pub mod cull;
+pub mod error;
 pub mod headless;
 pub mod layout;
 pub mod pass1;
@@ -20,7 +21,8 @@ pub mod sort;
 pub mod tables;
 pub mod upload;
 
-pub use context::{AdapterSummary, GpuDevice, NoAdapter, TargetFormat};
+pub use context::{AdapterSummary, GpuDevice, TargetFormat};
+pub use error::{GpuError, NoAdapter, Result};
 pub use layout::TetRecordGpu;
 pub use pass1::{OrderSource, Pass1, Pass1Output};
 pub use pass2::{DrawOptions, Pass2Times, Renderer};
@@ -127,7 +129,7 @@ pub fn render_gpu(
     tf: &TransferFunction,
     method: Method,
     opts: &GpuRenderOptions,
-) -> anyhow::Result<GpuRender> {
+) -> Result<GpuRender> {
     let t = Instant::now();
     let mut scene = Scene::new(ctx, mesh)?;
     let upload = t.elapsed().as_secs_f64();
@@ -151,7 +153,7 @@ pub struct Scene<'a> {
 
 impl<'a> Scene<'a> {
     /// Uploads `mesh` (and waits for the upload).
-    pub fn new(ctx: &'a GpuContext, mesh: &'a TetMesh) -> anyhow::Result<Scene<'a>> {
+    pub fn new(ctx: &'a GpuContext, mesh: &'a TetMesh) -> Result<Scene<'a>> {
         let gmesh = GpuMesh::upload(ctx, mesh)?;
         ctx.wait()?;
         Ok(Scene {
@@ -171,7 +173,7 @@ impl<'a> Scene<'a> {
         tf: &TransferFunction,
         method: Method,
         opts: &GpuRenderOptions,
-    ) -> anyhow::Result<GpuRender> {
+    ) -> Result<GpuRender> {
         render_in(self, cam, tf, method, opts)
     }
 
@@ -187,7 +189,7 @@ fn render_in(
     tf: &TransferFunction,
     method: Method,
     opts: &GpuRenderOptions,
-) -> anyhow::Result<GpuRender> {
+) -> Result<GpuRender> {
     let ctx = scene.ctx;
     let mut timings = StageTimings {
         resident_bytes_per_tet: scene.gmesh.bytes_per_tet(),
@@ -264,7 +266,7 @@ fn order_and_records(
     method: Method,
     opts: &GpuRenderOptions,
     timings: &mut StageTimings,
-) -> anyhow::Result<(Vec<u32>, Pass1Output)> {
+) -> Result<(Vec<u32>, Pass1Output)> {
     let (ctx, mesh) = (scene.ctx, scene.mesh);
     let pipes = ctx.pipelines();
     let gmesh = &scene.gmesh;
@@ -355,18 +357,18 @@ fn order_and_records(
     Ok(result)
 }
 
-fn check_order(order: &[u32], n: usize) -> anyhow::Result<()> {
+fn check_order(order: &[u32], n: usize) -> Result<()> {
     if order.len() != n {
-        anyhow::bail!(
-            "visibility order has {} entries, mesh has {n} tets",
-            order.len()
-        );
+        return Err(GpuError::OrderLength {
+            entries: order.len(),
+            tets: n,
+        });
     }
     let mut seen = vec![false; n];
     for (i, &t) in order.iter().enumerate() {
         match seen.get_mut(t as usize) {
             Some(s) if !*s => *s = true,
-            _ => anyhow::bail!("visibility order entry {i}: tet {t} is out of range or repeated"),
+            _ => return Err(GpuError::OrderEntry { index: i, tet: t }),
         }
     }
     Ok(())
@@ -374,11 +376,7 @@ fn check_order(order: &[u32], n: usize) -> anyhow::Result<()> {
 
 /// Pass-1 records in tet-id order (pass 1 run over the identity order): the L1 check's
 /// input.
-pub fn dump_records(
-    ctx: &GpuContext,
-    mesh: &TetMesh,
-    cam: &Camera,
-) -> anyhow::Result<Vec<TetRecordGpu>> {
+pub fn dump_records(ctx: &GpuContext, mesh: &TetMesh, cam: &Camera) -> Result<Vec<TetRecordGpu>> {
     let gmesh = GpuMesh::upload(ctx, mesh)?;
     let identity: Vec<u32> = (0..mesh.tets.len() as u32).collect();
     read_records(
@@ -388,7 +386,7 @@ pub fn dump_records(
 }
 
 /// All records of a pass-1 output, in its order.
-pub fn read_records(ctx: &GpuDevice, out: &Pass1Output) -> anyhow::Result<Vec<TetRecordGpu>> {
+pub fn read_records(ctx: &GpuDevice, out: &Pass1Output) -> Result<Vec<TetRecordGpu>> {
     let mut all = Vec::new();
     for c in &out.chunks {
         // Reused buffers may hold more than this view's `count` records.

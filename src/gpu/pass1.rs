@@ -6,7 +6,7 @@ use super::bind::{self, params_entry, storage_entry};
 use super::context::GpuDevice;
 use super::layout::{CameraUniform, Pass1Params, TetRecordGpu, PASS1_WORKGROUP_SIZE};
 use super::upload::GpuMesh;
-use anyhow::Result;
+use super::Result;
 use ptkit_reference::Camera;
 use wgpu::util::DeviceExt;
 

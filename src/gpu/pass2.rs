@@ -9,7 +9,7 @@ use super::readback::read_target;
 use super::scratch::{encode_info, resolve_info, Pass2Scratch, STAMP_COMPACT, STAMP_DRAW};
 use super::tables::{self, table_texture, texture_3d, PreintTable, TfTable};
 use super::upload::GpuMesh;
-use anyhow::{bail, Result};
+use super::{GpuError, Result};
 use ptkit_reference::{Image, Method};
 
 /// The pass-2 pipelines and the Ψ table, built once per context.
@@ -39,10 +39,10 @@ impl Renderer {
     /// check uses the same table): `n`×`n`, `data[i_b·n + i_f]`, γ nodes i/(n−1).
     pub fn with_psi_table(ctx: &GpuDevice, psi: &[f32], n: usize) -> Result<Renderer> {
         if n < 2 || psi.len() != n * n {
-            bail!(
-                "Ψ table has {} entries, expected {n}×{n} with n ≥ 2",
-                psi.len()
-            );
+            return Err(GpuError::PsiTableSize {
+                entries: psi.len(),
+                n,
+            });
         }
         let vs_fs = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let bgl = ctx
@@ -254,18 +254,20 @@ impl Renderer {
         let (w, h) = (cam.width, cam.height);
         let max_dim = ctx.limits.max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max_dim || h > max_dim {
-            bail!(
-                "image size {w}x{h} is outside 1..={max_dim} (adapter {})",
-                ctx.adapter.name
-            );
+            return Err(GpuError::ImageSize {
+                width: w,
+                height: h,
+                max: max_dim,
+                adapter: ctx.adapter.name.clone(),
+            });
         }
         let method_id = gpu_method_id(method)?;
         if method == Method::PreIntegrated && preint.is_none() {
-            bail!("method pre-integrated needs a pre-integration table");
+            return Err(GpuError::MissingPreintTable);
         }
         if method == Method::SplitPartialPre {
             if let Some(why) = &tf.nodes.unusable {
-                bail!("{why}");
+                return Err(GpuError::SplitUnusable { why: why.clone() });
             }
         }
         let t0 = std::time::Instant::now();
@@ -458,10 +460,7 @@ fn gpu_method_id(method: Method) -> Result<u32> {
         Method::PartialPre => layout::METHOD_PARTIAL_PRE,
         Method::PreIntegrated => layout::METHOD_PRE_INTEGRATED,
         Method::SplitPartialPre => layout::METHOD_SPLIT_PARTIAL_PRE,
-        Method::Exact => bail!(
-            "method 'exact' is oracle-only; the GPU implements {:?}",
-            Method::GPU.map(|m| m.name())
-        ),
+        Method::Exact => return Err(GpuError::OracleOnlyMethod),
     })
 }
 

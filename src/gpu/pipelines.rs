@@ -2,7 +2,8 @@
 //! with its Ψ table, and the GPU sort on first use). Every pass takes the device alone;
 //! only this handle knows the passes, so the device is a leaf.
 
-use super::context::{GpuDevice, NoAdapter, TargetFormat};
+use super::context::{GpuDevice, TargetFormat};
+use super::error::{GpuError, NoAdapter, Result};
 use super::pass1::Pass1;
 use super::pass2::Renderer;
 use super::sort::GpuSort;
@@ -65,16 +66,13 @@ impl GpuContext {
 
     /// As [`GpuContext::new`], with shaders read from `dir` where present
     /// (see [`super::shaders::ShaderSet::from_dir`]).
-    pub fn with_shader_dir(dir: &std::path::Path) -> anyhow::Result<GpuContext> {
+    pub fn with_shader_dir(dir: &std::path::Path) -> Result<GpuContext> {
         GpuContext::with_options(Some(dir), false)
     }
 
     /// A context with shaders from `dir` where given and, if `half_float`, the
     /// Rgba16Float target (`ptkit bench --shaders --half-float`).
-    pub fn with_options(
-        dir: Option<&std::path::Path>,
-        half_float: bool,
-    ) -> anyhow::Result<GpuContext> {
+    pub fn with_options(dir: Option<&std::path::Path>, half_float: bool) -> Result<GpuContext> {
         let shaders = dir.map(super::shaders::ShaderSet::from_dir).transpose()?;
         let mut ctx = if half_float {
             GpuContext::new_half_float()?
@@ -84,7 +82,10 @@ impl GpuContext {
         if let (Some(s), Some(dir)) = (shaders, dir) {
             ctx.gpu.shaders = s;
             ctx.build_pipelines_checked()
-                .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+                .map_err(|message| GpuError::PipelineMismatch {
+                    dir: dir.to_path_buf(),
+                    message,
+                })?;
         }
         Ok(ctx)
     }
@@ -94,13 +95,14 @@ impl GpuContext {
     /// match ptkit's bind group layouts, or a pass 2 without the `METHOD` and
     /// `PERSPECTIVE` override constants. Without the scope that is a panic in wgpu's
     /// default error handler at the first frame.
-    fn build_pipelines_checked(&self) -> anyhow::Result<()> {
+    /// The error is wgpu's message ([`GpuError::PipelineMismatch`] adds the folder).
+    fn build_pipelines_checked(&self) -> std::result::Result<(), String> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         self.pipelines().renderer.build_all_pipelines(self);
         match pollster::block_on(scope.pop()) {
             None => Ok(()),
             // wgpu's message already lists the chain of causes.
-            Some(e) => anyhow::bail!("the shaders do not fit ptkit's pipelines: {e}"),
+            Some(e) => Err(e.to_string()),
         }
     }
 

@@ -2,7 +2,7 @@
 //! context only).
 
 use super::context::{GpuDevice, TargetFormat};
-use anyhow::Result;
+use super::{GpuError, Result};
 use half::f16;
 use ptkit_reference::Image;
 
@@ -43,12 +43,13 @@ pub(crate) fn map_read_range(
             let _ = tx.send(r);
         });
     ctx.wait()?;
-    rx.recv()?
-        .map_err(|e| anyhow::anyhow!("mapping a read-back buffer failed: {e}"))?;
+    rx.recv()
+        .map_err(|cause| GpuError::MapDropped { cause })?
+        .map_err(|cause| GpuError::Map { cause })?;
     let data = staging
         .slice(..size)
         .get_mapped_range()
-        .map_err(|e| anyhow::anyhow!("read-back range: {e}"))?
+        .map_err(|cause| GpuError::MapRange { cause })?
         .to_vec();
     staging.unmap();
     Ok(data)

@@ -6,7 +6,7 @@ use super::context::{GpuDevice, TargetFormat};
 use super::layout::Pass2Params;
 use super::pass1::{Pass1Chunk, Pass1Output};
 use super::readback::{map_read, padded_row};
-use anyhow::Result;
+use super::Result;
 
 /// Timestamp query slots: compaction pass begin/end, render pass begin/end.
 pub(crate) const STAMP_COMPACT: u32 = 0;

@@ -3,6 +3,8 @@
 //! them (at `--shaders DIR` load time, and in the tests below, so a machine with no GPU
 //! still fails on a shader error); `gpu::layout` checks the Rust twins against them.
 
+use super::GpuError;
+
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
 const CENTROID_KEYS: &str = include_str!("../../shaders/centroid_keys.wgsl");
@@ -63,7 +65,7 @@ impl ShaderSet {
             .expect("built-in shaders")
     }
 
-    fn from_files(read: impl Fn(&str) -> anyhow::Result<String>) -> anyhow::Result<ShaderSet> {
+    fn from_files(read: impl Fn(&str) -> super::Result<String>) -> super::Result<ShaderSet> {
         let common = read("common.wgsl")?;
         Ok(ShaderSet {
             pass1: format!("{common}\n{}", read("pass1_classify.wgsl")?),
@@ -97,22 +99,25 @@ impl ShaderSet {
         Ok(())
     }
 
-    pub fn from_dir(dir: &std::path::Path) -> anyhow::Result<ShaderSet> {
+    pub fn from_dir(dir: &std::path::Path) -> super::Result<ShaderSet> {
         if !dir.is_dir() {
-            anyhow::bail!("{}: not a directory of WGSL shaders", dir.display());
+            return Err(GpuError::NotAShaderDir {
+                dir: dir.to_path_buf(),
+            });
         }
         let set = ShaderSet::from_files(|name| {
             let path = dir.join(name);
             if path.exists() {
-                std::fs::read_to_string(&path)
-                    .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+                std::fs::read_to_string(&path).map_err(|cause| GpuError::ShaderRead { path, cause })
             } else {
                 Ok(built_in_file(name).expect("known file").to_string())
             }
         })?;
         // Fail on a shader error here, with naga's message, not inside wgpu.
-        set.validate()
-            .map_err(|e| anyhow::anyhow!("{} ({e})", dir.display()))?;
+        set.validate().map_err(|message| GpuError::ShaderInvalid {
+            dir: dir.to_path_buf(),
+            message,
+        })?;
         Ok(set)
     }
 }

@@ -13,8 +13,8 @@ use super::context::{AdapterSummary, GpuDevice};
 use super::cull::{cull_order, EmptySpace};
 use super::layout::{CentroidKeyParams, SortParams, KEY_WORKGROUP_SIZE, RADIX_BINS, RADIX_BLOCK};
 use super::upload::GpuMesh;
+use super::{GpuError, Result};
 use crate::order::CentroidKey;
-use anyhow::{bail, Result};
 use ptkit_reference::TetMesh;
 use wgpu::util::DeviceExt;
 
@@ -226,7 +226,7 @@ impl GpuSort {
     ) -> Result<SortedOrder> {
         let n = gmesh.n_tets;
         if let Some(why) = Self::unsupported(ctx, n) {
-            bail!("GPU sort: {why}");
+            return Err(GpuError::SortUnsupported { why });
         }
         let bufs = SortBuffers::new(ctx, n, culled.map(|c| c.0));
         let mut enc = ctx.device.create_command_encoder(&Default::default());

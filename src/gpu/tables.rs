@@ -5,7 +5,7 @@
 use super::context::GpuDevice;
 use super::layout;
 use super::upload::GpuMesh;
-use anyhow::{bail, Result};
+use super::{GpuError, Result};
 use ptkit_reference::{Method, TransferFunction};
 
 /// Texels of the TF table (DESIGN.md: default 256).
@@ -76,7 +76,7 @@ fn preint_scalars(tf_texels: usize) -> usize {
 }
 
 /// The TF table pass 2 samples: RGBA = (k, τ) at `table_node(i, n)`.
-pub fn tf_table(tf: &TransferFunction, n: usize) -> anyhow::Result<Vec<[f32; 4]>> {
+pub fn tf_table(tf: &TransferFunction, n: usize) -> Result<Vec<[f32; 4]>> {
     Ok(tf.sample_table(n)?)
 }
 
@@ -188,7 +188,7 @@ impl TfTable {
     pub fn new(ctx: &GpuDevice, tf: &TransferFunction, n: usize) -> Result<TfTable> {
         let max = ctx.limits.max_texture_dimension_1d as usize;
         if n > max {
-            bail!("TF table of {n} texels: this adapter's 1-D textures hold at most {max}");
+            return Err(GpuError::TfTableTooWide { texels: n, max });
         }
         let texels = tf_table(tf, n)?;
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
@@ -324,10 +324,11 @@ impl PreintTable {
         l_max: f32,
     ) -> Result<PreintTable> {
         if ns < 2 || nl < 2 || data.len() != ns * ns * nl {
-            bail!(
-                "pre-integration table has {} entries, expected {ns}×{ns}×{nl} with both sizes ≥ 2",
-                data.len()
-            );
+            return Err(GpuError::PreintTableSize {
+                entries: data.len(),
+                ns,
+                nl,
+            });
         }
         Ok(PreintTable {
             view: texture_3d(ctx, data, [ns as u32, ns as u32, nl as u32]),
@@ -345,7 +346,7 @@ pub fn tf_tables(
     tf: &TransferFunction,
     method: Method,
     tf_texels: usize,
-) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
+) -> Result<(TfTable, Option<PreintTable>)> {
     tf_tables_with(ctx, mesh, tf, method, tf_texels, None)
 }
 
@@ -357,7 +358,7 @@ pub fn tf_tables_with(
     method: Method,
     tf_texels: usize,
     prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
-) -> anyhow::Result<(TfTable, Option<PreintTable>)> {
+) -> Result<(TfTable, Option<PreintTable>)> {
     let table = TfTable::new(ctx, tf, tf_texels)?;
     let preint = preint_table(ctx, mesh, tf, method, tf_texels, prebuilt)?;
     Ok((table, preint))
@@ -372,7 +373,7 @@ pub fn preint_table(
     method: Method,
     tf_texels: usize,
     prebuilt: Option<&ptkit_reference::preint::PreIntTable>,
-) -> anyhow::Result<Option<PreintTable>> {
+) -> Result<Option<PreintTable>> {
     if method != Method::PreIntegrated {
         return Ok(None);
     }

@@ -2,8 +2,8 @@
 //! one vec4<u32> per tet. Nothing else stays on the GPU between views.
 
 use super::context::GpuDevice;
+use super::{GpuError, Result};
 use crate::frame::MeshFrame;
-use anyhow::{bail, Result};
 use glam::DVec3;
 use ptkit_reference::TetMesh;
 use rayon::prelude::*;
@@ -30,25 +30,26 @@ impl GpuMesh {
         let vertex_bytes = mesh.positions.len() as u64 * 16;
         let tet_bytes = mesh.tets.len() as u64 * 16;
         if vertex_bytes > max_binding {
-            bail!(
-                "mesh has {} vertices ({vertex_bytes} bytes as vec4<f32>), more than one storage binding of adapter {} holds ({max_binding} bytes)",
-                mesh.positions.len(),
-                ctx.adapter.name
-            );
+            return Err(GpuError::VerticesOverBinding {
+                vertices: mesh.positions.len(),
+                bytes: vertex_bytes,
+                adapter: ctx.adapter.name.clone(),
+                max: max_binding,
+            });
         }
         let max_buffer = ctx.limits.max_buffer_size;
         if tet_bytes > max_buffer {
-            bail!(
-                "mesh has {} tets ({tet_bytes} bytes), more than the largest buffer of adapter {} ({max_buffer} bytes)",
-                mesh.tets.len(),
-                ctx.adapter.name
-            );
+            return Err(GpuError::TetsOverBuffer {
+                tets: mesh.tets.len(),
+                bytes: tet_bytes,
+                adapter: ctx.adapter.name.clone(),
+                max: max_buffer,
+            });
         }
         if mesh.tets.len() > u32::MAX as usize / 2 {
-            bail!(
-                "mesh has {} tets; at most 2^31 are supported",
-                mesh.tets.len()
-            );
+            return Err(GpuError::TooManyTets {
+                tets: mesh.tets.len(),
+            });
         }
         let frame = MeshFrame::for_mesh(mesh);
         let packed: Vec<[f32; 4]> = mesh

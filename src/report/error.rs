@@ -56,6 +56,8 @@ pub enum ReportError {
     #[error(transparent)]
     Order(#[from] crate::order::OrderError),
     #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    #[error(transparent)]
     Other(#[from] anyhow::Error),
 }
 
