@@ -22,7 +22,7 @@ pub struct SortError {
 
 /// The oracle's image with its exact per-ray order and the exact integral (through the
 /// oracle cache, `reference/src/cache.rs`, like every oracle image of a report).
-pub fn exact_image(mesh: &TetMesh, cam: &Camera, tf: &TransferFunction) -> anyhow::Result<Image> {
+pub fn exact_image(mesh: &TetMesh, cam: &Camera, tf: &TransferFunction) -> super::Result<Image> {
     Ok(render_cached(
         mesh,
         cam,
@@ -39,7 +39,7 @@ pub fn sort_error(
     tf: &TransferFunction,
     order: &[u32],
     exact: &Image,
-) -> anyhow::Result<SortError> {
+) -> super::Result<SortError> {
     let settings = RenderSettings {
         order: RayOrder::Given(order),
         ..RenderSettings::exact()

@@ -66,17 +66,17 @@ impl<'a> Scene<'a> {
     }
 
     /// The exact integral of `tf` in exact per-ray order (through the oracle cache).
-    pub fn exact(&self, tf: &TransferFunction) -> anyhow::Result<Timed> {
+    pub fn exact(&self, tf: &TransferFunction) -> super::Result<Timed> {
         self.render(tf, &RenderSettings::exact())
     }
 
     /// L4's truth for `method`: the exact image of the TF it integrates.
-    pub fn truth(&self, method: Method) -> anyhow::Result<Timed> {
+    pub fn truth(&self, method: Method) -> super::Result<Timed> {
         self.exact(self.integrated(method))
     }
 
     /// The oracle with `integration`, exact per-ray order.
-    pub fn method_image(&self, integration: &Integration) -> anyhow::Result<Timed> {
+    pub fn method_image(&self, integration: &Integration) -> super::Result<Timed> {
         let settings = RenderSettings {
             method: integration.method,
             psi: integration.psi,
@@ -89,7 +89,7 @@ impl<'a> Scene<'a> {
     /// The oracle compositing the table TF's exact integral in a given global order:
     /// against [`Scene::exact`] of the table TF this is L3 for that order (the report
     /// shows the centroid order's beside the methods, with the same metrics).
-    pub fn order_image(&self, order: &[u32]) -> anyhow::Result<Timed> {
+    pub fn order_image(&self, order: &[u32]) -> super::Result<Timed> {
         let settings = RenderSettings {
             order: RayOrder::Given(order),
             ..RenderSettings::exact()
@@ -97,7 +97,7 @@ impl<'a> Scene<'a> {
         self.render(self.seen, &settings)
     }
 
-    fn render(&self, tf: &TransferFunction, settings: &RenderSettings) -> anyhow::Result<Timed> {
+    fn render(&self, tf: &TransferFunction, settings: &RenderSettings) -> super::Result<Timed> {
         let c = render_cached_timed(self.mesh, self.camera, tf, settings, None)?;
         Ok(Timed {
             image: c.image,
@@ -107,7 +107,7 @@ impl<'a> Scene<'a> {
 }
 
 /// `image` against `truth`: max-abs, RMSE, PSNR and (with `flip`) mean FLIP.
-pub fn image_error(image: &Image, truth: &Image, flip: bool) -> anyhow::Result<ImageError> {
+pub fn image_error(image: &Image, truth: &Image, flip: bool) -> super::Result<ImageError> {
     let cmp = compare(
         image,
         truth,

@@ -23,6 +23,47 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+/// `check`'s error (the levels, L3, L4): the typed error of the stage that failed,
+/// unchanged (`transparent`), or the output folder that could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckError {
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    #[error(transparent)]
+    Order(#[from] crate::order::OrderError),
+    /// A TF the oracle cannot sample into a table.
+    #[error(transparent)]
+    Tf(#[from] crate::reference::TfError),
+    #[error(transparent)]
+    Oracle(#[from] crate::reference::raycast::RenderError),
+    #[error(transparent)]
+    Integrate(#[from] crate::reference::integrate::IntegrateError),
+    #[error(transparent)]
+    Compare(#[from] crate::compare::CompareError),
+    #[error(transparent)]
+    ErrorMaps(#[from] crate::compare::ErrorMapsError),
+    #[error(transparent)]
+    Image(#[from] crate::image_io::ImageIoError),
+    /// The folder for failing cases' images cannot be made.
+    #[error("{}: cannot create: {cause}", path.display())]
+    OutDir {
+        path: PathBuf,
+        cause: std::io::Error,
+    },
+}
+
+pub type Result<T, E = CheckError> = std::result::Result<T, E>;
+
+impl CheckError {
+    /// The [`crate::gpu::NoAdapter`] inside, if that is what this is.
+    pub fn no_adapter(&self) -> Option<&crate::gpu::NoAdapter> {
+        match self {
+            CheckError::Gpu(e) => e.no_adapter(),
+            _ => None,
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct CheckOptions {
     pub methods: Vec<Method>,
@@ -93,7 +134,7 @@ fn draw_paths_result(
     case: &Case,
     gpu_base: &GpuRenderOptions,
     runs: &[MethodRun<'_>],
-) -> anyhow::Result<Option<LevelResult>> {
+) -> Result<Option<LevelResult>> {
     if runs.is_empty() {
         return Ok(None);
     }
@@ -211,7 +252,7 @@ fn budgets_cached(
 }
 
 /// L1 on one case: the GPU's pass-1 records against the oracle's.
-fn l1_result(ctx: &GpuContext, case: &Case) -> anyhow::Result<LevelResult> {
+fn l1_result(ctx: &GpuContext, case: &Case) -> Result<LevelResult> {
     let records = crate::gpu::dump_records(ctx, &case.mesh, &case.camera)?;
     let o1 = l1::compare_records(&case.mesh, &case.camera, &records);
     let detail = match &o1.first_class_failure {
@@ -245,7 +286,7 @@ pub fn run_case(
     opts: &CheckOptions,
     psi: &PsiTable,
     preint_cache: &mut PreintCache,
-) -> anyhow::Result<Vec<LevelResult>> {
+) -> Result<Vec<LevelResult>> {
     let mut results = vec![l1_result(ctx, case)?];
 
     let seen_tf = case.tf.table_tf(opts.tf_texels)?;
@@ -313,7 +354,10 @@ pub fn run_case(
         let o2 = l2::compare_images(&gpu.image, &oracle, &budget);
         let pass = o2.pass();
         if !pass {
-            std::fs::create_dir_all(&opts.out_dir)?;
+            std::fs::create_dir_all(&opts.out_dir).map_err(|cause| CheckError::OutDir {
+                path: opts.out_dir.clone(),
+                cause,
+            })?;
             let stem = opts
                 .out_dir
                 .join(format!("{}-{}", case.name, method.name()));

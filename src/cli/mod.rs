@@ -103,6 +103,10 @@ pub fn no_adapter(e: &anyhow::Error) -> bool {
     e.downcast_ref::<crate::gpu::NoAdapter>().is_some()
         || e.downcast_ref::<crate::gpu::GpuError>()
             .is_some_and(|e| e.no_adapter().is_some())
+        || e.downcast_ref::<crate::check::CheckError>()
+            .is_some_and(|e| e.no_adapter().is_some())
+        || e.downcast_ref::<crate::fuzz::FuzzError>()
+            .is_some_and(|e| e.no_adapter().is_some())
 }
 
 /// No GPU adapter or no window: the CLI's exit code 2.

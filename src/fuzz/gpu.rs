@@ -10,7 +10,7 @@
 
 use super::families::{generate, Case, Family};
 use super::outcome::{guarded, tolerances, Outcome};
-use super::FamilyStats;
+use super::{FamilyStats, FuzzError};
 use crate::check::f32_bounds::{
     eye_reach, f32_projection_magnitude, f32_test_error_bound, px_per_unit, world_magnitude,
 };
@@ -194,7 +194,7 @@ fn judge_against_twin(
     }
 }
 
-fn mesh_of(cases: &[Case]) -> Result<TetMesh, String> {
+fn mesh_of(cases: &[Case]) -> Result<TetMesh, ptkit_reference::MeshError> {
     let mut positions = Vec::with_capacity(4 * cases.len());
     let mut scalars = Vec::with_capacity(4 * cases.len());
     let mut tets = Vec::with_capacity(cases.len());
@@ -204,9 +204,7 @@ fn mesh_of(cases: &[Case]) -> Result<TetMesh, String> {
         let b = 4 * i as u32;
         tets.push([b, b + 1, b + 2, b + 3]);
     }
-    TetMesh::new(positions, scalars, tets)
-        .map(|(m, _)| m)
-        .map_err(|e| e.to_string())
+    TetMesh::new(positions, scalars, tets).map(|(m, _)| m)
 }
 
 /// Why a case lies outside what f32 arithmetic can resolve, if it does. The GPU holds
@@ -314,7 +312,7 @@ pub fn run_family(
     n: u64,
     seed: u64,
     progress: &(dyn Fn(u64) + Sync),
-) -> anyhow::Result<FamilyStats> {
+) -> Result<FamilyStats, FuzzError> {
     let table = crate::table::classification_table();
     let cases: Vec<Case> = (0..n)
         .into_par_iter()
@@ -355,13 +353,16 @@ fn run_batch(
     ctx: &GpuContext,
     group: &[Case],
     table: &[TableRow; 81],
-) -> anyhow::Result<(MeshFrame, Vec<Outcome>)> {
+) -> Result<(MeshFrame, Vec<Outcome>), FuzzError> {
     let cam = group[0].camera;
-    let mesh = mesh_of(group).map_err(|e| anyhow::anyhow!("fuzz batch mesh: {e}"))?;
+    let mesh = mesh_of(group).map_err(|cause| FuzzError::BatchMesh { cause })?;
     let frame = MeshFrame::for_mesh(&mesh);
     let records = dump_records(ctx, &mesh, &cam)?;
     if records.len() != group.len() {
-        anyhow::bail!("{} GPU records for {} tets", records.len(), group.len());
+        return Err(FuzzError::RecordCount {
+            records: records.len(),
+            tets: group.len(),
+        });
     }
     let outs: Vec<Outcome> = (0..group.len())
         .into_par_iter()
@@ -413,7 +414,7 @@ fn run_batch(
 
 /// A reproducer through the GPU path alone (one case, its own mesh): `Ok` with the
 /// outcome, whose `failure` is `None` when every GPU check passes.
-pub fn replay_gpu(ctx: &GpuContext, case: &Case) -> anyhow::Result<Outcome> {
+pub fn replay_gpu(ctx: &GpuContext, case: &Case) -> Result<Outcome, FuzzError> {
     let table = crate::table::classification_table();
     let (_, mut outs) = run_batch(ctx, std::slice::from_ref(case), table)?;
     Ok(outs.remove(0))

@@ -17,6 +17,34 @@ use families::{generate, Case, Family};
 use rayon::prelude::*;
 use serde::Serialize;
 
+pub use repro::ReproError;
+
+/// `ptkit fuzz --gpu`'s error ([`gpu::run_family`], [`gpu::replay_gpu`]): the GPU
+/// pipeline's, or a batch the pipeline could not be given or answered wrongly. Reading
+/// and writing reproducers is [`ReproError`]'s.
+#[derive(Debug, thiserror::Error)]
+pub enum FuzzError {
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    /// The batch's cases do not make a mesh (only finite cases are batched, so this is
+    /// a bug in the batching).
+    #[error("fuzz batch mesh: {cause}")]
+    BatchMesh { cause: ptkit_reference::MeshError },
+    /// Pass 1 returned a record count other than the batch's tet count.
+    #[error("{records} GPU records for {tets} tets")]
+    RecordCount { records: usize, tets: usize },
+}
+
+impl FuzzError {
+    /// The [`crate::gpu::NoAdapter`] inside, if that is what this is.
+    pub fn no_adapter(&self) -> Option<&crate::gpu::NoAdapter> {
+        match self {
+            FuzzError::Gpu(e) => e.no_adapter(),
+            _ => None,
+        }
+    }
+}
+
 /// Failures kept per family for shrinking and reproducers.
 const KEEP_FAILURES: usize = 4;
 

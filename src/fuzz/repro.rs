@@ -4,6 +4,53 @@ use super::families::Case;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+/// A reproducer file that cannot be written or read: which file or folder, and why
+/// (the cause's text is part of the message, as in `io::MeshIoError`).
+#[derive(Debug, thiserror::Error)]
+pub enum ReproError {
+    /// The reproducer folder cannot be made.
+    #[error("{}: cannot create: {cause}", dir.display())]
+    CreateDir { dir: PathBuf, cause: std::io::Error },
+    /// The reproducer folder cannot be listed.
+    #[error("{}: {cause}", dir.display())]
+    ListDir { dir: PathBuf, cause: std::io::Error },
+    /// A reproducer cannot be written.
+    #[error("{}: cannot write: {cause}", path.display())]
+    Write {
+        path: PathBuf,
+        cause: std::io::Error,
+    },
+    /// A reproducer cannot be read.
+    #[error("{}: cannot read: {cause}", path.display())]
+    Read {
+        path: PathBuf,
+        cause: std::io::Error,
+    },
+    /// A reproducer cannot be turned into JSON.
+    #[error("{}: cannot encode as JSON: {cause}", path.display())]
+    Encode {
+        path: PathBuf,
+        cause: serde_json::Error,
+    },
+    /// A file that is not a reproducer (bad JSON, a missing field, an unknown family).
+    #[error("{}: line {line}, column {column}: {cause}", path.display())]
+    Json {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        cause: serde_json::Error,
+    },
+    /// A non-finite case (rebuilt from its stream) whose family is not one.
+    #[error("{}: `family`: {cause}", path.display())]
+    Family {
+        path: PathBuf,
+        cause: serde_json::Error,
+    },
+    /// A non-finite case (rebuilt from its stream) whose seed is not a `u64`.
+    #[error("{}: `seed` is not an unsigned integer", path.display())]
+    Seed { path: PathBuf },
+}
+
 /// One reproducer: the case's data (positions, scalars, camera, TF, family, seed) and
 /// the failure message it produced when it was found.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -14,24 +61,33 @@ pub struct Reproducer {
 }
 
 /// Writes `r` to `dir/<family>-<seed as hex>.json`; returns the path.
-pub fn write(dir: &Path, r: &Reproducer) -> anyhow::Result<PathBuf> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", dir.display()))?;
+pub fn write(dir: &Path, r: &Reproducer) -> Result<PathBuf, ReproError> {
+    std::fs::create_dir_all(dir).map_err(|cause| ReproError::CreateDir {
+        dir: dir.to_path_buf(),
+        cause,
+    })?;
     let path = dir.join(format!(
         "{}-{:016x}.json",
         r.case.family.name(),
         r.case.seed
     ));
-    let text = serde_json::to_string_pretty(r)?;
-    std::fs::write(&path, text + "\n")
-        .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))?;
+    let text = match serde_json::to_string_pretty(r) {
+        Ok(t) => t,
+        Err(cause) => return Err(ReproError::Encode { path, cause }),
+    };
+    if let Err(cause) = std::fs::write(&path, text + "\n") {
+        return Err(ReproError::Write { path, cause });
+    }
     Ok(path)
 }
 
 /// The reproducer files (`*.json`) directly in `dir`, sorted by name.
-pub fn files_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn files_in(dir: &Path) -> Result<Vec<PathBuf>, ReproError> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?
+        .map_err(|cause| ReproError::ListDir {
+            dir: dir.to_path_buf(),
+            cause,
+        })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();
@@ -40,18 +96,24 @@ pub fn files_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// Reads a reproducer file.
-pub fn read(path: &Path) -> anyhow::Result<Reproducer> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+pub fn read(path: &Path) -> Result<Reproducer, ReproError> {
+    let text = std::fs::read_to_string(path).map_err(|cause| ReproError::Read {
+        path: path.to_path_buf(),
+        cause,
+    })?;
     // JSON has no NaN or Inf: a non-finite case stores them as null, and is rebuilt
     // from its family and stream seed instead.
     if let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) {
         let has_null = v["positions"].to_string().contains("null")
             || v["scalars"].to_string().contains("null");
         if has_null {
-            let family: super::families::Family = serde_json::from_value(v["family"].clone())?;
-            let seed = v["seed"].as_u64().ok_or_else(|| {
-                anyhow::anyhow!("{}: `seed` is not an unsigned integer", path.display())
+            let family: super::families::Family = serde_json::from_value(v["family"].clone())
+                .map_err(|cause| ReproError::Family {
+                    path: path.to_path_buf(),
+                    cause,
+                })?;
+            let seed = v["seed"].as_u64().ok_or_else(|| ReproError::Seed {
+                path: path.to_path_buf(),
             })?;
             return Ok(Reproducer {
                 case: super::families::generate_from_stream(family, seed),
@@ -59,12 +121,10 @@ pub fn read(path: &Path) -> anyhow::Result<Reproducer> {
             });
         }
     }
-    serde_json::from_str(&text).map_err(|e| {
-        anyhow::anyhow!(
-            "{}: line {}, column {}: {e}",
-            path.display(),
-            e.line(),
-            e.column()
-        )
+    serde_json::from_str(&text).map_err(|cause| ReproError::Json {
+        path: path.to_path_buf(),
+        line: cause.line(),
+        column: cause.column(),
+        cause,
     })
 }

@@ -58,6 +58,8 @@ pub enum ReportError {
     #[error(transparent)]
     Gpu(#[from] crate::gpu::GpuError),
     #[error(transparent)]
+    Check(#[from] crate::check::CheckError),
+    #[error(transparent)]
     Other(#[from] anyhow::Error),
 }
 
