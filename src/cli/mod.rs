@@ -111,7 +111,10 @@ pub fn no_adapter(e: &anyhow::Error) -> bool {
 
 /// No GPU adapter or no window: the CLI's exit code 2.
 pub fn no_device(e: &anyhow::Error) -> bool {
-    no_adapter(e) || e.downcast_ref::<crate::view::NoDisplay>().is_some()
+    no_adapter(e)
+        || e.downcast_ref::<crate::view::NoDisplay>().is_some()
+        || e.downcast_ref::<crate::view::ViewError>()
+            .is_some_and(crate::view::ViewError::no_device)
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).

@@ -2,7 +2,7 @@
 //! was expected (DESIGN.md "Errors"). A leaf: every reader builds these.
 //!
 //! The messages carry their cause's text themselves (`cannot read: No such file…`)
-//! rather than as a `source()`, so `{e}` and anyhow's `{e:#}` at the CLI print the same
+//! rather than as a `source()`, so `{e}` and the CLI's alternate `{e:#}` print the same
 //! one line they printed before the error was typed.
 
 use std::fmt;

@@ -1,9 +1,7 @@
 //! The report's error: which file or which part of the report, and why (a leaf).
 //!
-//! Causes from typed modules are kept as they are (`transparent`: their own message);
-//! those from modules that still return `anyhow` (the TF files, the GPU, the visibility
-//! orders, `check`) pass through `Other` unchanged, so the CLI's `{e:#}` prints the
-//! same chain it printed before.
+//! Causes from the other modules are kept as they are (`transparent`: their own
+//! message), so the CLI's `{e:#}` prints the line it printed before.
 
 use std::path::{Path, PathBuf};
 
@@ -54,13 +52,11 @@ pub enum ReportError {
     #[error(transparent)]
     TfFile(#[from] crate::tf_io::TfError),
     #[error(transparent)]
-    Order(#[from] crate::order::OrderError),
-    #[error(transparent)]
     Gpu(#[from] crate::gpu::GpuError),
     #[error(transparent)]
-    Check(#[from] crate::check::CheckError),
+    Order(#[from] crate::order::OrderError),
     #[error(transparent)]
-    Other(#[from] anyhow::Error),
+    Check(#[from] crate::check::CheckError),
 }
 
 pub type Result<T, E = ReportError> = std::result::Result<T, E>;

@@ -3,7 +3,7 @@
 //! sidecar says where the volume image lies on the screen and which view, TF and method
 //! drew it, so a test can render the same with `ptkit render` and compare.
 
-use anyhow::Context as _;
+use super::{Result, ViewError};
 use std::path::Path;
 
 /// An 8-bit RGB image read from an XWD file, row 0 at the top.
@@ -21,18 +21,17 @@ impl XwdImage {
 }
 
 /// Runs `xwd -root -silent` on `$DISPLAY` and writes its output to `path`.
-pub fn xwd_root(path: &Path) -> anyhow::Result<()> {
+pub fn xwd_root(path: &Path) -> Result<()> {
     let out = std::process::Command::new("xwd")
         .args(["-root", "-silent", "-out"])
         .arg(path)
         .output()
-        .context("running xwd (apt-get install -y x11-apps)")?;
+        .map_err(|cause| ViewError::XwdSpawn { cause })?;
     if !out.status.success() {
-        anyhow::bail!(
-            "xwd failed ({}): {}",
-            out.status,
-            String::from_utf8_lossy(&out.stderr).trim()
-        );
+        return Err(ViewError::XwdFailed {
+            status: out.status,
+            stderr: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        });
     }
     Ok(())
 }
@@ -45,35 +44,50 @@ fn be32(b: &[u8], i: usize) -> u32 {
 /// bits per pixel, the form `xwd` writes for a 24-bit Xvfb screen. The header and the
 /// colour entries are big-endian; pixels are in the header's byte order, channels
 /// picked by the header's masks.
-pub fn parse_xwd(bytes: &[u8], what: &str) -> anyhow::Result<XwdImage> {
+pub fn parse_xwd(bytes: &[u8], what: &str) -> Result<XwdImage> {
+    let what = || what.to_string();
     if bytes.len() < 100 {
-        anyhow::bail!(
-            "{what}: {} bytes, shorter than an XWD header (100)",
-            bytes.len()
-        );
+        return Err(ViewError::XwdShort {
+            what: what(),
+            bytes: bytes.len(),
+        });
     }
     let h = |i| be32(bytes, i);
     let (header_size, version, format) = (h(0) as usize, h(1), h(2));
     if version != 7 || format != 2 {
-        anyhow::bail!("{what}: XWD version {version}, pixmap format {format}; expected version 7, ZPixmap (2)");
+        return Err(ViewError::XwdVersion {
+            what: what(),
+            version,
+            format,
+        });
     }
     let (width, height, byte_order) = (h(4), h(5), h(7));
     let (bpp, bytes_per_line) = (h(11), h(12) as usize);
     let masks = [h(14), h(15), h(16)];
     let ncolors = h(19) as usize;
     if bpp != 32 && bpp != 24 {
-        anyhow::bail!("{what}: {bpp} bits per pixel; expected 24 or 32");
+        return Err(ViewError::XwdDepth { what: what(), bpp });
     }
     if masks
         .iter()
         .any(|&m| m == 0 || (m >> m.trailing_zeros()) != 0xff)
     {
-        anyhow::bail!("{what}: channel masks {masks:08x?} are not 8-bit");
+        return Err(ViewError::XwdMasks {
+            what: what(),
+            masks,
+        });
     }
     let start = header_size + 12 * ncolors;
     let need = start + bytes_per_line * height as usize;
     if bytes.len() < need || bytes_per_line < (width * bpp / 8) as usize {
-        anyhow::bail!("{what}: truncated or inconsistent: {} bytes, expected {need} ({width}x{height}, {bytes_per_line} bytes per line)", bytes.len());
+        return Err(ViewError::XwdTruncated {
+            what: what(),
+            bytes: bytes.len(),
+            need,
+            width,
+            height,
+            bytes_per_line,
+        });
     }
     let step = (bpp / 8) as usize;
     let mut rgb = Vec::with_capacity((width * height) as usize);
@@ -95,8 +109,11 @@ pub fn parse_xwd(bytes: &[u8], what: &str) -> anyhow::Result<XwdImage> {
     Ok(XwdImage { width, height, rgb })
 }
 
-pub fn read_xwd(path: &Path) -> anyhow::Result<XwdImage> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+pub fn read_xwd(path: &Path) -> Result<XwdImage> {
+    let bytes = std::fs::read(path).map_err(|cause| ViewError::Read {
+        path: path.to_path_buf(),
+        cause,
+    })?;
     parse_xwd(&bytes, &path.display().to_string())
 }
 

@@ -2,7 +2,7 @@
 //! wgpu painter. The volume image reaches it as an 8-bit egui texture (read back from
 //! the headless render context, see docs/viewer.md "How the image gets on screen").
 
-use anyhow::Context as _;
+use super::{Result, ViewError};
 use std::sync::Arc;
 use winit::event_loop::ActiveEventLoop;
 use winit::window::Window;
@@ -25,11 +25,11 @@ impl Display {
     pub fn new(
         event_loop: &ActiveEventLoop,
         attrs: winit::window::WindowAttributes,
-    ) -> anyhow::Result<Display> {
+    ) -> Result<Display> {
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
-                .context("creating the window")?,
+                .map_err(|cause| ViewError::Window { cause })?,
         );
         let instance = wgpu::Instance::new(
             wgpu::InstanceDescriptor {
@@ -42,20 +42,22 @@ impl Display {
         );
         let surface = instance
             .create_surface(window.clone())
-            .context("creating a wgpu surface for the window")?;
+            .map_err(|cause| ViewError::Surface { cause })?;
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             compatible_surface: Some(&surface),
             ..Default::default()
         }))
-        .map_err(|e| crate::gpu::NoAdapter {
-            detail: format!("no adapter can present to this window: {e}"),
+        .map_err(|e| {
+            crate::gpu::GpuError::from(crate::gpu::NoAdapter {
+                detail: format!("no adapter can present to this window: {e}"),
+            })
         })?;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ptkit view display"),
             required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
             ..Default::default()
         }))
-        .context("the presenting adapter refused a device")?;
+        .map_err(|cause| ViewError::DisplayDevice { cause })?;
         let caps = surface.get_capabilities(&adapter);
         // egui wants a gamma-space (non-sRGB) 8-bit target: then the texture bytes pass
         // through its shader unchanged.
@@ -69,7 +71,7 @@ impl Display {
             .copied()
             .find(|f| unorm.contains(f))
             .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| anyhow::anyhow!("the window surface offers no formats"))?;
+            .ok_or(ViewError::NoSurfaceFormat)?;
         let size = window.inner_size();
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -123,11 +125,7 @@ impl Display {
 
     /// Uploads egui's texture changes, draws its shapes and presents. Returns false when
     /// the frame was skipped (surface outdated or occluded).
-    pub fn paint(
-        &mut self,
-        ctx: &egui::Context,
-        mut output: egui::FullOutput,
-    ) -> anyhow::Result<bool> {
+    pub fn paint(&mut self, ctx: &egui::Context, mut output: egui::FullOutput) -> Result<bool> {
         // egui insists that every texture delta is applied (it panics on dropping one).
         let mut textures = std::mem::take(&mut output.textures_delta);
         for (id, deltas) in textures.set.drain() {
@@ -143,11 +141,7 @@ impl Display {
         painted
     }
 
-    fn paint_shapes(
-        &mut self,
-        ctx: &egui::Context,
-        output: egui::FullOutput,
-    ) -> anyhow::Result<bool> {
+    fn paint_shapes(&mut self, ctx: &egui::Context, output: egui::FullOutput) -> Result<bool> {
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
@@ -158,9 +152,7 @@ impl Display {
             wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
                 return Ok(false)
             }
-            wgpu::CurrentSurfaceTexture::Validation => {
-                anyhow::bail!("wgpu validation error while acquiring the window's frame")
-            }
+            wgpu::CurrentSurfaceTexture::Validation => return Err(ViewError::AcquireFrame),
         };
         let ppp = output.pixels_per_point;
         let jobs = ctx.tessellate(output.shapes, ppp);

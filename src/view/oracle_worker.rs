@@ -102,7 +102,7 @@ impl OracleResult {
     }
 }
 
-fn level_errors(a: &Image, b: &Image) -> anyhow::Result<LevelErrors> {
+fn level_errors(a: &Image, b: &Image) -> super::Result<LevelErrors> {
     let diff = crate::compare::difference_image(a, b)?;
     let map = max_abs_map(&diff);
     let worst = map
@@ -116,7 +116,7 @@ fn level_errors(a: &Image, b: &Image) -> anyhow::Result<LevelErrors> {
 }
 
 /// Computes the three oracle images of `frame` (blocking; run it on a thread).
-pub fn compute(mesh: &TetMesh, frame: &Frame, progress: &Progress) -> anyhow::Result<OracleResult> {
+pub fn compute(mesh: &TetMesh, frame: &Frame, progress: &Progress) -> super::Result<OracleResult> {
     let t0 = std::time::Instant::now();
     let req = &frame.request;
     // The TF the GPU's method integrates: the table, or split-partial-pre's control
@@ -188,7 +188,7 @@ pub fn spawn(
     mesh: Arc<TetMesh>,
     frame: Arc<Frame>,
     progress: Arc<Progress>,
-    done: impl FnOnce(anyhow::Result<OracleResult>) + Send + 'static,
+    done: impl FnOnce(super::Result<OracleResult>) + Send + 'static,
 ) -> std::io::Result<std::thread::JoinHandle<()>> {
     std::thread::Builder::new()
         .name("ptkit-view-oracle".into())

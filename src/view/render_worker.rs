@@ -4,6 +4,7 @@
 //! point is that a TF edit changes the 1-D TF table and nothing else; with
 //! split-partial-pre it changes the control-point buffer and nothing else).
 
+use super::{Result, ViewError};
 use crate::gpu::{self, GpuContext, GpuMesh, Pass1Output};
 use crate::order::{Order, OrderOptions};
 use crate::{Camera, Image, Method, TetMesh, TransferFunction};
@@ -51,7 +52,11 @@ pub struct Frame {
 
 pub enum RenderEvent {
     Frame(Box<Frame>),
-    Error { serial: u64, message: String },
+    /// A frame that could not be drawn (serial 0: the mesh could not be uploaded).
+    Error {
+        serial: u64,
+        error: ViewError,
+    },
 }
 
 struct Pass1Cache {
@@ -75,7 +80,7 @@ pub fn run(
         Err(e) => {
             let _ = events.send(RenderEvent::Error {
                 serial: 0,
-                message: format!("uploading the mesh: {e:#}"),
+                error: ViewError::Upload { cause: e },
             });
             notify();
             return;
@@ -91,10 +96,7 @@ pub fn run(
         let serial = req.serial;
         let event = match draw(&ctx, &mesh, &gmesh, &mut cache, &mut tables, req) {
             Ok(f) => RenderEvent::Frame(Box::new(f)),
-            Err(e) => RenderEvent::Error {
-                serial,
-                message: format!("{e:#}"),
-            },
+            Err(error) => RenderEvent::Error { serial, error },
         };
         if events.send(event).is_err() {
             return;
@@ -121,7 +123,7 @@ impl TfTables {
         tf: &TransferFunction,
         method: Method,
         texels: usize,
-    ) -> anyhow::Result<&gpu::TfTable> {
+    ) -> gpu::Result<&gpu::TfTable> {
         let table = match self.table.take() {
             Some(t) if t.texels() == texels => t,
             _ => {
@@ -152,7 +154,7 @@ fn draw(
     cache: &mut Option<Pass1Cache>,
     tables: &mut TfTables,
     req: RenderRequest,
-) -> anyhow::Result<Frame> {
+) -> Result<Frame> {
     let t0 = Instant::now();
     let mut times = FrameTimes::default();
     let reuse = cache
@@ -181,11 +183,13 @@ fn draw(
     }
     times.pass1_reused = reuse;
     let Some(c) = cache.as_ref() else {
-        anyhow::bail!("internal: pass-1 cache missing after pass 1");
+        return Err(ViewError::Internal {
+            what: "pass-1 cache missing after pass 1",
+        });
     };
     let t = Instant::now();
     let preint = (req.method == Method::PreIntegrated)
-        .then(|| -> anyhow::Result<_> {
+        .then(|| -> Result<_> {
             let seen = req.tf.table_tf(req.tf_texels)?;
             Ok(Arc::new(gpu::tables::preint_for(
                 &seen,

@@ -178,7 +178,7 @@ fn parse_step(words: &[&str]) -> Result<Step, String> {
 }
 
 /// Parses a script; errors name the file and line.
-pub fn parse(text: &str, file: &Path) -> anyhow::Result<Vec<Line>> {
+pub fn parse(text: &str, file: &Path) -> super::Result<Vec<Line>> {
     let mut out = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
@@ -186,8 +186,11 @@ pub fn parse(text: &str, file: &Path) -> anyhow::Result<Vec<Line>> {
             continue;
         }
         let words: Vec<&str> = line.split_whitespace().collect();
-        let step =
-            parse_step(&words).map_err(|e| anyhow::anyhow!("{}:{}: {e}", file.display(), i + 1))?;
+        let step = parse_step(&words).map_err(|message| super::ViewError::Script {
+            file: file.to_path_buf(),
+            line: i + 1,
+            message,
+        })?;
         out.push(Line {
             number: i + 1,
             step,
@@ -196,9 +199,11 @@ pub fn parse(text: &str, file: &Path) -> anyhow::Result<Vec<Line>> {
     Ok(out)
 }
 
-pub fn load(file: &Path) -> anyhow::Result<Vec<Line>> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", file.display()))?;
+pub fn load(file: &Path) -> super::Result<Vec<Line>> {
+    let text = std::fs::read_to_string(file).map_err(|cause| super::ViewError::Read {
+        path: file.to_path_buf(),
+        cause,
+    })?;
     parse(&text, file)
 }
 

@@ -83,7 +83,7 @@ impl TfEditor {
         crate::tf_io::load_tf(spec, self.mesh_range, d)
     }
 
-    pub fn tf(&self) -> anyhow::Result<TransferFunction> {
+    pub fn tf(&self) -> super::Result<TransferFunction> {
         Ok(TransferFunction::new(self.points.clone())?)
     }
 
@@ -95,19 +95,20 @@ impl TfEditor {
     }
 
     /// Sets point `i` (script `tf-point`), refusing an edit that breaks the TF's rules.
-    pub fn set_point(&mut self, i: usize, p: TfPoint) -> anyhow::Result<()> {
+    pub fn set_point(&mut self, i: usize, p: TfPoint) -> super::Result<()> {
         let mut pts = self.points.clone();
         if i < pts.len() {
             pts[i] = p;
         } else if i == pts.len() {
             pts.push(p);
         } else {
-            anyhow::bail!(
-                "TF point {i} does not exist (the TF has {} points)",
-                pts.len()
-            );
+            return Err(super::ViewError::NoSuchPoint {
+                index: i,
+                points: pts.len(),
+            });
         }
-        TransferFunction::new(pts.clone()).map_err(|e| anyhow::anyhow!("TF point {i}: {e}"))?;
+        TransferFunction::new(pts.clone())
+            .map_err(|cause| super::ViewError::BadPoint { index: i, cause })?;
         self.points = pts;
         self.fit_axes();
         Ok(())

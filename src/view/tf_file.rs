@@ -66,7 +66,7 @@ pub fn save(
     tf: &TransferFunction,
     format: TfFormat,
     unit_distance: f64,
-) -> anyhow::Result<()> {
+) -> super::Result<()> {
     let name = path
         .file_stem()
         .map_or_else(|| "ptkit".to_string(), |s| s.to_string_lossy().into_owned());
@@ -74,9 +74,14 @@ pub fn save(
         TfFormat::Ptkit => to_ptkit_json(tf, &name),
         TfFormat::ParaView => to_paraview_preset(tf, &name, unit_distance),
     };
-    let text = serde_json::to_string_pretty(&v)?;
-    std::fs::write(path, text + "\n")
-        .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))
+    let text = serde_json::to_string_pretty(&v).map_err(|cause| super::ViewError::Encode {
+        path: path.to_path_buf(),
+        cause,
+    })?;
+    std::fs::write(path, text + "\n").map_err(|cause| super::ViewError::Write {
+        path: path.to_path_buf(),
+        cause,
+    })
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@ use super::camera::OrbitCamera;
 use super::display::Display;
 use super::render_worker::{self, RenderEvent, RenderRequest};
 use super::tf_editor::TfEditor;
-use super::{NoDisplay, ViewOptions};
+use super::{NoDisplay, Result, ViewError, ViewOptions};
 use crate::order::Order;
 use crate::{Method, TetMesh};
 use oracle_link::OracleLink;
@@ -48,7 +48,7 @@ struct App {
     display: Option<Display>,
     egui_ctx: egui::Context,
     egui_state: Option<egui_winit::State>,
-    fatal: Option<anyhow::Error>,
+    fatal: Option<ViewError>,
     // The render thread, the oracle job, the controls and image, the script.
     render: RenderLink,
     oracle: OracleLink,
@@ -56,13 +56,13 @@ struct App {
     script: ScriptRunner,
 }
 
-pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
+pub fn run(opts: ViewOptions) -> Result<()> {
     let event_loop = EventLoop::<Wake>::with_user_event()
         .build()
         .map_err(|e| NoDisplay {
             detail: without_source_location(&e.to_string()),
         })?;
-    let ctx = crate::gpu::GpuContext::new()?;
+    let ctx = crate::gpu::GpuContext::new().map_err(crate::gpu::GpuError::from)?;
     let gpu_adapter = ctx.adapter.to_string();
     let mesh = Arc::new(opts.mesh);
     let (req_tx, req_rx) = mpsc::channel();
@@ -76,6 +76,10 @@ pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
             render_worker::run(ctx, m, req_rx, ev_tx, move || {
                 let _ = wake.send_event(Wake::Render);
             })
+        })
+        .map_err(|cause| ViewError::Thread {
+            thread: "render",
+            cause,
         })?;
     let bounds = mesh.bounds();
     let mut orbit = OrbitCamera::new(bounds, opts.perspective);
@@ -104,7 +108,9 @@ pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
         script: ScriptRunner::new(opts.script),
         mesh,
     };
-    event_loop.run_app(&mut app)?;
+    event_loop
+        .run_app(&mut app)
+        .map_err(|cause| ViewError::EventLoop { cause })?;
     match app.fatal.take() {
         Some(e) => Err(e),
         None => Ok(()),
@@ -125,7 +131,7 @@ fn rgb_texture_image(rgb: &image::RgbImage) -> egui::ColorImage {
 }
 
 impl App {
-    fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: ViewError) {
         self.fatal = Some(e);
         event_loop.exit();
     }
@@ -198,8 +204,11 @@ impl App {
                     self.script.changed();
                     self.panel.message.clear();
                 }
-                RenderEvent::Error { serial, message } => {
-                    let e = anyhow::anyhow!("render {serial}: {message}");
+                RenderEvent::Error { serial, error } => {
+                    let e = ViewError::Render {
+                        serial,
+                        cause: Box::new(error),
+                    };
                     if self.script.scripted {
                         self.fail(event_loop, e);
                         return;
@@ -212,7 +221,7 @@ impl App {
             Some(Ok(())) => self.script.changed(),
             Some(Err(e)) => {
                 if self.script.scripted {
-                    self.fail(event_loop, e.context("oracle"));
+                    self.fail(event_loop, ViewError::OracleJob { cause: Box::new(e) });
                     return;
                 }
                 self.panel.message = format!("oracle: {e:#}");

@@ -12,7 +12,7 @@ use winit::event_loop::EventLoopProxy;
 pub(super) struct OracleJob {
     pub serial: u64,
     pub progress: Arc<Progress>,
-    rx: Receiver<anyhow::Result<OracleResult>>,
+    rx: Receiver<super::super::Result<OracleResult>>,
 }
 
 pub(super) struct OracleLink {
@@ -61,7 +61,7 @@ impl OracleLink {
     }
 
     /// The job's answer, once it has come: `Ok(())` when its result is stored.
-    pub fn poll(&mut self) -> Option<anyhow::Result<()>> {
+    pub fn poll(&mut self) -> Option<super::super::Result<()>> {
         let r = self.job.as_ref()?.rx.try_recv().ok()?;
         self.job = None;
         Some(r.map(|r| self.result = Some(Arc::new(r))))

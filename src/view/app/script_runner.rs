@@ -4,6 +4,7 @@
 use super::super::oracle_worker::Level;
 use super::super::render_worker::FrameTimes;
 use super::super::script::Step;
+use super::super::{Result, ViewError};
 use super::state::TimingRun;
 use super::App;
 use winit::event_loop::ActiveEventLoop;
@@ -51,7 +52,10 @@ impl App {
         if let Err(e) = self.apply(event_loop, &line.step) {
             self.fail(
                 event_loop,
-                e.context(format!("script line {}", line.number)),
+                ViewError::ScriptStep {
+                    line: line.number,
+                    cause: Box::new(e),
+                },
             );
         }
     }
@@ -89,7 +93,7 @@ impl App {
         println!("{report}");
     }
 
-    fn apply(&mut self, event_loop: &ActiveEventLoop, step: &Step) -> anyhow::Result<()> {
+    fn apply(&mut self, event_loop: &ActiveEventLoop, step: &Step) -> Result<()> {
         match step {
             Step::Rotate(a, e) => self.orbit.rotate(*a, *e),
             Step::Zoom(f) => self.orbit.zoom_by(*f),
@@ -140,11 +144,11 @@ impl App {
 
     /// The X screen as an xwd file, the frame's TF beside it, and a JSON sidecar that
     /// says where the image is and what made it.
-    fn screenshot(&mut self, path: &std::path::Path) -> anyhow::Result<()> {
+    fn screenshot(&mut self, path: &std::path::Path) -> Result<()> {
         let (Some(display), Some(frame), Some(rect)) =
             (&self.display, &self.render.shown, self.panel.image_rect_px)
         else {
-            anyhow::bail!("screenshot before the first frame");
+            return Err(ViewError::ScreenshotTooEarly);
         };
         display.wait();
         super::super::capture::xwd_root(path)?;
@@ -176,8 +180,19 @@ impl App {
             "adapter": self.gpu_adapter,
         });
         let json_path = path.with_extension("json");
-        std::fs::write(&json_path, serde_json::to_string_pretty(&sidecar)? + "\n")
-            .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", json_path.display()))?;
+        let text = match serde_json::to_string_pretty(&sidecar) {
+            Ok(t) => t,
+            Err(cause) => {
+                return Err(ViewError::Encode {
+                    path: json_path,
+                    cause,
+                })
+            }
+        };
+        std::fs::write(&json_path, text + "\n").map_err(|cause| ViewError::Write {
+            path: json_path.clone(),
+            cause,
+        })?;
         Ok(())
     }
 }
