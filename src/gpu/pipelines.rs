@@ -95,6 +95,7 @@ impl GpuContext {
     /// match ptkit's bind group layouts, or a pass 2 without the `METHOD` and
     /// `PERSPECTIVE` override constants. Without the scope that is a panic in wgpu's
     /// default error handler at the first frame.
+    ///
     /// The error is wgpu's message ([`GpuError::PipelineMismatch`] adds the folder).
     fn build_pipelines_checked(&self) -> std::result::Result<(), String> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
