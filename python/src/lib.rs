@@ -29,7 +29,7 @@ pyo3::create_exception!(
 /// The CLI's `error: {e:#}` message, as the exception that fits it.
 fn py_err(e: anyhow::Error) -> PyErr {
     let msg = format!("{e:#}");
-    if e.downcast_ref::<ptkit::gpu::NoAdapter>().is_some() {
+    if ptkit::cli::no_adapter(&e) {
         NoAdapterError::new_err(msg)
     } else {
         PtkitError::new_err(msg)
@@ -360,7 +360,8 @@ fn tf_parse(
         )));
     }
     Ok(Tf {
-        inner: ptkit::tf_io::parse_value(v, pick, scalar_range, d, what).map_err(py_err)?,
+        inner: ptkit::tf_io::parse_value(v, pick, scalar_range, d, what)
+            .map_err(|e| py_err(e.into()))?,
     })
 }
 
