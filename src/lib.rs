@@ -16,6 +16,7 @@ pub mod compare;
 /// CPU twins of the shaders, one per shader file (the table path of pass 1).
 pub mod cpu;
 /// The mesh frame: where the GPU's f32 coordinates live.
+pub mod file_error;
 pub mod frame;
 /// `ptkit fuzz`: degenerate-tet families checked through the table path and the oracle.
 pub mod fuzz;

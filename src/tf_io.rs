@@ -1,6 +1,7 @@
 //! Transfer-function files (our JSON format), ParaView colour-map presets and the
 //! built-in presets. Formats and rules: `docs/formats.md` "Transfer functions".
 
+use crate::file_error::FileError;
 use ptkit_reference::{TfPoint, TransferFunction};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -14,11 +15,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum TfError {
     /// The file cannot be read.
-    #[error("{}: cannot read: {cause}", path.display())]
-    Read {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::file_error::FileError),
     /// The file is not JSON.
     #[error("{file}: line {line}, column {column}: {cause}")]
     Json {
@@ -405,7 +403,7 @@ pub fn load_tf(
         Some((f, n)) if Path::new(f).is_file() => (f, Some(n)),
         _ => (spec, None),
     };
-    let text = std::fs::read_to_string(file).map_err(|cause| TfError::Read {
+    let text = std::fs::read_to_string(file).map_err(|cause| FileError::Read {
         path: PathBuf::from(file),
         cause,
     })?;

@@ -131,6 +131,25 @@ fn single_tet(screen: [[f64; 2]; 4], z: [f64; 4], s: [f32; 4]) -> Option<TetMesh
     (report.reoriented == 0 && report.zero_volume == 0).then_some(mesh)
 }
 
+/// A single-tet case of the built-in TF family, its pre-integration table sized by
+/// [`TET_L_MAX`] (shared by every single-tet case with that TF).
+fn tet_case(
+    name: String,
+    mesh: TetMesh,
+    camera: Camera,
+    tf: &TransferFunction,
+    row: Option<usize>,
+) -> Case {
+    Case {
+        name,
+        mesh,
+        camera,
+        tf: tf.clone(),
+        row,
+        preint_l_max: Some(TET_L_MAX),
+    }
+}
+
 /// Tets in every valid row: each row's integer witness, rotated by 0°, 90°, 180°, 270°
 /// (rotations keep every orientation test's sign), in two variants with their own random
 /// dyadic depths (negated when the volume comes out negative: that keeps the
@@ -159,8 +178,8 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
                     }
                 }
                 if let Some(mesh) = found {
-                    cases.push(Case {
-                        name: format!(
+                    cases.push(tet_case(
+                        format!(
                             "row{:02}-c{}-rot{}-{}",
                             info.row,
                             info.gpu.class_id,
@@ -168,11 +187,10 @@ pub fn single_tet_cases(seed: u64) -> Vec<Case> {
                             variant
                         ),
                         mesh,
-                        camera: cam,
-                        tf: tf.clone(),
-                        row: Some(info.row),
-                        preint_l_max: Some(TET_L_MAX),
-                    });
+                        cam,
+                        &tf,
+                        Some(info.row),
+                    ));
                 }
             }
         }
@@ -195,14 +213,7 @@ pub fn degenerate_cases() -> Vec<Case> {
         let positions = (0..4).map(|i| world(screen[i], z[i])).collect();
         TetMesh::new(positions, s.clone(), vec![[0, 1, 2, 3]])
             .ok()
-            .map(|(mesh, _)| Case {
-                name: name.to_string(),
-                mesh,
-                camera: cam,
-                tf: tf.clone(),
-                row: None,
-                preint_l_max: Some(TET_L_MAX),
-            })
+            .map(|(mesh, _)| tet_case(name.to_string(), mesh, cam, &tf, None))
     };
     [
         mk(
@@ -303,19 +314,18 @@ pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
                     }
                 }
                 if let Some(mesh) = found {
-                    cases.push(Case {
-                        name: format!(
+                    cases.push(tet_case(
+                        format!(
                             "persp-row{:02}-c{}-rot{}-{label}",
                             info.row,
                             info.gpu.class_id,
                             rot * 90
                         ),
                         mesh,
-                        camera: cam,
-                        tf: tf.clone(),
-                        row: Some(info.row),
-                        preint_l_max: Some(TET_L_MAX),
-                    });
+                        cam,
+                        &tf,
+                        Some(info.row),
+                    ));
                 }
             }
         }
@@ -361,14 +371,13 @@ pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
             let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) else {
                 continue;
             };
-            cases.push(Case {
-                name: format!("equal-depth-row{:02}-2^-{exp}", info.row),
+            cases.push(tet_case(
+                format!("equal-depth-row{:02}-2^-{exp}", info.row),
                 mesh,
-                camera: cam,
-                tf: tf.clone(),
-                row: None,
-                preint_l_max: Some(TET_L_MAX),
-            });
+                cam,
+                &tf,
+                None,
+            ));
         }
     }
     cases
@@ -430,18 +439,17 @@ pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
                 else {
                     continue;
                 };
-                cases.push(Case {
-                    name: format!(
+                cases.push(tet_case(
+                    format!(
                         "class-edge-row{:02}-c{class_id}-u1{}2^-{exp}",
                         info.row,
                         if class_id == 1 { "+" } else { "-" }
                     ),
                     mesh,
-                    camera: cam,
-                    tf: tf.clone(),
-                    row: Some(info.row),
-                    preint_l_max: Some(TET_L_MAX),
-                });
+                    cam,
+                    &tf,
+                    Some(info.row),
+                ));
             }
         }
     }
@@ -469,14 +477,13 @@ pub fn eye_plane_cases() -> Vec<Case> {
         let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) else {
             continue;
         };
-        cases.push(Case {
-            name: format!("eye-plane-vertex-{label}"),
+        cases.push(tet_case(
+            format!("eye-plane-vertex-{label}"),
             mesh,
-            camera: cam,
-            tf: tf.clone(),
-            row: None,
-            preint_l_max: Some(TET_L_MAX),
-        });
+            cam,
+            &tf,
+            None,
+        ));
     }
     cases
 }

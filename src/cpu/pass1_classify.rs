@@ -135,8 +135,11 @@ pub fn classify(
     let c = orientation_tests(&q);
     let row = table_row(c);
     let entry = table[row as usize];
+    let behind_eye = !orthographic && f.iter().any(|&x| x <= 0.0);
     let discarded = TetRecordF64 {
-        thick_vertex: q[0],
+        // None behind the eye (straddling or wholly): a vertex on the eye plane
+        // projects to infinity.
+        thick_vertex: if behind_eye { [0.0; 2] } else { q[0] },
         s_front: s[0],
         s_back: s[0],
         thickness: 0.0,
@@ -145,23 +148,14 @@ pub fn classify(
         row,
         fan: [0; 4],
     };
-    let behind_eye = !orthographic && f.iter().any(|&x| x <= 0.0);
     if behind_eye && f.iter().any(|&x| x > 0.0) {
         return TetRecordF64 {
-            thick_vertex: [0.0, 0.0],
             class_id: CLASS_STRADDLE,
             thickness: longest_edge(p),
             ..discarded
         };
     }
-    if behind_eye {
-        // Wholly behind the eye: a vertex on the eye plane projects to infinity.
-        return TetRecordF64 {
-            thick_vertex: [0.0, 0.0],
-            ..discarded
-        };
-    }
-    if entry.class_id == 0 {
+    if behind_eye || entry.class_id == 0 {
         return discarded;
     }
     // Reorder into basis-graph order.

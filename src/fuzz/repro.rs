@@ -1,6 +1,7 @@
 //! Reproducer files: a failing case (shrunk) with the failure it showed, as JSON.
 
 use super::families::Case;
+use crate::file_error::FileError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -14,24 +15,9 @@ pub enum ReproError {
     /// The reproducer folder cannot be listed.
     #[error("{}: {cause}", dir.display())]
     ListDir { dir: PathBuf, cause: std::io::Error },
-    /// A reproducer cannot be written.
-    #[error("{}: cannot write: {cause}", path.display())]
-    Write {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
-    /// A reproducer cannot be read.
-    #[error("{}: cannot read: {cause}", path.display())]
-    Read {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
-    /// A reproducer cannot be turned into JSON.
-    #[error("{}: cannot encode as JSON: {cause}", path.display())]
-    Encode {
-        path: PathBuf,
-        cause: serde_json::Error,
-    },
+    /// A reproducer cannot be written, read or encoded.
+    #[error(transparent)]
+    File(#[from] crate::file_error::FileError),
     /// A file that is not a reproducer (bad JSON, a missing field, an unknown family).
     #[error("{}: line {line}, column {column}: {cause}", path.display())]
     Json {
@@ -73,10 +59,10 @@ pub fn write(dir: &Path, r: &Reproducer) -> Result<PathBuf, ReproError> {
     ));
     let text = match serde_json::to_string_pretty(r) {
         Ok(t) => t,
-        Err(cause) => return Err(ReproError::Encode { path, cause }),
+        Err(cause) => return Err(FileError::Encode { path, cause }.into()),
     };
     if let Err(cause) = std::fs::write(&path, text + "\n") {
-        return Err(ReproError::Write { path, cause });
+        return Err(FileError::Write { path, cause }.into());
     }
     Ok(path)
 }
@@ -97,7 +83,7 @@ pub fn files_in(dir: &Path) -> Result<Vec<PathBuf>, ReproError> {
 
 /// Reads a reproducer file.
 pub fn read(path: &Path) -> Result<Reproducer, ReproError> {
-    let text = std::fs::read_to_string(path).map_err(|cause| ReproError::Read {
+    let text = std::fs::read_to_string(path).map_err(|cause| FileError::Read {
         path: path.to_path_buf(),
         cause,
     })?;

@@ -6,7 +6,6 @@
 //! one line they printed before the error was typed.
 
 use std::fmt;
-use std::path::PathBuf;
 
 /// Where in a file a problem is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,18 +20,9 @@ pub enum Place {
 
 #[derive(Debug, thiserror::Error)]
 pub enum MeshIoError {
-    /// The file cannot be read.
-    #[error("{}: cannot read: {cause}", path.display())]
-    Read {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
-    /// The file cannot be written.
-    #[error("{}: cannot write: {cause}", path.display())]
-    Write {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
+    /// The file cannot be read or written.
+    #[error(transparent)]
+    File(#[from] crate::file_error::FileError),
     /// The content is not what its format says (or names something out of range).
     #[error("{file}{place}: {message}")]
     Format {

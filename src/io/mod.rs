@@ -1,6 +1,7 @@
 //! Mesh readers and writers (.off, VTK legacy, VTK XML, PLOT3D), built-in meshes and
 //! the splitting of non-tet cells. Specs and formats are described in `docs/formats.md`.
 
+use crate::file_error::FileError;
 use error::Result;
 use ptkit_reference::TetMesh;
 use std::path::{Path, PathBuf};
@@ -83,7 +84,7 @@ pub fn read_mesh(spec: &str, opts: &ReadOptions) -> Result<LoadedMesh> {
         m.source = path.display().to_string();
         return Ok(m);
     }
-    let data = std::fs::read(path).map_err(|cause| MeshIoError::Read {
+    let data = std::fs::read(path).map_err(|cause| FileError::Read {
         path: path.to_path_buf(),
         cause,
     })?;
@@ -174,13 +175,13 @@ pub fn write_mesh(path: &Path, mesh: &TetMesh, scalar_name: &str) -> Result<()> 
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".ptkit-tmp");
     let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, &bytes).map_err(|cause| MeshIoError::Write {
+    std::fs::write(&tmp, &bytes).map_err(|cause| FileError::Write {
         path: path.to_path_buf(),
         cause,
     })?;
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
-        MeshIoError::Write {
+        FileError::Write {
             path: path.to_path_buf(),
             cause: e,
         }

@@ -4,6 +4,7 @@
 use super::error::{MeshIoError, Result};
 use super::grid::structured_tets;
 use super::loaded::{finish, LoadedMesh, ReadOptions};
+use crate::file_error::FileError;
 use std::path::{Path, PathBuf};
 
 /// The quantities a Q file yields, by name.
@@ -57,7 +58,7 @@ fn read_dims(path: &Path, b: &[u8]) -> Result<([usize; 3], usize)> {
 }
 
 pub fn read(path: &Path, opts: &ReadOptions) -> Result<LoadedMesh> {
-    let xyz = std::fs::read(path).map_err(|cause| MeshIoError::Read {
+    let xyz = std::fs::read(path).map_err(|cause| FileError::Read {
         path: path.to_path_buf(),
         cause,
     })?;

@@ -4,6 +4,7 @@
 //! drew it, so a test can render the same with `ptkit render` and compare.
 
 use super::{Result, ViewError};
+use crate::file_error::FileError;
 use std::path::Path;
 
 /// An 8-bit RGB image read from an XWD file, row 0 at the top.
@@ -110,7 +111,7 @@ pub fn parse_xwd(bytes: &[u8], what: &str) -> Result<XwdImage> {
 }
 
 pub fn read_xwd(path: &Path) -> Result<XwdImage> {
-    let bytes = std::fs::read(path).map_err(|cause| ViewError::Read {
+    let bytes = std::fs::read(path).map_err(|cause| FileError::Read {
         path: path.to_path_buf(),
         cause,
     })?;

@@ -71,24 +71,10 @@ pub enum ViewError {
         index: usize,
         cause: crate::reference::TfError,
     },
-    /// A file (script, screenshot) cannot be read.
-    #[error("{}: cannot read: {cause}", path.display())]
-    Read {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
-    /// A file (TF, screenshot sidecar) cannot be written.
-    #[error("{}: cannot write: {cause}", path.display())]
-    Write {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
-    /// A TF or sidecar cannot be turned into JSON.
-    #[error("{}: cannot encode as JSON: {cause}", path.display())]
-    Encode {
-        path: PathBuf,
-        cause: serde_json::Error,
-    },
+    /// A file (script, screenshot) cannot be read, or one (TF, screenshot sidecar)
+    /// cannot be written or encoded.
+    #[error(transparent)]
+    File(#[from] crate::file_error::FileError),
 
     /// winit could not open the window.
     #[error("creating the window: {cause}")]

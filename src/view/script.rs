@@ -20,6 +20,7 @@
 //! quit
 //! ```
 
+use crate::file_error::FileError;
 use crate::order::Order;
 use crate::{Method, TfPoint};
 use std::path::{Path, PathBuf};
@@ -200,7 +201,7 @@ pub fn parse(text: &str, file: &Path) -> super::Result<Vec<Line>> {
 }
 
 pub fn load(file: &Path) -> super::Result<Vec<Line>> {
-    let text = std::fs::read_to_string(file).map_err(|cause| super::ViewError::Read {
+    let text = std::fs::read_to_string(file).map_err(|cause| FileError::Read {
         path: file.to_path_buf(),
         cause,
     })?;

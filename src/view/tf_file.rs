@@ -1,6 +1,7 @@
 //! Writing transfer functions: ptkit's TF JSON and ParaView colour-map presets, both
 //! read back by [`crate::tf_io::load_tf`] (docs/formats.md "Transfer functions").
 
+use crate::file_error::FileError;
 use crate::tf_io::{FilePoint, ParaViewPreset, TauMode, TfFile};
 use crate::TransferFunction;
 use std::path::Path;
@@ -74,14 +75,15 @@ pub fn save(
         TfFormat::Ptkit => to_ptkit_json(tf, &name),
         TfFormat::ParaView => to_paraview_preset(tf, &name, unit_distance),
     };
-    let text = serde_json::to_string_pretty(&v).map_err(|cause| super::ViewError::Encode {
+    let text = serde_json::to_string_pretty(&v).map_err(|cause| FileError::Encode {
         path: path.to_path_buf(),
         cause,
     })?;
-    std::fs::write(path, text + "\n").map_err(|cause| super::ViewError::Write {
+    std::fs::write(path, text + "\n").map_err(|cause| FileError::Write {
         path: path.to_path_buf(),
         cause,
-    })
+    })?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -172,16 +172,8 @@ impl Context<'_> {
         s_range: f64,
     ) -> Vec<(u32, Cover)> {
         let (mesh, cam) = (self.mesh, self.cam);
-        let Fan {
-            q,
-            hull,
-            tv,
-            grads,
-            g_max,
-            l_tv,
-            m_px,
-        } = fan;
-        let (tv, g_max, l_tv, m_px) = (*tv, *g_max, *l_tv, *m_px);
+        let (q, hull, grads) = (&fan.q, &fan.hull, &fan.grads);
+        let (tv, g_max, l_tv, m_px) = (fan.tv, fan.g_max, fan.l_tv, fan.m_px);
         let n = hull.len();
         if mesh.signed_volume(t) == 0.0 {
             // A flat tet the GPU still classifies: the oracle's clip gives it no segment

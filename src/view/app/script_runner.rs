@@ -7,6 +7,7 @@ use super::super::script::Step;
 use super::super::{Result, ViewError};
 use super::state::TimingRun;
 use super::App;
+use crate::file_error::FileError;
 use winit::event_loop::ActiveEventLoop;
 
 impl App {
@@ -183,13 +184,14 @@ impl App {
         let text = match serde_json::to_string_pretty(&sidecar) {
             Ok(t) => t,
             Err(cause) => {
-                return Err(ViewError::Encode {
+                return Err(FileError::Encode {
                     path: json_path,
                     cause,
-                })
+                }
+                .into())
             }
         };
-        std::fs::write(&json_path, text + "\n").map_err(|cause| ViewError::Write {
+        std::fs::write(&json_path, text + "\n").map_err(|cause| FileError::Write {
             path: json_path.clone(),
             cause,
         })?;
