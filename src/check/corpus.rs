@@ -513,8 +513,15 @@ pub enum View {
     },
 }
 
+/// The mesh the default corpus sees from inside: every tet across the eye plane
+/// (`CLASS_STRADDLE`) draws the whole viewport, so the straddlers' fragments grow with
+/// the plane's cross-section of the mesh. On the 17³ lattice (~2,000 straddlers) that
+/// view took 49 s of a 90 s warm check on lavapipe; the 9³ lattice has a quarter of them.
+pub const EYE_INSIDE_MESH: &str = "builtin:jittered:9";
+
 /// The eye inside the mesh, off its centre (the view that found pass 1 dropping every
-/// tet across the eye plane).
+/// tet across the eye plane). 192×128: the straddlers' viewport quad scaled by
+/// 1 − 2⁻⁷ loses pixel centres only above 128 px.
 pub fn eye_inside() -> View {
     View::Inside {
         at: [0.42, 0.55, 0.61],
@@ -572,9 +579,9 @@ impl View {
     }
 }
 
-/// The views the default corpus adds for its smaller mesh: perspective from outside,
-/// close, and with the eye inside the mesh (the tets that straddle the eye plane:
-/// `CLASS_STRADDLE`); zoomed in (tets many pixels wide); non-square.
+/// The views the default corpus adds for its smaller mesh: perspective from outside and
+/// close; zoomed in (tets many pixels wide); non-square. The eye inside the mesh
+/// ([`eye_inside`]) goes with a coarser lattice ([`EYE_INSIDE_MESH`]).
 pub fn mesh_views() -> Vec<View> {
     let fit = |zoom, width, height, perspective| View::Fit {
         zoom,
@@ -589,6 +596,5 @@ pub fn mesh_views() -> Vec<View> {
         fit(6.0, 256, 256, false),
         fit(1.0, 320, 180, false),
         fit(1.0, 180, 320, true),
-        eye_inside(),
     ]
 }

@@ -319,6 +319,10 @@ fn builtin_corpus(
             cases.push(mesh_case(loaded.clone(), camera, label)?);
         }
     }
+    let loaded = read_mesh(corpus::EYE_INSIDE_MESH, &ReadOptions::default())?;
+    let view = corpus::eye_inside();
+    let camera = view.camera(loaded.mesh.bounds());
+    cases.push(mesh_case(loaded, camera, Some(view.label()))?);
     Ok(cases)
 }
 
