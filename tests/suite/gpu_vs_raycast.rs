@@ -1,7 +1,14 @@
 //! The whole GPU pipeline (table pass 1, fans, integration, blending) against an f64
 //! per-pixel composite over the exact ray/tet clip, in the GPU's own order, with the
-//! same TF table and Ψ table: an L2-style gate that needs no oracle crate. (Split
-//! partial pre-integration reads the TF's control points instead of its table.)
+//! same TF table and Ψ table. (Split partial pre-integration reads the TF's control
+//! points instead of its table.)
+//!
+//! A third implementation of the four GPU methods on purpose: it takes only the ray/tet
+//! clip from the oracle crate and writes the methods, the bilinear Ψ lookup and the
+//! pre-integration lookup again from DESIGN.md's formulas, apart from both the shaders
+//! and the oracle's `integrate` module. So a misreading of a formula that the shader
+//! and the oracle share, and that `ptkit check` (GPU against oracle) therefore cannot
+//! see, still fails here.
 
 use crate::gpu_support::*;
 use ptkit::gpu::{self, tables};
