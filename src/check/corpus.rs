@@ -4,6 +4,7 @@
 
 use crate::reference::{Camera, Projection, TetMesh, TfPoint, TransferFunction};
 use crate::table::table_rows;
+use glam::DVec2;
 use rand::{Rng, SeedableRng};
 
 /// One thing to check: a mesh seen by a camera through a TF.
@@ -349,15 +350,7 @@ pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
         let w = info.witness.expect("filtered");
         let screen = witness_screen(&w, 0);
         let o = info.gpu.order.map(|i| i as usize);
-        // The diagonals o0–o2 and o1–o3 cross at parameters u (along o0→o2), t (o1→o3).
-        let (a, b, c, d) = (screen[o[0]], screen[o[1]], screen[o[2]], screen[o[3]]);
-        let d02 = [c[0] - a[0], c[1] - a[1]];
-        let d13 = [d[0] - b[0], d[1] - b[1]];
-        let wv = [b[0] - a[0], b[1] - a[1]];
-        let cross = |p: [f64; 2], q: [f64; 2]| p[0] * q[1] - p[1] * q[0];
-        let den = cross(d02, d13);
-        let u = cross(wv, d13) / den;
-        let t = cross(wv, d02) / den;
+        let (u, t) = diagonal_crossing(&screen, o);
         for (j, exp) in [8, 14, 20].into_iter().enumerate() {
             let eps = f64::powi(2.0, -exp) * if (k + j) % 2 == 0 { 1.0 } else { -1.0 };
             let mut z = [0.0; 4];
@@ -383,6 +376,15 @@ pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
     cases
 }
 
+/// Where the basis-graph diagonals o0→o2 and o1→o3 of screen points cross: (u along
+/// o0→o2, t along o1→o3), as pass 1 computes them.
+fn diagonal_crossing(screen: &[[f64; 2]; 4], o: [usize; 4]) -> (f64, f64) {
+    let v = o.map(|k| DVec2::from(screen[k]));
+    let (d02, d13, w) = (v[2] - v[0], v[3] - v[1], v[1] - v[0]);
+    let den = d02.perp_dot(d13);
+    (w.perp_dot(d13) / den, w.perp_dot(d02) / den)
+}
+
 /// Tets on either side of pass 1's class 1 / class 2 decision (`u > 1`: whether the
 /// crossing of the diagonals o0→o2 and o1→o3 lies beyond o2), within 2⁻⁸ and 2⁻¹² of
 /// it: in class 2, o2 just past the line o1–o3 (the crossing at u = 1 − ε, the thick
@@ -393,8 +395,6 @@ pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x636c_6173);
     let cam = tet_camera();
     let tf = tet_tf();
-    let cross = |p: [f64; 2], q: [f64; 2]| p[0] * q[1] - p[1] * q[0];
-    let sub = |p: [f64; 2], q: [f64; 2]| [p[0] - q[0], p[1] - q[1]];
     let mut cases = Vec::new();
     for class_id in [1u32, 2] {
         // Rows whose four orientation tests are all non-zero, so moving o2 a little
@@ -410,10 +410,9 @@ pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
         for (k, info) in rows.iter().enumerate().take(2) {
             let mut screen = witness_screen(&info.witness.expect("filtered"), k as u32);
             let o = info.gpu.order.map(|i| i as usize);
-            let (a, b, d) = (screen[o[0]], screen[o[1]], screen[o[3]]);
-            let d02 = sub(screen[o[2]], a);
-            let d13 = sub(d, b);
-            let u = cross(sub(b, a), d13) / cross(d02, d13);
+            let (u, _) = diagonal_crossing(&screen, o);
+            let a = screen[o[0]];
+            let d02 = [screen[o[2]][0] - a[0], screen[o[2]][1] - a[1]];
             for exp in [8, 12] {
                 let eps = f64::powi(2.0, -exp);
                 let u_target = if class_id == 1 { 1.0 + eps } else { 1.0 - eps };
@@ -423,12 +422,7 @@ pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
                 let q = screen
                     .map(|p| world(p, 0.0))
                     .map(|w| [w[0] as f64, -(w[1] as f64)]);
-                let c = [
-                    cross(sub(q[1], q[0]), sub(q[2], q[0])),
-                    cross(sub(q[1], q[0]), sub(q[3], q[0])),
-                    cross(sub(q[2], q[0]), sub(q[3], q[0])),
-                    cross(sub(q[2], q[1]), sub(q[3], q[1])),
-                ];
+                let c = crate::cpu::pass1_classify::orientation_tests(&q);
                 if crate::cpu::pass1_classify::table_row(c) as usize != info.row {
                     continue;
                 }

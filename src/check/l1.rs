@@ -13,6 +13,7 @@ use crate::gpu::layout::{TetRecordGpu, CLASS_STRADDLE};
 use crate::reference::record::tet_record;
 use crate::reference::{Camera, TetMesh};
 use crate::table::{classification_table, rows_within};
+use glam::DVec2;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -221,13 +222,8 @@ fn crossing_denominator(screen: &[[f64; 2]; 4], c: [f64; 4], class_id: u32) -> f
     if class_id != 1 && class_id != 2 {
         return smallest;
     }
-    let row = crate::cpu::pass1_classify::table_row(c) as usize;
-    let o = classification_table()[row]
-        .order
-        .map(|i| screen[i as usize]);
-    let d02 = [o[2][0] - o[0][0], o[2][1] - o[0][1]];
-    let d13 = [o[3][0] - o[1][0], o[3][1] - o[1][1]];
-    (d02[0] * d13[1] - d02[1] * d13[0]).abs()
+    let v = crate::cpu::pass1_classify::basis_order(screen).map(|k| DVec2::from(screen[k]));
+    (v[2] - v[0]).perp_dot(v[3] - v[1]).abs()
 }
 
 /// Worst of the record's float errors in conditioned f32 ulps; `den` from

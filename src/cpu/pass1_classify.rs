@@ -66,6 +66,14 @@ pub fn orientation_tests(q: &[[f64; 2]; 4]) -> [f64; 4] {
 }
 
 /// Row of the 81-row table: 27·t1 + 9·t2 + 3·t3 + t4, tᵢ = sign(cᵢ) + 1 (sign(0) = 0).
+/// The basis-graph order pass 1 gives four projected points: their table row's.
+pub fn basis_order(q: &[[f64; 2]; 4]) -> [usize; 4] {
+    let row = table_row(orientation_tests(q));
+    crate::table::classification_table()[row as usize]
+        .order
+        .map(|k| k as usize)
+}
+
 pub fn table_row(c: [f64; 4]) -> u32 {
     let t = |x: f64| -> u32 {
         if x > 0.0 {

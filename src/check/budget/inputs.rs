@@ -52,12 +52,7 @@ pub(super) fn thick_vertex_errors(
 ) -> (f64, f64, f64) {
     // The GPU's basis-graph order for this projection's row (L1 checks that the
     // f32 row agrees).
-    let qa = q.map(|v| [v.x, v.y]);
-    let row =
-        crate::cpu::pass1_classify::table_row(crate::cpu::pass1_classify::orientation_tests(&qa));
-    let o = crate::table::classification_table()[row as usize]
-        .order
-        .map(|k| k as usize);
+    let o = crate::cpu::pass1_classify::basis_order(&q.map(|v| [v.x, v.y]));
     let v = o.map(|k| q[k]);
     let pw = o.map(|k| p[k]);
     let sv = o.map(|k| s[k]);
