@@ -176,8 +176,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     if args.list {
         for (i, m) in valid.iter().enumerate() {
-            let src = &base.iter().find(|(f, _)| *f == m.file).expect("file").1;
-            println!("#{i} {:?}\n{}", m.operator, m.diff(src));
+            println!("#{i} {:?}\n{}", m.operator, m.diff(source(&base, m.file)));
         }
         return Ok(ExitCode::SUCCESS);
     }
@@ -212,12 +211,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&id) = order.get(k) else { break };
                 let m = &valid[id];
-                let listed = is_listed(&classification, &base, m);
-                let stages = if listed && !args.recheck_equivalents {
-                    &stages[..stages.len().min(2)]
-                } else {
-                    stages
-                };
+                let stages =
+                    if listed(&classification, &base, m).is_some() && !args.recheck_equivalents {
+                        &stages[..stages.len().min(2)]
+                    } else {
+                        stages
+                    };
                 let mut outcome = gate(&exe, &base, id, m, stages, &timeouts);
                 classify(&mut outcome, &classification, &base);
                 if let Ok(line) = serde_json::to_string(&outcome) {
@@ -251,25 +250,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Whether `mutants-equivalent.json` lists mutant `m`.
-fn is_listed(classification: &[Equivalent], base: &[(&'static str, String)], m: &Mutant) -> bool {
-    let src = &base.iter().find(|(f, _)| *f == m.file).expect("file").1;
-    classification.iter().any(|e| e.matches(m, src))
+/// The unmutated text of shader `file`.
+fn source<'b>(base: &'b [(&'static str, String)], file: &str) -> &'b str {
+    &base
+        .iter()
+        .find(|(f, _)| *f == file)
+        .expect("a base shader")
+        .1
+}
+
+/// The `mutants-equivalent.json` entry that lists mutant `m`, if one does.
+fn listed<'c>(
+    classification: &'c [Equivalent],
+    base: &[(&'static str, String)],
+    m: &Mutant,
+) -> Option<&'c Equivalent> {
+    let src = source(base, m.file);
+    classification.iter().find(|e| e.matches(m, src))
 }
 
 /// Applies the equivalence classification to a finished outcome: a listed survivor is
 /// equivalent; a listed mutant the gate kills keeps its verdict and is reported, since
 /// its classification no longer holds.
 fn classify(outcome: &mut Outcome, classification: &[Equivalent], base: &[(&'static str, String)]) {
-    let src = &base
-        .iter()
-        .find(|(f, _)| *f == outcome.mutant.file)
-        .expect("file")
-        .1;
-    let Some(entry) = classification
-        .iter()
-        .find(|e| e.matches(&outcome.mutant, src))
-    else {
+    let Some(entry) = listed(classification, base, &outcome.mutant) else {
         return;
     };
     outcome.equivalent = Some(entry.reason.clone());
@@ -336,8 +340,7 @@ fn baseline(
     let mut timeouts = Vec::new();
     for (i, &stage) in stages.iter().enumerate() {
         let t = Instant::now();
-        let skip = i.checked_sub(1).map(|j| stages[j]);
-        let run = run_check(exe, &dir, stage, skip, Duration::from_secs(3600));
+        let run = run_check(exe, &dir, stages, i, Duration::from_secs(3600));
         let took = t.elapsed();
         match run {
             GateRun::Report { pass: true, .. } => {}
@@ -373,7 +376,7 @@ fn gate(
     stages: &[&'static str],
     timeouts: &[Duration],
 ) -> Outcome {
-    let src = &base.iter().find(|(f, _)| *f == m.file).expect("file").1;
+    let src = source(base, m.file);
     let dir = std::env::temp_dir().join(format!("ptkit-mutant-{}-{id}", std::process::id()));
     let start = Instant::now();
     let mut outcome = Outcome {
@@ -394,8 +397,7 @@ fn gate(
     }
     for (i, (&stage, &timeout)) in stages.iter().zip(timeouts).enumerate() {
         outcome.stage = stage;
-        let skip = i.checked_sub(1).map(|j| stages[j]);
-        match run_check(exe, &dir, stage, skip, timeout) {
+        match run_check(exe, &dir, stages, i, timeout) {
             GateRun::Timeout => {
                 outcome.status = Status::Timeout;
                 break;
@@ -436,15 +438,10 @@ enum GateRun {
     Timeout,
 }
 
-/// One stage of the gate in a child `ptkit check`: the `corpus` cases, less those of
-/// the previous stage's corpus `skip` (which the mutant already passed).
-fn run_check(
-    exe: &Path,
-    dir: &Path,
-    corpus: &str,
-    skip: Option<&str>,
-    timeout: Duration,
-) -> GateRun {
+/// Stage `i` of the gate in a child `ptkit check`: the cases of corpus `stages[i]`,
+/// less those of the previous stage's corpus (which the mutant already passed).
+fn run_check(exe: &Path, dir: &Path, stages: &[&str], i: usize, timeout: Duration) -> GateRun {
+    let corpus = stages[i];
     let out = dir.join(format!("out-{corpus}"));
     let mut cmd = Command::new(exe);
     cmd.args([
@@ -456,8 +453,8 @@ fn run_check(
         "--shaders",
     ])
     .arg(dir);
-    if let Some(skip) = skip {
-        cmd.args(["--skip-corpus", skip]);
+    if let Some(previous) = i.checked_sub(1).map(|j| stages[j]) {
+        cmd.args(["--skip-corpus", previous]);
     }
     let child = cmd
         .arg("--out")
