@@ -517,10 +517,15 @@ pub const EYE_INSIDE_MESH: &str = "builtin:jittered:9";
 /// tet across the eye plane). 192×128: the straddlers' viewport quad scaled by
 /// 1 − 2⁻⁷ loses pixel centres only above 128 px.
 pub fn eye_inside() -> View {
+    eye_inside_sized(192, 128)
+}
+
+/// [`eye_inside`] at another image size (the sample and quick corpora's small mesh).
+pub fn eye_inside_sized(width: u32, height: u32) -> View {
     View::Inside {
         at: [0.42, 0.55, 0.61],
-        width: 192,
-        height: 128,
+        width,
+        height,
     }
 }
 

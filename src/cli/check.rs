@@ -267,14 +267,10 @@ fn builtin_corpus(
     if kind != CorpusKind::Full {
         // A small mesh with the eye inside, so the sample and quick corpora draw
         // straddlers (`CLASS_STRADDLE`) and a whole mesh's records in order.
-        let loaded = read_mesh("builtin:jittered:6", &ReadOptions::default())?;
-        let view = corpus::View::Inside {
-            at: [0.42, 0.55, 0.61],
-            width: 48,
-            height: 32,
-        };
-        let camera = view.camera(loaded.mesh.bounds());
-        cases.push(mesh_case(loaded, camera, Some(view.label()))?);
+        cases.push(view_case(
+            "builtin:jittered:6",
+            corpus::eye_inside_sized(48, 32),
+        )?);
         return Ok(cases);
     }
     let fitted = |size: super::common::Size| corpus::View::Fit {
@@ -319,11 +315,15 @@ fn builtin_corpus(
             cases.push(mesh_case(loaded.clone(), camera, label)?);
         }
     }
-    let loaded = read_mesh(corpus::EYE_INSIDE_MESH, &ReadOptions::default())?;
-    let view = corpus::eye_inside();
-    let camera = view.camera(loaded.mesh.bounds());
-    cases.push(mesh_case(loaded, camera, Some(view.label()))?);
+    cases.push(view_case(corpus::EYE_INSIDE_MESH, corpus::eye_inside())?);
     Ok(cases)
+}
+
+/// Built-in mesh `spec` under `view`, the view's label in the case name.
+fn view_case(spec: &str, view: corpus::View) -> anyhow::Result<check::Case> {
+    let loaded = read_mesh(spec, &ReadOptions::default())?;
+    let camera = view.camera(loaded.mesh.bounds());
+    mesh_case(loaded, camera, Some(view.label()))
 }
 
 fn mesh_case(

@@ -15,15 +15,7 @@ fn check(dir: &Path, shaders: Option<&Path>) -> (i32, String) {
     let mesh = ptkit::io::read_mesh(MESH, &Default::default())
         .expect("builtin mesh")
         .mesh;
-    let cam = match ptkit::check::corpus::eye_inside() {
-        ptkit::check::corpus::View::Inside { at, .. } => ptkit::check::corpus::View::Inside {
-            at,
-            width: 96,
-            height: 64,
-        },
-        v => v,
-    }
-    .camera(mesh.bounds());
+    let cam = ptkit::check::corpus::eye_inside_sized(96, 64).camera(mesh.bounds());
     let cam_file = dir.join("inside.json");
     std::fs::write(&cam_file, serde_json::to_string(&cam).unwrap()).unwrap();
     let cam_arg = cam_file.to_str().expect("a UTF-8 temp path");
