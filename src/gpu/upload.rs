@@ -9,6 +9,12 @@ use ptkit_reference::TetMesh;
 use rayon::prelude::*;
 use wgpu::util::DeviceExt;
 
+/// Tets (16 bytes each) per storage offset alignment, a power of two of at least 16
+/// bytes: every page of the tet buffer starts on a multiple of it.
+fn tets_per_alignment(ctx: &GpuDevice) -> u32 {
+    ctx.limits.min_storage_buffer_offset_alignment.max(16) / 16
+}
+
 pub struct GpuMesh {
     pub vertices: wgpu::Buffer,
     pub tets: wgpu::Buffer,
@@ -75,10 +81,8 @@ impl GpuMesh {
                 contents: bytemuck::cast_slice(&mesh.tets),
                 usage: wgpu::BufferUsages::STORAGE,
             });
-        // Pages start on the adapter's storage offset alignment.
-        let align = ctx.limits.min_storage_buffer_offset_alignment.max(16) as u64;
-        let page_bytes = (max_binding / align) * align;
-        let page_tets = (page_bytes / 16).min(mesh.tets.len() as u64) as u32;
+        let align = u64::from(tets_per_alignment(ctx));
+        let page_tets = (max_binding / 16 / align * align).min(mesh.tets.len() as u64) as u32;
         // Buffers created with contents sit in wgpu's pending writes until a submission;
         // submit now so that they, and any dropped earlier, are settled (without it a
         // loop of uploads with no other work never frees the dropped meshes).
@@ -100,7 +104,7 @@ impl GpuMesh {
     /// the gate's draw-path render pages its small meshes this way, so pass 1's paged
     /// dispatches (`page_first`) are checked without a mesh larger than a binding.
     pub fn limit_page_tets(&mut self, ctx: &GpuDevice, max_tets: u32) {
-        let align = ctx.limits.min_storage_buffer_offset_alignment.max(16) / 16;
+        let align = tets_per_alignment(ctx);
         self.page_tets = (max_tets.div_ceil(align) * align)
             .max(align)
             .min(self.page_tets);
