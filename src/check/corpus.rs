@@ -340,7 +340,8 @@ pub fn perspective_tet_cases(seed: u64, distances: usize) -> Vec<Case> {
 pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6571_7561);
     let cam = tet_camera();
-    let tf = tet_tf();
+    // Variant 0's scalars, spanning the TF's domain, and its TF.
+    let (s, tf) = tet_scalars(0, 0);
     let mut cases = Vec::new();
     let rows: Vec<_> = table_rows()
         .iter()
@@ -359,7 +360,6 @@ pub fn near_equal_depth_cases(seed: u64) -> Vec<Case> {
             z[o[1]] = rng.random_range(-16..=16) as f64 * 0.25;
             let crossing = z[o[0]] + u * (z[o[2]] - z[o[0]]);
             z[o[3]] = z[o[1]] + (crossing + eps - z[o[1]]) / t;
-            let s = [0.0, 0.35, 0.7, 1.0].map(tet_s);
             let positions: Vec<[f32; 3]> = (0..4).map(|i| world(screen[i], z[i])).collect();
             let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) else {
                 continue;
@@ -394,7 +394,7 @@ fn diagonal_crossing(screen: &[[f64; 2]; 4], o: [usize; 4]) -> (f64, f64) {
 pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x636c_6173);
     let cam = tet_camera();
-    let tf = tet_tf();
+    let (s, tf) = tet_scalars(0, 0);
     let mut cases = Vec::new();
     for class_id in [1u32, 2] {
         // Rows whose four orientation tests are all non-zero, so moving o2 a little
@@ -426,7 +426,6 @@ pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
                 if crate::cpu::pass1_classify::table_row(c) as usize != info.row {
                     continue;
                 }
-                let s = [0.0, 0.35, 0.7, 1.0].map(tet_s);
                 let z: [f64; 4] = std::array::from_fn(|_| rng.random_range(-24..=24) as f64 * 0.25);
                 let Some(mesh) =
                     single_tet(screen, z, s).or_else(|| single_tet(screen, z.map(|v| -v), s))
@@ -457,8 +456,7 @@ pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
 /// layer of a structured mesh, looking along an axis, makes such tets.
 pub fn eye_plane_cases() -> Vec<Case> {
     let cam = tet_camera_perspective();
-    let tf = tet_tf();
-    let s = [0.0, 0.35, 0.7, 1.0].map(tet_s);
+    let (s, tf) = tet_scalars(0, 0);
     let mut cases = Vec::new();
     for (label, side) in [("front", 1.0f32), ("behind", -1.0)] {
         // View depth is −z; the first vertex is on the plane z = 0, off the axis.
