@@ -321,10 +321,21 @@ pub fn render(
             Some(rank)
         }
     };
-    Ok(shade_pixels(mesh, cam, progress, |_, _, segs| {
-        let c = composite(&integrator, tf, segs, rank.as_deref());
-        [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]
-    }))
+    Ok(image(
+        cam,
+        shade_pixels(mesh, cam, progress, |_, _, segs| {
+            let c = composite(&integrator, tf, segs, rank.as_deref());
+            [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]
+        }),
+    ))
+}
+
+fn image(cam: &Camera, pixels: Vec<[f32; 4]>) -> Image {
+    Image {
+        width: cam.width,
+        height: cam.height,
+        pixels,
+    }
 }
 
 /// Runs `shade` on every pixel's exact segments (tet id, segment; unsorted) and
@@ -334,13 +345,15 @@ pub fn per_pixel<F>(mesh: &TetMesh, cam: &Camera, shade: F) -> Image
 where
     F: Fn(&mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
 {
-    shade_pixels(mesh, cam, None, |_, _, segs| shade(segs))
+    image(cam, shade_pixels(mesh, cam, None, |_, _, segs| shade(segs)))
 }
 
-/// [`per_pixel`] with the pixel's coordinates: `shade(x, y, segments)`.
-pub fn per_pixel_at<F>(mesh: &TetMesh, cam: &Camera, shade: F) -> Image
+/// [`per_pixel`] with the pixel's coordinates, `shade(x, y, segments)`, and any
+/// per-pixel value: the pixels in row-major order.
+pub fn per_pixel_at<T, F>(mesh: &TetMesh, cam: &Camera, shade: F) -> Vec<T>
 where
-    F: Fn(u32, u32, &mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
+    T: Clone + Default + Send,
+    F: Fn(u32, u32, &mut Vec<(u32, Segment)>) -> T + Sync,
 {
     shade_pixels(mesh, cam, None, shade)
 }
@@ -470,21 +483,22 @@ fn tile_segments(
     }
 }
 
-/// Runs `shade(x, y, segments)` on every pixel's exact segments and collects the
-/// results into an image, tile by tile in parallel.
-fn shade_pixels<F>(
+/// Runs `shade(x, y, segments)` on every pixel's exact segments, tile by tile in
+/// parallel, and collects the results in row-major order.
+fn shade_pixels<T, F>(
     mesh: &TetMesh,
     cam: &Camera,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
     shade: F,
-) -> Image
+) -> Vec<T>
 where
-    F: Fn(u32, u32, &mut Vec<(u32, Segment)>) -> [f32; 4] + Sync,
+    T: Clone + Default + Send,
+    F: Fn(u32, u32, &mut Vec<(u32, Segment)>) -> T + Sync,
 {
     let bins = TileBins::new(mesh, cam);
     let n_tiles = bins.n_tiles();
     let done = AtomicUsize::new(0);
-    let tiles: Vec<(usize, Vec<[f32; 4]>)> = (0..n_tiles)
+    let tiles: Vec<(usize, Vec<T>)> = (0..n_tiles)
         .into_par_iter()
         .map_init(
             || (Vec::new(), Vec::new()),
@@ -502,7 +516,7 @@ where
                     l.clear();
                 }
                 tile_segments(mesh, cam, &bins, tile, rays, &mut lists[..rays.len()]);
-                let px: Vec<[f32; 4]> = lists[..rays.len()]
+                let px: Vec<T> = lists[..rays.len()]
                     .iter_mut()
                     .enumerate()
                     .map(|(i, segs)| shade(x0 + (i % tw) as u32, y0 + (i / tw) as u32, segs))
@@ -514,15 +528,16 @@ where
             },
         )
         .collect();
-    let mut img = Image::new(cam.width, cam.height);
+    let mut out = vec![T::default(); cam.width as usize * cam.height as usize];
     for (tile, px) in tiles {
         let [x0, x1, y0, _] = bins.rect(cam, tile);
         let w = x1 - x0;
         for (i, v) in px.into_iter().enumerate() {
-            img.set(x0 + i as u32 % w, y0 + i as u32 / w, v);
+            let (x, y) = (x0 + i as u32 % w, y0 + i as u32 / w);
+            out[y as usize * cam.width as usize + x as usize] = v;
         }
     }
-    img
+    out
 }
 
 /// An integer whose order is `f64::total_cmp`'s (the same bit map it uses).

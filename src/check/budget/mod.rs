@@ -27,7 +27,6 @@ use crate::reference::raycast::per_pixel_at;
 use crate::reference::{Camera, Image, TetMesh, TransferFunction};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU32, Ordering};
 
 mod fan;
 mod formula;
@@ -112,41 +111,22 @@ pub fn budget_images(
     });
     let terms: Vec<TetTerms> = per_tet.into_iter().map(|(t, _)| t).collect();
     let width = cam.width;
-    let n_px = (cam.width * cam.height) as usize;
-    // The other methods' tolerance and coverage share (channels 0 and 2), as f32 bits:
-    // the shading closure returns the first method's pixel.
-    let others: Vec<AtomicU32> = (0..2 * n_px * (ctxs.len() - 1))
-        .map(|_| AtomicU32::new(0))
-        .collect();
-    let first = per_pixel_at(mesh, cam, |x, y, segs| {
+    // Every method's budget of a pixel, from one walk of its segments.
+    let per_pixel: Vec<Vec<[f32; 4]>> = per_pixel_at(mesh, cam, |x, y, segs| {
         let pixel = y * width + x;
         let lo = covers.partition_point(|c| c.0 < pixel);
         let hi = covers.partition_point(|c| c.0 <= pixel);
-        let mut out = [0.0; 4];
-        for (m, ctx) in ctxs.iter().enumerate() {
-            let b = ctx.pixel_budget(x, y, segs, &covers[lo..hi], &terms, &rank);
-            if m == 0 {
-                out = b;
-            } else {
-                let at = 2 * ((m - 1) * n_px + pixel as usize);
-                others[at].store(b[0].to_bits(), Ordering::Relaxed);
-                others[at + 1].store(b[2].to_bits(), Ordering::Relaxed);
-            }
-        }
-        out
+        ctxs.iter()
+            .map(|ctx| ctx.pixel_budget(x, y, segs, &covers[lo..hi], &terms, &rank))
+            .collect()
     });
-    let mut images = Vec::with_capacity(ctxs.len());
-    for m in 1..ctxs.len() {
-        let mut img = first.clone();
-        for (pixel, px) in img.pixels.iter_mut().enumerate() {
-            let at = 2 * ((m - 1) * n_px + pixel);
-            px[0] = f32::from_bits(others[at].load(Ordering::Relaxed));
-            px[2] = f32::from_bits(others[at + 1].load(Ordering::Relaxed));
-        }
-        images.push(img);
-    }
-    images.insert(0, first);
-    images
+    (0..ctxs.len())
+        .map(|m| Image {
+            width: cam.width,
+            height: cam.height,
+            pixels: per_pixel.iter().map(|b| b[m]).collect(),
+        })
+        .collect()
 }
 
 /// f32 rounding of a vertex's position in the mesh frame, in world units: the host
