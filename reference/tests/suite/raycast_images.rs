@@ -542,16 +542,16 @@ fn footprint_culling_keeps_every_segment() {
         .chain([(&aligned, &on_centres)]);
     for (v, (mesh, cam)) in cases.enumerate() {
         let total = std::sync::atomic::AtomicUsize::new(0);
-        let img = per_pixel_at(mesh, cam, |x, y, segs| {
+        let matches = per_pixel_at(mesh, cam, |x, y, segs| {
             let mut got = segs.clone();
             let mut want = pixel_segments(mesh, cam, x, y);
             let key = |a: &(u32, ptkit_reference::clip::Segment)| a.0;
             got.sort_by_key(key);
             want.sort_by_key(key);
             total.fetch_add(want.len(), std::sync::atomic::Ordering::Relaxed);
-            [(got == want) as u8 as f32, 0.0, 0.0, 0.0]
+            got == want
         });
-        let bad = img.pixels.iter().filter(|p| p[0] != 1.0).count();
+        let bad = matches.iter().filter(|&&ok| !ok).count();
         assert_eq!(bad, 0, "view {v}: {bad} pixels differ from the brute force");
         assert!(
             total.into_inner() > 500,
