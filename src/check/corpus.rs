@@ -453,7 +453,8 @@ pub fn class_boundary_cases(seed: u64) -> Vec<Case> {
 /// at infinity), seen by [`tet_camera_perspective`]: the other three in front (a
 /// straddler: pass 1's `f <= 0` must count the vertex as behind) or behind (the tet
 /// lies wholly behind the eye and draws nothing). A user's eye placed on a grid
-/// layer of a structured mesh, looking along an axis, makes such tets.
+/// layer of a structured mesh, looking along an axis, makes such tets. Plus a tet
+/// whose centroid lies on the view axis.
 pub fn eye_plane_cases() -> Vec<Case> {
     let cam = tet_camera_perspective();
     let (s, tf) = tet_scalars(0, 0);
@@ -476,6 +477,20 @@ pub fn eye_plane_cases() -> Vec<Case> {
             &tf,
             None,
         ));
+    }
+    // A tet whose centroid lies on the view axis: its offset from the eye has two zero
+    // components (exactly, in f32: the vertices and the frame are dyadic), so the depth
+    // key's `scaled_length` must take its scale from the one that is not zero. The
+    // VTK-default front view has such offsets only at vertices, whose depth pass 2
+    // ignores in perspective.
+    let positions = vec![
+        [1.0, 0.5, -3.0],
+        [-1.0, 0.5, -4.0],
+        [0.5, -1.0, -5.0],
+        [-0.5, 0.0, -6.0],
+    ];
+    if let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) {
+        cases.push(tet_case("eye-axis-centroid".into(), mesh, cam, &tf, None));
     }
     cases
 }
