@@ -15,6 +15,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+/// `--quick`'s default sample: fits the 5-minute budget with the sample and quick
+/// corpora.
+pub const QUICK_SAMPLE: usize = 24;
+/// The full run's default sample (seeded, over every file), sized for 30 minutes on a
+/// 2-core lavapipe machine: the killed mutants cost seconds each, but every survivor
+/// runs the full corpus (about a minute per job there).
+pub const FULL_SAMPLE: usize = 240;
+
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Mutate the shaders in DIR (files missing there are the built-in ones).
@@ -25,9 +33,15 @@ pub struct Args {
     #[arg(long)]
     pub quick: bool,
     /// How many mutants to run, drawn deterministically (seeded) from the valid ones.
-    /// Default: all (24 with --quick).
-    #[arg(long)]
+    /// Default: 24 with --quick, else 240 (`FULL_SAMPLE`: about a quarter of the
+    /// built-in catalogue, what the full corpus gets through in half an hour on a
+    /// 2-core lavapipe machine; the catalogue is too large for every mutant there).
+    #[arg(long, conflicts_with = "all")]
     pub sample: Option<usize>,
+    /// Every valid mutant instead of a sample (the built-in catalogue's 1,042 take
+    /// hours on lavapipe: each survivor runs the whole full corpus).
+    #[arg(long)]
+    pub all: bool,
     /// Seed of the sample.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -181,10 +195,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let mut order: Vec<usize> = (0..valid.len()).collect();
-    let n = args
-        .sample
-        .or(args.quick.then_some(24))
-        .unwrap_or(valid.len());
+    let n = if args.all {
+        valid.len()
+    } else {
+        args.sample.unwrap_or(if args.quick {
+            QUICK_SAMPLE
+        } else {
+            FULL_SAMPLE
+        })
+    };
     if n < valid.len() {
         order.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(args.seed));
         order.truncate(n);
