@@ -14,7 +14,7 @@ def test_check_quick_passes(tmp_path):
     assert doc["pass"] is True
     # One result per case, level and method: every case of the corpus was gated.
     assert doc["cases"] == len({r["case"] for r in doc["results"]}) > 400
-    assert {r["level"] for r in doc["results"]} == {"L1", "L2", "draw"}
+    assert {r["level"] for r in doc["results"]} == {"L1", "L2", "draw", "sort"}
     assert (tmp_path / "check.json").is_file()
     assert doc["adapter"]
 

@@ -257,6 +257,52 @@ fn budgets_cached(
         .collect()
 }
 
+/// The GPU's centroid sort (the key pass and the radix sort of `--sort gpu`) against the
+/// CPU's `order::centroid_order`: the same permutation, entry for entry (the keys are
+/// exact integers and both sorts are stable). L2 replays whatever order the GPU drew,
+/// so it cannot see a wrong sort, and on a software adapter the default sort runs on the
+/// CPU: without this level no check ran `centroid_keys.wgsl` or `radix_sort.wgsl`. The
+/// tets are bound in three pages, as a mesh larger than one binding would be.
+fn sort_result(ctx: &GpuContext, case: &Case) -> Result<LevelResult> {
+    let mut gmesh = crate::gpu::GpuMesh::upload(ctx, &case.mesh)?;
+    let n = gmesh.n_tets;
+    gmesh.limit_page_tets(ctx, n.div_ceil(3));
+    let result = |pass: bool, worst: f64, detail: String| LevelResult {
+        case: case.name.clone(),
+        level: "sort",
+        method: None,
+        worst,
+        tolerance: 0.0,
+        pass,
+        detail,
+        l1: None,
+        l2: None,
+    };
+    if let Some(why) = crate::gpu::sort::GpuSort::unsupported(ctx, n) {
+        return Ok(result(true, 0.0, format!("not run: {why}")));
+    }
+    let key = crate::order::CentroidKey::new(&case.mesh, &case.camera);
+    let gpu = ctx
+        .pipelines()
+        .gpu_sort(ctx)
+        .centroid_order(ctx, &gmesh, &key, None)?
+        .read_order(ctx)?;
+    let cpu = crate::order::centroid_order(&case.mesh, &case.camera);
+    let differ =
+        cpu.iter().zip(&gpu).filter(|(a, b)| a != b).count() + cpu.len().abs_diff(gpu.len());
+    let detail = match cpu.iter().zip(&gpu).position(|(a, b)| a != b) {
+        Some(i) => format!(
+            "GPU radix sort vs CPU centroid order: {differ} of {} entries differ, the first at {i} (GPU {}, CPU {})",
+            cpu.len(),
+            gpu[i],
+            cpu[i]
+        ),
+        None if differ > 0 => format!("GPU radix sort gave {} entries for {} tets", gpu.len(), cpu.len()),
+        None => format!("GPU radix sort = CPU centroid order ({} tets, {} pages)", cpu.len(), n.div_ceil(gmesh.page_tets.max(1))),
+    };
+    Ok(result(differ == 0, differ as f64, detail))
+}
+
 /// L1 on one case: the GPU's pass-1 records against the oracle's.
 fn l1_result(ctx: &GpuContext, case: &Case) -> Result<LevelResult> {
     let records = crate::gpu::dump_records(ctx, &case.mesh, &case.camera)?;
@@ -294,6 +340,9 @@ pub fn run_case(
     preint_cache: &mut PreintCache,
 ) -> Result<Vec<LevelResult>> {
     let mut results = vec![l1_result(ctx, case)?];
+    if case.mesh.num_tets() > 1 {
+        results.push(sort_result(ctx, case)?);
+    }
 
     let seen_tf = case.tf.table_tf(opts.tf_texels)?;
     let preint = opts

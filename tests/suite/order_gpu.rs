@@ -102,6 +102,6 @@ fn check_runs_with_an_exact_order() {
         .iter()
         .map(|r| r["level"].as_str().unwrap())
         .collect();
-    assert_eq!(levels, ["L1", "draw", "L2"]);
+    assert_eq!(levels, ["L1", "sort", "draw", "L2"]);
     std::fs::remove_dir_all(&dir).ok();
 }
