@@ -214,11 +214,12 @@ fn fan_point(iid: u32, thick: bool, slot: u32) -> Fragment {
     out.thickness = records[iid].thickness;
     var xy: vec2<f32>;
     if PERSPECTIVE && records[iid].class_id == CLASS_STRADDLE {
-        // The viewport's corners (0, 0), (w, 0), (w, h), (0, h): the thick slot is the
-        // first, fan slot k the (k + 1)-th, so the two triangles wind positively.
+        // The corners (x0, y0), (x1, y0), (x1, y1), (x0, y1) of the tet's screen
+        // rectangle: the thick slot is the first, fan slot k the (k + 1)-th, so the two
+        // triangles wind positively.
         let c = select(slot + 1u, 0u, thick);
-        let size = 2.0 * params.camera.viewport.xy;
-        xy = vec2<f32>(select(0.0, size.x, c == 1u || c == 2u), select(0.0, size.y, c >= 2u));
+        let r = straddle_rect(iid);
+        xy = vec2<f32>(select(r.x, r.z, c == 1u || c == 2u), select(r.y, r.w, c >= 2u));
         out.segment = vec3<f32>(0.0);
     } else if thick {
         xy = records[iid].thick_vertex;
@@ -239,6 +240,61 @@ fn fan_point(iid: u32, thick: bool, slot: u32) -> Fragment {
     let half = params.camera.viewport.xy;
     out.position = vec4<f32>(xy.x / half.x - 1.0, 1.0 - xy.y / half.y, 0.5, 1.0);
     return out;
+}
+
+// The rectangle (x0, y0, x1, y1), in pixels and inside the viewport, that holds the
+// projection of straddler `iid`'s part in front of the eye. That part is the hull of
+// its front vertices and of the points q where its edges cross the eye plane. Near q
+// the projection runs off to infinity along q's offset from the view axis, so a
+// crossing with q.x >= 0 opens the rectangle to the viewport's right side, and so on;
+// a side no crossing opens is bounded by the front vertices' projections (a front
+// point's x - c is then a weighted mean of theirs, the weights its barycentric
+// coordinates times the depths). The rectangle only has to hold every pixel whose ray
+// meets the tet, since each fragment clips its own ray: so a slack on the crossings'
+// signs and a pixel of padding, both far above the f32 rounding. The whole viewport,
+// which the straddlers drew before, cost a full-screen quad per tet across the eye
+// plane: most of them lie off to the side, and their rectangles are small or empty.
+fn straddle_rect(iid: u32) -> vec4<f32> {
+    let cam = params.camera;
+    let size = 2.0 * cam.viewport.xy;
+    let t = tets[iid];
+    let ids = array<u32, 4>(t.x, t.y, t.z, t.w);
+    var v: array<vec3<f32>, 4>;
+    for (var i = 0u; i < 4u; i++) {
+        v[i] = view_coordinates(cam, vertices[ids[i]].xyz - cam.eye.xyz);
+    }
+    var lo = size;
+    var hi = vec2<f32>(0.0);
+    for (var i = 0u; i < 4u; i++) {
+        let front = v[i].z > 0.0;
+        if front {
+            let p = cam.viewport.xy + cam.viewport.z * vec2<f32>(v[i].x, -v[i].y) / v[i].z;
+            lo = min(lo, p);
+            hi = max(hi, p);
+        }
+        for (var j = i + 1u; j < 4u; j++) {
+            if front != (v[j].z > 0.0) {
+                let q = mix(v[i].xy, v[j].xy, v[i].z / (v[i].z - v[j].z));
+                let slack = (abs(v[i].xy) + abs(v[j].xy)) / 4096.0;
+                // Screen x grows with q.x, screen y with -q.y.
+                if q.x >= -slack.x {
+                    hi.x = size.x;
+                }
+                if q.x <= slack.x {
+                    lo.x = 0.0;
+                }
+                if q.y >= -slack.y {
+                    lo.y = 0.0;
+                }
+                if q.y <= slack.y {
+                    hi.y = size.y;
+                }
+            }
+        }
+    }
+    lo = max(lo - 1.0, vec2<f32>(0.0));
+    hi = max(min(hi + 1.0, size), lo);
+    return vec4<f32>(lo, hi);
 }
 
 // (k, tau) at scalar s: linear between texels, clamped to the domain.
