@@ -495,6 +495,46 @@ pub fn eye_plane_cases() -> Vec<Case> {
     cases
 }
 
+/// Tets across the eye plane around the eye, drawn at random (dyadic corners within
+/// ±3 laterally, view depths in (−2, 4), each tet with corners on both sides), seen by
+/// [`tet_camera_perspective`]: every one is a straddler, and their crossings of the eye
+/// plane lie on both sides of the view axis, so `straddle_rect` must open each side of
+/// a rectangle exactly when a crossing lies there. The eye-inside views' straddlers are
+/// lattice tets off to the side, whose crossings all share their signs.
+pub fn straddler_case(seed: u64) -> Option<Case> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x5752_4144);
+    let (corner_s, tf) = tet_scalars(0, 0);
+    let dyadic = |x: f64| ((x * 64.0).round() / 64.0) as f32;
+    let (mut positions, mut scalars, mut tets) = (Vec::new(), Vec::new(), Vec::new());
+    while tets.len() < 24 {
+        let v: [[f32; 3]; 4] = std::array::from_fn(|_| {
+            [
+                dyadic(rng.random_range(-3.0..3.0)),
+                dyadic(rng.random_range(-3.0..3.0)),
+                dyadic(rng.random_range(-4.0..2.0)),
+            ]
+        });
+        let behind = v.iter().filter(|p| p[2] > 0.0).count();
+        let front = v.iter().filter(|p| p[2] < 0.0).count();
+        let e = [1, 2, 3].map(|k| glam::Vec3::from(v[k]) - glam::Vec3::from(v[0]));
+        if behind == 0 || front == 0 || e[0].dot(e[1].cross(e[2])).abs() < 0.5 {
+            continue;
+        }
+        let base = positions.len() as u32;
+        positions.extend(v);
+        scalars.extend(corner_s.map(|_| rng.random_range(corner_s[0]..=corner_s[3])));
+        tets.push([base, base + 1, base + 2, base + 3]);
+    }
+    let (mesh, _) = TetMesh::new(positions, scalars, tets).ok()?;
+    Some(tet_case(
+        "straddlers".into(),
+        mesh,
+        tet_camera_perspective(),
+        &tf,
+        None,
+    ))
+}
+
 /// A view of a mesh case: how the camera is placed relative to the mesh's bounds.
 #[derive(Clone, Copy, Debug)]
 pub enum View {
