@@ -459,15 +459,30 @@ pub fn eye_plane_cases() -> Vec<Case> {
     let cam = tet_camera_perspective();
     let (s, tf) = tet_scalars(0, 0);
     let mut cases = Vec::new();
-    for (label, side) in [("front", 1.0f32), ("behind", -1.0)] {
+    // The vertex on the plane first, or last: pass 2's `straddle_rect` meets its edges
+    // from either end.
+    for (label, side, last) in [
+        ("front", 1.0f32, false),
+        ("behind", -1.0, false),
+        ("front-last", 1.0, true),
+    ] {
         // View depth is −z; the first vertex is on the plane z = 0, off the axis.
-        let positions = vec![
+        let mut positions = vec![
             [1.5, -0.75, 0.0],
             [-2.0, -1.5, -2.5 * side],
             [1.0, 2.25, -3.5 * side],
             [2.75, 0.5, -5.0 * side],
         ];
-        let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) else {
+        let mut scalars = s.to_vec();
+        if last {
+            // An even permutation, so that the mesh keeps the order (an inverted tet
+            // would get its last two indices swapped).
+            positions.swap(0, 3);
+            positions.swap(1, 2);
+            scalars.swap(0, 3);
+            scalars.swap(1, 2);
+        }
+        let Ok((mesh, _)) = TetMesh::new(positions, scalars, vec![[0, 1, 2, 3]]) else {
             continue;
         };
         cases.push(tet_case(
