@@ -510,6 +510,37 @@ pub fn eye_plane_cases() -> Vec<Case> {
     cases
 }
 
+/// A tet whose scalars run from below a TF's first node to above its last, across 0,
+/// with every node below 0 (the TF over [−2.5, −0.5]): the fragments' node scans
+/// (`tf_node_at`, split-partial-pre's loop) must stop at the ends of the node list,
+/// where a read past either end returns 0, a scalar inside this tet's range. The other
+/// TFs' domains lie above 0, where such a read changes nothing.
+pub fn negative_domain_case() -> Option<Case> {
+    let tf = TransferFunction::new(
+        tet_tf()
+            .points()
+            .iter()
+            .map(|p| TfPoint { s: p.s - 3.0, ..*p })
+            .collect(),
+    )
+    .ok()?;
+    let positions = vec![
+        [1.0, 0.5, -3.0],
+        [-1.0, 0.5, -4.0],
+        [0.5, -1.0, -5.0],
+        [-0.5, 0.0, -6.0],
+    ];
+    let (mesh, _) =
+        TetMesh::new(positions, vec![-3.0, -1.75, -1.0, 0.5], vec![[0, 1, 2, 3]]).ok()?;
+    Some(tet_case(
+        "tf-below-zero".into(),
+        mesh,
+        tet_camera_perspective(),
+        &tf,
+        None,
+    ))
+}
+
 /// Tets across the eye plane around the eye, drawn at random (dyadic corners within
 /// ±3 laterally, view depths in (−2, 4), each tet with corners on both sides), seen by
 /// [`tet_camera_perspective`]: every one is a straddler, and their crossings of the eye

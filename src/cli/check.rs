@@ -264,6 +264,7 @@ fn builtin_corpus(
     cases.extend(corpus::class_boundary_cases(seed));
     cases.extend(corpus::eye_plane_cases());
     cases.extend(corpus::straddler_case(seed));
+    cases.extend(corpus::negative_domain_case());
     cases.extend(corpus::degenerate_cases());
     if kind != CorpusKind::Full {
         // A small mesh with the eye inside, so the sample and quick corpora draw
