@@ -498,17 +498,21 @@ pub fn eye_plane_cases() -> Vec<Case> {
     // key's `scaled_length` must take its scale from the one that is not zero. The
     // VTK-default front view has such offsets only at vertices, whose depth pass 2
     // ignores in perspective.
-    let positions = vec![
-        [1.0, 0.5, -3.0],
-        [-1.0, 0.5, -4.0],
-        [0.5, -1.0, -5.0],
-        [-0.5, 0.0, -6.0],
-    ];
-    if let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) {
+    if let Ok((mesh, _)) = TetMesh::new(AXIS_TET.to_vec(), s.to_vec(), vec![[0, 1, 2, 3]]) {
         cases.push(tet_case("eye-axis-centroid".into(), mesh, cam, &tf, None));
     }
     cases
 }
+
+/// A tet in front of [`tet_camera_perspective`] with its centroid on the view axis
+/// (the vertices' x and y sum to 0, dyadic so exactly): `eye-axis-centroid`, and the
+/// tet `tf-below-zero` shades.
+const AXIS_TET: [[f32; 3]; 4] = [
+    [1.0, 0.5, -3.0],
+    [-1.0, 0.5, -4.0],
+    [0.5, -1.0, -5.0],
+    [-0.5, 0.0, -6.0],
+];
 
 /// A tet whose scalars run from below a TF's first node to above its last, across 0,
 /// with every node below 0 (the TF over [−2.5, −0.5]): the fragments' node scans
@@ -524,14 +528,12 @@ pub fn negative_domain_case() -> Option<Case> {
             .collect(),
     )
     .ok()?;
-    let positions = vec![
-        [1.0, 0.5, -3.0],
-        [-1.0, 0.5, -4.0],
-        [0.5, -1.0, -5.0],
-        [-0.5, 0.0, -6.0],
-    ];
-    let (mesh, _) =
-        TetMesh::new(positions, vec![-3.0, -1.75, -1.0, 0.5], vec![[0, 1, 2, 3]]).ok()?;
+    let (mesh, _) = TetMesh::new(
+        AXIS_TET.to_vec(),
+        vec![-3.0, -1.75, -1.0, 0.5],
+        vec![[0, 1, 2, 3]],
+    )
+    .ok()?;
     Some(tet_case(
         "tf-below-zero".into(),
         mesh,
