@@ -504,6 +504,51 @@ pub fn eye_plane_cases() -> Vec<Case> {
     cases
 }
 
+/// Tets with one corner far off the screen, whose fans the rasterizer must clip
+/// (docs/tolerances.md "Vertices far off the screen"):
+/// * perspective: [`eye_plane_cases`]' front tet with the plane's vertex moved to view
+///   depth 2⁻ᵏ in front of the eye, k = 6, 20, 28: that corner projects 3·10³, 5·10⁷
+///   and 1.3·10¹⁰ px off the viewport's centre. The depths are dyadic and lie on the
+///   frame's grid, so the GPU holds the tet exactly;
+/// * orthographic ([`tet_camera`], 1 px per unit): a tet with one corner 2ᵏ units away,
+///   k = 14, 20, its coordinates off the dyadic grid, so that the frame's rounding of
+///   the near corners (the frame's origin lies halfway to the far one) is real and
+///   the budget's frame term is measured. Farther out the f32 positions cannot place
+///   the tet to a pixel: at k = 26 the near corners round by up to 2 px.
+pub fn far_vertex_cases() -> Vec<Case> {
+    let (s, tf) = tet_scalars(0, 0);
+    let mut cases = Vec::new();
+    for k in [6, 20, 28] {
+        let positions = vec![
+            [1.5, -0.75, -(2.0f32).powi(-k)],
+            [-2.0, -1.5, -2.5],
+            [1.0, 2.25, -3.5],
+            [2.75, 0.5, -5.0],
+        ];
+        if let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) {
+            let name = format!("far-vertex-persp-depth-2^-{k}");
+            cases.push(tet_case(name, mesh, tet_camera_perspective(), &tf, None));
+        }
+    }
+    for k in [14, 20] {
+        let far = (2.0f64).powi(k);
+        let positions: Vec<[f32; 3]> = [
+            [-10.3, -6.2, 2.1],
+            [9.7, -8.3, -3.1],
+            [1.7, 11.9, -6.1],
+            [0.75 * far + 0.1, 0.5 * far + 0.3, 1.1],
+        ]
+        .iter()
+        .map(|p: &[f64; 3]| p.map(|x| x as f32))
+        .collect();
+        if let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) {
+            let name = format!("far-vertex-ortho-2^{k}");
+            cases.push(tet_case(name, mesh, tet_camera(), &tf, None));
+        }
+    }
+    cases
+}
+
 /// A tet in front of [`tet_camera_perspective`] with its centroid on the view axis
 /// (the vertices' x and y sum to 0, dyadic so exactly): `eye-axis-centroid`, and the
 /// tet `tf-below-zero` shades.
