@@ -75,7 +75,12 @@ struct TfNode {
 struct Fragment {
     @builtin(position) position: vec4<f32>,
     // (s_front, s_back, thickness): screen-space linear, exact for orthographic views.
-    @location(0) @interpolate(linear) segment: vec3<f32>,
+    // Interpolated perspective-correctly, which with w = 1 at every vertex is the same
+    // screen-linear arithmetic: lavapipe interpolates `linear` (noperspective) varyings
+    // wrongly on triangles it clips at the viewport (a fan whose thick vertex lies a few
+    // pixels off the image: thickness 17 % off, docs/tolerances.md "Fans across the
+    // viewport's edge").
+    @location(0) @interpolate(perspective) segment: vec3<f32>,
     // The record, for perspective views' per-fragment segment.
     @location(1) @interpolate(flat) record: u32,
     // The record's thickness, the bound of every ray through the tet (`raster_fs`): a
@@ -88,7 +93,7 @@ struct Fragment {
 // pipelines keep their interface, so their code and images do not change.
 struct SplitFragment {
     @builtin(position) position: vec4<f32>,
-    @location(0) @interpolate(linear) segment: vec3<f32>,
+    @location(0) @interpolate(perspective) segment: vec3<f32>,
     @location(1) @interpolate(flat) record: u32,
     @location(2) @interpolate(flat) thickness: f32,
     // [first, end): the nodes strictly inside the tet's scalar range (`tet_node_range`),

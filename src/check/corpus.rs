@@ -549,6 +549,46 @@ pub fn far_vertex_cases() -> Vec<Case> {
     cases
 }
 
+/// A tet of `builtin:jittered` whose fan crosses the image's top edge in the mesh's
+/// fitted orthographic view at zoom 16 (128²), its thick vertex 2 px above the edge, and
+/// the same view moved 4 px up (6 px). Lavapipe interpolated a `@interpolate(linear)`
+/// varying wrongly on such clipped triangles (thickness 17 % too large, alpha errors up
+/// to 5.8·10⁻³ at the 6-px shift) while perspective-correct interpolation with w = 1, the
+/// same arithmetic in exact terms, was right (docs/tolerances.md "Fans across the
+/// viewport's edge"). Which positions trigger it is erratic (2.5, 4 and 8 px did, 1 and
+/// 2 px did not), so the corpus keeps this tet and not a construction of its own.
+pub fn viewport_edge_cases() -> Vec<Case> {
+    let positions = vec![
+        [0.5169354, 0.49369785, 0.8859458],
+        [0.375, 0.5, 1.0],
+        [0.5, 0.5, 1.0],
+        [0.5, 0.625, 1.0],
+    ];
+    let (s, tf) = tet_scalars(0, 0);
+    let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) else {
+        return Vec::new();
+    };
+    let fitted = Camera::fit(([-1.0; 3], [1.0; 3]), 30.0, 20.0, 16.0, 128, 128, false);
+    let mut cases = Vec::new();
+    for (label, shift_px) in [("", 0.0), ("-6px", 4.0)] {
+        let mut camera = fitted;
+        let step = shift_px / camera.pixel_scale();
+        for k in 0..3 {
+            camera.eye[k] += camera.up[k] * step;
+        }
+        let name = format!("fan-across-viewport-edge{label}");
+        cases.push(Case {
+            name,
+            mesh: mesh.clone(),
+            camera,
+            tf: tf.clone(),
+            row: None,
+            preint_l_max: Some(TET_L_MAX),
+        });
+    }
+    cases
+}
+
 /// A tet in front of [`tet_camera_perspective`] with its centroid on the view axis
 /// (the vertices' x and y sum to 0, dyadic so exactly): `eye-axis-centroid`, and the
 /// tet `tf-below-zero` shades.
@@ -741,5 +781,8 @@ pub fn mesh_views() -> Vec<View> {
         fit(6.0, 256, 256, false),
         fit(1.0, 320, 180, false),
         fit(1.0, 180, 320, true),
+        // Zoomed in far enough that the fans along the image's edges are clipped with
+        // their thick vertices outside it (`viewport_edge_cases`).
+        fit(16.0, 128, 128, false),
     ]
 }

@@ -266,6 +266,7 @@ fn builtin_corpus(
     cases.extend(corpus::straddler_case(seed));
     cases.extend(corpus::negative_domain_case());
     cases.extend(corpus::far_vertex_cases());
+    cases.extend(corpus::viewport_edge_cases());
     cases.extend(corpus::degenerate_cases());
     if kind != CorpusKind::Full {
         // A small mesh with the eye inside, so the sample and quick corpora draw

@@ -11,6 +11,7 @@ mod check_eye_inside;
 mod check_mutants;
 mod check_perspective_chord;
 mod check_planted;
+mod check_viewport_edge;
 mod cli_info;
 mod cli_integrate;
 mod compare_cli;

@@ -22,8 +22,11 @@ pub(super) mod ulps {
     /// squares, two sums, sqrt) and the frame scale.
     pub const RECORD: f64 = 8.0;
     /// The rasterizer's attribute plane a0 + da/dx·x + da/dy·y, with the plane set up
-    /// from three vertices (two differences, a 2×2 solve).
-    pub const INTERP: f64 = 6.0;
+    /// from three vertices (two differences, a 2×2 solve): 6. Pass 2 interpolates
+    /// perspective-correctly with w = 1 (`Fragment::segment`): the plane of a/w over
+    /// the plane of 1/w, which is 1 within the weights' rounding (2) and whose quotient
+    /// rounds once (1).
+    pub const INTERP: f64 = 9.0;
     /// A table coordinate (s − s0)/(s1 − s0)·(n − 1), or D/(D + 1)·(n − 1): three
     /// operations, then the weight `u − floor(u)`.
     pub const LOOKUP: f64 = 4.0;
