@@ -511,10 +511,10 @@ pub fn eye_plane_cases() -> Vec<Case> {
 ///   and 1.3·10¹⁰ px off the viewport's centre. The depths are dyadic and lie on the
 ///   frame's grid, so the GPU holds the tet exactly;
 /// * orthographic ([`tet_camera`], 1 px per unit): a tet with one corner 2ᵏ units away,
-///   k = 14, 20, its coordinates off the dyadic grid, so that the frame's rounding of
-///   the near corners (the frame's origin lies halfway to the far one) is real and
-///   the budget's frame term is measured. Farther out the f32 positions cannot place
-///   the tet to a pixel: at k = 26 the near corners round by up to 2 px.
+///   k = 14, 20, 26, its coordinates off the dyadic grid, so that the frame's rounding of
+///   the near corners (the frame's origin lies halfway to the far one) is real and the
+///   budget's frame term is measured: at k = 26 the near corners round by up to 2 px,
+///   beyond the half pixel below which `pixels_near` takes two rows per column.
 pub fn far_vertex_cases() -> Vec<Case> {
     let (s, tf) = tet_scalars(0, 0);
     let mut cases = Vec::new();
@@ -530,7 +530,7 @@ pub fn far_vertex_cases() -> Vec<Case> {
             cases.push(tet_case(name, mesh, tet_camera_perspective(), &tf, None));
         }
     }
-    for k in [14, 20] {
+    for k in [14, 20, 26] {
         let far = (2.0f64).powi(k);
         let positions: Vec<[f32; 3]> = [
             [-10.3, -6.2, 2.1],

@@ -47,8 +47,8 @@ pub(super) fn segment_distance(c: DVec2, a: DVec2, b: DVec2) -> f64 {
     (a + t * ab - c).length()
 }
 
-/// Calls `hit(pixel index)` for every pixel whose centre lies within `delta` (< 0.5)
-/// of segment ab, inside the image.
+/// Calls `hit(pixel index)` for every pixel whose centre lies within `delta` of segment
+/// ab, inside the image.
 pub(super) fn pixels_near(a: DVec2, b: DVec2, delta: f64, cam: &Camera, mut hit: impl FnMut(u32)) {
     let (w, h) = (cam.width as i64, cam.height as i64);
     if !(a.is_finite() && b.is_finite()) {
@@ -83,8 +83,40 @@ pub(super) fn pixels_near(a: DVec2, b: DVec2, delta: f64, cam: &Camera, mut hit:
         };
         let on = a + t * d;
         let minor = if major_x { on.y } else { on.x };
-        let j0 = (minor - 0.5).floor() as i64;
-        for j in [j0, j0 + 1] {
+        // Below half a pixel only the two centres around the line can be within delta;
+        // a wider delta (a far-off corner's rounding) takes the minor coordinate's range
+        // over the major-axis window ±delta and tests every centre in it.
+        let (j0, j1) = if delta < 0.5 {
+            let j0 = (minor - 0.5).floor() as i64;
+            (j0, j0 + 1)
+        } else {
+            let along = |c: f64| {
+                let t = if major_x {
+                    if d.x != 0.0 {
+                        ((c - a.x) / d.x).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    }
+                } else if d.y != 0.0 {
+                    ((c - a.y) / d.y).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let p = a + t * d;
+                if major_x {
+                    p.y
+                } else {
+                    p.x
+                }
+            };
+            let (m0, m1) = (along(centre - delta), along(centre + delta));
+            let (lo, hi) = (m0.min(m1).min(minor), m0.max(m1).max(minor));
+            (
+                ((lo - delta - 0.5).floor() as i64).max(-1),
+                ((hi + delta - 0.5).ceil() as i64).min(if major_x { h } else { w }),
+            )
+        };
+        for j in j0..=j1 {
             let (px, py) = if major_x { (i, j) } else { (j, i) };
             if px < 0 || py < 0 || px >= w || py >= h {
                 continue;
@@ -117,21 +149,22 @@ mod tests {
             (DVec2::new(0.5, 0.5), DVec2::new(10.5, 5.5)),
             (DVec2::new(7.1, 1.0), DVec2::new(2.0, 14.2)),
         ] {
-            let delta = 0.01;
-            let mut found = Vec::new();
-            pixels_near(a, b, delta, &cam, |p| found.push(p));
-            found.sort();
-            let mut brute = Vec::new();
-            for y in 0..16u32 {
-                for x in 0..16u32 {
-                    let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
-                    if segment_distance(c, a, b) <= delta {
-                        brute.push(y * 16 + x);
+            for delta in [0.01, 0.49, 0.5, 1.7, 3.2] {
+                let mut found = Vec::new();
+                pixels_near(a, b, delta, &cam, |p| found.push(p));
+                found.sort();
+                let mut brute = Vec::new();
+                for y in 0..16u32 {
+                    for x in 0..16u32 {
+                        let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                        if segment_distance(c, a, b) <= delta {
+                            brute.push(y * 16 + x);
+                        }
                     }
                 }
+                found.dedup();
+                assert_eq!(found, brute, "{a:?} {b:?} delta {delta}");
             }
-            found.dedup();
-            assert_eq!(found, brute, "{a:?} {b:?}");
         }
     }
 }
