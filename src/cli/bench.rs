@@ -53,8 +53,8 @@ pub struct Args {
     /// Print one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Time the WGSL in this directory (`common.wgsl`, `pass1_classify.wgsl`,
-    /// `pass2_raster.wgsl`) instead of the built-in shaders, as `ptkit check --shaders`.
+    /// Time the WGSL in this directory (any of the six files `ptkit check --shaders`
+    /// reads; missing ones are built in) instead of the built-in shaders.
     #[arg(long, value_name = "DIR")]
     pub shaders: Option<std::path::PathBuf>,
     /// Blend into Rgba16Float even where the adapter can blend Rgba32Float (the

@@ -14,8 +14,9 @@ pub struct Args {
     /// tets of all 50 valid rows in 8 poses, degenerate tets, Marschner–Lobb, a jittered
     /// mesh) plus the NASA data sets when PTKIT_DATASETS is set.
     pub meshes: Vec<String>,
-    /// Read `pass1_classify.wgsl`, `pass2_raster.wgsl` (and `common.wgsl`) from DIR at
-    /// run time instead of the built-in shaders; files missing there are built in.
+    /// Read the WGSL from DIR at run time instead of the built-in shaders: any of
+    /// `common.wgsl`, `pass1_classify.wgsl`, `pass2_raster.wgsl`, `pass2_compact.wgsl`,
+    /// `centroid_keys.wgsl`, `radix_sort.wgsl`; files missing there are built in.
     #[arg(long, value_name = "DIR")]
     pub shaders: Option<PathBuf>,
     /// Methods to gate (comma-separated). Default: every GPU method.
