@@ -82,6 +82,42 @@ impl PreIntTable {
 
     /// Trilinear lookup in f64 of the f32 nodes.
     pub fn lookup(&self, s_front: f64, s_back: f64, l: f64) -> Rgba {
+        let [(i0, wf), (k0, wb), (j0, wl)] = self.cells(s_front, s_back, l);
+        let mut out = [0.0; 4];
+        for (dj, cj) in [(0, 1.0 - wl), (1, wl)] {
+            for (dk, ck) in [(0, 1.0 - wb), (1, wb)] {
+                for (di, ci) in [(0, 1.0 - wf), (1, wf)] {
+                    let w = cj * ck * ci;
+                    let v = self.node(i0 + di, k0 + dk, j0 + dj);
+                    for c in 0..4 {
+                        out[c] += w * v[c] as f64;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Σ |node| per channel over the eight nodes [`PreIntTable::lookup`] mixes at these
+    /// inputs: what bounds the rounding of the mix's weights (`ptkit check`'s budget).
+    pub fn corner_sum(&self, s_front: f64, s_back: f64, l: f64) -> Rgba {
+        let [(i0, _), (k0, _), (j0, _)] = self.cells(s_front, s_back, l);
+        let mut out = [0.0; 4];
+        for dj in 0..2 {
+            for dk in 0..2 {
+                for di in 0..2 {
+                    let v = self.node(i0 + di, k0 + dk, j0 + dj);
+                    for c in 0..4 {
+                        out[c] += (v[c] as f64).abs();
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The lookup's cells: (first node, weight) along s_front, s_back and l.
+    fn cells(&self, s_front: f64, s_back: f64, l: f64) -> [(usize, f64); 3] {
         let ls = (self.n_s - 1) as f64;
         let ll = (self.n_l - 1) as f64;
         let span = self.s1 - self.s0;
@@ -101,21 +137,10 @@ impl PreIntTable {
             let i = (x.floor() as usize).min(n - 2);
             (i, x - i as f64)
         };
-        let (i0, wf) = cell(to_s(s_front), self.n_s);
-        let (k0, wb) = cell(to_s(s_back), self.n_s);
-        let (j0, wl) = cell(xl, self.n_l);
-        let mut out = [0.0; 4];
-        for (dj, cj) in [(0, 1.0 - wl), (1, wl)] {
-            for (dk, ck) in [(0, 1.0 - wb), (1, wb)] {
-                for (di, ci) in [(0, 1.0 - wf), (1, wf)] {
-                    let w = cj * ck * ci;
-                    let v = self.node(i0 + di, k0 + dk, j0 + dj);
-                    for c in 0..4 {
-                        out[c] += w * v[c] as f64;
-                    }
-                }
-            }
-        }
-        out
+        [
+            cell(to_s(s_front), self.n_s),
+            cell(to_s(s_back), self.n_s),
+            cell(xl, self.n_l),
+        ]
     }
 }

@@ -151,6 +151,26 @@ fn pre_integration_table_nodes_hold_the_exact_integral() {
     }
     // Clamped beyond l_max and the scalar domain.
     assert_eq!(t.lookup(-1.0, 2.0, 9.0), t.lookup(0.0, 1.0, 2.0));
+    // `corner_sum` adds the eight nodes the lookup mixes: at a point inside cell
+    // (2, 6, 1), nodes 2–3 along s_front, 6–7 along s_back, 1–2 along l.
+    let (sf, sb, l) = (0.23, 0.61, 0.7);
+    let mut want = [0.0f64; 4];
+    for (i_f, i_b, j) in
+        (2..4).flat_map(|a| (6..8).flat_map(move |b| (1..3).map(move |c| (a, b, c))))
+    {
+        let node = t.data[(j * 11 + i_b) * 11 + i_f];
+        for c in 0..4 {
+            want[c] += f64::from(node[c]).abs();
+        }
+    }
+    assert_eq!(t.corner_sum(sf, sb, l), want);
+    let got = t.lookup(sf, sb, l);
+    for c in 0..4 {
+        assert!(
+            got[c] <= want[c],
+            "a mix of eight non-negative nodes is below their sum"
+        );
+    }
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! (docs/tolerances.md "Inside the fragment").
 
 use super::terms::{ulps, Context, TfBounds, U};
-use crate::reference::integrate::Rgba;
+use crate::reference::integrate::{Integrator, Rgba};
 use crate::reference::Method;
 
 impl Context<'_> {
@@ -38,6 +38,21 @@ impl Context<'_> {
         } else {
             1.0
         };
+        if let Integrator::PreIntegrated(table) = self.integrator {
+            // Trilinear over eight table corners v_i (`preint_lookup`). Each weight is a
+            // product of three factors 1 − w or w, picked by `mix(1 − w, w, o)`, which
+            // an implementation may form as a + o·(b − a): with the rounding of 1 − w,
+            // each factor is then off by ≤ 3U absolute, and the product rounds twice,
+            // so |Δw_i| ≤ 9U + 2U·w_i. Each term w_i·v_i rounds once and the running sum
+            // of eight ≤ 7 times relative to Σ w_i|v_i| (Higham's γ₇). The table holds
+            // integrals, C ≥ 0 and α ≥ 0, so Σ w_i|v_i| is the lookup itself: the error
+            // is at most 9U·Σ|v_i| + 10U·f, relative to the table near the segment,
+            // where the other methods' α = 1 − e^{−x} carries an absolute U.
+            let corners = table.corner_sum(sf, sb, l);
+            return std::array::from_fn(|c| {
+                ulps::MIX_FACTORS * U * corners[c] + ulps::TRILINEAR * U * f[c].abs()
+            });
+        }
         std::array::from_fn(|c| {
             if c == 3 {
                 // The summed optical depth: one rounding per piece, through e^{−x}.
@@ -68,11 +83,8 @@ impl Context<'_> {
                     pieces * k * (2.0 * e_psi + e_alpha + 2.0 * U + 3.0 * U * f[3])
                         + (ulps::EVAL + 3.0 * pieces) * U * f[c].abs()
                 }
-                // Trilinear over eight table corners, each ≤ k_max·α_max of the tet.
-                _ => {
-                    let corner = bounds.k_max[c].max(1.0);
-                    ulps::EVAL * U * (f[c].abs() + corner * f[3].max(U))
-                }
+                // Pre-integration returned above; the exact integral is no GPU method.
+                _ => ulps::EVAL * U * f[c].abs(),
             }
         })
     }

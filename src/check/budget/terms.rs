@@ -32,6 +32,12 @@ pub(super) mod ulps {
     pub const LOOKUP: f64 = 4.0;
     /// The fragment's integration formula beyond its inputs (`integration_rounding`).
     pub const EVAL: f64 = 4.0;
+    /// Pre-integration's trilinear lookup of its eight table corners
+    /// (`integration_rounding`): the weights' factors, absolute per corner
+    /// (`MIX_FACTORS`, of Σ|v_i|), and relative to the lookup itself the weights'
+    /// products (2), the terms (1) and the running sum (7).
+    pub const MIX_FACTORS: f64 = 9.0;
+    pub const TRILINEAR: f64 = 10.0;
     /// One blend: 1 − α, the product and the sum.
     pub const BLEND: f64 = 3.0;
     /// Perspective fragment clip of one face plane: the edge differences and the cross
