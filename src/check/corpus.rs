@@ -507,9 +507,11 @@ pub fn eye_plane_cases() -> Vec<Case> {
 /// Tets with one corner far off the screen, whose fans the rasterizer must clip
 /// (docs/tolerances.md "Vertices far off the screen"):
 /// * perspective: [`eye_plane_cases`]' front tet with the plane's vertex moved to view
-///   depth 2⁻ᵏ in front of the eye, k = 6, 20, 28: that corner projects 3·10³, 5·10⁷
-///   and 1.3·10¹⁰ px off the viewport's centre. The depths are dyadic and lie on the
-///   frame's grid, so the GPU holds the tet exactly;
+///   depth 2⁻⁶ in front of the eye: that corner projects 3·10³ px off the viewport's
+///   centre. Closer to the plane (2⁻²⁰, 2⁻²⁸: 5·10⁷ and 1.3·10¹⁰ px) lavapipe still
+///   draws the fan right, but the budget cannot judge it: for a general camera f32
+///   knows such a depth only to ~30 %, so the corner's position to ~10⁷ px, and every
+///   pixel near its edges may change (tightness 2·10⁻⁷);
 /// * orthographic ([`tet_camera`], 1 px per unit): a tet with one corner 2ᵏ units away,
 ///   k = 14, 20, 26, its coordinates off the dyadic grid, so that the frame's rounding of
 ///   the near corners (the frame's origin lies halfway to the far one) is real and the
@@ -518,7 +520,7 @@ pub fn eye_plane_cases() -> Vec<Case> {
 pub fn far_vertex_cases() -> Vec<Case> {
     let (s, tf) = tet_scalars(0, 0);
     let mut cases = Vec::new();
-    for k in [6, 20, 28] {
+    for k in [6] {
         let positions = vec![
             [1.5, -0.75, -(2.0f32).powi(-k)],
             [-2.0, -1.5, -2.5],
