@@ -16,6 +16,21 @@ impl Context<'_> {
         sb: f64,
         bounds: &TfBounds,
     ) -> Rgba {
+        if let Integrator::PreIntegrated(table) = self.integrator {
+            // Trilinear over eight table corners v_i (`preint_lookup`). Each weight is a
+            // product of three factors 1 − w or w, picked by `mix(1 − w, w, o)`, which
+            // an implementation may form as a + o·(b − a): with the rounding of 1 − w,
+            // each factor is then off by ≤ 3U absolute, and the product rounds twice,
+            // so |Δw_i| ≤ 9U + 2U·w_i. Each term w_i·v_i rounds once and the running sum
+            // of eight ≤ 7 times relative to Σ w_i|v_i| (Higham's γ₇). The table holds
+            // integrals, C ≥ 0 and α ≥ 0, so Σ w_i|v_i| is the lookup itself: the error
+            // is at most 9U·Σ|v_i| + 10U·f, relative to the table near the segment,
+            // where the other methods' α = 1 − e^{−x} carries an absolute U.
+            let corners = table.corner_sum(sf, sb, l);
+            return std::array::from_fn(|c| {
+                ulps::MIX_FACTORS * U * corners[c] + ulps::TRILINEAR * U * f[c].abs()
+            });
+        }
         let (kf, tf) = self.tf.eval(sf);
         let (kb, tb) = self.tf.eval(sb);
         // α = 1 − e^{−x} (`one_minus_exp_neg`): at x ≥ 10⁻³, WGSL's exp is within
@@ -38,21 +53,6 @@ impl Context<'_> {
         } else {
             1.0
         };
-        if let Integrator::PreIntegrated(table) = self.integrator {
-            // Trilinear over eight table corners v_i (`preint_lookup`). Each weight is a
-            // product of three factors 1 − w or w, picked by `mix(1 − w, w, o)`, which
-            // an implementation may form as a + o·(b − a): with the rounding of 1 − w,
-            // each factor is then off by ≤ 3U absolute, and the product rounds twice,
-            // so |Δw_i| ≤ 9U + 2U·w_i. Each term w_i·v_i rounds once and the running sum
-            // of eight ≤ 7 times relative to Σ w_i|v_i| (Higham's γ₇). The table holds
-            // integrals, C ≥ 0 and α ≥ 0, so Σ w_i|v_i| is the lookup itself: the error
-            // is at most 9U·Σ|v_i| + 10U·f, relative to the table near the segment,
-            // where the other methods' α = 1 − e^{−x} carries an absolute U.
-            let corners = table.corner_sum(sf, sb, l);
-            return std::array::from_fn(|c| {
-                ulps::MIX_FACTORS * U * corners[c] + ulps::TRILINEAR * U * f[c].abs()
-            });
-        }
         std::array::from_fn(|c| {
             if c == 3 {
                 // The summed optical depth: one rounding per piece, through e^{−x}.
