@@ -55,8 +55,8 @@ pub(super) fn pixels_near(a: DVec2, b: DVec2, delta: f64, cam: &Camera, mut hit:
         return;
     }
     let d = b - a;
-    // Walk the major axis: each column (row) centre has at most one row (column)
-    // centre within delta < 0.5 of the segment.
+    // Walk the major axis: below half a pixel, each column (row) centre has at most
+    // two row (column) centres within delta of the segment, the two around it.
     let major_x = d.x.abs() >= d.y.abs();
     let (lo, hi) = if major_x {
         (a.x.min(b.x), a.x.max(b.x))
@@ -66,23 +66,32 @@ pub(super) fn pixels_near(a: DVec2, b: DVec2, delta: f64, cam: &Camera, mut hit:
     let limit = if major_x { w } else { h };
     let first = ((lo - delta - 0.5).ceil() as i64).max(0);
     let last = ((hi + delta - 0.5).floor() as i64).min(limit - 1);
-    for i in first..=last {
-        let centre = i as f64 + 0.5;
-        // Minor coordinate on the segment's line at this centre (clamped to the
-        // segment), then the nearest centres on either side of it.
+    // The minor coordinate of the segment's point at major coordinate c, clamped to
+    // the segment's ends.
+    let minor_at = |c: f64| {
         let t = if major_x {
             if d.x != 0.0 {
-                ((centre - a.x) / d.x).clamp(0.0, 1.0)
+                ((c - a.x) / d.x).clamp(0.0, 1.0)
             } else {
                 0.0
             }
         } else if d.y != 0.0 {
-            ((centre - a.y) / d.y).clamp(0.0, 1.0)
+            ((c - a.y) / d.y).clamp(0.0, 1.0)
         } else {
             0.0
         };
         let on = a + t * d;
-        let minor = if major_x { on.y } else { on.x };
+        if major_x {
+            on.y
+        } else {
+            on.x
+        }
+    };
+    for i in first..=last {
+        let centre = i as f64 + 0.5;
+        // Minor coordinate on the segment's line at this centre (clamped to the
+        // segment), then the nearest centres on either side of it.
+        let minor = minor_at(centre);
         // Below half a pixel only the two centres around the line can be within delta;
         // a wider delta (a far-off corner's rounding) takes the minor coordinate's range
         // over the major-axis window ±delta and tests every centre in it.
@@ -90,26 +99,7 @@ pub(super) fn pixels_near(a: DVec2, b: DVec2, delta: f64, cam: &Camera, mut hit:
             let j0 = (minor - 0.5).floor() as i64;
             (j0, j0 + 1)
         } else {
-            let along = |c: f64| {
-                let t = if major_x {
-                    if d.x != 0.0 {
-                        ((c - a.x) / d.x).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    }
-                } else if d.y != 0.0 {
-                    ((c - a.y) / d.y).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let p = a + t * d;
-                if major_x {
-                    p.y
-                } else {
-                    p.x
-                }
-            };
-            let (m0, m1) = (along(centre - delta), along(centre + delta));
+            let (m0, m1) = (minor_at(centre - delta), minor_at(centre + delta));
             let (lo, hi) = (m0.min(m1).min(minor), m0.max(m1).max(minor));
             (
                 ((lo - delta - 0.5).floor() as i64).max(-1),
