@@ -520,17 +520,15 @@ pub fn eye_plane_cases() -> Vec<Case> {
 pub fn far_vertex_cases() -> Vec<Case> {
     let (s, tf) = tet_scalars(0, 0);
     let mut cases = Vec::new();
-    for k in [6] {
-        let positions = vec![
-            [1.5, -0.75, -(2.0f32).powi(-k)],
-            [-2.0, -1.5, -2.5],
-            [1.0, 2.25, -3.5],
-            [2.75, 0.5, -5.0],
-        ];
-        if let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) {
-            let name = format!("far-vertex-persp-depth-2^-{k}");
-            cases.push(tet_case(name, mesh, tet_camera_perspective(), &tf, None));
-        }
+    let positions = vec![
+        [1.5, -0.75, -(2.0f32).powi(-6)],
+        [-2.0, -1.5, -2.5],
+        [1.0, 2.25, -3.5],
+        [2.75, 0.5, -5.0],
+    ];
+    if let Ok((mesh, _)) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]) {
+        let name = "far-vertex-persp-depth-2^-6".to_string();
+        cases.push(tet_case(name, mesh, tet_camera_perspective(), &tf, None));
     }
     for k in [14, 20, 26] {
         let far = (2.0f64).powi(k);
@@ -579,14 +577,7 @@ pub fn viewport_edge_cases() -> Vec<Case> {
             camera.eye[k] += camera.up[k] * step;
         }
         let name = format!("fan-across-viewport-edge{label}");
-        cases.push(Case {
-            name,
-            mesh: mesh.clone(),
-            camera,
-            tf: tf.clone(),
-            row: None,
-            preint_l_max: Some(TET_L_MAX),
-        });
+        cases.push(tet_case(name, mesh.clone(), camera, &tf, None));
     }
     cases
 }
