@@ -7,7 +7,7 @@
 //!
 //! Needs a GPU adapter (lavapipe in CI); `PTKIT_SKIP_GPU=1` skips loudly.
 
-use crate::gpu_support::{has_l2_failure, ptkit_check};
+use crate::gpu_support::{gate_holds_fix, ptkit_check};
 use std::path::Path;
 
 const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
@@ -24,21 +24,14 @@ fn a_perspective_chord_longer_than_the_thick_vertex_ray_is_kept() {
         eprintln!("SKIPPED: PTKIT_SKIP_GPU=1, perspective chord check not run");
         return;
     }
-    let dir = std::env::temp_dir().join(format!("ptkit-persp-chord-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let (code, stdout) = check(&dir, None);
-    println!("{stdout}");
-    assert_eq!(code, 0, "the gate fails {CASE}:\n{stdout}");
-    assert!(stdout.contains(CASE), "the case ran:\n{stdout}");
-
-    let planted = dir.join("planted");
-    std::fs::create_dir_all(&planted).unwrap();
     let from = "    if PERSPECTIVE {\n        return l;\n    }\n";
     assert_eq!(PASS2.matches(from).count(), 1);
-    std::fs::write(planted.join("pass2_raster.wgsl"), PASS2.replace(from, "")).unwrap();
-    let (code, stdout) = check(&dir, Some(&planted));
-    println!("{stdout}");
-    assert_ne!(code, 0, "the gate passed perspective chords clamped short");
-    assert!(has_l2_failure(&stdout), "expected an L2 failure:\n{stdout}");
-    let _ = std::fs::remove_dir_all(&dir);
+    gate_holds_fix(
+        "persp-chord",
+        check,
+        CASE,
+        "pass2_raster.wgsl",
+        &PASS2.replace(from, ""),
+        "perspective chords clamped short",
+    );
 }

@@ -9,7 +9,7 @@
 //!
 //! Needs a GPU adapter (lavapipe in CI); `PTKIT_SKIP_GPU=1` skips loudly.
 
-use crate::gpu_support::{has_l2_failure, ptkit_check};
+use crate::gpu_support::{gate_holds_fix, ptkit_check};
 use std::path::Path;
 
 const PASS2: &str = include_str!("../../shaders/pass2_raster.wgsl");
@@ -30,25 +30,14 @@ fn fans_across_the_viewport_edge_are_interpolated_right() {
         eprintln!("SKIPPED: PTKIT_SKIP_GPU=1, viewport-edge check not run");
         return;
     }
-    let dir = std::env::temp_dir().join(format!("ptkit-viewport-edge-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let (code, stdout) = check(&dir, None);
-    println!("{stdout}");
-    assert_eq!(code, 0, "the gate fails {CASE}:\n{stdout}");
-    assert!(stdout.contains(CASE), "the case ran:\n{stdout}");
-
-    let planted = dir.join("planted");
-    std::fs::create_dir_all(&planted).unwrap();
     let from = "@interpolate(perspective) segment";
     assert_eq!(PASS2.matches(from).count(), 2);
-    let linear = PASS2.replace(from, "@interpolate(linear) segment");
-    std::fs::write(planted.join("pass2_raster.wgsl"), linear).unwrap();
-    let (code, stdout) = check(&dir, Some(&planted));
-    println!("{stdout}");
-    assert_ne!(
-        code, 0,
-        "the gate passed linear interpolation across the viewport's edge"
+    gate_holds_fix(
+        "viewport-edge",
+        check,
+        CASE,
+        "pass2_raster.wgsl",
+        &PASS2.replace(from, "@interpolate(linear) segment"),
+        "linear interpolation across the viewport's edge",
     );
-    assert!(has_l2_failure(&stdout), "expected an L2 failure:\n{stdout}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

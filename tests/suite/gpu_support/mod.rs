@@ -124,3 +124,32 @@ pub fn has_l2_failure(table: &str) -> bool {
         .lines()
         .any(|l| l.contains(" L2 ") && l.contains("FAIL"))
 }
+
+/// The gate holds a fix: `check(dir, None)` (the built-in shaders) passes and its table
+/// names `case`, and `check(dir, Some(planted))` fails at L2, where `planted` holds shader
+/// `file` with the bug put back (`buggy`). `slug` names the temp folder; `bug` says what
+/// the planted shader does wrong.
+pub fn gate_holds_fix(
+    slug: &str,
+    check: impl Fn(&Path, Option<&Path>) -> (i32, String),
+    case: &str,
+    file: &str,
+    buggy: &str,
+    bug: &str,
+) {
+    let dir = std::env::temp_dir().join(format!("ptkit-{slug}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (code, stdout) = check(&dir, None);
+    println!("{stdout}");
+    assert_eq!(code, 0, "the gate fails {case}:\n{stdout}");
+    assert!(stdout.contains(case), "the case ran:\n{stdout}");
+
+    let planted = dir.join("planted");
+    std::fs::create_dir_all(&planted).unwrap();
+    std::fs::write(planted.join(file), buggy).unwrap();
+    let (code, stdout) = check(&dir, Some(&planted));
+    println!("{stdout}");
+    assert_ne!(code, 0, "the gate passed {bug}");
+    assert!(has_l2_failure(&stdout), "expected an L2 failure:\n{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
