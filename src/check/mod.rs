@@ -71,6 +71,8 @@ pub struct CheckOptions {
     pub tf_texels: usize,
     /// Where failing cases leave their images and error maps.
     pub out_dir: PathBuf,
+    /// Every L2 comparison leaves its maps there, not only the failing ones.
+    pub all_maps: bool,
     /// The visibility order the GPU draws (and the oracle reproduces for L2).
     pub order: crate::order::Order,
     /// Where the GPU's centroid sort runs (the oracle replays the order it produced).
@@ -408,14 +410,14 @@ pub fn run_case(
     for ((method, _, gpu, oracle, _), budget) in runs.into_iter().zip(budgets) {
         let o2 = l2::compare_images(&gpu.image, &oracle, &budget);
         let pass = o2.pass();
-        if !pass {
+        if !pass || opts.all_maps {
             std::fs::create_dir_all(&opts.out_dir).map_err(|cause| CheckError::OutDir {
                 path: opts.out_dir.clone(),
                 cause,
             })?;
             let stem = opts
                 .out_dir
-                .join(format!("{}-{}", case.name, method.name()));
+                .join(format!("{}-{}", file_stem(&case.name), method.name()));
             crate::compare::write_error_maps(
                 &stem,
                 &gpu.image,
@@ -426,7 +428,7 @@ pub fn run_case(
             crate::image_io::write_exr(
                 &opts
                     .out_dir
-                    .join(format!("{}-{}_budget.exr", case.name, method.name())),
+                    .join(format!("{}-{}_budget.exr", file_stem(&case.name), method.name())),
                 &budget,
             )?;
         }
@@ -448,4 +450,30 @@ pub fn run_case(
         });
     }
     Ok(results)
+}
+
+/// A case's name as a file name: a mesh file's case is named after its path
+/// (`nasa:bluntfin (/…/bluntfinxyz.bin)`), so separators and spaces become `-`.
+fn file_stem(case_name: &str) -> String {
+    let mut out = String::with_capacity(case_name.len());
+    for c in case_name.chars() {
+        if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '+') {
+            out.push(c);
+        } else if !out.ends_with('-') {
+            out.push('-');
+        }
+    }
+    out.trim_matches('-').to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn file_stem_has_no_separators() {
+        assert_eq!(
+            super::file_stem("nasa:bluntfin (/data/bluntfinxyz.bin)"),
+            "nasa-bluntfin-data-bluntfinxyz.bin"
+        );
+        assert_eq!(super::file_stem("far-vertex-ortho-2^14"), "far-vertex-ortho-2-14");
+    }
 }

@@ -65,6 +65,11 @@ pub struct Args {
     /// Output folder for failing cases' images and error maps, and `check.json`.
     #[arg(long, default_value = "ptkit-check")]
     pub out: PathBuf,
+    /// Write every L2 comparison's images, error maps and budget image to `--out`, not
+    /// only the failing ones': where the budget is loose shows in `*_budget.exr`
+    /// (channel 0 the tolerance, 1 the segments on the ray, 2 the coverage share).
+    #[arg(long)]
+    pub maps: bool,
     /// Visibility order the GPU draws; an exact one (mpvonc on convex meshes, power on
     /// Delaunay ones) lets L2 be read without sort effects.
     #[arg(long, value_enum, default_value_t = crate::order::Order::Centroid)]
@@ -149,6 +154,7 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
         psi_size: args.psi_size,
         tf_texels: args.tf_table_size,
         out_dir: args.out.clone(),
+        all_maps: args.maps,
         order: args.order,
         sort: args.sort,
     };
