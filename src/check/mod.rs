@@ -426,9 +426,11 @@ pub fn run_case(
                 (o2.worst_error as f32).max(1e-6),
             )?;
             crate::image_io::write_exr(
-                &opts
-                    .out_dir
-                    .join(format!("{}-{}_budget.exr", file_stem(&case.name), method.name())),
+                &opts.out_dir.join(format!(
+                    "{}-{}_budget.exr",
+                    file_stem(&case.name),
+                    method.name()
+                )),
                 &budget,
             )?;
         }
@@ -474,6 +476,9 @@ mod tests {
             super::file_stem("nasa:bluntfin (/data/bluntfinxyz.bin)"),
             "nasa-bluntfin-data-bluntfinxyz.bin"
         );
-        assert_eq!(super::file_stem("far-vertex-ortho-2^14"), "far-vertex-ortho-2-14");
+        assert_eq!(
+            super::file_stem("far-vertex-ortho-2^14"),
+            "far-vertex-ortho-2-14"
+        );
     }
 }

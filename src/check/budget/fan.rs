@@ -78,7 +78,7 @@ impl Context<'_> {
         let e_vtx = projection_error(cam, &pw, &q)
             // The frame rounding of the position itself, in pixels.
             + self.frame_err * px_per_unit(cam, &p);
-        let (e_tv, e_l_tv, e_s_tv) = thick_vertex_errors(cam, &q, &pw, &s, class_id, e_vtx);
+        let (e_tv, e_l_tv, e_s_tv) = thick_vertex_errors(cam, &q, &pw, &s, class_id, e_vtx, l_tv);
         // Pass 1 interpolates and measures in frame coordinates, whose magnitude in
         // world units is |p − origin|; the thickness moves with the two ends' frame
         // rounding (each ≤ U·|p − origin| through a unit direction). The eye's own
