@@ -23,9 +23,10 @@ struct Fan {
 }
 
 impl TetTerms {
-    /// The gradients of the fan triangle containing screen point `c`; the largest when
-    /// `c` is in none (a centre within rounding of the outline).
-    pub(super) fn triangle_at(&self, c: DVec2) -> FanGradient {
+    /// The gradients of the fan triangle containing screen point `c`, and the thick
+    /// vertex's barycentric weight there; the largest gradients and weight 1 when `c`
+    /// is in none (a centre within rounding of the outline).
+    pub(super) fn triangle_at(&self, c: DVec2) -> (FanGradient, f64) {
         let n = self.fan_len;
         let tv = self.fan[0];
         for i in 0..n {
@@ -36,15 +37,18 @@ impl TetTerms {
                 (tv - b).perp_dot(c - b),
             ];
             if d.iter().all(|&x| x >= 0.0) || d.iter().all(|&x| x <= 0.0) {
-                return self.grads[i];
+                let area = (b - a).perp_dot(tv - a);
+                let apex = if area != 0.0 { d[1] / area } else { 1.0 };
+                return (self.grads[i], apex.clamp(0.0, 1.0));
             }
         }
-        self.grads[..n]
+        let g = self.grads[..n]
             .iter()
             .fold(FanGradient::default(), |a, g| FanGradient {
                 l: a.l.max(g.l),
                 s: a.s.max(g.s),
-            })
+            });
+        (g, 1.0)
     }
 }
 
@@ -118,10 +122,13 @@ impl Context<'_> {
             .fold((q[0], q[0]), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
         let extent = (hi - lo).length();
         if cam.is_orthographic() {
-            // Pass 1 orders the thick ray's ends by depth; when they are closer than the
-            // thickness error, f32 may order them the other way: s_front and s_back
-            // swap at the thick vertex.
-            let swap = if l_tv <= 2.0 * e_l_tv {
+            // Pass 1 orders the thick ray's ends by their projected depths
+            // (p − eye)·forward, each within 4U·|p − eye|; when the ends are closer than
+            // that and the thickness error, f32 may order them the other way: s_front
+            // and s_back swap at the thick vertex.
+            let eye = DVec3::from(cam.eye);
+            let r_eye = pw.iter().map(|v| (*v - eye).length()).fold(0.0, f64::max);
+            let swap = if l_tv <= 2.0 * e_l_tv + 8.0 * U * r_eye {
                 (rec.s_front - rec.s_back).abs()
             } else {
                 0.0
@@ -135,9 +142,9 @@ impl Context<'_> {
             }
             terms.fan_len = hull.len().min(4);
             // A point inside a fan triangle moves by the barycentric mean of its
-            // corners' moves: at most the larger of the thick vertex's and a corner's
-            // (outside, the coverage term takes over).
-            terms.e_pos = e_tv.max(e_vtx);
+            // corners' moves (outside, the coverage term takes over).
+            terms.e_tv = e_tv;
+            terms.e_corner = e_vtx;
             terms.plane_px = extent + m_px;
             terms.l_tv = l_tv;
             terms.s_mag = s_mag;

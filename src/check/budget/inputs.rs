@@ -293,13 +293,23 @@ impl super::terms::Context<'_> {
                 }
                 let tf = n.dot(a - eye) / denom;
                 let span = (b - a).length() * (c - a).length();
-                // The rounding of n (relative to |b − a||c − a|, not |n|: a sliver face
-                // loses digits), of the two dot products, and the planes moved by the
-                // frame rounding of the positions.
-                let e = (ulps::CLIP * U * span * ((a - eye).length() + tf.abs())
+                // t = n·(a − eye) / n·dir. The normal's rounding δn (relative to
+                // |b − a||c − a|, not |n|: a sliver face loses digits) is common to
+                // both dot products, so it enters num − t·denom as δn·(a − eye − t·dir)
+                // = δn·(a − hit): the face's own size, not the eye's distance (session
+                // 12; it was δn·(|a − eye| + t), ~2D/|a − hit| times more on a tet D
+                // away). The distance enters through a − eye and its dot product
+                // (4U·|n||a − eye|), and through the denominator's dot product and the
+                // ray direction's rounding (t·|n|·(3U + DIR)); then the planes moved by
+                // the frame rounding of the positions, and the quotient.
+                let hit = eye + tf * dir;
+                let e = (ulps::CLIP_NORMAL * U * span * (a - hit).length()
+                    + U * n.length()
+                        * (ulps::CLIP_NUM * (a - eye).length()
+                            + (ulps::CLIP_DENOM + ulps::DIR) * tf.abs())
                     + 2.0 * self.frame_err * n.length())
                     / denom.abs()
-                    + 3.0 * U * tf.abs();
+                    + U * tf.abs();
                 let miss = (tf - target).abs();
                 if miss < best.0 {
                     best = (miss, e);
@@ -330,7 +340,9 @@ impl super::terms::Context<'_> {
                 + 4.0 * U * (s[0].abs() + sv.abs())
         };
         (
-            e_front + e_back + 3.0 * U * seg.length(),
+            // The difference t_out − t_in rounds once, and the direction's length
+            // (≤ 4U off 1) scales both ends (the frame scale is a power of two).
+            e_front + e_back + 5.0 * U * seg.length(),
             s_err(seg.t_front, e_front, seg.s_front),
             s_err(seg.t_back, e_back, seg.s_back),
         )

@@ -245,15 +245,18 @@ impl Context<'_> {
         let (l, sf, sb) = (seg.length(), seg.s_front, seg.s_back);
         let f = self.eval(l, sf, sb);
         let (e_l, e_sf, e_sb) = if self.cam.is_orthographic() {
-            // Interpolated at the pixel on its fan triangle: the thick vertex's own value
-            // error, the fan vertices' position error moving the plane, and the plane's
+            // Interpolated at the pixel on its fan triangle, with the thick vertex's
+            // barycentric weight `apex`: the thick vertex's own value error (the hull
+            // corners' values, l = 0 and the vertex scalars, are exact) and the fan
+            // vertices' position errors, each in its barycentric share, then the plane's
             // evaluation.
-            let g = terms.triangle_at(DVec2::new(pixel.0, pixel.1));
-            let e_l = terms.e_l
-                + g.l * terms.e_pos
+            let (g, apex) = terms.triangle_at(DVec2::new(pixel.0, pixel.1));
+            let moved = apex * terms.e_tv + (1.0 - apex) * terms.e_corner;
+            let e_l = apex * terms.e_l
+                + g.l * moved
                 + ulps::INTERP * U * (terms.l_tv + g.l * terms.plane_px);
-            let e_s = terms.e_s
-                + g.s * terms.e_pos
+            let e_s = apex * terms.e_s
+                + g.s * moved
                 + ulps::INTERP * U * (terms.s_mag + g.s * terms.plane_px);
             (e_l, e_s, e_s)
         } else {

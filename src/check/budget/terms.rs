@@ -40,9 +40,21 @@ pub(super) mod ulps {
     pub const TRILINEAR: f64 = 10.0;
     /// One blend: 1 − α, the product and the sum.
     pub const BLEND: f64 = 3.0;
-    /// Perspective fragment clip of one face plane: the edge differences and the cross
-    /// product (3), the two dot products (3 each), the division.
+    /// Perspective fragment clip: the scalar gradient's rounding relative to its
+    /// condition (three cross products of edge differences, their sum, the division).
     pub const CLIP: f64 = 10.0;
+    /// One face plane's clip t = n·(a − eye) / n·dir: the normal n = (b − a) × (c − a)
+    /// within (2√2 + 2)U·|b − a||c − a| (the differences, then two products and their
+    /// difference per component: √2 of the edges' product as a vector); the numerator's
+    /// a − eye and three-term dot product (1 + 3, of |n||a − eye|); the denominator's dot
+    /// product (3, of |n|).
+    pub const CLIP_NORMAL: f64 = 5.0;
+    pub const CLIP_NUM: f64 = 4.0;
+    pub const CLIP_DENOM: f64 = 3.0;
+    /// The fragment's ray direction, normalize(forward·v_z + right·x + up·y): the sum's
+    /// components within 3U of Σ|terms| ≤ 3√3U·|v| in angle, the camera basis's own f32
+    /// rounding (2U); its length's rounding scales every t alike.
+    pub const DIR: f64 = 8.0;
 }
 
 /// Snapping distance in pixels.
@@ -86,9 +98,11 @@ pub(super) struct TetTerms {
     pub(super) fan: [DVec2; 5],
     pub(super) fan_len: usize,
     pub(super) grads: [FanGradient; 4],
-    /// Position error of the fan's vertices (pixels), the rasterizer's plane magnitude
-    /// (extent + largest coordinate, pixels), and the thick vertex's l and |s|.
-    pub(super) e_pos: f64,
+    /// Position error (pixels) of the fan's thick vertex and of its hull corners, the
+    /// rasterizer's plane magnitude (extent + largest coordinate, pixels), and the
+    /// thick vertex's l and |s|.
+    pub(super) e_tv: f64,
+    pub(super) e_corner: f64,
     pub(super) plane_px: f64,
     pub(super) l_tv: f64,
     pub(super) s_mag: f64,
