@@ -2,11 +2,12 @@
 //! fragments (`TetTerms`) and the pixels where its coverage may differ from the
 //! oracle's (docs/tolerances.md "Coverage").
 
-use super::inputs::{gradient, projection_error, thick_vertex_errors};
+use super::inputs::{face_clips, gradient, missed_chord, projection_error, thick_vertex_errors};
 use super::pixels::{pixels_inside, pixels_near, segment_distance};
 use super::terms::{snap_distance, ulps, Context, Cover, FanGradient, TetTerms, U};
 use crate::check::f32_bounds::px_per_unit;
 use crate::reference::record::tet_record;
+use crate::reference::Camera;
 use glam::{DVec2, DVec3};
 
 /// A tet's projected fan as the budget sees it: the projected vertices, the hull's
@@ -20,6 +21,62 @@ struct Fan {
     g_max: FanGradient,
     l_tv: f64,
     m_px: f64,
+    /// The thick vertex's scalars and the vertices' own.
+    s_front: f64,
+    s_back: f64,
+    s: [f64; 4],
+    /// How far a fan vertex may move (pixels): the larger of the thick vertex's and a
+    /// corner's position error.
+    e_move: f64,
+}
+
+impl Fan {
+    /// The fan of triangles (thick vertex, hull[i], hull[i + 1]) with thickness `l_tv`
+    /// at the thick vertex and 0 at the corners, scalars s_front / s_back there and the
+    /// corner's own scalar at the corners.
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        q: [DVec2; 4],
+        hull: Vec<usize>,
+        tv: DVec2,
+        l_tv: f64,
+        s_front: f64,
+        s_back: f64,
+        s: [f64; 4],
+        e_move: f64,
+    ) -> Fan {
+        let n = hull.len();
+        let grads: Vec<Option<FanGradient>> = (0..n)
+            .map(|i| {
+                let (a, b) = (hull[i], hull[(i + 1) % n]);
+                let pts = [tv, q[a], q[b]];
+                let l = gradient(pts, [l_tv, 0.0, 0.0])?;
+                let sf = gradient(pts, [s_front, s[a], s[b]])?;
+                let sb = gradient(pts, [s_back, s[a], s[b]])?;
+                Some(FanGradient { l, s: sf.max(sb) })
+            })
+            .collect();
+        let g_max = grads
+            .iter()
+            .flatten()
+            .fold(FanGradient::default(), |a, g| FanGradient {
+                l: a.l.max(g.l),
+                s: a.s.max(g.s),
+            });
+        Fan {
+            q,
+            hull,
+            tv,
+            grads,
+            g_max,
+            l_tv,
+            m_px: q.iter().fold(0.0f64, |a, v| a.max(v.abs().max_element())),
+            s_front,
+            s_back,
+            s,
+            e_move,
+        }
+    }
 }
 
 impl TetTerms {
@@ -96,27 +153,16 @@ impl Context<'_> {
         let s_mag = s.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let e_s_tv = e_s_tv + ulps::RECORD * U * s_mag;
 
-        // The fan: triangles (thick vertex, hull[i], hull[i + 1]) with thickness l_tv at
-        // the thick vertex and 0 at the corners, scalars s_front / s_back there and the
-        // corner's own scalar at the corners.
-        let n = hull.len();
-        let grads: Vec<Option<FanGradient>> = (0..n)
-            .map(|i| {
-                let (a, b) = (hull[i], hull[(i + 1) % n]);
-                let pts = [tv, q[a], q[b]];
-                let l = gradient(pts, [l_tv, 0.0, 0.0])?;
-                let sf = gradient(pts, [rec.s_front, s[a], s[b]])?;
-                let sb = gradient(pts, [rec.s_back, s[a], s[b]])?;
-                Some(FanGradient { l, s: sf.max(sb) })
-            })
-            .collect();
-        let g_max = grads
-            .iter()
-            .flatten()
-            .fold(FanGradient::default(), |a, g| FanGradient {
-                l: a.l.max(g.l),
-                s: a.s.max(g.s),
-            });
+        let fan = Fan::new(
+            q,
+            hull,
+            tv,
+            l_tv,
+            rec.s_front,
+            rec.s_back,
+            s,
+            e_tv.max(e_vtx),
+        );
         let (lo, hi) = q
             .iter()
             .fold((q[0], q[0]), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
@@ -136,11 +182,11 @@ impl Context<'_> {
             terms.e_l = e_l_tv;
             terms.e_s = e_s_tv + swap;
             terms.fan[0] = tv;
-            for (i, &k) in hull.iter().take(4).enumerate() {
+            for (i, &k) in fan.hull.iter().take(4).enumerate() {
                 terms.fan[i + 1] = q[k];
-                terms.grads[i] = grads[i].unwrap_or_default();
+                terms.grads[i] = fan.grads[i].unwrap_or_default();
             }
-            terms.fan_len = hull.len().min(4);
+            terms.fan_len = fan.hull.len().min(4);
             // A point inside a fan triangle moves by the barycentric mean of its
             // corners' moves (outside, the coverage term takes over).
             terms.e_tv = e_tv;
@@ -153,15 +199,6 @@ impl Context<'_> {
         // Coverage: pixel centres within the snapping distance (plus the edge's own
         // position error) of a fan edge.
         let delta = snap_distance() + e_tv + e_vtx;
-        let fan = Fan {
-            q,
-            hull,
-            tv,
-            grads,
-            g_max,
-            l_tv,
-            m_px,
-        };
         let covers = self.fan_covers(t, &fan, delta, e_l_tv, s_hi - s_lo);
         (terms, covers)
     }
@@ -179,7 +216,7 @@ impl Context<'_> {
         s_range: f64,
     ) -> Vec<(u32, Cover)> {
         let (mesh, cam) = (self.mesh, self.cam);
-        let (q, hull, grads) = (&fan.q, &fan.hull, &fan.grads);
+        let (q, hull) = (&fan.q, &fan.hull);
         let (tv, g_max, l_tv, m_px) = (fan.tv, fan.g_max, fan.l_tv, fan.m_px);
         let n = hull.len();
         if mesh.signed_volume(t) == 0.0 {
@@ -203,43 +240,327 @@ impl Context<'_> {
             );
             return covers;
         }
-        let mut covers = Vec::new();
+        if cam.is_orthographic() {
+            return ortho_covers(cam, fan, delta, e_l_tv, s_range);
+        }
+        // Perspective: fragments clip their own segment, so the interior edges change
+        // nothing; near the outline the GPU may drop the fragment or add one, whose
+        // own clip of a ray that misses the tet is at most `missed_chord`.
+        let mut near = Vec::new();
         for i in 0..n {
             let (a, b) = (hull[i], hull[(i + 1) % n]);
-            let here = grads[i].unwrap_or_default();
-            let prev = grads[(i + n - 1) % n].unwrap_or_default();
             // Outline edge a–b: the thickness along it is 0 but where the thick vertex
             // lies on it (classes 3 and 4), where it rises to l_tv.
             let on_edge = segment_distance(tv, q[a], q[b]) <= 1e-9 * (1.0 + m_px);
             let l_edge = if on_edge { l_tv } else { 0.0 };
             let l_add = (l_edge + 2.0 * g_max.l.min(l_tv / delta.max(1e-300)) * delta).min(l_tv);
-            pixels_near(q[a], q[b], delta, cam, |pix| {
-                covers.push((
+            pixels_near(q[a], q[b], delta, cam, |pix| near.push((pix, l_add)));
+        }
+        near.sort_unstable_by(|x, y| x.0.cmp(&y.0).then(y.1.total_cmp(&x.1)));
+        near.dedup_by_key(|x| x.0);
+        let pw = mesh.tet_positions(t).map(DVec3::from);
+        near.into_iter()
+            .map(|(pix, l_add)| {
+                let ray = cam.pixel_ray(
+                    (pix % cam.width) as f64 + 0.5,
+                    (pix / cam.width) as f64 + 0.5,
+                );
+                let clips = face_clips(
+                    &pw,
+                    DVec3::from(ray.origin),
+                    DVec3::from(ray.dir),
+                    self.frame_err,
+                );
+                let l = missed_chord(&clips).map_or(l_add, |c| c.min(l_add));
+                (
                     pix,
                     Cover {
-                        outline: Some(l_add),
+                        outline: Some(l),
                         ..Default::default()
                     },
-                ))
-            });
-            // Interior edge thick vertex – a: the fragment may be interpolated on either
-            // neighbour. Perspective fragments clip their own segment, so there the
-            // interior edges change nothing.
-            if cam.is_orthographic() && (tv - q[a]).length() > 0.0 {
-                let dl = ((here.l + prev.l) * delta).min(l_tv);
-                let ds = ((here.s + prev.s) * delta).min(s_range);
-                pixels_near(tv, q[a], delta, cam, |pix| {
-                    covers.push((
-                        pix,
-                        Cover {
-                            dl,
-                            ds,
-                            outline: None,
-                        },
-                    ))
-                });
+                )
+            })
+            .collect()
+    }
+}
+
+/// Orthographic coverage from the exact fan (session 12). A pixel centre c that
+/// the rasterizer may give to fan triangle k lies within `delta` of it (snapping
+/// moves no vertex further); the fragment then carries k's plane at c, from the
+/// unsnapped vertices ("What the budget does not assume"), its thickness clamped to
+/// [0, l_tv] by pass 2. So the thickness may be any of those planes' values where
+/// the oracle's is the plane of the triangle containing c (0 outside the outline),
+/// and the scalars likewise. Each plane also moves with the fan vertices
+/// (|∇l|·e_move) and the thick vertex's value (its barycentric weight at c times
+/// e_l_tv). Until session 12 every centre within `delta` of an edge took the
+/// largest such change anywhere near it: (|∇l₁| + |∇l₂|)·delta across an interior
+/// edge, and 2|∇l|·delta for a fragment added outside the outline, where the
+/// triangle's plane is ≤ 0 and the clamp makes it 0 (but near a corner).
+fn ortho_covers(
+    cam: &Camera,
+    fan: &Fan,
+    delta: f64,
+    e_l_tv: f64,
+    s_range: f64,
+) -> Vec<(u32, Cover)> {
+    let (q, hull, tv, l_tv) = (&fan.q, &fan.hull, fan.tv, fan.l_tv);
+    let n = hull.len();
+    let (lo, hi) = q
+        .iter()
+        .fold((q[0], q[0]), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+    // The rasterizer's plane evaluation (`ulps::INTERP`), of the largest gradient.
+    let interp = |g: f64| ulps::INTERP * U * (l_tv + g * ((hi - lo).length() + fan.m_px));
+    let mut pixels = Vec::new();
+    for i in 0..n {
+        pixels_near(q[hull[i]], q[hull[(i + 1) % n]], delta, cam, |p| {
+            pixels.push(p)
+        });
+        if (tv - q[hull[i]]).length() > 0.0 {
+            pixels_near(tv, q[hull[i]], delta, cam, |p| pixels.push(p));
+        }
+    }
+    pixels.sort_unstable();
+    pixels.dedup();
+    // Per fan triangle k = (thick vertex, hull[k], hull[k + 1]): barycentric weights
+    // of c, with the thick vertex's first.
+    let weights = |k: usize, c: DVec2| -> Option<[f64; 3]> {
+        let (a, b) = (q[hull[k]], q[hull[(k + 1) % n]]);
+        let area = (a - tv).perp_dot(b - tv);
+        if area == 0.0 || !area.is_finite() {
+            return None;
+        }
+        let w_tv = (b - a).perp_dot(c - a) / (b - a).perp_dot(tv - a);
+        let w_a = (tv - b).perp_dot(c - b) / (tv - b).perp_dot(a - b);
+        Some([w_tv, w_a, 1.0 - w_tv - w_a])
+    };
+    let planes = |k: usize, w: [f64; 3]| {
+        let (a, b) = (hull[k], hull[(k + 1) % n]);
+        let mix = |at_tv: f64| w[0] * at_tv + w[1] * fan.s[a] + w[2] * fan.s[b];
+        (w[0] * l_tv, mix(fan.s_front), mix(fan.s_back))
+    };
+    let mut covers = Vec::with_capacity(pixels.len());
+    for pix in pixels {
+        let c = DVec2::new(
+            (pix % cam.width) as f64 + 0.5,
+            (pix / cam.width) as f64 + 0.5,
+        );
+        let near_outline =
+            (0..n).any(|i| segment_distance(c, q[hull[i]], q[hull[(i + 1) % n]]) <= delta);
+        // The oracle's values: the triangle containing c, or nothing outside.
+        let mut own = None;
+        let mut reach = Vec::with_capacity(n);
+        for k in 0..n {
+            let Some(w) = weights(k, c) else { continue };
+            let inside = w.iter().all(|&x| x >= 0.0);
+            if inside && own.is_none() {
+                own = Some(planes(k, w));
+            }
+            let (a, b) = (q[hull[k]], q[hull[(k + 1) % n]]);
+            let dist = if inside {
+                0.0
+            } else {
+                segment_distance(c, tv, a)
+                    .min(segment_distance(c, a, b))
+                    .min(segment_distance(c, b, tv))
+            };
+            if dist <= delta {
+                let g = fan.grads[k].unwrap_or(fan.g_max);
+                let slack = g.l * fan.e_move + w[0].abs() * e_l_tv + interp(g.l);
+                reach.push((planes(k, w), slack, g.s * fan.e_move));
             }
         }
-        covers
+        let mut cover = Cover::default();
+        match own {
+            Some((l0, sf0, sb0)) => {
+                for ((l, sf, sb), slack, s_slack) in reach {
+                    cover.dl = cover.dl.max((l.clamp(0.0, l_tv) - l0).abs() + slack);
+                    cover.ds = cover
+                        .ds
+                        .max((sf - sf0).abs().max((sb - sb0).abs()) + s_slack);
+                }
+                cover.dl = cover.dl.min(l_tv);
+                cover.ds = cover.ds.min(s_range);
+                if near_outline {
+                    // The GPU may drop the fragment; and where the oracle's own clip
+                    // has none (a centre on the outline), add one up to this.
+                    cover.outline = Some((l0 + cover.dl).min(l_tv));
+                }
+            }
+            None => {
+                // Outside the outline: a fragment the oracle does not have (or, on
+                // the outline itself, one it has next to nothing of).
+                let l_add = reach
+                    .iter()
+                    .map(|&((l, _, _), slack, _)| l.max(0.0) + slack)
+                    .fold(0.0f64, f64::max)
+                    .min(l_tv);
+                cover.outline = Some(l_add);
+                cover.dl = l_add;
+            }
+        }
+        if cover != Cover::default() {
+            covers.push((pix, cover));
+        }
+    }
+    covers
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::clip::clip_ray_tet;
+    use rand::{Rng, SeedableRng};
+
+    /// The orthographic coverage bounds against a rasterizer that snaps the fan's
+    /// vertices to the 2⁻⁸ grid and covers the pixel centres inside the snapped
+    /// triangles (a centre on an edge, or in a triangle the snap turned over, may or
+    /// may not be covered), each fragment carrying its triangle's unsnapped planes with
+    /// pass 2's thickness clamp, against the oracle's own clip of the pixel's ray: on
+    /// random tets a twentieth of a pixel to two pixels wide.
+    #[test]
+    fn ortho_covers_bound_a_snapping_rasterizer() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let cam = Camera::look_at(
+            [0.0, 0.0, 10.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            8,
+            8,
+            crate::reference::Projection::Orthographic { half_height: 4.0 },
+        );
+        let snap = |v: DVec2| (v * 256.0).round() / 256.0;
+        let (mut differing, mut covered) = (0usize, 0usize);
+        for i in 0..3000 {
+            let size = [0.05, 0.3, 2.0][i % 3];
+            let c0 = [
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+                0.0,
+            ];
+            let mut p: [[f64; 3]; 4] = std::array::from_fn(|_| {
+                std::array::from_fn(|k| c0[k] + size * rng.random_range(-1.0..1.0))
+            });
+            // Put vertices a hair from pixel centres (world x, y = pixel − 4 here), so
+            // that edges pass within the snapping distance of centres.
+            for v in p.iter_mut().take(1 + i % 3) {
+                for x in v.iter_mut().take(2) {
+                    *x = (*x + 4.0 - 0.5).round() + 0.5 - 4.0 + rng.random_range(-0.006..0.006);
+                }
+            }
+            let s: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            let rec = tet_record(&p, &s, &cam);
+            if rec.class_id == 0 {
+                continue;
+            }
+            let q = p.map(|v| {
+                let r = cam.project(v);
+                DVec2::new(r[0], r[1])
+            });
+            let fan = Fan::new(
+                q,
+                rec.projection.hull.clone(),
+                DVec2::from(rec.thick_vertex),
+                rec.thickness,
+                rec.s_front,
+                rec.s_back,
+                s,
+                0.0,
+            );
+            let s_range =
+                s.iter().fold(0.0f64, |a, x| a.max(*x)) - s.iter().fold(0.0f64, |a, x| a.min(*x));
+            let covers = ortho_covers(&cam, &fan, snap_distance(), 0.0, s_range);
+            let n = fan.hull.len();
+            let tol = 1e-9 * (1.0 + fan.l_tv);
+            for pix in 0..64u32 {
+                let c = DVec2::new((pix % 8) as f64 + 0.5, (pix / 8) as f64 + 0.5);
+                let cover = covers
+                    .iter()
+                    .find(|(p, _)| *p == pix)
+                    .map(|(_, c)| *c)
+                    .unwrap_or_default();
+                let oracle = clip_ray_tet(&cam.pixel_ray(c.x, c.y), &p, &s);
+                // A snapped triangle with the other winding (or none) may be culled.
+                let turned: Vec<bool> = (0..n)
+                    .map(|k| {
+                        let (a, b) = (fan.hull[k], fan.hull[(k + 1) % n]);
+                        let area = (snap(q[a]) - snap(fan.tv)).perp_dot(snap(q[b]) - snap(fan.tv));
+                        area * (q[a] - fan.tv).perp_dot(q[b] - fan.tv) <= 0.0
+                    })
+                    .collect();
+                let mut surely_covered = false;
+                for k in 0..n {
+                    let (a, b) = (fan.hull[k], fan.hull[(k + 1) % n]);
+                    let (t0, t1, t2) = (snap(fan.tv), snap(q[a]), snap(q[b]));
+                    let e = [
+                        (t1 - t0).perp_dot(c - t0),
+                        (t2 - t1).perp_dot(c - t1),
+                        (t0 - t2).perp_dot(c - t2),
+                    ];
+                    let area = (t1 - t0).perp_dot(t2 - t0);
+                    let inside = e.iter().all(|&x| x >= 0.0) || e.iter().all(|&x| x <= 0.0);
+                    if !inside || area == 0.0 {
+                        continue;
+                    }
+                    // On a shared (interior) edge of two kept triangles exactly one of
+                    // them covers the centre; on the outline, either way.
+                    let (prev, next) = (turned[(k + n - 1) % n], turned[(k + 1) % n]);
+                    surely_covered |= !turned[k]
+                        && e[1] != 0.0
+                        && (e[0] != 0.0 || !prev)
+                        && (e[2] != 0.0 || !next);
+                    // The fragment: triangle k's exact planes at c.
+                    let (u, v) = (q[a], q[b]);
+                    let w_tv = (v - u).perp_dot(c - u) / (v - u).perp_dot(fan.tv - u);
+                    let w_a = (fan.tv - v).perp_dot(c - v) / (fan.tv - v).perp_dot(u - v);
+                    let w_b = 1.0 - w_tv - w_a;
+                    let l = (w_tv * fan.l_tv).clamp(0.0, fan.l_tv);
+                    let sf = w_tv * fan.s_front + w_a * s[a] + w_b * s[b];
+                    let sb = w_tv * fan.s_back + w_a * s[a] + w_b * s[b];
+                    covered += 1;
+                    match oracle {
+                        Some(seg) if seg.length() > tol => {
+                            let (dl, ds) = (
+                                (l - seg.length()).abs(),
+                                (sf - seg.s_front).abs().max((sb - seg.s_back).abs()),
+                            );
+                            if dl > tol || ds > 1e-9 {
+                                differing += 1;
+                            }
+                            assert!(
+                                dl <= cover.dl + tol,
+                                "tet {i} pixel {pix}: l {l} vs {} ({cover:?})",
+                                seg.length()
+                            );
+                            // The budget caps a scalar's change at the tet's own range
+                            // (docs/tolerances.md "Coverage": a sliver's extrapolated
+                            // scalar can leave it, the one assumption here).
+                            assert!(
+                                ds.min(s_range) <= cover.ds + 1e-9,
+                                "tet {i} pixel {pix}: scalars off by {ds} ({cover:?})"
+                            );
+                        }
+                        _ => {
+                            if l > tol {
+                                differing += 1;
+                            }
+                            assert!(
+                                l <= cover.outline.unwrap_or(0.0) + tol,
+                                "tet {i} pixel {pix}: added {l} ({cover:?})"
+                            );
+                        }
+                    }
+                }
+                if let Some(seg) = oracle {
+                    if seg.length() > tol && !surely_covered {
+                        assert!(
+                            cover.outline.is_some(),
+                            "tet {i} pixel {pix}: may be dropped; q {q:?} tv {:?} hull {:?} c {c:?} seg {seg:?} class {} l_tv {}", fan.tv, fan.hull, rec.class_id, fan.l_tv
+                        );
+                    }
+                }
+            }
+        }
+        // The snapping did move fragments: the test saw what it bounds.
+        assert!(covered > 1000 && differing > 500, "{covered} {differing}");
     }
 }

@@ -281,41 +281,14 @@ impl super::terms::Context<'_> {
         let s = self.mesh.tet_scalars(t);
         let eye = DVec3::from(ray.origin);
         let dir = DVec3::from(ray.dir);
-        // Per face: where the ray meets its plane and the f32 error of that depth.
+        let clips = face_clips(&p, eye, dir, self.frame_err);
+        // The error of the face whose plane the ray meets nearest this depth.
         let t_err_at = |target: f64| -> f64 {
-            let mut best = (f64::INFINITY, 0.0);
-            for f in 0..4 {
-                let (a, b, c) = (p[(f + 1) % 4], p[(f + 2) % 4], p[(f + 3) % 4]);
-                let n = (b - a).cross(c - a);
-                let denom = n.dot(dir);
-                if denom == 0.0 {
-                    continue;
-                }
-                let tf = n.dot(a - eye) / denom;
-                let span = (b - a).length() * (c - a).length();
-                // t = n·(a − eye) / n·dir. The normal's rounding δn (relative to
-                // |b − a||c − a|, not |n|: a sliver face loses digits) is common to
-                // both dot products, so it enters num − t·denom as δn·(a − eye − t·dir)
-                // = δn·(a − hit): the face's own size, not the eye's distance (session
-                // 12; it was δn·(|a − eye| + t), ~2D/|a − hit| times more on a tet D
-                // away). The distance enters through a − eye and its dot product
-                // (4U·|n||a − eye|), and through the denominator's dot product and the
-                // ray direction's rounding (t·|n|·(3U + DIR)); then the planes moved by
-                // the frame rounding of the positions, and the quotient.
-                let hit = eye + tf * dir;
-                let e = (ulps::CLIP_NORMAL * U * span * (a - hit).length()
-                    + U * n.length()
-                        * (ulps::CLIP_NUM * (a - eye).length()
-                            + (ulps::CLIP_DENOM + ulps::DIR) * tf.abs())
-                    + 2.0 * self.frame_err * n.length())
-                    / denom.abs()
-                    + U * tf.abs();
-                let miss = (tf - target).abs();
-                if miss < best.0 {
-                    best = (miss, e);
-                }
-            }
-            best.1
+            clips
+                .iter()
+                .flatten()
+                .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()))
+                .map_or(0.0, |c| c.e)
         };
         let e_front = t_err_at(seg.t_front);
         let e_back = t_err_at(seg.t_back);
@@ -347,6 +320,98 @@ impl super::terms::Context<'_> {
             s_err(seg.t_back, e_back, seg.s_back),
         )
     }
+}
+
+/// Where a ray meets one face plane of a tet, as pass 2's `perspective_segment`
+/// computes it in f32: the depth t, the sign of n·dir with n outward (< 0 enters), and
+/// the f32 error of t.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct FaceClip {
+    pub(super) t: f64,
+    pub(super) denom: f64,
+    pub(super) e: f64,
+    /// n·dir's own f32 error: a smaller |denom| may have either sign on the GPU.
+    pub(super) e_denom: f64,
+}
+
+/// The four face planes' clips of the ray eye + t·dir (None: the ray parallel to it).
+///
+/// t = n·(a − eye) / n·dir. The normal's rounding δn (relative to |b − a||c − a|, not
+/// |n|: a sliver face loses digits) is common to both dot products, so it enters
+/// num − t·denom as δn·(a − eye − t·dir) = δn·(a − hit): the face's own size, not the
+/// eye's distance (session 12; it was δn·(|a − eye| + t), ~2D/|a − hit| times more on a
+/// tet D away). The distance enters through a − eye and its dot product
+/// (4U·|n||a − eye|), and through the denominator's dot product and the ray direction's
+/// rounding (t·|n|·(3U + DIR)); then the planes moved by the frame rounding of the
+/// positions, and the quotient.
+pub(super) fn face_clips(
+    p: &[DVec3; 4],
+    eye: DVec3,
+    dir: DVec3,
+    frame_err: f64,
+) -> [Option<FaceClip>; 4] {
+    std::array::from_fn(|f| {
+        let (a, b, c) = (p[(f + 1) % 4], p[(f + 2) % 4], p[(f + 3) % 4]);
+        let mut n = (b - a).cross(c - a);
+        if n.dot(p[f] - a) > 0.0 {
+            n = -n;
+        }
+        let denom = n.dot(dir);
+        if denom == 0.0 {
+            return None;
+        }
+        let t = n.dot(a - eye) / denom;
+        let span = (b - a).length() * (c - a).length();
+        let hit = eye + t * dir;
+        let e = (ulps::CLIP_NORMAL * U * span * (a - hit).length()
+            + U * n.length()
+                * (ulps::CLIP_NUM * (a - eye).length() + (ulps::CLIP_DENOM + ulps::DIR) * t.abs())
+            + 2.0 * frame_err * n.length())
+            / denom.abs()
+            + U * t.abs();
+        // n·dir: δn (its rounding, and the vertices' frame rounding ε moving the
+        // edges by 2ε each), the direction's and the dot product's rounding.
+        let e_denom = ulps::CLIP_NORMAL * U * span
+            + 2.0 * frame_err * ((b - a).length() + (c - a).length())
+            + (ulps::CLIP_DENOM + ulps::DIR) * U * n.length();
+        Some(FaceClip {
+            t,
+            denom,
+            e,
+            e_denom,
+        })
+    })
+}
+
+/// The longest chord pass 2 may clip for a ray that misses the tet in exact
+/// arithmetic: t_out − t_in over the faces whose side (entering or leaving) f32 cannot
+/// change, each moved by its error (a face left out only lengthens the chord). None
+/// when the ray meets the tet, or no leaving face bounds the chord.
+pub(super) fn missed_chord(clips: &[Option<FaceClip>; 4]) -> Option<f64> {
+    let mut exact = (0.0f64, f64::INFINITY);
+    for c in clips.iter().flatten() {
+        if c.denom < 0.0 {
+            exact.0 = exact.0.max(c.t);
+        } else {
+            exact.1 = exact.1.min(c.t);
+        }
+    }
+    if exact.1 > exact.0 {
+        return None;
+    }
+    let mut t_in = 0.0f64;
+    let mut t_out = f64::INFINITY;
+    for c in clips.iter().flatten() {
+        if c.denom.abs() <= c.e_denom {
+            continue;
+        }
+        if c.denom < 0.0 {
+            t_in = t_in.max(c.t - c.e);
+        } else {
+            t_out = t_out.min(c.t + c.e);
+        }
+    }
+    t_out.is_finite().then(|| (t_out - t_in).max(0.0))
 }
 
 #[cfg(test)]
@@ -445,6 +510,116 @@ mod tests {
         // Tight enough to be a claim: random moves reach over half of each bound (0.96
         // of the thickness and scalar bounds, with seed 12).
         assert!(worst.iter().all(|&w| w > 0.5), "{worst:?}");
+    }
+
+    /// `face_clips` and `missed_chord` against pass 2's `perspective_segment` done in
+    /// f32 on the CPU (each operation rounded once, as the bound assumes): random tets
+    /// 5 to 40 units before a perspective eye, rays through pixel centres over and
+    /// around them. Each entry and exit depth stays within its face's error, and a ray
+    /// that misses gets no longer a chord than `missed_chord`.
+    #[test]
+    fn face_clips_bound_an_f32_clip() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let cam = Camera::look_at(
+            [0.25, -0.125, 2.0],
+            [0.0, 0.0, -10.0],
+            [0.0, 1.0, 0.0],
+            64,
+            64,
+            crate::reference::Projection::Perspective { fov_y_deg: 30.0 },
+        );
+        let f = |v: [f64; 3]| glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+        let (eye32, fw, rt, up) = (f(cam.eye), f(cam.forward), f(cam.right), f(cam.up));
+        let focal = cam.pixel_scale() as f32;
+        let eye = DVec3::from(cam.eye);
+        let mut worst = [0.0f64; 2];
+        let mut counts = [0usize; 2];
+        for _ in 0..400 {
+            let depth = rng.random_range(5.0..40.0);
+            let size = rng.random_range(0.2..2.0);
+            let c0 = [
+                rng.random_range(-0.4..0.4) * depth,
+                rng.random_range(-0.4..0.4) * depth,
+                2.0 - depth,
+            ];
+            // Positions as the GPU holds them (f32).
+            let p: [DVec3; 4] = std::array::from_fn(|_| {
+                DVec3::new(
+                    (c0[0] + size * rng.random_range(-1.0..1.0)) as f32 as f64,
+                    (c0[1] + size * rng.random_range(-1.0..1.0)) as f32 as f64,
+                    (c0[2] + size * rng.random_range(-1.0..1.0)) as f32 as f64,
+                )
+            });
+            let q = p.map(|v| {
+                let r = cam.project(v.to_array());
+                DVec2::new(r[0], r[1])
+            });
+            let (lo, hi) = q
+                .iter()
+                .fold((q[0], q[0]), |(a, b), v| (a.min(*v), b.max(*v)));
+            for j in 0..32 {
+                let (x, y) = if j % 2 == 0 {
+                    let x = rng.random_range(lo.x - 1.0..hi.x + 1.0).floor() + 0.5;
+                    let y = rng.random_range(lo.y - 1.0..hi.y + 1.0).floor() + 0.5;
+                    (x.clamp(0.5, 63.5), y.clamp(0.5, 63.5))
+                } else {
+                    // A hair from a projected edge: grazing rays that f32 may clip.
+                    let (a, b) = (q[rng.random_range(0..4)], q[rng.random_range(0..4)]);
+                    let e = a + rng.random_range(0.0..1.0) * (b - a);
+                    let d = rng.random_range(-1e-5..1e-5);
+                    (e.x + d, e.y - d)
+                };
+                let ray = cam.pixel_ray(x, y);
+                // The eye's own f32 rounding is the frame rounding here.
+                let clips = face_clips(&p, eye, DVec3::from(ray.dir), U * eye.length());
+                // perspective_segment in f32.
+                let dir =
+                    (fw * focal + rt * (x as f32 - 32.0) + up * (32.0 - y as f32)).normalize();
+                let (mut t_in, mut t_out) = (0.0f32, 3.0e38f32);
+                let mut t32 = [0.0f32; 4];
+                for k in 0..4 {
+                    let (a, b, c) = (p[(k + 1) % 4], p[(k + 2) % 4], p[(k + 3) % 4]);
+                    let (a, b, c, o) = (a.as_vec3(), b.as_vec3(), c.as_vec3(), p[k].as_vec3());
+                    let mut n = (b - a).cross(c - a);
+                    if n.dot(o - a) > 0.0 {
+                        n = -n;
+                    }
+                    let (denom, num) = (n.dot(dir), n.dot(a - eye32));
+                    t32[k] = num / denom;
+                    if denom < 0.0 {
+                        t_in = t_in.max(num / denom);
+                    } else if denom > 0.0 {
+                        t_out = t_out.min(num / denom);
+                    }
+                }
+                match missed_chord(&clips) {
+                    None => {
+                        // A hit: every face whose side f32 keeps is within its error.
+                        for k in 0..4 {
+                            let Some(c) = clips[k] else { continue };
+                            if c.denom.abs() <= c.e_denom {
+                                continue;
+                            }
+                            let r = (t32[k] as f64 - c.t).abs() / c.e;
+                            assert!(r <= 1.0, "face {k}: t {} vs {} (e {})", t32[k], c.t, c.e);
+                            worst[0] = worst[0].max(r);
+                            counts[0] += 1;
+                        }
+                    }
+                    Some(bound) => {
+                        let chord = (t_out - t_in).max(0.0) as f64;
+                        assert!(chord <= bound, "missed ray clipped {chord} > {bound}");
+                        if chord > 0.0 {
+                            worst[1] = worst[1].max(chord / bound);
+                            counts[1] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(counts[0] > 5000 && counts[1] > 20, "{counts:?}");
+        // The f32 depths use a fair share of their bound.
+        assert!(worst[0] > 0.05, "{worst:?} {counts:?}");
     }
 
     #[test]
