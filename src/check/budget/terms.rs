@@ -66,12 +66,13 @@ pub fn snap_distance() -> f64 {
 /// edges (merged over the tet's edges near that centre).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct Cover {
-    /// Near an interior fan edge: the fragment may be interpolated on the neighbouring
-    /// triangle, extrapolated by up to these amounts of thickness and scalar.
+    /// The fragment may be interpolated on another fan triangle than the oracle's
+    /// (orthographic: any within the snapping distance), off by up to these amounts
+    /// of thickness and scalar.
     pub(super) dl: f64,
     pub(super) ds: f64,
     /// Near the projected outline: the fragment may be dropped, or added with a
-    /// thickness up to this (the oracle has no segment there).
+    /// thickness up to this (where the oracle has no segment).
     pub(super) outline: Option<f64>,
 }
 
