@@ -291,8 +291,8 @@ impl Context<'_> {
 /// [0, l_tv] by pass 2. So the thickness may be any of those planes' values where
 /// the oracle's is the plane of the triangle containing c (0 outside the outline),
 /// and the scalars likewise. Each plane also moves with the fan vertices
-/// (|∇l|·e_move) and the thick vertex's value (its barycentric weight at c times
-/// e_l_tv). Until session 12 every centre within `delta` of an edge took the
+/// (|∇l|·e_move times the size Σ|w| of c's barycentric weights, which outside the
+/// triangle exceeds 1) and the thick vertex's value (its weight at c times e_l_tv). Until session 12 every centre within `delta` of an edge took the
 /// largest such change anywhere near it: (|∇l₁| + |∇l₂|)·delta across an interior
 /// edge, and 2|∇l|·delta for a fragment added outside the outline, where the
 /// triangle's plane is ≤ 0 and the clamp makes it 0 (but near a corner).
@@ -365,8 +365,11 @@ fn ortho_covers(
             };
             if dist <= delta {
                 let g = fan.grads[k].unwrap_or(fan.g_max);
-                let slack = g.l * fan.e_move + w[0].abs() * e_l_tv + interp(g.l);
-                reach.push((planes(k, w), slack, g.s * fan.e_move));
+                // Outside the triangle the weights leave [0, 1]: a vertex's move and
+                // the thick vertex's value error enter by their weights' size.
+                let spread = w.iter().map(|x| x.abs()).sum::<f64>();
+                let slack = g.l * spread * fan.e_move + w[0].abs() * e_l_tv + interp(g.l);
+                reach.push((planes(k, w), slack, g.s * spread * fan.e_move));
             }
         }
         let mut cover = Cover::default();
