@@ -3,7 +3,7 @@
 //! oracle's (docs/tolerances.md "Coverage").
 
 use super::inputs::{face_clips, gradient, missed_chord, projection_error, thick_vertex_errors};
-use super::pixels::{pixels_inside, pixels_near, segment_distance};
+use super::pixels::{pixel_centre, pixels_inside, pixels_near, segment_distance};
 use super::terms::{snap_distance, ulps, Context, Cover, FanGradient, TetTerms, U};
 use crate::check::f32_bounds::px_per_unit;
 use crate::reference::record::tet_record;
@@ -21,6 +21,9 @@ struct Fan {
     g_max: FanGradient,
     l_tv: f64,
     m_px: f64,
+    /// The rasterizer's plane magnitude: the fan's extent plus its largest screen
+    /// coordinate (pixels).
+    plane_px: f64,
     /// The thick vertex's scalars and the vertices' own.
     s_front: f64,
     s_back: f64,
@@ -63,6 +66,10 @@ impl Fan {
                 l: a.l.max(g.l),
                 s: a.s.max(g.s),
             });
+        let m_px = q.iter().fold(0.0f64, |a, v| a.max(v.abs().max_element()));
+        let (lo, hi) = q
+            .iter()
+            .fold((q[0], q[0]), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
         Fan {
             q,
             hull,
@@ -70,7 +77,8 @@ impl Fan {
             grads,
             g_max,
             l_tv,
-            m_px: q.iter().fold(0.0f64, |a, v| a.max(v.abs().max_element())),
+            m_px,
+            plane_px: (hi - lo).length() + m_px,
             s_front,
             s_back,
             s,
@@ -94,8 +102,7 @@ impl TetTerms {
                 (tv - b).perp_dot(c - b),
             ];
             if d.iter().all(|&x| x >= 0.0) || d.iter().all(|&x| x <= 0.0) {
-                let area = (b - a).perp_dot(tv - a);
-                let apex = if area != 0.0 { d[1] / area } else { 1.0 };
+                let apex = barycentric(tv, a, b, c).map_or(1.0, |w| w[0]);
                 return (self.grads[i], apex.clamp(0.0, 1.0));
             }
         }
@@ -135,7 +142,6 @@ impl Context<'_> {
         let tv = DVec2::from(rec.thick_vertex);
         let l_tv = rec.thickness;
         let pw: [DVec3; 4] = p.map(DVec3::from);
-        let m_px = q.iter().fold(0.0f64, |a, v| a.max(v.abs().max_element()));
         let e_vtx = projection_error(cam, &pw, &q)
             // The frame rounding of the position itself, in pixels.
             + self.frame_err * px_per_unit(cam, &p);
@@ -163,10 +169,6 @@ impl Context<'_> {
             s,
             e_tv.max(e_vtx),
         );
-        let (lo, hi) = q
-            .iter()
-            .fold((q[0], q[0]), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
-        let extent = (hi - lo).length();
         if cam.is_orthographic() {
             // Pass 1 orders the thick ray's ends by their projected depths
             // (p − eye)·forward, each within 4U·|p − eye|; when the ends are closer than
@@ -191,7 +193,7 @@ impl Context<'_> {
             // corners' moves (outside, the coverage term takes over).
             terms.e_tv = e_tv;
             terms.e_corner = e_vtx;
-            terms.plane_px = extent + m_px;
+            terms.plane_px = fan.plane_px;
             terms.l_tv = l_tv;
             terms.s_mag = s_mag;
         }
@@ -261,10 +263,8 @@ impl Context<'_> {
         let pw = mesh.tet_positions(t).map(DVec3::from);
         near.into_iter()
             .map(|(pix, l_add)| {
-                let ray = cam.pixel_ray(
-                    (pix % cam.width) as f64 + 0.5,
-                    (pix / cam.width) as f64 + 0.5,
-                );
+                let c = pixel_centre(cam, pix);
+                let ray = cam.pixel_ray(c.x, c.y);
                 let clips = face_clips(
                     &pw,
                     DVec3::from(ray.origin),
@@ -282,6 +282,18 @@ impl Context<'_> {
             })
             .collect()
     }
+}
+
+/// Barycentric weights of point `c` in triangle (tv, a, b), the thick vertex's first;
+/// None when the triangle is degenerate.
+fn barycentric(tv: DVec2, a: DVec2, b: DVec2, c: DVec2) -> Option<[f64; 3]> {
+    let area = (b - a).perp_dot(tv - a);
+    if area == 0.0 || !area.is_finite() {
+        return None;
+    }
+    let w_tv = (b - a).perp_dot(c - a) / area;
+    let w_a = (tv - b).perp_dot(c - b) / area;
+    Some([w_tv, w_a, 1.0 - w_tv - w_a])
 }
 
 /// Orthographic coverage from the exact fan (session 12). A pixel centre c that
@@ -305,11 +317,8 @@ fn ortho_covers(
 ) -> Vec<(u32, Cover)> {
     let (q, hull, tv, l_tv) = (&fan.q, &fan.hull, fan.tv, fan.l_tv);
     let n = hull.len();
-    let (lo, hi) = q
-        .iter()
-        .fold((q[0], q[0]), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
     // The rasterizer's plane evaluation (`ulps::INTERP`), of the largest gradient.
-    let interp = |g: f64| ulps::INTERP * U * (l_tv + g * ((hi - lo).length() + fan.m_px));
+    let interp = |g: f64| ulps::INTERP * U * (l_tv + g * fan.plane_px);
     let mut pixels = Vec::new();
     for i in 0..n {
         pixels_near(q[hull[i]], q[hull[(i + 1) % n]], delta, cam, |p| {
@@ -323,16 +332,7 @@ fn ortho_covers(
     pixels.dedup();
     // Per fan triangle k = (thick vertex, hull[k], hull[k + 1]): barycentric weights
     // of c, with the thick vertex's first.
-    let weights = |k: usize, c: DVec2| -> Option<[f64; 3]> {
-        let (a, b) = (q[hull[k]], q[hull[(k + 1) % n]]);
-        let area = (a - tv).perp_dot(b - tv);
-        if area == 0.0 || !area.is_finite() {
-            return None;
-        }
-        let w_tv = (b - a).perp_dot(c - a) / (b - a).perp_dot(tv - a);
-        let w_a = (tv - b).perp_dot(c - b) / (tv - b).perp_dot(a - b);
-        Some([w_tv, w_a, 1.0 - w_tv - w_a])
-    };
+    let weights = |k: usize, c: DVec2| barycentric(tv, q[hull[k]], q[hull[(k + 1) % n]], c);
     let planes = |k: usize, w: [f64; 3]| {
         let (a, b) = (hull[k], hull[(k + 1) % n]);
         let mix = |at_tv: f64| w[0] * at_tv + w[1] * fan.s[a] + w[2] * fan.s[b];
@@ -340,10 +340,7 @@ fn ortho_covers(
     };
     let mut covers = Vec::with_capacity(pixels.len());
     for pix in pixels {
-        let c = DVec2::new(
-            (pix % cam.width) as f64 + 0.5,
-            (pix / cam.width) as f64 + 0.5,
-        );
+        let c = pixel_centre(cam, pix);
         let near_outline =
             (0..n).any(|i| segment_distance(c, q[hull[i]], q[hull[(i + 1) % n]]) <= delta);
         // The oracle's values: the triangle containing c, or nothing outside.

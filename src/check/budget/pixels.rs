@@ -35,6 +35,14 @@ pub(super) fn pixels_inside(poly: &[DVec2], delta: f64, cam: &Camera, mut hit: i
     }
 }
 
+/// The centre of pixel `pix` (row-major index), in pixels.
+pub(super) fn pixel_centre(cam: &Camera, pix: u32) -> DVec2 {
+    DVec2::new(
+        (pix % cam.width) as f64 + 0.5,
+        (pix / cam.width) as f64 + 0.5,
+    )
+}
+
 /// Distance from point `c` to segment ab.
 pub(super) fn segment_distance(c: DVec2, a: DVec2, b: DVec2) -> f64 {
     let ab = b - a;
