@@ -7,6 +7,7 @@
 pub mod bind;
 pub mod compact;
 pub mod context;
+pub mod coverage_probe;
 pub mod cull;
 pub mod error;
 pub mod headless;

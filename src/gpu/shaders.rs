@@ -11,6 +11,9 @@ const CENTROID_KEYS: &str = include_str!("../../shaders/centroid_keys.wgsl");
 const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 const COMPACT: &str = include_str!("../../shaders/pass2_compact.wgsl");
 const PASS1: &str = include_str!("../../shaders/pass1_classify.wgsl");
+/// Not in [`FILES`]: the probe measures the rasterizer, not ptkit's arithmetic, so
+/// `--shaders DIR` and `ptkit mutants` leave it alone.
+const COVERAGE_PROBE: &str = include_str!("../../shaders/coverage_probe.wgsl");
 /// WGSL of pass 1: `shaders/common.wgsl` followed by `shaders/pass1_classify.wgsl` (the
 /// shader `cpu::pass1_classify` mirrors).
 pub fn pass1_source() -> String {
@@ -148,9 +151,16 @@ pub fn radix_sort_source() -> String {
     RADIX_SORT.to_string()
 }
 
+/// `gpu::coverage_probe`'s shader.
+pub fn coverage_probe_source() -> String {
+    COVERAGE_PROBE.to_string()
+}
+
 /// Every shader this module owns, for the naga validation test.
 pub fn all_sources() -> Vec<(&'static str, String)> {
-    ShaderSet::built_in().modules()
+    let mut all = ShaderSet::built_in().modules();
+    all.push(("coverage_probe.wgsl", coverage_probe_source()));
+    all
 }
 
 #[cfg(test)]

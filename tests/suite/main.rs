@@ -20,6 +20,7 @@ mod fuzz_cli;
 mod fuzz_families;
 mod fuzz_fixtures;
 mod fuzz_gpu;
+mod gpu_coverage_probe;
 mod gpu_cull;
 mod gpu_draw;
 mod gpu_half_target;
