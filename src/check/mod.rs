@@ -77,6 +77,9 @@ pub struct CheckOptions {
     pub order: crate::order::Order,
     /// Where the GPU's centroid sort runs (the oracle replays the order it produced).
     pub sort: crate::gpu::SortBackend,
+    /// The adapter's coverage rule for the L2 budget (`gpu::coverage_probe`), or
+    /// `Unknown`.
+    pub coverage: crate::raster_rule::CoverageRule,
 }
 
 /// One line of the gate's table.
@@ -212,6 +215,7 @@ fn budgets_cached(
     psi: &PsiTable,
     preint: Option<&PreIntTable>,
     runs: &[MethodRun<'_>],
+    rule: crate::raster_rule::CoverageRule,
 ) -> Vec<Image> {
     use crate::reference::cache::{cache_key, derived_key, OracleCache};
     let cache = OracleCache::from_env();
@@ -225,7 +229,8 @@ fn budgets_cached(
                 order: RayOrder::Given(&gpu.order),
             };
             let base = cache_key(&case.mesh, &case.camera, seen_tf, &settings);
-            derived_key(&base, "check budget", env!("PTKIT_SOURCE_HASH"))
+            let what = format!("check budget, coverage {}", rule.label());
+            derived_key(&base, &what, env!("PTKIT_SOURCE_HASH"))
         })
         .collect();
     let mut budgets: Vec<Option<Image>> = keys
@@ -244,7 +249,8 @@ fn budgets_cached(
             .collect();
         let methods: Vec<(&TransferFunction, &crate::reference::integrate::Integrator)> =
             group.iter().map(|&j| (&runs[j].1, &runs[j].4)).collect();
-        let images = budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order);
+        let images =
+            budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order, rule);
         for (&j, img) in group.iter().zip(images) {
             if let Some(c) = &cache {
                 // A cache that cannot be written costs only the next run a budget pass.
@@ -406,7 +412,7 @@ pub fn run_case(
     if let Some(r) = draw_paths_result(ctx, case, &gpu_base, &runs)? {
         results.push(r);
     }
-    let budgets = budgets_cached(case, psi, preint.as_deref(), &runs);
+    let budgets = budgets_cached(case, psi, preint.as_deref(), &runs, opts.coverage);
     for ((method, _, gpu, oracle, _), budget) in runs.into_iter().zip(budgets) {
         let o2 = l2::compare_images(&gpu.image, &oracle, &budget);
         let pass = o2.pass();

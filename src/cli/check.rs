@@ -86,6 +86,12 @@ pub struct Args {
     /// `ptkit mutants` needs only the verdict of a mutant the gate kills.
     #[arg(long)]
     pub fail_fast: bool,
+    /// Budget coverage without the rasterizer's snapping rule even where the coverage
+    /// probe found the adapter follows it: every pixel centre within the snapping
+    /// distance of a fan edge may then go to any triangle near it (docs/tolerances.md
+    /// "Coverage").
+    #[arg(long)]
+    pub no_coverage_rule: bool,
     /// Leave out the cases that this smaller built-in corpus also has: `ptkit mutants`
     /// ran them in its previous stage, so running them again decides nothing.
     #[arg(long, value_enum, value_name = "CORPUS", hide = true)]
@@ -138,6 +144,13 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
     };
     let adapter = ctx.adapter.to_string();
     eprintln!("adapter: {adapter}");
+    let probe = crate::gpu::coverage_probe::probe_coverage(&ctx)?;
+    let coverage = if args.no_coverage_rule {
+        crate::raster_rule::CoverageRule::Unknown
+    } else {
+        probe.rule
+    };
+    eprintln!("{}; the budget uses {}", probe.summary(), coverage.label());
     let methods = if args.methods.is_empty() {
         Method::GPU.to_vec()
     } else {
@@ -157,6 +170,7 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
         all_maps: args.maps,
         order: args.order,
         sort: args.sort,
+        coverage,
     };
     let mut cases = corpus_for(args)?;
     if let Some(only) = &args.only {
@@ -194,6 +208,8 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
         "order": args.order.name(),
         "sort": args.sort.resolve(&ctx.adapter).name(),
         "cases": cases_run,
+        "coverage_rule": coverage.label(),
+        "coverage_probe": probe,
         "results": results,
     });
     std::fs::write(

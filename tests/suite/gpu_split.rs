@@ -93,7 +93,14 @@ fn split_partial_pre_matches_its_cpu_twin() {
             None,
         )
         .unwrap();
-        let budget = budget::budget_image(&mesh, &cam, &tf, &integrator, &r.order);
+        let budget = budget::budget_image(
+            &mesh,
+            &cam,
+            &tf,
+            &integrator,
+            &r.order,
+            ptkit::raster_rule::CoverageRule::Unknown,
+        );
         let o = l2::compare_images(&r.image, &twin, &budget);
         eprintln!(
             "split-partial-pre perspective={perspective}: max err {:.3e} (tol there {:.3e}), \
@@ -199,7 +206,14 @@ fn many_nodes_stay_inside_the_tet_range() {
         None,
     )
     .unwrap();
-    let budget = budget::budget_image(&mesh, &cam, &tf, &integrator, &r.order);
+    let budget = budget::budget_image(
+        &mesh,
+        &cam,
+        &tf,
+        &integrator,
+        &r.order,
+        ptkit::raster_rule::CoverageRule::Unknown,
+    );
     let o = l2::compare_images(&r.image, &twin, &budget);
     eprintln!(
         "256 nodes: max err {:.3e}, worst err/budget {:.3}",

@@ -6,6 +6,7 @@ use super::inputs::{face_clips, gradient, missed_chord, projection_error, thick_
 use super::pixels::{pixel_centre, pixels_inside, pixels_near, segment_distance};
 use super::terms::{snap_distance, ulps, Context, Cover, FanGradient, TetTerms, U};
 use crate::check::f32_bounds::px_per_unit;
+use crate::raster_rule::{viewport_error, CoverageRule, SnapTriangle};
 use crate::reference::record::tet_record;
 use crate::reference::Camera;
 use glam::{DVec2, DVec3};
@@ -84,6 +85,38 @@ impl Fan {
             s,
             e_move,
         }
+    }
+}
+
+/// The fan as the rasterizer gets it, where the coverage rule (`raster_rule`) can
+/// name the triangle the GPU gives a pixel centre: triangle k = (thick vertex,
+/// hull[k], hull[k + 1]) at its exact position with its f32 error radius.
+struct Snapped {
+    rule: CoverageRule,
+    /// The hull's winding, which pass 2 makes its front face.
+    sign: f64,
+    tris: Vec<SnapTriangle>,
+}
+
+impl Snapped {
+    /// The fan triangle covering pixel `pix` on the GPU: `Some(None)` none,
+    /// `Some(Some(k))` triangle k, `None` when the rule leaves it open or names two (a
+    /// fragment the pipeline would draw twice, which the budget does not model).
+    fn triangle_at(&self, cam: &Camera, pix: u32) -> Option<Option<usize>> {
+        let (px, py) = (i64::from(pix % cam.width), i64::from(pix / cam.width));
+        let mut hit = None;
+        for (k, t) in self.tris.iter().enumerate() {
+            if self
+                .rule
+                .covers(t, self.sign, px, py, cam.width, cam.height)?
+            {
+                if hit.is_some() {
+                    return None;
+                }
+                hit = Some(k);
+            }
+        }
+        Some(hit)
     }
 }
 
@@ -201,7 +234,8 @@ impl Context<'_> {
         // Coverage: pixel centres within the snapping distance (plus the edge's own
         // position error) of a fan edge.
         let delta = snap_distance() + e_tv + e_vtx;
-        let covers = self.fan_covers(t, &fan, delta, e_l_tv, s_hi - s_lo);
+        let snapped = snapped_fan(self.rule, cam, &fan, class_id, e_vtx, e_tv);
+        let covers = self.fan_covers(t, &fan, delta, e_l_tv, s_hi - s_lo, snapped.as_ref());
         (terms, covers)
     }
 
@@ -209,6 +243,7 @@ impl Context<'_> {
     /// oracle's, with what may happen there (docs/tolerances.md "Coverage"). `delta`:
     /// the snapping distance plus the fan's own position error; `e_l_tv`: pass 1's
     /// thickness error; `s_range`: the tet's scalar range.
+    #[allow(clippy::too_many_arguments)]
     fn fan_covers(
         &self,
         t: usize,
@@ -216,6 +251,7 @@ impl Context<'_> {
         delta: f64,
         e_l_tv: f64,
         s_range: f64,
+        snapped: Option<&Snapped>,
     ) -> Vec<(u32, Cover)> {
         let (mesh, cam) = (self.mesh, self.cam);
         let (q, hull) = (&fan.q, &fan.hull);
@@ -230,20 +266,12 @@ impl Context<'_> {
                 &hull.iter().map(|&k| q[k]).collect::<Vec<_>>(),
                 delta,
                 cam,
-                |pix| {
-                    covers.push((
-                        pix,
-                        Cover {
-                            outline: Some(l_gpu),
-                            ..Default::default()
-                        },
-                    ))
-                },
+                |pix| covers.push((pix, Cover::either_way(l_gpu))),
             );
             return covers;
         }
         if cam.is_orthographic() {
-            return ortho_covers(cam, fan, delta, e_l_tv, s_range);
+            return ortho_covers(cam, fan, delta, e_l_tv, s_range, snapped);
         }
         // Perspective: fragments clip their own segment, so the interior edges change
         // nothing; near the outline the GPU may drop the fragment or add one, whose
@@ -262,7 +290,19 @@ impl Context<'_> {
         near.dedup_by_key(|x| x.0);
         let pw = mesh.tet_positions(t).map(DVec3::from);
         near.into_iter()
-            .map(|(pix, l_add)| {
+            .filter_map(|(pix, l_add)| {
+                // The rule may say the GPU surely covers the centre (no drop) or
+                // surely not (no add).
+                let covered = snapped.and_then(|sn| sn.triangle_at(cam, pix));
+                if covered == Some(None) {
+                    return Some((
+                        pix,
+                        Cover {
+                            drop: true,
+                            ..Default::default()
+                        },
+                    ));
+                }
                 let c = pixel_centre(cam, pix);
                 let ray = cam.pixel_ray(c.x, c.y);
                 let clips = face_clips(
@@ -272,16 +312,73 @@ impl Context<'_> {
                     self.frame_err,
                 );
                 let l = missed_chord(&clips).map_or(l_add, |c| c.min(l_add));
-                (
+                Some((
                     pix,
                     Cover {
-                        outline: Some(l),
+                        add: Some(l),
+                        drop: covered.is_none(),
                         ..Default::default()
                     },
-                )
+                ))
             })
             .collect()
     }
+}
+
+/// The fan for the coverage rule, where the GPU draws the oracle's fan: classes 1
+/// and 2 with pass 1's four orientation tests clear of their f32 error (so the
+/// GPU's row, hull and winding are the oracle's), vertices `e_vtx` and the thick
+/// vertex `e_tv` off, each plus the hand-off's `viewport_error`. A test
+/// c = d₁×d₂ on vertices e off moves by 2e(|d₁| + |d₂|) + 4e², and f32 adds the
+/// differences' and products' rounding, under 8U·|d₁||d₂|.
+fn snapped_fan(
+    rule: CoverageRule,
+    cam: &Camera,
+    fan: &Fan,
+    class_id: u32,
+    e_vtx: f64,
+    e_tv: f64,
+) -> Option<Snapped> {
+    if rule == CoverageRule::Unknown || !(class_id == 1 || class_id == 2) {
+        return None;
+    }
+    let q = &fan.q;
+    for (a, b, c) in [(0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)] {
+        let (d1, d2) = (q[b] - q[a], q[c] - q[a]);
+        let (l1, l2) = (d1.length(), d2.length());
+        let err = 2.0 * e_vtx * (l1 + l2) + 4.0 * e_vtx * e_vtx + 8.0 * U * l1 * l2;
+        if !(d1.perp_dot(d2).abs() > 2.0 * err) {
+            return None;
+        }
+    }
+    let hull = &fan.hull;
+    let n = hull.len();
+    if n < 3 {
+        return None;
+    }
+    let sign = (q[hull[1]] - q[hull[0]])
+        .perp_dot(q[hull[2]] - q[hull[0]])
+        .signum();
+    let (hw, hh) = (0.5 * cam.width as f64, 0.5 * cam.height as f64);
+    let handoff = |v: DVec2| viewport_error(v.x, hw).max(viewport_error(v.y, hh));
+    let tris = (0..n)
+        .map(|k| {
+            let (a, b) = (q[hull[k]], q[hull[(k + 1) % n]]);
+            SnapTriangle {
+                v: [fan.tv, a, b],
+                err: [
+                    e_tv + handoff(fan.tv),
+                    e_vtx + handoff(a),
+                    e_vtx + handoff(b),
+                ],
+            }
+        })
+        .collect();
+    Some(Snapped {
+        rule: rule,
+        sign,
+        tris,
+    })
 }
 
 /// Barycentric weights of point `c` in triangle (tv, a, b), the thick vertex's first;
@@ -314,6 +411,7 @@ fn ortho_covers(
     delta: f64,
     e_l_tv: f64,
     s_range: f64,
+    snapped: Option<&Snapped>,
 ) -> Vec<(u32, Cover)> {
     let (q, hull, tv, l_tv) = (&fan.q, &fan.hull, fan.tv, fan.l_tv);
     let n = hull.len();
@@ -345,12 +443,14 @@ fn ortho_covers(
             (0..n).any(|i| segment_distance(c, q[hull[i]], q[hull[(i + 1) % n]]) <= delta);
         // The oracle's values: the triangle containing c, or nothing outside.
         let mut own = None;
+        let mut own_k = None;
         let mut reach = Vec::with_capacity(n);
         for k in 0..n {
             let Some(w) = weights(k, c) else { continue };
             let inside = w.iter().all(|&x| x >= 0.0);
             if inside && own.is_none() {
                 own = Some(planes(k, w));
+                own_k = Some(k);
             }
             let (a, b) = (q[hull[k]], q[hull[(k + 1) % n]]);
             let dist = if inside {
@@ -366,13 +466,44 @@ fn ortho_covers(
                 // the thick vertex's value error enter by their weights' size.
                 let spread = w.iter().map(|x| x.abs()).sum::<f64>();
                 let slack = g.l * spread * fan.e_move + w[0].abs() * e_l_tv + interp(g.l);
-                reach.push((planes(k, w), slack, g.s * spread * fan.e_move));
+                reach.push((k, planes(k, w), slack, g.s * spread * fan.e_move));
             }
         }
+        // Where the coverage rule names the GPU's triangle (or none), only it counts.
+        let named = snapped.and_then(|sn| sn.triangle_at(cam, pix));
+        match named {
+            Some(None) => {
+                // No fragment of this tet here on the GPU: the oracle's is dropped.
+                if own.is_some() {
+                    covers.push((
+                        pix,
+                        Cover {
+                            drop: true,
+                            ..Default::default()
+                        },
+                    ));
+                }
+                continue;
+            }
+            _ => {}
+        }
+        // The named triangle lies within `delta` of the centre (snapping moves no
+        // vertex further), so it is among `reach`.
+        let decided = match named {
+            Some(Some(k)) if reach.iter().any(|r| r.0 == k) => {
+                if own_k == Some(k) && !near_outline {
+                    // The oracle's own triangle: the arithmetic terms cover it.
+                    continue;
+                }
+                reach.retain(|r| r.0 == k);
+                true
+            }
+            _ => false,
+        };
         let mut cover = Cover::default();
         match own {
             Some((l0, sf0, sb0)) => {
-                for ((l, sf, sb), slack, s_slack) in reach {
+                for (_, (l, sf, sb), slack, s_slack) in reach {
                     cover.dl = cover.dl.max((l.clamp(0.0, l_tv) - l0).abs() + slack);
                     cover.ds = cover
                         .ds
@@ -381,9 +512,11 @@ fn ortho_covers(
                 cover.dl = cover.dl.min(l_tv);
                 cover.ds = cover.ds.min(s_range);
                 if near_outline {
-                    // The GPU may drop the fragment; and where the oracle's own clip
-                    // has none (a centre on the outline), add one up to this.
-                    cover.outline = Some((l0 + cover.dl).min(l_tv));
+                    // Where the oracle's own clip has none (a centre on the outline),
+                    // the GPU may add one up to this; unless the rule decided, it may
+                    // also drop the fragment.
+                    cover.add = Some((l0 + cover.dl).min(l_tv));
+                    cover.drop = !decided;
                 }
             }
             None => {
@@ -391,10 +524,10 @@ fn ortho_covers(
                 // the outline itself, one it has next to nothing of).
                 let l_add = reach
                     .iter()
-                    .map(|&((l, _, _), slack, _)| l.max(0.0) + slack)
+                    .map(|&(_, (l, _, _), slack, _)| l.max(0.0) + slack)
                     .fold(0.0f64, f64::max)
                     .min(l_tv);
-                cover.outline = Some(l_add);
+                cover.add = Some(l_add);
                 cover.dl = l_add;
             }
         }
@@ -429,7 +562,7 @@ mod tests {
             crate::reference::Projection::Orthographic { half_height: 4.0 },
         );
         let snap = |v: DVec2| (v * 256.0).round() / 256.0;
-        let (mut differing, mut covered) = (0usize, 0usize);
+        let (mut differing, mut covered, mut decided_tets) = (0usize, 0usize, 0usize);
         for i in 0..3000 {
             let size = [0.05, 0.3, 2.0][i % 3];
             let c0 = [
@@ -468,99 +601,115 @@ mod tests {
             );
             let s_range =
                 s.iter().fold(0.0f64, |a, x| a.max(*x)) - s.iter().fold(0.0f64, |a, x| a.min(*x));
-            let covers = ortho_covers(&cam, &fan, snap_distance(), 0.0, s_range);
-            let n = fan.hull.len();
-            let tol = 1e-9 * (1.0 + fan.l_tv);
-            for pix in 0..64u32 {
-                let c = DVec2::new((pix % 8) as f64 + 0.5, (pix / 8) as f64 + 0.5);
-                let cover = covers
-                    .iter()
-                    .find(|(p, _)| *p == pix)
-                    .map(|(_, c)| *c)
-                    .unwrap_or_default();
-                let oracle = clip_ray_tet(&cam.pixel_ray(c.x, c.y), &p, &s);
-                // A snapped triangle with the other winding (or none) may be culled.
-                let turned: Vec<bool> = (0..n)
-                    .map(|k| {
+            // Without the coverage rule, and with it (the fan exact here, so only the
+            // hand-off's rounding is open).
+            let snapped = snapped_fan(
+                CoverageRule::Nearest { bits: 8 },
+                &cam,
+                &fan,
+                rec.class_id,
+                0.0,
+                0.0,
+            );
+            decided_tets += usize::from(snapped.is_some());
+            for sn in [None, snapped.as_ref()] {
+                let covers = ortho_covers(&cam, &fan, snap_distance(), 0.0, s_range, sn);
+                let n = fan.hull.len();
+                let tol = 1e-9 * (1.0 + fan.l_tv);
+                for pix in 0..64u32 {
+                    let c = DVec2::new((pix % 8) as f64 + 0.5, (pix / 8) as f64 + 0.5);
+                    let cover = covers
+                        .iter()
+                        .find(|(p, _)| *p == pix)
+                        .map(|(_, c)| *c)
+                        .unwrap_or_default();
+                    let oracle = clip_ray_tet(&cam.pixel_ray(c.x, c.y), &p, &s);
+                    // A snapped triangle with the other winding (or none) may be culled.
+                    let turned: Vec<bool> = (0..n)
+                        .map(|k| {
+                            let (a, b) = (fan.hull[k], fan.hull[(k + 1) % n]);
+                            let area =
+                                (snap(q[a]) - snap(fan.tv)).perp_dot(snap(q[b]) - snap(fan.tv));
+                            area * (q[a] - fan.tv).perp_dot(q[b] - fan.tv) <= 0.0
+                        })
+                        .collect();
+                    let mut surely_covered = false;
+                    for k in 0..n {
                         let (a, b) = (fan.hull[k], fan.hull[(k + 1) % n]);
-                        let area = (snap(q[a]) - snap(fan.tv)).perp_dot(snap(q[b]) - snap(fan.tv));
-                        area * (q[a] - fan.tv).perp_dot(q[b] - fan.tv) <= 0.0
-                    })
-                    .collect();
-                let mut surely_covered = false;
-                for k in 0..n {
-                    let (a, b) = (fan.hull[k], fan.hull[(k + 1) % n]);
-                    let (t0, t1, t2) = (snap(fan.tv), snap(q[a]), snap(q[b]));
-                    let e = [
-                        (t1 - t0).perp_dot(c - t0),
-                        (t2 - t1).perp_dot(c - t1),
-                        (t0 - t2).perp_dot(c - t2),
-                    ];
-                    let area = (t1 - t0).perp_dot(t2 - t0);
-                    let inside = e.iter().all(|&x| x >= 0.0) || e.iter().all(|&x| x <= 0.0);
-                    if !inside || area == 0.0 {
-                        continue;
-                    }
-                    // On a shared (interior) edge of two kept triangles exactly one of
-                    // them covers the centre; on the outline, either way.
-                    let (prev, next) = (turned[(k + n - 1) % n], turned[(k + 1) % n]);
-                    surely_covered |= !turned[k]
-                        && e[1] != 0.0
-                        && (e[0] != 0.0 || !prev)
-                        && (e[2] != 0.0 || !next);
-                    // The fragment: triangle k's exact planes at c.
-                    let (u, v) = (q[a], q[b]);
-                    let w_tv = (v - u).perp_dot(c - u) / (v - u).perp_dot(fan.tv - u);
-                    let w_a = (fan.tv - v).perp_dot(c - v) / (fan.tv - v).perp_dot(u - v);
-                    let w_b = 1.0 - w_tv - w_a;
-                    let l = (w_tv * fan.l_tv).clamp(0.0, fan.l_tv);
-                    let sf = w_tv * fan.s_front + w_a * s[a] + w_b * s[b];
-                    let sb = w_tv * fan.s_back + w_a * s[a] + w_b * s[b];
-                    covered += 1;
-                    match oracle {
-                        Some(seg) if seg.length() > tol => {
-                            let (dl, ds) = (
-                                (l - seg.length()).abs(),
-                                (sf - seg.s_front).abs().max((sb - seg.s_back).abs()),
-                            );
-                            if dl > tol || ds > 1e-9 {
-                                differing += 1;
-                            }
-                            assert!(
-                                dl <= cover.dl + tol,
-                                "tet {i} pixel {pix}: l {l} vs {} ({cover:?})",
-                                seg.length()
-                            );
-                            // The budget caps a scalar's change at the tet's own range
-                            // (docs/tolerances.md "Coverage": a sliver's extrapolated
-                            // scalar can leave it, the one assumption here).
-                            assert!(
-                                ds.min(s_range) <= cover.ds + 1e-9,
-                                "tet {i} pixel {pix}: scalars off by {ds} ({cover:?})"
-                            );
+                        let (t0, t1, t2) = (snap(fan.tv), snap(q[a]), snap(q[b]));
+                        let e = [
+                            (t1 - t0).perp_dot(c - t0),
+                            (t2 - t1).perp_dot(c - t1),
+                            (t0 - t2).perp_dot(c - t2),
+                        ];
+                        let area = (t1 - t0).perp_dot(t2 - t0);
+                        let inside = e.iter().all(|&x| x >= 0.0) || e.iter().all(|&x| x <= 0.0);
+                        if !inside || area == 0.0 {
+                            continue;
                         }
-                        _ => {
-                            if l > tol {
-                                differing += 1;
+                        // On a shared (interior) edge of two kept triangles exactly one of
+                        // them covers the centre; on the outline, either way.
+                        let (prev, next) = (turned[(k + n - 1) % n], turned[(k + 1) % n]);
+                        surely_covered |= !turned[k]
+                            && e[1] != 0.0
+                            && (e[0] != 0.0 || !prev)
+                            && (e[2] != 0.0 || !next);
+                        // The fragment: triangle k's exact planes at c.
+                        let (u, v) = (q[a], q[b]);
+                        let w_tv = (v - u).perp_dot(c - u) / (v - u).perp_dot(fan.tv - u);
+                        let w_a = (fan.tv - v).perp_dot(c - v) / (fan.tv - v).perp_dot(u - v);
+                        let w_b = 1.0 - w_tv - w_a;
+                        let l = (w_tv * fan.l_tv).clamp(0.0, fan.l_tv);
+                        let sf = w_tv * fan.s_front + w_a * s[a] + w_b * s[b];
+                        let sb = w_tv * fan.s_back + w_a * s[a] + w_b * s[b];
+                        covered += 1;
+                        match oracle {
+                            Some(seg) if seg.length() > tol => {
+                                let (dl, ds) = (
+                                    (l - seg.length()).abs(),
+                                    (sf - seg.s_front).abs().max((sb - seg.s_back).abs()),
+                                );
+                                if dl > tol || ds > 1e-9 {
+                                    differing += 1;
+                                }
+                                assert!(
+                                    dl <= cover.dl + tol,
+                                    "tet {i} pixel {pix}: l {l} vs {} ({cover:?})",
+                                    seg.length()
+                                );
+                                // The budget caps a scalar's change at the tet's own range
+                                // (docs/tolerances.md "Coverage": a sliver's extrapolated
+                                // scalar can leave it, the one assumption here).
+                                assert!(
+                                    ds.min(s_range) <= cover.ds + 1e-9,
+                                    "tet {i} pixel {pix}: scalars off by {ds} ({cover:?})"
+                                );
                             }
-                            assert!(
-                                l <= cover.outline.unwrap_or(0.0) + tol,
-                                "tet {i} pixel {pix}: added {l} ({cover:?})"
-                            );
+                            _ => {
+                                if l > tol {
+                                    differing += 1;
+                                }
+                                assert!(
+                                    l <= cover.add.unwrap_or(0.0) + tol,
+                                    "tet {i} pixel {pix}: added {l} ({cover:?})"
+                                );
+                            }
                         }
                     }
-                }
-                if let Some(seg) = oracle {
-                    if seg.length() > tol && !surely_covered {
-                        assert!(
-                            cover.outline.is_some(),
-                            "tet {i} pixel {pix}: may be dropped; q {q:?} tv {:?} hull {:?} c {c:?} seg {seg:?} class {} l_tv {}", fan.tv, fan.hull, rec.class_id, fan.l_tv
-                        );
+                    if let Some(seg) = oracle {
+                        if seg.length() > tol && !surely_covered {
+                            assert!(
+                                cover.drop,
+                                "tet {i} pixel {pix}: may be dropped; q {q:?} tv {:?} hull {:?} c {c:?} seg {seg:?} class {} l_tv {}", fan.tv, fan.hull, rec.class_id, fan.l_tv
+                            );
+                        }
                     }
                 }
             }
         }
-        // The snapping did move fragments: the test saw what it bounds.
-        assert!(covered > 1000 && differing > 500, "{covered} {differing}");
+        // The snapping did move fragments: the test saw what it bounds, with and
+        // without the rule.
+        assert!(covered > 2000 && differing > 1000, "{covered} {differing}");
+        assert!(decided_tets > 1000, "{decided_tets}");
     }
 }

@@ -21,6 +21,7 @@
 //! GPU's order.
 
 use crate::frame::MeshFrame;
+use crate::raster_rule::CoverageRule;
 use crate::reference::clip::Segment;
 use crate::reference::integrate::{back_to_front, Integrator, Rgba};
 use crate::reference::raycast::per_pixel_at;
@@ -39,15 +40,17 @@ use terms::{ulps, Context, Cover, TetTerms, TfBounds};
 
 /// The per-pixel L2 budget of one method: channel 0 the tolerance (max-abs over RGBA),
 /// 1 the number of oracle segments on the ray, 2 the coverage share of the tolerance,
-/// 3 the number of tets whose fan edges pass within the snapping distance.
+/// 3 the number of tets whose fan edges pass within the snapping distance. `rule`: the
+/// adapter's coverage rule (`gpu::coverage_probe`; `Unknown` assumes none).
 pub fn budget_image(
     mesh: &TetMesh,
     cam: &Camera,
     seen_tf: &TransferFunction,
     integrator: &Integrator,
     order: &[u32],
+    rule: CoverageRule,
 ) -> Image {
-    budget_images(mesh, cam, &[(seen_tf, integrator)], order)
+    budget_images(mesh, cam, &[(seen_tf, integrator)], order, rule)
         .pop()
         .expect("one method, one image")
 }
@@ -60,6 +63,7 @@ pub fn budget_images(
     cam: &Camera,
     methods: &[(&TransferFunction, &Integrator)],
     order: &[u32],
+    rule: CoverageRule,
 ) -> Vec<Image> {
     let mut rank = vec![u32::MAX; mesh.num_tets()];
     for (position, &t) in order.iter().enumerate() {
@@ -86,6 +90,7 @@ pub fn budget_images(
                 .into_par_iter()
                 .map(|t| TfBounds::of(tf, mesh, t))
                 .collect(),
+            rule,
         })
         .collect();
     // The geometry is the methods' common part.
@@ -167,7 +172,7 @@ impl Context<'_> {
             items.push((rank[t as usize], t, Some(seg), cover));
         }
         for &(_, t, cover) in covers {
-            if cover.outline.is_some()
+            if cover.add.is_some()
                 && rank[t as usize] != u32::MAX
                 && !segs.iter().any(|(s, _)| *s == t)
             {
@@ -231,7 +236,7 @@ impl Context<'_> {
     ) -> (Rgba, Rgba, f64) {
         let Some(seg) = seg else {
             // A fragment the oracle does not have: bounded by its thickness.
-            let l_add = cover.outline.unwrap_or(0.0);
+            let l_add = cover.add.unwrap_or(0.0);
             let b = &self.bounds[t as usize];
             let alpha = -(-b.tau_max * l_add).exp_m1();
             let d = [
@@ -282,7 +287,7 @@ impl Context<'_> {
                 cov[k] += a[k] + b[k] + c[k];
             }
         }
-        if cover.outline.is_some() {
+        if cover.drop {
             // The GPU may drop this fragment.
             for k in 0..4 {
                 cov[k] += f[k].abs();

@@ -1,6 +1,7 @@
 //! The budget's units, rounding counts and per-tet state, shared by its parts.
 
 use crate::frame::MeshFrame;
+use crate::raster_rule::CoverageRule;
 use crate::reference::integrate::Integrator;
 use crate::reference::{Camera, TetMesh, TransferFunction};
 use glam::DVec2;
@@ -67,23 +68,36 @@ pub fn snap_distance() -> f64 {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct Cover {
     /// The fragment may be interpolated on another fan triangle than the oracle's
-    /// (orthographic: any within the snapping distance), off by up to these amounts
-    /// of thickness and scalar.
+    /// (orthographic: any within the snapping distance, or the one the coverage rule
+    /// names), off by up to these amounts of thickness and scalar.
     pub(super) dl: f64,
     pub(super) ds: f64,
-    /// Near the projected outline: the fragment may be dropped, or added with a
-    /// thickness up to this (where the oracle has no segment).
-    pub(super) outline: Option<f64>,
+    /// Where the oracle has no segment: the GPU may add a fragment of thickness up to
+    /// this.
+    pub(super) add: Option<f64>,
+    /// Where the oracle has a segment: the GPU may drop it.
+    pub(super) drop: bool,
 }
 
 impl Cover {
+    /// Near the outline without the coverage rule: the fragment may be dropped, or
+    /// added with a thickness up to `l`.
+    pub(super) fn either_way(l: f64) -> Cover {
+        Cover {
+            add: Some(l),
+            drop: true,
+            ..Default::default()
+        }
+    }
+
     pub(super) fn merge(&mut self, o: &Cover) {
         self.dl = self.dl.max(o.dl);
         self.ds = self.ds.max(o.ds);
-        self.outline = match (self.outline, o.outline) {
+        self.add = match (self.add, o.add) {
             (Some(a), Some(b)) => Some(a.max(b)),
             (a, b) => a.or(b),
         };
+        self.drop |= o.drop;
     }
 }
 
@@ -160,4 +174,6 @@ pub(super) struct Context<'a> {
     pub(super) s_domain: f64,
     /// Per tet, of this method's TF.
     pub(super) bounds: Vec<TfBounds>,
+    /// The adapter's coverage rule (`gpu::coverage_probe`), or `Unknown`.
+    pub(super) rule: CoverageRule,
 }
