@@ -17,6 +17,8 @@ struct Camera {
     viewport: vec4<f32>,
     // x: world units per frame unit, a power of two (1 for world coordinates).
     frame: vec4<f32>,
+    // The eye's (right, up, forward) coordinates, from the host's f64 (orthographic).
+    eye_view: vec4<f32>,
 }
 
 // The per-tet record of DESIGN.md "Pass 1". Rust twin: `ptkit::gpu::layout::TetRecordGpu`.
@@ -66,8 +68,13 @@ fn project(cam: Camera, p: vec3<f32>) -> vec3<f32> {
 }
 
 // `project` for a camera known to be orthographic (viewport.w == 0): the same arithmetic.
+// The eye's own coordinates are subtracted after the dot products, not the eye from p
+// before them: p is O(1) in the mesh frame while an orthographic eye sits outside the
+// mesh (twice its radius for a fitted view), and each dot product rounds relative to
+// the length of its operand, so this rounds by |p| where p − eye would by |p − eye|:
+// 2-6 times less on a fitted view, whatever the zoom (docs/tolerances.md "Arithmetic").
 fn project_orthographic(cam: Camera, p: vec3<f32>) -> vec3<f32> {
-    let v = view_coordinates(cam, p - cam.eye.xyz);
+    let v = view_coordinates(cam, p) - cam.eye_view.xyz;
     let s = cam.viewport.z;
     return vec3<f32>(cam.viewport.x + v.x * s, cam.viewport.y - v.y * s, v.z);
 }

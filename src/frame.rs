@@ -68,7 +68,12 @@ impl MeshFrame {
 
     /// A world point in the frame, rounded once to f32.
     pub fn to_frame(&self, p: [f64; 3]) -> [f32; 3] {
-        [0, 1, 2].map(|k| ((p[k] - self.origin[k]) / self.scale) as f32)
+        self.to_frame_f64(p).map(|x| x as f32)
+    }
+
+    /// [`MeshFrame::to_frame`] before the rounding to f32.
+    pub fn to_frame_f64(&self, p: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|k| (p[k] - self.origin[k]) / self.scale)
     }
 }
 

@@ -20,6 +20,9 @@ pub struct CameraUniform {
     pub viewport: [f32; 4],
     /// x: world units per frame unit (`MeshFrame::scale`, a power of two).
     pub frame: [f32; 4],
+    /// The eye's (right, up, forward) coordinates in the frame, rounded once from f64:
+    /// the orthographic projection subtracts them after its dot products.
+    pub eye_view: [f32; 4],
 }
 
 fn v4(v: [f64; 3]) -> [f32; 4] {
@@ -38,6 +41,8 @@ impl CameraUniform {
     /// frame unit; a perspective focal length in pixels is scale-free.
     pub fn in_frame(cam: &Camera, frame: &MeshFrame) -> CameraUniform {
         let to_frame = frame.to_frame(cam.eye);
+        let eye = frame.to_frame_f64(cam.eye);
+        let along = |axis: [f64; 3]| (0..3).map(|k| eye[k] * axis[k]).sum::<f64>() as f32;
         let pixel_scale = if cam.is_orthographic() {
             cam.pixel_scale() * frame.scale
         } else {
@@ -55,6 +60,7 @@ impl CameraUniform {
                 if cam.is_orthographic() { 0.0 } else { 1.0 },
             ],
             frame: [frame.scale as f32, 0.0, 0.0, 0.0],
+            eye_view: [along(cam.right), along(cam.up), along(cam.forward), 0.0],
         }
     }
 }
@@ -264,7 +270,7 @@ mod tests {
                 .unwrap_or_else(|| panic!("no module {file}"))
                 .1
         };
-        let camera = twin!(CameraUniform as "Camera" { eye, right, up, forward, viewport, frame });
+        let camera = twin!(CameraUniform as "Camera" { eye, right, up, forward, viewport, frame, eye_view });
         let record = twin!(TetRecordGpu as "TetRecord" {
             thick_vertex, s_front, s_back, thickness, depth_key, class_id, row, fan
         });

@@ -175,7 +175,8 @@ impl Context<'_> {
         let tv = DVec2::from(rec.thick_vertex);
         let l_tv = rec.thickness;
         let pw: [DVec3; 4] = p.map(DVec3::from);
-        let e_vtx = projection_error(cam, &pw, &q)
+        let o = DVec3::from(self.frame.origin);
+        let e_vtx = projection_error(cam, &pw, &q, o)
             // The frame rounding of the position itself, in pixels.
             + self.frame_err * px_per_unit(cam, &p);
         let (e_tv, e_l_tv, e_s_tv) = thick_vertex_errors(cam, &q, &pw, &s, class_id, e_vtx, l_tv);
@@ -184,7 +185,6 @@ impl Context<'_> {
         // rounding (each ≤ U·|p − origin| through a unit direction). The eye's own
         // rounding does not enter: the thick ray's ends are mixes of the vertices.
         // (A coordinate below f32's smallest normal may flush: `frame_rounding`.)
-        let o = DVec3::from(self.frame.origin);
         let r_frame = pw.iter().map(|v| (*v - o).length()).fold(0.0, f64::max);
         let e_l_tv = e_l_tv
             + ulps::RECORD * U * (l_tv + r_frame)
@@ -204,12 +204,15 @@ impl Context<'_> {
         );
         if cam.is_orthographic() {
             // Pass 1 orders the thick ray's ends by their projected depths
-            // (p − eye)·forward, each within 4U·|p − eye|; when the ends are closer than
+            // p·forward − e_f (`projection_error`), each within
+            // U·(4·|p − o| + |e_f| + |p − eye|); when the ends are closer than twice
             // that and the thickness error, f32 may order them the other way: s_front
             // and s_back swap at the thick vertex.
             let eye = DVec3::from(cam.eye);
             let r_eye = pw.iter().map(|v| (*v - eye).length()).fold(0.0, f64::max);
-            let swap = if l_tv <= 2.0 * e_l_tv + 8.0 * U * r_eye {
+            let e_f = (eye - o).dot(DVec3::from(cam.forward)).abs();
+            let e_depth = U * (4.0 * r_frame + e_f + r_eye);
+            let swap = if l_tv <= 2.0 * e_l_tv + 2.0 * e_depth {
                 (rec.s_front - rec.s_back).abs()
             } else {
                 0.0

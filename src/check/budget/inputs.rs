@@ -7,31 +7,34 @@ use crate::reference::Camera;
 use glam::{DVec2, DVec3};
 
 /// The f32 rounding of `project` (common.wgsl) at the tet's vertices, in pixels, on
-/// exact frame positions: d = p − eye (one rounding per component, ≤ U·|d| through a
-/// unit vector), the dot products with right, up and forward (≤ 3U·|d| each, as
-/// γ₃·Σ|d_k·r_k| ≤ 3U·|d|), then
-/// * orthographic, x = c + s·(d·r): the product rounds by U·|s·(d·r)| ≤ U·R and the
-///   sum by U·|x|, so e ≤ 5U·R + U·m, with R = s·|d| the eye distance in pixels and m
-///   the largest screen coordinate;
-/// * perspective, x = c + s·(d·r)/(d·f): the quotient's relative error is
-///   4U·|d|/|d·r| + 4U·|d|/|d·f| + U, so s·q moves by 4U·R·(1 + t) + 2U·w, with
-///   R = s·|d|/(d·f), w = |x − c| and t = w/s, then the sum U·|x|.
-///
-/// The terms used to be lumped as 6U·(m + R), which on a fitted orthographic view
-/// (R ≈ 2m) is 1.6 times the derived bound, and in perspective is not a bound for a
-/// tet far off the axis (t > 1/2).
-pub(super) fn projection_error(cam: &Camera, pw: &[DVec3; 4], q: &[DVec2; 4]) -> f64 {
+/// exact frame positions p (origin `o`):
+/// * orthographic (session 13), x = c + s·(p·r − e_r) with e_r the eye's coordinate
+///   rounded once from f64: the dot product rounds by γ₃·Σ|p_k·r_k| ≤ 3U·|p − o| and
+///   the f32 axis by U·|p − o|, e_r by U·|e_r|, the difference by U·|x − c|/s, then the
+///   product and the sum by U·|x − c| and U·|x|, so e ≤ U·(s·(4·r + e) + 2w + m) with
+///   r = |p − o| (world), e the larger of |(eye − o)·right| and |(eye − o)·up|,
+///   w = |x − c| and m the largest screen coordinate. Until session 13 the shader
+///   formed p − eye first, and the bound was 5U·s·|p − eye| + U·m: on a fitted view
+///   the eye is twice the mesh's radius away, so that term was 3–10 times this one;
+/// * perspective, x = c + s·(d·r)/(d·f) with d = p − eye (one rounding per component,
+///   ≤ U·|d| through a unit vector; each dot product ≤ 3U·|d|): the quotient's
+///   relative error is 4U·|d|/|d·r| + 4U·|d|/|d·f| + U, so s·q moves by
+///   4U·R·(1 + t) + 2U·w, with R = s·|d|/(d·f), w = |x − c| and t = w/s, then the
+///   sum U·|x|.
+pub(super) fn projection_error(cam: &Camera, pw: &[DVec3; 4], q: &[DVec2; 4], origin: DVec3) -> f64 {
     let eye = DVec3::from(cam.eye);
     let s = cam.pixel_scale();
     let m = q.iter().fold(0.0f64, |a, v| a.max(v.abs().max_element()));
-    if cam.is_orthographic() {
-        let r = pw.iter().map(|v| (*v - eye).length()).fold(0.0, f64::max) * s;
-        return U * (5.0 * r + m);
-    }
     let centre = DVec2::new(0.5 * cam.width as f64, 0.5 * cam.height as f64);
     let w = q
         .iter()
         .fold(0.0f64, |a, v| a.max((*v - centre).abs().max_element()));
+    if cam.is_orthographic() {
+        let r = pw.iter().map(|v| (*v - origin).length()).fold(0.0, f64::max);
+        let e = eye - origin;
+        let e_axis = e.dot(DVec3::from(cam.right)).abs().max(e.dot(DVec3::from(cam.up)).abs());
+        return U * (s * (4.0 * r + e_axis) + 2.0 * w + m);
+    }
     let r = pw
         .iter()
         .map(|v| s * (*v - eye).length() / cam.view_depth(v.to_array()))
