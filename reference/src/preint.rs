@@ -117,6 +117,7 @@ impl PreIntTable {
     }
 
     /// The lookup's cells: (first node, weight) along s_front, s_back and l.
+    #[inline(always)]
     fn cells(&self, s_front: f64, s_back: f64, l: f64) -> [(usize, f64); 3] {
         let ls = (self.n_s - 1) as f64;
         let ll = (self.n_l - 1) as f64;
@@ -133,8 +134,11 @@ impl PreIntTable {
         } else {
             0.0
         };
+        // x is clamped to [0, n − 1] or NaN, where truncation is ⌊x⌋ (and both casts
+        // give 0 for NaN): the cast instead of `floor`, which the baseline x86-64 target
+        // calls in libm, three times a lookup.
         let cell = |x: f64, n: usize| {
-            let i = (x.floor() as usize).min(n - 2);
+            let i = (x as usize).min(n - 2);
             (i, x - i as f64)
         };
         [

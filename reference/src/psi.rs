@@ -584,7 +584,8 @@ pub struct PsiTable {
     pub digest: crate::cache::DigestMemo,
 }
 
-/// γ = D/(D+1), mapping [0, ∞] onto [0, 1].
+/// γ = D/(D+1), mapping [0, ∞] onto [0, 1]; never NaN (a NaN D gives 0).
+#[inline]
 pub fn gamma_of(d: f64) -> f64 {
     if d.is_infinite() {
         1.0
@@ -631,20 +632,28 @@ impl PsiTable {
     }
 
     /// Value at node (i_f, i_b).
+    #[inline]
     pub fn node(&self, i_f: usize, i_b: usize) -> f64 {
         self.data[i_b * self.n + i_f] as f64
     }
 
     /// Ψ(d_f, d_b) read from the table; coordinates clamp to it.
+    ///
+    /// Inlined: partial pre-integration calls it once per segment, beside two TF
+    /// evaluations it can overlap with.
+    #[inline]
     pub fn lookup(&self, d_f: f64, d_b: f64, mode: PsiLookup) -> f64 {
         let last = (self.n - 1) as f64;
         let xf = (gamma_of(d_f) * last).clamp(0.0, last);
         let xb = (gamma_of(d_b) * last).clamp(0.0, last);
+        // γ is never NaN (`gamma_of`), so xf, xb ∈ [0, last], where truncation is
+        // ⌊x⌋: the cast instead of `floor`, which the baseline x86-64 target calls in
+        // libm (two calls were a quarter of the lookup).
         match mode {
-            PsiLookup::Floor => self.node(xf.floor() as usize, xb.floor() as usize),
+            PsiLookup::Floor => self.node(xf as usize, xb as usize),
             PsiLookup::Bilinear => {
-                let i0 = (xf.floor() as usize).min(self.n - 2);
-                let j0 = (xb.floor() as usize).min(self.n - 2);
+                let i0 = (xf as usize).min(self.n - 2);
+                let j0 = (xb as usize).min(self.n - 2);
                 let (wf, wb) = (xf - i0 as f64, xb - j0 as f64);
                 let lo = self.node(i0, j0) * (1.0 - wf) + self.node(i0 + 1, j0) * wf;
                 let hi = self.node(i0, j0 + 1) * (1.0 - wf) + self.node(i0 + 1, j0 + 1) * wf;
