@@ -98,10 +98,12 @@ impl TransferFunction {
             return p.partition_point(|q| q.s <= s);
         }
         // A start only (the predicate decides below), so its rounding does not matter;
-        // an infinite scale (a tiny span) saturates the cast and is clamped.
-        let guess = ((s - s0) * self.guess_scale) as usize;
+        // an infinite scale (a tiny span) saturates the cast and is clamped. The guess is
+        // ≥ 0 here, so the signed cast (one instruction; the unsigned one is a dozen on
+        // x86-64) saturates where the unsigned one would.
+        let guess = ((s - s0) * self.guess_scale) as i64;
         // s0 < s < s1, so the answer lies in 1..n: p[i - 1].s <= s < p[i].s.
-        let mut i = guess.clamp(1, n - 1);
+        let mut i = guess.clamp(1, n as i64 - 1) as usize;
         for _ in 0..4 {
             if p[i - 1].s > s {
                 i -= 1;
@@ -123,12 +125,23 @@ impl TransferFunction {
     }
 
     /// (k, τ) at scalar `s`, linear between control points, clamped outside.
+    ///
+    /// Inlined (also across crates): the integrators and `ptkit check`'s budget call it
+    /// twice per segment, and as a call each evaluation's division waited on its own
+    /// while the other's could run beside it; the result also came back through memory.
+    #[inline]
     pub fn eval(&self, s: f64) -> ([f64; 3], f64) {
         let p = &self.points;
-        if s <= p[0].s || s >= p[p.len() - 1].s {
-            return self.eval_at(s, 0);
+        let (first, last) = (&p[0], &p[p.len() - 1]);
+        if s <= first.s {
+            return (first.k, first.tau);
         }
-        self.eval_at(s, self.first_above(s))
+        if s >= last.s {
+            return (last.k, last.tau);
+        }
+        // Inside the domain (or NaN, which `first_above` sends to 0 and the lerp's
+        // index check rejects, as before).
+        self.lerp_at(s, self.first_above(s))
     }
 
     /// [`TransferFunction::eval`] given `i = self.first_above(s)` (read only when `s`
@@ -144,6 +157,14 @@ impl TransferFunction {
         if s >= p[last].s {
             return (p[last].k, p[last].tau);
         }
+        self.lerp_at(s, i)
+    }
+
+    /// The interpolation of [`TransferFunction::eval_at`] for `s` strictly inside the
+    /// domain, `i = self.first_above(s)`.
+    #[inline(always)]
+    fn lerp_at(&self, s: f64, i: usize) -> ([f64; 3], f64) {
+        let p = &self.points;
         // First point with p.s > s; s lies in [p[i-1].s, p[i].s).
         debug_assert_eq!(i, self.first_above(s));
         let (a, b) = (&p[i - 1], &p[i]);
