@@ -309,17 +309,24 @@ pub fn split_segment(
     source: PsiSource,
 ) -> Rgba {
     let pts = tf.points();
-    let (lo, hi) = if s_front <= s_back {
-        (s_front, s_back)
-    } else {
-        (s_back, s_front)
-    };
     // Nodes strictly inside (lo, hi): indices [first, end). The GPU scans the tet's
-    // node range instead, which contains these.
-    let first = pts.partition_point(|p| p.s <= lo);
-    let end = pts.partition_point(|p| p.s < hi);
-    let (k0, t0) = tf.eval(s_front);
-    let (k1, t1) = tf.eval(s_back);
+    // node range instead, which contains these. One node search per end, as in
+    // [`exact_segment`] (the same indices as the binary searches `partition_point(|p|
+    // p.s <= lo)` and `partition_point(|p| p.s < hi)`), which also serves the end
+    // values: `eval_at` with these indices is `eval`.
+    let i_front = tf.first_above(s_front);
+    let i_back = tf.first_above(s_back);
+    let (k0, t0) = tf.eval_at(s_front, i_front);
+    let (k1, t1) = tf.eval_at(s_back, i_back);
+    let (first, above_hi, hi) = if s_front <= s_back {
+        (i_front, i_back, s_back)
+    } else {
+        (i_back, i_front, s_front)
+    };
+    let end = match above_hi {
+        i if i > 0 && pts[i - 1].s == hi => i - 1,
+        i => i,
+    };
     if first >= end {
         return linear_piece(k0, t0 * l, k1, t1 * l, source);
     }
