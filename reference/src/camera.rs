@@ -178,8 +178,15 @@ impl Camera {
     /// The ray through screen point (x, y) in pixel units; pixel (i, j)'s centre ray is
     /// `pixel_ray(i + 0.5, j + 0.5)`.
     pub fn pixel_ray(&self, x: f64, y: f64) -> Ray {
+        self.pixel_ray_scaled(x, y, self.pixel_scale())
+    }
+
+    /// [`Camera::pixel_ray`] given `s = self.pixel_scale()`, for callers that make many
+    /// rays (the ray caster, a tile at a time): the scale is a tangent under
+    /// perspective.
+    #[inline]
+    pub fn pixel_ray_scaled(&self, x: f64, y: f64, s: f64) -> Ray {
         let (w2, h2) = (0.5 * self.width as f64, 0.5 * self.height as f64);
-        let s = self.pixel_scale();
         let (dx, dy) = (x - w2, h2 - y);
         match self.projection {
             Projection::Orthographic { .. } => Ray {

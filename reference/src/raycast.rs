@@ -68,8 +68,9 @@ fn clip_to_eye(seg: Segment) -> Option<Segment> {
 
 /// Inclusive pixel range [x0, x1] × [y0, y1] whose centres may see the tet, or `None`
 /// when it is off screen. Conservative: padded by a pixel, and the whole screen when
-/// a vertex is at or behind the eye (perspective).
-fn pixel_bbox(cam: &Camera, p: &[[f64; 3]; 4]) -> Option<[u32; 4]> {
+/// a vertex is at or behind the eye (perspective). `scale` is `cam.pixel_scale()`
+/// (a tangent under perspective: once per render, not once per vertex).
+fn pixel_bbox(cam: &Camera, scale: f64, p: &[[f64; 3]; 4]) -> Option<[u32; 4]> {
     let (w, h) = (cam.width as f64, cam.height as f64);
     if !cam.is_orthographic() && p.iter().any(|&v| cam.view_depth(v) <= 0.0) {
         return Some([0, cam.width - 1, 0, cam.height - 1]);
@@ -77,7 +78,7 @@ fn pixel_bbox(cam: &Camera, p: &[[f64; 3]; 4]) -> Option<[u32; 4]> {
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
     for &v in p {
-        let q = cam.project(v);
+        let q = cam.project_scaled(v, scale);
         for a in 0..2 {
             lo[a] = lo[a].min(q[a]);
             hi[a] = hi[a].max(q[a]);
@@ -377,9 +378,10 @@ struct TileBins {
 
 impl TileBins {
     fn new(mesh: &TetMesh, cam: &Camera) -> TileBins {
+        let scale = cam.pixel_scale();
         let boxes: Vec<Option<[u32; 4]>> = (0..mesh.num_tets())
             .into_par_iter()
-            .map(|t| pixel_bbox(cam, &mesh.tet_positions(t)))
+            .map(|t| pixel_bbox(cam, scale, &mesh.tet_positions(t)))
             .collect();
         let tiles_x = cam.width.div_ceil(TILE) as usize;
         let n_tiles = tiles_x * cam.height.div_ceil(TILE) as usize;
@@ -497,6 +499,7 @@ where
 {
     let bins = TileBins::new(mesh, cam);
     let n_tiles = bins.n_tiles();
+    let scale = cam.pixel_scale();
     let done = AtomicUsize::new(0);
     let tiles: Vec<(usize, Vec<T>)> = (0..n_tiles)
         .into_par_iter()
@@ -509,7 +512,7 @@ where
                 rays.extend(
                     (y0..y1)
                         .flat_map(|y| (x0..x1).map(move |x| (x, y)))
-                        .map(|(x, y)| cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5)),
+                        .map(|(x, y)| cam.pixel_ray_scaled(x as f64 + 0.5, y as f64 + 0.5, scale)),
                 );
                 lists.resize_with(rays.len(), Vec::new);
                 for l in lists.iter_mut() {
