@@ -18,6 +18,13 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Tile edge in pixels.
 pub const TILE: u32 = 32;
 
+/// Rows of a tile's band, the work item of a render with few tiles
+/// ([`TileBins::units`]).
+const BAND: u32 = 8;
+
+/// A render with fewer tiles than this per thread is cut into bands.
+const MIN_UNITS_PER_THREAD: usize = 8;
+
 /// In which order a pixel's segments are composited.
 #[derive(Clone, Copy, Debug)]
 pub enum RayOrder<'a> {
@@ -421,6 +428,33 @@ impl TileBins {
         self.start.len() - 1
     }
 
+    /// The work items of a render: (tile, pixel rect). Whole tiles when there are
+    /// enough of them to keep every thread busy; otherwise each tile cut into bands of
+    /// [`BAND`] rows. A check renders mostly 64×64 images, 4 tiles, and a single tet
+    /// often lies in one or two of them, so whole tiles left one of two cores idle for
+    /// much of the render (and of the budget's pass, which shades through the same
+    /// tiles). A band repeats its candidates' set-up (planes, footprint), which only
+    /// few-tile images can afford; the segments are the same either way.
+    fn units(&self, cam: &Camera) -> Vec<(usize, [u32; 4])> {
+        let n = self.n_tiles();
+        let split = n < MIN_UNITS_PER_THREAD * rayon::current_num_threads();
+        let mut units = Vec::with_capacity(if split { n * (TILE / BAND) as usize } else { n });
+        for tile in 0..n {
+            let [x0, x1, y0, y1] = self.rect(cam, tile);
+            if !split {
+                units.push((tile, [x0, x1, y0, y1]));
+                continue;
+            }
+            let mut y = y0;
+            while y < y1 {
+                let y_end = (y + BAND).min(y1);
+                units.push((tile, [x0, x1, y, y_end]));
+                y = y_end;
+            }
+        }
+        units
+    }
+
     /// The tile's pixels [x0, x1) × [y0, y1).
     fn rect(&self, cam: &Camera, tile: usize) -> [u32; 4] {
         let (tx, ty) = ((tile % self.tiles_x) as u32, (tile / self.tiles_x) as u32);
@@ -434,21 +468,22 @@ impl TileBins {
     }
 }
 
-/// Fills `lists` with the segments of the tile's pixels (row-major within the tile),
-/// given their centre rays.
+/// Fills `lists` with the segments of the pixels of `rect` (part of the tile's rows,
+/// [`TileBins::units`]; row-major within it), given their centre rays.
 ///
-/// Each candidate visits only the tile's pixels near its footprint, in the tile's
+/// Each candidate visits only the rect's pixels near its footprint, in the tile's
 /// candidate order (ascending tet index), so every pixel's list holds the same segments
-/// in the same order as a per-pixel scan.
+/// in the same order as a per-pixel scan, however the tile is cut.
 fn tile_segments(
     mesh: &TetMesh,
     cam: &Camera,
     bins: &TileBins,
     tile: usize,
+    rect: [u32; 4],
     rays: &[Ray],
     lists: &mut [Vec<(u32, Segment)>],
 ) {
-    let [x0, x1, y0, y1] = bins.rect(cam, tile);
+    let [x0, x1, y0, y1] = rect;
     let tw = (x1 - x0) as usize;
     let orthographic = cam.is_orthographic();
     let scale = cam.pixel_scale();
@@ -500,13 +535,19 @@ where
     let bins = TileBins::new(mesh, cam);
     let n_tiles = bins.n_tiles();
     let scale = cam.pixel_scale();
+    let units = bins.units(cam);
+    // Work items left per tile: progress counts a tile when its last one is done.
+    let left: Vec<AtomicUsize> = (0..n_tiles).map(|_| AtomicUsize::new(0)).collect();
+    for &(tile, _) in &units {
+        left[tile].fetch_add(1, Ordering::Relaxed);
+    }
     let done = AtomicUsize::new(0);
-    let tiles: Vec<(usize, Vec<T>)> = (0..n_tiles)
+    let parts: Vec<([u32; 4], Vec<T>)> = units
         .into_par_iter()
         .map_init(
             || (Vec::new(), Vec::new()),
-            |(lists, rays): &mut TileScratch, tile| {
-                let [x0, x1, y0, y1] = bins.rect(cam, tile);
+            |(lists, rays): &mut TileScratch, (tile, rect)| {
+                let [x0, x1, y0, y1] = rect;
                 let tw = (x1 - x0) as usize;
                 rays.clear();
                 rays.extend(
@@ -518,22 +559,23 @@ where
                 for l in lists.iter_mut() {
                     l.clear();
                 }
-                tile_segments(mesh, cam, &bins, tile, rays, &mut lists[..rays.len()]);
+                tile_segments(mesh, cam, &bins, tile, rect, rays, &mut lists[..rays.len()]);
                 let px: Vec<T> = lists[..rays.len()]
                     .iter_mut()
                     .enumerate()
                     .map(|(i, segs)| shade(x0 + (i % tw) as u32, y0 + (i / tw) as u32, segs))
                     .collect();
                 if let Some(p) = progress {
-                    p(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
+                    if left[tile].fetch_sub(1, Ordering::AcqRel) == 1 {
+                        p(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
+                    }
                 }
-                (tile, px)
+                (rect, px)
             },
         )
         .collect();
     let mut out = vec![T::default(); cam.width as usize * cam.height as usize];
-    for (tile, px) in tiles {
-        let [x0, x1, y0, _] = bins.rect(cam, tile);
+    for ([x0, x1, y0, _], px) in parts {
         let w = x1 - x0;
         for (i, v) in px.into_iter().enumerate() {
             let (x, y) = (x0 + i as u32 % w, y0 + i as u32 / w);
