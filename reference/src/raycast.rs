@@ -57,7 +57,7 @@ impl<'a> RenderSettings<'a> {
 }
 
 /// Cuts a segment to the part at depth ≥ 0 (in front of the eye / image plane).
-fn clip_to_eye(seg: Segment) -> Option<Segment> {
+pub fn clip_to_eye(seg: Segment) -> Option<Segment> {
     if seg.t_back <= 0.0 {
         return None;
     }

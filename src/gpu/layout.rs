@@ -270,7 +270,8 @@ mod tests {
                 .unwrap_or_else(|| panic!("no module {file}"))
                 .1
         };
-        let camera = twin!(CameraUniform as "Camera" { eye, right, up, forward, viewport, frame, eye_view });
+        let camera =
+            twin!(CameraUniform as "Camera" { eye, right, up, forward, viewport, frame, eye_view });
         let record = twin!(TetRecordGpu as "TetRecord" {
             thick_vertex, s_front, s_back, thickness, depth_key, class_id, row, fan
         });

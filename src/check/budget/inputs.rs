@@ -21,7 +21,12 @@ use glam::{DVec2, DVec3};
 ///   relative error is 4U·|d|/|d·r| + 4U·|d|/|d·f| + U, so s·q moves by
 ///   4U·R·(1 + t) + 2U·w, with R = s·|d|/(d·f), w = |x − c| and t = w/s, then the
 ///   sum U·|x|.
-pub(super) fn projection_error(cam: &Camera, pw: &[DVec3; 4], q: &[DVec2; 4], origin: DVec3) -> f64 {
+pub(super) fn projection_error(
+    cam: &Camera,
+    pw: &[DVec3; 4],
+    q: &[DVec2; 4],
+    origin: DVec3,
+) -> f64 {
     let eye = DVec3::from(cam.eye);
     let s = cam.pixel_scale();
     let m = q.iter().fold(0.0f64, |a, v| a.max(v.abs().max_element()));
@@ -30,9 +35,15 @@ pub(super) fn projection_error(cam: &Camera, pw: &[DVec3; 4], q: &[DVec2; 4], or
         .iter()
         .fold(0.0f64, |a, v| a.max((*v - centre).abs().max_element()));
     if cam.is_orthographic() {
-        let r = pw.iter().map(|v| (*v - origin).length()).fold(0.0, f64::max);
+        let r = pw
+            .iter()
+            .map(|v| (*v - origin).length())
+            .fold(0.0, f64::max);
         let e = eye - origin;
-        let e_axis = e.dot(DVec3::from(cam.right)).abs().max(e.dot(DVec3::from(cam.up)).abs());
+        let e_axis = e
+            .dot(DVec3::from(cam.right))
+            .abs()
+            .max(e.dot(DVec3::from(cam.up)).abs());
         return U * (s * (4.0 * r + e_axis) + 2.0 * w + m);
     }
     let r = pw
@@ -332,7 +343,12 @@ impl super::terms::Context<'_> {
 pub(super) struct FaceClip {
     pub(super) t: f64,
     pub(super) denom: f64,
+    /// The clip's own arithmetic: what differs between the tets of one pixel.
     pub(super) e: f64,
+    /// The ray direction's rounding through this face (DIR·U·|n|·|t|/|n·dir|): common
+    /// to every fragment of the pixel, which all clip the same f32 ray, so a segment's
+    /// budget leaves it to the pixel's `ray_shift` term (session 13).
+    pub(super) e_dir: f64,
     /// n·dir's own f32 error: a smaller |denom| may have either sign on the GPU.
     pub(super) e_denom: f64,
 }
@@ -367,11 +383,11 @@ pub(super) fn face_clips(
         let span = (b - a).length() * (c - a).length();
         let hit = eye + t * dir;
         let e = (ulps::CLIP_NORMAL * U * span * (a - hit).length()
-            + U * n.length()
-                * (ulps::CLIP_NUM * (a - eye).length() + (ulps::CLIP_DENOM + ulps::DIR) * t.abs())
+            + U * n.length() * (ulps::CLIP_NUM * (a - eye).length() + ulps::CLIP_DENOM * t.abs())
             + 2.0 * frame_err * n.length())
             / denom.abs()
             + U * t.abs();
+        let e_dir = ulps::DIR * U * n.length() * t.abs() / denom.abs();
         // n·dir: δn (its rounding, and the vertices' frame rounding ε moving the
         // edges by 2ε each), the direction's and the dot product's rounding.
         let e_denom = ulps::CLIP_NORMAL * U * span
@@ -381,6 +397,7 @@ pub(super) fn face_clips(
             t,
             denom,
             e,
+            e_dir,
             e_denom,
         })
     })
@@ -408,10 +425,12 @@ pub(super) fn missed_chord(clips: &[Option<FaceClip>; 4]) -> Option<f64> {
         if c.denom.abs() <= c.e_denom {
             continue;
         }
+        // An added fragment is the GPU's own ray's clip: its direction's rounding too.
+        let e = c.e + c.e_dir;
         if c.denom < 0.0 {
-            t_in = t_in.max(c.t - c.e);
+            t_in = t_in.max(c.t - e);
         } else {
-            t_out = t_out.min(c.t + c.e);
+            t_out = t_out.min(c.t + e);
         }
     }
     t_out.is_finite().then(|| (t_out - t_in).max(0.0))
@@ -535,7 +554,9 @@ mod tests {
         let (eye32, fw, rt, up) = (f(cam.eye), f(cam.forward), f(cam.right), f(cam.up));
         let focal = cam.pixel_scale() as f32;
         let eye = DVec3::from(cam.eye);
-        let mut worst = [0.0f64; 2];
+        // Worst share of: a face's error, a missed chord, the direction's angle, a
+        // face's error on the f32 ray itself.
+        let mut worst = [0.0f64; 4];
         let mut counts = [0usize; 2];
         for _ in 0..400 {
             let depth = rng.random_range(5.0..40.0);
@@ -595,17 +616,37 @@ mod tests {
                         t_out = t_out.min(num / denom);
                     }
                 }
+                // The pixel's f32 ray direction is within DIR·U of the exact one (the
+                // angle `ray_shift` budgets once per pixel)...
+                let dir64 = dir.as_dvec3();
+                let angle = dir64.normalize().cross(DVec3::from(ray.dir)).length();
+                assert!(angle <= ulps::DIR * U, "direction off by {angle}");
+                worst[2] = worst[2].max(angle / (ulps::DIR * U));
+                // ...and each face's f32 clip of that ray within `e` of its exact clip.
+                let own = face_clips(&p, eye, dir64, U * eye.length());
                 match missed_chord(&clips) {
                     None => {
                         // A hit: every face whose side f32 keeps is within its error.
                         for k in 0..4 {
-                            let Some(c) = clips[k] else { continue };
+                            let (Some(c), Some(o)) = (clips[k], own[k]) else {
+                                continue;
+                            };
                             if c.denom.abs() <= c.e_denom {
                                 continue;
                             }
-                            let r = (t32[k] as f64 - c.t).abs() / c.e;
-                            assert!(r <= 1.0, "face {k}: t {} vs {} (e {})", t32[k], c.t, c.e);
+                            let e = c.e + c.e_dir;
+                            let r = (t32[k] as f64 - c.t).abs() / e;
+                            assert!(r <= 1.0, "face {k}: t {} vs {} (e {e})", t32[k], c.t);
+                            let r_own = (t32[k] as f64 - o.t).abs() / o.e;
+                            assert!(
+                                r_own <= 1.0,
+                                "face {k}: t {} vs {} (e {})",
+                                t32[k],
+                                o.t,
+                                o.e
+                            );
                             worst[0] = worst[0].max(r);
+                            worst[3] = worst[3].max(r_own);
                             counts[0] += 1;
                         }
                     }
@@ -621,8 +662,12 @@ mod tests {
             }
         }
         assert!(counts[0] > 5000 && counts[1] > 20, "{counts:?}");
-        // The f32 depths use a fair share of their bound.
-        assert!(worst[0] > 0.05, "{worst:?} {counts:?}");
+        // The f32 depths and the direction use a fair share of their bounds.
+        eprintln!("worst shares {worst:?}, counts {counts:?}");
+        assert!(
+            worst[0] > 0.05 && worst[2] > 0.05 && worst[3] > 0.05,
+            "{worst:?} {counts:?}"
+        );
     }
 
     #[test]

@@ -22,9 +22,9 @@
 
 use crate::frame::MeshFrame;
 use crate::raster_rule::CoverageRule;
-use crate::reference::clip::Segment;
+use crate::reference::clip::{clip_ray_tet, Segment};
 use crate::reference::integrate::{back_to_front, Integrator, Rgba};
-use crate::reference::raycast::per_pixel_at;
+use crate::reference::raycast::{clip_to_eye, per_pixel_at};
 use crate::reference::{Camera, Image, TetMesh, TransferFunction};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -214,6 +214,12 @@ impl Context<'_> {
         for c in 0..4 {
             budget[c] += 2.0 * U * behind[c].abs();
         }
+        if !self.cam.is_orthographic() {
+            let shift = self.ray_shift(x, y, &items, behind);
+            for c in 0..4 {
+                budget[c] += shift[c];
+            }
+        }
         let tol = budget.iter().fold(0.0f64, |a, &b| a.max(b));
         [
             tol as f32,
@@ -297,6 +303,61 @@ impl Context<'_> {
             d[k] += cov[k];
         }
         (f, d, cov.iter().fold(0.0, |a: f64, &b| a.max(b)))
+    }
+
+    /// Perspective: every fragment of the pixel clips the same f32 ray, whose direction
+    /// is off by up to DIR·U (`ulps::DIR`), an angle that moves the ray's screen point
+    /// by Δ = DIR·U·|v|²/s pixels (v the ray's direction in pixels, s the focal length).
+    /// The pixel then changes as the oracle's composite along a ray that far off, which
+    /// is evaluated here, on the pixel's own segments and in the GPU's order, at ±Δ
+    /// along each screen axis (the two axes' largest changes add). Each segment's
+    /// budget leaves that rounding out (`FaceClip::e_dir`): summed over a deep ray it
+    /// counted every face's move once per segment on both sides of it, where along one
+    /// ray they cancel (session 13). A tet the shifted ray meets and the centre's does
+    /// not is a coverage event, budgeted near the outline with the whole error.
+    fn ray_shift(
+        &self,
+        x: u32,
+        y: u32,
+        items: &[(u32, u32, Option<Segment>, Cover)],
+        centre: Rgba,
+    ) -> Rgba {
+        let cam = self.cam;
+        let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+        let s = cam.pixel_scale();
+        let (dx, dy) = (cx - 0.5 * cam.width as f64, cy - 0.5 * cam.height as f64);
+        let delta = ulps::DIR * U * (s * s + dx * dx + dy * dy) / s;
+        let composite = |ray: &crate::reference::camera::Ray| {
+            let mut acc = [0.0; 4];
+            for &(_, t, seg, _) in items {
+                if seg.is_none() {
+                    continue;
+                }
+                let (p, sv) = (
+                    self.mesh.tet_positions(t as usize),
+                    self.mesh.tet_scalars(t as usize),
+                );
+                if let Some(sg) = clip_ray_tet(ray, &p, &sv).and_then(clip_to_eye) {
+                    acc = back_to_front(acc, self.eval(sg.length(), sg.s_front, sg.s_back));
+                }
+            }
+            acc
+        };
+        let mut out = [0.0; 4];
+        for axis in [(1.0, 0.0), (0.0, 1.0)] {
+            let mut most = [0.0f64; 4];
+            for sign in [-1.0, 1.0] {
+                let ray = cam.pixel_ray(cx + sign * delta * axis.0, cy + sign * delta * axis.1);
+                let at = composite(&ray);
+                for c in 0..4 {
+                    most[c] = most[c].max((at[c] - centre[c]).abs());
+                }
+            }
+            for c in 0..4 {
+                out[c] += most[c];
+            }
+        }
+        out
     }
 
     fn eval(&self, l: f64, sf: f64, sb: f64) -> Rgba {
