@@ -293,18 +293,18 @@ impl Context<'_> {
         near.dedup_by_key(|x| x.0);
         let pw = mesh.tet_positions(t).map(DVec3::from);
         near.into_iter()
-            .filter_map(|(pix, l_add)| {
+            .map(|(pix, l_add)| {
                 // The rule may say the GPU surely covers the centre (no drop) or
                 // surely not (no add).
                 let covered = snapped.and_then(|sn| sn.triangle_at(cam, pix));
                 if covered == Some(None) {
-                    return Some((
+                    return (
                         pix,
                         Cover {
                             drop: true,
                             ..Default::default()
                         },
-                    ));
+                    );
                 }
                 let c = pixel_centre(cam, pix);
                 let ray = cam.pixel_ray(c.x, c.y);
@@ -315,14 +315,14 @@ impl Context<'_> {
                     self.frame_err,
                 );
                 let l = missed_chord(&clips).map_or(l_add, |c| c.min(l_add));
-                Some((
+                (
                     pix,
                     Cover {
                         add: Some(l),
                         drop: covered.is_none(),
                         ..Default::default()
                     },
-                ))
+                )
             })
             .collect()
     }
@@ -350,7 +350,8 @@ fn snapped_fan(
         let (d1, d2) = (q[b] - q[a], q[c] - q[a]);
         let (l1, l2) = (d1.length(), d2.length());
         let err = 2.0 * e_vtx * (l1 + l2) + 4.0 * e_vtx * e_vtx + 8.0 * U * l1 * l2;
-        if !(d1.perp_dot(d2).abs() > 2.0 * err) {
+        // (A NaN test is not clear of zero either.)
+        if d1.perp_dot(d2).abs().partial_cmp(&(2.0 * err)) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
     }
@@ -377,11 +378,7 @@ fn snapped_fan(
             }
         })
         .collect();
-    Some(Snapped {
-        rule: rule,
-        sign,
-        tris,
-    })
+    Some(Snapped { rule, sign, tris })
 }
 
 /// Barycentric weights of point `c` in triangle (tv, a, b), the thick vertex's first;
@@ -474,21 +471,18 @@ fn ortho_covers(
         }
         // Where the coverage rule names the GPU's triangle (or none), only it counts.
         let named = snapped.and_then(|sn| sn.triangle_at(cam, pix));
-        match named {
-            Some(None) => {
-                // No fragment of this tet here on the GPU: the oracle's is dropped.
-                if own.is_some() {
-                    covers.push((
-                        pix,
-                        Cover {
-                            drop: true,
-                            ..Default::default()
-                        },
-                    ));
-                }
-                continue;
+        if named == Some(None) {
+            // No fragment of this tet here on the GPU: the oracle's is dropped.
+            if own.is_some() {
+                covers.push((
+                    pix,
+                    Cover {
+                        drop: true,
+                        ..Default::default()
+                    },
+                ));
             }
-            _ => {}
+            continue;
         }
         // The named triangle lies within `delta` of the centre (snapping moves no
         // vertex further), so it is among `reach`.
