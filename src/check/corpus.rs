@@ -556,7 +556,10 @@ pub fn far_vertex_cases() -> Vec<Case> {
 /// to 5.8·10⁻³ at the 6-px shift) while perspective-correct interpolation with w = 1, the
 /// same arithmetic in exact terms, was right (docs/tolerances.md "Fans across the
 /// viewport's edge"). Which positions trigger it is erratic (2.5, 4 and 8 px did, 1 and
-/// 2 px did not), so the corpus keeps this tet and not a construction of its own.
+/// 2 px did not), so the corpus keeps this tet and not a construction of its own. It
+/// also moves with the fan's last bits: once the orthographic projection stopped
+/// forming p − eye (session 13), the 2- and 6-px views no longer triggered it and
+/// shifts of 0.75 to 2 px did, so the corpus holds four shifts, 0, 1, 1.5 and 4 px.
 pub fn viewport_edge_cases() -> Vec<Case> {
     let positions = vec![
         [0.5169354, 0.49369785, 0.8859458],
@@ -570,7 +573,7 @@ pub fn viewport_edge_cases() -> Vec<Case> {
     };
     let fitted = Camera::fit(([-1.0; 3], [1.0; 3]), 30.0, 20.0, 16.0, 128, 128, false);
     let mut cases = Vec::new();
-    for (label, shift_px) in [("", 0.0), ("-6px", 4.0)] {
+    for (label, shift_px) in [("", 0.0), ("-3px", 1.0), ("-3.5px", 1.5), ("-6px", 4.0)] {
         let mut camera = fitted;
         let step = shift_px / camera.pixel_scale();
         for k in 0..3 {

@@ -122,11 +122,20 @@ pub(super) fn thick_vertex_errors(
             let d02 = v[2] - v[0];
             let du =
                 warp * (4.0 * e_vtx / d02.length().max(f64::MIN_POSITIVE) + ulps::CROSSING * U);
-            (
-                e_vtx,
-                du * (pw[2] - pw[0]).length(),
-                du * (sv[2] - sv[0]).abs(),
-            )
+            // The near end A = mix(P0, P2, u) slides along edge 02 by du; the far end is
+            // the vertex P1 itself, which A's exact position sees straight along the
+            // view. Orthographic (session 13): the slide changes the ends' depth
+            // difference only by the edge's depth change du·|z2 − z0|, and moves A
+            // sideways by du·|d02|/s, which lengthens √(Φ² + L²) by `lateral`. Before,
+            // and in perspective, the whole 3-D move du·|P2 − P0|.
+            let e_l = if cam.is_orthographic() {
+                let z = pw.map(|x| cam.view_depth(x.to_array()));
+                let dphi = du * (z[2] - z[0]).abs();
+                dphi + lateral(du * d02.length() / cam.pixel_scale(), dphi, l_tv)
+            } else {
+                du * (pw[2] - pw[0]).length()
+            };
+            (e_vtx, e_l, du * (sv[2] - sv[0]).abs())
         }
         _ => (e_vtx, 0.0, 0.0),
     }
@@ -532,6 +541,74 @@ mod tests {
         // Tight enough to be a claim: random moves reach over half of each bound (0.96
         // of the thickness and scalar bounds, with seed 12).
         assert!(worst.iter().all(|&w| w > 0.5), "{worst:?}");
+    }
+
+    /// Class 3's orthographic thickness bound against moved projected vertices: the
+    /// vertex v1 (basis order) projects exactly onto edge 02 (dyadic coordinates on an
+    /// axis-aligned view), the GPU's u = (w·d02)/|d02|² on vertices moved by e_vtx puts
+    /// the near end at mix(P0, P2, u), and the thickness is its distance to P1.
+    #[test]
+    fn class3_thickness_bound_covers_moved_vertices() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let cam = Camera::look_at(
+            [0.0, 0.0, 10.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            64,
+            64,
+            crate::reference::Projection::Orthographic { half_height: 2.0 },
+        );
+        let e_vtx = 1e-4;
+        let dyadic = |rng: &mut rand_chacha::ChaCha8Rng| rng.random_range(-64..64) as f64 / 64.0;
+        let (mut worst, mut n) = (0.0f64, 0usize);
+        for i in 0..2000 {
+            let (p0, p2) = (
+                [dyadic(&mut rng), dyadic(&mut rng), rng.random_range(-1.0..1.0)],
+                [dyadic(&mut rng), dyadic(&mut rng), rng.random_range(-1.0..1.0)],
+            );
+            // On edge 02 in x, y; anywhere in depth (a thin tet when near the edge's).
+            let z1 = if i % 2 == 0 {
+                rng.random_range(-1.0..1.0)
+            } else {
+                0.5 * (p0[2] + p2[2]) + rng.random_range(-0.01..0.01)
+            };
+            let p1 = [0.5 * (p0[0] + p2[0]), 0.5 * (p0[1] + p2[1]), z1];
+            let p3 = [dyadic(&mut rng), dyadic(&mut rng), rng.random_range(-1.0..1.0)];
+            let p = [p0, p1, p2, p3];
+            let s: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            let rec = tet_record(&p, &s, &cam);
+            if rec.projection.class.id() != 3 {
+                continue;
+            }
+            let pw = p.map(DVec3::from);
+            let q = p.map(|v| {
+                let r = cam.project(v);
+                DVec2::new(r[0], r[1])
+            });
+            let (_, e_l, _) = thick_vertex_errors(&cam, &q, &pw, &s, 3, e_vtx, rec.thickness);
+            let o = crate::cpu::pass1_classify::basis_order(&q.map(|v| [v.x, v.y]));
+            let po = o.map(|k| pw[k]);
+            let build = |v: [DVec2; 4]| {
+                let (d02, w) = (v[2] - v[0], v[1] - v[0]);
+                let u = w.dot(d02) / d02.length_squared();
+                (po[0] + u * (po[2] - po[0]) - po[1]).length()
+            };
+            let exact = build(o.map(|k| q[k]));
+            assert!((exact - rec.thickness).abs() <= 1e-9 * (1.0 + rec.thickness));
+            n += 1;
+            for _ in 0..16 {
+                let moved = o.map(|k| {
+                    let a = rng.random_range(0.0..std::f64::consts::TAU);
+                    q[k] + e_vtx * DVec2::new(a.cos(), a.sin())
+                });
+                let r = (build(moved) - exact).abs() / e_l;
+                assert!(r <= 1.0 + 1e-9, "tet {i}: {r}");
+                worst = worst.max(r);
+            }
+        }
+        assert!(n > 300, "{n}");
+        eprintln!("class 3: {n} tets, worst {worst}");
+        assert!(worst > 0.3, "{worst}");
     }
 
     /// `face_clips` and `missed_chord` against pass 2's `perspective_segment` done in
