@@ -563,8 +563,16 @@ mod tests {
         let (mut worst, mut n) = (0.0f64, 0usize);
         for i in 0..2000 {
             let (p0, p2) = (
-                [dyadic(&mut rng), dyadic(&mut rng), rng.random_range(-1.0..1.0)],
-                [dyadic(&mut rng), dyadic(&mut rng), rng.random_range(-1.0..1.0)],
+                [
+                    dyadic(&mut rng),
+                    dyadic(&mut rng),
+                    rng.random_range(-1.0..1.0),
+                ],
+                [
+                    dyadic(&mut rng),
+                    dyadic(&mut rng),
+                    rng.random_range(-1.0..1.0),
+                ],
             );
             // On edge 02 in x, y; anywhere in depth (a thin tet when near the edge's).
             let z1 = if i % 2 == 0 {
@@ -573,7 +581,11 @@ mod tests {
                 0.5 * (p0[2] + p2[2]) + rng.random_range(-0.01..0.01)
             };
             let p1 = [0.5 * (p0[0] + p2[0]), 0.5 * (p0[1] + p2[1]), z1];
-            let p3 = [dyadic(&mut rng), dyadic(&mut rng), rng.random_range(-1.0..1.0)];
+            let p3 = [
+                dyadic(&mut rng),
+                dyadic(&mut rng),
+                rng.random_range(-1.0..1.0),
+            ];
             let p = [p0, p1, p2, p3];
             let s: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
             let rec = tet_record(&p, &s, &cam);
