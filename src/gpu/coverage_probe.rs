@@ -13,7 +13,8 @@
 
 use super::bind::{buffer, params_entry, storage_entry};
 use super::context::GpuDevice;
-use super::readback::{padded_row, read_target};
+use super::readback::read_target;
+use super::scratch::TargetBuffers;
 use super::Result;
 use crate::raster_rule::{viewport_error, CoverageRule, SnapTriangle};
 use glam::DVec2;
@@ -88,13 +89,8 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
             compilation_options: Default::default(),
             buffers: &[],
         },
-        // Pass 2's primitive state: positive in pixel coordinates is the front face.
-        primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
-            front_face: wgpu::FrontFace::Cw,
-            cull_mode: Some(wgpu::Face::Back),
-            ..Default::default()
-        },
+        // Pass 2's own: positive in pixel coordinates is the front face.
+        primitive: super::pass2::fan_primitive(),
         depth_stencil: None,
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
@@ -116,27 +112,8 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
         contents: bytemuck::cast_slice(&[half, half, 0.0, 0.0]),
         usage: wgpu::BufferUsages::STORAGE,
     });
-    let texture = dev.create_texture(&wgpu::TextureDescriptor {
-        label: Some("coverage_probe target"),
-        size: wgpu::Extent3d {
-            width: SIZE,
-            height: SIZE,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: format.wgpu(),
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
-    let view = texture.create_view(&Default::default());
-    let staging = dev.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("coverage_probe staging"),
-        size: (padded_row(SIZE, format) * SIZE) as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
+    let target = TargetBuffers::new(dev, format, SIZE, SIZE);
+    let view = target.texture.create_view(&Default::default());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
     let mut found = CoverageProbe {
         rule: CoverageRule::Unknown,
@@ -186,7 +163,7 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
             pass.draw(0..3 * tris.len() as u32, 0..1);
         }
         ctx.queue.submit([enc.finish()]);
-        let image = read_target(ctx, &texture, &staging, format, SIZE, SIZE)?;
+        let image = read_target(ctx, &target.texture, &target.staging, format, SIZE, SIZE)?;
         for (c, t) in tris.iter().enumerate() {
             let (cx, cy) = (c as u32 % cells * CELL, c as u32 / cells * CELL);
             // The f32 corners as the GPU got them, with the hand-off's own rounding.

@@ -12,6 +12,18 @@ use super::upload::GpuMesh;
 use super::{GpuError, Result};
 use ptkit_reference::{Image, Method};
 
+/// Pass 2's primitive state, which `gpu::coverage_probe` draws with too: the vertex
+/// shader winds every fan triangle positively in pixel coordinates (x right, y down),
+/// and culling the rest drops slivers that sub-pixel snapping turned inside out.
+pub(crate) fn fan_primitive() -> wgpu::PrimitiveState {
+    wgpu::PrimitiveState {
+        topology: wgpu::PrimitiveTopology::TriangleList,
+        front_face: wgpu::FrontFace::Cw,
+        cull_mode: Some(wgpu::Face::Back),
+        ..Default::default()
+    }
+}
+
 /// The pass-2 pipelines and the Ψ table, built once per context.
 pub struct Renderer {
     module: wgpu::ShaderModule,
@@ -162,15 +174,7 @@ impl Renderer {
                         },
                         buffers: &[],
                     },
-                    primitive: wgpu::PrimitiveState {
-                        topology: wgpu::PrimitiveTopology::TriangleList,
-                        // The vertex shader winds every fan triangle positively in pixel
-                        // coordinates (x right, y down); culling the rest drops slivers
-                        // that sub-pixel snapping turned inside out.
-                        front_face: wgpu::FrontFace::Cw,
-                        cull_mode: Some(wgpu::Face::Back),
-                        ..Default::default()
-                    },
+                    primitive: fan_primitive(),
                     depth_stencil: None,
                     multisample: Default::default(),
                     fragment: Some(wgpu::FragmentState {

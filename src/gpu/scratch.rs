@@ -27,6 +27,39 @@ pub(crate) struct TargetBuffers {
     format: TargetFormat,
 }
 
+impl TargetBuffers {
+    /// A `w`×`h` colour target of `format` and its read-back staging buffer (rows
+    /// padded to the copy alignment, [`padded_row`]).
+    pub(crate) fn new(dev: &wgpu::Device, format: TargetFormat, w: u32, h: u32) -> TargetBuffers {
+        let texture = dev.create_texture(&wgpu::TextureDescriptor {
+            label: Some("target"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: format.wgpu(),
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let staging = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("target read-back"),
+            size: padded_row(w, format) as u64 * h as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        TargetBuffers {
+            texture,
+            staging,
+            size: (w, h),
+            format,
+        }
+    }
+}
+
 pub(crate) struct Stamps {
     pub set: wgpu::QuerySet,
     resolved: wgpu::Buffer,
@@ -73,32 +106,7 @@ impl Pass2Scratch {
             .as_ref()
             .is_some_and(|t| t.size == (w, h) && t.format == format)
         {
-            let texture = dev.create_texture(&wgpu::TextureDescriptor {
-                label: Some("target"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: format.wgpu(),
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            let staging = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("target read-back"),
-                size: padded_row(w, format) as u64 * h as u64,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.target = Some(TargetBuffers {
-                texture,
-                staging,
-                size: (w, h),
-                format,
-            });
+            self.target = Some(TargetBuffers::new(dev, format, w, h));
             self.allocations += 2;
         }
         if ctx.adapter_has_timestamps && self.stamps.is_none() {
