@@ -158,6 +158,42 @@ fn combine(
     out
 }
 
+/// A segment's ends in the TF: (k, τ) at s_front and s_back, and the control points
+/// strictly between them, indices [first, end). One node search per end, which also
+/// serves the end values (`eval_at` with its index is `eval`): first =
+/// partition_point(|p| p.s <= lo) and end = partition_point(|p| p.s < hi); the nodes
+/// are strictly increasing, so end is the first node above hi unless hi is itself a
+/// node.
+struct NodeSpan {
+    front: ([f64; 3], f64),
+    back: ([f64; 3], f64),
+    first: usize,
+    end: usize,
+}
+
+impl NodeSpan {
+    fn of(tf: &TransferFunction, s_front: f64, s_back: f64) -> NodeSpan {
+        let pts = tf.points();
+        let i_front = tf.first_above(s_front);
+        let i_back = tf.first_above(s_back);
+        let (first, above_hi, hi) = if s_front <= s_back {
+            (i_front, i_back, s_back)
+        } else {
+            (i_back, i_front, s_front)
+        };
+        let end = match above_hi {
+            i if i > 0 && pts[i - 1].s == hi => i - 1,
+            i => i,
+        };
+        NodeSpan {
+            front: tf.eval_at(s_front, i_front),
+            back: tf.eval_at(s_back, i_back),
+            first,
+            end,
+        }
+    }
+}
+
 /// The exact integral: split at every TF node strictly between the end scalars (on each
 /// piece k and τ are linear in t), exact Ψ per piece, pieces composited front to back.
 /// The opacity comes from the summed optical depth, α = 1 − e^{−Σ}, so it stays exact
@@ -168,23 +204,12 @@ fn combine(
 /// node search runs once per end.
 pub fn exact_segment(tf: &TransferFunction, l: f64, s_front: f64, s_back: f64) -> Rgba {
     let pts = tf.points();
-    let i_front = tf.first_above(s_front);
-    let i_back = tf.first_above(s_back);
-    let (k0, t0) = tf.eval_at(s_front, i_front);
-    let (k1, t1) = tf.eval_at(s_back, i_back);
-    // Nodes strictly inside (lo, hi): indices [first, end), first =
-    // partition_point(|p| p.s <= lo) and end = partition_point(|p| p.s < hi); the
-    // nodes are strictly increasing, so end is the first node above hi unless hi is
-    // itself a node.
-    let (first, above_hi, hi) = if s_front <= s_back {
-        (i_front, i_back, s_back)
-    } else {
-        (i_back, i_front, s_front)
-    };
-    let end = match above_hi {
-        i if i > 0 && pts[i - 1].s == hi => i - 1,
-        i => i,
-    };
+    let NodeSpan {
+        front: (k0, t0),
+        back: (k1, t1),
+        first,
+        end,
+    } = NodeSpan::of(tf, s_front, s_back);
     if first >= end {
         return exact_piece(k0, t0 * l, k1, t1 * l);
     }
@@ -309,24 +334,13 @@ pub fn split_segment(
     source: PsiSource,
 ) -> Rgba {
     let pts = tf.points();
-    // Nodes strictly inside (lo, hi): indices [first, end). The GPU scans the tet's
-    // node range instead, which contains these. One node search per end, as in
-    // [`exact_segment`] (the same indices as the binary searches `partition_point(|p|
-    // p.s <= lo)` and `partition_point(|p| p.s < hi)`), which also serves the end
-    // values: `eval_at` with these indices is `eval`.
-    let i_front = tf.first_above(s_front);
-    let i_back = tf.first_above(s_back);
-    let (k0, t0) = tf.eval_at(s_front, i_front);
-    let (k1, t1) = tf.eval_at(s_back, i_back);
-    let (first, above_hi, hi) = if s_front <= s_back {
-        (i_front, i_back, s_back)
-    } else {
-        (i_back, i_front, s_front)
-    };
-    let end = match above_hi {
-        i if i > 0 && pts[i - 1].s == hi => i - 1,
-        i => i,
-    };
+    // The GPU scans the tet's node range instead, which contains these nodes.
+    let NodeSpan {
+        front: (k0, t0),
+        back: (k1, t1),
+        first,
+        end,
+    } = NodeSpan::of(tf, s_front, s_back);
     if first >= end {
         return linear_piece(k0, t0 * l, k1, t1 * l, source);
     }
