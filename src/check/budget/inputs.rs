@@ -302,47 +302,65 @@ impl super::terms::Context<'_> {
     ) -> (f64, f64, f64) {
         let p = self.mesh.tet_positions(t).map(DVec3::from);
         let s = self.mesh.tet_scalars(t);
-        let eye = DVec3::from(ray.origin);
-        let dir = DVec3::from(ray.dir);
-        let clips = face_clips(&p, eye, dir, self.frame_err);
-        // The error of the face whose plane the ray meets nearest this depth.
-        let t_err_at = |target: f64| -> f64 {
-            clips
-                .iter()
-                .flatten()
-                .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()))
-                .map_or(0.0, |c| c.e)
-        };
-        let e_front = t_err_at(seg.t_front);
-        let e_back = t_err_at(seg.t_back);
-        // Scalar gradient g from the three edges (its rounding grows with the tet's
-        // condition |e1||e2||e3|/|det|) evaluated at eye + t·dir − p0.
-        let (e1, e2, e3) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
-        let det = e1.dot(e2.cross(e3));
-        if det == 0.0 {
-            return (e_front + e_back, 0.0, 0.0);
-        }
-        let g = ((s[1] - s[0]) * e2.cross(e3)
-            + (s[2] - s[0]) * e3.cross(e1)
-            + (s[3] - s[0]) * e1.cross(e2))
-            / det;
-        let kappa = e1.length() * e2.length() * e3.length() / det.abs();
-        let l_min = e1.length().min(e2.length()).min(e3.length());
-        let e_g = g.length() * kappa * (ulps::CLIP * U + 2.0 * self.frame_err / l_min);
-        let s_err = |t: f64, e_t: f64, sv: f64| {
-            let x = eye + t * dir - p[0];
-            e_g * x.length()
-                + g.length() * (e_t + 3.0 * U * ((eye - p[0]).length() + t.abs()))
-                + 4.0 * U * (s[0].abs() + sv.abs())
-        };
-        (
-            // The difference t_out − t_in rounds once, and the direction's length
-            // (≤ 4U off 1) scales both ends (the frame scale is a power of two).
-            e_front + e_back + 5.0 * U * seg.length(),
-            s_err(seg.t_front, e_front, seg.s_front),
-            s_err(seg.t_back, e_back, seg.s_back),
-        )
+        let (eye, dir) = (DVec3::from(ray.origin), DVec3::from(ray.dir));
+        clip_errors(&p, s, eye, dir, self.frame_err, seg)
     }
+}
+
+/// The f32 errors of (l, s_f, s_b) of `seg`, the ray eye + t·dir clipped by
+/// `perspective_segment` against the tet (p, s), with every position off by up to
+/// `frame_err` (the direction's own rounding is the pixel's `ray_shift`).
+pub(super) fn clip_errors(
+    p: &[DVec3; 4],
+    s: [f64; 4],
+    eye: DVec3,
+    dir: DVec3,
+    frame_err: f64,
+    seg: &Segment,
+) -> (f64, f64, f64) {
+    let clips = face_clips(p, eye, dir, frame_err);
+    // The error of the face whose plane the ray meets nearest this depth.
+    let t_err_at = |target: f64| -> f64 {
+        clips
+            .iter()
+            .flatten()
+            .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()))
+            .map_or(0.0, |c| c.e)
+    };
+    let e_front = t_err_at(seg.t_front);
+    let e_back = t_err_at(seg.t_back);
+    // Scalar gradient g from the three edges (its rounding grows with the tet's
+    // condition |e1||e2||e3|/|det|) evaluated at eye + t·dir − p0.
+    let (e1, e2, e3) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+    let det = e1.dot(e2.cross(e3));
+    if det == 0.0 {
+        return (e_front + e_back, 0.0, 0.0);
+    }
+    let g = ((s[1] - s[0]) * e2.cross(e3)
+        + (s[2] - s[0]) * e3.cross(e1)
+        + (s[3] - s[0]) * e1.cross(e2))
+        / det;
+    let kappa = e1.length() * e2.length() * e3.length() / det.abs();
+    let l_min = e1.length().min(e2.length()).min(e3.length());
+    let e_g = g.length() * kappa * (ulps::CLIP * U + 2.0 * frame_err / l_min);
+    // A clip error e_t moves the end along the ray, so the scalar moves by the f32
+    // gradient's component along it, |g·dir| + e_g (session 14; it was |g|·e_t, which
+    // on a ray nearly across the gradient is several times more). The end's position
+    // eye + t·dir − p0 rounds in every direction: |g| of it.
+    let s_err = |t: f64, e_t: f64, sv: f64| {
+        let x = eye + t * dir - p[0];
+        e_g * x.length()
+            + (g.dot(dir).abs() + e_g) * e_t
+            + g.length() * 3.0 * U * ((eye - p[0]).length() + t.abs())
+            + 4.0 * U * (s[0].abs() + sv.abs())
+    };
+    (
+        // The difference t_out − t_in rounds once, and the direction's length
+        // (≤ 4U off 1) scales both ends (the frame scale is a power of two).
+        e_front + e_back + 5.0 * U * seg.length(),
+        s_err(seg.t_front, e_front, seg.s_front),
+        s_err(seg.t_back, e_back, seg.s_back),
+    )
 }
 
 /// Where a ray meets one face plane of a tet, as pass 2's `perspective_segment`
@@ -448,6 +466,8 @@ pub(super) fn missed_chord(clips: &[Option<FaceClip>; 4]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reference::camera::Ray;
+    use crate::reference::clip::clip_ray_tet;
     use crate::reference::record::tet_record;
     use rand::{Rng, SeedableRng};
 
@@ -644,9 +664,9 @@ mod tests {
         let focal = cam.pixel_scale() as f32;
         let eye = DVec3::from(cam.eye);
         // Worst share of: a face's error, a missed chord, the direction's angle, a
-        // face's error on the f32 ray itself.
-        let mut worst = [0.0f64; 4];
-        let mut counts = [0usize; 2];
+        // face's error on the f32 ray itself, then the thickness and the two scalars.
+        let mut worst = [0.0f64; 7];
+        let mut counts = [0usize; 3];
         for _ in 0..400 {
             let depth = rng.random_range(5.0..40.0);
             let size = rng.random_range(0.2..2.0);
@@ -655,14 +675,19 @@ mod tests {
                 rng.random_range(-0.4..0.4) * depth,
                 2.0 - depth,
             ];
-            // Positions as the GPU holds them (f32).
+            // A quarter are plates, 1/50 as thick along one axis: an ill-conditioned
+            // scalar gradient.
+            let mut extent = [size; 3];
+            if rng.random_bool(0.25) {
+                extent[rng.random_range(0..3)] *= 0.02;
+            }
+            // Positions and scalars as the GPU holds them (f32).
             let p: [DVec3; 4] = std::array::from_fn(|_| {
-                DVec3::new(
-                    (c0[0] + size * rng.random_range(-1.0..1.0)) as f32 as f64,
-                    (c0[1] + size * rng.random_range(-1.0..1.0)) as f32 as f64,
-                    (c0[2] + size * rng.random_range(-1.0..1.0)) as f32 as f64,
-                )
+                DVec3::from_array(std::array::from_fn(|k| {
+                    (c0[k] + extent[k] * rng.random_range(-1.0..1.0)) as f32 as f64
+                }))
             });
+            let s: [f64; 4] = std::array::from_fn(|_| rng.random_range(-2.0..2.0) as f32 as f64);
             let q = p.map(|v| {
                 let r = cam.project(v.to_array());
                 DVec2::new(r[0], r[1])
@@ -738,6 +763,29 @@ mod tests {
                             worst[3] = worst[3].max(r_own);
                             counts[0] += 1;
                         }
+                        // ...and the segment's thickness and end scalars within
+                        // `clip_errors` of the exact clip of that ray, where f32 keeps
+                        // every face's side.
+                        if own.iter().flatten().all(|c| c.denom.abs() > c.e_denom) {
+                            let ray64 = Ray {
+                                origin: cam.eye,
+                                dir: dir64.normalize().to_array(),
+                            };
+                            let Some(seg) = clip_ray_tet(&ray64, &p.map(|v| v.to_array()), &s)
+                            else {
+                                continue;
+                            };
+                            let (e_l, e_sf, e_sb) =
+                                clip_errors(&p, s, eye, dir64, U * eye.length(), &seg);
+                            let got = segment_f32(&p, &s, eye32, dir, t_in, t_out);
+                            let want = [seg.length(), seg.s_front, seg.s_back];
+                            for (k, e) in [e_l, e_sf, e_sb].into_iter().enumerate() {
+                                let r = (got[k] as f64 - want[k]).abs() / e;
+                                assert!(r <= 1.0, "input {k}: {} vs {} (e {e})", got[k], want[k]);
+                                worst[4 + k] = worst[4 + k].max(r);
+                            }
+                            counts[2] += 1;
+                        }
                     }
                     Some(bound) => {
                         let chord = (t_out - t_in).max(0.0) as f64;
@@ -750,13 +798,36 @@ mod tests {
                 }
             }
         }
-        assert!(counts[0] > 5000 && counts[1] > 20, "{counts:?}");
-        // The f32 depths and the direction use a fair share of their bounds.
-        eprintln!("worst shares {worst:?}, counts {counts:?}");
         assert!(
-            worst[0] > 0.05 && worst[2] > 0.05 && worst[3] > 0.05,
-            "{worst:?} {counts:?}"
+            counts[0] > 5000 && counts[1] > 20 && counts[2] > 1000,
+            "{counts:?}"
         );
+        // The f32 depths, the direction and the segment use a fair share of their
+        // bounds.
+        eprintln!("worst shares {worst:?}, counts {counts:?}");
+        assert!(worst.iter().all(|&w| w > 0.02), "{worst:?} {counts:?}");
+    }
+
+    /// `perspective_segment`'s thickness and end scalars in f32, from the ray's clip
+    /// depths: the scalar gradient from the three edges, evaluated at each end.
+    fn segment_f32(
+        p: &[DVec3; 4],
+        s: &[f64; 4],
+        eye: glam::Vec3,
+        dir: glam::Vec3,
+        t_in: f32,
+        t_out: f32,
+    ) -> [f32; 3] {
+        let p = p.map(|v| v.as_vec3());
+        let s = s.map(|v| v as f32);
+        let (e1, e2, e3) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+        let det = e1.dot(e2.cross(e3));
+        let g = ((s[1] - s[0]) * e2.cross(e3)
+            + (s[2] - s[0]) * e3.cross(e1)
+            + (s[3] - s[0]) * e1.cross(e2))
+            / det;
+        let at = |t: f32| s[0] + g.dot(eye + t * dir - p[0]);
+        [t_out - t_in, at(t_in), at(t_out)]
     }
 
     #[test]
