@@ -664,6 +664,19 @@ pub fn straddler_case(seed: u64) -> Option<Case> {
     ))
 }
 
+/// The compaction's block scan (`scan_blocks_main` in pass2_compact.wgsl) gives each of
+/// its 256 invocations ⌈blocks/256⌉ blocks of 256 records, and the draw's triangle count
+/// is the last invocation's inclusive sum. That invocation holds blocks only when a
+/// chunk's block count lies just below a multiple of 256 × that: 65,281–65,536 records,
+/// or 130,561–131,072, … No other case has such a chunk (Marschner–Lobb's 320,000
+/// records leave invocations 250–255 empty), so a draw count that left the last
+/// invocation out (`partial[lid.x − 1]`, session 10's mutant #824) passed the whole
+/// corpus. This mesh's first [`COMPACTION_EDGE_TETS`] tets fill 256 blocks, the last
+/// one by 224 records; its TF (the default, opacity ≥ 0.1) culls none of them.
+pub const COMPACTION_EDGE_MESH: &str = "builtin:jittered:25";
+pub const COMPACTION_EDGE_TETS: usize =
+    (crate::gpu::layout::SCAN_GROUP * crate::gpu::layout::SCAN_GROUP - 32) as usize;
+
 /// A view of a mesh case: how the camera is placed relative to the mesh's bounds.
 #[derive(Clone, Copy, Debug)]
 pub enum View {

@@ -343,6 +343,20 @@ fn builtin_corpus(
         }
     }
     cases.push(view_case(corpus::EYE_INSIDE_MESH, corpus::eye_inside())?);
+    // A chunk whose records reach the compaction's last scan invocation.
+    let mut edge = read_mesh(corpus::COMPACTION_EDGE_MESH, &ReadOptions::default())?;
+    edge.mesh.tets.truncate(corpus::COMPACTION_EDGE_TETS);
+    let view = fitted(super::common::Size {
+        width: 64,
+        height: 64,
+    });
+    let camera = view.camera(edge.mesh.bounds());
+    let label = format!(
+        "first {} tets, {}",
+        corpus::COMPACTION_EDGE_TETS,
+        view.label()
+    );
+    cases.push(mesh_case(edge, camera, Some(label))?);
     Ok(cases)
 }
 
