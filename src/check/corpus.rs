@@ -585,6 +585,69 @@ pub fn viewport_edge_cases() -> Vec<Case> {
     cases
 }
 
+/// Two tets at the limits of what the other cases reach (session 14, from the whole
+/// mutant catalogue's survivors):
+/// * `preint-longest-ray`: class 4, vertices 0 and 1 one behind the other, 30 units
+///   apart (the tet's longest edge), a hair from a pixel centre, with the
+///   pre-integration table sized by the tet itself (`preint_l_max: None`, as for a
+///   mesh): that pixel looks up l = 0.998·l_max, the table's last cell. The single-tet cases size their table by [`TET_L_MAX`], so no other
+///   case looks up l within 0.8 % of l_max, and a clamp of l/l_max to 1 − 2⁻⁷ passed.
+/// * `cull-margin-512px`: orthographic on a 512×64 image, a tet whose projection starts
+///   1.5 px inside the right edge and runs 20 px beyond it. Pass 1's viewport cull keeps
+///   a 1-px margin; on an image this wide a viewport 2⁻⁷ too small (4 px) culls the tet,
+///   while on the 64-px single-tet image that is half a pixel, inside the margin.
+pub fn limit_cases() -> Vec<Case> {
+    let (s, tf) = tet_scalars(0, 0);
+    let mut cases = Vec::new();
+    // Vertices 0 and 1 project to (32.50390625, 32.53125), 0.031 px from the centre
+    // (32.5, 32.5) inside the triangle, 14 px from the opposite edge: l = 0.9978·l_max
+    // there.
+    let longest = vec![
+        [0.50390625, -0.53125, 0.0],
+        [0.50390625, -0.53125, -30.0],
+        [-8.0, 14.0, -15.0],
+        [7.0, 13.0, -12.0],
+    ];
+    if let Ok((mesh, _)) = TetMesh::new(longest, s.to_vec(), vec![[0, 1, 2, 3]]) {
+        cases.push(Case {
+            name: "preint-longest-ray".into(),
+            mesh,
+            camera: tet_camera(),
+            tf: tf.clone(),
+            row: None,
+            preint_l_max: None,
+        });
+    }
+    let (width, height) = (512u32, 64u32);
+    let camera = Camera::look_at(
+        [0.0, 0.0, 100.0],
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        width,
+        height,
+        Projection::Orthographic {
+            half_height: height as f64 / 2.0,
+        },
+    );
+    // Screen x = 256 + world x: the tet spans 510.5 … 530.5 px.
+    let margin = vec![
+        [254.5, 6.0, -1.0],
+        [274.5, 9.0, -9.0],
+        [262.0, -10.0, -4.0],
+        [266.0, 14.0, -14.0],
+    ];
+    if let Ok((mesh, _)) = TetMesh::new(margin, s.to_vec(), vec![[0, 1, 2, 3]]) {
+        cases.push(tet_case(
+            "cull-margin-512px".into(),
+            mesh,
+            camera,
+            &tf,
+            None,
+        ));
+    }
+    cases
+}
+
 /// A tet in front of [`tet_camera_perspective`] with its centroid on the view axis
 /// (the vertices' x and y sum to 0, dyadic so exactly): `eye-axis-centroid`, and the
 /// tet `tf-below-zero` shades.
@@ -662,6 +725,23 @@ pub fn straddler_case(seed: u64) -> Option<Case> {
         &tf,
         None,
     ))
+}
+
+/// The mesh whose scalars the corpus sets to one value (`… (constant scalar, …)`): a
+/// user's constant field, under the default TF that collapses to a single node. Pass 2's
+/// table lookups then see a domain of zero width, which no other case has.
+pub const CONSTANT_FIELD_MESH: &str = "builtin:jittered:6";
+
+/// The constant field's views: perspective (every fragment's scalar is exactly the
+/// node's) and orthographic (interpolated, within rounding of it).
+pub fn constant_field_views() -> [View; 2] {
+    let fit = |perspective| View::Fit {
+        zoom: 1.0,
+        width: 64,
+        height: 64,
+        perspective,
+    };
+    [fit(true), fit(false)]
 }
 
 /// The compaction's block scan (`scan_blocks_main` in pass2_compact.wgsl) gives each of

@@ -290,6 +290,7 @@ fn builtin_corpus(
     cases.extend(corpus::negative_domain_case());
     cases.extend(corpus::far_vertex_cases());
     cases.extend(corpus::viewport_edge_cases());
+    cases.extend(corpus::limit_cases());
     cases.extend(corpus::degenerate_cases());
     if kind != CorpusKind::Full {
         // A small mesh with the eye inside, so the sample and quick corpora draw
@@ -343,6 +344,16 @@ fn builtin_corpus(
         }
     }
     cases.push(view_case(corpus::EYE_INSIDE_MESH, corpus::eye_inside())?);
+    // A constant scalar field: the default TF collapses to one node (`tf_s1 = tf_s0`),
+    // and in perspective every fragment's scalar is exactly that node's (the gradient
+    // is 0), so a lookup that divided by the domain's zero width would read 0/0.
+    let mut constant = read_mesh(corpus::CONSTANT_FIELD_MESH, &ReadOptions::default())?;
+    constant.mesh.scalars.iter_mut().for_each(|s| *s = 1.0);
+    for view in corpus::constant_field_views() {
+        let camera = view.camera(constant.mesh.bounds());
+        let label = format!("constant scalar, {}", view.label());
+        cases.push(mesh_case(constant.clone(), camera, Some(label))?);
+    }
     // A chunk whose records reach the compaction's last scan invocation.
     let mut edge = read_mesh(corpus::COMPACTION_EDGE_MESH, &ReadOptions::default())?;
     edge.mesh.tets.truncate(corpus::COMPACTION_EDGE_TETS);
