@@ -296,18 +296,55 @@ fn sort_result(ctx: &GpuContext, case: &Case) -> Result<LevelResult> {
         .centroid_order(ctx, &gmesh, &key, None)?
         .read_order(ctx)?;
     let cpu = crate::order::centroid_order(&case.mesh, &case.camera);
-    let differ =
-        cpu.iter().zip(&gpu).filter(|(a, b)| a != b).count() + cpu.len().abs_diff(gpu.len());
-    let detail = match cpu.iter().zip(&gpu).position(|(a, b)| a != b) {
-        Some(i) => format!(
+    // The empty-space cull's partition pass (the radix sort's `mode` 1), which no
+    // corpus TF would trigger (none has a transparent range): every third tet culled,
+    // the drawn ones in the CPU's order.
+    let culled = |t: u32| t % 3 == 1;
+    let mut mask = vec![0u32; (n as usize).div_ceil(32)];
+    (0..n)
+        .filter(|&t| culled(t))
+        .for_each(|t| mask[t as usize / 32] |= 1 << (t % 32));
+    let drawn_cpu: Vec<u32> = cpu.iter().copied().filter(|&t| !culled(t)).collect();
+    let drawn_gpu = ctx
+        .pipelines()
+        .gpu_sort(ctx)
+        .centroid_order(ctx, &gmesh, &key, Some((&mask, drawn_cpu.len() as u32)))?
+        .read_drawn(ctx)?;
+    let mismatch = |cpu: &[u32], gpu: &[u32]| {
+        let differ =
+            cpu.iter().zip(gpu).filter(|(a, b)| a != b).count() + cpu.len().abs_diff(gpu.len());
+        let first = cpu.iter().zip(gpu).position(|(a, b)| a != b);
+        (differ, first)
+    };
+    let (differ, first) = mismatch(&cpu, &gpu);
+    let (differ_drawn, first_drawn) = mismatch(&drawn_cpu, &drawn_gpu);
+    let pages = n.div_ceil(gmesh.page_tets.max(1));
+    let detail = match (first, first_drawn) {
+        (Some(i), _) => format!(
             "GPU radix sort vs CPU centroid order: {differ} of {} entries differ, the first at {i} (GPU {}, CPU {})",
             cpu.len(),
             gpu[i],
             cpu[i]
         ),
-        None if differ > 0 => format!("GPU radix sort gave {} entries for {} tets", gpu.len(), cpu.len()),
-        None => format!("GPU radix sort = CPU centroid order ({} tets, {} pages)", cpu.len(), n.div_ceil(gmesh.page_tets.max(1))),
+        _ if differ > 0 => format!("GPU radix sort gave {} entries for {} tets", gpu.len(), cpu.len()),
+        (None, Some(i)) => format!(
+            "GPU culled partition vs CPU: {differ_drawn} of {} drawn entries differ, the first at {i} (GPU {}, CPU {})",
+            drawn_cpu.len(),
+            drawn_gpu[i],
+            drawn_cpu[i]
+        ),
+        _ if differ_drawn > 0 => format!(
+            "GPU culled partition gave {} drawn entries for {}",
+            drawn_gpu.len(),
+            drawn_cpu.len()
+        ),
+        _ => format!(
+            "GPU radix sort = CPU centroid order ({} tets, {pages} pages), and its culled partition ({} drawn)",
+            cpu.len(),
+            drawn_cpu.len()
+        ),
     };
+    let differ = differ + differ_drawn;
     Ok(result(differ == 0, differ as f64, detail))
 }
 
