@@ -38,8 +38,9 @@ pub struct Args {
     /// 2-core lavapipe machine; the catalogue is too large for every mutant there).
     #[arg(long, conflicts_with = "all")]
     pub sample: Option<usize>,
-    /// Every valid mutant instead of a sample (the built-in catalogue's thousand-odd
-    /// take hours on lavapipe: each survivor runs the whole full corpus).
+    /// Every valid mutant instead of a sample (the built-in catalogue's 1,106 took 31
+    /// minutes on a fast 2-core lavapipe machine and would take about an hour on a
+    /// slow one: each survivor runs the whole full corpus).
     #[arg(long)]
     pub all: bool,
     /// Seed of the sample.
