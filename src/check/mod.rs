@@ -290,26 +290,25 @@ fn sort_result(ctx: &GpuContext, case: &Case) -> Result<LevelResult> {
         return Ok(result(true, 0.0, format!("not run: {why}")));
     }
     let key = crate::order::CentroidKey::new(&case.mesh, &case.camera);
-    let gpu = ctx
-        .pipelines()
-        .gpu_sort(ctx)
-        .centroid_order(ctx, &gmesh, &key, None)?
-        .read_order(ctx)?;
     let cpu = crate::order::centroid_order(&case.mesh, &case.camera);
-    // The empty-space cull's partition pass (the radix sort's `mode` 1), which no
-    // corpus TF would trigger (none has a transparent range): every third tet culled,
-    // the drawn ones in the CPU's order.
+    // With the empty-space cull's partition pass too (the radix sort's `mode` 1), which
+    // no corpus TF would trigger (none has a transparent range): every third tet
+    // culled, the drawn ones in the CPU's order. One sort gives both: the partition
+    // writes its own buffer and leaves the whole order as it was.
     let culled = |t: u32| t % 3 == 1;
     let mut mask = vec![0u32; (n as usize).div_ceil(32)];
     (0..n)
         .filter(|&t| culled(t))
         .for_each(|t| mask[t as usize / 32] |= 1 << (t % 32));
     let drawn_cpu: Vec<u32> = cpu.iter().copied().filter(|&t| !culled(t)).collect();
-    let drawn_gpu = ctx
-        .pipelines()
-        .gpu_sort(ctx)
-        .centroid_order(ctx, &gmesh, &key, Some((&mask, drawn_cpu.len() as u32)))?
-        .read_drawn(ctx)?;
+    let sorted = ctx.pipelines().gpu_sort(ctx).centroid_order(
+        ctx,
+        &gmesh,
+        &key,
+        Some((&mask, drawn_cpu.len() as u32)),
+    )?;
+    let gpu = sorted.read_order(ctx)?;
+    let drawn_gpu = sorted.read_drawn(ctx)?;
     let mismatch = |cpu: &[u32], gpu: &[u32]| {
         let differ =
             cpu.iter().zip(gpu).filter(|(a, b)| a != b).count() + cpu.len().abs_diff(gpu.len());
