@@ -35,14 +35,20 @@ const GRID_OFFSET: f64 = 0.25;
 /// The camera of the single-tet cases: orthographic along −z, one pixel per world
 /// unit, so world (x, y) maps to screen (32 + x, 32 − y) exactly in f32.
 pub fn tet_camera() -> Camera {
+    tet_camera_sized(TET_IMAGE, TET_IMAGE)
+}
+
+/// [`tet_camera`] on a `width`×`height` image: one pixel per world unit, world (x, y)
+/// at screen (width/2 + x, height/2 − y).
+fn tet_camera_sized(width: u32, height: u32) -> Camera {
     Camera::look_at(
         [0.0, 0.0, 100.0],
         [0.0, 0.0, 0.0],
         [0.0, 1.0, 0.0],
-        TET_IMAGE,
-        TET_IMAGE,
+        width,
+        height,
         Projection::Orthographic {
-            half_height: TET_IMAGE as f64 / 2.0,
+            half_height: height as f64 / 2.0,
         },
     )
 }
@@ -618,17 +624,7 @@ pub fn limit_cases() -> Vec<Case> {
             preint_l_max: None,
         });
     }
-    let (width, height) = (512u32, 64u32);
-    let camera = Camera::look_at(
-        [0.0, 0.0, 100.0],
-        [0.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        width,
-        height,
-        Projection::Orthographic {
-            half_height: height as f64 / 2.0,
-        },
-    );
+    let camera = tet_camera_sized(512, 64);
     // Screen x = 256 + world x: the tet spans 510.5 … 530.5 px.
     let margin = vec![
         [254.5, 6.0, -1.0],

@@ -347,35 +347,49 @@ fn builtin_corpus(
     // A constant scalar field: the default TF collapses to one node (`tf_s1 = tf_s0`),
     // and in perspective every fragment's scalar is exactly that node's (the gradient
     // is 0), so a lookup that divided by the domain's zero width would read 0/0.
-    let mut constant = read_mesh(corpus::CONSTANT_FIELD_MESH, &ReadOptions::default())?;
-    constant.mesh.scalars.iter_mut().for_each(|s| *s = 1.0);
     for view in corpus::constant_field_views() {
-        let camera = view.camera(constant.mesh.bounds());
-        let label = format!("constant scalar, {}", view.label());
-        cases.push(mesh_case(constant.clone(), camera, Some(label))?);
+        cases.push(view_case_edited(
+            corpus::CONSTANT_FIELD_MESH,
+            view,
+            Some("constant scalar"),
+            |m| m.scalars.iter_mut().for_each(|s| *s = 1.0),
+        )?);
     }
     // A chunk whose records reach the compaction's last scan invocation.
-    let mut edge = read_mesh(corpus::COMPACTION_EDGE_MESH, &ReadOptions::default())?;
-    edge.mesh.tets.truncate(corpus::COMPACTION_EDGE_TETS);
-    let view = fitted(super::common::Size {
-        width: 64,
-        height: 64,
-    });
-    let camera = view.camera(edge.mesh.bounds());
-    let label = format!(
-        "first {} tets, {}",
-        corpus::COMPACTION_EDGE_TETS,
-        view.label()
-    );
-    cases.push(mesh_case(edge, camera, Some(label))?);
+    let first = format!("first {} tets", corpus::COMPACTION_EDGE_TETS);
+    cases.push(view_case_edited(
+        corpus::COMPACTION_EDGE_MESH,
+        fitted(super::common::Size {
+            width: 64,
+            height: 64,
+        }),
+        Some(&first),
+        |m| m.tets.truncate(corpus::COMPACTION_EDGE_TETS),
+    )?);
     Ok(cases)
 }
 
 /// Built-in mesh `spec` under `view`, the view's label in the case name.
 fn view_case(spec: &str, view: corpus::View) -> anyhow::Result<check::Case> {
-    let loaded = read_mesh(spec, &ReadOptions::default())?;
+    view_case_edited(spec, view, None, |_| {})
+}
+
+/// [`view_case`] on the mesh as `edit` changes it (before the camera is placed), `what`
+/// naming the change ahead of the view's label.
+fn view_case_edited(
+    spec: &str,
+    view: corpus::View,
+    what: Option<&str>,
+    edit: impl FnOnce(&mut crate::reference::TetMesh),
+) -> anyhow::Result<check::Case> {
+    let mut loaded = read_mesh(spec, &ReadOptions::default())?;
+    edit(&mut loaded.mesh);
     let camera = view.camera(loaded.mesh.bounds());
-    mesh_case(loaded, camera, Some(view.label()))
+    let label = match what {
+        Some(w) => format!("{w}, {}", view.label()),
+        None => view.label(),
+    };
+    mesh_case(loaded, camera, Some(label))
 }
 
 fn mesh_case(

@@ -57,6 +57,39 @@ fn errors(a: &Image, b: &Image) -> (f64, f64) {
     (worst, sum / a.pixels.len() as f64)
 }
 
+/// Split-partial-pre on the GPU, and its L2 outcome against the CPU twin (bilinear
+/// `psi`, the GPU's order) under the gate's per-pixel budget, without the coverage rule.
+fn gated_render(
+    ctx: &ptkit::gpu::GpuContext,
+    mesh: &TetMesh,
+    cam: &Camera,
+    tf: &TransferFunction,
+    psi: &PsiTable,
+) -> (gpu::GpuRender, l2::L2Outcome) {
+    let r = gpu::render_gpu(
+        ctx,
+        mesh,
+        cam,
+        tf,
+        Method::SplitPartialPre,
+        &GpuRenderOptions::default(),
+    )
+    .expect("render");
+    let source = PsiSource::Table(psi, PsiLookup::Bilinear);
+    let twin = oracle(mesh, cam, tf, Method::SplitPartialPre, source, &r.order);
+    let integrator = Integrator::new(Method::SplitPartialPre, source, None).unwrap();
+    let budget = budget::budget_image(
+        mesh,
+        cam,
+        tf,
+        &integrator,
+        &r.order,
+        ptkit::raster_rule::CoverageRule::Unknown,
+    );
+    let o = l2::compare_images(&r.image, &twin, &budget);
+    (r, o)
+}
+
 /// L2 of the new method: GPU image vs. the CPU twin with the same Ψ table (512²,
 /// bilinear), the GPU's order and the same control points, under the L2 gate's
 /// per-pixel budget (`check::budget`: each segment's inputs perturbed by their f32 and
@@ -70,38 +103,7 @@ fn split_partial_pre_matches_its_cpu_twin() {
     let psi = PsiTable::build(gpu::tables::PSI_SIDE);
     for perspective in [false, true] {
         let cam = Camera::fit(mesh.bounds(), 33.0, 21.0, 1.0, 96, 96, perspective);
-        let r = gpu::render_gpu(
-            &ctx,
-            &mesh,
-            &cam,
-            &tf,
-            Method::SplitPartialPre,
-            &GpuRenderOptions::default(),
-        )
-        .expect("render");
-        let twin = oracle(
-            &mesh,
-            &cam,
-            &tf,
-            Method::SplitPartialPre,
-            PsiSource::Table(&psi, PsiLookup::Bilinear),
-            &r.order,
-        );
-        let integrator = Integrator::new(
-            Method::SplitPartialPre,
-            PsiSource::Table(&psi, PsiLookup::Bilinear),
-            None,
-        )
-        .unwrap();
-        let budget = budget::budget_image(
-            &mesh,
-            &cam,
-            &tf,
-            &integrator,
-            &r.order,
-            ptkit::raster_rule::CoverageRule::Unknown,
-        );
-        let o = l2::compare_images(&r.image, &twin, &budget);
+        let (r, o) = gated_render(&ctx, &mesh, &cam, &tf, &psi);
         eprintln!(
             "split-partial-pre perspective={perspective}: max err {:.3e} (tol there {:.3e}), \
              worst err/budget {:.3}, {} of {} covered pixels over budget (adapter {})",
@@ -183,38 +185,7 @@ fn many_nodes_stay_inside_the_tet_range() {
     let tf = peaks_tf().table_tf(256).unwrap();
     let cam = oblique_camera(64);
     let psi = PsiTable::build(gpu::tables::PSI_SIDE);
-    let r = gpu::render_gpu(
-        &ctx,
-        &mesh,
-        &cam,
-        &tf,
-        Method::SplitPartialPre,
-        &GpuRenderOptions::default(),
-    )
-    .unwrap();
-    let twin = oracle(
-        &mesh,
-        &cam,
-        &tf,
-        Method::SplitPartialPre,
-        PsiSource::Table(&psi, PsiLookup::Bilinear),
-        &r.order,
-    );
-    let integrator = Integrator::new(
-        Method::SplitPartialPre,
-        PsiSource::Table(&psi, PsiLookup::Bilinear),
-        None,
-    )
-    .unwrap();
-    let budget = budget::budget_image(
-        &mesh,
-        &cam,
-        &tf,
-        &integrator,
-        &r.order,
-        ptkit::raster_rule::CoverageRule::Unknown,
-    );
-    let o = l2::compare_images(&r.image, &twin, &budget);
+    let (_, o) = gated_render(&ctx, &mesh, &cam, &tf, &psi);
     eprintln!(
         "256 nodes: max err {:.3e}, worst err/budget {:.3}",
         o.worst_error, o.worst_ratio
