@@ -176,9 +176,14 @@ impl Context<'_> {
         let l_tv = rec.thickness;
         let pw: [DVec3; 4] = p.map(DVec3::from);
         let o = DVec3::from(self.frame.origin);
-        let e_vtx = projection_error(cam, &pw, &q, o)
-            // The frame rounding of the position itself, in pixels.
-            + self.frame_err * px_per_unit(cam, &p);
+        // The frame rounding of the position itself, in pixels; in perspective the
+        // shader projects p − eye, and the eye's rounding moves that too.
+        let moved = if cam.is_orthographic() {
+            self.frame_err.vertex
+        } else {
+            self.frame_err.vertex + self.frame_err.eye
+        };
+        let e_vtx = projection_error(cam, &pw, &q, o) + moved * px_per_unit(cam, &p);
         let (e_tv, e_l_tv, e_s_tv) = thick_vertex_errors(cam, &q, &pw, &s, class_id, e_vtx, l_tv);
         // Pass 1 interpolates and measures in frame coordinates, whose magnitude in
         // world units is |p − origin|; the thickness moves with the two ends' frame
@@ -312,7 +317,8 @@ impl Context<'_> {
                     &pw,
                     DVec3::from(ray.origin),
                     DVec3::from(ray.dir),
-                    self.frame_err,
+                    self.frame_err.vertex,
+                    self.frame_err.eye,
                 );
                 let l = missed_chord(&clips).map_or(l_add, |c| c.min(l_add));
                 (

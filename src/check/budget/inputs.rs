@@ -303,32 +303,40 @@ impl super::terms::Context<'_> {
         let p = self.mesh.tet_positions(t).map(DVec3::from);
         let s = self.mesh.tet_scalars(t);
         let (eye, dir) = (DVec3::from(ray.origin), DVec3::from(ray.dir));
-        clip_errors(&p, s, eye, dir, self.frame_err, seg)
+        clip_errors(&p, s, eye, dir, self.frame_err.vertex, seg)
     }
 }
 
 /// The f32 errors of (l, s_f, s_b) of `seg`, the ray eye + t·dir clipped by
-/// `perspective_segment` against the tet (p, s), with every position off by up to
-/// `frame_err` (the direction's own rounding is the pixel's `ray_shift`).
+/// `perspective_segment` against the tet (p, s), with every vertex off by up to
+/// `vertex_err` (the host's rounding; the ray's own, its eye's and its direction's, is
+/// the pixel's `ray_shift`).
 pub(super) fn clip_errors(
     p: &[DVec3; 4],
     s: [f64; 4],
     eye: DVec3,
     dir: DVec3,
-    frame_err: f64,
+    vertex_err: f64,
     seg: &Segment,
 ) -> (f64, f64, f64) {
-    let clips = face_clips(p, eye, dir, frame_err);
-    // The error of the face whose plane the ray meets nearest this depth.
-    let t_err_at = |target: f64| -> f64 {
+    let clips = face_clips(p, eye, dir, vertex_err, 0.0);
+    // The GPU's t_in is the largest entering face's t, each within its e, so it is off
+    // by at most max over those faces of e − (t_front − t): the binding face's own e,
+    // or more where another plane meets the ray within its error of the end (a ray
+    // leaving near an edge or a vertex, where a grazing face's larger error may bind:
+    // `face_clips_bound_an_f32_clip` found one the nearest face's error missed by
+    // 1.01×, session 15). Likewise t_out. A face whose side f32 may change counts on
+    // both sides.
+    let end_err = |end: f64, entering: bool| -> f64 {
         clips
             .iter()
             .flatten()
-            .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()))
-            .map_or(0.0, |c| c.e)
+            .filter(|c| c.denom.abs() <= c.e_denom || (c.denom < 0.0) == entering)
+            .map(|c| c.e - (c.t - end).abs())
+            .fold(0.0, f64::max)
     };
-    let e_front = t_err_at(seg.t_front);
-    let e_back = t_err_at(seg.t_back);
+    let e_front = end_err(seg.t_front, true);
+    let e_back = end_err(seg.t_back, false);
     // Scalar gradient g from the three edges (its rounding grows with the tet's
     // condition |e1||e2||e3|/|det|) evaluated at eye + t·dir − p0.
     let (e1, e2, e3) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
@@ -342,16 +350,31 @@ pub(super) fn clip_errors(
         / det;
     let kappa = e1.length() * e2.length() * e3.length() / det.abs();
     let l_min = e1.length().min(e2.length()).min(e3.length());
-    let e_g = g.length() * kappa * (ulps::CLIP * U + 2.0 * frame_err / l_min);
-    // A clip error e_t moves the end along the ray, so the scalar moves by the f32
-    // gradient's component along it, |g·dir| + e_g (session 14; it was |g|·e_t, which
-    // on a ray nearly across the gradient is several times more). The end's position
-    // eye + t·dir − p0 rounds in every direction: |g| of it.
+    // The f32 gradient's error: its arithmetic on the resident edges, and the edges'
+    // own move by the vertices' rounding (2ε each), both through the condition.
+    let e_g_arith = g.length() * kappa * ulps::CLIP * U;
+    let e_g = e_g_arith + g.length() * kappa * 2.0 * vertex_err / l_min;
+    let s_mag = s.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let s_err = |t: f64, e_t: f64, sv: f64| {
         let x = eye + t * dir - p[0];
-        e_g * x.length()
+        // The moved vertices, though, are a tet of their own, and the GPU's gradient
+        // is that tet's: its interpolant differs from the exact one by an affine
+        // function that is −g·δp_k at its vertex k, so by at most |g|·ε anywhere inside
+        // it, whatever the condition (session 15; the gradient's κ-fold error times
+        // |x| was up to 20 times this on a tet 100 units from the frame's origin). Only
+        // the arithmetic's part reaches x through κ.
+        e_g_arith * x.length()
+            + g.length() * vertex_err
+            // A clip error e_t moves the end along the ray, so the scalar moves by the
+            // f32 gradient's component along it, |g·dir| + e_g (session 14; it was
+            // |g|·e_t, several times more on a ray nearly across the gradient): the
+            // end may also lie that far outside the moved tet.
             + (g.dot(dir).abs() + e_g) * e_t
+            // The end's position eye + t·dir − p0 rounds in every direction: |g| of it.
             + g.length() * 3.0 * U * ((eye - p[0]).length() + t.abs())
+            // The scalars' rounding to f32 (U·|s_k| each, so U·max|s_k| inside the tet)
+            // and the evaluation's product and sum.
+            + U * s_mag
             + 4.0 * U * (s[0].abs() + sv.abs())
     };
     (
@@ -370,17 +393,22 @@ pub(super) fn clip_errors(
 pub(super) struct FaceClip {
     pub(super) t: f64,
     pub(super) denom: f64,
-    /// The clip's own arithmetic: what differs between the tets of one pixel.
+    /// The clip's own arithmetic and the face's vertices' rounding: what differs
+    /// between the tets of one pixel.
     pub(super) e: f64,
     /// The ray direction's rounding through this face (DIR·U·|n|·|t|/|n·dir|): common
     /// to every fragment of the pixel, which all clip the same f32 ray, so a segment's
     /// budget leaves it to the pixel's `ray_shift` term (session 13).
     pub(super) e_dir: f64,
+    /// The eye's rounding through this face (ε_eye·|n|/|n·dir|): common to every
+    /// fragment of the image, a segment's budget leaves it to `ray_shift` too.
+    pub(super) e_eye: f64,
     /// n·dir's own f32 error: a smaller |denom| may have either sign on the GPU.
     pub(super) e_denom: f64,
 }
 
-/// The four face planes' clips of the ray eye + t·dir (None: the ray parallel to it).
+/// The four face planes' clips of the ray eye + t·dir (None: the ray parallel to it),
+/// with each vertex moved by up to `vertex_err` and the eye by up to `eye_err`.
 ///
 /// t = n·(a − eye) / n·dir. The normal's rounding δn (relative to |b − a||c − a|, not
 /// |n|: a sliver face loses digits) is common to both dot products, so it enters
@@ -388,13 +416,18 @@ pub(super) struct FaceClip {
 /// eye's distance (session 12; it was δn·(|a − eye| + t), ~2D/|a − hit| times more on a
 /// tet D away). The distance enters through a − eye and its dot product
 /// (4U·|n||a − eye|), and through the denominator's dot product and the ray direction's
-/// rounding (t·|n|·(3U + DIR)); then the planes moved by the frame rounding of the
-/// positions, and the quotient.
+/// rounding (t·|n|·(3U + DIR)); then the quotient.
+///
+/// The vertices' rounding moves the plane at the hit by Σ λ_k·(n̂·δp_k), λ the hit's
+/// barycentric weights in the face (first order): ε·Σ|λ_k|, which is ε for a hit
+/// inside the face and grows only for a plane the ray meets beside it (session 15; it
+/// was 2ε, with ε the larger of the vertices' and the eye's rounding).
 pub(super) fn face_clips(
     p: &[DVec3; 4],
     eye: DVec3,
     dir: DVec3,
-    frame_err: f64,
+    vertex_err: f64,
+    eye_err: f64,
 ) -> [Option<FaceClip>; 4] {
     std::array::from_fn(|f| {
         let (a, b, c) = (p[(f + 1) % 4], p[(f + 2) % 4], p[(f + 3) % 4]);
@@ -409,25 +442,42 @@ pub(super) fn face_clips(
         let t = n.dot(a - eye) / denom;
         let span = (b - a).length() * (c - a).length();
         let hit = eye + t * dir;
+        let weights = barycentric_spread(a, b, c, hit);
         let e = (ulps::CLIP_NORMAL * U * span * (a - hit).length()
             + U * n.length() * (ulps::CLIP_NUM * (a - eye).length() + ulps::CLIP_DENOM * t.abs())
-            + 2.0 * frame_err * n.length())
+            + weights * vertex_err * n.length())
             / denom.abs()
             + U * t.abs();
         let e_dir = ulps::DIR * U * n.length() * t.abs() / denom.abs();
+        let e_eye = eye_err * n.length() / denom.abs();
         // n·dir: δn (its rounding, and the vertices' frame rounding ε moving the
         // edges by 2ε each), the direction's and the dot product's rounding.
         let e_denom = ulps::CLIP_NORMAL * U * span
-            + 2.0 * frame_err * ((b - a).length() + (c - a).length())
+            + 2.0 * vertex_err * ((b - a).length() + (c - a).length())
             + (ulps::CLIP_DENOM + ulps::DIR) * U * n.length();
         Some(FaceClip {
             t,
             denom,
             e,
             e_dir,
+            e_eye,
             e_denom,
         })
     })
+}
+
+/// Σ|λ_k| of x's barycentric weights in the triangle (a, b, c), x in its plane: 1
+/// inside it, more beside it (∞ for a degenerate triangle).
+fn barycentric_spread(a: DVec3, b: DVec3, c: DVec3, x: DVec3) -> f64 {
+    let n = (b - a).cross(c - a);
+    let area2 = n.length_squared();
+    if area2 == 0.0 {
+        return f64::INFINITY;
+    }
+    let wa = (b - x).cross(c - x).dot(n) / area2;
+    let wb = (c - x).cross(a - x).dot(n) / area2;
+    let wc = 1.0 - wa - wb;
+    wa.abs() + wb.abs() + wc.abs()
 }
 
 /// The longest chord pass 2 may clip for a ray that misses the tet in exact
@@ -452,8 +502,9 @@ pub(super) fn missed_chord(clips: &[Option<FaceClip>; 4]) -> Option<f64> {
         if c.denom.abs() <= c.e_denom {
             continue;
         }
-        // An added fragment is the GPU's own ray's clip: its direction's rounding too.
-        let e = c.e + c.e_dir;
+        // An added fragment is the GPU's own ray's clip: its direction's and its
+        // eye's rounding too.
+        let e = c.e + c.e_dir + c.e_eye;
         if c.denom < 0.0 {
             t_in = t_in.max(c.t - e);
         } else {
@@ -652,7 +703,7 @@ mod tests {
     fn face_clips_bound_an_f32_clip() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let cam = Camera::look_at(
-            [0.25, -0.125, 2.0],
+            [0.3, -0.1, 2.1],
             [0.0, 0.0, -10.0],
             [0.0, 1.0, 0.0],
             64,
@@ -664,8 +715,9 @@ mod tests {
         let focal = cam.pixel_scale() as f32;
         let eye = DVec3::from(cam.eye);
         // Worst share of: a face's error, a missed chord, the direction's angle, a
-        // face's error on the f32 ray itself, then the thickness and the two scalars.
-        let mut worst = [0.0f64; 7];
+        // face's error on the f32 ray itself, then the thickness and the two scalars
+        // on f32 tets and on rounded ones.
+        let mut worst = [0.0f64; 10];
         let mut counts = [0usize; 3];
         for _ in 0..400 {
             let depth = rng.random_range(5.0..40.0);
@@ -681,13 +733,24 @@ mod tests {
             if rng.random_bool(0.25) {
                 extent[rng.random_range(0..3)] *= 0.02;
             }
-            // Positions and scalars as the GPU holds them (f32).
+            // The exact positions and scalars (f64), which the GPU holds rounded to f32,
+            // in a frame whose origin is the world's (the tet 5 to 40 units from it,
+            // each vertex moved by up to U·|p|: 1/25 of the plates' thickness at most).
+            // Half the tets are f32 already, where only the clip's arithmetic acts.
+            let rounded = rng.random_bool(0.5);
+            let exact = |x: f64| if rounded { x } else { x as f32 as f64 };
             let p: [DVec3; 4] = std::array::from_fn(|_| {
                 DVec3::from_array(std::array::from_fn(|k| {
-                    (c0[k] + extent[k] * rng.random_range(-1.0..1.0)) as f32 as f64
+                    exact(c0[k] + extent[k] * rng.random_range(-1.0..1.0))
                 }))
             });
-            let s: [f64; 4] = std::array::from_fn(|_| rng.random_range(-2.0..2.0) as f32 as f64);
+            let s: [f64; 4] = std::array::from_fn(|_| exact(rng.random_range(-2.0..2.0)));
+            let vertex_err = if rounded {
+                U * p.iter().map(|v| v.length()).fold(0.0, f64::max)
+            } else {
+                0.0
+            };
+            let p32 = p.map(|v| v.as_vec3());
             let q = p.map(|v| {
                 let r = cam.project(v.to_array());
                 DVec2::new(r[0], r[1])
@@ -708,16 +771,18 @@ mod tests {
                     (e.x + d, e.y - d)
                 };
                 let ray = cam.pixel_ray(x, y);
-                // The eye's own f32 rounding is the frame rounding here.
-                let clips = face_clips(&p, eye, DVec3::from(ray.dir), U * eye.length());
+                // The exact ray: the f32 one is off by its eye's and its direction's
+                // rounding too.
+                let eye_err = U * eye.length();
+                let clips = face_clips(&p, eye, DVec3::from(ray.dir), vertex_err, eye_err);
                 // perspective_segment in f32.
                 let dir =
                     (fw * focal + rt * (x as f32 - 32.0) + up * (32.0 - y as f32)).normalize();
                 let (mut t_in, mut t_out) = (0.0f32, 3.0e38f32);
                 let mut t32 = [0.0f32; 4];
                 for k in 0..4 {
-                    let (a, b, c) = (p[(k + 1) % 4], p[(k + 2) % 4], p[(k + 3) % 4]);
-                    let (a, b, c, o) = (a.as_vec3(), b.as_vec3(), c.as_vec3(), p[k].as_vec3());
+                    let (a, b, c, o) =
+                        (p32[(k + 1) % 4], p32[(k + 2) % 4], p32[(k + 3) % 4], p32[k]);
                     let mut n = (b - a).cross(c - a);
                     if n.dot(o - a) > 0.0 {
                         n = -n;
@@ -736,8 +801,11 @@ mod tests {
                 let angle = dir64.normalize().cross(DVec3::from(ray.dir)).length();
                 assert!(angle <= ulps::DIR * U, "direction off by {angle}");
                 worst[2] = worst[2].max(angle / (ulps::DIR * U));
-                // ...and each face's f32 clip of that ray within `e` of its exact clip.
-                let own = face_clips(&p, eye, dir64, U * eye.length());
+                // ...and each face's f32 clip of that ray (from the f32 eye: the
+                // translation `ray_shift` budgets once per pixel) within `e` of its
+                // exact clip.
+                let eye64 = eye32.as_dvec3();
+                let own = face_clips(&p, eye64, dir64, vertex_err, 0.0);
                 match missed_chord(&clips) {
                     None => {
                         // A hit: every face whose side f32 keeps is within its error.
@@ -748,7 +816,7 @@ mod tests {
                             if c.denom.abs() <= c.e_denom {
                                 continue;
                             }
-                            let e = c.e + c.e_dir;
+                            let e = c.e + c.e_dir + c.e_eye;
                             let r = (t32[k] as f64 - c.t).abs() / e;
                             assert!(r <= 1.0, "face {k}: t {} vs {} (e {e})", t32[k], c.t);
                             let r_own = (t32[k] as f64 - o.t).abs() / o.e;
@@ -768,7 +836,7 @@ mod tests {
                         // every face's side.
                         if own.iter().flatten().all(|c| c.denom.abs() > c.e_denom) {
                             let ray64 = Ray {
-                                origin: cam.eye,
+                                origin: eye64.to_array(),
                                 dir: dir64.normalize().to_array(),
                             };
                             let Some(seg) = clip_ray_tet(&ray64, &p.map(|v| v.to_array()), &s)
@@ -776,13 +844,14 @@ mod tests {
                                 continue;
                             };
                             let (e_l, e_sf, e_sb) =
-                                clip_errors(&p, s, eye, dir64, U * eye.length(), &seg);
-                            let got = segment_f32(&p, &s, eye32, dir, t_in, t_out);
+                                clip_errors(&p, s, eye64, dir64, vertex_err, &seg);
+                            let got = segment_f32(&p32, &s, eye32, dir, t_in, t_out);
                             let want = [seg.length(), seg.s_front, seg.s_back];
                             for (k, e) in [e_l, e_sf, e_sb].into_iter().enumerate() {
                                 let r = (got[k] as f64 - want[k]).abs() / e;
                                 assert!(r <= 1.0, "input {k}: {} vs {} (e {e})", got[k], want[k]);
-                                worst[4 + k] = worst[4 + k].max(r);
+                                let at = if rounded { 7 } else { 4 };
+                                worst[at + k] = worst[at + k].max(r);
                             }
                             counts[2] += 1;
                         }
@@ -811,14 +880,13 @@ mod tests {
     /// `perspective_segment`'s thickness and end scalars in f32, from the ray's clip
     /// depths: the scalar gradient from the three edges, evaluated at each end.
     fn segment_f32(
-        p: &[DVec3; 4],
+        p: &[glam::Vec3; 4],
         s: &[f64; 4],
         eye: glam::Vec3,
         dir: glam::Vec3,
         t_in: f32,
         t_out: f32,
     ) -> [f32; 3] {
-        let p = p.map(|v| v.as_vec3());
         let s = s.map(|v| v as f32);
         let (e1, e2, e3) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
         let det = e1.dot(e2.cross(e3));

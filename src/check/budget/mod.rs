@@ -36,7 +36,7 @@ mod pixels;
 mod terms;
 
 pub use terms::{snap_distance, SUBPIXEL_BITS, U};
-use terms::{ulps, Context, Cover, TetTerms, TfBounds};
+use terms::{ulps, Context, Cover, FrameRounding, TetTerms, TfBounds};
 
 /// The per-pixel L2 budget of one method: channel 0 the tolerance (max-abs over RGBA),
 /// 1 the number of oracle segments on the ray, 2 the coverage share of the tolerance,
@@ -134,17 +134,25 @@ pub fn budget_images(
         .collect()
 }
 
-/// f32 rounding of a vertex's position in the mesh frame, in world units: the host
-/// rounds (p − origin)/scale once to f32, and the eye likewise.
-fn frame_rounding(mesh: &TetMesh, cam: &Camera, frame: &MeshFrame) -> f64 {
+/// The host's f32 rounding of the resident positions (`FrameRounding`). Each
+/// coordinate of (p − origin)/scale rounds by at most U of itself, so the move is at
+/// most U·|p − origin| as a vector; a coordinate below f32's smallest normal may flush
+/// to zero, by up to `scale`·MIN_POSITIVE (√3 of it as a vector).
+fn frame_rounding(mesh: &TetMesh, cam: &Camera, frame: &MeshFrame) -> FrameRounding {
     let o = DVec3::from(frame.origin);
     let (lo, hi) = mesh.bounds();
+    // The bounding box's corner farthest from the origin on every axis bounds every
+    // vertex's |p − origin|.
     let far = (DVec3::from(lo) - o)
         .abs()
-        .max(DVec3::from(hi) - o)
-        .max_element();
-    let eye = (DVec3::from(cam.eye) - o).abs().max_element();
-    U * (far.max(eye) + frame.scale * f64::from(f32::MIN_POSITIVE))
+        .max((DVec3::from(hi) - o).abs())
+        .length();
+    let eye = (DVec3::from(cam.eye) - o).length();
+    let flush = 3f64.sqrt() * frame.scale * f64::from(f32::MIN_POSITIVE);
+    FrameRounding {
+        vertex: U * far + flush,
+        eye: U * eye + flush,
+    }
 }
 
 impl Context<'_> {
@@ -307,10 +315,13 @@ impl Context<'_> {
 
     /// Perspective: every fragment of the pixel clips the same f32 ray, whose direction
     /// is off by up to DIR·U (`ulps::DIR`), an angle that moves the ray's screen point
-    /// by Δ = DIR·U·|v|²/s pixels (v the ray's direction in pixels, s the focal length).
+    /// by Δ = DIR·U·|v|²/s pixels (v the ray's direction in pixels, s the focal length),
+    /// and whose origin, the eye, is off by its rounding ε_eye (`FrameRounding`).
     /// The pixel then changes as the oracle's composite along a ray that far off, which
     /// is evaluated here, on the pixel's own segments and in the GPU's order, at ±Δ
-    /// along each screen axis (the two axes' largest changes add). Each segment's
+    /// along each screen axis and at ±ε_eye along two axes across the ray (the four
+    /// axes' largest changes add). The eye's rounding was each segment's own until
+    /// session 15: on a tet 100 units away it was 100 times the tet's vertices'. Each segment's
     /// budget leaves that rounding out (`FaceClip::e_dir`): summed over a deep ray it
     /// counted every face's move once per segment on both sides of it, where along one
     /// ray they cancel (session 13). A tet the shifted ray meets and the centre's does
@@ -343,12 +354,26 @@ impl Context<'_> {
             }
             acc
         };
+        // The eye's rounding translates the ray by up to ε_eye; along the ray that
+        // changes no segment, across it, it is two more axes.
+        let ray = cam.pixel_ray(cx, cy);
+        let dir = DVec3::from(ray.dir);
+        let across = dir.any_orthonormal_pair();
+        let translated = |axis: DVec3, sign: f64| crate::reference::camera::Ray {
+            origin: (DVec3::from(ray.origin) + sign * self.frame_err.eye * axis).to_array(),
+            dir: ray.dir,
+        };
         let mut out = [0.0; 4];
-        for axis in [(1.0, 0.0), (0.0, 1.0)] {
+        for axis in 0..4 {
             let mut most = [0.0f64; 4];
             for sign in [-1.0, 1.0] {
-                let ray = cam.pixel_ray(cx + sign * delta * axis.0, cy + sign * delta * axis.1);
-                let at = composite(&ray);
+                let shifted = match axis {
+                    0 => cam.pixel_ray(cx + sign * delta, cy),
+                    1 => cam.pixel_ray(cx, cy + sign * delta),
+                    2 => translated(across.0, sign),
+                    _ => translated(across.1, sign),
+                };
+                let at = composite(&shifted);
                 for c in 0..4 {
                     most[c] = most[c].max((at[c] - centre[c]).abs());
                 }

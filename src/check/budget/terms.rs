@@ -151,6 +151,22 @@ impl TfBounds {
     }
 }
 
+/// How far the host's one rounding to f32 (`MeshFrame::to_frame`) may move a resident
+/// position, in world units, as the length of the move (not per coordinate).
+///
+/// The vertices and the eye are kept apart because they act differently. A tet's
+/// vertices each move by up to `vertex`, and only the tet's own geometry sees that: its
+/// face planes, its scalar gradient, its projection. The eye sits outside the mesh, up
+/// to many times its radius from the frame's origin, and moves by up to `eye`; that is
+/// one translation of the camera, common to every fragment of the image. Orthographic
+/// views do not see it at all: the host subtracts the eye's view coordinates in f64
+/// (`Camera.eye_view`).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct FrameRounding {
+    pub(super) vertex: f64,
+    pub(super) eye: f64,
+}
+
 /// A fan triangle's gradients (per pixel) of thickness and of the two scalars.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct FanGradient {
@@ -165,8 +181,8 @@ pub(super) struct Context<'a> {
     pub(super) cam: &'a Camera,
     pub(super) tf: &'a TransferFunction,
     pub(super) integrator: &'a Integrator<'a>,
-    /// World-unit rounding of every resident position (`frame_rounding`).
-    pub(super) frame_err: f64,
+    /// World-unit rounding of the resident positions (`frame_rounding`).
+    pub(super) frame_err: FrameRounding,
     /// The mesh frame the GPU's coordinates live in.
     pub(super) frame: MeshFrame,
     /// |s0| + |s1| of the TF table's domain: the magnitude of a texel coordinate's
