@@ -641,7 +641,56 @@ pub fn limit_cases() -> Vec<Case> {
             None,
         ));
     }
+    if let Some(case) = huge_projection_case() {
+        cases.push(case);
+    }
     cases
+}
+
+/// Tets whose projections are wider than 2⁶¹ px, so that pass 1 holds them at a power
+/// of two below that for its orientation tests (`classify`'s scale e > 0), which no
+/// other case reaches (session 14's gaps #101–#110, #113). One vertex, F, lies 2⁻⁶³
+/// before the eye plane of [`tet_camera_perspective`] and projects 2⁶⁸ px out along the
+/// diagonal; the other three lie 2⁻⁵⁵ to 1.5·2⁻⁵⁵ before it and project 2⁵⁷ to 2⁶¹ px
+/// out. f32 resolves every difference at that ratio (a vertex near the screen would
+/// vanish into F's rounding), and L1 judges the three's own orientation test exactly
+/// (2¹²²·⁹, 20 times its f32 bound 32u·M² with M = 2⁶⁸·⁸). Unscaled, a product of one
+/// of F's differences with one of theirs overflows f32 (up to 2¹²⁹), and one of two of F's
+/// (2¹³⁶) too. The mesh holds the tet four times, with F at each local index (even
+/// permutations, so the orientation stays), since each scale mutant forgets one vertex
+/// or pair. Every coordinate is dyadic and the eye sits at the frame's origin, so the
+/// projection is exact in f32. That origin is the box's centre: the mesh holds the
+/// point reflection of the tet through the eye too, behind it and discarded. Without it
+/// the eye would be O(1) from the origin, and the frame's rounding would take the
+/// depths away. The tets are 2⁻⁵⁴ deep: the image is blank, and the case is L1's.
+fn huge_projection_case() -> Option<Case> {
+    let (s, tf) = tet_scalars(0, 0);
+    let d = (2.0f32).powi(-55);
+    let (f, a, b, c) = (
+        [1.0, 1.0, -d / 256.0],
+        [-1.875, 0.5, -d],
+        [0.25, -1.875, -1.5 * d],
+        [1.75, 1.75, -1.25 * d],
+    );
+    let mut positions = vec![f, a, b, c];
+    positions.extend([f, a, b, c].map(|p| p.map(|x| -x)));
+    let mut scalars = s.to_vec();
+    scalars.extend(s);
+    let tets = vec![
+        [0, 1, 2, 3],
+        [1, 0, 3, 2],
+        [2, 3, 0, 1],
+        [3, 2, 1, 0],
+        [4, 5, 6, 7],
+    ];
+    let (mesh, _) = TetMesh::new(positions, scalars, tets).ok()?;
+    Some(tet_case(
+        "huge-projection-2^68px".into(),
+        mesh,
+        tet_camera_perspective(),
+        &tf,
+        None,
+    ))
 }
 
 /// A tet in front of [`tet_camera_perspective`] with its centroid on the view axis
