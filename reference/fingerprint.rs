@@ -20,7 +20,14 @@ fn source_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
 /// Sets the compile-time variable `var` to a fingerprint of `src/**` and `Cargo.toml`
 /// of the crate being built, and asks cargo to rerun when they change.
 fn emit_source_fingerprint(var: &str) {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The variable cargo sets when it runs the build script, not `env!` when it compiles
+    // it: a target directory shared by two checkouts reuses one compiled build script,
+    // which would then fingerprint the first checkout's source for both (session 15: a
+    // second worktree's binary read the first one's cached budgets).
+    let root = std::path::PathBuf::from(
+        std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"),
+    );
+    let root = root.as_path();
     println!("cargo:rerun-if-changed=src");
     println!("cargo:rerun-if-changed=Cargo.toml");
     let mut list = Vec::new();

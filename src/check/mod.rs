@@ -134,6 +134,35 @@ impl PreintCache {
 /// gate's L2 runs the compacted draw, so without this a bug in the other path, which
 /// users reach with `--no-compact`, would pass. One method per case, chosen by the case
 /// name, so the corpus covers every method's vertex path for the cost of one render.
+///
+/// On meshes of `REUSE_TETS` tets the compacted draw runs twice more on one [`Scene`],
+/// as a viewer's frames do: the case's own frame (in reverse order), then one with a TF
+/// transparent below its middle, which the empty-space cull thins, so that its chunk is
+/// shorter than the compaction buffers kept from the frame before, whose lists and
+/// records lie past its count. That frame must give a fresh scene's render of it bit
+/// for bit. In the fresh buffers of every other render those entries are zero,
+/// so a read past the chunk's count went unseen (session 14's gaps #769, #798, #838).
+/// Mesh sizes whose draw level also runs two frames on kept buffers: big enough for
+/// the culled frame's chunk to leave whole scan blocks of the previous frame past its
+/// count (256 records per block), small enough to cost little.
+const REUSE_TETS: std::ops::RangeInclusive<u32> = 1_000..=100_000;
+
+/// `tf` with τ = 0 at its nodes below the middle of its domain: the empty-space cull
+/// drops the tets whose scalars all lie there.
+fn transparent_below_middle(tf: &TransferFunction) -> TransferFunction {
+    let (s0, s1) = tf.domain();
+    let middle = 0.5 * (s0 + s1);
+    let points = tf
+        .points()
+        .iter()
+        .map(|p| crate::reference::TfPoint {
+            tau: if p.s < middle { 0.0 } else { p.tau },
+            ..*p
+        })
+        .collect();
+    TransferFunction::new(points).unwrap_or_else(|_| tf.clone())
+}
+
 fn draw_paths_result(
     ctx: &GpuContext,
     case: &Case,
@@ -150,10 +179,55 @@ fn draw_paths_result(
         % runs.len();
     let (method, _, compacted, _, _) = &runs[k];
     let mut scene = crate::gpu::Scene::new(ctx, &case.mesh)?;
+    let n_tets = scene.gmesh.n_tets;
+    let reuse = REUSE_TETS.contains(&n_tets);
+    let same_order = GpuRenderOptions {
+        order: Some(compacted.order.clone()),
+        ..gpu_base.clone()
+    };
+    let differ = |a: &crate::reference::Image| {
+        a.pixels
+            .iter()
+            .zip(&compacted.image.pixels)
+            .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
+            .count()
+    };
+    let mut reuse_detail = String::new();
+    let mut reused = 0;
+    if reuse {
+        // The previous frame draws in reverse, so that the records it leaves past the
+        // next frame's count are the back-most tets, which that frame mostly draws too:
+        // one drawn again from a stale list shows.
+        let reversed = GpuRenderOptions {
+            order: Some(compacted.order.iter().rev().copied().collect()),
+            ..gpu_base.clone()
+        };
+        scene.render(&case.camera, &case.tf, *method, &reversed)?;
+        let cut = transparent_below_middle(&case.tf);
+        let kept = scene.render(&case.camera, &cut, *method, &same_order)?;
+        let fresh = crate::gpu::Scene::new(ctx, &case.mesh)?.render(
+            &case.camera,
+            &cut,
+            *method,
+            &same_order,
+        )?;
+        let cut_differ = kept
+            .image
+            .pixels
+            .iter()
+            .zip(&fresh.image.pixels)
+            .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
+            .count();
+        reused += cut_differ;
+        reuse_detail = format!(
+            "; a frame with {} of {} tets culled, on the kept buffers vs fresh ones: {cut_differ} differ",
+            kept.timings.tets - kept.timings.drawn,
+            kept.timings.tets
+        );
+    }
     // Three pages or more (a mesh of a few hundred tets and up), as a mesh larger than
     // one storage binding would be: pass 1 then classifies each page's tets in its own
     // dispatch, and a slip in the page arithmetic reads another page's tets.
-    let n_tets = scene.gmesh.n_tets;
     scene.gmesh.limit_page_tets(ctx, n_tets.div_ceil(3));
     let pages = n_tets.div_ceil(scene.gmesh.page_tets.max(1));
     let full = scene.render(
@@ -161,30 +235,23 @@ fn draw_paths_result(
         &case.tf,
         *method,
         &GpuRenderOptions {
-            order: Some(compacted.order.clone()),
             draw: crate::gpu::DrawOptions {
                 compact: false,
                 frustum: false,
             },
-            ..gpu_base.clone()
+            ..same_order
         },
     )?;
-    let differ = full
-        .image
-        .pixels
-        .iter()
-        .zip(&compacted.image.pixels)
-        .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
-        .count();
+    let full_differ = differ(&full.image);
     Ok(Some(LevelResult {
         case: case.name.clone(),
         level: "draw",
         method: None,
-        worst: differ as f64,
+        worst: (full_differ + reused) as f64,
         tolerance: 0.0,
-        pass: differ == 0,
+        pass: full_differ + reused == 0,
         detail: format!(
-            "{method}: full draw ({pages} tet page{}) vs compacted draw, {differ} of {} pixels differ",
+            "{method}: full draw ({pages} tet page{}) vs compacted draw, {full_differ} of {} pixels differ{reuse_detail}",
             if pages == 1 { "" } else { "s" },
             full.image.pixels.len()
         ),
