@@ -5,7 +5,6 @@
 use super::inputs::{face_clips, gradient, missed_chord, projection_error, thick_vertex_errors};
 use super::pixels::{pixel_centre, pixels_inside, pixels_near, segment_distance};
 use super::terms::{snap_distance, ulps, Context, Cover, FanGradient, TetTerms, U};
-use crate::check::f32_bounds::px_per_unit;
 use crate::raster_rule::{viewport_error, CoverageRule, SnapTriangle};
 use crate::reference::record::tet_record;
 use crate::reference::Camera;
@@ -176,14 +175,7 @@ impl Context<'_> {
         let l_tv = rec.thickness;
         let pw: [DVec3; 4] = p.map(DVec3::from);
         let o = DVec3::from(self.frame.origin);
-        // The frame rounding of the position itself, in pixels; in perspective the
-        // shader projects p − eye, and the eye's rounding moves that too.
-        let moved = if cam.is_orthographic() {
-            self.frame_err.vertex
-        } else {
-            self.frame_err.vertex + self.frame_err.eye
-        };
-        let e_vtx = projection_error(cam, &pw, &q, o) + moved * px_per_unit(cam, &p);
+        let e_vtx = projection_error(cam, &pw, &q, o, self.frame_err);
         let (e_tv, e_l_tv, e_s_tv) = thick_vertex_errors(cam, &q, &pw, &s, class_id, e_vtx, l_tv);
         // Pass 1 interpolates and measures in frame coordinates, whose magnitude in
         // world units is |p − origin|; the thickness moves with the two ends' frame

@@ -152,6 +152,7 @@ fn frame_rounding(mesh: &TetMesh, cam: &Camera, frame: &MeshFrame) -> FrameRound
     FrameRounding {
         vertex: U * far + flush,
         eye: U * eye + flush,
+        flush,
     }
 }
 

@@ -165,6 +165,9 @@ impl TfBounds {
 pub(super) struct FrameRounding {
     pub(super) vertex: f64,
     pub(super) eye: f64,
+    /// The part of both that a coordinate below f32's smallest normal adds, flushed
+    /// to zero (the rest is U·|p − origin|, U·|eye − origin|).
+    pub(super) flush: f64,
 }
 
 /// A fan triangle's gradients (per pixel) of thickness and of the two scalars.
