@@ -938,7 +938,7 @@ mod tests {
                 [0.0, 0.0, 1.0]
             } else {
                 let (a, e) = (
-                    rng.random_range(0.0..6.28f64),
+                    rng.random_range(0.0..std::f64::consts::TAU),
                     rng.random_range(-1.5..1.5f64),
                 );
                 [a.sin() * e.cos(), e.sin(), a.cos() * e.cos()]
