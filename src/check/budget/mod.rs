@@ -320,8 +320,8 @@ impl Context<'_> {
     /// and whose origin, the eye, is off by its rounding ε_eye (`FrameRounding`).
     /// The pixel then changes as the oracle's composite along a ray that far off, which
     /// is evaluated here, on the pixel's own segments and in the GPU's order, at ±Δ
-    /// along each screen axis and at ±ε_eye along two axes across the ray (the four
-    /// axes' largest changes add). The eye's rounding was each segment's own until
+    /// along each screen axis and at ±ε_eye along two axes across the ray, and along
+    /// it where the eye is inside a tet of the pixel (the axes' largest changes add). The eye's rounding was each segment's own until
     /// session 15: on a tet 100 units away it was 100 times the tet's vertices'. Each segment's
     /// budget leaves that rounding out (`FaceClip::e_dir`): summed over a deep ray it
     /// counted every face's move once per segment on both sides of it, where along one
@@ -355,24 +355,30 @@ impl Context<'_> {
             }
             acc
         };
-        // The eye's rounding translates the ray by up to ε_eye; along the ray that
-        // changes no segment, across it, it is two more axes.
+        // The eye's rounding translates the ray by up to ε_eye: across it, two more
+        // axes; along it, a third where the eye lies inside a tet of the pixel, whose
+        // segment starts at the eye (elsewhere a move along the ray changes no
+        // segment).
         let ray = cam.pixel_ray(cx, cy);
         let dir = DVec3::from(ray.dir);
         let across = dir.any_orthonormal_pair();
+        let eye_inside = items
+            .iter()
+            .any(|(_, _, seg, _)| seg.is_some_and(|s| s.t_front <= 0.0));
         let translated = |axis: DVec3, sign: f64| crate::reference::camera::Ray {
             origin: (DVec3::from(ray.origin) + sign * self.frame_err.eye * axis).to_array(),
             dir: ray.dir,
         };
         let mut out = [0.0; 4];
-        for axis in 0..4 {
+        for axis in 0..if eye_inside { 5 } else { 4 } {
             let mut most = [0.0f64; 4];
             for sign in [-1.0, 1.0] {
                 let shifted = match axis {
                     0 => cam.pixel_ray(cx + sign * delta, cy),
                     1 => cam.pixel_ray(cx, cy + sign * delta),
                     2 => translated(across.0, sign),
-                    _ => translated(across.1, sign),
+                    3 => translated(across.1, sign),
+                    _ => translated(dir, sign),
                 };
                 let at = composite(&shifted);
                 for c in 0..4 {
