@@ -217,3 +217,54 @@ fn perspective_segment_parameter_is_caught_by_l1() {
     );
     assert_caught("persp-l1", &bug, PASS2, "L1", None);
 }
+
+/// Level `draw`'s second frame on kept buffers (session 15): scatter_main also running
+/// record `count`, one past the chunk, reads the previous frame's scan entry there and
+/// writes its stale triangles. Fresh buffers hold zeroes at that entry, so only a frame
+/// on buffers kept from a longer one shows it. The jittered mesh (20,480 tets) is in
+/// the draw level's size range; the same command with the shipped shaders passes.
+#[test]
+fn compaction_past_the_count_is_caught_by_level_draw_on_kept_buffers() {
+    if skip() {
+        return;
+    }
+    const COMPACT: &str = include_str!("../../shaders/pass2_compact.wgsl");
+    let run = |name: &str, compact: &str| {
+        let dir = shader_dir(name, PASS1, PASS2);
+        std::fs::write(dir.join("pass2_compact.wgsl"), compact).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_ptkit"))
+            .args([
+                "check",
+                "builtin:jittered",
+                "--size",
+                "96",
+                "--json",
+                "--shaders",
+            ])
+            .arg(&dir)
+            .arg("--out")
+            .arg(dir.join("out"))
+            .output()
+            .expect("run ptkit");
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout)
+            .unwrap_or_else(|e| panic!("no JSON ({e}): {}", String::from_utf8_lossy(&out.stderr)));
+        let _ = std::fs::remove_dir_all(&dir);
+        let draw = doc["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["level"] == "draw")
+            .expect("a draw result")
+            .clone();
+        (out.status.code(), draw)
+    };
+    let (code, draw) = run("compact-control", COMPACT);
+    assert_eq!(code, Some(0), "control: {draw}");
+    let detail = draw["detail"].as_str().unwrap();
+    assert!(detail.contains("on the kept buffers"), "{detail}");
+    let bug = mutate(COMPACT, "if i >= compact.count {", "if i > compact.count {");
+    let (code, draw) = run("compact-past-count", &bug);
+    eprintln!("{draw}");
+    assert_ne!(code, Some(0), "the gate passed a planted bug");
+    assert_eq!(draw["pass"], false, "{draw}");
+}
