@@ -70,7 +70,7 @@ pub fn run(opts: ViewOptions) -> Result<()> {
     let proxy = event_loop.create_proxy();
     let wake = proxy.clone();
     let m = mesh.clone();
-    std::thread::Builder::new()
+    let render_thread = std::thread::Builder::new()
         .name("ptkit-view-render".into())
         .spawn(move || {
             render_worker::run(ctx, m, req_rx, ev_tx, move || {
@@ -108,10 +108,18 @@ pub fn run(opts: ViewOptions) -> Result<()> {
         script: ScriptRunner::new(opts.script),
         mesh,
     };
-    event_loop
+    let ran = event_loop
         .run_app(&mut app)
-        .map_err(|cause| ViewError::EventLoop { cause })?;
-    match app.fatal.take() {
+        .map_err(|cause| ViewError::EventLoop { cause });
+    let fatal = app.fatal.take();
+    // The render thread may be inside a frame on the GPU. Returning would run the
+    // process's exit while it is, and the driver's teardown then races it (a SIGSEGV
+    // on quit, seen once in CI under load, session 15). Dropping the app closes its
+    // request channel, so the thread leaves its loop after that frame; wait for it.
+    drop(app);
+    let _ = render_thread.join();
+    ran?;
+    match fatal {
         Some(e) => Err(e),
         None => Ok(()),
     }
