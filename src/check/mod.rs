@@ -129,19 +129,6 @@ impl PreintCache {
     }
 }
 
-/// The full draw (12 vertices per tet through `raster_vs` / `raster_split_vs`, no
-/// frustum cull) must give the compacted draw's image bit for bit (docs/gpu.md): the
-/// gate's L2 runs the compacted draw, so without this a bug in the other path, which
-/// users reach with `--no-compact`, would pass. One method per case, chosen by the case
-/// name, so the corpus covers every method's vertex path for the cost of one render.
-///
-/// On meshes of `REUSE_TETS` tets the compacted draw runs twice more on one [`Scene`],
-/// as a viewer's frames do: the case's own frame (in reverse order), then one with a TF
-/// transparent below its middle, which the empty-space cull thins, so that its chunk is
-/// shorter than the compaction buffers kept from the frame before, whose lists and
-/// records lie past its count. That frame must give a fresh scene's render of it bit
-/// for bit. In the fresh buffers of every other render those entries are zero,
-/// so a read past the chunk's count went unseen (session 14's gaps #769, #798, #838).
 /// Mesh sizes whose draw level also runs two frames on kept buffers: big enough for
 /// the culled frame's chunk to leave whole scan blocks of the previous frame past its
 /// count (256 records per block), small enough to cost little.
@@ -163,6 +150,19 @@ fn transparent_below_middle(tf: &TransferFunction) -> TransferFunction {
     TransferFunction::new(points).unwrap_or_else(|_| tf.clone())
 }
 
+/// The full draw (12 vertices per tet through `raster_vs` / `raster_split_vs`, no
+/// frustum cull) must give the compacted draw's image bit for bit (docs/gpu.md): the
+/// gate's L2 runs the compacted draw, so without this a bug in the other path, which
+/// users reach with `--no-compact`, would pass. One method per case, chosen by the case
+/// name, so the corpus covers every method's vertex path for the cost of one render.
+///
+/// On meshes of `REUSE_TETS` tets the compacted draw runs twice more on one [`Scene`],
+/// as a viewer's frames do: the case's own frame (in reverse order), then one with a TF
+/// transparent below its middle, which the empty-space cull thins, so that its chunk is
+/// shorter than the compaction buffers kept from the frame before, whose lists and
+/// records lie past its count. That frame must give a fresh scene's render of it bit
+/// for bit. In the fresh buffers of every other render those entries are zero,
+/// so a read past the chunk's count went unseen (session 14's gaps #769 and #838).
 fn draw_paths_result(
     ctx: &GpuContext,
     case: &Case,
@@ -185,16 +185,14 @@ fn draw_paths_result(
         order: Some(compacted.order.clone()),
         ..gpu_base.clone()
     };
-    let differ = |a: &crate::reference::Image| {
+    let differ = |a: &crate::reference::Image, b: &crate::reference::Image| {
         a.pixels
             .iter()
-            .zip(&compacted.image.pixels)
+            .zip(&b.pixels)
             .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
             .count()
     };
-    let mut reuse_detail = String::new();
-    let mut reused = 0;
-    if reuse {
+    let (reused, reuse_detail) = if reuse {
         // The previous frame draws in reverse, so that the records it leaves past the
         // next frame's count are the back-most tets, which that frame mostly draws too:
         // one drawn again from a stale list shows.
@@ -211,20 +209,16 @@ fn draw_paths_result(
             *method,
             &same_order,
         )?;
-        let cut_differ = kept
-            .image
-            .pixels
-            .iter()
-            .zip(&fresh.image.pixels)
-            .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
-            .count();
-        reused += cut_differ;
-        reuse_detail = format!(
-            "; a frame with {} of {} tets culled, on the kept buffers vs fresh ones: {cut_differ} differ",
+        let reused = differ(&kept.image, &fresh.image);
+        let detail = format!(
+            "; a frame with {} of {} tets culled, on the kept buffers vs fresh ones: {reused} differ",
             kept.timings.tets - kept.timings.drawn,
             kept.timings.tets
         );
-    }
+        (reused, detail)
+    } else {
+        (0, String::new())
+    };
     // Three pages or more (a mesh of a few hundred tets and up), as a mesh larger than
     // one storage binding would be: pass 1 then classifies each page's tets in its own
     // dispatch, and a slip in the page arithmetic reads another page's tets.
@@ -242,7 +236,7 @@ fn draw_paths_result(
             ..same_order
         },
     )?;
-    let full_differ = differ(&full.image);
+    let full_differ = differ(&full.image, &compacted.image);
     Ok(Some(LevelResult {
         case: case.name.clone(),
         level: "draw",

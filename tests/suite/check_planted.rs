@@ -37,23 +37,29 @@ fn mutate(src: &str, from: &str, to: &str) -> String {
     src.replacen(from, to, 1)
 }
 
-/// Runs the quick gate; returns (exit code, failing (level, method) pairs).
-fn run_check(dir: &Path) -> (i32, Vec<(String, String)>) {
-    let out_dir = dir.join("out");
+/// Runs `ptkit check ARGS --json --shaders DIR`; returns (exit code, its JSON report).
+fn check_json(dir: &Path, args: &[&str]) -> (i32, serde_json::Value) {
     let out = Command::new(env!("CARGO_BIN_EXE_ptkit"))
-        .args(["check", "--quick", "--json", "--shaders"])
+        .arg("check")
+        .args(args)
+        .args(["--json", "--shaders"])
         .arg(dir)
         .arg("--out")
-        .arg(&out_dir)
+        .arg(dir.join("out"))
         .output()
         .expect("run ptkit");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
+    let doc = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
         panic!(
             "check printed no JSON ({e}); stderr:\n{}",
             String::from_utf8_lossy(&out.stderr)
         )
     });
+    (out.status.code().unwrap_or(-1), doc)
+}
+
+/// Runs the quick gate; returns (exit code, failing (level, method) pairs).
+fn run_check(dir: &Path) -> (i32, Vec<(String, String)>) {
+    let (code, doc) = check_json(dir, &["--quick"]);
     let failing = doc["results"]
         .as_array()
         .unwrap()
@@ -66,7 +72,7 @@ fn run_check(dir: &Path) -> (i32, Vec<(String, String)>) {
             )
         })
         .collect();
-    (out.status.code().unwrap_or(-1), failing)
+    (code, failing)
 }
 
 fn assert_caught(name: &str, pass1: &str, pass2: &str, level: &str, method: Option<&str>) {
@@ -232,22 +238,7 @@ fn compaction_past_the_count_is_caught_by_level_draw_on_kept_buffers() {
     let run = |name: &str, compact: &str| {
         let dir = shader_dir(name, PASS1, PASS2);
         std::fs::write(dir.join("pass2_compact.wgsl"), compact).unwrap();
-        let out = Command::new(env!("CARGO_BIN_EXE_ptkit"))
-            .args([
-                "check",
-                "builtin:jittered",
-                "--size",
-                "96",
-                "--json",
-                "--shaders",
-            ])
-            .arg(&dir)
-            .arg("--out")
-            .arg(dir.join("out"))
-            .output()
-            .expect("run ptkit");
-        let doc: serde_json::Value = serde_json::from_slice(&out.stdout)
-            .unwrap_or_else(|e| panic!("no JSON ({e}): {}", String::from_utf8_lossy(&out.stderr)));
+        let (code, doc) = check_json(&dir, &["builtin:jittered", "--size", "96"]);
         let _ = std::fs::remove_dir_all(&dir);
         let draw = doc["results"]
             .as_array()
@@ -256,15 +247,15 @@ fn compaction_past_the_count_is_caught_by_level_draw_on_kept_buffers() {
             .find(|r| r["level"] == "draw")
             .expect("a draw result")
             .clone();
-        (out.status.code(), draw)
+        (code, draw)
     };
     let (code, draw) = run("compact-control", COMPACT);
-    assert_eq!(code, Some(0), "control: {draw}");
+    assert_eq!(code, 0, "control: {draw}");
     let detail = draw["detail"].as_str().unwrap();
     assert!(detail.contains("on the kept buffers"), "{detail}");
     let bug = mutate(COMPACT, "if i >= compact.count {", "if i > compact.count {");
     let (code, draw) = run("compact-past-count", &bug);
     eprintln!("{draw}");
-    assert_ne!(code, Some(0), "the gate passed a planted bug");
+    assert_ne!(code, 0, "the gate passed a planted bug");
     assert_eq!(draw["pass"], false, "{draw}");
 }

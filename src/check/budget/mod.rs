@@ -321,9 +321,10 @@ impl Context<'_> {
     /// The pixel then changes as the oracle's composite along a ray that far off, which
     /// is evaluated here, on the pixel's own segments and in the GPU's order, at ±Δ
     /// along each screen axis and at ±ε_eye along two axes across the ray, and along
-    /// it where the eye is inside a tet of the pixel (the axes' largest changes add). The eye's rounding was each segment's own until
-    /// session 15: on a tet 100 units away it was 100 times the tet's vertices'. Each segment's
-    /// budget leaves that rounding out (`FaceClip::e_dir`): summed over a deep ray it
+    /// it where the eye is inside a tet of the pixel (the axes' largest changes add).
+    /// The eye's rounding was each segment's own until session 15: on a tet 100 units
+    /// away it was 100 times the tet's vertices'. Each segment's budget leaves that
+    /// rounding out (`FaceClip::e_dir`): summed over a deep ray it
     /// counted every face's move once per segment on both sides of it, where along one
     /// ray they cancel (session 13). A tet the shifted ray meets and the centre's does
     /// not is a coverage event, budgeted near the outline with the whole error.
