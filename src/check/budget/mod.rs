@@ -22,7 +22,8 @@
 
 use crate::frame::MeshFrame;
 use crate::raster_rule::CoverageRule;
-use crate::reference::clip::{clip_ray_tet, Segment};
+use crate::reference::camera::Ray;
+use crate::reference::clip::{Segment, TetPlanes};
 use crate::reference::integrate::{back_to_front, Integrator, Rgba};
 use crate::reference::raycast::{clip_to_eye, per_pixel_at};
 use crate::reference::{Camera, Image, TetMesh, TransferFunction};
@@ -121,9 +122,8 @@ pub fn budget_images(
         let pixel = y * width + x;
         let lo = covers.partition_point(|c| c.0 < pixel);
         let hi = covers.partition_point(|c| c.0 <= pixel);
-        ctxs.iter()
-            .map(|ctx| ctx.pixel_budget(x, y, segs, &covers[lo..hi], &terms, &rank))
-            .collect()
+        let geometry = ctx.pixel_geometry(x, y, segs, &covers[lo..hi], &terms, &rank);
+        ctxs.iter().map(|ctx| ctx.pixel_budget(&geometry)).collect()
     });
     (0..ctxs.len())
         .map(|m| Image {
@@ -156,8 +156,31 @@ fn frame_rounding(mesh: &TetMesh, cam: &Camera, frame: &MeshFrame) -> FrameRound
     }
 }
 
+/// One item of a pixel, in the GPU's order: an oracle segment of a drawn tet, or a
+/// drawn tet near its outline that may add a fragment the oracle does not have.
+struct Item {
+    t: u32,
+    seg: Option<Segment>,
+    cover: Cover,
+    /// The f32 errors of the segment's (l, s_f, s_b) (zero without a segment).
+    inputs: (f64, f64, f64),
+}
+
+/// What a pixel's budget needs that no method changes, found once for every method
+/// (`budget_images`): its items back to front, their input errors, and (perspective)
+/// each item's segment on every shifted ray of `ray_shift`.
+struct PixelGeometry {
+    n_segs: usize,
+    n_covers: usize,
+    items: Vec<Item>,
+    /// Per axis of `ray_shift`, per sign (−, +): each item's segment on that ray.
+    shifted: Vec<[Vec<Option<Segment>>; 2]>,
+}
+
 impl Context<'_> {
-    fn pixel_budget(
+    /// The pixel's [`PixelGeometry`]: the oracle's segments and the tets that may add a
+    /// fragment, in the GPU's order, with the geometry's part of their errors.
+    fn pixel_geometry(
         &self,
         x: u32,
         y: u32,
@@ -165,11 +188,8 @@ impl Context<'_> {
         covers: &[(u32, u32, Cover)],
         terms: &[TetTerms],
         rank: &[u32],
-    ) -> [f32; 4] {
-        let n_segs = segs.len();
-        // The pixel's items in the GPU's order, back to front: the oracle's segments and
-        // the tets that may add a fragment the oracle does not have.
-        let mut items: Vec<(u32, u32, Option<Segment>, Cover)> = Vec::with_capacity(segs.len());
+    ) -> PixelGeometry {
+        let mut ranked: Vec<(u32, u32, Option<Segment>, Cover)> = Vec::with_capacity(segs.len());
         for &(t, seg) in segs.iter() {
             if rank[t as usize] == u32::MAX {
                 continue;
@@ -178,28 +198,71 @@ impl Context<'_> {
                 .binary_search_by_key(&t, |c| c.1)
                 .map(|i| covers[i].2)
                 .unwrap_or_default();
-            items.push((rank[t as usize], t, Some(seg), cover));
+            ranked.push((rank[t as usize], t, Some(seg), cover));
         }
         for &(_, t, cover) in covers {
             if cover.add.is_some()
                 && rank[t as usize] != u32::MAX
                 && !segs.iter().any(|(s, _)| *s == t)
             {
-                items.push((rank[t as usize], t, None, cover));
+                ranked.push((rank[t as usize], t, None, cover));
             }
         }
-        items.sort_unstable_by_key(|i| i.0);
-        let ray = self.cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5);
-        // (oracle value, error bound per channel, coverage share) per item.
-        let evaluated: Vec<(Rgba, Rgba, f64)> = items
-            .iter()
-            .map(|&(_, t, seg, cover)| {
-                let pixel = (x as f64 + 0.5, y as f64 + 0.5);
-                self.item_error(t, seg, cover, &terms[t as usize], &ray, pixel)
+        ranked.sort_unstable_by_key(|i| i.0);
+        let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+        let ray = self.cam.pixel_ray(cx, cy);
+        let items: Vec<Item> = ranked
+            .into_iter()
+            .map(|(_, t, seg, cover)| Item {
+                t,
+                seg,
+                cover,
+                inputs: seg.map_or((0.0, 0.0, 0.0), |seg| {
+                    self.input_errors(t, &seg, &terms[t as usize], &ray, (cx, cy))
+                }),
             })
             .collect();
+        let shifted = if self.cam.is_orthographic() {
+            Vec::new()
+        } else {
+            let rays = self.shifted_rays(x, y, &items);
+            // Each tet's planes once, for all its shifted rays.
+            let planes: Vec<Option<TetPlanes>> = items
+                .iter()
+                .map(|item| {
+                    item.seg?;
+                    let t = item.t as usize;
+                    TetPlanes::new(&self.mesh.tet_positions(t), &self.mesh.tet_scalars(t))
+                })
+                .collect();
+            rays.iter()
+                .map(|pair| {
+                    pair.each_ref().map(|shifted| {
+                        planes
+                            .iter()
+                            .map(|p| p.as_ref()?.clip(shifted).and_then(clip_to_eye))
+                            .collect()
+                    })
+                })
+                .collect()
+        };
+        PixelGeometry {
+            n_segs: segs.len(),
+            n_covers: covers.len(),
+            items,
+            shifted,
+        }
+    }
+
+    fn pixel_budget(&self, geometry: &PixelGeometry) -> [f32; 4] {
+        // (oracle value, error bound per channel, coverage share) per item.
+        let evaluated: Vec<(Rgba, Rgba, f64)> = geometry
+            .items
+            .iter()
+            .map(|item| self.item_error(item))
+            .collect();
         let mut behind = [0.0; 4];
-        let mut behind_of = Vec::with_capacity(items.len());
+        let mut behind_of = Vec::with_capacity(evaluated.len());
         for (f, _, _) in &evaluated {
             behind_of.push(behind);
             behind = back_to_front(behind, *f);
@@ -223,48 +286,29 @@ impl Context<'_> {
         for c in 0..4 {
             budget[c] += 2.0 * U * behind[c].abs();
         }
-        if !self.cam.is_orthographic() {
-            let shift = self.ray_shift(x, y, &items, behind);
-            for c in 0..4 {
-                budget[c] += shift[c];
-            }
+        let shift = self.ray_shift(&geometry.shifted, behind);
+        for c in 0..4 {
+            budget[c] += shift[c];
         }
         let tol = budget.iter().fold(0.0f64, |a, &b| a.max(b));
         [
             tol as f32,
-            n_segs as f32,
+            geometry.n_segs as f32,
             coverage as f32,
-            covers.len() as f32,
+            geometry.n_covers as f32,
         ]
     }
 
-    /// One item's oracle value, its error bound per channel (C, α) and the coverage part
-    /// of that bound (max over channels).
-    fn item_error(
+    /// The f32 errors of a segment's (l, s_f, s_b), from the geometry alone.
+    fn input_errors(
         &self,
         t: u32,
-        seg: Option<Segment>,
-        cover: Cover,
+        seg: &Segment,
         terms: &TetTerms,
         ray: &crate::reference::camera::Ray,
         pixel: (f64, f64),
-    ) -> (Rgba, Rgba, f64) {
-        let Some(seg) = seg else {
-            // A fragment the oracle does not have: bounded by its thickness.
-            let l_add = cover.add.unwrap_or(0.0);
-            let b = &self.bounds[t as usize];
-            let alpha = -(-b.tau_max * l_add).exp_m1();
-            let d = [
-                b.k_max[0] * alpha,
-                b.k_max[1] * alpha,
-                b.k_max[2] * alpha,
-                alpha,
-            ];
-            return ([0.0; 4], d, d.iter().fold(0.0, |a: f64, &b| a.max(b)));
-        };
-        let (l, sf, sb) = (seg.length(), seg.s_front, seg.s_back);
-        let f = self.eval(l, sf, sb);
-        let (e_l, e_sf, e_sb) = if self.cam.is_orthographic() {
+    ) -> (f64, f64, f64) {
+        if self.cam.is_orthographic() {
             // Interpolated at the pixel on its fan triangle, with the thick vertex's
             // barycentric weight `apex`: the thick vertex's own value error (the hull
             // corners' values, l = 0 and the vertex scalars, are exact) and the fan
@@ -280,8 +324,30 @@ impl Context<'_> {
                 + ulps::INTERP * U * (terms.s_mag + g.s * terms.plane_px);
             (e_l, e_s, e_s)
         } else {
-            self.perspective_errors(t as usize, &seg, ray)
+            self.perspective_errors(t as usize, seg, ray)
+        }
+    }
+
+    /// One item's oracle value, its error bound per channel (C, α) and the coverage part
+    /// of that bound (max over channels).
+    fn item_error(&self, item: &Item) -> (Rgba, Rgba, f64) {
+        let (t, cover) = (item.t, item.cover);
+        let Some(seg) = item.seg else {
+            // A fragment the oracle does not have: bounded by its thickness.
+            let l_add = cover.add.unwrap_or(0.0);
+            let b = &self.bounds[t as usize];
+            let alpha = -(-b.tau_max * l_add).exp_m1();
+            let d = [
+                b.k_max[0] * alpha,
+                b.k_max[1] * alpha,
+                b.k_max[2] * alpha,
+                alpha,
+            ];
+            return ([0.0; 4], d, d.iter().fold(0.0, |a: f64, &b| a.max(b)));
         };
+        let (l, sf, sb) = (seg.length(), seg.s_front, seg.s_back);
+        let f = self.eval(l, sf, sb);
+        let (e_l, e_sf, e_sb) = item.inputs;
         let lookup = |s: f64| ulps::LOOKUP * U * (s.abs() + self.s_domain);
         let mut d = [0.0; 4];
         let mut add = |g: Rgba| {
@@ -319,43 +385,21 @@ impl Context<'_> {
     /// by Δ = DIR·U·|v|²/s pixels (v the ray's direction in pixels, s the focal length),
     /// and whose origin, the eye, is off by its rounding ε_eye (`FrameRounding`).
     /// The pixel then changes as the oracle's composite along a ray that far off, which
-    /// is evaluated here, on the pixel's own segments and in the GPU's order, at ±Δ
-    /// along each screen axis and at ±ε_eye along two axes across the ray, and along
-    /// it where the eye is inside a tet of the pixel (the axes' largest changes add).
+    /// `ray_shift` evaluates on the pixel's own segments and in the GPU's order. These
+    /// are the rays, per axis a pair (−, +): ±Δ along each screen axis, ±ε_eye along
+    /// two axes across the ray, and along it where the eye is inside a tet of the pixel.
     /// The eye's rounding was each segment's own until session 15: on a tet 100 units
     /// away it was 100 times the tet's vertices'. Each segment's budget leaves that
     /// rounding out (`FaceClip::e_dir`): summed over a deep ray it
     /// counted every face's move once per segment on both sides of it, where along one
     /// ray they cancel (session 13). A tet the shifted ray meets and the centre's does
     /// not is a coverage event, budgeted near the outline with the whole error.
-    fn ray_shift(
-        &self,
-        x: u32,
-        y: u32,
-        items: &[(u32, u32, Option<Segment>, Cover)],
-        centre: Rgba,
-    ) -> Rgba {
+    fn shifted_rays(&self, x: u32, y: u32, items: &[Item]) -> Vec<[Ray; 2]> {
         let cam = self.cam;
         let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
         let s = cam.pixel_scale();
         let (dx, dy) = (cx - 0.5 * cam.width as f64, cy - 0.5 * cam.height as f64);
         let delta = ulps::DIR * U * (s * s + dx * dx + dy * dy) / s;
-        let composite = |ray: &crate::reference::camera::Ray| {
-            let mut acc = [0.0; 4];
-            for &(_, t, seg, _) in items {
-                if seg.is_none() {
-                    continue;
-                }
-                let (p, sv) = (
-                    self.mesh.tet_positions(t as usize),
-                    self.mesh.tet_scalars(t as usize),
-                );
-                if let Some(sg) = clip_ray_tet(ray, &p, &sv).and_then(clip_to_eye) {
-                    acc = back_to_front(acc, self.eval(sg.length(), sg.s_front, sg.s_back));
-                }
-            }
-            acc
-        };
         // The eye's rounding translates the ray by up to ε_eye: across it, two more
         // axes; along it, a third where the eye lies inside a tet of the pixel, whose
         // segment starts at the eye (elsewhere a move along the ray changes no
@@ -365,23 +409,35 @@ impl Context<'_> {
         let across = dir.any_orthonormal_pair();
         let eye_inside = items
             .iter()
-            .any(|(_, _, seg, _)| seg.is_some_and(|s| s.t_front <= 0.0));
-        let translated = |axis: DVec3, sign: f64| crate::reference::camera::Ray {
+            .any(|item| item.seg.is_some_and(|s| s.t_front <= 0.0));
+        let translated = |axis: DVec3, sign: f64| Ray {
             origin: (DVec3::from(ray.origin) + sign * self.frame_err.eye * axis).to_array(),
             dir: ray.dir,
         };
-        let mut out = [0.0; 4];
-        for axis in 0..if eye_inside { 5 } else { 4 } {
-            let mut most = [0.0f64; 4];
-            for sign in [-1.0, 1.0] {
-                let shifted = match axis {
+        (0..if eye_inside { 5 } else { 4 })
+            .map(|axis| {
+                [-1.0, 1.0].map(|sign| match axis {
                     0 => cam.pixel_ray(cx + sign * delta, cy),
                     1 => cam.pixel_ray(cx, cy + sign * delta),
                     2 => translated(across.0, sign),
                     3 => translated(across.1, sign),
                     _ => translated(dir, sign),
-                };
-                let at = composite(&shifted);
+                })
+            })
+            .collect()
+    }
+
+    /// The pixel's change along `shifted_rays` (their segments, `PixelGeometry::shifted`)
+    /// from its composite `centre`: per axis the larger of its two rays' changes, and
+    /// the axes' changes add. Nothing for an orthographic camera, which has no rays here.
+    fn ray_shift(&self, shifted: &[[Vec<Option<Segment>>; 2]], centre: Rgba) -> Rgba {
+        let mut out = [0.0; 4];
+        for pair in shifted {
+            let mut most = [0.0f64; 4];
+            for segs in pair {
+                let at = segs.iter().flatten().fold([0.0; 4], |acc, sg| {
+                    back_to_front(acc, self.eval(sg.length(), sg.s_front, sg.s_back))
+                });
                 for c in 0..4 {
                     most[c] = most[c].max((at[c] - centre[c]).abs());
                 }
