@@ -83,9 +83,20 @@ impl Mutant {
 /// A mutant classified as equivalent (it cannot change any picture of valid input), with
 /// the reason: `shaders/mutants-equivalent.json`. `ptkit mutants` still runs it, so
 /// a classification that stops being true (the gate kills the mutant) is reported.
+///
+/// An entry names its mutant by the line's text before and after the edit, which
+/// survives edits elsewhere in the file. Where the same edit of the same text occurs
+/// on several lines (a loop bound repeated in one function), `line` says which: such a
+/// mutant shares its text with others that are not equivalent, and an entry matching
+/// them too would skip their full-corpus stage. If the file is edited above it, the
+/// entry then matches nothing and its mutant shows as a survivor again: never as a
+/// silent misclassification. A unit test holds every built-in entry to exactly one
+/// mutant.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 pub struct Equivalent {
     pub file: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub line: Option<usize>,
     pub before: String,
     pub after: String,
     pub reason: String,
@@ -102,8 +113,11 @@ pub fn parse_equivalent(text: &str) -> Result<Vec<Equivalent>, serde_json::Error
 impl Equivalent {
     /// Whether this entry classifies mutant `m` of `source`.
     pub fn matches(&self, m: &Mutant, source: &str) -> bool {
+        if self.file != m.file || self.line.is_some_and(|l| l != m.line) {
+            return false;
+        }
         let (before, after) = m.line_change(source);
-        self.file == m.file && self.before == before && self.after == after
+        self.before == before && self.after == after
     }
 }
 
@@ -438,6 +452,39 @@ fn call_mutants(toks: &[Token], k: usize, name: &str, sink: &mut Sink) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each entry of the built-in classification names exactly one mutant of the
+    /// built-in shaders: none is stale (its line edited away) and none also matches a
+    /// mutant it was not written for (it would skip that one's full-corpus stage).
+    #[test]
+    fn every_built_in_equivalent_names_one_mutant() {
+        use crate::gpu::shaders::{built_in_file, FILES};
+        let entries = parse_equivalent(EQUIVALENT_JSON).expect("the classification parses");
+        let catalogue: Vec<(Mutant, &str)> = FILES
+            .iter()
+            .flat_map(|&f| {
+                let src = built_in_file(f).expect("a built-in shader");
+                candidates(f, src).into_iter().map(move |m| (m, src))
+            })
+            .collect();
+        let wrong: Vec<String> = entries
+            .iter()
+            .filter_map(|e| {
+                let lines: Vec<usize> = catalogue
+                    .iter()
+                    .filter(|(m, src)| e.matches(m, src))
+                    .map(|(m, _)| m.line)
+                    .collect();
+                (lines.len() != 1).then(|| {
+                    format!(
+                        "{} `{}` -> `{}`: matches the mutants on lines {lines:?}",
+                        e.file, e.before, e.after
+                    )
+                })
+            })
+            .collect();
+        assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    }
 
     fn ops(src: &str) -> Vec<(Operator, String)> {
         candidates("t.wgsl", src)
