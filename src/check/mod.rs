@@ -134,20 +134,74 @@ impl PreintCache {
 /// count (256 records per block), small enough to cost little.
 const REUSE_TETS: std::ops::RangeInclusive<u32> = 1_000..=100_000;
 
-/// `tf` with τ = 0 at its nodes below the middle of its domain: the empty-space cull
-/// drops the tets whose scalars all lie there.
-fn transparent_below_middle(tf: &TransferFunction) -> TransferFunction {
-    let (s0, s1) = tf.domain();
-    let middle = 0.5 * (s0 + s1);
-    let points = tf
+/// `tf` with τ = 0 below `cut`: its points there zeroed, and a τ = 0 point at the cut
+/// (so that the cut need not fall on a point).
+fn transparent_below(tf: &TransferFunction, cut: f64) -> TransferFunction {
+    let mut points: Vec<crate::reference::TfPoint> = tf
         .points()
         .iter()
         .map(|p| crate::reference::TfPoint {
-            tau: if p.s < middle { 0.0 } else { p.tau },
+            tau: if p.s < cut { 0.0 } else { p.tau },
             ..*p
         })
         .collect();
+    if let Some(i) = points.iter().position(|p| p.s > cut) {
+        if i > 0 && points[i - 1].s < cut {
+            let k = tf.eval(cut).0;
+            points.insert(
+                i,
+                crate::reference::TfPoint {
+                    s: cut,
+                    k,
+                    tau: 0.0,
+                },
+            );
+        }
+    }
     TransferFunction::new(points).unwrap_or_else(|_| tf.clone())
+}
+
+/// Level `draw`'s culled frames on kept buffers, in the order they draw after the
+/// case's own frame: each TF transparent below a cut, with its drawn count.
+/// * The middle of the domain.
+/// * Where one is, the nearest cut above it whose count is ≡ 0 or 255 mod the
+///   compaction's scan block (`SCAN_GROUP` records) and at least a block below the
+///   middle frame's. There the scan's block count sits on its rounding edge, and one
+///   block too many (session 14's gap #798) reads the total of a block that this frame
+///   did not write and the one before did.
+///
+/// Other stale reads past the count (#769, #838) show best where the count falls inside
+/// a block, which the middle frame's mostly does.
+fn culled_frames(
+    case: &Case,
+    method: Method,
+    opts: &GpuRenderOptions,
+) -> Result<Vec<(TransferFunction, usize)>> {
+    let block = crate::gpu::layout::SCAN_GROUP as usize;
+    let all: Vec<u32> = (0..case.mesh.num_tets() as u32).collect();
+    let drawn = |tf: &TransferFunction| -> Result<usize> {
+        Ok(match crate::gpu::empty_space(tf, method, opts)? {
+            Some(space) => crate::gpu::cull::cull_order(&case.mesh, &all, &space).len(),
+            None => all.len(),
+        })
+    };
+    let (s0, s1) = case.tf.domain();
+    let at = |f: f64| transparent_below(&case.tf, s0 + f * (s1 - s0));
+    let middle = at(0.5);
+    let middle_drawn = drawn(&middle)?;
+    let mut frames = vec![(middle, middle_drawn)];
+    // Cuts at texel centres, where the counts change, up to 0.95 of the domain.
+    let texels = opts.tf_texels.max(2);
+    for k in 0..(0.45 * texels as f64) as usize {
+        let tf = at(0.5 + (k as f64 + 0.5) / texels as f64);
+        let count = drawn(&tf)?;
+        let edge = count % block == 0 || count % block == block - 1;
+        if count >= block - 1 && edge && middle_drawn > count.div_ceil(block) * block {
+            frames.push((tf, count));
+            break;
+        }
+    }
+    Ok(frames)
 }
 
 /// The full draw (12 vertices per tet through `raster_vs` / `raster_split_vs`, no
@@ -156,13 +210,14 @@ fn transparent_below_middle(tf: &TransferFunction) -> TransferFunction {
 /// users reach with `--no-compact`, would pass. One method per case, chosen by the case
 /// name, so the corpus covers every method's vertex path for the cost of one render.
 ///
-/// On meshes of `REUSE_TETS` tets the compacted draw runs twice more on one [`Scene`],
-/// as a viewer's frames do: the case's own frame (in reverse order), then one with a TF
-/// transparent below its middle, which the empty-space cull thins, so that its chunk is
-/// shorter than the compaction buffers kept from the frame before, whose lists and
-/// records lie past its count. That frame must give a fresh scene's render of it bit
-/// for bit. In the fresh buffers of every other render those entries are zero,
-/// so a read past the chunk's count went unseen (session 14's gaps #769 and #838).
+/// On meshes of `REUSE_TETS` tets the compacted draw runs more frames on one [`Scene`],
+/// as a viewer's frames do: the case's own frame (in reverse order), then the
+/// `culled_frames`, each with a TF transparent below a cut, which the empty-space cull
+/// thins, so that its chunk is shorter than the compaction buffers kept from the frame
+/// before, whose lists, records and block totals lie past its count. Each such frame
+/// must give a fresh scene's render of it bit for bit. In the fresh buffers of every
+/// other render those entries are zero, so a read past the chunk's count went unseen
+/// (session 14's gaps #769, #838 and #798).
 fn draw_paths_result(
     ctx: &GpuContext,
     case: &Case,
@@ -201,19 +256,30 @@ fn draw_paths_result(
             ..gpu_base.clone()
         };
         scene.render(&case.camera, &case.tf, *method, &reversed)?;
-        let cut = transparent_below_middle(&case.tf);
-        let kept = scene.render(&case.camera, &cut, *method, &same_order)?;
-        let fresh = crate::gpu::Scene::new(ctx, &case.mesh)?.render(
-            &case.camera,
-            &cut,
-            *method,
-            &same_order,
-        )?;
-        let reused = differ(&kept.image, &fresh.image);
+        let block = crate::gpu::layout::SCAN_GROUP as usize;
+        let mut reused = 0;
+        let mut frames = Vec::new();
+        for (cut, _) in culled_frames(case, *method, gpu_base)? {
+            let kept = scene.render(&case.camera, &cut, *method, &same_order)?;
+            let fresh = crate::gpu::Scene::new(ctx, &case.mesh)?.render(
+                &case.camera,
+                &cut,
+                *method,
+                &same_order,
+            )?;
+            let n = differ(&kept.image, &fresh.image);
+            reused += n;
+            let drawn = kept.timings.drawn;
+            frames.push(format!(
+                "{} culled ({drawn} drawn, ≡ {} mod {block}): {n} differ",
+                kept.timings.tets - drawn,
+                drawn % block
+            ));
+        }
         let detail = format!(
-            "; a frame with {} of {} tets culled, on the kept buffers vs fresh ones: {reused} differ",
-            kept.timings.tets - kept.timings.drawn,
-            kept.timings.tets
+            "; frames of {} tets on the kept buffers vs fresh ones, {}",
+            n_tets,
+            frames.join(", ")
         );
         (reused, detail)
     } else {

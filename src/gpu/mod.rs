@@ -257,6 +257,30 @@ fn render_in(
     })
 }
 
+/// What the empty-space cull of a render with these options tests each tet against:
+/// `None` where it culls nothing (`cull_empty` off, or a TF without τ = 0 anywhere).
+pub fn empty_space(
+    tf: &TransferFunction,
+    method: Method,
+    opts: &GpuRenderOptions,
+) -> Result<Option<cull::EmptySpace>> {
+    if !opts.cull_empty {
+        return Ok(None);
+    }
+    let grid = (method == Method::PreIntegrated).then(|| cull::PreintGrid {
+        n_s: opts.preint.as_ref().map_or_else(
+            || opts.tf_texels.clamp(2, tables::PREINT_SCALARS),
+            |p| p.n_s,
+        ),
+    });
+    let space = if method.reads_control_points() {
+        cull::EmptySpace::for_control_points(tf)
+    } else {
+        cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?
+    };
+    Ok(Some(space).filter(|s| !s.culls_nothing()))
+}
+
 /// The empty-space cull, the visibility order (host or device) and pass 1 over it:
 /// (the order of all tets, the drawn tets' records). Fills the cull, sort and pass-1
 /// fields of `timings`.
@@ -272,22 +296,7 @@ fn order_and_records(
     let pipes = ctx.pipelines();
     let gmesh = &scene.gmesh;
     let t = Instant::now();
-    let space = if opts.cull_empty {
-        let grid = (method == Method::PreIntegrated).then(|| cull::PreintGrid {
-            n_s: opts.preint.as_ref().map_or_else(
-                || opts.tf_texels.clamp(2, tables::PREINT_SCALARS),
-                |p| p.n_s,
-            ),
-        });
-        let space = if method.reads_control_points() {
-            cull::EmptySpace::for_control_points(tf)
-        } else {
-            cull::EmptySpace::for_tf(tf, opts.tf_texels, grid)?
-        };
-        Some(space).filter(|s| !s.culls_nothing())
-    } else {
-        None
-    };
+    let space = empty_space(tf, method, opts)?;
     let space_seconds = t.elapsed().as_secs_f64();
     // `auto` falls back on the CPU for a mesh the GPU sort cannot hold; `gpu` says why.
     let gpu_sort = opts.order.is_none()

@@ -224,7 +224,7 @@ fn perspective_segment_parameter_is_caught_by_l1() {
     assert_caught("persp-l1", &bug, PASS2, "L1", None);
 }
 
-/// Level `draw`'s second frame on kept buffers (session 15): scatter_main also running
+/// Level `draw`'s second frame on kept buffers (sessions 15, 16): scatter_main also running
 /// record `count`, one past the chunk, reads the previous frame's scan entry there and
 /// writes its stale triangles. Fresh buffers hold zeroes at that entry, so only a frame
 /// on buffers kept from a longer one shows it. The jittered mesh (20,480 tets) is in
@@ -253,9 +253,24 @@ fn compaction_past_the_count_is_caught_by_level_draw_on_kept_buffers() {
     assert_eq!(code, 0, "control: {draw}");
     let detail = draw["detail"].as_str().unwrap();
     assert!(detail.contains("on the kept buffers"), "{detail}");
-    let bug = mutate(COMPACT, "if i >= compact.count {", "if i > compact.count {");
-    let (code, draw) = run("compact-past-count", &bug);
-    eprintln!("{draw}");
-    assert_ne!(code, 0, "the gate passed a planted bug");
-    assert_eq!(draw["pass"], false, "{draw}");
+    // #838, and #798: one scan block too many where the count is ≡ 0 or 255 mod 256,
+    // which reads the total the previous frame left in the block past the count (the
+    // draw level picks its culled frame's cut to land on that residue).
+    for (name, before, after) in [
+        (
+            "compact-past-count",
+            "if i >= compact.count {",
+            "if i > compact.count {",
+        ),
+        (
+            "compact-extra-block",
+            "let blocks = (compact.count + SCAN_GROUP - 1u) / SCAN_GROUP;",
+            "let blocks = (compact.count + SCAN_GROUP + 1u) / SCAN_GROUP;",
+        ),
+    ] {
+        let (code, draw) = run(name, &mutate(COMPACT, before, after));
+        eprintln!("{name}: {draw}");
+        assert_ne!(code, 0, "{name}: the gate passed a planted bug");
+        assert_eq!(draw["pass"], false, "{name}: {draw}");
+    }
 }
