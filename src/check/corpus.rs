@@ -825,7 +825,20 @@ pub enum View {
         width: u32,
         height: u32,
     },
+    /// Orthographic along −z (azimuth and elevation 0), fitted: the centroid keys'
+    /// products with the view direction's zero components and its one of ±2³⁰ are
+    /// exact integers whose low words are zero on a dyadic lattice ([`KEYS_MESH`]).
+    Axis { width: u32, height: u32 },
 }
+
+/// The mesh of the centroid keys' case (`ptkit check`'s corpus, session 16): a dyadic
+/// lattice, whose tets share centroid depths by the layer (equal keys, so that a key
+/// off by one reorders them), seen along −z ([`View::Axis`]). Its centre vertex is
+/// moved 1.5·2⁻³⁶ along z (`KEYS_NUDGE`): 1.5·2⁻³⁷ in the mesh frame, whose quantised
+/// value floor(z·2^k) is zero through the `quantise` branch for a shift of −32 and
+/// below (k = 28 for a frame coordinate of at most 0.5).
+pub const KEYS_MESH: &str = "builtin:marschner-lobb:5";
+pub const KEYS_NUDGE: f32 = 1.5 / (1u64 << 36) as f32;
 
 /// The mesh the default corpus sees from inside: every tet across the eye plane
 /// (`CLASS_STRADDLE`) draws the whole viewport, so the straddlers' fragments grow with
@@ -863,6 +876,7 @@ impl View {
             ),
             View::Front { width, height } => format!("persp front {width}x{height}"),
             View::Inside { width, height, .. } => format!("persp eye-inside {width}x{height}"),
+            View::Axis { width, height } => format!("ortho along -z {width}x{height}"),
         }
     }
 
@@ -876,6 +890,9 @@ impl View {
             } => Camera::fit(bounds, 30.0, 20.0, zoom, width, height, perspective),
             View::Front { width, height } => {
                 Camera::fit(bounds, 0.0, 0.0, 1.0, width, height, true)
+            }
+            View::Axis { width, height } => {
+                Camera::fit(bounds, 0.0, 0.0, 1.0, width, height, false)
             }
             View::Inside { at, width, height } => {
                 let (lo, hi) = bounds;

@@ -292,6 +292,22 @@ fn builtin_corpus(
     cases.extend(corpus::viewport_edge_cases());
     cases.extend(corpus::limit_cases());
     cases.extend(corpus::degenerate_cases());
+    // The centroid keys' integer edges, in every corpus (level `sort`; session 14's
+    // gaps #866, #896 and #898): the two's-complement negation of a product whose low
+    // word is zero, and the quantisation of a coordinate just above 2^-37 frame units.
+    cases.push(view_case_edited(
+        corpus::KEYS_MESH,
+        corpus::View::Axis {
+            width: 64,
+            height: 64,
+        },
+        Some("centre vertex 1.5*2^-36 off its plane"),
+        |mesh| {
+            if let Some(p) = mesh.positions.iter_mut().find(|p| **p == [0.0; 3]) {
+                p[2] = corpus::KEYS_NUDGE;
+            }
+        },
+    )?);
     if kind != CorpusKind::Full {
         // A small mesh with the eye inside, so the sample and quick corpora draw
         // straddlers (`CLASS_STRADDLE`) and a whole mesh's records in order.

@@ -274,3 +274,55 @@ fn compaction_past_the_count_is_caught_by_level_draw_on_kept_buffers() {
         assert_eq!(draw["pass"], false, "{name}: {draw}");
     }
 }
+
+/// Level `sort` on the centroid keys' case (session 16): the lattice seen along −z with
+/// its centre vertex 1.5·2⁻³⁶ off its plane. Three slips in `centroid_keys.wgsl`'s exact
+/// integer arithmetic that no other view reaches: the negation's low word off by two
+/// (#896), its carry subtracted (#898), and the quantisation's shift of −32 taken as a
+/// shift (#866, which WGSL reduces modulo 32). The same case with the shipped shaders
+/// passes.
+#[test]
+fn centroid_key_integer_edges_are_caught_by_level_sort() {
+    if skip() {
+        return;
+    }
+    const KEYS: &str = include_str!("../../shaders/centroid_keys.wgsl");
+    let run = |name: &str, keys: &str| {
+        let dir = shader_dir(name, PASS1, PASS2);
+        std::fs::write(dir.join("centroid_keys.wgsl"), keys).unwrap();
+        let (code, doc) = check_json(&dir, &["--quick", "--only", "ortho along -z"]);
+        let _ = std::fs::remove_dir_all(&dir);
+        let sort = doc["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["level"] == "sort")
+            .expect("a sort result")
+            .clone();
+        (code, sort)
+    };
+    let (code, sort) = run("keys-control", KEYS);
+    assert_eq!(code, 0, "control: {sort}");
+    for (name, before, after) in [
+        (
+            "keys-negation-low",
+            "let lo = ~m.lo + 1u;",
+            "let lo = ~m.lo - 1u;",
+        ),
+        (
+            "keys-negation-carry",
+            "return U64(~m.hi + select(0u, 1u, lo == 0u), lo);",
+            "return U64(~m.hi - select(0u, 1u, lo == 0u), lo);",
+        ),
+        (
+            "keys-shift-32",
+            "} else if s > -32 {",
+            "} else if s >= -32 {",
+        ),
+    ] {
+        let (code, sort) = run(name, &mutate(KEYS, before, after));
+        eprintln!("{name}: {sort}");
+        assert_ne!(code, 0, "{name}: the gate passed a planted bug");
+        assert_eq!(sort["pass"], false, "{name}: {sort}");
+    }
+}
