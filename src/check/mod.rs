@@ -162,7 +162,7 @@ fn transparent_below(tf: &TransferFunction, cut: f64) -> TransferFunction {
 }
 
 /// Level `draw`'s culled frames on kept buffers, in the order they draw after the
-/// case's own frame: each TF transparent below a cut, with its drawn count.
+/// case's own frame: each TF transparent below a cut.
 /// * The middle of the domain.
 /// * Where one is, the nearest cut above it whose count is ≡ 0 or 255 mod the
 ///   compaction's scan block (`SCAN_GROUP` records) and at least a block below the
@@ -176,7 +176,7 @@ fn culled_frames(
     case: &Case,
     method: Method,
     opts: &GpuRenderOptions,
-) -> Result<Vec<(TransferFunction, usize)>> {
+) -> Result<Vec<TransferFunction>> {
     let block = crate::gpu::layout::SCAN_GROUP as usize;
     let all: Vec<u32> = (0..case.mesh.num_tets() as u32).collect();
     let drawn = |tf: &TransferFunction| -> Result<usize> {
@@ -189,7 +189,7 @@ fn culled_frames(
     let at = |f: f64| transparent_below(&case.tf, s0 + f * (s1 - s0));
     let middle = at(0.5);
     let middle_drawn = drawn(&middle)?;
-    let mut frames = vec![(middle, middle_drawn)];
+    let mut frames = vec![middle];
     // Cuts at texel centres, where the counts change, up to 0.95 of the domain.
     let texels = opts.tf_texels.max(2);
     for k in 0..(0.45 * texels as f64) as usize {
@@ -197,7 +197,7 @@ fn culled_frames(
         let count = drawn(&tf)?;
         let edge = count % block == 0 || count % block == block - 1;
         if count >= block - 1 && edge && middle_drawn > count.div_ceil(block) * block {
-            frames.push((tf, count));
+            frames.push(tf);
             break;
         }
     }
@@ -259,7 +259,7 @@ fn draw_paths_result(
         let block = crate::gpu::layout::SCAN_GROUP as usize;
         let mut reused = 0;
         let mut frames = Vec::new();
-        for (cut, _) in culled_frames(case, *method, gpu_base)? {
+        for cut in culled_frames(case, *method, gpu_base)? {
             let kept = scene.render(&case.camera, &cut, *method, &same_order)?;
             let fresh = crate::gpu::Scene::new(ctx, &case.mesh)?.render(
                 &case.camera,
