@@ -129,7 +129,7 @@ impl PreintCache {
     }
 }
 
-/// Mesh sizes whose draw level also runs two frames on kept buffers: big enough for
+/// Mesh sizes whose draw level also runs frames on kept buffers: big enough for
 /// the culled frame's chunk to leave whole scan blocks of the previous frame past its
 /// count (256 records per block), small enough to cost little.
 const REUSE_TETS: std::ops::RangeInclusive<u32> = 1_000..=100_000;

@@ -224,55 +224,84 @@ fn perspective_segment_parameter_is_caught_by_l1() {
     assert_caught("persp-l1", &bug, PASS2, "L1", None);
 }
 
-/// Level `draw`'s second frame on kept buffers (sessions 15, 16): scatter_main also running
+/// Runs `ptkit check ARGS` with shader `file` replaced by `src` (the others shipped);
+/// returns its exit code and its first result at `level`.
+fn check_level_with(
+    name: &str,
+    file: &str,
+    src: &str,
+    args: &[&str],
+    level: &str,
+) -> (i32, serde_json::Value) {
+    let dir = shader_dir(name, PASS1, PASS2);
+    std::fs::write(dir.join(file), src).unwrap();
+    let (code, doc) = check_json(&dir, args);
+    let _ = std::fs::remove_dir_all(&dir);
+    let result = doc["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["level"] == level)
+        .unwrap_or_else(|| panic!("a {level} result"))
+        .clone();
+    (code, result)
+}
+
+/// `ptkit check ARGS` with the shipped `file` (`shipped`) passes, and with each
+/// `(name, before, after)` planted in it fails at `level`. Returns the control's result
+/// at `level`.
+fn assert_each_planted_fails_at(
+    file: &str,
+    shipped: &str,
+    args: &[&str],
+    level: &str,
+    bugs: &[(&str, &str, &str)],
+) -> serde_json::Value {
+    let (code, control) = check_level_with(&format!("{level}-control"), file, shipped, args, level);
+    assert_eq!(code, 0, "control: {control}");
+    for &(name, before, after) in bugs {
+        let (code, result) =
+            check_level_with(name, file, &mutate(shipped, before, after), args, level);
+        eprintln!("{name}: {result}");
+        assert_ne!(code, 0, "{name}: the gate passed a planted bug");
+        assert_eq!(result["pass"], false, "{name}: {result}");
+    }
+    control
+}
+
+/// Level `draw`'s frames on kept buffers (sessions 15, 16): scatter_main also running
 /// record `count`, one past the chunk, reads the previous frame's scan entry there and
-/// writes its stale triangles. Fresh buffers hold zeroes at that entry, so only a frame
-/// on buffers kept from a longer one shows it. The jittered mesh (20,480 tets) is in
-/// the draw level's size range; the same command with the shipped shaders passes.
+/// writes its stale triangles (#838); one scan block too many where the count is ≡ 0 or
+/// 255 mod 256 reads the total the previous frame left in the block past the count
+/// (#798; the draw level picks a culled frame's cut to land on that residue). Fresh
+/// buffers hold zeroes at those entries, so only a frame on buffers kept from a longer
+/// one shows them. The jittered mesh (20,480 tets) is in the draw level's size range;
+/// the same command with the shipped shaders passes.
 #[test]
 fn compaction_past_the_count_is_caught_by_level_draw_on_kept_buffers() {
     if skip() {
         return;
     }
-    const COMPACT: &str = include_str!("../../shaders/pass2_compact.wgsl");
-    let run = |name: &str, compact: &str| {
-        let dir = shader_dir(name, PASS1, PASS2);
-        std::fs::write(dir.join("pass2_compact.wgsl"), compact).unwrap();
-        let (code, doc) = check_json(&dir, &["builtin:jittered", "--size", "96"]);
-        let _ = std::fs::remove_dir_all(&dir);
-        let draw = doc["results"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|r| r["level"] == "draw")
-            .expect("a draw result")
-            .clone();
-        (code, draw)
-    };
-    let (code, draw) = run("compact-control", COMPACT);
-    assert_eq!(code, 0, "control: {draw}");
-    let detail = draw["detail"].as_str().unwrap();
+    let control = assert_each_planted_fails_at(
+        "pass2_compact.wgsl",
+        include_str!("../../shaders/pass2_compact.wgsl"),
+        &["builtin:jittered", "--size", "96"],
+        "draw",
+        &[
+            (
+                "compact-past-count",
+                "if i >= compact.count {",
+                "if i > compact.count {",
+            ),
+            (
+                "compact-extra-block",
+                "let blocks = (compact.count + SCAN_GROUP - 1u) / SCAN_GROUP;",
+                "let blocks = (compact.count + SCAN_GROUP + 1u) / SCAN_GROUP;",
+            ),
+        ],
+    );
+    let detail = control["detail"].as_str().unwrap();
     assert!(detail.contains("on the kept buffers"), "{detail}");
-    // #838, and #798: one scan block too many where the count is ≡ 0 or 255 mod 256,
-    // which reads the total the previous frame left in the block past the count (the
-    // draw level picks its culled frame's cut to land on that residue).
-    for (name, before, after) in [
-        (
-            "compact-past-count",
-            "if i >= compact.count {",
-            "if i > compact.count {",
-        ),
-        (
-            "compact-extra-block",
-            "let blocks = (compact.count + SCAN_GROUP - 1u) / SCAN_GROUP;",
-            "let blocks = (compact.count + SCAN_GROUP + 1u) / SCAN_GROUP;",
-        ),
-    ] {
-        let (code, draw) = run(name, &mutate(COMPACT, before, after));
-        eprintln!("{name}: {draw}");
-        assert_ne!(code, 0, "{name}: the gate passed a planted bug");
-        assert_eq!(draw["pass"], false, "{name}: {draw}");
-    }
 }
 
 /// Level `sort` on the centroid keys' case (session 16): the lattice seen along −z with
@@ -286,43 +315,27 @@ fn centroid_key_integer_edges_are_caught_by_level_sort() {
     if skip() {
         return;
     }
-    const KEYS: &str = include_str!("../../shaders/centroid_keys.wgsl");
-    let run = |name: &str, keys: &str| {
-        let dir = shader_dir(name, PASS1, PASS2);
-        std::fs::write(dir.join("centroid_keys.wgsl"), keys).unwrap();
-        let (code, doc) = check_json(&dir, &["--quick", "--only", "ortho along -z"]);
-        let _ = std::fs::remove_dir_all(&dir);
-        let sort = doc["results"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|r| r["level"] == "sort")
-            .expect("a sort result")
-            .clone();
-        (code, sort)
-    };
-    let (code, sort) = run("keys-control", KEYS);
-    assert_eq!(code, 0, "control: {sort}");
-    for (name, before, after) in [
-        (
-            "keys-negation-low",
-            "let lo = ~m.lo + 1u;",
-            "let lo = ~m.lo - 1u;",
-        ),
-        (
-            "keys-negation-carry",
-            "return U64(~m.hi + select(0u, 1u, lo == 0u), lo);",
-            "return U64(~m.hi - select(0u, 1u, lo == 0u), lo);",
-        ),
-        (
-            "keys-shift-32",
-            "} else if s > -32 {",
-            "} else if s >= -32 {",
-        ),
-    ] {
-        let (code, sort) = run(name, &mutate(KEYS, before, after));
-        eprintln!("{name}: {sort}");
-        assert_ne!(code, 0, "{name}: the gate passed a planted bug");
-        assert_eq!(sort["pass"], false, "{name}: {sort}");
-    }
+    assert_each_planted_fails_at(
+        "centroid_keys.wgsl",
+        include_str!("../../shaders/centroid_keys.wgsl"),
+        &["--quick", "--only", "ortho along -z"],
+        "sort",
+        &[
+            (
+                "keys-negation-low",
+                "let lo = ~m.lo + 1u;",
+                "let lo = ~m.lo - 1u;",
+            ),
+            (
+                "keys-negation-carry",
+                "return U64(~m.hi + select(0u, 1u, lo == 0u), lo);",
+                "return U64(~m.hi - select(0u, 1u, lo == 0u), lo);",
+            ),
+            (
+                "keys-shift-32",
+                "} else if s > -32 {",
+                "} else if s >= -32 {",
+            ),
+        ],
+    );
 }
