@@ -98,17 +98,22 @@ impl PreIntTable {
         out
     }
 
-    /// Σ |node| per channel over the eight nodes [`PreIntTable::lookup`] mixes at these
-    /// inputs: what bounds the rounding of the mix's weights (`ptkit check`'s budget).
-    pub fn corner_sum(&self, s_front: f64, s_back: f64, l: f64) -> Rgba {
-        let [(i0, _), (k0, _), (j0, _)] = self.cells(s_front, s_back, l);
+    /// Σ over the eight nodes [`PreIntTable::lookup`] mixes at these inputs of |node|
+    /// times the sum of the pairwise products of its weight's three factors,
+    /// f₂f₃ + f₁f₃ + f₁f₂ (each factor 1 − w or w along one axis), per channel: an
+    /// absolute error δ in one factor moves that node's weight by δ times the other
+    /// two, so this bounds what the rounding of the factors does to the mix
+    /// (`ptkit check`'s budget).
+    pub fn corner_pair_sum(&self, s_front: f64, s_back: f64, l: f64) -> Rgba {
+        let [(i0, wf), (k0, wb), (j0, wl)] = self.cells(s_front, s_back, l);
         let mut out = [0.0; 4];
-        for dj in 0..2 {
-            for dk in 0..2 {
-                for di in 0..2 {
+        for (dj, cj) in [(0, 1.0 - wl), (1, wl)] {
+            for (dk, ck) in [(0, 1.0 - wb), (1, wb)] {
+                for (di, ci) in [(0, 1.0 - wf), (1, wf)] {
+                    let pairs = ck * ci + cj * ci + cj * ck;
                     let v = self.node(i0 + di, k0 + dk, j0 + dj);
                     for c in 0..4 {
-                        out[c] += (v[c] as f64).abs();
+                        out[c] += pairs * (v[c] as f64).abs();
                     }
                 }
             }

@@ -1,6 +1,7 @@
 //! Segment integration against closed forms and brute-force quadrature of the
 //! emission–absorption ODE.
 
+use approx::assert_relative_eq;
 use proptest::prelude::*;
 use ptkit_reference::integrate::{
     back_to_front, exact_segment, exact_segment_series, front_to_back, Integrator, PsiSource,
@@ -151,23 +152,37 @@ fn pre_integration_table_nodes_hold_the_exact_integral() {
     }
     // Clamped beyond l_max and the scalar domain.
     assert_eq!(t.lookup(-1.0, 2.0, 9.0), t.lookup(0.0, 1.0, 2.0));
-    // `corner_sum` adds the eight nodes the lookup mixes: at a point inside cell
-    // (2, 6, 1), nodes 2–3 along s_front, 6–7 along s_back, 1–2 along l.
+    // `corner_pair_sum` weighs the eight nodes the lookup mixes by their factors'
+    // pairwise products: at a point inside cell (2, 6, 1), nodes 2–3 along s_front
+    // (weight 0.3 on node 3), 6–7 along s_back (0.1 on 7), 1–2 along l (0.4 on 2).
     let (sf, sb, l) = (0.23, 0.61, 0.7);
     let mut want = [0.0f64; 4];
+    let mut nodes = [0.0f64; 4];
     for (i_f, i_b, j) in
         (2..4).flat_map(|a| (6..8).flat_map(move |b| (1..3).map(move |c| (a, b, c))))
     {
+        let factor = |w: f64, upper: bool| if upper { w } else { 1.0 - w };
+        let (a, b, c) = (
+            factor(0.3, i_f == 3),
+            factor(0.1, i_b == 7),
+            factor(0.4, j == 2),
+        );
         let node = t.data[(j * 11 + i_b) * 11 + i_f];
-        for c in 0..4 {
-            want[c] += f64::from(node[c]).abs();
+        for k in 0..4 {
+            want[k] += (b * c + a * c + a * b) * f64::from(node[k]).abs();
+            nodes[k] += f64::from(node[k]).abs();
         }
     }
-    assert_eq!(t.corner_sum(sf, sb, l), want);
+    let pair_sum = t.corner_pair_sum(sf, sb, l);
+    for c in 0..4 {
+        assert_relative_eq!(pair_sum[c], want[c], max_relative = 1e-12);
+        // Each pairwise product is below 1: at most the nodes' plain sum.
+        assert!(pair_sum[c] <= nodes[c]);
+    }
     let got = t.lookup(sf, sb, l);
     for c in 0..4 {
         assert!(
-            got[c] <= want[c],
+            got[c] <= nodes[c],
             "a mix of eight non-negative nodes is below their sum"
         );
     }

@@ -4,7 +4,9 @@
 
 use super::inputs::{face_clips, gradient, missed_chord, projection_error, thick_vertex_errors};
 use super::pixels::{pixel_centre, pixels_inside, pixels_near, segment_distance};
-use super::terms::{snap_distance, ulps, Context, Cover, FanGradient, TetTerms, U};
+use super::terms::{
+    interp_rounding, snap_distance, ulps, Context, Cover, FanGradient, TetTerms, U,
+};
 use crate::raster_rule::{viewport_error, CoverageRule, SnapTriangle};
 use crate::reference::record::tet_record;
 use crate::reference::Camera;
@@ -260,7 +262,7 @@ impl Context<'_> {
         if mesh.signed_volume(t) == 0.0 {
             // A flat tet the GPU still classifies: the oracle's clip gives it no segment
             // anywhere, the GPU fragments of thickness up to pass 1's rounding.
-            let l_gpu = e_l_tv + ulps::INTERP * U * l_tv;
+            let l_gpu = e_l_tv + interp_rounding(l_tv, 0.0, 0.0);
             let mut covers = Vec::new();
             pixels_inside(
                 &hull.iter().map(|&k| q[k]).collect::<Vec<_>>(),
@@ -413,8 +415,9 @@ fn ortho_covers(
 ) -> Vec<(u32, Cover)> {
     let (q, hull, tv, l_tv) = (&fan.q, &fan.hull, fan.tv, fan.l_tv);
     let n = hull.len();
-    // The rasterizer's plane evaluation (`ulps::INTERP`), of the largest gradient.
-    let interp = |g: f64| ulps::INTERP * U * (l_tv + g * fan.plane_px);
+    // The rasterizer's plane evaluation (`interp_rounding`), of the largest gradient:
+    // within `delta` of the triangle the plane's value exceeds l_tv by at most g·delta.
+    let interp = |g: f64| interp_rounding(l_tv + g * delta, g, fan.plane_px);
     let mut pixels = Vec::new();
     for i in 0..n {
         pixels_near(q[hull[i]], q[hull[(i + 1) % n]], delta, cam, |p| {

@@ -36,8 +36,8 @@ mod inputs;
 mod pixels;
 mod terms;
 
+use terms::{interp_rounding, ulps, Context, Cover, FrameRounding, TetTerms, TfBounds};
 pub use terms::{snap_distance, SUBPIXEL_BITS, U};
-use terms::{ulps, Context, Cover, FrameRounding, TetTerms, TfBounds};
 
 /// The per-pixel L2 budget of one method: channel 0 the tolerance (max-abs over RGBA),
 /// 1 the number of oracle segments on the ray, 2 the coverage share of the tolerance,
@@ -316,12 +316,10 @@ impl Context<'_> {
             // evaluation.
             let (g, apex) = terms.triangle_at(DVec2::new(pixel.0, pixel.1));
             let moved = apex * terms.e_tv + (1.0 - apex) * terms.e_corner;
-            let e_l = apex * terms.e_l
-                + g.l * moved
-                + ulps::INTERP * U * (terms.l_tv + g.l * terms.plane_px);
-            let e_s = apex * terms.e_s
-                + g.s * moved
-                + ulps::INTERP * U * (terms.s_mag + g.s * terms.plane_px);
+            let e_l =
+                apex * terms.e_l + g.l * moved + interp_rounding(terms.l_tv, g.l, terms.plane_px);
+            let e_s =
+                apex * terms.e_s + g.s * moved + interp_rounding(terms.s_mag, g.s, terms.plane_px);
             (e_l, e_s, e_s)
         } else {
             self.perspective_errors(t as usize, seg, ray)

@@ -23,21 +23,31 @@ pub(super) mod ulps {
     /// squares, two sums, sqrt) and the frame scale.
     pub const RECORD: f64 = 8.0;
     /// The rasterizer's attribute plane a0 + da/dx·x + da/dy·y, with the plane set up
-    /// from three vertices (two differences, a 2×2 solve): 6. Pass 2 interpolates
-    /// perspective-correctly with w = 1 (`Fragment::segment`): the plane of a/w over
-    /// the plane of 1/w, which is 1 within the weights' rounding (2) and whose quotient
-    /// rounds once (1).
-    pub const INTERP: f64 = 9.0;
+    /// from three vertices (two differences, a 2×2 solve): 6, of the vertex value and
+    /// of the gradient times the plane's magnitude (extent + largest coordinate).
+    pub const INTERP_PLANE: f64 = 6.0;
+    /// Pass 2 interpolates perspective-correctly with w = 1 (`Fragment::segment`): the
+    /// plane of a/w over the plane of 1/w, which is 1 within the weights' rounding (2;
+    /// exactly 1 for a plane, whose differences of equal w vanish) and whose quotient
+    /// rounds once (1). Both scale the interpolated value: relative to it, not to the
+    /// plane's magnitude (until session 17 these 3 ulps were counted of the magnitude).
+    pub const INTERP_DIVIDE: f64 = 3.0;
     /// A table coordinate (s − s0)/(s1 − s0)·(n − 1), or D/(D + 1)·(n − 1): three
     /// operations, then the weight `u − floor(u)`.
     pub const LOOKUP: f64 = 4.0;
     /// The fragment's integration formula beyond its inputs (`integration_rounding`).
     pub const EVAL: f64 = 4.0;
     /// Pre-integration's trilinear lookup of its eight table corners
-    /// (`integration_rounding`): the weights' factors, absolute per corner
-    /// (`MIX_FACTORS`, of Σ|v_i|), and relative to the lookup itself the weights'
-    /// products (2), the terms (1) and the running sum (7).
-    pub const MIX_FACTORS: f64 = 9.0;
+    /// (`integration_rounding`): each weight factor `mix(1 − w, w, o)`, absolute (of
+    /// the other two factors' products and the corner, `corner_pair_sum`), with w
+    /// exact (`u − floor(u)`). For o = 0 it is x = fl(1 − w), off by U·(1 − w). For
+    /// o = 1, formed as x·0 + y·1 it is y = w exactly; formed as x + (y − x) (or its
+    /// fma), w > 1/2 makes every step exact (1 − w and then 2w − 1 are multiples of
+    /// 2⁻²⁴ that f32 holds, Sterbenz), and w ≤ 1/2 leaves x's error cancelled to first
+    /// order and two roundings, U·(1 − 2w) + U·w. Either way at most U·(1 − w) ≤ U.
+    /// Relative to the lookup itself (`TRILINEAR`): the weights' two products (2), the
+    /// terms (1) and the running sum (7).
+    pub const MIX_FACTOR: f64 = 1.0;
     pub const TRILINEAR: f64 = 10.0;
     /// One blend: 1 − α, the product and the sum.
     pub const BLEND: f64 = 3.0;
@@ -56,6 +66,14 @@ pub(super) mod ulps {
     /// components within 3U of Σ|terms| ≤ 3√3U·|v| in angle, the camera basis's own f32
     /// rounding (2U); its length's rounding scales every t alike.
     pub const DIR: f64 = 8.0;
+}
+
+/// The rasterizer's rounding of an attribute interpolated at a pixel centre
+/// (`ulps::INTERP_PLANE`, `ulps::INTERP_DIVIDE`): `value` bounds the attribute's
+/// magnitude there, `gradient` is its triangle's (per pixel) and `plane_px` the
+/// plane's magnitude in pixels (extent + largest coordinate).
+pub(super) fn interp_rounding(value: f64, gradient: f64, plane_px: f64) -> f64 {
+    ulps::INTERP_PLANE * U * (value + gradient * plane_px) + ulps::INTERP_DIVIDE * U * value
 }
 
 /// Snapping distance in pixels.
