@@ -510,6 +510,50 @@ pub fn eye_plane_cases() -> Vec<Case> {
     cases
 }
 
+/// A straddler with the eye inside it, 2⁻⁴ beside one of its edges, seen by
+/// [`tet_camera_perspective`] (pass 2's `straddle_rect`; session 16's gap #410). The
+/// edge from vertex 0 (behind the eye) to vertex 1 crosses the eye plane at
+/// q = (2⁻⁴, 0), just right of the view axis, and the tet's other two crossings lie far
+/// to the left; every front vertex projects left of the image's centre. So only q
+/// opens the straddler's rectangle to the viewport's right side, and the rays to the
+/// right of vertex 1's projection meet the tet only in the thin wedge at that edge
+/// (chords of 2⁻⁴ to 2 units, optical depths 0.01 to 0.3). q lies well inside
+/// `straddle_rect`'s slack, (|v₀.x| + |v₁.x|)/4096 = 0.25; a slack of
+/// (|v₀.x| − |v₁.x|)/4096 is negative there and opens neither side. Dyadic throughout:
+/// the crossing and every projection are exact in f32.
+pub fn straddle_slack_case() -> Option<Case> {
+    straddle_slack_scaled(STRADDLE_SLACK_SCALE)
+}
+
+/// The view coordinates' factor of [`straddle_slack_case`].
+pub const STRADDLE_SLACK_SCALE: f64 = 1.1;
+
+fn straddle_slack_scaled(scale: f64) -> Option<Case> {
+    let (s, tf) = tet_scalars(0, 0);
+    // View coordinates (x, y, depth) under the camera that looks along −z.
+    let view = [
+        [256.0, 0.0, -1024.0],
+        [-767.75, 0.0, 3072.0],
+        [-4864.0, -4096.0, 3072.0],
+        [-4864.0, 4096.0, 3072.0],
+    ];
+    let positions: Vec<[f32; 3]> = view
+        .iter()
+        .map(|v| [v[0], v[1], -v[2]].map(|x: f64| (x * scale) as f32))
+        .collect();
+    let (mesh, report) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]).ok()?;
+    // Re-orientation would move vertex 0 off index 0, where the slack's pair starts.
+    (report.reoriented == 0).then(|| Case {
+        name: "straddle-slack-axis".into(),
+        mesh,
+        camera: tet_camera_perspective(),
+        tf,
+        row: None,
+        // The chords run to thousands of units: the table spans the tet's longest edge.
+        preint_l_max: None,
+    })
+}
+
 /// Tets with one corner far off the screen, whose fans the rasterizer must clip
 /// (docs/tolerances.md "Vertices far off the screen"):
 /// * perspective: [`eye_plane_cases`]' front tet with the plane's vertex moved to view

@@ -339,3 +339,28 @@ fn centroid_key_integer_edges_are_caught_by_level_sort() {
         ],
     );
 }
+
+/// L2 on the straddler whose eye-plane crossing lies 0.07 units right of the view axis,
+/// inside `straddle_rect`'s slack (session 17; the whole-catalogue gap #410): a slack of
+/// (|v_i| − |v_j|)/4096 is negative there, so the crossing opens neither side of the
+/// rectangle and the pixels right of the front vertices lose the tet's thin wedge
+/// (2,496 of 4,096 pixels over budget on lavapipe). The same case with the shipped
+/// shaders passes.
+#[test]
+fn straddle_slack_difference_is_caught_by_l2() {
+    if skip() {
+        return;
+    }
+    let control = assert_each_planted_fails_at(
+        "pass2_raster.wgsl",
+        PASS2,
+        &["--quick", "--only", "straddle-slack-axis"],
+        "L2",
+        &[(
+            "straddle-slack-difference",
+            "let slack = (abs(v[i].xy) + abs(v[j].xy)) / 4096.0;",
+            "let slack = (abs(v[i].xy) - abs(v[j].xy)) / 4096.0;",
+        )],
+    );
+    assert_eq!(control["pass"], true, "{control}");
+}
