@@ -554,6 +554,43 @@ fn straddle_slack_scaled(scale: f64) -> Option<Case> {
     })
 }
 
+/// A straddler with a face in the horizontal plane through the eye, seen by the
+/// perspective single-tet camera on an image of odd height (64×63), so that the middle
+/// row's pixel centres lie on the view axis's row exactly: their f32 rays have
+/// dir.y = 0 and meet that face's normal (0, n_y, 0) in n·dir = 0 and n·(a − eye) = 0,
+/// exactly (the frame maps the face and the eye to the same f32 y). Pass 2 must skip the
+/// face for those rays (its `denom > 0` and `num < 0` tests; session 16's gap #661,
+/// `denom >= 0`, takes min(t_out, 0/0) instead, which a device whose `min` returns its
+/// NaN operand turns into NaN pixels: emulated, 56 of 661 pixels). The rest of the rays
+/// meet a straddler whose exact ray may just miss it where the f32 clip does not: the
+/// case that showed the budget's missing `straddler_covers` (2 pixels over a budget of
+/// 0).
+pub fn face_plane_case() -> Option<Case> {
+    let (s, tf) = tet_scalars(0, 0);
+    let positions = vec![
+        [-1.0, 0.0, 1.0],
+        [1.5, 0.0, -2.0],
+        [-0.5, 0.0, -4.0],
+        [0.0, 1.0, -3.0],
+    ];
+    let (mesh, _) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]).ok()?;
+    let camera = Camera::look_at(
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, -1.0],
+        [0.0, 1.0, 0.0],
+        TET_IMAGE,
+        TET_IMAGE - 1,
+        Projection::Perspective { fov_y_deg: 90.0 },
+    );
+    Some(tet_case(
+        "face-plane-through-eye".into(),
+        mesh,
+        camera,
+        &tf,
+        None,
+    ))
+}
+
 /// Tets with one corner far off the screen, whose fans the rasterizer must clip
 /// (docs/tolerances.md "Vertices far off the screen"):
 /// * perspective: [`eye_plane_cases`]' front tet with the plane's vertex moved to view

@@ -288,6 +288,7 @@ fn builtin_corpus(
     cases.extend(corpus::eye_plane_cases());
     cases.extend(corpus::straddler_case(seed));
     cases.extend(corpus::straddle_slack_case());
+    cases.extend(corpus::face_plane_case());
     cases.extend(corpus::negative_domain_case());
     cases.extend(corpus::far_vertex_cases());
     cases.extend(corpus::viewport_edge_cases());

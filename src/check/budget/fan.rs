@@ -165,6 +165,13 @@ impl Context<'_> {
         // A flat tet's record is discarded (its thick ray has no segment), but the GPU
         // classifies its projection like any other: budget it by the projection's class.
         let class_id = rec.projection.class.id();
+        // A straddler has no fan: a rectangle of fragments that each clip their own ray.
+        // One whose vertices f64 puts all in front but f32 may not gets both.
+        let straddler = self.may_straddle(t);
+        let in_front = p.iter().all(|&v| cam.view_depth(v) > 0.0);
+        if straddler && !in_front {
+            return (terms, self.straddler_covers(t));
+        }
         if class_id == 0 || (rec.class_id == 0 && mesh.signed_volume(t) != 0.0) {
             return (terms, Vec::new());
         }
@@ -237,7 +244,10 @@ impl Context<'_> {
         // position error) of a fan edge.
         let delta = snap_distance() + e_tv + e_vtx;
         let snapped = snapped_fan(self.rule, cam, &fan, class_id, e_vtx, e_tv);
-        let covers = self.fan_covers(t, &fan, delta, e_l_tv, s_hi - s_lo, snapped.as_ref());
+        let mut covers = self.fan_covers(t, &fan, delta, e_l_tv, s_hi - s_lo, snapped.as_ref());
+        if straddler {
+            covers.extend(self.straddler_covers(t));
+        }
         (terms, covers)
     }
 

@@ -34,6 +34,7 @@ mod fan;
 mod formula;
 mod inputs;
 mod pixels;
+mod straddle;
 mod terms;
 
 use terms::{interp_rounding, ulps, Context, Cover, FrameRounding, TetTerms, TfBounds};
