@@ -214,7 +214,7 @@ mod tests {
                 p[1] = eye + k * (p[0] - eye) + Vec3::splat(rng.random_range(-1e-4..1e-4));
             }
             let eye = DVec3::from(cam.eye);
-            let depth = p.map(|q| (DVec3::from(q.as_dvec3()) - eye).dot(DVec3::from(cam.forward)));
+            let depth = p.map(|q| (q.as_dvec3() - eye).dot(DVec3::from(cam.forward)));
             if !(depth.iter().any(|&z| z < 0.0) && depth.iter().any(|&z| z > 0.0)) {
                 continue;
             }
