@@ -4,6 +4,7 @@
 
 use super::inputs::{face_clips, gradient, missed_chord, projection_error, thick_vertex_errors};
 use super::pixels::{pixel_centre, pixels_inside, pixels_near, segment_distance};
+use super::straddle::Straddle;
 use super::terms::{
     interp_rounding, snap_distance, ulps, Context, Cover, FanGradient, TetTerms, U,
 };
@@ -166,10 +167,9 @@ impl Context<'_> {
         // classifies its projection like any other: budget it by the projection's class.
         let class_id = rec.projection.class.id();
         // A straddler has no fan: a rectangle of fragments that each clip their own ray.
-        // One whose vertices f64 puts all in front but f32 may not gets both.
-        let straddler = self.may_straddle(t);
-        let in_front = p.iter().all(|&v| cam.view_depth(v) > 0.0);
-        if straddler && !in_front {
+        // One that f32 may classify either way gets both.
+        let straddle = self.straddle(t);
+        if straddle == Straddle::Surely {
             return (terms, self.straddler_covers(t));
         }
         if class_id == 0 || (rec.class_id == 0 && mesh.signed_volume(t) != 0.0) {
@@ -245,7 +245,7 @@ impl Context<'_> {
         let delta = snap_distance() + e_tv + e_vtx;
         let snapped = snapped_fan(self.rule, cam, &fan, class_id, e_vtx, e_tv);
         let mut covers = self.fan_covers(t, &fan, delta, e_l_tv, s_hi - s_lo, snapped.as_ref());
-        if straddler {
+        if straddle == Straddle::Maybe {
             covers.extend(self.straddler_covers(t));
         }
         (terms, covers)

@@ -14,20 +14,43 @@ use glam::{DVec2, DVec3};
 /// lie on either side of it in f32 (the view depth rounds by a few ulps of |p − eye|).
 const PLANE_MARGIN: f64 = 1e-5;
 
+/// Whether pass 1 classifies a tet as a straddler, as far as f64 can tell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Straddle {
+    /// Orthographic, or every vertex on one side of the eye plane beyond f32's reach.
+    No,
+    /// Vertices on both sides, none within f32's reach of the plane.
+    Surely,
+    /// A vertex within f32's reach of the plane: a straddler, a fan, or (the others
+    /// behind) nothing.
+    Maybe,
+}
+
 impl Context<'_> {
-    /// Whether tet `t` may be a straddler on the GPU: perspective, with vertices on
-    /// both sides of the eye plane or one within f32's reach of it.
-    pub(super) fn may_straddle(&self, t: usize) -> bool {
+    /// Tet `t`'s [`Straddle`].
+    pub(super) fn straddle(&self, t: usize) -> Straddle {
         if self.cam.is_orthographic() {
-            return false;
+            return Straddle::No;
         }
         let eye = DVec3::from(self.cam.eye);
-        let depth = self
-            .mesh
-            .tet_positions(t)
-            .map(|p| (DVec3::from(p) - eye, self.cam.view_depth(p)));
-        let near = |(d, z): (DVec3, f64)| z <= PLANE_MARGIN * d.length();
-        depth.iter().any(|&v| near(v)) && depth.iter().any(|&(_, z)| z > 0.0)
+        let side = self.mesh.tet_positions(t).map(|p| {
+            let z = self.cam.view_depth(p);
+            let reach = PLANE_MARGIN * (DVec3::from(p) - eye).length();
+            if z > reach {
+                1
+            } else if z < -reach {
+                -1
+            } else {
+                0
+            }
+        });
+        if side.contains(&0) {
+            Straddle::Maybe
+        } else if side.contains(&1) && side.contains(&-1) {
+            Straddle::Surely
+        } else {
+            Straddle::No
+        }
     }
 
     /// The pixels where straddler `t`'s f32 clip may give a fragment the exact ray does
