@@ -2,7 +2,7 @@
 //! fragments (`TetTerms`) and the pixels where its coverage may differ from the
 //! oracle's (docs/tolerances.md "Coverage").
 
-use super::inputs::{face_clips, gradient, missed_chord, projection_error, thick_vertex_errors};
+use super::inputs::{gradient, projection_error, thick_vertex_errors};
 use super::pixels::{pixel_centre, pixels_inside, pixels_near, segment_distance};
 use super::straddle::Straddle;
 use super::terms::{
@@ -162,16 +162,16 @@ impl Context<'_> {
                 (a.min(x), b.max(x))
             });
         let mut terms = TetTerms::default();
-        let rec = tet_record(&p, &s, cam);
-        // A flat tet's record is discarded (its thick ray has no segment), but the GPU
-        // classifies its projection like any other: budget it by the projection's class.
-        let class_id = rec.projection.class.id();
         // A straddler has no fan: a rectangle of fragments that each clip their own ray.
         // One that f32 may classify either way gets both.
         let straddle = self.straddle(t);
         if straddle == Straddle::Surely {
             return (terms, self.straddler_covers(t));
         }
+        let rec = tet_record(&p, &s, cam);
+        // A flat tet's record is discarded (its thick ray has no segment), but the GPU
+        // classifies its projection like any other: budget it by the projection's class.
+        let class_id = rec.projection.class.id();
         if class_id == 0 || (rec.class_id == 0 && mesh.signed_volume(t) != 0.0) {
             return (terms, Vec::new());
         }
@@ -315,16 +315,9 @@ impl Context<'_> {
                         },
                     );
                 }
-                let c = pixel_centre(cam, pix);
-                let ray = cam.pixel_ray(c.x, c.y);
-                let clips = face_clips(
-                    &pw,
-                    DVec3::from(ray.origin),
-                    DVec3::from(ray.dir),
-                    self.frame_err.vertex,
-                    self.frame_err.eye,
-                );
-                let l = missed_chord(&clips).map_or(l_add, |c| c.min(l_add));
+                let l = self
+                    .missed_chord_at(&pw, pixel_centre(cam, pix))
+                    .map_or(l_add, |c| c.min(l_add));
                 (
                     pix,
                     Cover {

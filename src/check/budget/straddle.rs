@@ -63,15 +63,8 @@ impl Context<'_> {
         let mut covers = Vec::new();
         for y in lo[1]..hi[1] {
             for x in lo[0]..hi[0] {
-                let ray = cam.pixel_ray(x as f64 + 0.5, y as f64 + 0.5);
-                let clips = face_clips(
-                    &pw,
-                    DVec3::from(ray.origin),
-                    DVec3::from(ray.dir),
-                    self.frame_err.vertex,
-                    self.frame_err.eye,
-                );
-                if let Some(l) = missed_chord(&clips).filter(|&l| l > 0.0) {
+                let centre = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                if let Some(l) = self.missed_chord_at(&pw, centre).filter(|&l| l > 0.0) {
                     covers.push((
                         y * cam.width + x,
                         Cover {
@@ -83,6 +76,21 @@ impl Context<'_> {
             }
         }
         covers
+    }
+
+    /// The longest chord pass 2's f32 clip may give the ray through pixel point
+    /// `centre` where the exact ray misses the tet `pw` (`missed_chord`): its face
+    /// clips with the vertices' and the eye's rounding.
+    pub(super) fn missed_chord_at(&self, pw: &[DVec3; 4], centre: DVec2) -> Option<f64> {
+        let ray = self.cam.pixel_ray(centre.x, centre.y);
+        let clips = face_clips(
+            pw,
+            DVec3::from(ray.origin),
+            DVec3::from(ray.dir),
+            self.frame_err.vertex,
+            self.frame_err.eye,
+        );
+        missed_chord(&clips)
     }
 }
 
