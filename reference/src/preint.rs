@@ -82,20 +82,7 @@ impl PreIntTable {
 
     /// Trilinear lookup in f64 of the f32 nodes.
     pub fn lookup(&self, s_front: f64, s_back: f64, l: f64) -> Rgba {
-        let [(i0, wf), (k0, wb), (j0, wl)] = self.cells(s_front, s_back, l);
-        let mut out = [0.0; 4];
-        for (dj, cj) in [(0, 1.0 - wl), (1, wl)] {
-            for (dk, ck) in [(0, 1.0 - wb), (1, wb)] {
-                for (di, ci) in [(0, 1.0 - wf), (1, wf)] {
-                    let w = cj * ck * ci;
-                    let v = self.node(i0 + di, k0 + dk, j0 + dj);
-                    for c in 0..4 {
-                        out[c] += w * v[c] as f64;
-                    }
-                }
-            }
-        }
-        out
+        self.over_corners(s_front, s_back, l, |cj, ck, ci| cj * ck * ci, f64::from)
     }
 
     /// Σ over the eight nodes [`PreIntTable::lookup`] mixes at these inputs of |node|
@@ -105,15 +92,35 @@ impl PreIntTable {
     /// two, so this bounds what the rounding of the factors does to the mix
     /// (`ptkit check`'s budget).
     pub fn corner_pair_sum(&self, s_front: f64, s_back: f64, l: f64) -> Rgba {
+        self.over_corners(
+            s_front,
+            s_back,
+            l,
+            |cj, ck, ci| ck * ci + cj * ci + cj * ck,
+            |v| f64::from(v).abs(),
+        )
+    }
+
+    /// Σ over the eight nodes the lookup mixes of `weight(f_l, f_b, f_f)`, the node's
+    /// factors 1 − w or w along l, s_back and s_front, times `value(node)`, per channel.
+    #[inline(always)]
+    fn over_corners(
+        &self,
+        s_front: f64,
+        s_back: f64,
+        l: f64,
+        weight: impl Fn(f64, f64, f64) -> f64,
+        value: impl Fn(f32) -> f64,
+    ) -> Rgba {
         let [(i0, wf), (k0, wb), (j0, wl)] = self.cells(s_front, s_back, l);
         let mut out = [0.0; 4];
         for (dj, cj) in [(0, 1.0 - wl), (1, wl)] {
             for (dk, ck) in [(0, 1.0 - wb), (1, wb)] {
                 for (di, ci) in [(0, 1.0 - wf), (1, wf)] {
-                    let pairs = ck * ci + cj * ci + cj * ck;
+                    let w = weight(cj, ck, ci);
                     let v = self.node(i0 + di, k0 + dk, j0 + dj);
                     for c in 0..4 {
-                        out[c] += pairs * (v[c] as f64).abs();
+                        out[c] += w * value(v[c]);
                     }
                 }
             }
