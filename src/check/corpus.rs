@@ -510,25 +510,20 @@ pub fn eye_plane_cases() -> Vec<Case> {
     cases
 }
 
-/// A straddler with the eye inside it, 2⁻⁴ beside one of its edges, seen by
+/// A straddler with the eye inside it, 0.07 units beside one of its edges, seen by
 /// [`tet_camera_perspective`] (pass 2's `straddle_rect`; session 16's gap #410). The
 /// edge from vertex 0 (behind the eye) to vertex 1 crosses the eye plane at
-/// q = (2⁻⁴, 0), just right of the view axis, and the tet's other two crossings lie far
-/// to the left; every front vertex projects left of the image's centre. So only q
+/// q = (1.1·2⁻⁴, 0), just right of the view axis, and the tet's other two crossings lie
+/// far to the left; every front vertex projects left of the image's centre. So only q
 /// opens the straddler's rectangle to the viewport's right side, and the rays to the
 /// right of vertex 1's projection meet the tet only in the thin wedge at that edge
-/// (chords of 2⁻⁴ to 2 units, optical depths 0.01 to 0.3). q lies well inside
-/// `straddle_rect`'s slack, (|v₀.x| + |v₁.x|)/4096 = 0.25; a slack of
-/// (|v₀.x| − |v₁.x|)/4096 is negative there and opens neither side. Dyadic throughout:
-/// the crossing and every projection are exact in f32.
+/// (chords of 0.07 to 2 units, optical depths 0.01 to 0.3). q lies well inside
+/// `straddle_rect`'s slack, (|v₀.x| + |v₁.x|)/4096 = 0.27; a slack of
+/// (|v₀.x| − |v₁.x|)/4096 is negative there and opens neither side. The view
+/// coordinates are 1.1 times dyadic ones, so that the frame's rounding is real (f32
+/// moves q by ~10⁻⁴, far inside both slacks): the dyadic tet's exact arithmetic
+/// passed at tightness 8·10⁻⁵ against a budget for rounded positions.
 pub fn straddle_slack_case() -> Option<Case> {
-    straddle_slack_scaled(STRADDLE_SLACK_SCALE)
-}
-
-/// The view coordinates' factor of [`straddle_slack_case`].
-pub const STRADDLE_SLACK_SCALE: f64 = 1.1;
-
-fn straddle_slack_scaled(scale: f64) -> Option<Case> {
     let (s, tf) = tet_scalars(0, 0);
     // View coordinates (x, y, depth) under the camera that looks along −z.
     let view = [
@@ -539,7 +534,7 @@ fn straddle_slack_scaled(scale: f64) -> Option<Case> {
     ];
     let positions: Vec<[f32; 3]> = view
         .iter()
-        .map(|v| [v[0], v[1], -v[2]].map(|x: f64| (x * scale) as f32))
+        .map(|v| [v[0], v[1], -v[2]].map(|x: f64| (1.1 * x) as f32))
         .collect();
     let (mesh, report) = TetMesh::new(positions, s.to_vec(), vec![[0, 1, 2, 3]]).ok()?;
     // Re-orientation would move vertex 0 off index 0, where the slack's pair starts.
