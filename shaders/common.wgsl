@@ -47,7 +47,7 @@ struct TetRecord {
 // beside the mesh): its projection is unbounded, so it has no fan. Pass 2 draws it as
 // the viewport's two triangles and every fragment clips its own ray at the eye and the
 // tet's face planes (`perspective_segment`); a ray that misses the tet gets l = 0 and
-// adds exactly nothing. `thickness` holds the tet's longest edge, the longest chord.
+// adds exactly nothing. It has no thick ray: `thickness` is 0 and no pass reads it.
 // Rust twin: `ptkit::gpu::layout::CLASS_STRADDLE`.
 const CLASS_STRADDLE: u32 = 5u;
 

@@ -84,17 +84,6 @@ fn fan(class_id: u32, o: vec4<u32>) -> vec4<u32> {
     }
 }
 
-// The longest of the six edges: no chord of a tet is longer.
-fn longest_edge(pv: array<vec4<f32>, 4>) -> f32 {
-    var m = 0.0;
-    for (var i = 0u; i < 3u; i++) {
-        for (var j = i + 1u; j < 4u; j++) {
-            m = max(m, distance(pick4(pv, i).xyz, pick4(pv, j).xyz));
-        }
-    }
-    return m;
-}
-
 fn view_depth(cam: Camera, p: vec3<f32>) -> f32 {
     return dot(p - cam.eye.xyz, cam.forward.xyz);
 }
@@ -180,7 +169,7 @@ fn classify(cam: Camera, pv: array<vec4<f32>, 4>) -> Classified {
     rec.fan = vec4<u32>(0u);
     if behind_eye && before_eye {
         rec.class_id = CLASS_STRADDLE;
-        rec.thickness = longest_edge(pv) * cam.frame.x;
+        // No thick ray, so thickness stays 0: every fragment clips its own.
         // No thick vertex: vertex 0's projection may be at infinity (on the eye plane).
         rec.thick_vertex = vec2<f32>(0.0);
         return Classified(rec, 0u);

@@ -8,7 +8,7 @@
 //! involved, scaled by the conditioning of the diagonal crossing (docs/tolerances.md).
 
 use super::f32_bounds::{eye_reach, f32_projection_magnitude, f32_test_error_bound};
-use crate::cpu::pass1_classify::{longest_edge, orientation_tests};
+use crate::cpu::pass1_classify::orientation_tests;
 use crate::gpu::layout::{TetRecordGpu, CLASS_STRADDLE};
 use crate::reference::record::tet_record;
 use crate::reference::{Camera, TetMesh};
@@ -205,11 +205,15 @@ fn straddle_verdict(
             ))
         });
     }
-    // The longest of six f32 distances between frame-rounded positions.
-    let edge = longest_edge(p);
-    Some(TetVerdict::Exact(
-        (g.thickness as f64 - edge).abs() / ((edge + reach) * u),
-    ))
+    // A straddler has no thick ray: pass 1 leaves its thickness 0.
+    Some(if g.thickness == 0.0 {
+        TetVerdict::Exact(0.0)
+    } else {
+        TetVerdict::Fail(format!(
+            "tet {t}: straddler with thickness {}, expected 0 (no thick ray)",
+            g.thickness
+        ))
+    })
 }
 
 /// |den| of pass 1's crossing parameters, u = (w×d13)/den and t = (w×d02)/den with

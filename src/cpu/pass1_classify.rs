@@ -112,17 +112,6 @@ pub fn fan(class_id: u32, o: [u32; 4]) -> [u32; 4] {
     }
 }
 
-/// The longest of a tet's six edges: its longest chord.
-pub fn longest_edge(p: &[[f64; 3]; 4]) -> f64 {
-    let mut m = 0.0f64;
-    for i in 0..3 {
-        for j in i + 1..4 {
-            m = m.max(distance3(p[i], p[j]));
-        }
-    }
-    m
-}
-
 /// The per-tet record by the table method: mirror of `classify` in the WGSL.
 pub fn classify(
     cam: &Camera,
@@ -157,9 +146,9 @@ pub fn classify(
         fan: [0; 4],
     };
     if behind_eye && f.iter().any(|&x| x > 0.0) {
+        // No thick ray: thickness 0, as pass 1 writes (`CLASS_STRADDLE`).
         return TetRecordF64 {
             class_id: CLASS_STRADDLE,
-            thickness: longest_edge(p),
             ..discarded
         };
     }

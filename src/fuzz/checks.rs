@@ -180,6 +180,13 @@ pub fn judge(
                 twin.class_id, oracle.class_id
             ));
         }
+        // Neither has a thick ray: pass 2 clips every straddler fragment's own.
+        if twin.thickness != 0.0 {
+            out.fail(format!(
+                "behind-eye: table path thickness {:e}, expected 0 (no thick ray)",
+                twin.thickness
+            ));
+        }
         out.discarded = true;
         return out;
     }

@@ -77,8 +77,8 @@ pub fn judge_gpu(
 }
 
 /// A tet with a vertex at or behind the eye plane (perspective: `behind`, with the view
-/// depths `f`), or a GPU straddler: across the eye plane it is a straddler with its
-/// longest edge as thickness; wholly behind, discarded. A view depth within f32
+/// depths `f`), or a GPU straddler: across the eye plane it is a straddler, whose
+/// thickness is 0 (it has no thick ray); wholly behind, discarded. A view depth within f32
 /// rounding of 0 may go either way.
 fn judge_eye_plane(
     cam: &ptkit_reference::Camera,
@@ -97,17 +97,11 @@ fn judge_eye_plane(
             gpu.class_id
         ));
     }
-    if straddler {
-        let edge = pass1_classify::longest_edge(p);
-        let diff = (gpu.thickness as f64 - edge).abs();
-        let tol = 64.0 * U32 * (edge + reach);
-        out.disagreement = out.disagreement.max(diff / tol);
-        if diff > tol {
-            out.fail(format!(
-                "gpu-record: straddler thickness {} vs longest edge {edge:e}",
-                gpu.thickness
-            ));
-        }
+    if straddler && gpu.thickness != 0.0 {
+        out.fail(format!(
+            "gpu-record: straddler thickness {}, expected 0 (no thick ray)",
+            gpu.thickness
+        ));
     }
     out.discarded = true;
 }
