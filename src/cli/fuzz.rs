@@ -13,8 +13,9 @@ pub struct Args {
     #[arg(long, default_value_t = 100_000)]
     pub cases: u64,
     /// Run seed: case i of family F is drawn from a stream seeded by (seed, F, i).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Default: a fresh seed each run, printed first, so that any run can be replayed.
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Run only this family (repeatable); default: all.
     #[arg(long, value_enum)]
     pub family: Vec<Family>,
@@ -35,6 +36,7 @@ pub struct Args {
 /// What one fuzz run found: the JSON document of `--json` and what the table prints.
 struct Outcome {
     doc: serde_json::Value,
+    seed: u64,
     stats: Vec<FamilyStats>,
     gpu_stats: Vec<FamilyStats>,
     elapsed: f64,
@@ -52,6 +54,7 @@ pub fn run_doc(args: Args) -> anyhow::Result<serde_json::Value> {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let Outcome {
         doc,
+        seed,
         stats,
         gpu_stats,
         elapsed,
@@ -74,8 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
         println!(
-            "oracle + table path: seed {}, {:.1} s, {} threads",
-            args.seed,
+            "oracle + table path: seed {seed}, {:.1} s, {} threads",
             elapsed,
             rayon::current_num_threads()
         );
@@ -112,6 +114,11 @@ fn execute(args: &Args) -> anyhow::Result<Outcome> {
     } else {
         args.family.clone()
     };
+    let seed = args.seed.unwrap_or_else(rand::random);
+    if !args.json {
+        // First, so that a run cut short can still be replayed.
+        eprintln!("fuzz seed {seed} (replay with --seed {seed})");
+    }
     let counts = split_cases(args.cases, families.len());
     let bar = if args.json {
         ProgressBar::hidden()
@@ -130,7 +137,7 @@ fn execute(args: &Args) -> anyhow::Result<Outcome> {
     let mut stats: Vec<FamilyStats> = Vec::new();
     for (&family, &n) in families.iter().zip(&counts) {
         bar.set_message(family.name());
-        stats.push(run_family(family, n, args.seed, &|k| bar.inc(k)));
+        stats.push(run_family(family, n, seed, &|k| bar.inc(k)));
     }
     let elapsed = start.elapsed().as_secs_f64();
     let mut gpu_stats: Vec<FamilyStats> = Vec::new();
@@ -147,7 +154,7 @@ fn execute(args: &Args) -> anyhow::Result<Outcome> {
                 &ctx,
                 family,
                 n,
-                args.seed,
+                seed,
                 &|k| bar.inc(k),
             )?);
         }
@@ -192,7 +199,7 @@ fn execute(args: &Args) -> anyhow::Result<Outcome> {
     }
     std::panic::set_hook(hook);
     let doc = serde_json::json!({
-        "seed": args.seed,
+        "seed": seed,
         "cases": stats.iter().map(|s| s.cases).sum::<u64>(),
         "seconds": elapsed,
         "families": stats,
@@ -204,6 +211,7 @@ fn execute(args: &Args) -> anyhow::Result<Outcome> {
     });
     Ok(Outcome {
         doc,
+        seed,
         stats,
         gpu_stats,
         elapsed,
