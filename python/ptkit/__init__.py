@@ -87,6 +87,25 @@ def _data(d: Optional[Mapping[str, ArrayLike]], n: int, what: str) -> List[Tuple
     return [_columns(str(k), v, n, what) for k, v in (d or {}).items()]
 
 
+def _indices(a: ArrayLike, name: str, what: str, width: int = 0) -> np.ndarray:
+    """``a`` as int64 indices. Integers pass; floats pass only where every value is an
+    integer (a fractional, NaN, infinite or out-of-range value is an error naming its
+    element: tet and vertex where ``width`` gives the row length, else the entry)."""
+    x = np.asarray(a)
+    if x.dtype.kind in "iu":
+        return x.astype(np.int64, copy=False)
+    if x.dtype.kind != "f":
+        raise PtkitError(f"{what}: {name} must be integer indices, got dtype {x.dtype}")
+    flat = x.reshape(-1)
+    with np.errstate(invalid="ignore"):
+        bad = ~np.isfinite(flat) | (flat != np.floor(flat)) | (np.abs(flat) > 2.0**53)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        where = f"tet {k // width}, vertex {k % width}" if width else f"entry {k}"
+        raise PtkitError(f"{what}: {name} {where} is {flat[k]!r}, which is not an integer index")
+    return x.astype(np.int64)
+
+
 class Mesh:
     """A validated tetrahedral mesh with one scalar per vertex.
 
@@ -111,6 +130,7 @@ class Mesh:
         t = np.asarray(tets)
         if t.ndim != 2 or t.shape[1] != 4:
             raise PtkitError(f"tets must have shape (M, 4), got {t.shape}")
+        t = _indices(t, "tets", "arrays", 4)
         m = t.shape[0]
         pd = {} if point_scalars is None else {"scalar": point_scalars}
         cd = {} if cell_scalars is None else {"scalar": cell_scalars}
@@ -163,11 +183,11 @@ class Mesh:
         if pts.ndim != 2 or pts.shape[1] != 3:
             raise PtkitError(f"{what}: points must have shape (N, 3), got {pts.shape}")
         types = np.ascontiguousarray(np.asarray(celltypes).reshape(-1), dtype=np.uint8)
-        c = np.asarray(cells, dtype=np.int64).reshape(-1)
+        c = _indices(cells, "cells", what).reshape(-1)
         if offsets is None:
             offs, conn = _legacy_cells(c, types.shape[0], what)
         else:
-            offs = np.asarray(offsets, dtype=np.int64).reshape(-1)
+            offs = _indices(offsets, "offsets", what).reshape(-1)
             conn = c
         return cls._wrap(
             _ptkit.mesh_from_cells(
@@ -194,7 +214,7 @@ class Mesh:
         base = 0
         for block in mesh.cells:
             kind = block.type
-            data = np.asarray(block.data, dtype=np.int64)
+            data = _indices(block.data, f"`{block.type}` cells", "meshio mesh")
             if kind not in _MESHIO_TYPES:
                 raise PtkitError(f"meshio mesh: cell type `{kind}` has no VTK equivalent ptkit reads")
             n, k = data.shape[0], (data.shape[1] if data.ndim == 2 else 0)

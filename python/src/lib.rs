@@ -758,6 +758,9 @@ fn methods() -> (Vec<&'static str>, Vec<&'static str>) {
 
 #[pymodule]
 fn _ptkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // As the CLI does first thing: no false `error: XDG_RUNTIME_DIR …` line from Mesa's
+    // device-select layer when a GPU adapter is first enumerated.
+    ptkit::gpu::headless::quiet_wayland_probe();
     let py = m.py();
     m.add("PtkitError", py.get_type::<PtkitError>())?;
     m.add("NoAdapterError", py.get_type::<NoAdapterError>())?;

@@ -60,3 +60,19 @@ def test_no_adapter_is_its_own_exception():
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
     assert "NoAdapterError: no GPU adapter found" in out.stdout, out.stdout + out.stderr
     assert "mesa-vulkan-drivers" in out.stdout
+
+
+def test_a_good_gpu_render_prints_nothing():
+    # Mesa's device-select layer prints `error: XDG_RUNTIME_DIR …` where that variable is
+    # unset; the package must keep a good run silent, on both streams.
+    code = (
+        "import ptkit\n"
+        "m = ptkit.Mesh.read('builtin:tet')\n"
+        "tf = ptkit.TF.load('builtin:rainbow', m)\n"
+        "img = ptkit.render(m, tf, ptkit.Camera.fit(m, width=8, height=8), backend='gpu')\n"
+        "assert img.shape == (8, 8, 4), img.shape\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("XDG_RUNTIME_DIR", "NODEVICE_SELECT")}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout == "" and out.stderr == "", (out.stdout, out.stderr)

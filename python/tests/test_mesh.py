@@ -48,11 +48,22 @@ def test_cell_scalars_average_to_points():
     [
         (np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, np.nan]]), TET_CELLS, "non-finite"),
         (TET_POINTS, [[0, 1, 2, 7]], "out of range"),
+        (TET_POINTS, [[0, 1, 2, 3.7]], r"tet 0, vertex 3 is 3\.7, which is not an integer index"),
+        (TET_POINTS, [[0, 1, 2, 3], [0, np.nan, 2, 3]], "tet 1, vertex 1 is nan"),
+        (TET_POINTS, [[0, 1, 2, 3, 4]], r"shape \(M, 4\)"),
+        (TET_POINTS, [[0, 1, 2, 1e30]], "tet 0, vertex 3 is 1e[+]?30"),
+        (TET_POINTS, [["a", "b", "c", "d"]], "must be integer indices"),
     ],
 )
 def test_bad_input_raises_with_the_readers_message(points, tets, message):
     with pytest.raises(ptkit.PtkitError, match=message):
         ptkit.Mesh(points, tets, point_scalars=np.zeros(len(points)))
+
+
+def test_integral_float_indices_are_accepted():
+    exact = ptkit.Mesh(TET_POINTS, TET_CELLS, point_scalars=np.zeros(4))
+    floats = ptkit.Mesh(TET_POINTS, np.asarray(TET_CELLS, dtype=np.float64), point_scalars=np.zeros(4))
+    np.testing.assert_array_equal(floats.tets, exact.tets)
 
 
 def test_hex_split_matches_the_vtk_reader(tmp_path):
