@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Rust files and functions past a length limit (issue 18: files over 600 lines, `fn`s over 120).
+"""Rust files and functions past a length limit (the project's limits: files over 600 lines, `fn`s over 120).
 
 A function's length is the lines from its `fn` keyword to the brace that closes its body,
 both included (doc comments and attributes above it do not count). Bodies are found by

@@ -31,8 +31,8 @@ struct Pass1Params {
 // its fan vertices through them.
 @group(0) @binding(6) var<storage, read_write> chunk_tets: array<vec4<u32>>;
 // Pass 2's draw hints per record (`DRAW_*` in common.wgsl), decided here where the
-// projected vertices are at hand: pass 2's compaction projected all four vertices again
-// for them, which cost as much as pass 1 (docs/performance.md, session 5).
+// projected vertices are at hand: projecting all four vertices again in pass 2's
+// compaction costs as much as pass 1 (docs/performance.md "Lavapipe's costs and what they shaped").
 @group(0) @binding(7) var<storage, read_write> draw_flags: array<u32>;
 
 // The result of `classify`: the record and its draw hints.
@@ -46,8 +46,8 @@ fn cross2(a: vec2<f32>, b: vec2<f32>) -> f32 {
 }
 
 // Element k (0..3) of four values, by selects. Indexing a function-local array with a
-// per-tet value makes SIMD implementations (llvmpipe) spill it to per-lane scratch
-// memory; pass 1 took 11 % longer that way (docs/performance.md, session 5).
+// per-tet value makes SIMD implementations (llvmpipe) spill it to per-lane scratch memory:
+// pass 1 takes 11 % longer that way (docs/performance.md "Lavapipe's costs and what they shaped").
 fn pick1(a: vec4<f32>, k: u32) -> f32 {
     return select(select(a.x, a.y, k == 1u), select(a.z, a.w, k == 3u), k >= 2u);
 }

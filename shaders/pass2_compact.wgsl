@@ -6,8 +6,8 @@
 //
 // Three dispatches per chunk, 256 records per workgroup of `count_main` and
 // `scatter_main`, each invocation taking RECORDS_PER_INVOCATION consecutive records:
-// llvmpipe runs a workgroup's SIMD rows as coroutines that all switch at every barrier,
-// and the scan's barriers cost more than its arithmetic (docs/performance.md, session 5).
+// llvmpipe runs a workgroup's SIMD rows as coroutines that all switch at every barrier, a
+// cost above the scan's arithmetic (docs/performance.md "Lavapipe's costs and what they shaped").
 // 1. `count_main`: per record, n = its triangle count (0 when discarded or, with the
 //    frustum cull, when pass 1 found its fan off the viewport), the hull's winding bit
 //    (pass 1's `draw_flags`), and an exclusive prefix sum of n inside the workgroup's

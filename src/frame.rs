@@ -11,7 +11,7 @@
 //! resident coordinate is O(1) whatever the data's units. Why: pass 1 and pass 2 form
 //! squared lengths (`length`, `distance`), face normals (edge²) and triple products
 //! (edge³). In world units these overflow f32 for coordinates beyond ~1.8·10¹⁹ and
-//! underflow for tets below ~10⁻¹⁹ (issue 7's `scales` fuzz family found both); in the
+//! underflow for tets below ~10⁻¹⁹ (the `scales` fuzz family reaches both); in the
 //! frame they are O(1). A mesh far from the origin also keeps f32 precision for its
 //! shape, which world coordinates would spend on the offset.
 //!

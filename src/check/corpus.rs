@@ -511,7 +511,7 @@ pub fn eye_plane_cases() -> Vec<Case> {
 }
 
 /// A straddler with the eye inside it, 0.07 units beside one of its edges, seen by
-/// [`tet_camera_perspective`] (pass 2's `straddle_rect`; session 16's gap #410). The
+/// [`tet_camera_perspective`] (pass 2's `straddle_rect`; it kills mutant #410). The
 /// edge from vertex 0 (behind the eye) to vertex 1 crosses the eye plane at
 /// q = (1.1·2⁻⁴, 0), just right of the view axis, and the tet's other two crossings lie
 /// far to the left; every front vertex projects left of the image's centre. So only q
@@ -554,7 +554,7 @@ pub fn straddle_slack_case() -> Option<Case> {
 /// row's pixel centres lie on the view axis's row exactly: their f32 rays have
 /// dir.y = 0 and meet that face's normal (0, n_y, 0) in n·dir = 0 and n·(a − eye) = 0,
 /// exactly (the frame maps the face and the eye to the same f32 y). Pass 2 must skip the
-/// face for those rays (its `denom > 0` and `num < 0` tests; session 16's gap #661,
+/// face for those rays (its `denom > 0` and `num < 0` tests; mutant #661,
 /// `denom >= 0`, takes min(t_out, 0/0) instead, which a device whose `min` returns its
 /// NaN operand turns into NaN pixels: emulated, 56 of 661 pixels). The rest of the rays
 /// meet a straddler whose exact ray may just miss it where the f32 clip does not: the
@@ -639,9 +639,9 @@ pub fn far_vertex_cases() -> Vec<Case> {
 /// same arithmetic in exact terms, was right (docs/tolerances.md "Fans across the
 /// viewport's edge"). Which positions trigger it is erratic (2.5, 4 and 8 px did, 1 and
 /// 2 px did not), so the corpus keeps this tet and not a construction of its own. It
-/// also moves with the fan's last bits: once the orthographic projection stopped
-/// forming p − eye (session 13), the 2- and 6-px views no longer triggered it and
-/// shifts of 0.75 to 2 px did, so the corpus holds four shifts, 0, 1, 1.5 and 4 px.
+/// also moves with the fan's last bits: an orthographic projection that forms p − eye
+/// triggers it at the 2- and 6-px views, the shipped one (which does not) at shifts of
+/// 0.75 to 2 px, so the corpus holds four shifts, 0, 1, 1.5 and 4 px.
 pub fn viewport_edge_cases() -> Vec<Case> {
     let positions = vec![
         [0.5169354, 0.49369785, 0.8859458],
@@ -667,8 +667,8 @@ pub fn viewport_edge_cases() -> Vec<Case> {
     cases
 }
 
-/// Two tets at the limits of what the other cases reach (session 14, from the whole
-/// mutant catalogue's survivors):
+/// Two tets at the limits of what the other cases reach, each killing a mutant of the
+/// whole catalogue that survives the rest of the corpus:
 /// * `preint-longest-ray`: class 4, vertices 0 and 1 one behind the other, 30 units
 ///   apart (the tet's longest edge), a hair from a pixel centre, with the
 ///   pre-integration table sized by the tet itself (`preint_l_max: None`, as for a
@@ -725,7 +725,7 @@ pub fn limit_cases() -> Vec<Case> {
 
 /// Tets whose projections are wider than 2⁶¹ px, so that pass 1 holds them at a power
 /// of two below that for its orientation tests (`classify`'s scale e > 0), which no
-/// other case reaches (session 14's gaps #101–#110, #113). One vertex, F, lies 2⁻⁶³
+/// other case reaches (mutants #101–#110 and #113). One vertex, F, lies 2⁻⁶³
 /// before the eye plane of [`tet_camera_perspective`] and projects 2⁶⁸ px out along the
 /// diagonal; the other three lie 2⁻⁵⁵ to 1.5·2⁻⁵⁵ before it and project 2⁵⁷ to 2⁶¹ px
 /// out. f32 resolves every difference at that ratio (a vertex near the screen would
@@ -870,10 +870,10 @@ pub fn constant_field_views() -> [View; 2] {
 /// is the last invocation's inclusive sum. That invocation holds blocks only when a
 /// chunk's block count lies just below a multiple of 256 × that: 65,281–65,536 records,
 /// or 130,561–131,072, … No other case has such a chunk (Marschner–Lobb's 320,000
-/// records leave invocations 250–255 empty), so a draw count that left the last
-/// invocation out (`partial[lid.x − 1]`, session 10's mutant #824) passed the whole
-/// corpus. This mesh's first [`COMPACTION_EDGE_TETS`] tets fill 256 blocks, the last
-/// one by 224 records; its TF (the default, opacity ≥ 0.1) culls none of them.
+/// records leave invocations 250–255 empty), so a draw count that leaves the last
+/// invocation out (`partial[lid.x − 1]`, mutant #824) passes every other case. This
+/// mesh's first [`COMPACTION_EDGE_TETS`] tets fill 256 blocks, the last one by 224
+/// records; its TF (the default, opacity ≥ 0.1) culls none of them.
 pub const COMPACTION_EDGE_MESH: &str = "builtin:jittered:25";
 pub const COMPACTION_EDGE_TETS: usize =
     (crate::gpu::layout::SCAN_GROUP * crate::gpu::layout::SCAN_GROUP - 32) as usize;
@@ -907,7 +907,7 @@ pub enum View {
     Axis { width: u32, height: u32 },
 }
 
-/// The mesh of the centroid keys' case (`ptkit check`'s corpus, session 16): a dyadic
+/// The mesh of the centroid keys' case (`ptkit check`'s corpus): a dyadic
 /// lattice, whose tets share centroid depths by the layer (equal keys, so that a key
 /// off by one reorders them), seen along −z ([`View::Axis`]). Its centre vertex is
 /// moved 1.5·2⁻³⁶ along z (`KEYS_NUDGE`): 1.5·2⁻³⁷ in the mesh frame, whose quantised

@@ -150,13 +150,9 @@ fn execute(args: &Args) -> anyhow::Result<Outcome> {
         let t = std::time::Instant::now();
         for (&family, &n) in families.iter().zip(&counts) {
             bar.set_message(format!("GPU {}", family.name()));
-            gpu_stats.push(crate::fuzz::gpu::run_family(
-                &ctx,
-                family,
-                n,
-                seed,
-                &|k| bar.inc(k),
-            )?);
+            gpu_stats.push(crate::fuzz::gpu::run_family(&ctx, family, n, seed, &|k| {
+                bar.inc(k)
+            })?);
         }
         gpu_elapsed = t.elapsed().as_secs_f64();
     }

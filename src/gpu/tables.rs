@@ -83,8 +83,8 @@ pub fn tf_table(tf: &TransferFunction, n: usize) -> Result<Vec<[f32; 4]>> {
 /// The TF as pass 2 reads it: a 1-D texture of `n` (k, τ) texels, read with
 /// `textureLoad` and interpolated in the shader. A texture, not a storage buffer:
 /// lavapipe fetches texels with vector gathers but loads storage data one component
-/// and one lane at a time, and the two lookups per fragment were a third of pass 2
-/// (docs/performance.md, session 5).
+/// and one lane at a time: the two lookups per fragment from storage cost a third of
+/// pass 2 (docs/performance.md "Lavapipe's costs and what they shaped").
 ///
 /// Beside it, the TF's control points in a storage buffer ([`TfNodes`]), which
 /// split-partial-pre integrates instead of the table.

@@ -1,4 +1,4 @@
-//! `ptkit check` on the three NASA data sets (issue 5: the gate passes on them in CI).
+//! `ptkit check` on the three NASA data sets: the gate must pass on them in CI.
 //! Needs `PTKIT_DATASETS` (or the default `../shared/datasets`); with
 //! `PTKIT_REQUIRE_DATASETS=1` their absence fails, otherwise the test skips loudly.
 

@@ -304,7 +304,7 @@ fn compaction_past_the_count_is_caught_by_level_draw_on_kept_buffers() {
     assert!(detail.contains("on the kept buffers"), "{detail}");
 }
 
-/// Level `sort` on the centroid keys' case (session 16): the lattice seen along −z with
+/// Level `sort` on the centroid keys' case: the lattice seen along −z with
 /// its centre vertex 1.5·2⁻³⁶ off its plane. Three slips in `centroid_keys.wgsl`'s exact
 /// integer arithmetic that no other view reaches: the negation's low word off by two
 /// (#896), its carry subtracted (#898), and the quantisation's shift of −32 taken as a
@@ -341,7 +341,7 @@ fn centroid_key_integer_edges_are_caught_by_level_sort() {
 }
 
 /// L2 on the straddler whose eye-plane crossing lies 0.07 units right of the view axis,
-/// inside `straddle_rect`'s slack (session 17; the whole-catalogue gap #410): a slack of
+/// inside `straddle_rect`'s slack (the catalogue's mutant #410): a slack of
 /// (|v_i| − |v_j|)/4096 is negative there, so the crossing opens neither side of the
 /// rectangle and the pixels right of the front vertices lose the tet's thin wedge
 /// (2,496 of 4,096 pixels over budget on lavapipe). The same case with the shipped

@@ -12,7 +12,7 @@
 //!
 //! Meshes: `builtin:marschner-lobb:13` at 64² always; the NASA sets at 128² when the
 //! data sets are present. `PTKIT_ORACLE_F64=SPEC[,SPEC…]@SIZE` measures others (the
-//! figures in docs/performance.md, "Oracle (issue 19)").
+//! figures in docs/performance.md, "The oracle's exact render against VTK's ray caster").
 
 use ptkit::reference::integrate::{exact_segment, exact_segment_series, front_to_back, Rgba};
 use ptkit::reference::raycast::per_pixel;

@@ -28,8 +28,8 @@ impl Context<'_> {
             // integrals, C ≥ 0 and α ≥ 0, so Σ w_i|v_i| is the lookup itself: the error
             // is at most MIX_FACTOR·U·Σ|v_i|·(pairs) + 10U·f, relative to the table near
             // the segment, where the other methods' α = 1 − e^{−x} carries an absolute U.
-            // Until session 17 each factor took 3U and each weight 9U + 2U·w_i: a corner
-            // far above the lookup (an opaque node beside a thin segment) counted whole.
+            // A bound of 3U per factor and 9U + 2U·w_i per weight would count a corner
+            // far above the lookup (an opaque node beside a thin segment) whole.
             let pairs = table.corner_pair_sum(sf, sb, l);
             return std::array::from_fn(|c| {
                 ulps::MIX_FACTOR * U * pairs[c] + ulps::TRILINEAR * U * f[c].abs()
@@ -203,7 +203,7 @@ mod tests {
                 let exact = table.lookup(sf, sb, l);
                 let pairs = table.corner_pair_sum(sf, sb, l);
                 let corners = {
-                    // The bound before session 17: 9U of every corner.
+                    // The per-corner bound, for comparison: 9U of every corner.
                     let mut s = [0.0f64; 4];
                     for k in 0..8usize {
                         let v = table.node(
@@ -239,7 +239,7 @@ mod tests {
                 }
             }
         }
-        println!("{lookups} f32 lookups: worst error/bound {worst:.3} (the bound before session 17: {worst_old:.3})");
+        println!("{lookups} f32 lookups: worst error/bound {worst:.3} (the per-corner bound 9U: {worst_old:.3})");
         assert!(lookups == 40 * 200 * 6);
         // The bound is not a loose one: some lookup comes near it.
         assert!(worst > 0.4, "worst error/bound {worst:.3}");

@@ -9,7 +9,7 @@ use glam::{DVec2, DVec3};
 
 /// The f32 rounding of `project` (common.wgsl) at the tet's vertices, in pixels, and
 /// of the frame positions it projects (origin `o`, the host's rounding `frame`):
-/// * orthographic (session 13), x = c + s·(p·r − e_r) with e_r the eye's coordinate
+/// * orthographic, x = c + s·(p·r − e_r) with e_r the eye's coordinate
 ///   rounded once from f64: the dot product rounds by γ₃·Σ|p_k·r_k| and the f32 axis
 ///   by U·Σ|p_k·r_k| (per component), e_r by U·|e_r|, the difference by U·|x − c|/s,
 ///   then the product and the sum by U·|x − c| and U·|x|; the frame position itself is
@@ -17,11 +17,10 @@ use glam::{DVec2, DVec3};
 ///   e ≤ U·(s·(5·a + e) + 2w + m) (+ the subnormal flush) with a the largest
 ///   Σ_k |p_k − o_k|·|r_k| over the vertices and both screen axes r (world), e the
 ///   larger of |(eye − o)·right| and |(eye − o)·up|, w = |x − c| and m the largest
-///   screen coordinate. Until session 15 a was |p − o| (≥ the sum, by Cauchy–Schwarz;
-///   √3 times it for an axis-aligned view of a vertex on a diagonal), and the frame
-///   rounding was u·|p − o| for every vertex. Until session 13 the shader formed
-///   p − eye first, and the bound was 5U·s·|p − eye| + U·m: on a fitted view the eye
-///   is twice the mesh's radius away, so that term was 3–10 times this one;
+///   screen coordinate. a is at most |p − o| (Cauchy–Schwarz), and √3 times less for
+///   an axis-aligned view of a vertex on a diagonal. The shader does not form p − eye
+///   first: that would make the bound 5U·s·|p − eye| + U·m, and on a fitted view the
+///   eye is twice the mesh's radius away, so that term would be 3–10 times this one;
 /// * perspective, x = c + s·(d·r)/(d·f) with d = p − eye (one rounding per component,
 ///   ≤ U·|d| through a unit vector; each dot product ≤ 3U·|d|): the quotient's
 ///   relative error is 4U·|d|/|d·r| + 4U·|d|/|d·f| + U, so s·q moves by
@@ -134,10 +133,10 @@ pub(super) fn thick_vertex_errors(
                 warp * (4.0 * e_vtx / d02.length().max(f64::MIN_POSITIVE) + ulps::CROSSING * U);
             // The near end A = mix(P0, P2, u) slides along edge 02 by du; the far end is
             // the vertex P1 itself, which A's exact position sees straight along the
-            // view. Orthographic (session 13): the slide changes the ends' depth
-            // difference only by the edge's depth change du·|z2 − z0|, and moves A
-            // sideways by du·|d02|/s, which lengthens √(Φ² + L²) by `lateral`. Before,
-            // and in perspective, the whole 3-D move du·|P2 − P0|.
+            // view. Orthographic: the slide changes the ends' depth difference only by
+            // the edge's depth change du·|z2 − z0|, and moves A sideways by du·|d02|/s,
+            // which lengthens √(Φ² + L²) by `lateral`. In perspective, the whole 3-D
+            // move du·|P2 − P0|.
             let e_l = if cam.is_orthographic() {
                 let z = pw.map(|x| cam.view_depth(x.to_array()));
                 let dphi = du * (z[2] - z[0]).abs();
@@ -217,7 +216,7 @@ impl Crossing {
         }
     }
 
-    /// Orthographic class 2 (session 12): the errors of the thickness and of the
+    /// Orthographic class 2: the errors of the thickness and of the
     /// scalars at the thick vertex. l = |(Φ, L)| with Φ = z_B − z_A the ends' depth
     /// difference and L = ρ/s their lateral offset (s pixels per unit). A slide moves
     /// an end in 3-D by at least 1/s per pixel, but changes Φ only by the edges' depth
@@ -225,10 +224,10 @@ impl Crossing {
     /// 2-vector G, ΔΦ = z13·δt − z02·δu = ±(g13 − G·d̂13)·|b| ∓ (g02 − G·d̂02)·|a| +
     /// G·(b − a), so |ΔΦ| ≤ σ_b·|g13 − G·d̂13| + σ_a·|g02 − G·d̂02| + |G|·ρ for every G.
     /// The bound is the least over G = 0, each edge's own slope, and the G that matches
-    /// both (a plane's gradient: a flat tet's Φ moves only by |G|·ρ). Until session 12
-    /// the thickness took each end's whole 3-D move, κ·e_vtx·(|E02|/|d02| +
-    /// |E13|/|d13|): on thin tets that was the budget's largest term, and
-    /// nasa:bluntfin's and nasa:post's median tightness rose tenfold without it.
+    /// both (a plane's gradient: a flat tet's Φ moves only by |G|·ρ). Each end's whole
+    /// 3-D move, κ·e_vtx·(|E02|/|d02| + |E13|/|d13|), would be the budget's largest term
+    /// on thin tets: nasa:bluntfin's and nasa:post's median tightness is ten times what
+    /// it would be with that.
     fn ortho_class2(
         &self,
         v: &[DVec2; 4],
@@ -334,8 +333,8 @@ pub(super) fn clip_errors(
     // by at most max over those faces of e − (t_front − t): the binding face's own e,
     // or more where another plane meets the ray within its error of the end (a ray
     // leaving near an edge or a vertex, where a grazing face's larger error may bind:
-    // `face_clips_bound_an_f32_clip` found one the nearest face's error missed by
-    // 1.01×, session 15). Likewise t_out. A face whose side f32 may change counts on
+    // `face_clips_bound_an_f32_clip`'s seeded tets hold one the nearest face's error
+    // misses by 1.01×). Likewise t_out. A face whose side f32 may change counts on
     // both sides.
     let end_err = |end: f64, entering: bool| -> f64 {
         clips
@@ -370,14 +369,14 @@ pub(super) fn clip_errors(
         // The moved vertices, though, are a tet of their own, and the GPU's gradient
         // is that tet's: its interpolant differs from the exact one by an affine
         // function that is −g·δp_k at its vertex k, so by at most |g|·ε anywhere inside
-        // it, whatever the condition (session 15; the gradient's κ-fold error times
-        // |x| was up to 20 times this on a tet 100 units from the frame's origin). Only
+        // it, whatever the condition (the gradient's κ-fold error times |x| is up to
+        // 20 times this on a tet 100 units from the frame's origin). Only
         // the arithmetic's part reaches x through κ.
         e_g_arith * x.length()
             + g.length() * vertex_err
             // A clip error e_t moves the end along the ray, so the scalar moves by the
-            // f32 gradient's component along it, |g·dir| + e_g (session 14; it was
-            // |g|·e_t, several times more on a ray nearly across the gradient): the
+            // f32 gradient's component along it, |g·dir| + e_g (|g|·e_t would be
+            // several times more on a ray nearly across the gradient): the
             // end may also lie that far outside the moved tet.
             + (g.dot(dir).abs() + e_g) * e_t
             // The end's position eye + t·dir − p0 rounds in every direction: |g| of it.
@@ -408,7 +407,7 @@ pub(super) struct FaceClip {
     pub(super) e: f64,
     /// The ray direction's rounding through this face (DIR·U·|n|·|t|/|n·dir|): common
     /// to every fragment of the pixel, which all clip the same f32 ray, so a segment's
-    /// budget leaves it to the pixel's `ray_shift` term (session 13).
+    /// budget leaves it to the pixel's `ray_shift` term.
     pub(super) e_dir: f64,
     /// The eye's rounding through this face (ε_eye·|n|/|n·dir|): common to every
     /// fragment of the image, a segment's budget leaves it to `ray_shift` too.
@@ -423,15 +422,15 @@ pub(super) struct FaceClip {
 /// t = n·(a − eye) / n·dir. The normal's rounding δn (relative to |b − a||c − a|, not
 /// |n|: a sliver face loses digits) is common to both dot products, so it enters
 /// num − t·denom as δn·(a − eye − t·dir) = δn·(a − hit): the face's own size, not the
-/// eye's distance (session 12; it was δn·(|a − eye| + t), ~2D/|a − hit| times more on a
-/// tet D away). The distance enters through a − eye and its dot product
+/// eye's distance (δn·(|a − eye| + t) would be ~2D/|a − hit| times more on a tet D
+/// away). The distance enters through a − eye and its dot product
 /// (4U·|n||a − eye|), and through the denominator's dot product and the ray direction's
 /// rounding (t·|n|·(3U + DIR)); then the quotient.
 ///
 /// The vertices' rounding moves the plane at the hit by Σ λ_k·(n̂·δp_k), λ the hit's
 /// barycentric weights in the face (first order): ε·Σ|λ_k|, which is ε for a hit
-/// inside the face and grows only for a plane the ray meets beside it (session 15; it
-/// was 2ε, with ε the larger of the vertices' and the eye's rounding).
+/// inside the face and grows only for a plane the ray meets beside it (the eye's
+/// rounding is the separate `e_eye`).
 pub(super) fn face_clips(
     p: &[DVec3; 4],
     eye: DVec3,

@@ -2,8 +2,9 @@
 //! have no fan: pass 2 draws each as a screen rectangle (`straddle_rect`) whose every
 //! fragment clips its own ray against the tet's face planes, so a pixel whose exact ray
 //! just misses the tet may still get a short segment from the f32 clip
-//! (docs/tolerances.md "The eye inside the mesh"). Until session 17 that was the one
-//! source the budget left out; a ray grazing a face plane through the eye showed it.
+//! (docs/tolerances.md "The eye inside the mesh"). The budget gives such pixels the
+//! chord of that segment (`straddler_covers`); the corpus's ray grazing a face plane
+//! through the eye (`corpus::face_plane_case`) is over a budget of 0 without it.
 
 use super::inputs::{face_clips, missed_chord};
 use super::terms::{Context, Cover};

@@ -114,7 +114,7 @@ pub fn run(opts: ViewOptions) -> Result<()> {
     let fatal = app.fatal.take();
     // The render thread may be inside a frame on the GPU. Returning would run the
     // process's exit while it is, and the driver's teardown then races it (a SIGSEGV
-    // on quit, seen once in CI under load, session 15). Dropping the app closes its
+    // on quit, seen in CI under load). Dropping the app closes its
     // request channel, so the thread leaves its loop after that frame; wait for it.
     drop(app);
     let _ = render_thread.join();
