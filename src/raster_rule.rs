@@ -38,6 +38,161 @@ impl CoverageRule {
     }
 }
 
+/// Vulkan's guaranteed minimum of `subPixelPrecisionBits` (its required limits);
+/// D3D12 and Metal guarantee 8, and WebGPU inherits Vulkan's floor.
+pub const MIN_SUBPIXEL_BITS: i32 = 4;
+
+/// Where a rasterizer property's value comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Source {
+    /// Measured on this adapter by the start-up probe (`gpu::coverage_probe`).
+    Probe,
+    /// The specification's guaranteed minimum: what every conformant device meets.
+    Minimum,
+    /// Set by the user (`--no-coverage-rule`).
+    Flag,
+}
+
+impl Source {
+    pub fn label(&self) -> &'static str {
+        match self {
+            Source::Probe => "probe",
+            Source::Minimum => "guaranteed minimum",
+            Source::Flag => "flag",
+        }
+    }
+}
+
+/// From which vertex positions the rasterizer sets up its attribute planes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlaneSetup {
+    /// The unsnapped positions (lavapipe): an attribute at a covered centre is the
+    /// exact triangle's plane, within f32 rounding.
+    Unsnapped,
+    /// The snapped positions, or not known: the plane is the one through the snapped
+    /// vertices, off by up to |∇a| times the largest vertex move (see
+    /// [`RasterProperties::plane_move`]). Vulkan allows either.
+    Snapped,
+}
+
+/// What the L2 budget needs to know of the adapter's rasterizer, each with where it
+/// came from. Nothing here is fitted to one implementation: a property not measured on
+/// this adapter takes the value every conformant device meets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub struct RasterProperties {
+    /// Sub-pixel precision: vertices snap to the 2^-bits grid.
+    pub subpixel_bits: i32,
+    pub subpixel_bits_from: Source,
+    /// Which triangle covers a centre near an edge (`Unknown`: either).
+    #[serde(serialize_with = "serialize_label")]
+    pub coverage: CoverageRule,
+    pub coverage_from: Source,
+    pub planes: PlaneSetup,
+    pub planes_from: Source,
+}
+
+fn serialize_label<S: serde::Serializer>(rule: &CoverageRule, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&rule.label())
+}
+
+impl RasterProperties {
+    /// What every conformant rasterizer meets: 4 sub-pixel bits, no known coverage
+    /// rule, attribute planes from snapped vertices.
+    pub const CONFORMANT: RasterProperties = RasterProperties {
+        subpixel_bits: MIN_SUBPIXEL_BITS,
+        subpixel_bits_from: Source::Minimum,
+        coverage: CoverageRule::Unknown,
+        coverage_from: Source::Minimum,
+        planes: PlaneSetup::Snapped,
+        planes_from: Source::Minimum,
+    };
+
+    /// One snapping step in pixels, 2^-bits: the farthest a snapped vertex moves along
+    /// an axis whatever the rounding (truncation included), and so the distance from a
+    /// fan edge within which coverage may differ from the exact triangle's (a whole
+    /// step, where round-to-nearest moves √2/2 of one at most).
+    pub fn snap_distance(&self) -> f64 {
+        f64::powi(2.0, -self.subpixel_bits)
+    }
+
+    /// How far snapping moves a fan vertex as the attribute planes see it (pixels, as
+    /// a length): 0 where they are set up from the unsnapped positions; else half a
+    /// step per axis under the nearest rule, a whole step under any other, times √2.
+    /// An affine attribute a at a centre c inside the snapped triangle is then off by
+    /// Σᵢ λᵢ'·∇a·(vᵢ' − vᵢ) with λ' ≥ 0 summing to 1: at most |∇a| times this. It holds
+    /// for any vertex, also one that clipping against the viewport makes.
+    pub fn plane_move(&self) -> f64 {
+        match (self.planes, self.coverage) {
+            (PlaneSetup::Unsnapped, _) => 0.0,
+            (PlaneSetup::Snapped, CoverageRule::Nearest { .. }) => {
+                std::f64::consts::FRAC_1_SQRT_2 * self.snap_distance()
+            }
+            (PlaneSetup::Snapped, CoverageRule::Unknown) => {
+                std::f64::consts::SQRT_2 * self.snap_distance()
+            }
+        }
+    }
+
+    /// [`plane_move`](Self::plane_move) of one vertex at exact screen position `v`
+    /// (pixels) that reaches the rasterizer within `err` of it: under the nearest rule
+    /// the farthest grid point that rounding any position within `err` can give (a
+    /// vertex on the grid does not move), else the whole bound.
+    pub fn vertex_move(&self, v: DVec2, err: f64) -> f64 {
+        let (PlaneSetup::Snapped, CoverageRule::Nearest { bits }) = (self.planes, self.coverage)
+        else {
+            return self.plane_move();
+        };
+        let one = f64::powi(2.0, bits);
+        let axis = |x: f64| {
+            let lo = ((x - err) * one - 0.5).ceil() / one;
+            let hi = ((x + err) * one + 0.5).floor() / one;
+            (lo - x).abs().max((hi - x).abs())
+        };
+        let m = DVec2::new(axis(v.x), axis(v.y)).length();
+        if m.is_finite() {
+            m.min(self.plane_move() + err)
+        } else {
+            self.plane_move() + err
+        }
+    }
+
+    /// A short name for cache keys and summaries.
+    pub fn label(&self) -> String {
+        let planes = match self.planes {
+            PlaneSetup::Unsnapped => "unsnapped",
+            PlaneSetup::Snapped => "snapped",
+        };
+        format!(
+            "{}-bit, coverage {}, planes {planes}",
+            self.subpixel_bits,
+            self.coverage.label()
+        )
+    }
+
+    /// One line per property for `ptkit check`'s header: its value and its source.
+    pub fn describe(&self) -> Vec<String> {
+        let planes = match self.planes {
+            PlaneSetup::Unsnapped => "from unsnapped vertices",
+            PlaneSetup::Snapped => "from snapped vertices",
+        };
+        vec![
+            format!(
+                "sub-pixel precision: {} bits ({})",
+                self.subpixel_bits,
+                self.subpixel_bits_from.label()
+            ),
+            format!(
+                "coverage rule: {} ({})",
+                self.coverage.label(),
+                self.coverage_from.label()
+            ),
+            format!("attribute planes: {planes} ({})", self.planes_from.label()),
+        ]
+    }
+}
+
 /// The f32 error (pixels) that pass 2's hand-off to the rasterizer adds to a vertex at
 /// screen coordinate `x` of an axis `2·half` pixels long: the vertex shader writes
 /// x/half − 1, the viewport transform maps it back by ·half + half; four roundings,

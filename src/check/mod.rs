@@ -77,9 +77,9 @@ pub struct CheckOptions {
     pub order: crate::order::Order,
     /// Where the GPU's centroid sort runs (the oracle replays the order it produced).
     pub sort: crate::gpu::SortBackend,
-    /// The adapter's coverage rule for the L2 budget (`gpu::coverage_probe`), or
-    /// `Unknown`.
-    pub coverage: crate::raster_rule::CoverageRule,
+    /// The adapter's rasterizer for the L2 budget (`gpu::coverage_probe`), or
+    /// `RasterProperties::CONFORMANT`.
+    pub raster: crate::raster_rule::RasterProperties,
 }
 
 /// One line of the gate's table.
@@ -167,7 +167,7 @@ fn transparent_below(tf: &TransferFunction, cut: f64) -> TransferFunction {
 /// * Where one is, the nearest cut above it whose count is ≡ 0 or 255 mod the
 ///   compaction's scan block (`SCAN_GROUP` records) and at least a block below the
 ///   middle frame's. There the scan's block count sits on its rounding edge, and one
-///   block too many (session 14's gap #798) reads the total of a block that this frame
+///   block too many (mutant #798) reads the total of a block that this frame
 ///   did not write and the one before did.
 ///
 /// Other stale reads past the count (#769, #838) show best where the count falls inside
@@ -216,8 +216,8 @@ fn culled_frames(
 /// thins, so that its chunk is shorter than the compaction buffers kept from the frame
 /// before, whose lists, records and block totals lie past its count. Each such frame
 /// must give a fresh scene's render of it bit for bit. In the fresh buffers of every
-/// other render those entries are zero, so a read past the chunk's count went unseen
-/// (session 14's gaps #769, #838 and #798).
+/// other render those entries are zero, so a read past the chunk's count goes unseen
+/// there (mutants #769, #838 and #798).
 fn draw_paths_result(
     ctx: &GpuContext,
     case: &Case,
@@ -342,7 +342,7 @@ fn budgets_cached(
     psi: &PsiTable,
     preint: Option<&PreIntTable>,
     runs: &[MethodRun<'_>],
-    rule: crate::raster_rule::CoverageRule,
+    raster: crate::raster_rule::RasterProperties,
 ) -> Vec<Image> {
     use crate::reference::cache::{cache_key, derived_key, OracleCache};
     let cache = OracleCache::from_env();
@@ -356,7 +356,7 @@ fn budgets_cached(
                 order: RayOrder::Given(&gpu.order),
             };
             let base = cache_key(&case.mesh, &case.camera, seen_tf, &settings);
-            let what = format!("check budget, coverage {}", rule.label());
+            let what = format!("check budget, rasterizer {}", raster.label());
             derived_key(&base, &what, env!("PTKIT_SOURCE_HASH"))
         })
         .collect();
@@ -377,7 +377,7 @@ fn budgets_cached(
         let methods: Vec<(&TransferFunction, &crate::reference::integrate::Integrator)> =
             group.iter().map(|&j| (&runs[j].1, &runs[j].4)).collect();
         let images =
-            budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order, rule);
+            budget::budget_images(&case.mesh, &case.camera, &methods, &runs[i].2.order, raster);
         for (&j, img) in group.iter().zip(images) {
             if let Some(c) = &cache {
                 // A cache that cannot be written costs only the next run a budget pass.
@@ -575,7 +575,7 @@ pub fn run_case(
     if let Some(r) = draw_paths_result(ctx, case, &gpu_base, &runs)? {
         results.push(r);
     }
-    let budgets = budgets_cached(case, psi, preint.as_deref(), &runs, opts.coverage);
+    let budgets = budgets_cached(case, psi, preint.as_deref(), &runs, opts.raster);
     for ((method, _, gpu, oracle, _), budget) in runs.into_iter().zip(budgets) {
         let o2 = l2::compare_images(&gpu.image, &oracle, &budget);
         let pass = o2.pass();

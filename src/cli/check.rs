@@ -1,4 +1,4 @@
-//! `ptkit check`: the regression gate of a shader developer (issue 5).
+//! `ptkit check`: the regression gate a shader developer runs before merging a change.
 
 use super::common::CameraArgs;
 use crate::check::{self, corpus, CheckOptions, LevelResult};
@@ -96,6 +96,10 @@ pub struct Args {
     /// ran them in its previous stage, so running them again decides nothing.
     #[arg(long, value_enum, value_name = "CORPUS", hide = true)]
     pub skip_corpus: Option<CorpusKind>,
+    /// Run the gate on every adapter `ptkit adapters` lists, each with the budgets of
+    /// its own rasterizer, each report in `--out`/ADAPTER/; one summary row per adapter.
+    #[arg(long, conflicts_with = "json")]
+    pub all_adapters: bool,
 }
 
 /// The built-in corpora, smallest first.
@@ -107,7 +111,10 @@ pub enum CorpusKind {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let (doc, results) = run_results(&args)?;
+    if args.all_adapters {
+        return run_all_adapters(&args);
+    }
+    let (doc, results) = run_results(&args, &args.out)?;
     let passed = doc["pass"].as_bool() == Some(true);
     let adapter = doc["adapter"].as_str().unwrap_or_default();
     if args.json {
@@ -134,23 +141,95 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The document `ptkit check --json` prints (and writes to `check.json`), for library
 /// callers.
 pub fn run_doc(args: Args) -> anyhow::Result<serde_json::Value> {
-    Ok(run_results(&args)?.0)
+    Ok(run_results(&args, &args.out)?.0)
 }
 
-fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResult>)> {
+/// `--all-adapters`: the gate on each adapter in turn, then a row per adapter.
+fn run_all_adapters(args: &Args) -> anyhow::Result<ExitCode> {
+    let found = super::adapters::found_adapters()?;
+    let mut rows = Vec::new();
+    for adapter in &found {
+        crate::gpu::adapters::choose(Some(&adapter.name));
+        let slug: String = adapter
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_lowercase()
+                } else {
+                    '-'
+                }
+            })
+            .collect();
+        let out = args.out.join(slug.trim_matches('-'));
+        eprintln!("== {adapter}");
+        let row = match run_results(args, &out) {
+            Ok((doc, results)) => {
+                let mut tight: Vec<f64> = results
+                    .iter()
+                    .filter_map(|r| r.l2.as_ref().map(|o| o.median_tightness))
+                    .collect();
+                tight.sort_by(f64::total_cmp);
+                let worst = results.iter().map(|r| r.worst).fold(0.0, f64::max);
+                let failed = results.iter().filter(|r| !r.pass).count();
+                println!(
+                    "{}: {} cases, {} checks, {failed} failed, {:.1} s; report {}",
+                    adapter.name,
+                    doc["cases"],
+                    results.len(),
+                    doc["seconds"].as_f64().unwrap_or_default(),
+                    out.join("check.json").display()
+                );
+                let median = tight.get(tight.len() / 2).copied().unwrap_or(f64::NAN);
+                let verdict = if failed == 0 { "PASS" } else { "FAIL" };
+                format!(
+                    "{:<40} {:>6} {:>7} {:>7} {median:>10.2e} {worst:>9.3} {verdict}",
+                    adapter.name,
+                    doc["cases"],
+                    results.len(),
+                    failed
+                )
+            }
+            Err(e) => format!("{:<40} FAIL: {e:#}", adapter.name),
+        };
+        rows.push(row);
+    }
+    crate::gpu::adapters::choose(None);
+    println!(
+        "{:<40} {:>6} {:>7} {:>7} {:>10} {:>9} verdict",
+        "adapter", "cases", "checks", "failed", "tightness", "worst"
+    );
+    for row in &rows {
+        println!("{row}");
+    }
+    let passed = rows.iter().all(|r| r.ends_with("PASS"));
+    println!("{}", if passed { "PASS" } else { "FAIL" });
+    Ok(if passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+fn run_results(
+    args: &Args,
+    out: &std::path::Path,
+) -> anyhow::Result<(serde_json::Value, Vec<LevelResult>)> {
     let ctx = match &args.shaders {
         Some(dir) => crate::gpu::GpuContext::with_shader_dir(dir)?,
         None => crate::gpu::GpuContext::new()?,
     };
     let adapter = ctx.adapter.to_string();
     eprintln!("adapter: {adapter}");
-    let probe = crate::gpu::coverage_probe::probe_coverage(&ctx)?;
-    let coverage = if args.no_coverage_rule {
-        crate::raster_rule::CoverageRule::Unknown
-    } else {
-        probe.rule
-    };
-    eprintln!("{}; the budget uses {}", probe.summary(), coverage.label());
+    let probe = crate::gpu::coverage_probe::probe_rasterizer(&ctx)?;
+    let mut raster = probe.properties;
+    if args.no_coverage_rule {
+        raster.coverage = crate::raster_rule::CoverageRule::Unknown;
+        raster.coverage_from = crate::raster_rule::Source::Flag;
+    }
+    for line in probe.describe() {
+        eprintln!("{line}");
+    }
     let methods = if args.methods.is_empty() {
         Method::GPU.to_vec()
     } else {
@@ -166,11 +245,11 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
         methods,
         psi_size: args.psi_size,
         tf_texels: args.tf_table_size,
-        out_dir: args.out.clone(),
+        out_dir: out.to_path_buf(),
         all_maps: args.maps,
         order: args.order,
         sort: args.sort,
-        coverage,
+        raster,
     };
     let mut cases = corpus_for(args)?;
     if let Some(only) = &args.only {
@@ -199,7 +278,7 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     let passed = results.iter().all(|r| r.pass);
-    std::fs::create_dir_all(&args.out)?;
+    std::fs::create_dir_all(out)?;
     let doc = serde_json::json!({
         "adapter": adapter,
         "target_format": format!("{:?}", ctx.target_format),
@@ -208,14 +287,11 @@ fn run_results(args: &Args) -> anyhow::Result<(serde_json::Value, Vec<LevelResul
         "order": args.order.name(),
         "sort": args.sort.resolve(&ctx.adapter).name(),
         "cases": cases_run,
-        "coverage_rule": coverage.label(),
-        "coverage_probe": probe,
+        "rasterizer": raster,
+        "raster_probe": probe,
         "results": results,
     });
-    std::fs::write(
-        args.out.join("check.json"),
-        serde_json::to_string_pretty(&doc)?,
-    )?;
+    std::fs::write(out.join("check.json"), serde_json::to_string_pretty(&doc)?)?;
     Ok((doc, results))
 }
 
@@ -294,8 +370,8 @@ fn builtin_corpus(
     cases.extend(corpus::viewport_edge_cases());
     cases.extend(corpus::limit_cases());
     cases.extend(corpus::degenerate_cases());
-    // The centroid keys' integer edges, in every corpus (level `sort`; session 14's
-    // gaps #866, #896 and #898): the two's-complement negation of a product whose low
+    // The centroid keys' integer edges, in every corpus (level `sort`; it kills the
+    // key mutants #866, #896 and #898): the two's-complement negation of a product whose low
     // word is zero, and the quantisation of a coordinate just above 2^-37 frame units.
     cases.push(view_case_edited(
         corpus::KEYS_MESH,

@@ -84,7 +84,7 @@ fn gated_render(
         tf,
         &integrator,
         &r.order,
-        ptkit::raster_rule::CoverageRule::Unknown,
+        ptkit::raster_rule::RasterProperties::CONFORMANT,
     );
     let o = l2::compare_images(&r.image, &twin, &budget);
     (r, o)

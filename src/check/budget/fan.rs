@@ -5,9 +5,7 @@
 use super::inputs::{gradient, projection_error, thick_vertex_errors};
 use super::pixels::{pixel_centre, pixels_inside, pixels_near, segment_distance};
 use super::straddle::Straddle;
-use super::terms::{
-    interp_rounding, snap_distance, ulps, Context, Cover, FanGradient, TetTerms, U,
-};
+use super::terms::{interp_rounding, ulps, Context, Cover, FanGradient, TetTerms, U};
 use crate::raster_rule::{viewport_error, CoverageRule, SnapTriangle};
 use crate::reference::record::tet_record;
 use crate::reference::Camera;
@@ -198,6 +196,26 @@ impl Context<'_> {
         let s_mag = s.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let e_s_tv = e_s_tv + ulps::RECORD * U * s_mag;
 
+        // Where the rasterizer sets its attribute planes up from snapped vertices, every
+        // fan vertex moves by its snapping too, as the planes see it
+        // (`RasterProperties::vertex_move`); a fan the viewport clips gets new vertices
+        // on its edge, snapped anywhere.
+        let (hw, hh) = (0.5 * cam.width as f64, 0.5 * cam.height as f64);
+        let handoff = |v: DVec2| viewport_error(v.x, hw).max(viewport_error(v.y, hh));
+        let inside = |v: DVec2| {
+            v.x >= 0.0 && v.y >= 0.0 && v.x <= cam.width as f64 && v.y <= cam.height as f64
+        };
+        let (move_tv, move_corner) = if inside(tv) && hull.iter().all(|&k| inside(q[k])) {
+            let corners = hull
+                .iter()
+                .map(|&k| self.raster.vertex_move(q[k], e_vtx + handoff(q[k])));
+            (
+                self.raster.vertex_move(tv, e_tv + handoff(tv)),
+                corners.fold(0.0, f64::max),
+            )
+        } else {
+            (self.raster.plane_move(), self.raster.plane_move())
+        };
         let fan = Fan::new(
             q,
             hull,
@@ -206,7 +224,7 @@ impl Context<'_> {
             rec.s_front,
             rec.s_back,
             s,
-            e_tv.max(e_vtx),
+            e_tv.max(e_vtx) + move_tv.max(move_corner),
         );
         if cam.is_orthographic() {
             // Pass 1 orders the thick ray's ends by their projected depths
@@ -233,8 +251,8 @@ impl Context<'_> {
             terms.fan_len = fan.hull.len().min(4);
             // A point inside a fan triangle moves by the barycentric mean of its
             // corners' moves (outside, the coverage term takes over).
-            terms.e_tv = e_tv;
-            terms.e_corner = e_vtx;
+            terms.e_tv = e_tv + move_tv;
+            terms.e_corner = e_vtx + move_corner;
             terms.plane_px = fan.plane_px;
             terms.l_tv = l_tv;
             terms.s_mag = s_mag;
@@ -242,8 +260,8 @@ impl Context<'_> {
 
         // Coverage: pixel centres within the snapping distance (plus the edge's own
         // position error) of a fan edge.
-        let delta = snap_distance() + e_tv + e_vtx;
-        let snapped = snapped_fan(self.rule, cam, &fan, class_id, e_vtx, e_tv);
+        let delta = self.raster.snap_distance() + e_tv + e_vtx;
+        let snapped = snapped_fan(self.raster.coverage, cam, &fan, class_id, e_vtx, e_tv);
         let mut covers = self.fan_covers(t, &fan, delta, e_l_tv, s_hi - s_lo, snapped.as_ref());
         if straddle == Straddle::Maybe {
             covers.extend(self.straddler_covers(t));
@@ -396,18 +414,18 @@ fn barycentric(tv: DVec2, a: DVec2, b: DVec2, c: DVec2) -> Option<[f64; 3]> {
     Some([w_tv, w_a, 1.0 - w_tv - w_a])
 }
 
-/// Orthographic coverage from the exact fan (session 12). A pixel centre c that
-/// the rasterizer may give to fan triangle k lies within `delta` of it (snapping
-/// moves no vertex further); the fragment then carries k's plane at c, from the
-/// unsnapped vertices ("What the budget does not assume"), its thickness clamped to
-/// [0, l_tv] by pass 2. So the thickness may be any of those planes' values where
+/// Orthographic coverage from the exact fan. A pixel centre c that the rasterizer
+/// may give to fan triangle k lies within `delta` of it (snapping moves no vertex
+/// further); the fragment then carries k's plane at c, set up from the unsnapped or
+/// the snapped vertices (`RasterProperties::planes`: the snapping is then part of
+/// `e_move`), its thickness clamped to [0, l_tv] by pass 2. So the thickness may be any of those planes' values where
 /// the oracle's is the plane of the triangle containing c (0 outside the outline),
 /// and the scalars likewise. Each plane also moves with the fan vertices
 /// (|∇l|·e_move times the size Σ|w| of c's barycentric weights, which outside the
-/// triangle exceeds 1) and the thick vertex's value (its weight at c times e_l_tv). Until session 12 every centre within `delta` of an edge took the
-/// largest such change anywhere near it: (|∇l₁| + |∇l₂|)·delta across an interior
-/// edge, and 2|∇l|·delta for a fragment added outside the outline, where the
-/// triangle's plane is ≤ 0 and the clamp makes it 0 (but near a corner).
+/// triangle exceeds 1) and the thick vertex's value (its weight at c times e_l_tv).
+/// Each centre takes its own planes' values, not the largest change anywhere near the
+/// edge ((|∇l₁| + |∇l₂|)·delta across an interior edge): outside an outline edge the
+/// edge's triangle's plane is ≤ 0 and the clamp makes it 0 (but near a corner).
 fn ortho_covers(
     cam: &Camera,
     fan: &Fan,
@@ -614,7 +632,7 @@ mod tests {
             );
             decided_tets += usize::from(snapped.is_some());
             for sn in [None, snapped.as_ref()] {
-                let covers = ortho_covers(&cam, &fan, snap_distance(), 0.0, s_range, sn);
+                let covers = ortho_covers(&cam, &fan, 1.0 / 256.0, 0.0, s_range, sn);
                 let n = fan.hull.len();
                 let tol = 1e-9 * (1.0 + fan.l_tv);
                 for pix in 0..64u32 {

@@ -21,7 +21,7 @@
 //! GPU's order.
 
 use crate::frame::MeshFrame;
-use crate::raster_rule::CoverageRule;
+use crate::raster_rule::RasterProperties;
 use crate::reference::camera::Ray;
 use crate::reference::clip::{Segment, TetPlanes};
 use crate::reference::integrate::{back_to_front, Integrator, Rgba};
@@ -37,22 +37,23 @@ mod pixels;
 mod straddle;
 mod terms;
 
+pub use terms::U;
 use terms::{interp_rounding, ulps, Context, Cover, FrameRounding, TetTerms, TfBounds};
-pub use terms::{snap_distance, SUBPIXEL_BITS, U};
 
 /// The per-pixel L2 budget of one method: channel 0 the tolerance (max-abs over RGBA),
 /// 1 the number of oracle segments on the ray, 2 the coverage share of the tolerance,
-/// 3 the number of tets whose fan edges pass within the snapping distance. `rule`: the
-/// adapter's coverage rule (`gpu::coverage_probe`; `Unknown` assumes none).
+/// 3 the number of tets whose fan edges pass within the snapping distance. `raster`:
+/// the adapter's rasterizer (`gpu::coverage_probe`; `RasterProperties::CONFORMANT`
+/// assumes only what every conformant device meets).
 pub fn budget_image(
     mesh: &TetMesh,
     cam: &Camera,
     seen_tf: &TransferFunction,
     integrator: &Integrator,
     order: &[u32],
-    rule: CoverageRule,
+    raster: RasterProperties,
 ) -> Image {
-    budget_images(mesh, cam, &[(seen_tf, integrator)], order, rule)
+    budget_images(mesh, cam, &[(seen_tf, integrator)], order, raster)
         .pop()
         .expect("one method, one image")
 }
@@ -65,7 +66,7 @@ pub fn budget_images(
     cam: &Camera,
     methods: &[(&TransferFunction, &Integrator)],
     order: &[u32],
-    rule: CoverageRule,
+    raster: RasterProperties,
 ) -> Vec<Image> {
     let mut rank = vec![u32::MAX; mesh.num_tets()];
     for (position, &t) in order.iter().enumerate() {
@@ -92,7 +93,7 @@ pub fn budget_images(
                 .into_par_iter()
                 .map(|t| TfBounds::of(tf, mesh, t))
                 .collect(),
-            rule,
+            raster,
         })
         .collect();
     // The geometry is the methods' common part.
@@ -387,12 +388,12 @@ impl Context<'_> {
     /// `ray_shift` evaluates on the pixel's own segments and in the GPU's order. These
     /// are the rays, per axis a pair (−, +): ±Δ along each screen axis, ±ε_eye along
     /// two axes across the ray, and along it where the eye is inside a tet of the pixel.
-    /// The eye's rounding was each segment's own until session 15: on a tet 100 units
-    /// away it was 100 times the tet's vertices'. Each segment's budget leaves that
-    /// rounding out (`FaceClip::e_dir`): summed over a deep ray it
-    /// counted every face's move once per segment on both sides of it, where along one
-    /// ray they cancel (session 13). A tet the shifted ray meets and the centre's does
-    /// not is a coverage event, budgeted near the outline with the whole error.
+    /// The eye's rounding is the ray's, not each segment's: on a tet 100 units away it
+    /// is 100 times the tet's vertices', and each segment's budget leaves it out
+    /// (`FaceClip::e_dir`), since summed over a deep ray it would count every face's
+    /// move once per segment on both sides of it, where along one ray they cancel. A
+    /// tet the shifted ray meets and the centre's does not is a coverage event,
+    /// budgeted near the outline with the whole error.
     fn shifted_rays(&self, x: u32, y: u32, items: &[Item]) -> Vec<[Ray; 2]> {
         let cam = self.cam;
         let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);

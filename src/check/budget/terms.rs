@@ -1,17 +1,13 @@
 //! The budget's units, rounding counts and per-tet state, shared by its parts.
 
 use crate::frame::MeshFrame;
-use crate::raster_rule::CoverageRule;
+use crate::raster_rule::RasterProperties;
 use crate::reference::integrate::Integrator;
 use crate::reference::{Camera, TetMesh, TransferFunction};
 use glam::DVec2;
 
 /// f32 unit roundoff.
 pub const U: f64 = 1.0 / 16_777_216.0;
-/// Rasterizer sub-pixel precision: Vulkan guarantees ≥ 4 bits, lavapipe and desktop
-/// GPUs have 8. A snapped vertex moves at most half a step per axis (≤ 0.71 step); we
-/// take a whole step.
-pub const SUBPIXEL_BITS: i32 = 8;
 
 /// Rounding ulps of one f32 chain, each counted from the operations the shader does
 /// (every operation rounds once, by at most one ulp of its result; the magnitude each
@@ -30,7 +26,7 @@ pub(super) mod ulps {
     /// plane of a/w over the plane of 1/w, which is 1 within the weights' rounding (2;
     /// exactly 1 for a plane, whose differences of equal w vanish) and whose quotient
     /// rounds once (1). Both scale the interpolated value: relative to it, not to the
-    /// plane's magnitude (until session 17 these 3 ulps were counted of the magnitude).
+    /// plane's magnitude.
     pub const INTERP_DIVIDE: f64 = 3.0;
     /// A table coordinate (s − s0)/(s1 − s0)·(n − 1), or D/(D + 1)·(n − 1): three
     /// operations, then the weight `u − floor(u)`.
@@ -74,11 +70,6 @@ pub(super) mod ulps {
 /// plane's magnitude in pixels (extent + largest coordinate).
 pub(super) fn interp_rounding(value: f64, gradient: f64, plane_px: f64) -> f64 {
     ulps::INTERP_PLANE * U * (value + gradient * plane_px) + ulps::INTERP_DIVIDE * U * value
-}
-
-/// Snapping distance in pixels.
-pub fn snap_distance() -> f64 {
-    f64::powi(2.0, -SUBPIXEL_BITS)
 }
 
 /// What can happen to a tet's fragment at a pixel centre near one of its projected fan
@@ -211,6 +202,7 @@ pub(super) struct Context<'a> {
     pub(super) s_domain: f64,
     /// Per tet, of this method's TF.
     pub(super) bounds: Vec<TfBounds>,
-    /// The adapter's coverage rule (`gpu::coverage_probe`), or `Unknown`.
-    pub(super) rule: CoverageRule,
+    /// The adapter's rasterizer (`gpu::coverage_probe`): its snapping step, coverage
+    /// rule and attribute plane set-up.
+    pub(super) raster: RasterProperties,
 }
