@@ -7,6 +7,7 @@ use std::process::ExitCode;
 pub mod common;
 pub mod embed;
 
+mod adapters;
 mod bench;
 mod check;
 mod classify;
@@ -35,6 +36,12 @@ Run `ptkit check` with no arguments to gate the built-in shaders against the ora
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// The GPU adapter to run on: a case-insensitive part of its name, as
+    /// `ptkit adapters` lists them (`llvmpipe`, `swiftshader`); wins over
+    /// WGPU_ADAPTER_NAME. Naming SwiftShader adds its driver from Debian's chromium
+    /// package to the Vulkan loader's.
+    #[arg(long, global = true, value_name = "NAME")]
+    pub adapter: Option<String>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -63,10 +70,13 @@ pub enum Command {
     Bench(bench::Args),
     /// Interactive viewer: orbit, TF editor, the oracle's error maps one key away.
     View(view::Args),
+    /// List the GPU adapters found, with the rasterizer properties the gate uses.
+    Adapters(adapters::Args),
 }
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    crate::gpu::adapters::choose(cli.adapter.as_deref());
     let result = match cli.command {
         Command::Render(a) => render::run(a),
         Command::Check(a) => check::run(a),
@@ -80,6 +90,7 @@ pub fn main() -> ExitCode {
         Command::Convert(a) => convert::run(a),
         Command::Bench(a) => bench::run(a),
         Command::View(a) => view::run(a),
+        Command::Adapters(a) => adapters::run(a),
     };
     match result {
         Ok(code) => code,

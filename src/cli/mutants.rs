@@ -476,6 +476,9 @@ fn run_check(exe: &Path, dir: &Path, stages: &[&str], i: usize, timeout: Duratio
     if let Some(previous) = i.checked_sub(1).map(|j| stages[j]) {
         cmd.args(["--skip-corpus", previous]);
     }
+    if let Some(adapter) = crate::gpu::adapters::wanted() {
+        cmd.args(["--adapter", &adapter]);
+    }
     let child = cmd
         .arg("--out")
         .arg(&out)

@@ -2,9 +2,9 @@
 //! takes it; the pipelines built on it live in [`super::pipelines`]).
 //!
 //! The adapter honours `WGPU_BACKEND` (through `InstanceDescriptor::with_env`) and
-//! `WGPU_ADAPTER_NAME` (a case-insensitive substring of the adapter name; wgpu's own
-//! helper panics when nothing matches, so the match is done here and a miss is a
-//! [`NoAdapter`] error).
+//! `--adapter` or `WGPU_ADAPTER_NAME` ([`super::adapters`]: a case-insensitive
+//! substring of the adapter name; wgpu's own helper panics when nothing matches, so the
+//! match is done here and a miss is a [`NoAdapter`] error listing the adapters found).
 
 use super::error::NoAdapter;
 use std::fmt;
@@ -66,7 +66,7 @@ pub struct GpuDevice {
     pub(crate) shaders: super::shaders::ShaderSet,
 }
 
-fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
+pub(crate) fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
     AdapterSummary {
         name: info.name.clone(),
         backend: format!("{:?}", info.backend),
@@ -77,20 +77,12 @@ fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
 }
 
 impl GpuDevice {
-    /// Opens the adapter chosen by the environment (or wgpu's default); `force` picks
-    /// the target format whatever the adapter offers.
+    /// Opens the adapter chosen by `--adapter` or the environment (or wgpu's default);
+    /// `force` picks the target format whatever the adapter offers.
     pub async fn open(force: Option<TargetFormat>) -> Result<GpuDevice, NoAdapter> {
-        // Vulkan, Metal, DX12 unless WGPU_BACKEND says otherwise: the GL backend's
-        // probing is noisy on headless machines and it is not what CI validates.
-        let instance = wgpu::Instance::new(
-            wgpu::InstanceDescriptor {
-                backends: wgpu::Backends::PRIMARY,
-                ..wgpu::InstanceDescriptor::new_without_display_handle()
-            }
-            .with_env(),
-        );
-        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
-            Ok(wanted) => {
+        let instance = super::adapters::instance();
+        let adapter = match super::adapters::wanted() {
+            Some(wanted) => {
                 let wanted = wanted.to_lowercase();
                 let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
                 let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
@@ -99,11 +91,11 @@ impl GpuDevice {
                     .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
                     .ok_or_else(|| NoAdapter {
                         detail: format!(
-                            "WGPU_ADAPTER_NAME={wanted:?} matches none of the adapters {names:?}"
+                            "adapter {wanted:?} matches none of the adapters found: {names:?} (`ptkit adapters` lists them)"
                         ),
                     })?
             }
-            Err(_) => instance
+            None => instance
                 .request_adapter(&wgpu::RequestAdapterOptions {
                     power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
                     compatible_surface: None,

@@ -4,6 +4,7 @@
 //! [`pass2::Renderer::render`] turns them into an image for a TF and method, so a TF
 //! change redraws without pass 1 and without rebuilding the Ψ table.
 
+pub mod adapters;
 pub mod bind;
 pub mod compact;
 pub mod context;

@@ -1,6 +1,8 @@
-//! `ptkit check` on the three NASA data sets: the gate must pass on them in CI.
-//! Needs `PTKIT_DATASETS` (or the default `../shared/datasets`); with
-//! `PTKIT_REQUIRE_DATASETS=1` their absence fails, otherwise the test skips loudly.
+//! `ptkit check` on the three NASA data sets: the gate must pass on them in CI, on the
+//! default adapter and on SwiftShader (where its ICD is installed; required under
+//! PTKIT_REQUIRE_SWIFTSHADER=1). Needs `PTKIT_DATASETS` (or the default
+//! `../shared/datasets`); with `PTKIT_REQUIRE_DATASETS=1` their absence fails,
+//! otherwise the test skips loudly.
 
 use std::process::Command;
 
@@ -19,9 +21,35 @@ fn check_passes_on_the_nasa_data_sets() {
         eprintln!("SKIPPED: NASA data sets not found (set PTKIT_DATASETS)");
         return;
     };
-    let out_dir = std::env::temp_dir().join(format!("ptkit-check-nasa-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_ptkit"))
-        .env("PTKIT_DATASETS", &dir)
+    let swiftshader = std::path::Path::new(ptkit::gpu::adapters::SWIFTSHADER_ICD).is_file();
+    assert!(
+        swiftshader || std::env::var("PTKIT_REQUIRE_SWIFTSHADER").as_deref() != Ok("1"),
+        "PTKIT_REQUIRE_SWIFTSHADER=1 but {} is missing",
+        ptkit::gpu::adapters::SWIFTSHADER_ICD
+    );
+    if !swiftshader {
+        eprintln!("SKIPPED: the NASA sets on SwiftShader (no ICD; apt-get install chromium)");
+    }
+    for adapter in [None, Some("swiftshader")] {
+        if adapter.is_some() && !swiftshader {
+            continue;
+        }
+        check_nasa_on(&dir, adapter);
+    }
+}
+
+fn check_nasa_on(dir: &std::path::Path, adapter: Option<&str>) {
+    let out_dir = std::env::temp_dir().join(format!(
+        "ptkit-check-nasa-{}-{}",
+        adapter.unwrap_or("default"),
+        std::process::id()
+    ));
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ptkit"));
+    if let Some(a) = adapter {
+        cmd.args(["--adapter", a]).env_remove("VK_ICD_FILENAMES");
+    }
+    let out = cmd
+        .env("PTKIT_DATASETS", dir)
         .args([
             "check",
             "nasa:bluntfin",
@@ -38,7 +66,7 @@ fn check_passes_on_the_nasa_data_sets() {
     println!("{stdout}");
     assert!(
         out.status.success(),
-        "check failed on the NASA sets:\n{stdout}\n{}",
+        "check failed on the NASA sets ({adapter:?}):\n{stdout}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(stdout.contains("PASS"));
