@@ -145,7 +145,7 @@ fn execute(args: &Args) -> anyhow::Result<Outcome> {
     let mut adapter = String::new();
     if args.gpu {
         let ctx = crate::gpu::GpuContext::new()?;
-        adapter = format!("{:?}", ctx.adapter);
+        adapter = ctx.adapter.to_string();
         bar.set_position(0);
         let t = std::time::Instant::now();
         for (&family, &n) in families.iter().zip(&counts) {

@@ -102,7 +102,11 @@ pub struct RasterProbe {
 impl RasterProbe {
     /// The lines `ptkit check` prints: each property with its source, then the probe.
     pub fn describe(&self) -> Vec<String> {
-        let mut lines = self.properties.describe();
+        // wgpu 30 reaches Vulkan's `subPixelPrecisionBits` only through `unsafe` HAL
+        // access, which the workspace forbids: the limit is not read.
+        let mut lines =
+            vec!["rasterizer limits: not readable through wgpu; measured by the probe".to_string()];
+        lines.extend(self.properties.describe());
         if let Some(last) = self.tried.last() {
             lines.push(format!(
                 "probe: {}; attributes at {} centres, {} off the exact plane (worst as a vertex move of {:.2e} px)",
