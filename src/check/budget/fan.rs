@@ -2,10 +2,11 @@
 //! fragments (`TetTerms`) and the pixels where its coverage may differ from the
 //! oracle's (docs/tolerances.md "Coverage").
 
-use super::inputs::{gradient, projection_error, thick_vertex_errors};
 use super::pixels::{pixel_centre, pixels_inside, pixels_near, segment_distance};
+use super::projection::projection_error;
 use super::straddle::Straddle;
 use super::terms::{interp_rounding, ulps, Context, Cover, FanGradient, TetTerms, U};
+use super::thick_vertex::{gradient, thick_vertex_errors};
 use crate::raster_rule::{viewport_error, CoverageRule, SnapTriangle};
 use crate::reference::record::tet_record;
 use crate::reference::Camera;

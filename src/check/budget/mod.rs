@@ -30,12 +30,14 @@ use crate::reference::{Camera, Image, TetMesh, TransferFunction};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+mod face_clip;
 mod fan;
 mod formula;
-mod inputs;
 mod pixels;
+mod projection;
 mod straddle;
 mod terms;
+mod thick_vertex;
 
 pub use terms::U;
 use terms::{interp_rounding, ulps, Context, Cover, FrameRounding, TetTerms, TfBounds};

@@ -6,7 +6,7 @@
 //! chord of that segment (`straddler_covers`); the corpus's ray grazing a face plane
 //! through the eye (`corpus::face_plane_case`) is over a budget of 0 without it.
 
-use super::inputs::{face_clips, missed_chord};
+use super::face_clip::{face_clips, missed_chord};
 use super::terms::{Context, Cover};
 use crate::reference::Camera;
 use glam::{DVec2, DVec3};
