@@ -1,5 +1,5 @@
 //! Fingerprints the oracle's own source (`src/**`) for the oracle result cache
-//! (`src/cache.rs`): a changed oracle gets a new cache key, so it never serves images
+//! (`src/cache/`): a changed oracle gets a new cache key, so it never serves images
 //! rendered by older code.
 
 include!("fingerprint.rs");

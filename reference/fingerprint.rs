@@ -1,6 +1,6 @@
 // Shared by the build scripts of `ptkit-reference` and `ptkit` (through `include!`):
 // a version tag of a crate's own source, for the content-keyed caches
-// (`reference/src/cache.rs`), so that changed code never reads entries of older code.
+// (`reference/src/cache/`), so that changed code never reads entries of older code.
 
 /// Every file under `dir`, recursively.
 fn source_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
@@ -22,8 +22,8 @@ fn source_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
 fn emit_source_fingerprint(var: &str) {
     // The variable cargo sets when it runs the build script, not `env!` when it compiles
     // it: a target directory shared by two checkouts reuses one compiled build script,
-    // which would then fingerprint the first checkout's source for both (session 15: a
-    // second worktree's binary read the first one's cached budgets).
+    // which would then fingerprint the first checkout's source for both (and a second
+    // worktree's binary would read the first one's cached budgets).
     let root = std::path::PathBuf::from(
         std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"),
     );

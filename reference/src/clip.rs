@@ -19,6 +19,23 @@ impl Segment {
     }
 }
 
+/// Cuts a segment to the part at depth ≥ 0 (in front of the eye / image plane).
+pub fn clip_to_eye(seg: Segment) -> Option<Segment> {
+    if seg.t_back <= 0.0 {
+        return None;
+    }
+    if seg.t_front >= 0.0 {
+        return Some(seg);
+    }
+    let w = -seg.t_front / (seg.t_back - seg.t_front);
+    Some(Segment {
+        t_front: 0.0,
+        t_back: seg.t_back,
+        s_front: seg.s_front + (seg.s_back - seg.s_front) * w,
+        s_back: seg.s_back,
+    })
+}
+
 /// Clips `ray` against the tet `p` (any orientation) with vertex scalars `s`.
 ///
 /// Returns `None` when the ray misses, touches only a boundary point, or the tet has

@@ -14,7 +14,9 @@ pub mod tf;
 // The oracle proper.
 pub mod cache;
 pub mod classify;
+pub mod digest_memo;
 pub mod integrate;
+pub mod integrator;
 pub mod preint;
 pub mod psi;
 pub mod raycast;

@@ -8,6 +8,7 @@
 //! (s_front fastest, then s_back, then l), i.e. texture x = s_front, y = s_back,
 //! z = l. Lookups clamp to the table on every axis.
 
+use crate::digest_memo::DigestMemo;
 use crate::integrate::{exact_segment, Rgba};
 use crate::tf::TransferFunction;
 use rayon::prelude::*;
@@ -20,8 +21,8 @@ pub struct PreIntTable {
     pub s1: f64,
     pub l_max: f64,
     pub data: Vec<[f32; 4]>,
-    /// The oracle cache's memo of the table's digest ([`crate::cache::DigestMemo`]).
-    pub digest: crate::cache::DigestMemo,
+    /// The memo of the table's content digest, which the oracle cache's key reads.
+    pub digest: DigestMemo,
 }
 
 impl PreIntTable {
