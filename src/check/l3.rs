@@ -21,7 +21,7 @@ pub struct SortError {
 }
 
 /// The oracle's image with its exact per-ray order and the exact integral (through the
-/// oracle cache, `reference/src/cache.rs`, like every oracle image of a report).
+/// oracle cache, `reference/src/cache/`, like every oracle image of a report).
 pub fn exact_image(mesh: &TetMesh, cam: &Camera, tf: &TransferFunction) -> super::Result<Image> {
     Ok(render_cached(
         mesh,
