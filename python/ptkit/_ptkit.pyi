@@ -1,4 +1,4 @@
-"""Type stubs of the extension module ``ptkit._ptkit`` (python/src/lib.rs)."""
+"""Type stubs of the extension module ``ptkit._ptkit`` (python/src/; lib.rs registers it)."""
 
 from typing import List, Optional, Sequence, Tuple
 
