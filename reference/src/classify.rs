@@ -62,19 +62,47 @@ pub struct Projection2D {
 
 /// Sign (−1, 0, 1) of (b − a) × (c − a), exact for any finite f64 inputs.
 pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> i32 {
-    // Fast path with Shewchuk's static filter: (a − c) × (b − c) in floating point has
-    // the right sign whenever it exceeds ccwerrboundA · (|left| + |right|).
+    match filtered(a, b, c) {
+        Some(det) if det > 0.0 => 1,
+        Some(_) => -1,
+        None => orient2d_exact(a, b, c),
+    }
+}
+
+/// Shewchuk's static filter: (a − c) × (b − c) in floating point, where it has the
+/// exact value's sign (it exceeds ccwerrboundA · (|left| + |right|)); else `None`.
+fn filtered(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Option<f64> {
     let left = (a[0] - c[0]) * (b[1] - c[1]);
     let right = (a[1] - c[1]) * (b[0] - c[0]);
     let det = left - right;
     const CCW_ERR_BOUND_A: f64 = (3.0 + 16.0 * f64::EPSILON / 2.0) * f64::EPSILON / 2.0;
-    if det.abs() > CCW_ERR_BOUND_A * (left.abs() + right.abs()) {
-        return if det > 0.0 { 1 } else { -1 };
-    }
-    orient2d_exact(a, b, c)
+    (det.abs() > CCW_ERR_BOUND_A * (left.abs() + right.abs())).then_some(det)
 }
 
 fn orient2d_exact(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> i32 {
+    // The components are non-overlapping and increasing in magnitude: the last non-zero
+    // one carries the sign of the exact sum.
+    match orient2d_expansion(a, b, c)
+        .iter()
+        .rev()
+        .find(|&&x| x != 0.0)
+    {
+        Some(&x) if x > 0.0 => 1,
+        Some(_) => -1,
+        None => 0,
+    }
+}
+
+/// (b − a) × (c − a) to within a few ulps of its exact value, for any finite f64
+/// inputs (where the plain product's cancellation may leave nothing, or the wrong
+/// sign): the fast path where its static filter holds, else the exact expansion
+/// summed smallest component first.
+pub fn orient2d_value(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    filtered(a, b, c).unwrap_or_else(|| orient2d_expansion(a, b, c).iter().sum())
+}
+
+/// The exact (b − a) × (c − a) as a non-overlapping expansion, increasing in magnitude.
+fn orient2d_expansion(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Vec<f64> {
     // det = bx·cy − bx·ay − ax·cy − by·cx + by·ax + ay·cx, expanded so every term is a
     // product of two inputs; each product is split exactly into two doubles.
     let terms = [
@@ -92,13 +120,7 @@ fn orient2d_exact(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> i32 {
         grow_expansion(&mut expansion, e);
         grow_expansion(&mut expansion, p);
     }
-    // The components are non-overlapping and increasing in magnitude: the last non-zero
-    // one carries the sign of the exact sum.
-    match expansion.iter().rev().find(|&&x| x != 0.0) {
-        Some(&x) if x > 0.0 => 1,
-        Some(_) => -1,
-        None => 0,
-    }
+    expansion
 }
 
 fn two_sum(a: f64, b: f64) -> (f64, f64) {
@@ -251,14 +273,16 @@ fn ccw(p: &[[f64; 2]; 4], t: [usize; 3]) -> Vec<usize> {
     }
 }
 
-/// The crossing point of segments ab and cd (which are known to cross).
+/// The crossing point of segments ab and cd (which are known to cross): a + u·(b − a)
+/// with u = A_a / (A_a − A_b), A_x the signed area (d − c) × (x − c). The areas have
+/// opposite signs (or one is 0), so the denominator has no cancellation, and each is
+/// accurate to a few ulps (`orient2d_value`): the float cross product r × s of nearly
+/// parallel diagonals can round to 0 where the exact tests see them cross.
 fn segment_crossing(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> [f64; 2] {
-    let r = [b[0] - a[0], b[1] - a[1]];
-    let s = [d[0] - c[0], d[1] - c[1]];
-    let w = [c[0] - a[0], c[1] - a[1]];
-    let den = r[0] * s[1] - r[1] * s[0];
-    let u = (w[0] * s[1] - w[1] * s[0]) / den;
-    [a[0] + u * r[0], a[1] + u * r[1]]
+    let area_a = orient2d_value(c, d, a);
+    let area_b = orient2d_value(c, d, b);
+    let u = (area_a / (area_a - area_b)).clamp(0.0, 1.0);
+    [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]
 }
 
 /// Twice the signed area of the polygon `hull` (shoelace).
@@ -274,6 +298,32 @@ pub fn polygon_area2(p: &[[f64; 2]; 4], hull: &[usize]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn nearly_parallel_diagonals_cross_where_the_exact_tests_say() {
+        // Diagonals 2⁻¹⁰⁴ rad apart (the fuzzer's `scales` family makes such projections
+        // of a 10⁻²² tet seen edge-on): the float cross product of their directions is
+        // 0 although the exact tests see them cross, at u = 0.01987921129751788 along
+        // a–b (exact rational arithmetic).
+        let e = f64::EPSILON;
+        let (a, b, c, d) = (
+            [0.0, 0.0],
+            [1.0 + e, 1.0 + 2.0 * e],
+            [0.0, -1e-33],
+            [1.0, 1.0 + e],
+        );
+        assert_ne!(orient2d(c, d, a), orient2d(c, d, b));
+        assert_ne!(orient2d(a, b, c), orient2d(a, b, d));
+        let x = segment_crossing(a, b, c, d);
+        let u = 0.019_879_211_297_517_88;
+        assert!((x[0] - u * (1.0 + e)).abs() <= 4.0 * e * u, "{x:?}");
+        assert!((x[1] - u * (1.0 + 2.0 * e)).abs() <= 4.0 * e * u, "{x:?}");
+        // Plainly crossing diagonals cross where the textbook formula says.
+        assert_eq!(
+            segment_crossing([0.0, 0.0], [2.0, 2.0], [0.0, 2.0], [2.0, 0.0]),
+            [1.0, 1.0]
+        );
+    }
+
     use super::*;
 
     #[test]
