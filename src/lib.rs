@@ -7,6 +7,8 @@ pub use ptkit_reference::{
     Camera, Image, Method, Projection, Ray, TetMesh, TfPoint, TransferFunction,
 };
 
+/// The measuring behind `ptkit bench`: per-stage timings of the GPU pipeline.
+pub mod bench;
 /// The GPU-vs-oracle gate of `ptkit check`.
 pub mod check;
 /// Command-line interface.

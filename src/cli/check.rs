@@ -102,13 +102,8 @@ pub struct Args {
     pub all_adapters: bool,
 }
 
-/// The built-in corpora, smallest first.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum CorpusKind {
-    Sample,
-    Quick,
-    Full,
-}
+/// The built-in corpora, smallest first (`check::corpus::CorpusKind`).
+pub use crate::check::corpus::CorpusKind;
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.all_adapters {
@@ -311,7 +306,7 @@ fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
         for spec in &args.meshes {
             let loaded = read_mesh(spec, &ReadOptions::default())?;
             let camera = view.camera(loaded.mesh.bounds())?;
-            cases.push(mesh_case(loaded, camera, None)?);
+            cases.push(corpus::mesh_case(loaded, camera, None)?);
         }
         return Ok(cases);
     }
@@ -320,190 +315,13 @@ fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
         (None, true) => CorpusKind::Quick,
         (None, false) => CorpusKind::Full,
     };
-    let mut cases = builtin_corpus(kind, args.seed, args.size)?;
-    if let Some(skip) = args.skip_corpus {
-        let seen: std::collections::HashSet<String> = builtin_corpus(skip, args.seed, args.size)?
-            .into_iter()
-            .map(|c| c.name)
-            .collect();
-        cases.retain(|c| !seen.contains(&c.name));
-    }
-    Ok(cases)
-}
-
-/// The built-in corpus `kind` (docs/tolerances.md "The corpus").
-fn builtin_corpus(
-    kind: CorpusKind,
-    seed: u64,
-    size: super::common::Size,
-) -> anyhow::Result<Vec<check::Case>> {
-    let mut cases = Vec::new();
-    if kind == CorpusKind::Sample {
-        // One pose per row and projection: rotation 0, first variant, near distance.
-        cases.extend(
-            corpus::single_tet_cases(seed)
-                .into_iter()
-                .filter(|c| c.name.ends_with("-rot0-0")),
-        );
-        cases.extend(
-            corpus::perspective_tet_cases(seed, 1)
-                .into_iter()
-                .filter(|c| c.name.contains("-rot0-")),
-        );
-    } else {
-        cases.extend(corpus::single_tet_cases(seed));
-        let distances = if kind == CorpusKind::Quick {
-            1
-        } else {
-            corpus::PERSPECTIVE_DEPTHS.len()
-        };
-        cases.extend(corpus::perspective_tet_cases(seed, distances));
-    }
-    cases.extend(corpus::near_equal_depth_cases(seed));
-    cases.extend(corpus::class_boundary_cases(seed));
-    cases.extend(corpus::eye_plane_cases());
-    cases.extend(corpus::straddler_case(seed));
-    cases.extend(corpus::straddle_slack_case());
-    cases.extend(corpus::face_plane_case());
-    cases.extend(corpus::negative_domain_case());
-    cases.extend(corpus::far_vertex_cases());
-    cases.extend(corpus::viewport_edge_cases());
-    cases.extend(corpus::limit_cases());
-    cases.extend(corpus::degenerate_cases());
-    // The centroid keys' integer edges, in every corpus (level `sort`; it kills the
-    // key mutants #866, #896 and #898): the two's-complement negation of a product whose low
-    // word is zero, and the quantisation of a coordinate just above 2^-37 frame units.
-    cases.push(view_case_edited(
-        corpus::KEYS_MESH,
-        corpus::View::Axis {
-            width: 64,
-            height: 64,
-        },
-        Some("centre vertex 1.5*2^-36 off its plane"),
-        |mesh| {
-            if let Some(p) = mesh.positions.iter_mut().find(|p| **p == [0.0; 3]) {
-                p[2] = corpus::KEYS_NUDGE;
-            }
-        },
-    )?);
-    if kind != CorpusKind::Full {
-        // A small mesh with the eye inside, so the sample and quick corpora draw
-        // straddlers (`CLASS_STRADDLE`) and a whole mesh's records in order.
-        cases.push(view_case(
-            "builtin:jittered:6",
-            corpus::eye_inside_sized(48, 32),
-        )?);
-        return Ok(cases);
-    }
-    let fitted = |size: super::common::Size| corpus::View::Fit {
-        zoom: 1.0,
-        width: size.width,
-        height: size.height,
-        perspective: false,
-    };
-    let mut specs: Vec<(&str, Vec<corpus::View>)> = vec![
-        (
-            "builtin:marschner-lobb",
-            vec![
-                fitted(size),
-                // Tets smaller than a pixel.
-                fitted(super::common::Size {
-                    width: 48,
-                    height: 48,
-                }),
-                // An odd size: the axis through the eye runs through pixel centres.
-                corpus::View::Front {
-                    width: 97,
-                    height: 97,
-                },
-            ],
-        ),
-        ("builtin:jittered", {
-            let mut v = vec![fitted(size)];
-            v.extend(corpus::mesh_views());
-            v
-        }),
-    ];
-    if std::env::var_os("PTKIT_DATASETS").is_some() {
-        for spec in ["nasa:bluntfin", "nasa:comb", "nasa:post"] {
-            specs.push((spec, vec![fitted(size)]));
-        }
-    }
-    for (spec, views) in specs {
-        let loaded = read_mesh(spec, &ReadOptions::default())?;
-        for (i, view) in views.iter().enumerate() {
-            let camera = view.camera(loaded.mesh.bounds());
-            let label = (i > 0).then(|| view.label());
-            cases.push(mesh_case(loaded.clone(), camera, label)?);
-        }
-    }
-    cases.push(view_case(corpus::EYE_INSIDE_MESH, corpus::eye_inside())?);
-    // A constant scalar field: the default TF collapses to one node (`tf_s1 = tf_s0`),
-    // and in perspective every fragment's scalar is exactly that node's (the gradient
-    // is 0), so a lookup that divided by the domain's zero width would read 0/0.
-    for view in corpus::constant_field_views() {
-        cases.push(view_case_edited(
-            corpus::CONSTANT_FIELD_MESH,
-            view,
-            Some("constant scalar"),
-            |m| m.scalars.iter_mut().for_each(|s| *s = 1.0),
-        )?);
-    }
-    // A chunk whose records reach the compaction's last scan invocation.
-    let first = format!("first {} tets", corpus::COMPACTION_EDGE_TETS);
-    cases.push(view_case_edited(
-        corpus::COMPACTION_EDGE_MESH,
-        fitted(super::common::Size {
-            width: 64,
-            height: 64,
-        }),
-        Some(&first),
-        |m| m.tets.truncate(corpus::COMPACTION_EDGE_TETS),
-    )?);
-    Ok(cases)
-}
-
-/// Built-in mesh `spec` under `view`, the view's label in the case name.
-fn view_case(spec: &str, view: corpus::View) -> anyhow::Result<check::Case> {
-    view_case_edited(spec, view, None, |_| {})
-}
-
-/// [`view_case`] on the mesh as `edit` changes it (before the camera is placed), `what`
-/// naming the change ahead of the view's label.
-fn view_case_edited(
-    spec: &str,
-    view: corpus::View,
-    what: Option<&str>,
-    edit: impl FnOnce(&mut crate::reference::TetMesh),
-) -> anyhow::Result<check::Case> {
-    let mut loaded = read_mesh(spec, &ReadOptions::default())?;
-    edit(&mut loaded.mesh);
-    let camera = view.camera(loaded.mesh.bounds());
-    let label = match what {
-        Some(w) => format!("{w}, {}", view.label()),
-        None => view.label(),
-    };
-    mesh_case(loaded, camera, Some(label))
-}
-
-fn mesh_case(
-    loaded: crate::io::LoadedMesh,
-    camera: crate::Camera,
-    view: Option<String>,
-) -> anyhow::Result<check::Case> {
-    let mesh = loaded.mesh;
-    let tf = crate::tf_io::default_tf(mesh.scalar_range(), mesh.bounds())?;
-    Ok(check::Case {
-        name: match view {
-            Some(v) => format!("{} ({v})", loaded.source),
-            None => loaded.source,
-        },
-        mesh,
-        camera,
-        tf,
-        row: None,
-        preint_l_max: None,
-    })
+    Ok(corpus::builtin_cases(
+        kind,
+        args.skip_corpus,
+        args.seed,
+        args.size.width,
+        args.size.height,
+    )?)
 }
 
 /// The family a single-tet case belongs to (its table line), or `None` for a mesh case.

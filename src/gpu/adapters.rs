@@ -8,7 +8,7 @@
 //! (`VK_ICD_FILENAMES`, `VK_DRIVER_FILES`). Without such a request nothing is added, so
 //! the default adapter stays the one the loader alone finds.
 
-use super::context::AdapterSummary;
+use std::fmt;
 use std::sync::Mutex;
 
 /// SwiftShader's ICD file as Debian's `chromium` package installs it.
@@ -76,7 +76,7 @@ pub fn enumerate() -> Vec<AdapterSummary> {
     let adapters = pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all()));
     let mut out: Vec<AdapterSummary> = Vec::new();
     for a in adapters {
-        let s = super::context::summary(&a.get_info());
+        let s = summary(&a.get_info());
         if !out
             .iter()
             .any(|o| o.name == s.name && o.backend == s.backend)
@@ -85,4 +85,34 @@ pub fn enumerate() -> Vec<AdapterSummary> {
         }
     }
     out
+}
+
+/// Which adapter produced a result. Every output that shows GPU numbers prints it.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct AdapterSummary {
+    pub name: String,
+    pub backend: String,
+    pub driver: String,
+    pub driver_info: String,
+    pub device_type: String,
+}
+
+impl fmt::Display for AdapterSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ({}, {}, driver {} {})",
+            self.name, self.backend, self.device_type, self.driver, self.driver_info
+        )
+    }
+}
+
+pub(crate) fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
+    AdapterSummary {
+        name: info.name.clone(),
+        backend: format!("{:?}", info.backend),
+        driver: info.driver.clone(),
+        driver_info: info.driver_info.clone(),
+        device_type: format!("{:?}", info.device_type),
+    }
 }

@@ -6,28 +6,8 @@
 //! substring of the adapter name; wgpu's own helper panics when nothing matches, so the
 //! match is done here and a miss is a [`NoAdapter`] error listing the adapters found).
 
+use super::adapters::{summary, AdapterSummary};
 use super::error::NoAdapter;
-use std::fmt;
-
-/// Which adapter produced a result. Every output that shows GPU numbers prints it.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
-pub struct AdapterSummary {
-    pub name: String,
-    pub backend: String,
-    pub driver: String,
-    pub driver_info: String,
-    pub device_type: String,
-}
-
-impl fmt::Display for AdapterSummary {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} ({}, {}, driver {} {})",
-            self.name, self.backend, self.device_type, self.driver, self.driver_info
-        )
-    }
-}
 
 /// The colour format pass 2 blends into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -64,16 +44,6 @@ pub struct GpuDevice {
     /// offers it): pass 2 is then also timed on the GPU's clock.
     pub adapter_has_timestamps: bool,
     pub(crate) shaders: super::shaders::ShaderSet,
-}
-
-pub(crate) fn summary(info: &wgpu::AdapterInfo) -> AdapterSummary {
-    AdapterSummary {
-        name: info.name.clone(),
-        backend: format!("{:?}", info.backend),
-        driver: info.driver.clone(),
-        driver_info: info.driver_info.clone(),
-        device_type: format!("{:?}", info.device_type),
-    }
 }
 
 impl GpuDevice {

@@ -23,7 +23,8 @@ pub mod sort;
 pub mod tables;
 pub mod upload;
 
-pub use context::{AdapterSummary, GpuDevice, TargetFormat};
+pub use adapters::AdapterSummary;
+pub use context::{GpuDevice, TargetFormat};
 pub use error::{GpuError, NoAdapter, Result};
 pub use layout::TetRecordGpu;
 pub use pass1::{OrderSource, Pass1, Pass1Output};

@@ -8,8 +8,9 @@
 //! culling, one more stable pass partitions by a host-made "culled" bit per tet, so
 //! the drawn prefix is the CPU's `cull_order(centroid_order)` exactly.
 
+use super::adapters::AdapterSummary;
 use super::bind::{self, params_entry, storage_entry};
-use super::context::{AdapterSummary, GpuDevice};
+use super::context::GpuDevice;
 use super::cull::{cull_order, EmptySpace};
 use super::layout::{CentroidKeyParams, SortParams, KEY_WORKGROUP_SIZE, RADIX_BINS, RADIX_BLOCK};
 use super::upload::GpuMesh;

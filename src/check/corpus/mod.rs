@@ -3,6 +3,7 @@
 //! of the pipeline's arithmetic, degenerate tets, and meshes with the views they are
 //! seen in. Each family of cases has its own module; every item is re-exported here.
 
+mod builtin;
 mod degenerate;
 mod eye_plane;
 mod limits;
@@ -11,6 +12,7 @@ mod perspective;
 mod rows;
 mod tet;
 
+pub use builtin::{builtin_cases, mesh_case, CorpusError, CorpusKind};
 pub use degenerate::degenerate_cases;
 pub use eye_plane::{eye_plane_cases, face_plane_case, straddle_slack_case, straddler_case};
 pub use limits::{far_vertex_cases, limit_cases, negative_domain_case, viewport_edge_cases};

@@ -1,125 +1,8 @@
-//! Mutation testing of the WGSL (`ptkit mutants`): the catalogue of small edits a shader
-//! developer could plausibly make by mistake, kept when naga still accepts the shader.
-//! The gate (`ptkit check`) must reject each non-equivalent one; cargo-mutants does the
-//! same for a Rust test suite.
-//!
-//! Mutants are token edits located in the source text (not IR rewrites), so a mutant's
-//! diff is one readable line. The lexer knows WGSL's comments, numbers, identifiers and
-//! operators; whether an edit is still a valid shader is naga's verdict
-//! (`gpu::shaders::ShaderSet::validate`), so the lexer only has to avoid edits that are
-//! pointless (template brackets are not comparisons, a zero constant scaled is zero).
+//! The catalogue of candidate mutants: WGSL tokens without comments and white space,
+//! and the operators' edits located in the source text (validity is naga's verdict,
+//! `shader_files::catalogue`).
 
-use serde::{Deserialize, Serialize};
-
-/// One mutation operator (the names are cargo-mutants' and the literature's).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Operator {
-    /// `+` ↔ `-`, `*` ↔ `/` (binary).
-    ArithmeticSwap,
-    /// A float constant × (1 ± 2⁻⁷).
-    FloatConstant,
-    /// `<` ↔ `<=`, `>` ↔ `>=`.
-    ComparisonBoundary,
-    /// An index `a[i]` → `a[i ± 1]`.
-    IndexShift,
-    /// `mix(a, b, t)` → `mix(b, a, t)`, `select(f, t, c)` → `select(t, f, c)`.
-    SwapOperands,
-    /// `min` ↔ `max`.
-    MinMax,
-    /// `clamp(x, lo, hi)` → `x`.
-    DropClamp,
-    /// Two neighbouring arguments of a call swapped (validates only when they have one type).
-    SwapArguments,
-}
-
-/// One mutant: replace `len` bytes at `offset` of `file` by `replacement`.
-#[derive(Clone, Debug, Serialize)]
-pub struct Mutant {
-    pub file: &'static str,
-    pub line: usize,
-    pub offset: usize,
-    pub len: usize,
-    pub original: String,
-    pub replacement: String,
-    pub operator: Operator,
-}
-
-impl Mutant {
-    /// The mutated file text.
-    pub fn apply(&self, source: &str) -> String {
-        format!(
-            "{}{}{}",
-            &source[..self.offset],
-            self.replacement,
-            &source[self.offset + self.len..]
-        )
-    }
-
-    /// The mutated line before and after the edit, trimmed: what an [`Equivalent`]
-    /// entry names, so that it survives edits elsewhere in the file.
-    pub fn line_change(&self, source: &str) -> (String, String) {
-        let start = source[..self.offset].rfind('\n').map_or(0, |i| i + 1);
-        let end = source[self.offset..]
-            .find('\n')
-            .map_or(source.len(), |i| self.offset + i);
-        let mutated = self.apply(source);
-        let m_end = mutated[start..]
-            .find('\n')
-            .map_or(mutated.len(), |i| start + i);
-        (
-            source[start..end].trim().to_string(),
-            mutated[start..m_end].trim().to_string(),
-        )
-    }
-
-    /// A one-line diff: `file:line: -old +new` with the line's text.
-    pub fn diff(&self, source: &str) -> String {
-        let (before, after) = self.line_change(source);
-        format!("{}:{}:\n- {before}\n+ {after}", self.file, self.line)
-    }
-}
-
-/// A mutant classified as equivalent (it cannot change any picture of valid input), with
-/// the reason: `shaders/mutants-equivalent.json`. `ptkit mutants` still runs it, so
-/// a classification that stops being true (the gate kills the mutant) is reported.
-///
-/// An entry names its mutant by the line's text before and after the edit, which
-/// survives edits elsewhere in the file. Where the same edit of the same text occurs
-/// on several lines (a loop bound repeated in one function), `line` says which: such a
-/// mutant shares its text with others that are not equivalent, and an entry matching
-/// them too would skip their full-corpus stage. If the file is edited above it, the
-/// entry then matches nothing and its mutant shows as a survivor again: never as a
-/// silent misclassification. A unit test holds every built-in entry to exactly one
-/// mutant.
-#[derive(Clone, Debug, Deserialize, Serialize)]
-pub struct Equivalent {
-    pub file: String,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub line: Option<usize>,
-    pub before: String,
-    pub after: String,
-    pub reason: String,
-}
-
-/// The built-in classification of the built-in shaders.
-pub const EQUIVALENT_JSON: &str = include_str!("../shaders/mutants-equivalent.json");
-
-/// Parses a classification file (`shaders/mutants-equivalent.json`'s format).
-pub fn parse_equivalent(text: &str) -> Result<Vec<Equivalent>, serde_json::Error> {
-    serde_json::from_str(text)
-}
-
-impl Equivalent {
-    /// Whether this entry classifies mutant `m` of `source`.
-    pub fn matches(&self, m: &Mutant, source: &str) -> bool {
-        if self.file != m.file || self.line.is_some_and(|l| l != m.line) {
-            return false;
-        }
-        let (before, after) = m.line_change(source);
-        self.before == before && self.after == after
-    }
-}
+use super::mutant::{Mutant, Operator};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Kind {
@@ -451,6 +334,7 @@ fn call_mutants(toks: &[Token], k: usize, name: &str, sink: &mut Sink) {
 
 #[cfg(test)]
 mod tests {
+    use super::super::equivalent::{parse_equivalent, EQUIVALENT_JSON};
     use super::*;
 
     /// Each entry of the built-in classification names exactly one mutant of the
