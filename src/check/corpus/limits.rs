@@ -92,10 +92,15 @@ pub fn viewport_edge_cases() -> Vec<Case> {
 /// Two tets at the limits of what the other cases reach, each killing a mutant of the
 /// whole catalogue that survives the rest of the corpus:
 /// * `preint-longest-ray`: class 4, vertices 0 and 1 one behind the other, 30 units
-///   apart (the tet's longest edge), a hair from a pixel centre, with the
-///   pre-integration table sized by the tet itself (`preint_l_max: None`, as for a
-///   mesh): that pixel looks up l = 0.998·l_max, the table's last cell. The single-tet cases size their table by [`TET_L_MAX`](super::TET_L_MAX), so no other
-///   case looks up l within 0.8 % of l_max, and a clamp of l/l_max to 1 − 2⁻⁷ passed.
+///   apart (the tet's longest edge), projecting ⅛ px below a pixel centre inside the
+///   triangle, with the pre-integration table sized by the tet itself
+///   (`preint_l_max: None`, as for a mesh): that pixel looks up l = 0.994·l_max, the
+///   table's last cell. The single-tet cases size their table by
+///   [`TET_L_MAX`](super::TET_L_MAX), so no other case looks up l within 0.8 % of
+///   l_max, and a clamp of l/l_max to 1 − 2⁻⁷ passed. Every projected vertex lies on
+///   the 2⁻⁴ grid and the centre beyond 2⁻⁴ px of every edge, so a rasterizer at
+///   Vulkan's minimum sub-pixel precision surely covers it, as one at 8 bits does (a
+///   vertex a hair from the centre would snap onto it, and the tie rule would decide).
 /// * `cull-margin-512px`: orthographic on a 512×64 image, a tet whose projection starts
 ///   1.5 px inside the right edge and runs 20 px beyond it. Pass 1's viewport cull keeps
 ///   a 1-px margin; on an image this wide a viewport 2⁻⁷ too small (4 px) culls the tet,
@@ -103,14 +108,17 @@ pub fn viewport_edge_cases() -> Vec<Case> {
 pub fn limit_cases() -> Vec<Case> {
     let (s, tf) = tet_scalars(0, 0);
     let mut cases = Vec::new();
-    // Vertices 0 and 1 project to (32.50390625, 32.53125), 0.031 px from the centre
-    // (32.5, 32.5) inside the triangle, 14 px from the opposite edge: l = 0.9978·l_max
-    // there.
+    // Vertices 0 and 1 project to (32.5, 32.625), ⅛ px below the centre (32.5, 32.5),
+    // 20.9 px from the opposite edge: l = 0.994·l_max there. The triangle's corner
+    // there is 69.6° wide, symmetric about the centre's direction, so the centre lies
+    // 0.071 px from both its edges: beyond 2⁻⁴ px, the coverage band of a rasterizer at
+    // Vulkan's minimum precision (class 4 gets no coverage rule). Vertices 2 and 3 lie
+    // 29 to 29.5 units from the others (the longest edge stays 0–1).
     let longest = vec![
-        [0.50390625, -0.53125, 0.0],
-        [0.50390625, -0.53125, -30.0],
-        [-8.0, 14.0, -15.0],
-        [7.0, 13.0, -12.0],
+        [0.5, -0.625, 0.0],
+        [0.5, -0.625, -30.0],
+        [-14.0, 20.25, -15.0],
+        [15.0, 20.25, -15.0],
     ];
     if let Ok((mesh, _)) = TetMesh::new(longest, s.to_vec(), vec![[0, 1, 2, 3]]) {
         cases.push(Case {
