@@ -165,7 +165,12 @@ fn run_all_adapters(args: &Args) -> anyhow::Result<ExitCode> {
                     .filter_map(|r| r.l2.as_ref().map(|o| o.median_tightness))
                     .collect();
                 tight.sort_by(f64::total_cmp);
-                let worst = results.iter().map(|r| r.worst).fold(0.0, f64::max);
+                // L2's worst pixel over its budget (L1's `worst` counts ulps).
+                let worst = results
+                    .iter()
+                    .filter(|r| r.l2.is_some())
+                    .map(|r| r.worst)
+                    .fold(0.0, f64::max);
                 let failed = results.iter().filter(|r| !r.pass).count();
                 println!(
                     "{}: {} cases, {} checks, {failed} failed, {:.1} s; report {}",
@@ -192,7 +197,7 @@ fn run_all_adapters(args: &Args) -> anyhow::Result<ExitCode> {
     crate::gpu::adapters::choose(None);
     println!(
         "{:<40} {:>6} {:>7} {:>7} {:>10} {:>9} verdict",
-        "adapter", "cases", "checks", "failed", "tightness", "worst"
+        "adapter", "cases", "checks", "failed", "tightness", "L2 worst"
     );
     for row in &rows {
         println!("{row}");
