@@ -93,7 +93,11 @@ pub struct RasterProperties {
     pub planes_from: Source,
 }
 
-fn serialize_label<S: serde::Serializer>(rule: &CoverageRule, s: S) -> Result<S::Ok, S::Error> {
+/// A rule as its label in reports (`nearest-8bit`, `unknown`).
+pub(crate) fn serialize_label<S: serde::Serializer>(
+    rule: &CoverageRule,
+    s: S,
+) -> Result<S::Ok, S::Error> {
     s.serialize_str(&rule.label())
 }
 

@@ -51,7 +51,7 @@ const PLANE_ULPS: f64 = 32.0;
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct CoverageProbe {
     /// The rule the budget may use: `Nearest` if every decided prediction held.
-    #[serde(serialize_with = "serialize_rule")]
+    #[serde(serialize_with = "crate::raster_rule::serialize_label")]
     pub rule: CoverageRule,
     /// Pixels (of cells) whose coverage the rule decided.
     pub decided: usize,
@@ -68,14 +68,20 @@ pub struct CoverageProbe {
     pub plane_worst_move: f64,
 }
 
-fn serialize_rule<S: serde::Serializer>(
-    rule: &CoverageRule,
-    s: S,
-) -> std::result::Result<S::Ok, S::Error> {
-    s.serialize_str(&rule.label())
-}
-
 impl CoverageProbe {
+    /// Nothing decided yet: the rule `Unknown`, every count 0.
+    fn nothing() -> CoverageProbe {
+        CoverageProbe {
+            rule: CoverageRule::Unknown,
+            decided: 0,
+            sensitive: 0,
+            mismatches: 0,
+            plane_pixels: 0,
+            plane_off: 0,
+            plane_worst_move: 0.0,
+        }
+    }
+
     pub fn summary(&self) -> String {
         format!(
             "coverage rule {}: {} probe pixels decided, {} by the snapping, {} contradicted",
@@ -180,15 +186,7 @@ pub fn probe_rasterizer(ctx: &GpuDevice) -> Result<RasterProbe> {
 /// The probe of `rule` (the tests show that neighbouring bit counts fail it).
 pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> {
     let CoverageRule::Nearest { bits } = rule else {
-        return Ok(CoverageProbe {
-            rule,
-            decided: 0,
-            sensitive: 0,
-            mismatches: 0,
-            plane_pixels: 0,
-            plane_off: 0,
-            plane_worst_move: 0.0,
-        });
+        return Ok(CoverageProbe::nothing());
     };
     let step = f64::powi(2.0, -bits);
     let dev = &ctx.device;
@@ -244,15 +242,7 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
     let target = TargetBuffers::new(dev, format, SIZE, SIZE);
     let view = target.texture.create_view(&Default::default());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
-    let mut found = CoverageProbe {
-        rule: CoverageRule::Unknown,
-        decided: 0,
-        sensitive: 0,
-        mismatches: 0,
-        plane_pixels: 0,
-        plane_off: 0,
-        plane_worst_move: 0.0,
-    };
+    let mut found = CoverageProbe::nothing();
     let cells = SIZE / CELL;
     for _ in 0..ROUNDS {
         let tris: Vec<ProbeTriangle> = (0..cells * cells)
