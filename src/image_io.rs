@@ -322,14 +322,3 @@ pub fn read_image(path: &Path) -> Result<LoadedImage, ImageIoError> {
         }),
     }
 }
-
-/// Writes an EXR or a PNG (over `background`), chosen by the file extension.
-pub fn write_image(path: &Path, image: &Image, background: Background) -> Result<(), ImageIoError> {
-    match ImageFormat::from_path(path) {
-        Some(ImageFormat::Exr) => write_exr(path, image),
-        Some(ImageFormat::Png) => write_png(path, image, background),
-        None => Err(ImageIoError::UnknownFormat {
-            path: path.to_owned(),
-        }),
-    }
-}

@@ -7,14 +7,14 @@
 //! (the consistency rule of docs/classification.md with f64's error bound), and when
 //! both paths keep the tet with one class their records agree within the conditioned
 //! tolerance of docs/fuzz.md. `NonFinite` cases instead check that NaN and Inf are
-//! rejected by [`TetMesh::new`] and by every reader.
+//! rejected by [`TetMesh::new`](ptkit_reference::TetMesh::new) and by every reader.
 
 use super::families::{Case, Family};
 use crate::cpu::pass1_classify::{self, TetRecordF64};
 use crate::table::{row_of_signs, signs_of_row, TableRow};
 use ptkit_reference::classify::orient2d;
+use ptkit_reference::mesh::signed_volume;
 use ptkit_reference::record::{tet_record, OracleRecord};
-use ptkit_reference::{mesh::signed_volume, TetMesh};
 
 pub use super::outcome::{guarded, tolerances, Outcome, Tolerances, RECORD_ULPS, SLOW_CASE_S};
 
@@ -368,14 +368,4 @@ fn zero_segment(oracle: &OracleRecord, exact_class: u32) -> bool {
 /// Checks a case that is not in the fuzz run (a reproducer) and returns the outcome.
 pub fn replay(case: &Case) -> Outcome {
     check_case(case, crate::table::classification_table())
-}
-
-/// Whether this case's mesh would be accepted (for reporting only).
-pub fn mesh_accepts(case: &Case) -> bool {
-    TetMesh::new(
-        case.positions.to_vec(),
-        case.scalars.to_vec(),
-        vec![[0, 1, 2, 3]],
-    )
-    .is_ok()
 }

@@ -6,6 +6,7 @@
 
 mod gpu_support;
 
+mod architecture_doc;
 mod check_datasets;
 mod check_eye_inside;
 mod check_mutants;
