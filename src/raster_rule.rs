@@ -205,6 +205,18 @@ pub fn viewport_error(x: f64, half: f64) -> f64 {
     4.0 * f64::from(f32::EPSILON) * 0.5 * (x.abs() + half)
 }
 
+/// [`viewport_error`] of a screen point `v` (pixels) on a `width` × `height` viewport:
+/// the larger of its two axes'.
+pub fn handoff_error(v: DVec2, width: u32, height: u32) -> f64 {
+    viewport_error(v.x, 0.5 * f64::from(width)).max(viewport_error(v.y, 0.5 * f64::from(height)))
+}
+
+/// Whether every point within `e` of `v` lies inside the `width` × `height` viewport
+/// (edges included), so that no clipping touches a vertex there.
+pub fn inside_viewport(v: DVec2, e: f64, width: u32, height: u32) -> bool {
+    v.x - e >= 0.0 && v.y - e >= 0.0 && v.x + e <= f64::from(width) && v.y + e <= f64::from(height)
+}
+
 /// A fan triangle as the GPU hands it to the rasterizer: exact screen positions
 /// (pixels) and the radius each may be off by in f32 (including `viewport_error`).
 #[derive(Clone, Copy, Debug)]
@@ -233,10 +245,7 @@ impl CoverageRule {
             return None;
         };
         // Inside the viewport even at its f32 error, so no clipping.
-        let inside = |v: DVec2, e: f64| {
-            v.x - e >= 0.0 && v.y - e >= 0.0 && v.x + e <= width as f64 && v.y + e <= height as f64
-        };
-        if !(0..3).all(|k| inside(tri.v[k], tri.err[k])) {
+        if !(0..3).all(|k| inside_viewport(tri.v[k], tri.err[k], width, height)) {
             return None;
         }
         let one = f64::powi(2.0, bits);

@@ -27,7 +27,7 @@ use super::readback::read_target;
 use super::scratch::TargetBuffers;
 use super::Result;
 use crate::raster_rule::{
-    viewport_error, CoverageRule, PlaneSetup, RasterProperties, SnapTriangle, Source,
+    handoff_error, CoverageRule, PlaneSetup, RasterProperties, SnapTriangle, Source,
     MIN_SUBPIXEL_BITS,
 };
 use glam::DVec2;
@@ -296,9 +296,7 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
             let a = t.a.map(|x| x as f32 as f64);
             let tri = SnapTriangle {
                 v,
-                err: v.map(|p| {
-                    viewport_error(p.x, half as f64).max(viewport_error(p.y, half as f64))
-                }),
+                err: v.map(|p| handoff_error(p, SIZE, SIZE)),
             };
             let plane = (!t.sliver).then(|| Plane::through(&v, &a)).flatten();
             for py in cy..cy + CELL {

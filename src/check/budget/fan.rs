@@ -10,7 +10,7 @@ use super::snapped::{snapped_fan, Snapped};
 use super::straddle::Straddle;
 use super::terms::{interp_rounding, ulps, Context, Cover, FanGradient, TetTerms, U};
 use super::thick_vertex::thick_vertex_errors;
-use crate::raster_rule::viewport_error;
+use crate::raster_rule::{handoff_error, inside_viewport};
 use crate::reference::record::tet_record;
 use glam::{DVec2, DVec3};
 
@@ -94,11 +94,8 @@ impl Context<'_> {
         // fan vertex moves by its snapping too, as the planes see it
         // (`RasterProperties::vertex_move`); a fan the viewport clips gets new vertices
         // on its edge, snapped anywhere.
-        let (hw, hh) = (0.5 * cam.width as f64, 0.5 * cam.height as f64);
-        let handoff = |v: DVec2| viewport_error(v.x, hw).max(viewport_error(v.y, hh));
-        let inside = |v: DVec2| {
-            v.x >= 0.0 && v.y >= 0.0 && v.x <= cam.width as f64 && v.y <= cam.height as f64
-        };
+        let handoff = |v: DVec2| handoff_error(v, cam.width, cam.height);
+        let inside = |v: DVec2| inside_viewport(v, 0.0, cam.width, cam.height);
         let (move_tv, move_corner) = if inside(tv) && hull.iter().all(|&k| inside(q[k])) {
             let corners = hull
                 .iter()

@@ -4,7 +4,7 @@
 
 use super::projected_fan::Fan;
 use super::terms::U;
-use crate::raster_rule::{viewport_error, CoverageRule, SnapTriangle};
+use crate::raster_rule::{handoff_error, CoverageRule, SnapTriangle};
 use crate::reference::Camera;
 use glam::DVec2;
 
@@ -75,8 +75,7 @@ pub(super) fn snapped_fan(
     let sign = (q[hull[1]] - q[hull[0]])
         .perp_dot(q[hull[2]] - q[hull[0]])
         .signum();
-    let (hw, hh) = (0.5 * cam.width as f64, 0.5 * cam.height as f64);
-    let handoff = |v: DVec2| viewport_error(v.x, hw).max(viewport_error(v.y, hh));
+    let handoff = |v: DVec2| handoff_error(v, cam.width, cam.height);
     let tris = (0..n)
         .map(|k| {
             let (a, b) = (q[hull[k]], q[hull[(k + 1) % n]]);
