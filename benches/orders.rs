@@ -10,7 +10,6 @@ use ptkit::gpu::{GpuContext, GpuMesh};
 use ptkit::io::{datasets_dir, read_mesh, ReadOptions};
 use ptkit::order::{centroid_order, visibility_order, CentroidKey, Order, OrderOptions};
 use ptkit::Camera;
-use wgpu::util::DeviceExt;
 
 fn specs() -> Vec<&'static str> {
     let mut specs = vec!["builtin:marschner-lobb"];

@@ -1,5 +1,7 @@
-//! Bind-group layout entries and bind-group entries shared by every pass (a leaf: wgpu
-//! only).
+//! Bind-group layout entries and bind-group entries shared by every pass (a leaf: wgpu's
+//! layout types and [`super::api`]'s entries).
+
+use super::api::{BindGroupEntry, BindingResource, Buffer, BufferBinding, TextureView};
 
 /// A storage buffer binding, read-only or read-write, seen by the stages `vis`.
 pub(crate) fn storage_entry(
@@ -47,32 +49,27 @@ pub(crate) fn table_entry(
 }
 
 /// A whole buffer bound at `binding`.
-pub(crate) fn buffer(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry {
+pub(crate) fn buffer(binding: u32, buffer: &Buffer) -> BindGroupEntry<'_> {
+    BindGroupEntry {
         binding,
         resource: buffer.as_entire_binding(),
     }
 }
 
 /// A texture view bound at `binding`.
-pub(crate) fn texture(binding: u32, view: &wgpu::TextureView) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry {
+pub(crate) fn texture(binding: u32, view: &TextureView) -> BindGroupEntry<'_> {
+    BindGroupEntry {
         binding,
-        resource: wgpu::BindingResource::TextureView(view),
+        resource: BindingResource::TextureView(view),
     }
 }
 
 /// The resident tet buffer's page of `len` tets from tet `first` (16 bytes per tet), bound
 /// at `binding`: one binding-sized page per dispatch ([`super::upload::GpuMesh::page_tets`]).
-pub(crate) fn tet_page(
-    binding: u32,
-    tets: &wgpu::Buffer,
-    first: u32,
-    len: u32,
-) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry {
+pub(crate) fn tet_page(binding: u32, tets: &Buffer, first: u32, len: u32) -> BindGroupEntry<'_> {
+    BindGroupEntry {
         binding,
-        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+        resource: BindingResource::Buffer(BufferBinding {
             buffer: tets,
             offset: first as u64 * 16,
             size: std::num::NonZeroU64::new(len as u64 * 16),

@@ -7,6 +7,7 @@
 //! from pass 1's draw hints; with `frustum`, tets whose fan lies outside the viewport
 //! get no triangles (docs/gpu.md "Compacted draw").
 
+use super::api;
 use super::bind::{self, params_entry, storage_entry};
 use super::context::GpuDevice;
 use super::layout::{CompactParams, SCAN_GROUP};
@@ -20,24 +21,24 @@ const DRAW_ARGS_BYTES: u64 = 20;
 /// The compaction's pipelines, built once per renderer (from the same pass-2 source,
 /// so `ptkit check --shaders` edits reach both).
 pub struct Compactor {
-    count: wgpu::ComputePipeline,
-    scan_blocks: wgpu::ComputePipeline,
-    scatter: wgpu::ComputePipeline,
-    bgl0: wgpu::BindGroupLayout,
-    bgl1: wgpu::BindGroupLayout,
+    count: api::ComputePipeline,
+    scan_blocks: api::ComputePipeline,
+    scatter: api::ComputePipeline,
+    bgl0: api::BindGroupLayout,
+    bgl1: api::BindGroupLayout,
 }
 
 /// One chunk's compaction buffers, kept across frames while large enough.
 pub struct CompactBuffers {
     capacity: u32,
-    params: wgpu::Buffer,
-    scan: wgpu::Buffer,
-    blocks: wgpu::Buffer,
+    params: api::Buffer,
+    scan: api::Buffer,
+    blocks: api::Buffer,
     /// The draw's index buffer: three vertex ids per fan triangle drawn (record r's
     /// thick vertex is 5r, its fan slot j 5r + 1 + j).
-    pub indices: wgpu::Buffer,
+    pub indices: api::Buffer,
     /// `DrawIndexedIndirectArgs` of the chunk's draw.
-    pub args: wgpu::Buffer,
+    pub args: api::Buffer,
 }
 
 impl CompactBuffers {
@@ -123,19 +124,17 @@ impl Compactor {
                 storage_entry(4, false, cs),
             ],
         });
-        let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        let layout = dev.create_pipeline_layout(&api::PipelineLayoutDescriptor {
             label: Some("compact"),
-            bind_group_layouts: &[Some(&bgl0), Some(&bgl1)],
-            immediate_size: 0,
+            bind_group_layouts: &[&bgl0, &bgl1],
         });
         let pipeline = |entry: &str| {
-            dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            dev.create_compute_pipeline(&api::ComputePipelineDescriptor {
                 label: Some(entry),
-                layout: Some(&layout),
+                layout: &layout,
                 module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
+                entry_point: entry,
+                constants: &[],
             })
         };
         Compactor {
@@ -151,7 +150,7 @@ impl Compactor {
     pub fn encode(
         &self,
         ctx: &GpuDevice,
-        pass: &mut wgpu::ComputePass<'_>,
+        pass: &mut api::ComputePass<'_>,
         chunk: &Pass1Chunk,
         bufs: &CompactBuffers,
         frustum: bool,
@@ -170,7 +169,7 @@ impl Compactor {
             }),
         );
         let dev = &ctx.device;
-        let g0 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        let g0 = dev.create_bind_group(&api::BindGroupDescriptor {
             label: Some("compact group 0"),
             layout: &self.bgl0,
             entries: &[
@@ -178,7 +177,7 @@ impl Compactor {
                 bind::buffer(7, &chunk.draw_flags),
             ],
         });
-        let g1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        let g1 = dev.create_bind_group(&api::BindGroupDescriptor {
             label: Some("compact group 1"),
             layout: &self.bgl1,
             entries: &[
@@ -190,8 +189,8 @@ impl Compactor {
             ],
         });
         let groups = chunk.count.div_ceil(SCAN_GROUP);
-        pass.set_bind_group(0, &g0, &[]);
-        pass.set_bind_group(1, &g1, &[]);
+        pass.set_bind_group(0, &g0);
+        pass.set_bind_group(1, &g1);
         pass.set_pipeline(&self.count);
         pass.dispatch_workgroups(groups, 1, 1);
         pass.set_pipeline(&self.scan_blocks);

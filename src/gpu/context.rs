@@ -35,8 +35,9 @@ impl TargetFormat {
 }
 
 pub struct GpuDevice {
-    pub device: wgpu::Device,
-    pub queue: wgpu::Queue,
+    /// Creates objects; every call is an op of [`super::api::ops`].
+    pub device: super::api::Device,
+    pub queue: super::api::Queue,
     pub adapter: AdapterSummary,
     pub limits: wgpu::Limits,
     pub target_format: TargetFormat,
@@ -125,6 +126,10 @@ impl GpuDevice {
             .map_err(|e| NoAdapter {
                 detail: format!("adapter {} refused a device: {e}", info.name),
             })?;
+        let period = queue.get_timestamp_period();
+        let exec = super::api::wgpu_exec::WgpuExecutor::new(device, queue);
+        let (device, queue) =
+            super::api::device_and_queue(&super::api::Runtime::new(Box::new(exec), period));
         Ok(GpuDevice {
             device,
             queue,
@@ -148,9 +153,11 @@ impl GpuDevice {
 
     /// Blocks until the queue is idle.
     pub fn wait(&self) -> super::error::Result<()> {
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|cause| super::error::GpuError::Poll { cause })?;
-        Ok(())
+        self.queue.wait().map_err(|e| self.exec_error(e))
+    }
+
+    /// An executor's failure as a [`super::GpuError`] naming this adapter.
+    pub fn exec_error(&self, e: super::api::ExecError) -> super::GpuError {
+        super::GpuError::from_exec(&self.adapter.name, e)
     }
 }

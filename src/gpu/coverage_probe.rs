@@ -21,6 +21,7 @@
 //! reported against the snapped-plane bound). One probe is one draw of 2,048
 //! triangles on a 64×64 target per round: milliseconds.
 
+use super::api;
 use super::bind::{buffer, params_entry, storage_entry};
 use super::context::{GpuDevice, TargetFormat};
 use super::readback::read_target;
@@ -32,7 +33,6 @@ use crate::raster_rule::{
 };
 use glam::DVec2;
 use rand::{Rng, SeedableRng};
-use wgpu::util::DeviceExt;
 
 const SIZE: u32 = 64;
 const CELL: u32 = 4;
@@ -201,37 +201,25 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
             storage_entry(1, true, wgpu::ShaderStages::VERTEX),
         ],
     });
-    let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+    let layout = dev.create_pipeline_layout(&api::PipelineLayoutDescriptor {
         label: Some("coverage_probe"),
-        bind_group_layouts: &[Some(&bgl)],
-        immediate_size: 0,
+        bind_group_layouts: &[&bgl],
     });
     let format = ctx.target_format;
-    let pipeline = dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+    let pipeline = dev.create_render_pipeline(&api::RenderPipelineDescriptor {
         label: Some("coverage_probe"),
-        layout: Some(&layout),
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("probe_vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
+        layout: &layout,
+        module: &module,
+        vertex_entry: "probe_vs",
+        fragment_entry: "probe_fs",
+        constants: &[],
         // Pass 2's own: positive in pixel coordinates is the front face.
         primitive: super::pass2::fan_primitive(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("probe_fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: format.wgpu(),
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
+        target: wgpu::ColorTargetState {
+            format: format.wgpu(),
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        },
     });
     let half = (0.5 * SIZE as f64) as f32;
     let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -239,7 +227,7 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
         contents: bytemuck::cast_slice(&[half, half, 0.0, 0.0]),
         usage: wgpu::BufferUsages::STORAGE,
     });
-    let target = TargetBuffers::new(dev, format, SIZE, SIZE);
+    let target = TargetBuffers::new(ctx, format, SIZE, SIZE);
     let view = target.texture.create_view(&Default::default());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
     let mut found = CoverageProbe::nothing();
@@ -259,31 +247,20 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
             contents: bytemuck::cast_slice(&corners),
             usage: wgpu::BufferUsages::STORAGE,
         });
-        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        let bind = dev.create_bind_group(&api::BindGroupDescriptor {
             label: Some("coverage_probe"),
             layout: &bgl,
             entries: &[buffer(0, &params), buffer(1, &corners)],
         });
         let mut enc = dev.create_command_encoder(&Default::default());
         {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("coverage_probe"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
+            let mut pass = enc.begin_render_pass(&api::RenderPassDescriptor {
+                view: &view,
+                clear: wgpu::Color::TRANSPARENT,
                 timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
             });
             pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind, &[]);
+            pass.set_bind_group(0, &bind);
             pass.draw(0..3 * tris.len() as u32, 0..1);
         }
         ctx.queue.submit([enc.finish()]);

@@ -105,18 +105,15 @@ pub enum GpuError {
     #[error("visibility order entry {index}: tet {tet} is out of range or repeated")]
     OrderEntry { index: usize, tet: u32 },
 
-    /// `device.poll` failed (a wait on the queue).
-    #[error("device poll failed: {cause}")]
-    Poll { cause: wgpu::PollError },
-    /// The map callback reported a failure.
-    #[error("mapping a read-back buffer failed: {cause}")]
-    Map { cause: wgpu::BufferAsyncError },
-    /// The map callback was dropped without running (the device went away).
-    #[error("mapping a read-back buffer failed: the map callback never ran ({cause})")]
-    MapDropped { cause: std::sync::mpsc::RecvError },
-    /// The mapped range cannot be read.
-    #[error("read-back range: {cause}")]
-    MapRange { cause: wgpu::MapRangeError },
+    /// The device raised errors (validation, shader compilation, out of memory).
+    #[error("adapter {adapter}: {}", messages.join("; "))]
+    Device {
+        adapter: String,
+        messages: Vec<String>,
+    },
+    /// The executor failed: a child process died, hung or broke the protocol.
+    #[error("adapter {adapter}: {message}")]
+    Runtime { adapter: String, message: String },
 
     /// The TF cannot be sampled into a table (the oracle's error, unchanged).
     #[error(transparent)]
@@ -126,6 +123,15 @@ pub enum GpuError {
 pub type Result<T, E = GpuError> = std::result::Result<T, E>;
 
 impl GpuError {
+    /// An executor's failure on `adapter`.
+    pub fn from_exec(adapter: &str, e: super::api::ExecError) -> GpuError {
+        let adapter = adapter.to_string();
+        match e {
+            super::api::ExecError::Device(messages) => GpuError::Device { adapter, messages },
+            super::api::ExecError::Runtime(message) => GpuError::Runtime { adapter, message },
+        }
+    }
+
     /// The [`NoAdapter`] inside, if that is what this is (the CLI's exit code 2).
     pub fn no_adapter(&self) -> Option<&NoAdapter> {
         match self {

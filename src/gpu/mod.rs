@@ -5,6 +5,7 @@
 //! change redraws without pass 1 and without rebuilding the Ψ table.
 
 pub mod adapters;
+pub mod api;
 pub mod bind;
 pub mod compact;
 pub mod context;

@@ -2,13 +2,13 @@
 //! per-tet records and copy their vertex ids into record order for pass 2, reading the
 //! resident tet buffer one binding-sized page per dispatch.
 
+use super::api;
 use super::bind::{self, params_entry, storage_entry};
 use super::context::GpuDevice;
 use super::layout::{CameraUniform, Pass1Params, TetRecordGpu, PASS1_WORKGROUP_SIZE};
 use super::upload::GpuMesh;
 use super::Result;
 use ptkit_reference::Camera;
-use wgpu::util::DeviceExt;
 
 /// Most tets one chunk holds: 1M records = 48 MB, well inside lavapipe's 128 MiB
 /// binding, and 1M / 64 workgroups stays under the 65535 dispatch limit.
@@ -21,7 +21,7 @@ fn compute_pipeline(
     source: String,
     entry: &str,
     entries: &[wgpu::BindGroupLayoutEntry],
-) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+) -> (api::ComputePipeline, api::BindGroupLayout) {
     let module = ctx
         .device
         .create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -36,20 +36,18 @@ fn compute_pipeline(
         });
     let layout = ctx
         .device
-        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        .create_pipeline_layout(&api::PipelineLayoutDescriptor {
             label: Some(label),
-            bind_group_layouts: &[Some(&bgl)],
-            immediate_size: 0,
+            bind_group_layouts: &[&bgl],
         });
     let pipeline = ctx
         .device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        .create_compute_pipeline(&api::ComputePipelineDescriptor {
             label: Some(label),
-            layout: Some(&layout),
+            layout: &layout,
             module: &module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
+            entry_point: entry,
+            constants: &[],
         });
     (pipeline, bgl)
 }
@@ -61,9 +59,9 @@ fn table_bytes() -> &'static [u8] {
 
 /// Pipelines and constant buffers of pass 1, built once per context.
 pub struct Pass1 {
-    classify: wgpu::ComputePipeline,
-    classify_bgl: wgpu::BindGroupLayout,
-    table: wgpu::Buffer,
+    classify: api::ComputePipeline,
+    classify_bgl: api::BindGroupLayout,
+    table: api::Buffer,
     pub chunk_tets: u32,
 }
 
@@ -73,10 +71,7 @@ pub enum OrderSource<'a> {
     /// Tet ids in host memory, uploaded chunk by chunk.
     Host(&'a [u32]),
     /// The first `count` tet ids of a GPU buffer (`COPY_SRC`), e.g. the GPU sort's.
-    Device {
-        buffer: &'a wgpu::Buffer,
-        count: u32,
-    },
+    Device { buffer: &'a api::Buffer, count: u32 },
 }
 
 /// One chunk's output: its tets (in record order) and its records. The buffers may
@@ -85,16 +80,16 @@ pub enum OrderSource<'a> {
 pub struct Pass1Chunk {
     pub first: u32,
     pub count: u32,
-    pub tets: wgpu::Buffer,
-    pub records: wgpu::Buffer,
+    pub tets: api::Buffer,
+    pub records: api::Buffer,
     /// Pass 2's draw hints per record (`DRAW_*` in `shaders/common.wgsl`: hull winding,
     /// off the viewport), one u32 each.
-    pub draw_flags: wgpu::Buffer,
+    pub draw_flags: api::Buffer,
     /// Entries the buffers hold.
     capacity: u32,
-    order: wgpu::Buffer,
+    order: api::Buffer,
     /// One parameter block per page of the tet buffer.
-    params: Vec<wgpu::Buffer>,
+    params: Vec<api::Buffer>,
 }
 
 /// Pass 1's records for one view, chunk by chunk in visibility order (farthest
@@ -112,9 +107,9 @@ pub struct Pass1Output {
 
 /// Pass 1's timestamp queries: two per chunk, their resolve and read-back buffers.
 struct Pass1Stamps {
-    set: wgpu::QuerySet,
-    resolved: wgpu::Buffer,
-    staging: wgpu::Buffer,
+    set: api::QuerySet,
+    resolved: api::Buffer,
+    staging: api::Buffer,
     count: u32,
 }
 
@@ -145,7 +140,7 @@ impl Pass1Stamps {
 /// returns the device seconds between each chunk's pair.
 fn resolve_seconds(
     ctx: &GpuDevice,
-    mut enc: wgpu::CommandEncoder,
+    mut enc: api::CommandEncoder,
     stamps: Option<&Pass1Stamps>,
     count: u32,
 ) -> Result<Option<f64>> {
@@ -346,11 +341,11 @@ impl Pass1 {
     fn encode_chunk(
         &self,
         ctx: &GpuDevice,
-        enc: &mut wgpu::CommandEncoder,
+        enc: &mut api::CommandEncoder,
         mesh: &GpuMesh,
         camera: CameraUniform,
         chunk: &Pass1Chunk,
-        stamps: [Option<(&wgpu::QuerySet, u32)>; 2],
+        stamps: [Option<(&api::QuerySet, u32)>; 2],
     ) {
         let pages = chunk.params.len();
         let groups = chunk.count.div_ceil(PASS1_WORKGROUP_SIZE);
@@ -368,7 +363,7 @@ impl Pass1 {
                     _pad: 0,
                 }),
             );
-            let bg = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            let bg = ctx.device.create_bind_group(&api::BindGroupDescriptor {
                 label: Some("pass1"),
                 layout: &self.classify_bgl,
                 entries: &[
@@ -384,18 +379,15 @@ impl Pass1 {
             });
             let begin = if page == 0 { stamps[0] } else { None };
             let end = if page + 1 == pages { stamps[1] } else { None };
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("pass1"),
-                timestamp_writes: (begin.is_some() || end.is_some()).then(|| {
-                    wgpu::ComputePassTimestampWrites {
-                        query_set: begin.or(end).expect("one of them").0,
-                        beginning_of_pass_write_index: begin.map(|(_, i)| i),
-                        end_of_pass_write_index: end.map(|(_, i)| i),
-                    }
-                }),
-            });
+            let mut pass = enc.begin_compute_pass((begin.is_some() || end.is_some()).then(|| {
+                api::PassTimestampWrites {
+                    query_set: begin.or(end).expect("one of them").0,
+                    beginning_of_pass_write_index: begin.map(|(_, i)| i),
+                    end_of_pass_write_index: end.map(|(_, i)| i),
+                }
+            }));
             pass.set_pipeline(&self.classify);
-            pass.set_bind_group(0, &bg, &[]);
+            pass.set_bind_group(0, &bg);
             pass.dispatch_workgroups(groups, 1, 1);
             drop(pass);
             page_first += page_len;
@@ -420,7 +412,7 @@ impl Pass1 {
                 mapped_at_creation: false,
             })
         };
-        let params: Vec<wgpu::Buffer> = (0..pages)
+        let params: Vec<api::Buffer> = (0..pages)
             .map(|_| params_block(std::mem::size_of::<Pass1Params>()))
             .collect();
         Pass1Chunk {

@@ -1,6 +1,7 @@
 //! Pass 2 (raster): the fans of pass 1's records, integrated per fragment and blended
 //! back to front into the float target; then read back into an [`Image`].
 
+use super::api;
 use super::bind::{self, params_entry, storage_entry, table_entry};
 use super::context::{GpuDevice, TargetFormat};
 use super::layout::{self, CameraUniform, Pass2Params};
@@ -26,18 +27,18 @@ pub(crate) fn fan_primitive() -> wgpu::PrimitiveState {
 
 /// The pass-2 pipelines and the Ψ table, built once per context.
 pub struct Renderer {
-    module: wgpu::ShaderModule,
-    layout: wgpu::PipelineLayout,
+    module: api::ShaderModule,
+    layout: api::PipelineLayout,
     /// One pipeline per (method, projection, draw), built on first use: the method and
     /// the projection are override constants of both stages (`METHOD`,
     /// `PERSPECTIVE` in `shaders/pass2_raster.wgsl`). Index: [`pipeline_index`].
-    pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; PIPELINE_SLOTS],
+    pipelines: [std::sync::OnceLock<api::RenderPipeline>; PIPELINE_SLOTS],
     compactor: super::compact::Compactor,
-    bgl: wgpu::BindGroupLayout,
-    psi_view: wgpu::TextureView,
+    bgl: api::BindGroupLayout,
+    psi_view: api::TextureView,
     psi_n: u32,
     /// Bound when the method is not pre-integration.
-    dummy_preint: wgpu::TextureView,
+    dummy_preint: api::TextureView,
     target: TargetFormat,
 }
 
@@ -78,10 +79,9 @@ impl Renderer {
             });
         let layout = ctx
             .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            .create_pipeline_layout(&api::PipelineLayoutDescriptor {
                 label: Some("pass2"),
-                bind_group_layouts: &[Some(&bgl)],
-                immediate_size: 0,
+                bind_group_layouts: &[&bgl],
             });
         let module = ctx
             .device
@@ -136,7 +136,7 @@ impl Renderer {
         method_id: u32,
         perspective: bool,
         compact: bool,
-    ) -> &wgpu::RenderPipeline {
+    ) -> &api::RenderPipeline {
         self.pipelines[pipeline_index(method_id, perspective, compact)].get_or_init(|| {
             // Split-partial-pre has its own entry points (a fragment interface with the
             // tet's node range); the other methods' stay as they were.
@@ -162,39 +162,22 @@ impl Renderer {
                 operation: wgpu::BlendOperation::Add,
             };
             ctx.device
-                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                .create_render_pipeline(&api::RenderPipelineDescriptor {
                     label: Some(vertex_entry),
-                    layout: Some(&self.layout),
-                    vertex: wgpu::VertexState {
-                        module: &self.module,
-                        entry_point: Some(vertex_entry),
-                        compilation_options: wgpu::PipelineCompilationOptions {
-                            constants: &constants,
-                            ..Default::default()
-                        },
-                        buffers: &[],
-                    },
+                    layout: &self.layout,
+                    module: &self.module,
+                    vertex_entry,
+                    fragment_entry,
+                    constants: &constants,
                     primitive: fan_primitive(),
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &self.module,
-                        entry_point: Some(fragment_entry),
-                        compilation_options: wgpu::PipelineCompilationOptions {
-                            constants: &constants,
-                            ..Default::default()
-                        },
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format: self.target.wgpu(),
-                            blend: Some(wgpu::BlendState {
-                                color: blend,
-                                alpha: blend,
-                            }),
-                            write_mask: wgpu::ColorWrites::ALL,
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
+                    target: wgpu::ColorTargetState {
+                        format: self.target.wgpu(),
+                        blend: Some(wgpu::BlendState {
+                            color: blend,
+                            alpha: blend,
+                        }),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    },
                 })
         })
     }
@@ -350,14 +333,14 @@ impl Renderer {
         pass1: &Pass1Output,
         tf: &TfTable,
         preint: Option<&PreintTable>,
-        params: &wgpu::Buffer,
-    ) -> Vec<wgpu::BindGroup> {
+        params: &api::Buffer,
+    ) -> Vec<api::BindGroup> {
         let preint_view = preint.map_or(&self.dummy_preint, |p| &p.view);
         pass1
             .chunks
             .iter()
             .map(|c| {
-                ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                ctx.device.create_bind_group(&api::BindGroupDescriptor {
                     label: Some("pass2"),
                     layout: &self.bgl,
                     entries: &[
@@ -381,22 +364,17 @@ impl Renderer {
     fn encode_compaction(
         &self,
         ctx: &GpuDevice,
-        enc: &mut wgpu::CommandEncoder,
+        enc: &mut api::CommandEncoder,
         pass1: &Pass1Output,
         scratch: &Pass2Scratch,
         frustum: bool,
     ) {
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("pass2 compaction"),
-            timestamp_writes: scratch
-                .stamps
-                .as_ref()
-                .map(|s| wgpu::ComputePassTimestampWrites {
-                    query_set: &s.set,
-                    beginning_of_pass_write_index: Some(STAMP_COMPACT),
-                    end_of_pass_write_index: Some(STAMP_COMPACT + 1),
-                }),
-        });
+        let mut pass =
+            enc.begin_compute_pass(scratch.stamps.as_ref().map(|s| api::PassTimestampWrites {
+                query_set: &s.set,
+                beginning_of_pass_write_index: Some(STAMP_COMPACT),
+                end_of_pass_write_index: Some(STAMP_COMPACT + 1),
+            }));
         for (c, bufs) in pass1.chunks.iter().zip(&scratch.compact) {
             self.compactor.encode(ctx, &mut pass, c, bufs, frustum);
         }
@@ -406,36 +384,22 @@ impl Renderer {
 /// The render pass: every chunk's fans, farthest chunk first, blended into `view`
 /// (cleared to transparent black), timed between [`STAMP_DRAW`] and the next slot.
 fn encode_draw(
-    enc: &mut wgpu::CommandEncoder,
-    view: &wgpu::TextureView,
-    pipeline: &wgpu::RenderPipeline,
+    enc: &mut api::CommandEncoder,
+    view: &api::TextureView,
+    pipeline: &api::RenderPipeline,
     pass1: &Pass1Output,
-    groups: &[wgpu::BindGroup],
+    groups: &[api::BindGroup],
     scratch: &Pass2Scratch,
     compact: bool,
 ) {
-    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("pass2"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: None,
-        timestamp_writes: scratch
-            .stamps
-            .as_ref()
-            .map(|s| wgpu::RenderPassTimestampWrites {
-                query_set: &s.set,
-                beginning_of_pass_write_index: Some(STAMP_DRAW),
-                end_of_pass_write_index: Some(STAMP_DRAW + 1),
-            }),
-        occlusion_query_set: None,
-        multiview_mask: None,
+    let mut pass = enc.begin_render_pass(&api::RenderPassDescriptor {
+        view,
+        clear: wgpu::Color::TRANSPARENT,
+        timestamp_writes: scratch.stamps.as_ref().map(|s| api::PassTimestampWrites {
+            query_set: &s.set,
+            beginning_of_pass_write_index: Some(STAMP_DRAW),
+            end_of_pass_write_index: Some(STAMP_DRAW + 1),
+        }),
     });
     // Chunks are consecutive slices of the back-to-front order, and primitives
     // blend in submission order, so drawing them in turn keeps the order.
@@ -443,14 +407,14 @@ fn encode_draw(
     if compact {
         for ((c, bg), bufs) in pass1.chunks.iter().zip(groups).zip(&scratch.compact) {
             if c.count > 0 {
-                pass.set_bind_group(0, bg, &[]);
-                pass.set_index_buffer(bufs.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.set_bind_group(0, bg);
+                pass.set_index_buffer_u32(&bufs.indices);
                 pass.draw_indexed_indirect(&bufs.args, 0);
             }
         }
     } else {
         for (c, bg) in pass1.chunks.iter().zip(groups) {
-            pass.set_bind_group(0, bg, &[]);
+            pass.set_bind_group(0, bg);
             pass.draw(0..FULL_DRAW_VERTICES, 0..c.count);
         }
     }

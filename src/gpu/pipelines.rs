@@ -98,12 +98,13 @@ impl GpuContext {
     ///
     /// The error is wgpu's message ([`GpuError::PipelineMismatch`] adds the folder).
     fn build_pipelines_checked(&self) -> std::result::Result<(), String> {
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        self.device.push_error_scope();
         self.pipelines().renderer.build_all_pipelines(self);
-        match pollster::block_on(scope.pop()) {
-            None => Ok(()),
-            // wgpu's message already lists the chain of causes.
-            Some(e) => Err(e.to_string()),
+        match self.device.pop_error_scope() {
+            Ok(None) => Ok(()),
+            // The device's message already lists the chain of causes.
+            Ok(Some(e)) => Err(e),
+            Err(e) => Err(self.exec_error(e).to_string()),
         }
     }
 

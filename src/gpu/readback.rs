@@ -1,18 +1,19 @@
 //! Read-back: buffers and the render target copied into host memory (a leaf: the
 //! context only).
 
+use super::api::{Buffer, Texture};
 use super::context::{GpuDevice, TargetFormat};
-use super::{GpuError, Result};
+use super::Result;
 use half::f16;
 use ptkit_reference::Image;
 
 /// Copies a buffer into host memory.
-pub fn read_buffer(ctx: &GpuDevice, src: &wgpu::Buffer) -> Result<Vec<u8>> {
+pub fn read_buffer(ctx: &GpuDevice, src: &Buffer) -> Result<Vec<u8>> {
     read_buffer_range(ctx, src, src.size())
 }
 
 /// Copies the first `size` bytes of a buffer into host memory.
-pub fn read_buffer_range(ctx: &GpuDevice, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>> {
+pub fn read_buffer_range(ctx: &GpuDevice, src: &Buffer, size: u64) -> Result<Vec<u8>> {
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("staging"),
         size,
@@ -25,34 +26,15 @@ pub fn read_buffer_range(ctx: &GpuDevice, src: &wgpu::Buffer, size: u64) -> Resu
     map_read(ctx, &staging)
 }
 
-pub(crate) fn map_read(ctx: &GpuDevice, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
+pub(crate) fn map_read(ctx: &GpuDevice, staging: &Buffer) -> Result<Vec<u8>> {
     map_read_range(ctx, staging, staging.size())
 }
 
-/// Maps the first `size` bytes of a MAP_READ buffer (after the queue is idle) and
-/// copies them out.
-pub(crate) fn map_read_range(
-    ctx: &GpuDevice,
-    staging: &wgpu::Buffer,
-    size: u64,
-) -> Result<Vec<u8>> {
-    let (tx, rx) = std::sync::mpsc::channel();
-    staging
-        .slice(..size)
-        .map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-    ctx.wait()?;
-    rx.recv()
-        .map_err(|cause| GpuError::MapDropped { cause })?
-        .map_err(|cause| GpuError::Map { cause })?;
-    let data = staging
-        .slice(..size)
-        .get_mapped_range()
-        .map_err(|cause| GpuError::MapRange { cause })?
-        .to_vec();
-    staging.unmap();
-    Ok(data)
+/// The first `size` bytes of a MAP_READ buffer, once the work submitted before is done.
+pub(crate) fn map_read_range(ctx: &GpuDevice, staging: &Buffer, size: u64) -> Result<Vec<u8>> {
+    ctx.queue
+        .map_read(staging, size)
+        .map_err(|e| ctx.exec_error(e))
 }
 
 /// Bytes per row of a `w`-pixel read-back (rows padded to wgpu's copy alignment).
@@ -65,8 +47,8 @@ pub(crate) fn padded_row(w: u32, fmt: TargetFormat) -> u32 {
 /// [`Image`].
 pub(crate) fn read_target(
     ctx: &GpuDevice,
-    tex: &wgpu::Texture,
-    staging: &wgpu::Buffer,
+    tex: &Texture,
+    staging: &Buffer,
     fmt: TargetFormat,
     w: u32,
     h: u32,
@@ -75,14 +57,12 @@ pub(crate) fn read_target(
     let row = padded_row(w, fmt);
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_texture_to_buffer(
-        tex.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: staging,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row),
-                rows_per_image: Some(h),
-            },
+        tex,
+        staging,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(row),
+            rows_per_image: Some(h),
         },
         wgpu::Extent3d {
             width: w,

@@ -2,6 +2,7 @@
 //! timestamps, compaction lists), and the info read-back that reports each frame's
 //! device times and triangle count.
 
+use super::api;
 use super::context::{GpuDevice, TargetFormat};
 use super::layout::Pass2Params;
 use super::pass1::{Pass1Chunk, Pass1Output};
@@ -21,8 +22,8 @@ const INFO_ARGS: u64 = STAMP_BYTES;
 const INFO_ARGS_STRIDE: u64 = 16;
 
 pub(crate) struct TargetBuffers {
-    pub texture: wgpu::Texture,
-    pub staging: wgpu::Buffer,
+    pub texture: api::Texture,
+    pub staging: api::Buffer,
     size: (u32, u32),
     format: TargetFormat,
 }
@@ -30,7 +31,8 @@ pub(crate) struct TargetBuffers {
 impl TargetBuffers {
     /// A `w`×`h` colour target of `format` and its read-back staging buffer (rows
     /// padded to the copy alignment, [`padded_row`]).
-    pub(crate) fn new(dev: &wgpu::Device, format: TargetFormat, w: u32, h: u32) -> TargetBuffers {
+    pub(crate) fn new(ctx: &GpuDevice, format: TargetFormat, w: u32, h: u32) -> TargetBuffers {
+        let dev = &ctx.device;
         let texture = dev.create_texture(&wgpu::TextureDescriptor {
             label: Some("target"),
             size: wgpu::Extent3d {
@@ -61,8 +63,8 @@ impl TargetBuffers {
 }
 
 pub(crate) struct Stamps {
-    pub set: wgpu::QuerySet,
-    resolved: wgpu::Buffer,
+    pub set: api::QuerySet,
+    resolved: api::Buffer,
 }
 
 /// Pass 2's per-frame buffers, kept between frames ([`Renderer::render_with`]):
@@ -70,12 +72,12 @@ pub(crate) struct Stamps {
 /// compaction buffers.
 #[derive(Default)]
 pub struct Pass2Scratch {
-    pub(crate) params: Option<wgpu::Buffer>,
+    pub(crate) params: Option<api::Buffer>,
     pub(crate) target: Option<TargetBuffers>,
     pub(crate) stamps: Option<Stamps>,
     pub(crate) compact: Vec<super::compact::CompactBuffers>,
     /// Timestamps and draw arguments, mapped once per frame.
-    info: Option<wgpu::Buffer>,
+    info: Option<api::Buffer>,
     info_chunks: usize,
     /// Buffers and textures created by this scratch so far.
     pub allocations: usize,
@@ -106,7 +108,7 @@ impl Pass2Scratch {
             .as_ref()
             .is_some_and(|t| t.size == (w, h) && t.format == format)
         {
-            self.target = Some(TargetBuffers::new(dev, format, w, h));
+            self.target = Some(TargetBuffers::new(ctx, format, w, h));
             self.allocations += 2;
         }
         if ctx.adapter_has_timestamps && self.stamps.is_none() {
@@ -166,7 +168,7 @@ impl Pass2Scratch {
 /// Copies the resolved timestamps and each chunk's drawn index count into the info
 /// read-back buffer, so one map per frame reads both.
 pub(crate) fn encode_info(
-    enc: &mut wgpu::CommandEncoder,
+    enc: &mut api::CommandEncoder,
     scratch: &Pass2Scratch,
     chunks: usize,
     compact: bool,

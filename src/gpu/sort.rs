@@ -9,6 +9,7 @@
 //! the drawn prefix is the CPU's `cull_order(centroid_order)` exactly.
 
 use super::adapters::AdapterSummary;
+use super::api;
 use super::bind::{self, params_entry, storage_entry};
 use super::context::GpuDevice;
 use super::cull::{cull_order, EmptySpace};
@@ -17,7 +18,6 @@ use super::upload::GpuMesh;
 use super::{GpuError, Result};
 use crate::order::CentroidKey;
 use ptkit_reference::TetMesh;
-use wgpu::util::DeviceExt;
 
 /// Where the centroid sort runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -58,21 +58,21 @@ const DIGIT_BITS: u32 = 4;
 
 /// Pipelines of the key pass and the three radix kernels.
 pub struct GpuSort {
-    keys: wgpu::ComputePipeline,
-    keys_bgl: wgpu::BindGroupLayout,
-    histogram: wgpu::ComputePipeline,
-    scan: wgpu::ComputePipeline,
-    scatter: wgpu::ComputePipeline,
-    sort_bgl: wgpu::BindGroupLayout,
+    keys: api::ComputePipeline,
+    keys_bgl: api::BindGroupLayout,
+    histogram: api::ComputePipeline,
+    scan: api::ComputePipeline,
+    scatter: api::ComputePipeline,
+    sort_bgl: api::BindGroupLayout,
 }
 
 /// A sorted order resident on the GPU.
 pub struct SortedOrder {
     /// All tets, back to front: the centroid order.
-    pub order: wgpu::Buffer,
+    pub order: api::Buffer,
     /// The order with culled tets moved (stably) behind the drawn ones; `None` when
     /// nothing was culled (then it is `order`).
-    partitioned: Option<wgpu::Buffer>,
+    partitioned: Option<api::Buffer>,
     pub tets: u32,
     /// Leading entries of [`SortedOrder::drawn`] that are drawn.
     pub drawn: u32,
@@ -80,7 +80,7 @@ pub struct SortedOrder {
 
 impl SortedOrder {
     /// The buffer whose first [`SortedOrder::drawn`] entries pass 1 draws.
-    pub fn drawn_buffer(&self) -> &wgpu::Buffer {
+    pub fn drawn_buffer(&self) -> &api::Buffer {
         self.partitioned.as_ref().unwrap_or(&self.order)
     }
 
@@ -115,18 +115,17 @@ pub fn culled_mask(mesh: &TetMesh, space: &EmptySpace) -> (Vec<u32>, u32) {
 
 fn pipeline(
     ctx: &GpuDevice,
-    module: &wgpu::ShaderModule,
-    layout: &wgpu::PipelineLayout,
+    module: &api::ShaderModule,
+    layout: &api::PipelineLayout,
     entry: &str,
-) -> wgpu::ComputePipeline {
+) -> api::ComputePipeline {
     ctx.device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        .create_compute_pipeline(&api::ComputePipelineDescriptor {
             label: Some(entry),
-            layout: Some(layout),
+            layout,
             module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
+            entry_point: entry,
+            constants: &[],
         })
 }
 
@@ -135,11 +134,7 @@ fn module_and_layout(
     label: &str,
     source: &str,
     entries: &[wgpu::BindGroupLayoutEntry],
-) -> (
-    wgpu::ShaderModule,
-    wgpu::PipelineLayout,
-    wgpu::BindGroupLayout,
-) {
+) -> (api::ShaderModule, api::PipelineLayout, api::BindGroupLayout) {
     let dev = &ctx.device;
     let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
@@ -149,10 +144,9 @@ fn module_and_layout(
         label: Some(label),
         entries,
     });
-    let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+    let layout = dev.create_pipeline_layout(&api::PipelineLayoutDescriptor {
         label: Some(label),
-        bind_group_layouts: &[Some(&bgl)],
-        immediate_size: 0,
+        bind_group_layouts: &[&bgl],
     });
     (module, layout, bgl)
 }
@@ -250,7 +244,7 @@ impl GpuSort {
     fn encode_keys(
         &self,
         ctx: &GpuDevice,
-        enc: &mut wgpu::CommandEncoder,
+        enc: &mut api::CommandEncoder,
         gmesh: &GpuMesh,
         key: &CentroidKey,
         bufs: &SortBuffers,
@@ -271,7 +265,7 @@ impl GpuSort {
                 }),
                 usage: wgpu::BufferUsages::STORAGE,
             });
-            let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            let bg = dev.create_bind_group(&api::BindGroupDescriptor {
                 label: Some("centroid keys"),
                 layout: &self.keys_bgl,
                 entries: &[
@@ -285,9 +279,9 @@ impl GpuSort {
             let groups = page_len
                 .div_ceil(KEY_WORKGROUP_SIZE)
                 .min(ctx.limits.max_compute_workgroups_per_dimension);
-            let mut pass = enc.begin_compute_pass(&Default::default());
+            let mut pass = enc.begin_compute_pass(None);
             pass.set_pipeline(&self.keys);
-            pass.set_bind_group(0, &bg, &[]);
+            pass.set_bind_group(0, &bg);
             pass.dispatch_workgroups(groups, 1, 1);
             drop(pass);
             page_first += page_len;
@@ -299,7 +293,7 @@ impl GpuSort {
     fn encode_radix_passes(
         &self,
         ctx: &GpuDevice,
-        enc: &mut wgpu::CommandEncoder,
+        enc: &mut api::CommandEncoder,
         bufs: &SortBuffers,
         partition: bool,
     ) {
@@ -328,7 +322,7 @@ impl GpuSort {
                 contents: bytemuck::bytes_of(sp),
                 usage: wgpu::BufferUsages::STORAGE,
             });
-            let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            let bg = dev.create_bind_group(&api::BindGroupDescriptor {
                 label: Some("radix pass"),
                 layout: &self.sort_bgl,
                 entries: &[
@@ -341,8 +335,8 @@ impl GpuSort {
                     bind::buffer(6, &bufs.mask),
                 ],
             });
-            let mut pass = enc.begin_compute_pass(&Default::default());
-            pass.set_bind_group(0, &bg, &[]);
+            let mut pass = enc.begin_compute_pass(None);
+            pass.set_bind_group(0, &bg);
             pass.set_pipeline(&self.histogram);
             pass.dispatch_workgroups(blocks, 1, 1);
             pass.set_pipeline(&self.scan);
@@ -358,10 +352,10 @@ impl GpuSort {
 struct SortBuffers {
     n: u32,
     blocks: u32,
-    keys: [wgpu::Buffer; 2],
-    vals: [wgpu::Buffer; 2],
-    histograms: wgpu::Buffer,
-    mask: wgpu::Buffer,
+    keys: [api::Buffer; 2],
+    vals: [api::Buffer; 2],
+    histograms: api::Buffer,
+    mask: api::Buffer,
 }
 
 impl SortBuffers {

@@ -2,6 +2,7 @@
 //! table, the Ψ table of partial pre-integration and the 3-D pre-integration table;
 //! beside the TF table, the TF's control points that split-partial-pre reads.
 
+use super::api;
 use super::context::GpuDevice;
 use super::layout;
 use super::upload::GpuMesh;
@@ -89,8 +90,8 @@ pub fn tf_table(tf: &TransferFunction, n: usize) -> Result<Vec<[f32; 4]>> {
 /// Beside it, the TF's control points in a storage buffer ([`TfNodes`]), which
 /// split-partial-pre integrates instead of the table.
 pub struct TfTable {
-    texture: wgpu::Texture,
-    pub(crate) view: wgpu::TextureView,
+    texture: api::Texture,
+    pub(crate) view: api::TextureView,
     pub(crate) n: u32,
     pub(crate) domain: (f32, f32),
     pub(crate) nodes: TfNodes,
@@ -106,7 +107,7 @@ pub const MAX_TF_NODES: usize = 65_536;
 /// one [`layout::TfNode`] each, s in f32. Rewritten in place when the TF changes; a new
 /// buffer only when the node count outgrows it.
 pub struct TfNodes {
-    pub(crate) buffer: wgpu::Buffer,
+    pub(crate) buffer: api::Buffer,
     pub(crate) count: u32,
     /// Why split-partial-pre cannot render this TF (too many nodes, or two nodes that
     /// round to one f32 scalar); the other methods do not read the nodes.
@@ -124,7 +125,7 @@ impl TfNodes {
         nodes
     }
 
-    fn buffer(ctx: &GpuDevice, n: usize) -> wgpu::Buffer {
+    fn buffer(ctx: &GpuDevice, n: usize) -> api::Buffer {
         ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tf nodes"),
             size: (n * std::mem::size_of::<layout::TfNode>()) as u64,
@@ -244,7 +245,7 @@ impl TfTable {
 
     fn write(&mut self, ctx: &GpuDevice, tf: &TransferFunction, texels: &[[f32; 4]]) {
         ctx.queue.write_texture(
-            self.texture.as_image_copy(),
+            &self.texture,
             bytemuck::cast_slice(texels),
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
@@ -260,13 +261,13 @@ impl TfTable {
 
 /// A 3-D pre-integration table on the GPU (tied to one TF and a thickness range).
 pub struct PreintTable {
-    pub(crate) view: wgpu::TextureView,
+    pub(crate) view: api::TextureView,
     pub(crate) ns: u32,
     pub(crate) nl: u32,
     pub(crate) l_max: f32,
 }
 
-pub(crate) fn texture_3d(ctx: &GpuDevice, data: &[[f32; 4]], n: [u32; 3]) -> wgpu::TextureView {
+pub(crate) fn texture_3d(ctx: &GpuDevice, data: &[[f32; 4]], n: [u32; 3]) -> api::TextureView {
     let size = wgpu::Extent3d {
         width: n[0],
         height: n[1],
@@ -288,7 +289,7 @@ pub(crate) fn table_texture(
     texel_bytes: u32,
     size: wgpu::Extent3d,
     data: &[u8],
-) -> wgpu::TextureView {
+) -> api::TextureView {
     let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size,
@@ -300,7 +301,7 @@ pub(crate) fn table_texture(
         view_formats: &[],
     });
     ctx.queue.write_texture(
-        tex.as_image_copy(),
+        &tex,
         data,
         wgpu::TexelCopyBufferLayout {
             offset: 0,

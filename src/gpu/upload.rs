@@ -1,13 +1,13 @@
 //! The resident mesh: one vec4<f32> per vertex (x, y, z in the mesh frame, scalar) and
 //! one vec4<u32> per tet. Nothing else stays on the GPU between views.
 
+use super::api;
 use super::context::GpuDevice;
 use super::{GpuError, Result};
 use crate::frame::MeshFrame;
 use glam::DVec3;
 use ptkit_reference::TetMesh;
 use rayon::prelude::*;
-use wgpu::util::DeviceExt;
 
 /// Tets (16 bytes each) per storage offset alignment, a power of two of at least 16
 /// bytes: every page of the tet buffer starts on a multiple of it.
@@ -16,8 +16,8 @@ fn tets_per_alignment(ctx: &GpuDevice) -> u32 {
 }
 
 pub struct GpuMesh {
-    pub vertices: wgpu::Buffer,
-    pub tets: wgpu::Buffer,
+    pub vertices: api::Buffer,
+    pub tets: api::Buffer,
     pub n_vertices: u32,
     pub n_tets: u32,
     /// Tets per binding page of `tets` (the whole mesh when it fits one binding).

@@ -10,7 +10,6 @@ use ptkit::io::{datasets_dir, read_mesh, ReadOptions};
 use ptkit::order::{centroid_depths, centroid_order, CentroidKey};
 use ptkit::Camera;
 use std::time::Instant;
-use wgpu::util::DeviceExt;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
