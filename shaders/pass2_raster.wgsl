@@ -81,11 +81,14 @@ struct Fragment {
     // pixels off the image: thickness 17 % off, docs/tolerances.md "Fans across the
     // viewport's edge").
     @location(0) @interpolate(perspective) segment: vec3<f32>,
-    // The record, for perspective views' per-fragment segment.
-    @location(1) @interpolate(flat) record: u32,
+    // The record, for perspective views' per-fragment segment. Every flat varying
+    // here is the same at the three corners of any triangle that has fragments (a
+    // triangle is one tet's), so `either` (which WebGPU's compatibility mode requires:
+    // OpenGL ES takes the last vertex's) reads what `first` would.
+    @location(1) @interpolate(flat, either) record: u32,
     // The record's thickness, the bound of every ray through the tet (`raster_fs`): a
     // flat varying, set up once per triangle, not a storage load per fragment.
-    @location(2) @interpolate(flat) thickness: f32,
+    @location(2) @interpolate(flat, either) thickness: f32,
 }
 
 // `Fragment` with the tet's TF-node range, for split-partial-pre's own entry points
@@ -94,11 +97,11 @@ struct Fragment {
 struct SplitFragment {
     @builtin(position) position: vec4<f32>,
     @location(0) @interpolate(perspective) segment: vec3<f32>,
-    @location(1) @interpolate(flat) record: u32,
-    @location(2) @interpolate(flat) thickness: f32,
+    @location(1) @interpolate(flat, either) record: u32,
+    @location(2) @interpolate(flat, either) thickness: f32,
     // [first, end): the nodes strictly inside the tet's scalar range (`tet_node_range`),
     // the bound of the fragment's split loop.
-    @location(3) @interpolate(flat) nodes: vec2<u32>,
+    @location(3) @interpolate(flat, either) nodes: vec2<u32>,
 }
 
 fn fan_size(class_id: u32) -> u32 {

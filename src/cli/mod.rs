@@ -42,6 +42,29 @@ pub struct Cli {
     /// package to the Vulkan loader's.
     #[arg(long, global = true, value_name = "NAME")]
     pub adapter: Option<String>,
+    /// Which WebGPU implementation runs the GPU work: wgpu (naga compiles the WGSL) or
+    /// Dawn, Chromium's (Tint compiles it; run by node from `dawn/`, set up with `npm
+    /// ci --prefix dawn`). With dawn, `--adapter` picks `swiftshader` (the default) or
+    /// `gles`; `--adapter dawn:gles` alone picks Dawn too.
+    #[arg(long, global = true, value_enum, default_value_t = Runtime::Wgpu)]
+    pub runtime: Runtime,
+}
+
+/// The WebGPU implementations ptkit runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Runtime {
+    Wgpu,
+    Dawn,
+}
+
+/// The adapter name `--runtime` and `--adapter` together ask for.
+fn adapter_name(runtime: Runtime, adapter: Option<&str>) -> Option<String> {
+    match (runtime, adapter) {
+        (Runtime::Wgpu, a) => a.map(str::to_string),
+        (Runtime::Dawn, Some(a)) if a.to_lowercase().starts_with("dawn:") => Some(a.to_string()),
+        (Runtime::Dawn, Some(a)) => Some(format!("dawn:{a}")),
+        (Runtime::Dawn, None) => Some("dawn:swiftshader".to_string()),
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -76,7 +99,7 @@ pub enum Command {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    crate::gpu::adapters::choose(cli.adapter.as_deref());
+    crate::gpu::adapters::choose(adapter_name(cli.runtime, cli.adapter.as_deref()).as_deref());
     let result = match cli.command {
         Command::Render(a) => render::run(a),
         Command::Check(a) => check::run(a),

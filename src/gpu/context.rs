@@ -7,6 +7,7 @@
 //! match is done here and a miss is a [`NoAdapter`] error listing the adapters found).
 
 use super::adapters::{summary, AdapterSummary};
+use super::api::dawn::{DawnAdapter, DawnExecutor};
 use super::error::NoAdapter;
 
 /// The colour format pass 2 blends into.
@@ -51,6 +52,21 @@ impl GpuDevice {
     /// Opens the adapter chosen by `--adapter` or the environment (or wgpu's default);
     /// `force` picks the target format whatever the adapter offers.
     pub async fn open(force: Option<TargetFormat>) -> Result<GpuDevice, NoAdapter> {
+        let wanted = super::adapters::wanted();
+        if let Some(w) = wanted
+            .as_deref()
+            .filter(|w| w.to_lowercase().starts_with("dawn:"))
+        {
+            return match DawnAdapter::named(w) {
+                Some(d) => GpuDevice::open_dawn(d, force),
+                None => Err(NoAdapter {
+                    detail: format!(
+                        "adapter {w:?} is no Dawn adapter ptkit knows: {:?}",
+                        DawnAdapter::ALL.map(DawnAdapter::name)
+                    ),
+                }),
+            };
+        }
         let instance = super::adapters::instance();
         let adapter = match super::adapters::wanted() {
             Some(wanted) => {
@@ -137,6 +153,38 @@ impl GpuDevice {
             limits,
             target_format: target,
             adapter_has_timestamps: timestamps,
+            shaders: super::shaders::ShaderSet::built_in(),
+        })
+    }
+
+    /// Dawn's `adapter` in a node child process ([`DawnExecutor`]).
+    fn open_dawn(
+        adapter: DawnAdapter,
+        force: Option<TargetFormat>,
+    ) -> Result<GpuDevice, NoAdapter> {
+        let (exec, hello) = DawnExecutor::spawn(adapter).map_err(|detail| NoAdapter { detail })?;
+        let has = |f: &str| hello.features.iter().any(|g| g == f);
+        let target_format = force.unwrap_or(if has("float32-blendable") {
+            TargetFormat::Rgba32Float
+        } else {
+            TargetFormat::Rgba16Float
+        });
+        // WebGPU's timestamps are in nanoseconds already.
+        let rt = super::api::Runtime::new(Box::new(exec), 1.0);
+        let (device, queue) = super::api::device_and_queue(&rt);
+        Ok(GpuDevice {
+            device,
+            queue,
+            adapter: AdapterSummary {
+                name: format!("{} ({})", adapter.name(), hello.description),
+                backend: format!("Dawn {}", hello.backend),
+                driver: hello.description.clone(),
+                driver_info: format!("{} {}", hello.vendor, hello.architecture),
+                device_type: "Cpu".into(),
+            },
+            limits: hello.wgpu_limits(),
+            target_format,
+            adapter_has_timestamps: has("timestamp-query"),
             shaders: super::shaders::ShaderSet::built_in(),
         })
     }

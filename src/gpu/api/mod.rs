@@ -11,7 +11,7 @@
 //! the id, so an executor may free an object at its release.
 
 pub mod convert;
-// dawn: next
+pub mod dawn;
 pub mod ops;
 pub mod wgpu_exec;
 
@@ -102,10 +102,12 @@ impl Runtime {
     }
 }
 
-/// One object's id; its drop releases it.
+/// One object's id; its drop releases it. It holds the handles of the objects its
+/// op names, so that none of them is released while it may still be used.
 struct Handle {
     id: Id,
     rt: Arc<Runtime>,
+    _keep: Vec<Arc<Handle>>,
 }
 
 impl Drop for Handle {
@@ -126,15 +128,12 @@ macro_rules! handle_types {
         #[derive(Clone, Debug)]
         pub struct $name {
             h: Arc<Handle>,
-            /// The objects its op names, kept alive as long as it is.
-            _keep: Arc<[Arc<Handle>]>,
         }
 
         impl $name {
             fn new(rt: &Arc<Runtime>, id: Id, keep: Vec<Arc<Handle>>) -> Self {
                 $name {
-                    h: Arc::new(Handle { id, rt: rt.clone() }),
-                    _keep: keep.into(),
+                    h: Arc::new(Handle { id, rt: rt.clone(), _keep: keep }),
                 }
             }
 
@@ -348,6 +347,7 @@ impl Device {
             h: Arc::new(Handle {
                 id,
                 rt: self.rt.clone(),
+                _keep: Vec::new(),
             }),
             size,
         }
@@ -371,6 +371,7 @@ impl Device {
             h: Arc::new(Handle {
                 id,
                 rt: self.rt.clone(),
+                _keep: Vec::new(),
             }),
             size: s,
         }
