@@ -10,6 +10,7 @@ pub mod l2;
 pub mod l3;
 pub mod l4;
 
+pub mod capture;
 mod draw;
 mod run;
 mod sort;
@@ -106,7 +107,7 @@ pub struct LevelResult {
 pub struct PreintCache(Vec<(TransferFunction, u64, Arc<PreIntTable>)>);
 
 impl PreintCache {
-    fn get(
+    pub(crate) fn get(
         &mut self,
         seen_tf: &TransferFunction,
         tf_texels: usize,

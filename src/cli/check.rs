@@ -267,7 +267,8 @@ fn run_results(
     for case in &cases {
         bar.set_message(case.name.clone());
         cases_run += 1;
-        let case_results = check::run_case(&ctx, case, &opts, &psi, &mut preint)?;
+        let case_results = check::run_case(&ctx, case, &opts, &psi, &mut preint)
+            .map_err(|e| anyhow::Error::new(e).context(format!("case {}", case.name)))?;
         let failed = case_results.iter().any(|r| !r.pass);
         results.extend(case_results);
         bar.inc(1);

@@ -9,6 +9,7 @@ pub mod embed;
 
 mod adapters;
 mod bench;
+mod capture;
 mod check;
 mod classify;
 mod compare;
@@ -95,6 +96,11 @@ pub enum Command {
     View(view::Args),
     /// List the GPU adapters found, with the rasterizer properties the gate uses.
     Adapters(adapters::Args),
+    /// Save one corpus case's GPU work, with the oracle's image and budget, as a
+    /// bundle a bug report can carry (`ptkit replay` runs it).
+    Capture(capture::CaptureArgs),
+    /// Run a `ptkit capture` bundle on this adapter and gate its image.
+    Replay(capture::ReplayArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -114,6 +120,8 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::View(a) => view::run(a),
         Command::Adapters(a) => adapters::run(a),
+        Command::Capture(a) => capture::run_capture(a),
+        Command::Replay(a) => capture::run_replay(a),
     };
     match result {
         Ok(code) => code,

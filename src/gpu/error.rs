@@ -10,9 +10,10 @@
 
 use std::path::PathBuf;
 
-/// No usable GPU adapter: the CLI maps this to exit code 2.
+/// No usable GPU adapter: the CLI maps this to exit code 2. A Dawn adapter's detail
+/// says what to install; a wgpu one gets Mesa's driver as the hint.
 #[derive(Debug, thiserror::Error)]
-#[error("no GPU adapter found ({detail}). On Debian/Ubuntu without a GPU, install Mesa's software Vulkan driver: `apt-get install -y mesa-vulkan-drivers libvulkan1`")]
+#[error("no GPU adapter found ({detail}){}", if detail.starts_with("dawn:") || detail.contains("Dawn") { "" } else { ". On Debian/Ubuntu without a GPU, install Mesa's software Vulkan driver: `apt-get install -y mesa-vulkan-drivers libvulkan1`" })]
 pub struct NoAdapter {
     pub detail: String,
 }

@@ -59,6 +59,13 @@ impl GpuContext {
         }
     }
 
+    /// Leaves timestamp queries out of every pass from now on (before the first
+    /// frame): a captured case then runs on adapters without them too.
+    pub fn without_timestamps(mut self) -> GpuContext {
+        self.gpu.adapter_has_timestamps = false;
+        self
+    }
+
     /// The device alone.
     pub fn device(&self) -> &GpuDevice {
         &self.gpu

@@ -38,7 +38,7 @@ pub(crate) fn map_read_range(ctx: &GpuDevice, staging: &Buffer, size: u64) -> Re
 }
 
 /// Bytes per row of a `w`-pixel read-back (rows padded to wgpu's copy alignment).
-pub(crate) fn padded_row(w: u32, fmt: TargetFormat) -> u32 {
+pub fn padded_row(w: u32, fmt: TargetFormat) -> u32 {
     (w * fmt.bytes_per_pixel()).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
         * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
 }
@@ -53,7 +53,6 @@ pub(crate) fn read_target(
     w: u32,
     h: u32,
 ) -> Result<Image> {
-    let bpp = fmt.bytes_per_pixel();
     let row = padded_row(w, fmt);
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_texture_to_buffer(
@@ -71,7 +70,14 @@ pub(crate) fn read_target(
         },
     );
     ctx.queue.submit([enc.finish()]);
-    let bytes = map_read(ctx, staging)?;
+    Ok(decode_target(&map_read(ctx, staging)?, fmt, w, h))
+}
+
+/// The [`Image`] in a `w`×`h` target's read-back bytes (rows padded as by
+/// [`padded_row`]).
+pub fn decode_target(bytes: &[u8], fmt: TargetFormat, w: u32, h: u32) -> Image {
+    let bpp = fmt.bytes_per_pixel();
+    let row = padded_row(w, fmt);
     let mut image = Image::new(w, h);
     for y in 0..h {
         let line = &bytes[(y * row) as usize..(y * row + w * bpp) as usize];
@@ -92,5 +98,5 @@ pub(crate) fn read_target(
             image.set(x, y, v);
         }
     }
-    Ok(image)
+    image
 }

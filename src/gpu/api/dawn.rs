@@ -119,7 +119,7 @@ pub fn missing() -> Option<String> {
         .is_ok_and(|s| s.success());
     if !node_ok {
         return Some(format!(
-            "the Dawn runtime needs Node.js (20 or later; `{}` did not run): install it (e.g. `apt-get install -y nodejs`), then `npm ci --prefix {}`",
+            "the Dawn runtime needs Node.js (20 or later; `{} --version` did not run): install it (e.g. `apt-get install -y nodejs`), then `npm ci --prefix {}`",
             node(),
             dir.display()
         ));
