@@ -14,6 +14,17 @@ if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
   export XDG_RUNTIME_DIR
 fi
 
+# Dawn's node binding (npm `webgpu`, pinned by dawn/package-lock.json), which the
+# Dawn runtime's tests run on (tests/suite/gpu_dawn.rs), and its executor's own test.
+# Without npm those tests skip loudly; PTKIT_REQUIRE_DAWN=1 (CI) makes that a failure.
+if command -v npm >/dev/null 2>&1; then
+  npm ci --prefix dawn --no-audit --no-fund --loglevel=error
+  NODEVICE_SELECT=1 node dawn/selftest.mjs | tail -n 1
+elif [ "${PTKIT_REQUIRE_DAWN:-}" = 1 ]; then
+  echo "PTKIT_REQUIRE_DAWN=1 but npm is missing (install Node.js 20 with npm)" >&2
+  exit 1
+fi
+
 cargo test --workspace
 
 # The wheel, in the dev profile: it reuses what `cargo test` just compiled (the same

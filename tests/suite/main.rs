@@ -27,6 +27,7 @@ mod gpu_draw;
 mod gpu_half_target;
 mod gpu_pipeline;
 mod gpu_shader_dir;
+mod gpu_dawn;
 mod gpu_split;
 mod gpu_swiftshader;
 mod gpu_vs_raycast;
