@@ -13,6 +13,7 @@ pub mod l4;
 pub mod capture;
 mod draw;
 mod run;
+pub mod session;
 mod sort;
 
 use crate::reference::preint::PreIntTable;
@@ -25,8 +26,9 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// `check`'s error (the levels, L3, L4): the typed error of the stage that failed,
-/// unchanged (`transparent`), or the output folder that could not be made.
+/// `check`'s error (the levels, L3, L4, a whole run): the typed error of the stage that
+/// failed, unchanged (`transparent`), the output folder that could not be made, or what
+/// a run was asked that it cannot do.
 #[derive(Debug, thiserror::Error)]
 pub enum CheckError {
     #[error(transparent)]
@@ -52,6 +54,28 @@ pub enum CheckError {
         path: PathBuf,
         cause: std::io::Error,
     },
+    /// A case of a run failed: its name, then its error.
+    #[error("case {name}")]
+    Case {
+        name: String,
+        #[source]
+        source: Box<CheckError>,
+    },
+    /// A method a run was asked to gate has no GPU implementation.
+    #[error("method {method} has no GPU implementation; choose from {:?}", Method::GPU.map(|m| m.name()))]
+    NotGpuMethod { method: Method },
+    /// A run's `only` text is in no case's name.
+    #[error("--only {only}: no case of the corpus has that in its name")]
+    NoCaseMatches { only: String },
+    /// The corpus cannot be built, or a named mesh cannot be read.
+    #[error(transparent)]
+    Corpus(#[from] corpus::CorpusError),
+    /// A named mesh's camera cannot be made.
+    #[error(transparent)]
+    View(session::ViewError),
+    /// A run's `check.json` (or its folder) cannot be written.
+    #[error(transparent)]
+    Report(std::io::Error),
 }
 
 pub type Result<T, E = CheckError> = std::result::Result<T, E>;
@@ -61,6 +85,7 @@ impl CheckError {
     pub fn no_adapter(&self) -> Option<&crate::gpu::NoAdapter> {
         match self {
             CheckError::Gpu(e) => e.no_adapter(),
+            CheckError::Case { source, .. } => source.no_adapter(),
             _ => None,
         }
     }

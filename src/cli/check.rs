@@ -1,12 +1,14 @@
 //! `ptkit check`: the regression gate a shader developer runs before merging a change.
 
 use super::common::CameraArgs;
-use crate::check::{self, corpus, CheckOptions, LevelResult};
-use crate::io::{read_mesh, ReadOptions};
-use crate::reference::psi::PsiTable;
+use crate::check::session::{self, AdapterRun, Corpus, SessionOptions, ViewError};
+use crate::check::LevelResult;
+use crate::gpu::coverage_probe::RasterProbe;
+use crate::gpu::AdapterSummary;
 use crate::Method;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -106,95 +108,169 @@ pub struct Args {
 pub use crate::check::corpus::CorpusKind;
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let opts = options(&args);
     if args.all_adapters {
-        return run_all_adapters(&args);
+        return run_all_adapters(&opts);
     }
-    let (doc, results) = run_results(&args, &args.out)?;
-    let passed = doc["pass"].as_bool() == Some(true);
-    let adapter = doc["adapter"].as_str().unwrap_or_default();
+    let report = session::run(&opts, &mut Shown::default())?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        println!("{}", serde_json::to_string_pretty(&report.doc)?);
     } else {
-        print_table(&results, adapter);
+        print_table(&report.results, &report.adapter);
         println!(
-            "{} cases, {} checks, {} failed, {:.1} s; adapter {adapter}; report {}",
-            doc["cases"],
-            results.len(),
-            results.iter().filter(|r| !r.pass).count(),
-            doc["seconds"].as_f64().unwrap_or_default(),
+            "{} cases, {} checks, {} failed, {:.1} s; adapter {}; report {}",
+            report.cases,
+            report.results.len(),
+            report.failed(),
+            report.seconds,
+            report.adapter,
             args.out.join("check.json").display()
         );
-        println!("{}", if passed { "PASS" } else { "FAIL" });
+        println!("{}", if report.pass { "PASS" } else { "FAIL" });
     }
-    Ok(if passed {
+    Ok(if report.pass {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
     })
 }
 
-/// The document `ptkit check --json` prints (and writes to `check.json`), for library
-/// callers.
-pub fn run_doc(args: Args) -> anyhow::Result<serde_json::Value> {
-    Ok(run_results(&args, &args.out)?.0)
+/// The run `args` asks for, as the library's options.
+pub(super) fn options(args: &Args) -> SessionOptions {
+    let corpus = if args.meshes.is_empty() {
+        Corpus::Builtin {
+            kind: match (args.corpus, args.quick) {
+                (Some(k), _) => k,
+                (None, true) => CorpusKind::Quick,
+                (None, false) => CorpusKind::Full,
+            },
+            skip: args.skip_corpus,
+        }
+    } else {
+        Corpus::Meshes {
+            specs: args.meshes.clone(),
+            view: Arc::new(CameraArgs {
+                size: Some(args.size),
+                azimuth: args.azimuth,
+                elevation: args.elevation,
+                zoom: args.zoom,
+                perspective: args.perspective,
+                camera: args.camera.clone(),
+            }),
+        }
+    };
+    SessionOptions {
+        corpus,
+        only: args.only.clone(),
+        seed: args.seed,
+        width: args.size.width,
+        height: args.size.height,
+        methods: args.methods.clone(),
+        psi_size: args.psi_size,
+        tf_table_size: args.tf_table_size,
+        out_dir: args.out.clone(),
+        maps: args.maps,
+        order: args.order,
+        sort: args.sort,
+        no_coverage_rule: args.no_coverage_rule,
+        shaders: args.shaders.clone(),
+        fail_fast: args.fail_fast,
+    }
+}
+
+/// The named meshes' cameras: the view flags' fit, or the camera file.
+impl session::MeshView for CameraArgs {
+    fn camera_for(&self, bounds: ([f64; 3], [f64; 3])) -> Result<crate::Camera, ViewError> {
+        Ok(self.camera(bounds)?)
+    }
+}
+
+/// A run as the CLI shows it on stderr: the adapter and its probe, a bar over the
+/// cases, and under `--all-adapters` a line per adapter (on stdout).
+#[derive(Default)]
+pub(super) struct Shown {
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl session::Progress for Shown {
+    fn opened(&mut self, adapter: &AdapterSummary) {
+        eprintln!("adapter: {adapter}");
+    }
+
+    fn probed(&mut self, probe: &RasterProbe) {
+        for line in probe.describe() {
+            eprintln!("{line}");
+        }
+    }
+
+    fn cases(&mut self, count: usize) {
+        self.bar = Some(super::progress_bar("check", count as u64));
+    }
+
+    fn case(&mut self, name: &str) {
+        if let Some(bar) = &self.bar {
+            bar.set_message(name.to_string());
+        }
+    }
+
+    fn case_done(&mut self) {
+        if let Some(bar) = &self.bar {
+            bar.inc(1);
+        }
+    }
+
+    fn cases_done(&mut self) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+    }
+
+    fn adapter(&mut self, adapter: &AdapterSummary) {
+        // A bar a failed run left goes first.
+        self.bar = None;
+        eprintln!("== {adapter}");
+    }
+
+    fn adapter_done(&mut self, run: &AdapterRun) {
+        if let Ok(report) = &run.report {
+            println!(
+                "{}: {} cases, {} checks, {} failed, {:.1} s; report {}",
+                run.adapter.name,
+                report.cases,
+                report.results.len(),
+                report.failed(),
+                report.seconds,
+                run.out_dir.join("check.json").display()
+            );
+        }
+    }
 }
 
 /// `--all-adapters`: the gate on each adapter in turn, then a row per adapter.
-fn run_all_adapters(args: &Args) -> anyhow::Result<ExitCode> {
+fn run_all_adapters(opts: &SessionOptions) -> anyhow::Result<ExitCode> {
     let found = super::adapters::found_adapters()?;
-    let mut rows = Vec::new();
-    for adapter in &found {
-        crate::gpu::adapters::choose(Some(&adapter.name));
-        let slug: String = adapter
-            .name
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() {
-                    c.to_ascii_lowercase()
-                } else {
-                    '-'
-                }
-            })
-            .collect();
-        let out = args.out.join(slug.trim_matches('-'));
-        eprintln!("== {adapter}");
-        let row = match run_results(args, &out) {
-            Ok((doc, results)) => {
-                let mut tight: Vec<f64> = results
-                    .iter()
-                    .filter_map(|r| r.l2.as_ref().map(|o| o.median_tightness))
-                    .collect();
-                tight.sort_by(f64::total_cmp);
-                // L2's worst pixel over its budget (L1's `worst` counts ulps).
-                let worst = results
-                    .iter()
-                    .filter(|r| r.l2.is_some())
-                    .map(|r| r.worst)
-                    .fold(0.0, f64::max);
-                let failed = results.iter().filter(|r| !r.pass).count();
-                println!(
-                    "{}: {} cases, {} checks, {failed} failed, {:.1} s; report {}",
-                    adapter.name,
-                    doc["cases"],
-                    results.len(),
-                    doc["seconds"].as_f64().unwrap_or_default(),
-                    out.join("check.json").display()
-                );
-                let median = tight.get(tight.len() / 2).copied().unwrap_or(f64::NAN);
+    let runs = session::run_each_adapter(opts, &found, &mut Shown::default());
+    let rows: Vec<String> = runs
+        .into_iter()
+        .map(|run| match run.report {
+            Ok(report) => {
+                let failed = report.failed();
                 let verdict = if failed == 0 { "PASS" } else { "FAIL" };
+                // The cases' column unpadded, as it has always printed (it was a JSON
+                // value, whose `Display` ignores the width).
                 format!(
-                    "{:<40} {:>6} {:>7} {:>7} {median:>10.2e} {worst:>9.3} {verdict}",
-                    adapter.name,
-                    doc["cases"],
-                    results.len(),
-                    failed
+                    "{:<40} {} {:>7} {:>7} {:>10.2e} {:>9.3} {verdict}",
+                    run.adapter.name,
+                    report.cases,
+                    report.results.len(),
+                    failed,
+                    report.median_tightness(),
+                    report.l2_worst()
                 )
             }
-            Err(e) => format!("{:<40} FAIL: {e:#}", adapter.name),
-        };
-        rows.push(row);
-    }
-    crate::gpu::adapters::choose(None);
+            Err(e) => format!("{:<40} FAIL: {:#}", run.adapter.name, anyhow::Error::new(e)),
+        })
+        .collect();
     println!(
         "{:<40} {:>6} {:>7} {:>7} {:>10} {:>9} verdict",
         "adapter", "cases", "checks", "failed", "tightness", "L2 worst"
@@ -209,125 +285,6 @@ fn run_all_adapters(args: &Args) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::FAILURE
     })
-}
-
-fn run_results(
-    args: &Args,
-    out: &std::path::Path,
-) -> anyhow::Result<(serde_json::Value, Vec<LevelResult>)> {
-    let ctx = match &args.shaders {
-        Some(dir) => crate::gpu::GpuContext::with_shader_dir(dir)?,
-        None => crate::gpu::GpuContext::new()?,
-    };
-    let adapter = ctx.adapter.to_string();
-    eprintln!("adapter: {adapter}");
-    let probe = crate::gpu::coverage_probe::probe_rasterizer(&ctx)?;
-    let mut raster = probe.properties;
-    if args.no_coverage_rule {
-        raster.coverage = crate::raster_rule::CoverageRule::Unknown;
-        raster.coverage_from = crate::raster_rule::Source::Flag;
-    }
-    for line in probe.describe() {
-        eprintln!("{line}");
-    }
-    let methods = if args.methods.is_empty() {
-        Method::GPU.to_vec()
-    } else {
-        if let Some(m) = args.methods.iter().find(|m| !Method::GPU.contains(m)) {
-            anyhow::bail!(
-                "method {m} has no GPU implementation; choose from {:?}",
-                Method::GPU.map(|m| m.name())
-            );
-        }
-        args.methods.clone()
-    };
-    let opts = CheckOptions {
-        methods,
-        psi_size: args.psi_size,
-        tf_texels: args.tf_table_size,
-        out_dir: out.to_path_buf(),
-        all_maps: args.maps,
-        order: args.order,
-        sort: args.sort,
-        raster,
-    };
-    let mut cases = corpus_for(args)?;
-    if let Some(only) = &args.only {
-        cases.retain(|c| c.name.contains(only.as_str()));
-        if cases.is_empty() {
-            anyhow::bail!("--only {only}: no case of the corpus has that in its name");
-        }
-    }
-    let psi = PsiTable::build(args.psi_size);
-    let bar = super::progress_bar("check", cases.len() as u64);
-    let start = std::time::Instant::now();
-    let mut results: Vec<LevelResult> = Vec::new();
-    let mut preint = check::PreintCache::default();
-    let mut cases_run = 0;
-    for case in &cases {
-        bar.set_message(case.name.clone());
-        cases_run += 1;
-        let case_results = check::run_case(&ctx, case, &opts, &psi, &mut preint)
-            .map_err(|e| anyhow::Error::new(e).context(format!("case {}", case.name)))?;
-        let failed = case_results.iter().any(|r| !r.pass);
-        results.extend(case_results);
-        bar.inc(1);
-        if failed && args.fail_fast {
-            break;
-        }
-    }
-    bar.finish_and_clear();
-    let seconds = start.elapsed().as_secs_f64();
-    let passed = results.iter().all(|r| r.pass);
-    std::fs::create_dir_all(out)?;
-    let doc = serde_json::json!({
-        "adapter": adapter,
-        "target_format": format!("{:?}", ctx.target_format),
-        "pass": passed,
-        "seconds": seconds,
-        "order": args.order.name(),
-        "sort": args.sort.resolve(&ctx.adapter).name(),
-        "cases": cases_run,
-        "rasterizer": raster,
-        "raster_probe": probe,
-        "results": results,
-    });
-    std::fs::write(out.join("check.json"), serde_json::to_string_pretty(&doc)?)?;
-    Ok((doc, results))
-}
-
-/// The cases `args` names: the built-in corpus (docs/tolerances.md "The corpus"), or
-/// the named meshes under the camera the flags give.
-fn corpus_for(args: &Args) -> anyhow::Result<Vec<check::Case>> {
-    let mut cases = Vec::new();
-    if !args.meshes.is_empty() {
-        let view = CameraArgs {
-            size: Some(args.size),
-            azimuth: args.azimuth,
-            elevation: args.elevation,
-            zoom: args.zoom,
-            perspective: args.perspective,
-            camera: args.camera.clone(),
-        };
-        for spec in &args.meshes {
-            let loaded = read_mesh(spec, &ReadOptions::default())?;
-            let camera = view.camera(loaded.mesh.bounds())?;
-            cases.push(corpus::mesh_case(loaded, camera, None)?);
-        }
-        return Ok(cases);
-    }
-    let kind = match (args.corpus, args.quick) {
-        (Some(k), _) => k,
-        (None, true) => CorpusKind::Quick,
-        (None, false) => CorpusKind::Full,
-    };
-    Ok(corpus::builtin_cases(
-        kind,
-        args.skip_corpus,
-        args.seed,
-        args.size.width,
-        args.size.height,
-    )?)
 }
 
 /// The family a single-tet case belongs to (its table line), or `None` for a mesh case.

@@ -13,10 +13,14 @@ fn parse(argv: &[String]) -> anyhow::Result<Command> {
     Ok(cli.command)
 }
 
-/// `ptkit check ARGS… --json`: the document (also written to `<out>/check.json`).
+/// `ptkit check ARGS… --json`: the document (also written to `<out>/check.json`),
+/// through the run the CLI makes (`check::session::run`), its stderr lines included.
 pub fn check_doc(argv: &[String]) -> anyhow::Result<serde_json::Value> {
     match parse(&with_subcommand("check", argv))? {
-        Command::Check(a) => super::check::run_doc(a),
+        Command::Check(a) => {
+            let opts = super::check::options(&a);
+            Ok(crate::check::session::run(&opts, &mut super::check::Shown::default())?.doc)
+        }
         _ => unreachable!("parsed as `check`"),
     }
 }

@@ -96,7 +96,10 @@ fn capture(adapter: &str, dir: &Path) {
         &out,
     ]);
     assert!(ok, "{stdout}\n{stderr}");
-    assert!(stdout.starts_with("captured row15-c3-rot0-0 (partial-pre)"), "{stdout}");
+    assert!(
+        stdout.starts_with("captured row15-c3-rot0-0 (partial-pre)"),
+        "{stdout}"
+    );
 }
 
 fn replay(adapter: &str, dir: &Path) -> (bool, String, String) {
@@ -111,7 +114,10 @@ fn a_captured_case_replays_bit_for_bit_where_it_was_captured() {
     capture("llvmpipe", &dir);
     let (ok, stdout, stderr) = replay("llvmpipe", &dir);
     assert!(ok, "{stdout}\n{stderr}");
-    assert!(stdout.contains("image: bit for bit the captured one"), "{stdout}");
+    assert!(
+        stdout.contains("image: bit for bit the captured one"),
+        "{stdout}"
+    );
     if dawn_present() {
         let (ok, stdout, stderr) = replay("dawn:gles", &dir);
         assert!(ok && stdout.ends_with("PASS\n"), "{stdout}\n{stderr}");
@@ -119,7 +125,10 @@ fn a_captured_case_replays_bit_for_bit_where_it_was_captured() {
         capture("dawn:swiftshader", &own);
         let (ok, stdout, stderr) = replay("dawn:swiftshader", &own);
         assert!(ok, "{stdout}\n{stderr}");
-        assert!(stdout.contains("image: bit for bit the captured one"), "{stdout}");
+        assert!(
+            stdout.contains("image: bit for bit the captured one"),
+            "{stdout}"
+        );
         let _ = std::fs::remove_dir_all(&own);
     }
     let _ = std::fs::remove_dir_all(&dir);
