@@ -2,6 +2,7 @@
 //! frames in rounds (wall-clock, and the process's CPU seconds and resident size on
 //! Linux), their spreads, and the images' bit identity across variants.
 
+use crate::gpu::floor::Floor;
 use crate::gpu::{DrawOptions, GpuRender, Scene, StageTimings};
 
 /// Median, minimum and maximum of one stage over the timed frames.
@@ -50,6 +51,8 @@ pub struct Variant {
     pub name: &'static str,
     pub fresh: bool,
     pub draw: DrawOptions,
+    /// Pass 2's floor instead of pass 2 (`--floor`).
+    pub floor: Option<Floor>,
 }
 
 const FULL: DrawOptions = DrawOptions {
@@ -70,23 +73,44 @@ pub const COMPARED: [Variant; 4] = [
         name: "fresh-full",
         fresh: true,
         draw: FULL,
+        floor: None,
     },
     Variant {
         name: "scene-full",
         fresh: false,
         draw: FULL,
+        floor: None,
     },
     Variant {
         name: "scene-compact",
         fresh: false,
         draw: COMPACT,
+        floor: None,
     },
     Variant {
         name: "scene-compact-frustum",
         fresh: false,
         draw: FRUSTUM,
+        floor: None,
     },
 ];
+
+/// `--floor`: pass 2, then its floors, on the compacted draw with the frustum cull.
+pub fn floor_variants() -> Vec<Variant> {
+    let pass2 = Variant {
+        name: "pass2",
+        fresh: false,
+        draw: FRUSTUM,
+        floor: None,
+    };
+    std::iter::once(pass2)
+        .chain(Floor::ALL.map(|f| Variant {
+            name: f.name(),
+            floor: Some(f),
+            ..pass2
+        }))
+        .collect()
+}
 
 /// CPU seconds (user + system, all threads) this process has used (Linux, 10 ms
 /// ticks; `None` elsewhere). On a software rasterizer this is the work done, which

@@ -52,6 +52,12 @@ pub struct Args {
     /// Time every variant in turn per frame round and check their images agree.
     #[arg(long, conflicts_with_all = ["no_compact", "no_frustum", "fresh"])]
     pub compare: bool,
+    /// Pass 2's floor: the same frames with pass 2's shading taken away stage by stage
+    /// (pass 2's vertex stage and a constant fragment; the fan positions alone and a
+    /// constant fragment; that without the blend), each pass 2 time also as a
+    /// multiple of the bare rasterizer's (`floor-raster`). Compacted draw only.
+    #[arg(long, conflicts_with_all = ["compare", "no_compact", "fresh"])]
+    pub floor: bool,
     /// Print one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
@@ -89,6 +95,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map_or("built-in".to_string(), |d| d.display().to_string());
     let variants: Vec<Variant> = if args.compare {
         COMPARED.to_vec()
+    } else if args.floor {
+        crate::bench::floor_variants()
     } else {
         vec![Variant {
             name: "run",
@@ -97,12 +105,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 compact: !args.no_compact,
                 frustum: !args.no_compact && !args.no_frustum,
             },
+            floor: None,
         }]
     };
     let opts = |v: &Variant| GpuRenderOptions {
         tf_texels: args.tf.tf_table_size,
         cull_empty: !args.no_cull,
         draw: v.draw,
+        floor: v.floor,
         sort: args.sort,
         // A bench frame keeps a GPU-sorted order on the device, as a viewer would.
         keep_order: false,
@@ -211,6 +221,7 @@ impl Bench<'_> {
             "tets_per_s": n as f64 / frame_s.median,
             "pass1_tets_per_s": t.drawn as f64 / pass1.median,
             "variants": summaries,
+            "floor": args.floor.then(|| floor_rows(variants, frames)),
         })
     }
 
@@ -273,6 +284,21 @@ impl Bench<'_> {
         if args.compare {
             println!("images bit-identical across variants: {}", timed.identical);
         }
+        if args.floor {
+            println!(
+                "pass 2 against its floor (medians; wall: submission to queue idle, the compaction included; gpu: the render pass on the device's clock)"
+            );
+            println!(
+                "{:<20} {:>10} {:>8} {:>10} {:>8}",
+                "variant", "pass2 s", "× raster", "gpu s", "× raster"
+            );
+            for row in floor_rows(self.variants, frames) {
+                println!(
+                    "{:<20} {:>10.4} {:>8.2} {:>10.4} {:>8.2}",
+                    row.name, row.wall, row.wall_ratio, row.gpu, row.gpu_ratio
+                );
+            }
+        }
         println!(
             "throughput: {:.3} M tets/s full frame, pass 1 {:.2} M tets/s (drawn tets); resident {:.1} bytes/tet; scene upload {:.3} s",
             n as f64 / frame_s.median / 1e6,
@@ -316,4 +342,43 @@ fn variant_summary(
         "pass1_tets_per_s": t.drawn as f64 / pass1.median,
         "cpu_s_per_frame": (!cpu.is_empty()).then(|| spread(cpu.to_vec())),
     })
+}
+
+/// One variant's pass 2 against the bare rasterizer's (`--floor`).
+#[derive(serde::Serialize)]
+struct FloorRow {
+    name: &'static str,
+    /// Median pass 2 wall seconds, and as a multiple of `floor-raster`'s.
+    wall: f64,
+    wall_ratio: f64,
+    /// Median render-pass seconds on the device's clock (NaN without timestamps).
+    gpu: f64,
+    gpu_ratio: f64,
+}
+
+fn floor_rows(variants: &[Variant], frames: &[Vec<StageTimings>]) -> Vec<FloorRow> {
+    let median = |f: &[StageTimings], st: fn(&StageTimings) -> f64| {
+        spread(f.iter().map(st).collect()).median
+    };
+    let wall = |t: &StageTimings| t.pass2;
+    let gpu = |t: &StageTimings| t.pass2_gpu.unwrap_or(f64::NAN);
+    let raster = variants
+        .iter()
+        .position(|v| v.floor == Some(crate::gpu::floor::Floor::Raster))
+        .map(|i| (median(&frames[i], wall), median(&frames[i], gpu)));
+    let (w0, g0) = raster.unwrap_or((f64::NAN, f64::NAN));
+    variants
+        .iter()
+        .zip(frames)
+        .map(|(v, f)| {
+            let (w, g) = (median(f, wall), median(f, gpu));
+            FloorRow {
+                name: v.name,
+                wall: w,
+                wall_ratio: w / w0,
+                gpu: g,
+                gpu_ratio: g / g0,
+            }
+        })
+        .collect()
 }

@@ -12,6 +12,7 @@ pub mod context;
 pub mod coverage_probe;
 pub mod cull;
 pub mod error;
+pub mod floor;
 pub mod headless;
 pub mod layout;
 pub mod pass1;
@@ -61,6 +62,9 @@ pub struct GpuRenderOptions {
     /// Read a GPU-sorted order back into [`GpuRender::order`] (`check` replays it in
     /// the oracle); `false` leaves that empty and keeps the order on the device.
     pub keep_order: bool,
+    /// Draw pass 2's floor instead of pass 2 (`ptkit bench --floor`; the compacted draw
+    /// only): the image is then no volume rendering.
+    pub floor: Option<floor::Floor>,
 }
 
 impl Default for GpuRenderOptions {
@@ -74,6 +78,7 @@ impl Default for GpuRenderOptions {
             draw: DrawOptions::default(),
             sort: SortBackend::Auto,
             keep_order: true,
+            floor: None,
         }
     }
 }
@@ -242,6 +247,7 @@ fn render_in(
         method,
         preint.as_ref(),
         opts.draw,
+        opts.floor,
         &mut scene.pass2,
     )?;
     timings.pass2 = t2.wall;

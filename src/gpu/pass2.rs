@@ -25,6 +25,19 @@ pub(crate) fn fan_primitive() -> wgpu::PrimitiveState {
     }
 }
 
+/// Premultiplied "over", back to front: C = C_src + (1 − α_src)·C_dst, alike for α.
+pub(crate) fn over_blend() -> wgpu::BlendState {
+    let over = wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    };
+    wgpu::BlendState {
+        color: over,
+        alpha: over,
+    }
+}
+
 /// The pass-2 pipelines and the Ψ table, built once per context.
 pub struct Renderer {
     module: api::ShaderModule,
@@ -34,6 +47,8 @@ pub struct Renderer {
     /// `PERSPECTIVE` in `shaders/pass2_raster.wgsl`). Index: [`pipeline_index`].
     pipelines: [std::sync::OnceLock<api::RenderPipeline>; PIPELINE_SLOTS],
     compactor: super::compact::Compactor,
+    /// `ptkit bench --floor`'s pipelines, built on first use.
+    floors: super::floor::FloorPipelines,
     bgl: api::BindGroupLayout,
     psi_view: api::TextureView,
     psi_n: u32,
@@ -112,6 +127,7 @@ impl Renderer {
             layout,
             pipelines: Default::default(),
             compactor,
+            floors: Default::default(),
             bgl,
             psi_view,
             psi_n,
@@ -156,11 +172,6 @@ impl Renderer {
                 ("METHOD", method_id as f64),
                 ("PERSPECTIVE", perspective as u32 as f64),
             ];
-            let blend = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                operation: wgpu::BlendOperation::Add,
-            };
             ctx.device
                 .create_render_pipeline(&api::RenderPipelineDescriptor {
                     label: Some(vertex_entry),
@@ -172,10 +183,7 @@ impl Renderer {
                     primitive: fan_primitive(),
                     target: wgpu::ColorTargetState {
                         format: self.target.wgpu(),
-                        blend: Some(wgpu::BlendState {
-                            color: blend,
-                            alpha: blend,
-                        }),
+                        blend: Some(over_blend()),
                         write_mask: wgpu::ColorWrites::ALL,
                     },
                 })
@@ -218,6 +226,7 @@ impl Renderer {
             method,
             preint,
             DrawOptions::default(),
+            None,
             &mut scratch,
         )
     }
@@ -235,6 +244,7 @@ impl Renderer {
         method: Method,
         preint: Option<&PreintTable>,
         draw: DrawOptions,
+        floor: Option<super::floor::Floor>,
         scratch: &mut Pass2Scratch,
     ) -> Result<(Image, Pass2Times)> {
         let cam = &pass1.camera;
@@ -273,7 +283,14 @@ impl Renderer {
                 0
             },
         };
-        let pipeline = self.pipeline(ctx, method_id, !cam.is_orthographic(), draw.compact);
+        let perspective = !cam.is_orthographic();
+        let pipeline = match floor {
+            Some(f) if draw.compact => {
+                self.floors
+                    .pipeline(ctx, &self.layout, f, perspective, self.target)
+            }
+            _ => self.pipeline(ctx, method_id, perspective, draw.compact),
+        };
         scratch.prepare(ctx, self.target, w, h, &pass1.chunks, draw.compact);
         let scratch = &*scratch;
         let params_buf = scratch.params.as_ref().expect("prepared");

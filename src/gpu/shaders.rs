@@ -14,6 +14,8 @@ const PASS1: &str = include_str!("../../shaders/pass1_classify.wgsl");
 /// Not in [`FILES`]: the probe measures the rasterizer, not ptkit's arithmetic, so
 /// `--shaders DIR` and `ptkit mutants` leave it alone.
 const COVERAGE_PROBE: &str = include_str!("../../shaders/coverage_probe.wgsl");
+/// Not in [`FILES`] either: `ptkit bench --floor`'s stand-in for pass 2's shading.
+const FLOOR: &str = include_str!("../../shaders/pass2_floor.wgsl");
 /// WGSL of pass 1: `shaders/common.wgsl` followed by `shaders/pass1_classify.wgsl` (the
 /// shader `cpu::pass1_classify` mirrors).
 pub fn pass1_source() -> String {
@@ -156,10 +158,20 @@ pub fn coverage_probe_source() -> String {
     COVERAGE_PROBE.to_string()
 }
 
+/// `gpu::floor`'s entry points, composed after pass 2's module (whose fan positions
+/// they draw).
+pub fn floor_source(pass2: &str) -> String {
+    format!("{pass2}\n{FLOOR}")
+}
+
 /// Every shader this module owns, for the naga validation test.
 pub fn all_sources() -> Vec<(&'static str, String)> {
     let mut all = ShaderSet::built_in().modules();
     all.push(("coverage_probe.wgsl", coverage_probe_source()));
+    all.push((
+        "pass2_floor.wgsl",
+        floor_source(&ShaderSet::built_in().pass2),
+    ));
     all
 }
 
