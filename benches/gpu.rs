@@ -154,6 +154,7 @@ fn bench_mesh(c: &mut Criterion, ctx: &GpuContext, name: &str, mesh: &TetMesh) {
                                 method,
                                 None,
                                 draw,
+                                None,
                                 &mut scratch,
                             )
                             .expect("render");
