@@ -16,9 +16,7 @@
 use super::{budget, Case};
 use crate::gpu::api::ops::Op;
 use crate::gpu::{GpuContext, GpuDevice, GpuRenderOptions, TargetFormat};
-use crate::reference::integrate::{Integrator, PsiSource};
-use crate::reference::psi::{PsiLookup, PsiTable};
-use crate::reference::raycast::{RayOrder, RenderSettings};
+use crate::reference::psi::PsiTable;
 use crate::reference::Image;
 use crate::Method;
 use serde::{Deserialize, Serialize};
@@ -157,21 +155,8 @@ pub fn capture_case(
         .iter()
         .rposition(|(op, _)| matches!(op, Op::MapRead { .. }))
         .ok_or(CaptureError::NoImageRead)?;
-    let source = PsiSource::Table(&psi, PsiLookup::Bilinear);
-    let settings = RenderSettings {
-        method,
-        psi: source,
-        preint: preint.as_deref(),
-        order: RayOrder::Given(&gpu.order),
-    };
-    let oracle = crate::reference::cache::render_cached(
-        &case.mesh,
-        &case.camera,
-        &seen_tf,
-        &settings,
-        None,
-    )?;
-    let integrator = Integrator::new(method, source, preint.as_deref())?;
+    let (oracle, integrator) =
+        super::run::oracle_in_order(case, method, &seen_tf, &psi, preint.as_deref(), &gpu.order)?;
     let budget = budget::budget_images(
         &case.mesh,
         &case.camera,

@@ -74,6 +74,30 @@ fn budgets_cached(
         .collect()
 }
 
+/// The oracle's image of `case` with `method` in the GPU's `order` and the same tables,
+/// through the oracle cache (a second check, or a mutant that leaves the order alone,
+/// reads it), and the integrator the budget judges that method's segments by.
+pub(crate) fn oracle_in_order<'a>(
+    case: &Case,
+    method: Method,
+    seen_tf: &TransferFunction,
+    psi: &'a PsiTable,
+    preint: Option<&'a PreIntTable>,
+    order: &[u32],
+) -> Result<(Image, crate::reference::integrate::Integrator<'a>)> {
+    let source = PsiSource::Table(psi, PsiLookup::Bilinear);
+    let settings = RenderSettings {
+        method,
+        psi: source,
+        preint,
+        order: RayOrder::Given(order),
+    };
+    let oracle =
+        crate::reference::cache::render_cached(&case.mesh, &case.camera, seen_tf, &settings, None)?;
+    let integrator = crate::reference::integrate::Integrator::new(method, source, preint)?;
+    Ok((oracle, integrator))
+}
+
 /// L1 on one case: the GPU's pass-1 records against the oracle's.
 fn l1_result(ctx: &GpuContext, case: &Case) -> Result<LevelResult> {
     let records = crate::gpu::dump_records(ctx, &case.mesh, &case.camera)?;
@@ -151,25 +175,8 @@ pub fn run_case(
         };
         let gpu =
             crate::gpu::render_gpu(ctx, &case.mesh, &case.camera, &case.tf, method, &gpu_opts)?;
-        let settings = RenderSettings {
-            method,
-            psi: PsiSource::Table(psi, PsiLookup::Bilinear),
-            preint: preint.as_deref(),
-            order: RayOrder::Given(&gpu.order),
-        };
-        // Content-keyed: a second check, or a mutant that leaves the order alone, reuses it.
-        let oracle = crate::reference::cache::render_cached(
-            &case.mesh,
-            &case.camera,
-            &seen_tf,
-            &settings,
-            None,
-        )?;
-        let integrator = crate::reference::integrate::Integrator::new(
-            method,
-            PsiSource::Table(psi, PsiLookup::Bilinear),
-            preint.as_deref(),
-        )?;
+        let (oracle, integrator) =
+            oracle_in_order(case, method, &seen_tf, psi, preint.as_deref(), &gpu.order)?;
         runs.push((method, seen_tf, gpu, oracle, integrator));
     }
     if let Some(r) = draw_paths_result(ctx, case, &gpu_base, &runs)? {
