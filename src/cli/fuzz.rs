@@ -51,7 +51,12 @@ pub fn run_doc(args: Args) -> anyhow::Result<serde_json::Value> {
     Ok(execute(&args)?.doc)
 }
 
-pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+pub fn run(mut args: Args) -> anyhow::Result<ExitCode> {
+    // The seed first, on stderr (so also beside `--json`'s stdout), so that a run cut
+    // short can still be replayed; the Python package's `fuzz` (`run_doc`) prints
+    // nothing.
+    let seed = *args.seed.get_or_insert_with(rand::random);
+    eprintln!("fuzz seed {seed} (replay with --seed {seed})");
     let Outcome {
         doc,
         seed,
@@ -115,10 +120,6 @@ fn execute(args: &Args) -> anyhow::Result<Outcome> {
         args.family.clone()
     };
     let seed = args.seed.unwrap_or_else(rand::random);
-    if !args.json {
-        // First, so that a run cut short can still be replayed.
-        eprintln!("fuzz seed {seed} (replay with --seed {seed})");
-    }
     let counts = split_cases(args.cases, families.len());
     let bar = if args.json {
         ProgressBar::hidden()
