@@ -214,7 +214,7 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
         fragment_entry: "probe_fs",
         constants: &[],
         // Pass 2's own: positive in pixel coordinates is the front face.
-        primitive: super::pass2::fan_primitive(),
+        primitive: super::raster_state::fan_primitive(),
         target: wgpu::ColorTargetState {
             format: format.wgpu(),
             blend: None,

@@ -128,7 +128,7 @@ impl GpuError {
     pub fn from_exec(adapter: &str, e: super::api::ExecError) -> GpuError {
         let adapter = adapter.to_string();
         match e {
-            super::api::ExecError::Device(messages) => GpuError::Device { adapter, messages },
+            super::api::ExecError::Raised(messages) => GpuError::Device { adapter, messages },
             super::api::ExecError::Runtime(message) => GpuError::Runtime { adapter, message },
         }
     }

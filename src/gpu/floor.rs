@@ -86,10 +86,10 @@ impl FloorPipelines {
                         ("METHOD", super::layout::METHOD_PARTIAL_PRE as f64),
                         ("PERSPECTIVE", perspective as u32 as f64),
                     ],
-                    primitive: super::pass2::fan_primitive(),
+                    primitive: super::raster_state::fan_primitive(),
                     target: wgpu::ColorTargetState {
                         format: target.wgpu(),
-                        blend: (floor != Floor::Unblended).then(super::pass2::over_blend),
+                        blend: (floor != Floor::Unblended).then(super::raster_state::over_blend),
                         write_mask: wgpu::ColorWrites::ALL,
                     },
                 })

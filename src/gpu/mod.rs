@@ -18,6 +18,7 @@ pub mod layout;
 pub mod pass1;
 pub mod pass2;
 pub mod pipelines;
+pub mod raster_state;
 pub mod readback;
 pub mod scratch;
 pub mod shaders;

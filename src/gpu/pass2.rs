@@ -11,32 +11,8 @@ use super::scratch::{encode_info, resolve_info, Pass2Scratch, STAMP_COMPACT, STA
 use super::tables::{self, table_texture, texture_3d, PreintTable, TfTable};
 use super::upload::GpuMesh;
 use super::{GpuError, Result};
+use super::raster_state::{fan_primitive, over_blend};
 use ptkit_reference::{Image, Method};
-
-/// Pass 2's primitive state, which `gpu::coverage_probe` draws with too: the vertex
-/// shader winds every fan triangle positively in pixel coordinates (x right, y down),
-/// and culling the rest drops slivers that sub-pixel snapping turned inside out.
-pub(crate) fn fan_primitive() -> wgpu::PrimitiveState {
-    wgpu::PrimitiveState {
-        topology: wgpu::PrimitiveTopology::TriangleList,
-        front_face: wgpu::FrontFace::Cw,
-        cull_mode: Some(wgpu::Face::Back),
-        ..Default::default()
-    }
-}
-
-/// Premultiplied "over", back to front: C = C_src + (1 − α_src)·C_dst, alike for α.
-pub(crate) fn over_blend() -> wgpu::BlendState {
-    let over = wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-        operation: wgpu::BlendOperation::Add,
-    };
-    wgpu::BlendState {
-        color: over,
-        alpha: over,
-    }
-}
 
 /// The pass-2 pipelines and the Ψ table, built once per context.
 pub struct Renderer {

@@ -192,7 +192,7 @@ impl DawnExecutor {
         };
         let (hello, _) = exec.reply("start-up").map_err(|e| match e {
             ExecError::Runtime(m) => m,
-            ExecError::Device(m) => m.join("; "),
+            ExecError::Raised(m) => m.join("; "),
         })?;
         if hello["ok"] != serde_json::Value::Bool(true) {
             let why = hello["error"]
@@ -359,7 +359,7 @@ impl Executor for DawnExecutor {
             }
         }
         if !errors.is_empty() {
-            return Err(ExecError::Device(errors));
+            return Err(ExecError::Raised(errors));
         }
         Ok(match op {
             Op::MapRead { .. } => Reply::Bytes(bytes),

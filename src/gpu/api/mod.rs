@@ -35,7 +35,7 @@ pub trait Executor: Send {
 pub enum ExecError {
     /// The device raised these errors (validation, shader compilation, out of memory)
     /// since the previous reply, outside any error scope.
-    Device(Vec<String>),
+    Raised(Vec<String>),
     /// The executor itself failed: its process died, hung or broke the protocol.
     Runtime(String),
 }

@@ -512,12 +512,12 @@ impl Executor for WgpuExecutor {
                 .ok()
                 .and_then(|v| v["op"].as_str().map(str::to_string))
                 .unwrap_or_default();
-            ExecError::Device(vec![format!("{name}: {e}")])
+            ExecError::Raised(vec![format!("{name}: {e}")])
         })?;
         if op.replies() {
             let errors = self.unscoped_errors();
             if !errors.is_empty() {
-                return Err(ExecError::Device(errors));
+                return Err(ExecError::Raised(errors));
             }
         }
         Ok(reply)
