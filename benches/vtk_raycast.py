@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""VTK's unstructured-grid ray caster on the scene `ptkit render` draws by default.
+"""VTK's unstructured-grid ray caster, or its projected-tetrahedra mapper, on the scene
+`ptkit render` draws by default.
 
     python benches/vtk_raycast.py MESH.vtu --integrator preint --threads 2 [--size 512]
+    python benches/vtk_raycast.py MESH.vtu --mapper pt --renders 6 [--size 512]
 
 MESH.vtu comes from `ptkit convert MESH OUT.vtu` (one point scalar). The scene matches
 ptkit's defaults (docs/formats.md, src/tf_io.rs `default_tf`, reference camera.rs
@@ -13,7 +15,9 @@ is the same scene, not the same numbers.
 
 Prints one JSON line: the first Render()'s wall and process-CPU seconds (it builds the
 mapper's cell structures, as ptkit's oracle builds its bins), a second Render()'s, and
-the integrator.
+the integrator; with `--renders N`, every Render()'s wall seconds and the median of all
+but the first. `--mapper pt`: `vtkProjectedTetrahedraMapper` (VTK's OpenGL one, the
+seed's algorithm on the same Mesa) instead of the ray caster.
 Run it under `/usr/bin/time -v` for the peak RSS. Offscreen through EGL:
 `VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow`.
 """
@@ -40,6 +44,8 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--png", help="write the image here")
+    ap.add_argument("--mapper", choices=["raycast", "pt"], default="raycast")
+    ap.add_argument("--renders", type=int, default=2, help="Render() calls, at least 2")
     a = ap.parse_args()
 
     t_load = time.perf_counter()
@@ -73,10 +79,14 @@ def main():
     prop.SetInterpolationTypeToLinear()
     prop.ShadeOff()
 
-    mapper = vtk.vtkUnstructuredGridVolumeRayCastMapper()
-    mapper.SetInputData(grid)
-    mapper.SetNumberOfThreads(a.threads)
-    mapper.SetRayIntegrator(getattr(vtk, INTEGRATORS[a.integrator])())
+    if a.mapper == "pt":
+        mapper = vtk.vtkProjectedTetrahedraMapper()
+        mapper.SetInputData(grid)
+    else:
+        mapper = vtk.vtkUnstructuredGridVolumeRayCastMapper()
+        mapper.SetInputData(grid)
+        mapper.SetNumberOfThreads(a.threads)
+        mapper.SetRayIntegrator(getattr(vtk, INTEGRATORS[a.integrator])())
     volume = vtk.vtkVolume()
     volume.SetMapper(mapper)
     volume.SetProperty(prop)
@@ -111,6 +121,12 @@ def main():
     t, c = time.perf_counter(), time.process_time()
     win.Render()
     second_s, second_cpu = time.perf_counter() - t, time.process_time() - c
+    renders = [first_s, second_s]
+    for _ in range(max(a.renders, 2) - 2):
+        t = time.perf_counter()
+        win.Render()
+        renders.append(time.perf_counter() - t)
+    warm = sorted(renders[1:])
 
     if a.png:
         grab = vtk.vtkWindowToImageFilter()
@@ -124,7 +140,8 @@ def main():
     print(json.dumps({
         "mesh": a.mesh,
         "tets": grid.GetNumberOfCells(),
-        "integrator": INTEGRATORS[a.integrator],
+        "mapper": mapper.GetClassName(),
+        "integrator": INTEGRATORS[a.integrator] if a.mapper == "raycast" else None,
         "threads": a.threads,
         "size": a.size,
         "load_s": round(load_s, 3),
@@ -132,6 +149,8 @@ def main():
         "first_render_cpu_s": round(first_cpu, 3),
         "second_render_s": round(second_s, 3),
         "second_render_cpu_s": round(second_cpu, 3),
+        "renders_s": [round(x, 4) for x in renders],
+        "median_after_first_s": round(warm[len(warm) // 2], 4),
         "vtk": vtk.vtkVersion.GetVTKVersion(),
     }))
 
