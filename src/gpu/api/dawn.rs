@@ -199,7 +199,15 @@ impl DawnExecutor {
                 .as_str()
                 .unwrap_or("no reason given")
                 .to_string();
-            return Err(format!("{}: {why}{}", adapter.name(), exec.stderr_tail()));
+            let hint = match adapter {
+                DawnAdapter::Gles => " (Dawn's OpenGL ES backend opens `libEGL.so`: apt-get install -y libegl-dev libegl-mesa0 libgl1-mesa-dri)",
+                DawnAdapter::SwiftShader => " (SwiftShader's ICD comes with Debian's chromium: apt-get install -y chromium)",
+            };
+            return Err(format!(
+                "{}: {why}{hint}{}",
+                adapter.name(),
+                exec.stderr_tail()
+            ));
         }
         let text = |k: &str| hello["adapter"][k].as_str().unwrap_or_default().to_string();
         let hello = Hello {
