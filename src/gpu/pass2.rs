@@ -6,12 +6,12 @@ use super::bind::{self, params_entry, storage_entry, table_entry};
 use super::context::{GpuDevice, TargetFormat};
 use super::layout::{self, CameraUniform, Pass2Params};
 use super::pass1::Pass1Output;
+use super::raster_state::{fan_primitive, over_blend};
 use super::readback::read_target;
 use super::scratch::{encode_info, resolve_info, Pass2Scratch, STAMP_COMPACT, STAMP_DRAW};
 use super::tables::{self, table_texture, texture_3d, PreintTable, TfTable};
 use super::upload::GpuMesh;
 use super::{GpuError, Result};
-use super::raster_state::{fan_primitive, over_blend};
 use ptkit_reference::{Image, Method};
 
 /// The pass-2 pipelines and the Ψ table, built once per context.
