@@ -34,18 +34,10 @@ impl Floor {
 }
 
 /// The floor's pipelines, built on first use, per (floor, projection).
+#[derive(Default)]
 pub struct FloorPipelines {
     module: OnceLock<api::ShaderModule>,
     pipelines: [OnceLock<api::RenderPipeline>; 6],
-}
-
-impl Default for FloorPipelines {
-    fn default() -> Self {
-        FloorPipelines {
-            module: OnceLock::new(),
-            pipelines: Default::default(),
-        }
-    }
 }
 
 impl FloorPipelines {

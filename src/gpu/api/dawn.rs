@@ -341,17 +341,14 @@ impl Executor for DawnExecutor {
         if let Some(why) = &self.dead {
             return Err(ExecError::Runtime(why.clone()));
         }
-        let name = serde_json::to_value(op)
-            .ok()
-            .and_then(|v| v["op"].as_str().map(str::to_string))
-            .unwrap_or_default();
+        let name = op.name();
         if let Err(e) = self.send(op, data) {
             return Err(self.fail(format!("writing {name}: {e}")));
         }
         if !op.replies() {
             return Ok(Reply::Done);
         }
-        let (v, bytes) = self.reply(&name)?;
+        let (v, bytes) = self.reply(name)?;
         let mut errors: Vec<String> = v["uncaptured"]
             .as_array()
             .map(|a| {

@@ -59,11 +59,7 @@ impl Device {
             contents,
         );
         Buffer {
-            h: Arc::new(Handle {
-                id,
-                rt: self.rt.clone(),
-                _keep: Vec::new(),
-            }),
+            h: Handle::new(&self.rt, id, Vec::new()),
             size,
         }
     }
@@ -83,11 +79,7 @@ impl Device {
             &[],
         );
         Texture {
-            h: Arc::new(Handle {
-                id,
-                rt: self.rt.clone(),
-                _keep: Vec::new(),
-            }),
+            h: Handle::new(&self.rt, id, Vec::new()),
             size: s,
         }
     }

@@ -79,16 +79,15 @@ impl Runtime {
         }
         let result = self.exec.lock().expect("executor").execute(&op, data);
         let mut failure = self.failure.lock().expect("failure");
-        match result {
-            Err(e) if !op.replies() => {
+        if !op.replies() {
+            if let Err(e) = result {
                 failure.get_or_insert(e);
-                Ok(Reply::Done)
             }
-            r if op.replies() => match failure.take() {
-                Some(e) => Err(e),
-                None => r,
-            },
-            r => r,
+            return Ok(Reply::Done);
+        }
+        match failure.take() {
+            Some(e) => Err(e),
+            None => result,
         }
     }
 
@@ -115,6 +114,16 @@ struct Handle {
     _keep: Vec<Arc<Handle>>,
 }
 
+impl Handle {
+    fn new(rt: &Arc<Runtime>, id: Id, keep: Vec<Arc<Handle>>) -> Arc<Handle> {
+        Arc::new(Handle {
+            id,
+            rt: rt.clone(),
+            _keep: keep,
+        })
+    }
+}
+
 impl Drop for Handle {
     fn drop(&mut self) {
         self.rt.fire(Op::Release { id: self.id }, &[]);
@@ -138,7 +147,7 @@ macro_rules! handle_types {
         impl $name {
             fn new(rt: &Arc<Runtime>, id: Id, keep: Vec<Arc<Handle>>) -> Self {
                 $name {
-                    h: Arc::new(Handle { id, rt: rt.clone(), _keep: keep }),
+                    h: Handle::new(rt, id, keep),
                 }
             }
 

@@ -127,6 +127,30 @@ pub enum Op {
 }
 
 impl Op {
+    /// The op's name in the stream (its `"op"` tag).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Op::CreateBuffer { .. } => "createBuffer",
+            Op::CreateTexture { .. } => "createTexture",
+            Op::CreateView { .. } => "createView",
+            Op::CreateShaderModule { .. } => "createShaderModule",
+            Op::CreateBindGroupLayout { .. } => "createBindGroupLayout",
+            Op::CreatePipelineLayout { .. } => "createPipelineLayout",
+            Op::CreateComputePipeline { .. } => "createComputePipeline",
+            Op::CreateRenderPipeline { .. } => "createRenderPipeline",
+            Op::CreateBindGroup { .. } => "createBindGroup",
+            Op::CreateQuerySet { .. } => "createQuerySet",
+            Op::WriteBuffer { .. } => "writeBuffer",
+            Op::WriteTexture { .. } => "writeTexture",
+            Op::Submit { .. } => "submit",
+            Op::MapRead { .. } => "mapRead",
+            Op::PushErrorScope => "pushErrorScope",
+            Op::PopErrorScope => "popErrorScope",
+            Op::Wait => "wait",
+            Op::Release { .. } => "release",
+        }
+    }
+
     /// Ops whose executor sends a reply.
     pub fn replies(&self) -> bool {
         matches!(self, Op::MapRead { .. } | Op::PopErrorScope | Op::Wait)
@@ -358,5 +382,101 @@ mod tests {
             r#"{"op":"submit","commands":[{"cmd":"computePass","steps":[{"step":"dispatchWorkgroups","x":2,"y":1,"z":1}]}]}"#
         );
         assert_eq!(serde_json::from_str::<Op>(&json).unwrap(), submit);
+    }
+
+    /// `Op::name` is the tag serde writes, for every op.
+    #[test]
+    fn names_are_the_stream_tags() {
+        let s = String::new;
+        let ops = [
+            Op::CreateBuffer {
+                id: 1,
+                label: s(),
+                size: 4,
+                usage: 128,
+            },
+            Op::CreateTexture {
+                id: 1,
+                label: s(),
+                size: [1, 1, 1],
+                dimension: "2d".into(),
+                format: "r32float".into(),
+                usage: 4,
+            },
+            Op::CreateView { id: 1, texture: 2 },
+            Op::CreateShaderModule {
+                id: 1,
+                label: s(),
+                code: s(),
+            },
+            Op::CreateBindGroupLayout {
+                id: 1,
+                label: s(),
+                entries: vec![],
+            },
+            Op::CreatePipelineLayout {
+                id: 1,
+                label: s(),
+                bind_group_layouts: vec![],
+            },
+            Op::CreateComputePipeline {
+                id: 1,
+                label: s(),
+                layout: 2,
+                module: 3,
+                entry_point: s(),
+                constants: vec![],
+            },
+            Op::CreateRenderPipeline {
+                id: 1,
+                label: s(),
+                layout: 2,
+                module: 3,
+                vertex_entry: s(),
+                fragment_entry: s(),
+                constants: vec![],
+                primitive: Primitive {
+                    topology: "triangle-list".into(),
+                    front_face: "cw".into(),
+                    cull_mode: "back".into(),
+                },
+                target: Box::new(ColorTarget {
+                    format: "rgba32float".into(),
+                    blend: None,
+                    write_mask: 15,
+                }),
+            },
+            Op::CreateBindGroup {
+                id: 1,
+                label: s(),
+                layout: 2,
+                entries: vec![],
+            },
+            Op::CreateQuerySet {
+                id: 1,
+                label: s(),
+                count: 2,
+            },
+            Op::WriteBuffer {
+                buffer: 1,
+                offset: 0,
+            },
+            Op::WriteTexture {
+                texture: 1,
+                bytes_per_row: 4,
+                rows_per_image: 1,
+                size: [1, 1, 1],
+            },
+            Op::Submit { commands: vec![] },
+            Op::MapRead { buffer: 1, size: 4 },
+            Op::PushErrorScope,
+            Op::PopErrorScope,
+            Op::Wait,
+            Op::Release { id: 1 },
+        ];
+        for op in &ops {
+            let v = serde_json::to_value(op).unwrap();
+            assert_eq!(v["op"], op.name(), "{op:?}");
+        }
     }
 }

@@ -507,13 +507,9 @@ fn extent([width, height, depth_or_array_layers]: [u32; 3]) -> wgpu::Extent3d {
 
 impl Executor for WgpuExecutor {
     fn execute(&mut self, op: &Op, data: &[u8]) -> Result<Reply, ExecError> {
-        let reply = self.run(op, data).map_err(|e| {
-            let name = serde_json::to_value(op)
-                .ok()
-                .and_then(|v| v["op"].as_str().map(str::to_string))
-                .unwrap_or_default();
-            ExecError::Raised(vec![format!("{name}: {e}")])
-        })?;
+        let reply = self
+            .run(op, data)
+            .map_err(|e| ExecError::Raised(vec![format!("{}: {e}", op.name())]))?;
         if op.replies() {
             let errors = self.unscoped_errors();
             if !errors.is_empty() {
