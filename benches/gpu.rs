@@ -144,19 +144,17 @@ fn bench_mesh(c: &mut Criterion, ctx: &GpuContext, name: &str, mesh: &TetMesh) {
                 b.iter_custom(|iters| {
                     let mut total = Duration::ZERO;
                     for _ in 0..iters {
+                        let frame = gpu::pass2::Pass2Frame {
+                            mesh: &gmesh,
+                            tf: &table,
+                            method,
+                            preint: None,
+                            draw,
+                            floor: None,
+                        };
                         let (_, t) = pipes
                             .renderer
-                            .render_with(
-                                ctx,
-                                &gmesh,
-                                &records,
-                                &table,
-                                method,
-                                None,
-                                draw,
-                                None,
-                                &mut scratch,
-                            )
+                            .render_with(ctx, &frame, &records, &mut scratch)
                             .expect("render");
                         total += Duration::from_secs_f64(t.wall);
                     }

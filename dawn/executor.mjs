@@ -207,9 +207,12 @@ function encode(encoder, c) {
       runSteps(encoder.beginComputePass({ ...timestampsOf(c.timestampWrites) }), c.steps);
       break;
     case 'renderPass': {
-      const [r, g, b, a] = c.clearValue ?? [0, 0, 0, 0];
+      // No clear value: draw over what the view holds.
+      const attachment = c.clearValue
+        ? { clearValue: { r: c.clearValue[0], g: c.clearValue[1], b: c.clearValue[2], a: c.clearValue[3] }, loadOp: 'clear' }
+        : { loadOp: 'load' };
       runSteps(encoder.beginRenderPass({
-        colorAttachments: [{ view: get(c.view), clearValue: { r, g, b, a }, loadOp: 'clear', storeOp: 'store' }],
+        colorAttachments: [{ view: get(c.view), ...attachment, storeOp: 'store' }],
         ...timestampsOf(c.timestampWrites),
       }), c.steps);
       break;

@@ -201,6 +201,14 @@ async function testBackend(backend) {
   r = await readTexture(36);
   check(`${T} drawIndexedIndirect = draw`, r.ok && r.uncaptured.length === 0 && drawn && Buffer.compare(r.data, drawn) === 0, show(r.uncaptured));
 
+  // A render pass without a clear value draws over what the view holds (loadOp 'load').
+  ex.send({ op: 'submit', commands: [{ cmd: 'renderPass', view: 31,
+    steps: [{ step: 'setPipeline', pipeline: 35 }, { step: 'draw', vertexCount: 3, instanceCount: 1, firstVertex: 0, firstInstance: 0 }] }] });
+  r = await readTexture(30);
+  const inside2 = r.ok ? pixel(r.data, 5, 58, BPR) : [], outside2 = r.ok ? pixel(r.data, 58, 5, BPR) : [];
+  check(`${T} render pass without clear value keeps the view`, r.ok && r.uncaptured.length === 0
+    && clearValue.every((v, i) => near(outside2[i], v)) && inside2.some((v, i) => !near(v, inside[i])), show([outside2, inside2]));
+
   // writeTexture round trip (4x4 rgba32float, tight rows in, 256-byte rows out).
   const texels = Float32Array.from({ length: 64 }, (_, i) => i / 8);
   ex.send({ op: 'createTexture', id: 40, label: 'small', size: [4, 4, 1], dimension: '2d', format: 'rgba32float', usage: TU.COPY_DST | TU.COPY_SRC });

@@ -158,7 +158,7 @@ impl GpuDevice {
     }
 
     /// Dawn's `adapter` in a node child process ([`DawnExecutor`]).
-    fn open_dawn(
+    pub fn open_dawn(
         adapter: DawnAdapter,
         force: Option<TargetFormat>,
     ) -> Result<GpuDevice, NoAdapter> {

@@ -256,7 +256,7 @@ pub fn probe_rule(ctx: &GpuDevice, rule: CoverageRule) -> Result<CoverageProbe> 
         {
             let mut pass = enc.begin_render_pass(&api::RenderPassDescriptor {
                 view: &view,
-                clear: wgpu::Color::TRANSPARENT,
+                clear: Some(wgpu::Color::TRANSPARENT),
                 timestamp_writes: None,
             });
             pass.set_pipeline(&pipeline);

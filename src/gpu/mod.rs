@@ -66,6 +66,10 @@ pub struct GpuRenderOptions {
     /// Draw pass 2's floor instead of pass 2 (`ptkit bench --floor`; the compacted draw
     /// only): the image is then no volume rendering.
     pub floor: Option<floor::Floor>,
+    /// Tets of the drawn order that go through pass 1 and pass 2 before the next ones
+    /// do ([`Scene::render`]); `None`: [`WINDOW_TETS`], or one pass-1 chunk
+    /// ([`Pass1::chunk_tets`]) where that is smaller. Any window gives the same image.
+    pub window_tets: Option<u32>,
 }
 
 impl Default for GpuRenderOptions {
@@ -80,6 +84,7 @@ impl Default for GpuRenderOptions {
             sort: SortBackend::Auto,
             keep_order: true,
             floor: None,
+            window_tets: None,
         }
     }
 }
@@ -148,8 +153,9 @@ pub fn render_gpu(
     Ok(r)
 }
 
-/// A mesh resident on the GPU with every per-frame buffer kept between frames (chunk
-/// order, gathered tets and records, compaction lists, target, read-back, TF table),
+/// A mesh resident on the GPU with every per-frame buffer kept between frames (one
+/// window's chunk order, gathered tets, records and compaction lists; target, read-back,
+/// TF table),
 /// for repeated frames (`ptkit bench`): a second frame of the same mesh, image size
 /// and chunking creates no GPU buffer (`StageTimings::allocations` = 0).
 pub struct Scene<'a> {
@@ -176,7 +182,8 @@ impl<'a> Scene<'a> {
         })
     }
 
-    /// One frame: sort, cull, pass 1, tables, pass 2, read-back (`timings.upload` = 0).
+    /// One frame: sort, cull, tables, then pass 1 and pass 2 window by window of the
+    /// drawn order ([`GpuRenderOptions::window_tets`]), read-back (`timings.upload` = 0).
     pub fn render(
         &mut self,
         cam: &Camera,
@@ -206,9 +213,7 @@ fn render_in(
         tets: scene.mesh.tets.len(),
         ..Default::default()
     };
-    let (order, records) = order_and_records(scene, cam, tf, method, opts, &mut timings)?;
-    timings.pass1_gpu = records.gpu_seconds;
-    timings.chunks = records.chunks.len();
+    let visible = visible_order(scene, cam, tf, method, opts, &mut timings)?;
     let allocations_before = scene.pass2.allocations;
 
     let t = Instant::now();
@@ -240,24 +245,56 @@ fn render_in(
             Renderer::with_psi_table(ctx, &tables::psi_table(opts.psi_size), opts.psi_size)?;
         &other_psi
     };
-    let (image, t2) = renderer.render_with(
-        ctx,
-        &scene.gmesh,
-        &records,
-        &table,
+    let frame = pass2::Pass2Frame {
+        mesh: &scene.gmesh,
+        tf: &table,
         method,
-        preint.as_ref(),
-        opts.draw,
-        opts.floor,
-        &mut scene.pass2,
-    )?;
-    timings.pass2 = t2.wall;
-    timings.pass2_gpu = t2.gpu;
-    timings.compact_gpu = t2.compact_gpu;
-    timings.triangles = t2.triangles;
-    timings.readback = t2.readback;
-    timings.allocations = records.allocations + scene.pass2.allocations - allocations_before;
-    scene.pass1 = Some(records);
+        preint: preint.as_ref(),
+        draw: opts.draw,
+        floor: opts.floor,
+    };
+    let drawn = visible.drawn();
+    let pass1 = &ctx.pipelines().pass1;
+    // Pass 1 and pass 2 window by window of the drawn order, so that the records and
+    // the draw's lists held at once are one window's, whatever the mesh's size; the
+    // windows are consecutive slices of the back-to-front order and each blends over
+    // the last, so the image is that of one pass over the whole order.
+    let window = opts
+        .window_tets
+        .unwrap_or(WINDOW_TETS.min(pass1.chunk_tets))
+        .max(1);
+    let windows = drawn.len().div_ceil(window).max(1);
+    let (mut pass1_gpu, mut pass2_gpu, mut compact_gpu) = (Some(0.0), Some(0.0), Some(0.0));
+    let mut allocations = 0;
+    for wi in 0..windows {
+        let first = wi * window;
+        let n = window.min(drawn.len() - first);
+        let t = Instant::now();
+        let records = pass1.run_reusing(
+            ctx,
+            &scene.gmesh,
+            cam,
+            drawn.window(first, n),
+            scene.pass1.take(),
+        )?;
+        timings.pass1 += t.elapsed().as_secs_f64();
+        pass1_gpu = add_seconds(pass1_gpu, records.gpu_seconds);
+        timings.chunks += records.chunks.len();
+        allocations += records.allocations;
+        let t2 = renderer.draw(ctx, &frame, &records, &mut scene.pass2, wi == 0)?;
+        timings.pass2 += t2.wall;
+        pass2_gpu = add_seconds(pass2_gpu, t2.gpu);
+        compact_gpu = add_seconds(compact_gpu, t2.compact_gpu);
+        timings.triangles += t2.triangles;
+        scene.pass1 = Some(records);
+    }
+    let (image, readback) = renderer.read_image(ctx, &scene.pass2, cam)?;
+    timings.readback = readback;
+    timings.pass1_gpu = pass1_gpu;
+    timings.pass2_gpu = pass2_gpu;
+    timings.compact_gpu = compact_gpu;
+    timings.allocations = allocations + scene.pass2.allocations - allocations_before;
+    let order = visible.into_order(ctx, opts.keep_order)?;
     scene.tf_table = Some(table);
     Ok(GpuRender {
         image,
@@ -265,6 +302,50 @@ fn render_in(
         timings,
         adapter: ctx.adapter.clone(),
     })
+}
+
+/// Tets per window of a frame by default: 2¹⁸, so that the window's records, draw hints
+/// and compaction lists hold ≈ 32 MB. Measured on lavapipe (ML-127, 10 M tets, 512²):
+/// windows of 2²⁰ tets 866 MB peak RSS, 2¹⁸ 796 MB in the same frame time, 2¹⁶ 717 MB
+/// but 38 % slower (each window waits for its pass 1 and its pass 2).
+const WINDOW_TETS: u32 = 1 << 18;
+
+/// The sum of two device-clock figures, `None` where either is unknown.
+fn add_seconds(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    Some(a? + b?)
+}
+
+/// A frame's visibility order: of all tets, and of the drawn ones where pass 1 reads
+/// them (host memory, or the GPU sort's buffer).
+struct Visible {
+    /// All tets, back to front (host sort or a caller's order; empty for a GPU sort).
+    order: Vec<u32>,
+    /// The drawn tets of `order` where the cull left some out.
+    culled: Option<Vec<u32>>,
+    /// The GPU sort's order (drawn tets first).
+    sorted: Option<sort::SortedOrder>,
+}
+
+impl Visible {
+    fn drawn(&self) -> OrderSource<'_> {
+        match &self.sorted {
+            Some(s) => OrderSource::Device {
+                buffer: s.drawn_buffer(),
+                offset: 0,
+                count: s.drawn,
+            },
+            None => OrderSource::Host(self.culled.as_deref().unwrap_or(&self.order)),
+        }
+    }
+
+    /// The order of all tets, read back from a GPU sort where `keep` (else empty).
+    fn into_order(self, ctx: &GpuDevice, keep: bool) -> Result<Vec<u32>> {
+        match self.sorted {
+            Some(s) if keep => s.read_order(ctx),
+            Some(_) => Ok(Vec::new()),
+            None => Ok(self.order),
+        }
+    }
 }
 
 /// What the empty-space cull of a render with these options tests each tet against:
@@ -291,19 +372,17 @@ pub fn empty_space(
     Ok(Some(space).filter(|s| !s.culls_nothing()))
 }
 
-/// The empty-space cull, the visibility order (host or device) and pass 1 over it:
-/// (the order of all tets, the drawn tets' records). Fills the cull, sort and pass-1
-/// fields of `timings`.
-fn order_and_records(
-    scene: &mut Scene,
+/// The empty-space cull and the visibility order (host or device). Fills the cull and
+/// sort fields of `timings`.
+fn visible_order(
+    scene: &Scene,
     cam: &Camera,
     tf: &TransferFunction,
     method: Method,
     opts: &GpuRenderOptions,
     timings: &mut StageTimings,
-) -> Result<(Vec<u32>, Pass1Output)> {
+) -> Result<Visible> {
     let (ctx, mesh) = (scene.ctx, scene.mesh);
-    let pipes = ctx.pipelines();
     let gmesh = &scene.gmesh;
     let t = Instant::now();
     let space = empty_space(tf, method, opts)?;
@@ -318,13 +397,13 @@ fn order_and_records(
                     && sort::GpuSort::unsupported(ctx, gmesh.n_tets).is_none()
             }
         };
-    let result = if gpu_sort {
+    if gpu_sort {
         let t = Instant::now();
         let culled = space.as_ref().map(|s| sort::culled_mask(mesh, s));
         timings.cull = space_seconds + t.elapsed().as_secs_f64();
         let t = Instant::now();
         let key = crate::order::CentroidKey::new(mesh, cam);
-        let sorted = pipes.gpu_sort(ctx).centroid_order(
+        let sorted = ctx.pipelines().gpu_sort(ctx).centroid_order(
             ctx,
             gmesh,
             &key,
@@ -333,48 +412,30 @@ fn order_and_records(
         timings.sort = t.elapsed().as_secs_f64();
         timings.gpu_sort = true;
         timings.drawn = sorted.drawn as usize;
-        let t = Instant::now();
-        let drawn = OrderSource::Device {
-            buffer: sorted.drawn_buffer(),
-            count: sorted.drawn,
-        };
-        let records = pipes
-            .pass1
-            .run_reusing(ctx, gmesh, cam, drawn, scene.pass1.take())?;
-        timings.pass1 = t.elapsed().as_secs_f64();
-        let order = if opts.keep_order {
-            sorted.read_order(ctx)?
-        } else {
-            Vec::new()
-        };
-        (order, records)
-    } else {
-        let t = Instant::now();
-        let order = match &opts.order {
-            Some(o) => {
-                check_order(o, mesh.tets.len())?;
-                o.clone()
-            }
-            None => crate::order::centroid_order(mesh, cam),
-        };
-        timings.sort = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let culled = space.map(|space| cull::cull_order(mesh, &order, &space));
-        let drawn = culled.as_deref().unwrap_or(&order);
-        timings.drawn = drawn.len();
-        timings.cull = space_seconds + t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let records = pipes.pass1.run_reusing(
-            ctx,
-            gmesh,
-            cam,
-            OrderSource::Host(drawn),
-            scene.pass1.take(),
-        )?;
-        timings.pass1 = t.elapsed().as_secs_f64();
-        (order, records)
+        return Ok(Visible {
+            order: Vec::new(),
+            culled: None,
+            sorted: Some(sorted),
+        });
+    }
+    let t = Instant::now();
+    let order = match &opts.order {
+        Some(o) => {
+            check_order(o, mesh.tets.len())?;
+            o.clone()
+        }
+        None => crate::order::centroid_order(mesh, cam),
     };
-    Ok(result)
+    timings.sort = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let culled = space.map(|space| cull::cull_order(mesh, &order, &space));
+    timings.drawn = culled.as_ref().map_or(order.len(), Vec::len);
+    timings.cull = space_seconds + t.elapsed().as_secs_f64();
+    Ok(Visible {
+        order,
+        culled,
+        sorted: None,
+    })
 }
 
 fn check_order(order: &[u32], n: usize) -> Result<()> {

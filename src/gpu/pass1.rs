@@ -70,8 +70,40 @@ pub struct Pass1 {
 pub enum OrderSource<'a> {
     /// Tet ids in host memory, uploaded chunk by chunk.
     Host(&'a [u32]),
-    /// The first `count` tet ids of a GPU buffer (`COPY_SRC`), e.g. the GPU sort's.
-    Device { buffer: &'a api::Buffer, count: u32 },
+    /// `count` tet ids of a GPU buffer (`COPY_SRC`), e.g. the GPU sort's, from entry
+    /// `offset` on.
+    Device {
+        buffer: &'a api::Buffer,
+        offset: u32,
+        count: u32,
+    },
+}
+
+impl<'a> OrderSource<'a> {
+    /// Entries it holds.
+    pub fn len(&self) -> u32 {
+        match self {
+            OrderSource::Host(o) => o.len() as u32,
+            OrderSource::Device { count, .. } => *count,
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Its `n` entries from entry `first` on.
+    pub fn window(self, first: u32, n: u32) -> OrderSource<'a> {
+        debug_assert!(first as u64 + n as u64 <= self.len() as u64);
+        match self {
+            OrderSource::Host(o) => OrderSource::Host(&o[first as usize..(first + n) as usize]),
+            OrderSource::Device { buffer, offset, .. } => OrderSource::Device {
+                buffer,
+                offset: offset + first,
+                count: n,
+            },
+        }
+    }
 }
 
 /// One chunk's output: its tets (in record order) and its records. The buffers may
@@ -258,10 +290,7 @@ impl Pass1 {
         previous: Option<Pass1Output>,
     ) -> Result<Pass1Output> {
         let camera = CameraUniform::in_frame(cam, &mesh.frame);
-        let total = match order {
-            OrderSource::Host(o) => o.len() as u32,
-            OrderSource::Device { count, .. } => count,
-        };
+        let total = order.len();
         let dev = &ctx.device;
         let pages = mesh.n_tets.div_ceil(mesh.page_tets.max(1)).max(1) as usize;
         let (mut spare, previous_stamps) = match previous {
@@ -305,9 +334,9 @@ impl Pass1 {
                 ),
                 // A copy, not a binding offset: chunk starts need not meet the storage
                 // offset alignment.
-                OrderSource::Device { buffer, .. } => enc.copy_buffer_to_buffer(
+                OrderSource::Device { buffer, offset, .. } => enc.copy_buffer_to_buffer(
                     buffer,
-                    first as u64 * 4,
+                    (offset + first) as u64 * 4,
                     &chunk.order,
                     0,
                     n as u64 * 4,

@@ -193,36 +193,53 @@ impl Renderer {
         method: Method,
         preint: Option<&PreintTable>,
     ) -> Result<(Image, Pass2Times)> {
-        let mut scratch = Pass2Scratch::default();
-        self.render_with(
-            ctx,
+        let frame = Pass2Frame {
             mesh,
-            pass1,
             tf,
             method,
             preint,
-            DrawOptions::default(),
-            None,
-            &mut scratch,
-        )
+            draw: DrawOptions::default(),
+            floor: None,
+        };
+        self.render_with(ctx, &frame, pass1, &mut Pass2Scratch::default())
     }
 
     /// [`Renderer::render_timed`] with a choice of draw and with buffers kept in
     /// `scratch` between calls: a second frame of the same size and chunking creates
     /// no buffer, texture or query set.
-    #[allow(clippy::too_many_arguments)]
     pub fn render_with(
         &self,
         ctx: &GpuDevice,
-        mesh: &GpuMesh,
+        frame: &Pass2Frame,
         pass1: &Pass1Output,
-        tf: &TfTable,
-        method: Method,
-        preint: Option<&PreintTable>,
-        draw: DrawOptions,
-        floor: Option<super::floor::Floor>,
         scratch: &mut Pass2Scratch,
     ) -> Result<(Image, Pass2Times)> {
+        let mut times = self.draw(ctx, frame, pass1, scratch, true)?;
+        let (image, readback) = self.read_image(ctx, scratch, &pass1.camera)?;
+        times.readback = readback;
+        Ok((image, times))
+    }
+
+    /// Pass 2 of `pass1`'s chunks into `scratch`'s target, not read back
+    /// (`readback` 0): cleared first where `clear`, else drawn over what the previous
+    /// call left there, so that a frame drawn window by window of its order
+    /// ([`super::Scene`]) blends as one pass over all of it would.
+    pub fn draw(
+        &self,
+        ctx: &GpuDevice,
+        frame: &Pass2Frame,
+        pass1: &Pass1Output,
+        scratch: &mut Pass2Scratch,
+        clear: bool,
+    ) -> Result<Pass2Times> {
+        let Pass2Frame {
+            mesh,
+            tf,
+            method,
+            preint,
+            draw,
+            floor,
+        } = *frame;
         let cam = &pass1.camera;
         let (w, h) = (cam.width, cam.height);
         let max_dim = ctx.limits.max_texture_dimension_2d;
@@ -280,15 +297,14 @@ impl Renderer {
         }
         let target = &scratch.target.as_ref().expect("prepared").texture;
         let view = target.create_view(&Default::default());
-        encode_draw(
-            &mut enc,
-            &view,
+        let pass = DrawPass {
+            view: &view,
+            clear,
             pipeline,
-            pass1,
-            &groups,
-            scratch,
-            draw.compact,
-        );
+            groups: &groups,
+            compact: draw.compact,
+        };
+        encode_draw(&mut enc, &pass, pass1, scratch);
         encode_info(&mut enc, scratch, pass1.chunks.len(), draw.compact);
         ctx.queue.submit([enc.finish()]);
         ctx.wait()?;
@@ -302,20 +318,34 @@ impl Renderer {
                 .map(|c| full_per_tet * c.count as u64)
                 .sum()
         });
-        let t1 = std::time::Instant::now();
-        let staging = &scratch.target.as_ref().expect("prepared").staging;
-        let image = read_target(ctx, target, staging, self.target, w, h)?;
-        let readback = t1.elapsed().as_secs_f64();
-        Ok((
-            image,
-            Pass2Times {
-                wall,
-                gpu,
-                compact_gpu,
-                triangles,
-                readback,
-            },
-        ))
+        Ok(Pass2Times {
+            wall,
+            gpu,
+            compact_gpu,
+            triangles,
+            readback: 0.0,
+        })
+    }
+
+    /// `scratch`'s target (drawn by [`Renderer::draw`] for `cam`) as an image, and the
+    /// read-back's wall seconds.
+    pub fn read_image(
+        &self,
+        ctx: &GpuDevice,
+        scratch: &Pass2Scratch,
+        cam: &ptkit_reference::Camera,
+    ) -> Result<(Image, f64)> {
+        let t = std::time::Instant::now();
+        let target = scratch.target.as_ref().expect("drawn before read back");
+        let image = read_target(
+            ctx,
+            &target.texture,
+            &target.staging,
+            self.target,
+            cam.width,
+            cam.height,
+        )?;
+        Ok((image, t.elapsed().as_secs_f64()))
     }
 
     /// One bind group per chunk of `pass1`.
@@ -374,20 +404,29 @@ impl Renderer {
     }
 }
 
-/// The render pass: every chunk's fans, farthest chunk first, blended into `view`
-/// (cleared to transparent black), timed between [`STAMP_DRAW`] and the next slot.
+/// What one render pass of pass 2 draws with.
+struct DrawPass<'a> {
+    view: &'a api::TextureView,
+    /// Clear `view` to transparent black first; else draw over it.
+    clear: bool,
+    pipeline: &'a api::RenderPipeline,
+    /// One per chunk.
+    groups: &'a [api::BindGroup],
+    compact: bool,
+}
+
+/// The render pass: every chunk's fans, farthest chunk first, blended into the view,
+/// timed between [`STAMP_DRAW`] and the next slot.
 fn encode_draw(
     enc: &mut api::CommandEncoder,
-    view: &api::TextureView,
-    pipeline: &api::RenderPipeline,
+    p: &DrawPass,
     pass1: &Pass1Output,
-    groups: &[api::BindGroup],
     scratch: &Pass2Scratch,
-    compact: bool,
 ) {
+    let (pipeline, groups, compact) = (p.pipeline, p.groups, p.compact);
     let mut pass = enc.begin_render_pass(&api::RenderPassDescriptor {
-        view,
-        clear: wgpu::Color::TRANSPARENT,
+        view: p.view,
+        clear: p.clear.then_some(wgpu::Color::TRANSPARENT),
         timestamp_writes: scratch.stamps.as_ref().map(|s| api::PassTimestampWrites {
             query_set: &s.set,
             beginning_of_pass_write_index: Some(STAMP_DRAW),
@@ -454,6 +493,19 @@ fn pipeline_keys() -> impl Iterator<Item = (u32, bool, bool)> {
 fn pipeline_index(method_id: u32, perspective: bool, compact: bool) -> usize {
     debug_assert!((method_id as usize) < GPU_METHODS.len());
     method_id as usize * VARIANTS_PER_METHOD + (perspective as usize) * 2 + compact as usize
+}
+
+/// What pass 2 draws pass 1's records with: the mesh, the tables, the method and the
+/// draw.
+#[derive(Clone, Copy)]
+pub struct Pass2Frame<'a> {
+    pub mesh: &'a GpuMesh,
+    pub tf: &'a TfTable,
+    pub method: Method,
+    pub preint: Option<&'a PreintTable>,
+    pub draw: DrawOptions,
+    /// Draw `ptkit bench --floor`'s floor instead (the compacted draw only).
+    pub floor: Option<super::floor::Floor>,
 }
 
 /// How pass 2 sends its triangles.

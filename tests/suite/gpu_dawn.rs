@@ -174,3 +174,44 @@ fn an_unknown_dawn_adapter_lists_the_known_ones() {
         "{stderr}"
     );
 }
+
+/// A frame drawn window by window (each window's render pass drawing over the last:
+/// WebGPU's `loadOp: "load"`) is bit for bit the frame drawn in one window, on both Dawn
+/// adapters.
+#[test]
+fn windowed_frames_draw_the_one_window_image_on_dawn() {
+    use ptkit::gpu::api::dawn::DawnAdapter;
+    use ptkit::gpu::{GpuContext, GpuDevice, GpuRenderOptions};
+    if !dawn_present() {
+        return;
+    }
+    let mesh = ptkit::io::read_mesh("builtin:marschner-lobb:8", &Default::default())
+        .unwrap()
+        .mesh;
+    let cam = ptkit::Camera::fit(mesh.bounds(), 30.0, 20.0, 1.0, 48, 48, false);
+    let (s0, s1) = mesh.scalar_range();
+    let tf = crate::gpu_support::tf(&[(s0, [0.2, 0.4, 1.0], 1.0), (s1, [1.0, 0.5, 0.1], 6.0)]);
+    for adapter in DawnAdapter::ALL {
+        let ctx = GpuContext::on(GpuDevice::open_dawn(adapter, None).expect("Dawn adapter"));
+        let render = |window_tets| {
+            let opts = GpuRenderOptions {
+                window_tets,
+                ..Default::default()
+            };
+            ptkit::gpu::render_gpu(&ctx, &mesh, &cam, &tf, ptkit::Method::PartialPre, &opts)
+                .unwrap()
+        };
+        let (whole, windowed) = (render(None), render(Some(301)));
+        assert_eq!(whole.timings.chunks, 1);
+        assert_eq!(windowed.timings.chunks, mesh.num_tets().div_ceil(301));
+        let bits = |i: &ptkit::Image| -> Vec<u32> {
+            i.pixels.iter().flatten().map(|v| v.to_bits()).collect()
+        };
+        assert!(
+            bits(&whole.image) == bits(&windowed.image),
+            "{}",
+            adapter.name()
+        );
+        assert!(whole.image.pixels.iter().any(|p| p[3] > 0.0));
+    }
+}

@@ -145,22 +145,31 @@ fn ties_are_broken_by_tet_id_as_on_the_cpu() {
     }
 }
 
-#[test]
-fn gpu_sort_draws_the_same_image_and_culls_the_same_tets() {
-    let Some(ctx) = crate::gpu_support::gpu() else {
-        return;
-    };
-    let mesh = read_mesh("builtin:marschner-lobb:20", &ReadOptions::default())
-        .unwrap()
-        .mesh;
+/// `builtin:marschner-lobb:N` and a TF with τ = 0 on the lower third of its scalar
+/// range, so that the empty-space cull leaves tets out.
+fn culled_marschner_lobb(n: usize) -> (TetMesh, ptkit::TransferFunction) {
+    let mesh = read_mesh(
+        &format!("builtin:marschner-lobb:{n}"),
+        &ReadOptions::default(),
+    )
+    .unwrap()
+    .mesh;
     let (s0, s1) = mesh.scalar_range();
-    // τ = 0 on the lower third of the scalar range, so the cull leaves tets out.
     let mid = s0 + (s1 - s0) / 3.0;
     let tf = crate::gpu_support::tf(&[
         (s0, [0.2, 0.4, 1.0], 0.0),
         (mid, [0.2, 0.4, 1.0], 0.0),
         (s1, [1.0, 0.5, 0.1], 6.0),
     ]);
+    (mesh, tf)
+}
+
+#[test]
+fn gpu_sort_draws_the_same_image_and_culls_the_same_tets() {
+    let Some(ctx) = crate::gpu_support::gpu() else {
+        return;
+    };
+    let (mesh, tf) = culled_marschner_lobb(20);
     for (view, cam) in views(&mesh) {
         let render = |sort| {
             let opts = GpuRenderOptions {
@@ -236,6 +245,7 @@ fn pass1_reads_a_device_order_across_chunks() {
             &cam,
             OrderSource::Device {
                 buffer: &sorted.order,
+                offset: 0,
                 count: sorted.tets,
             },
         )
@@ -315,4 +325,57 @@ fn check_and_bench_take_the_sort_flag() {
     };
     assert_eq!(doc["sort"], expect);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A frame drawn window by window of its order (pass 1 and pass 2 per window, each
+/// window blended over the last) is bit for bit the frame drawn in one window, from the
+/// host order and from the GPU sort's buffer (window starts at offsets that meet no
+/// alignment), and a second frame through the same windows creates no buffer.
+#[test]
+fn windowed_frames_draw_the_one_window_image() {
+    let Some(ctx) = crate::gpu_support::gpu() else {
+        return;
+    };
+    let (mesh, tf) = culled_marschner_lobb(12);
+    let bits =
+        |i: &ptkit::Image| -> Vec<u32> { i.pixels.iter().flatten().map(|v| v.to_bits()).collect() };
+    for (view, cam) in views(&mesh) {
+        for sort in [SortBackend::Cpu, SortBackend::Gpu] {
+            let opts = |window_tets| GpuRenderOptions {
+                sort,
+                window_tets,
+                ..Default::default()
+            };
+            let whole = ptkit::gpu::render_gpu(
+                &ctx,
+                &mesh,
+                &cam,
+                &tf,
+                Method::PartialPre,
+                &opts(Some(u32::MAX)),
+            )
+            .unwrap();
+            assert_eq!(whole.timings.chunks, 1, "{view}");
+            let drawn = whole.timings.drawn as u32;
+            assert!(
+                drawn > 2000 && drawn < mesh.num_tets() as u32,
+                "{view}: {drawn}"
+            );
+            let mut scene = ptkit::gpu::Scene::new(&ctx, &mesh).unwrap();
+            for frame in 0..2 {
+                let windowed = scene
+                    .render(&cam, &tf, Method::PartialPre, &opts(Some(777)))
+                    .unwrap();
+                assert_eq!(windowed.timings.chunks, drawn.div_ceil(777) as usize);
+                assert_eq!(windowed.timings.triangles, whole.timings.triangles);
+                assert!(
+                    bits(&windowed.image) == bits(&whole.image),
+                    "{view} {sort:?} frame {frame}: windowed image differs"
+                );
+                if frame == 1 {
+                    assert_eq!(windowed.timings.allocations, 0, "{view} {sort:?}");
+                }
+            }
+        }
+    }
 }

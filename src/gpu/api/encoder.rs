@@ -47,10 +47,9 @@ impl CommandEncoder {
         if let Some(t) = &desc.timestamp_writes {
             self.keep.push(t.query_set.h.clone());
         }
-        let c = desc.clear;
         RenderPass {
             view: desc.view.id(),
-            clear_value: [c.r, c.g, c.b, c.a],
+            clear_value: desc.clear.map(|c| [c.r, c.g, c.b, c.a]),
             timestamp_writes: desc.timestamp_writes.map(|t| t.op()),
             s: Steps {
                 enc: self,
@@ -180,7 +179,7 @@ impl Drop for ComputePass<'_> {
 pub struct RenderPass<'a> {
     s: Steps<'a>,
     view: Id,
-    clear_value: [f64; 4],
+    clear_value: Option<[f64; 4]>,
     timestamp_writes: Option<ops::TimestampWrites>,
 }
 

@@ -296,9 +296,10 @@ impl PassTimestampWrites<'_> {
     }
 }
 
-/// A render pass onto one view, cleared first.
+/// A render pass onto one view.
 pub struct RenderPassDescriptor<'a> {
     pub view: &'a TextureView,
-    pub clear: wgpu::Color,
+    /// Cleared to this first; `None` draws over what the view holds.
+    pub clear: Option<wgpu::Color>,
     pub timestamp_writes: Option<PassTimestampWrites<'a>>,
 }

@@ -283,10 +283,13 @@ pub enum Command {
         timestamp_writes: Option<TimestampWrites>,
         steps: Vec<Step>,
     },
-    /// A render pass onto one colour attachment, cleared to `clear_value` and stored.
+    /// A render pass onto one colour attachment, stored at its end: cleared to
+    /// `clear_value` first (`loadOp: "clear"`), or without one, drawn over what the
+    /// attachment holds (`loadOp: "load"`).
     RenderPass {
         view: Id,
-        clear_value: [f64; 4],
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        clear_value: Option<[f64; 4]>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         timestamp_writes: Option<TimestampWrites>,
         steps: Vec<Step>,

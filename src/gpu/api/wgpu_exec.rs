@@ -420,7 +420,7 @@ impl WgpuExecutor {
             }
             Command::RenderPass {
                 view,
-                clear_value: [r, g, b, a],
+                clear_value,
                 timestamp_writes,
                 steps,
             } => {
@@ -439,12 +439,15 @@ impl WgpuExecutor {
                         depth_slice: None,
                         resolve_target: None,
                         ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color {
-                                r: *r,
-                                g: *g,
-                                b: *b,
-                                a: *a,
-                            }),
+                            load: match clear_value {
+                                Some([r, g, b, a]) => wgpu::LoadOp::Clear(wgpu::Color {
+                                    r: *r,
+                                    g: *g,
+                                    b: *b,
+                                    a: *a,
+                                }),
+                                None => wgpu::LoadOp::Load,
+                            },
                             store: wgpu::StoreOp::Store,
                         },
                     })],
