@@ -12,7 +12,7 @@
 //! checks that their images are bit-identical. The measuring is `crate::bench`; this
 //! module parses the arguments and prints.
 
-use super::common::{CameraArgs, MeshArgs, TfArgs};
+use super::common::SceneArgs;
 use crate::bench::{frame_seconds, spread, time_frames, Timed, Variant, COMPARED, STAGES};
 use crate::gpu::{DrawOptions, GpuContext, GpuRender, GpuRenderOptions, Scene, StageTimings};
 use crate::Method;
@@ -21,11 +21,7 @@ use std::process::ExitCode;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[command(flatten)]
-    pub mesh: MeshArgs,
-    #[command(flatten)]
-    pub tf: TfArgs,
-    #[command(flatten)]
-    pub camera: CameraArgs,
+    pub scene: SceneArgs,
     /// Timed frames after one warm-up frame.
     #[arg(long, default_value_t = 5)]
     pub frames: usize,
@@ -82,12 +78,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Method::GPU.map(|m| m.name())
         );
     }
-    let loaded = args.mesh.load()?;
-    let mesh = &loaded.mesh;
-    let bounds = mesh.bounds();
     // `--size` defaults to 512x512.
-    let cam = args.camera.camera(bounds)?;
-    let tf = args.tf.load(mesh.scalar_range(), bounds)?;
+    let super::common::Scene {
+        loaded,
+        camera: cam,
+        tf,
+    } = args.scene.load()?;
+    let mesh = &loaded.mesh;
     let ctx = GpuContext::with_options(args.shaders.as_deref(), args.half_float)?;
     let shaders = args
         .shaders
@@ -109,7 +106,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }]
     };
     let opts = |v: &Variant| GpuRenderOptions {
-        tf_texels: args.tf.tf_table_size,
+        tf_texels: args.scene.tf.tf_table_size,
         cull_empty: !args.no_cull,
         draw: v.draw,
         floor: v.floor,

@@ -11,6 +11,10 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 #[derive(clap::Args, Debug)]
+#[command(mut_arg("size", |a| a.help(
+    "Image size of the mesh cases, WIDTHxHEIGHT or N (square); default 256x256, or the \
+     camera file's. Single-tet cases use 64x64"
+)))]
 pub struct Args {
     /// Meshes to check (files or built-in specs). Default: the built-in corpus (single
     /// tets of all 50 valid rows in 8 poses, degenerate tets, Marschner–Lobb, a jittered
@@ -24,25 +28,9 @@ pub struct Args {
     /// Methods to gate (comma-separated). Default: every GPU method.
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<Method>,
-    /// Image size for mesh cases, WIDTHxHEIGHT or N (square); single-tet cases use 64×64.
-    #[arg(long, value_name = "WxH", default_value = "256x256")]
-    pub size: super::common::Size,
-    /// Degrees about +y for the mesh cases' fitted camera (0 looks along −z).
-    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
-    pub azimuth: f64,
-    /// Degrees above the horizontal for the mesh cases' fitted camera.
-    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true)]
-    pub elevation: f64,
-    /// Magnification of the mesh cases' fitted camera: 1 fits the bounding sphere.
-    #[arg(long, default_value_t = 1.0)]
-    pub zoom: f64,
-    /// Perspective (30° vertical field of view) for the mesh cases instead of orthographic.
-    #[arg(long)]
-    pub perspective: bool,
-    /// Check the named meshes under this camera (the serde JSON form of `Camera`,
-    /// docs/conventions.md) instead of a fitted one; `--size` is ignored then.
-    #[arg(long, value_name = "FILE.json")]
-    pub camera: Option<PathBuf>,
+    /// The mesh cases' camera (single-tet cases use their own, 64×64).
+    #[command(flatten)]
+    pub view: CameraArgs,
     /// Only the corpus cases whose name contains this text (e.g. `persp-row15`).
     #[arg(long, value_name = "TEXT")]
     pub only: Option<String>,
@@ -135,8 +123,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
 }
 
+/// The mesh cases' image size where neither `--size` nor a camera file gives one.
+const MESH_CASE_SIZE: super::common::Size = super::common::Size {
+    width: 256,
+    height: 256,
+};
+
 /// The run `args` asks for, as the library's options.
 pub(super) fn options(args: &Args) -> SessionOptions {
+    let size = args.view.size.unwrap_or(MESH_CASE_SIZE);
     let corpus = if args.meshes.is_empty() {
         Corpus::Builtin {
             kind: match (args.corpus, args.quick) {
@@ -150,12 +145,12 @@ pub(super) fn options(args: &Args) -> SessionOptions {
         Corpus::Meshes {
             specs: args.meshes.clone(),
             view: Arc::new(CameraArgs {
-                size: Some(args.size),
-                azimuth: args.azimuth,
-                elevation: args.elevation,
-                zoom: args.zoom,
-                perspective: args.perspective,
-                camera: args.camera.clone(),
+                // A fitted camera at the mesh cases' size; a camera file at its own.
+                size: args
+                    .view
+                    .size
+                    .or(args.view.camera.is_none().then_some(MESH_CASE_SIZE)),
+                ..args.view.clone()
             }),
         }
     };
@@ -163,8 +158,8 @@ pub(super) fn options(args: &Args) -> SessionOptions {
         corpus,
         only: args.only.clone(),
         seed: args.seed,
-        width: args.size.width,
-        height: args.size.height,
+        width: size.width,
+        height: size.height,
         methods: args.methods.clone(),
         psi_size: args.psi_size,
         tf_table_size: args.tf_table_size,
@@ -369,4 +364,41 @@ fn print_table(results: &[LevelResult], adapter: &str) {
         );
     }
     println!("adapter: {adapter}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    fn view_camera(args: &[&str]) -> crate::Camera {
+        let argv = ["ptkit", "check", "builtin:tet"].iter().chain(args);
+        let super::super::Command::Check(a) = super::super::Cli::parse_from(argv).command else {
+            unreachable!("parsed as check")
+        };
+        let Corpus::Meshes { view, .. } = options(&a).corpus else {
+            unreachable!("a named mesh")
+        };
+        view.camera_for(([0.0; 3], [1.0; 3])).expect("camera")
+    }
+
+    /// A fitted camera is the mesh cases' 256×256 unless `--size` says otherwise; a
+    /// camera file keeps its own image size unless `--size` says otherwise.
+    #[test]
+    fn mesh_case_sizes() {
+        let size = |c: crate::Camera| (c.width, c.height);
+        assert_eq!(size(view_camera(&[])), (256, 256));
+        assert_eq!(size(view_camera(&["--size", "40x30"])), (40, 30));
+        let file =
+            std::env::temp_dir().join(format!("ptkit-check-cam-{}.json", std::process::id()));
+        let cam = crate::Camera::fit(([0.0; 3], [1.0; 3]), 10.0, 5.0, 1.0, 96, 64, false);
+        std::fs::write(&file, serde_json::to_string(&cam).unwrap()).unwrap();
+        let path = file.to_str().unwrap();
+        assert_eq!(size(view_camera(&["--camera", path])), (96, 64));
+        assert_eq!(
+            size(view_camera(&["--camera", path, "--size", "8x8"])),
+            (8, 8)
+        );
+        let _ = std::fs::remove_file(&file);
+    }
 }

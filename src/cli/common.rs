@@ -36,6 +36,36 @@ impl MeshArgs {
     }
 }
 
+/// A scene: the mesh, its transfer function and the camera (`render`, `bench`, `view`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct SceneArgs {
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+    #[command(flatten)]
+    pub tf: TfArgs,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+}
+
+/// A [`SceneArgs`] loaded.
+pub struct Scene {
+    pub loaded: LoadedMesh,
+    pub camera: crate::Camera,
+    pub tf: crate::TransferFunction,
+}
+
+impl SceneArgs {
+    /// Loads the mesh, then fits (or reads and checks) the camera and builds the TF
+    /// over the mesh's scalar range and bounds.
+    pub fn load(&self) -> anyhow::Result<Scene> {
+        let loaded = self.mesh.load()?;
+        let bounds = loaded.mesh.bounds();
+        let camera = self.camera.camera(bounds)?;
+        let tf = self.tf.load(loaded.mesh.scalar_range(), bounds)?;
+        Ok(Scene { loaded, camera, tf })
+    }
+}
+
 /// Which transfer function.
 #[derive(clap::Args, Debug, Clone)]
 pub struct TfArgs {

@@ -1,6 +1,6 @@
 //! `ptkit render`: one image of a mesh, by the GPU pipeline or by the oracle.
 
-use super::common::{CameraArgs, MeshArgs, TfArgs};
+use super::common::SceneArgs;
 use crate::reference::integrate::PsiSource;
 use crate::reference::psi::{PsiLookup, PsiTable};
 use crate::reference::raycast::{self, RayOrder, RenderSettings};
@@ -59,11 +59,7 @@ pub enum PsiArg {
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[command(flatten)]
-    pub mesh: MeshArgs,
-    #[command(flatten)]
-    pub tf: TfArgs,
-    #[command(flatten)]
-    pub camera: CameraArgs,
+    pub scene: SceneArgs,
     /// Which renderer.
     #[arg(long, value_enum, default_value_t = Backend::Gpu)]
     pub backend: Backend,
@@ -111,11 +107,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let loaded = args.mesh.load()?;
+    let super::common::Scene {
+        loaded,
+        camera: cam,
+        tf,
+    } = args.scene.load()?;
     let mesh = &loaded.mesh;
-    let bounds = mesh.bounds();
-    let cam = args.camera.camera(bounds)?;
-    let tf = args.tf.load(mesh.scalar_range(), bounds)?;
     let request = RenderRequest {
         backend: args.backend,
         method: args.method,
@@ -124,7 +121,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         sort: args.sort,
         psi: args.psi,
         psi_size: args.psi_size,
-        tf_table_size: args.tf.tf_table_size,
+        tf_table_size: args.scene.tf.tf_table_size,
         tf_control_points: args.tf_control_points,
         dump_records: args.dump_records.clone(),
     };

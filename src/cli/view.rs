@@ -1,6 +1,6 @@
 //! `ptkit view`: the interactive viewer (docs/viewer.md).
 
-use super::common::{CameraArgs, MeshArgs, TfArgs};
+use super::common::SceneArgs;
 use crate::order::Order;
 use crate::Method;
 use std::path::PathBuf;
@@ -9,11 +9,7 @@ use std::process::ExitCode;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[command(flatten)]
-    pub mesh: MeshArgs,
-    #[command(flatten)]
-    pub tf: TfArgs,
-    #[command(flatten)]
-    pub camera: CameraArgs,
+    pub scene: SceneArgs,
     /// Integration method (the GPU's five: average-colour, average-scalar, partial-pre,
     /// pre-integrated, split-partial-pre).
     #[arg(long, default_value = "partial-pre")]
@@ -33,7 +29,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.method == Method::Exact {
         anyhow::bail!("--method exact is the oracle's; the viewer's oracle key (O) shows it");
     }
-    if args.camera.camera.is_some() {
+    if args.scene.camera.camera.is_some() {
         anyhow::bail!("ptkit view orbits its own camera: use --azimuth, --elevation, --zoom, --perspective, --size");
     }
     let script = args
@@ -41,26 +37,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .as_deref()
         .map(crate::view::script::load)
         .transpose()?;
-    let loaded = args.mesh.load()?;
-    let mesh = loaded.mesh;
-    let bounds = mesh.bounds();
     // Validates the view flags exactly as `ptkit render` does.
-    args.camera.camera(bounds)?;
-    let tf = args.tf.load(mesh.scalar_range(), bounds)?;
+    let super::common::Scene { loaded, tf, .. } = args.scene.load()?;
+    let mesh = loaded.mesh;
     crate::view::run(crate::view::ViewOptions {
         mesh,
         source: loaded.source,
         tf,
-        unit_distance: args.tf.unit_distance,
-        tf_texels: args.tf.tf_table_size,
+        unit_distance: args.scene.tf.unit_distance,
+        tf_texels: args.scene.tf.tf_table_size,
         method: args.method,
         still_order: args.order,
         moving_order: args.moving_order,
-        size: args.camera.size.map(|s| (s.width, s.height)),
-        azimuth: args.camera.azimuth,
-        elevation: args.camera.elevation,
-        zoom: args.camera.zoom,
-        perspective: args.camera.perspective,
+        size: args.scene.camera.size.map(|s| (s.width, s.height)),
+        azimuth: args.scene.camera.azimuth,
+        elevation: args.scene.camera.elevation,
+        zoom: args.scene.camera.zoom,
+        perspective: args.scene.camera.perspective,
         script,
     })?;
     Ok(ExitCode::SUCCESS)
