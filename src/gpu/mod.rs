@@ -60,8 +60,10 @@ pub struct GpuRenderOptions {
     pub draw: DrawOptions,
     /// Where the centroid sort runs when `order` is `None` (docs/orders.md).
     pub sort: SortBackend,
-    /// Read a GPU-sorted order back into [`GpuRender::order`] (`check` replays it in
-    /// the oracle); `false` leaves that empty and keeps the order on the device.
+    /// Return the order in [`GpuRender::order`], read back where the GPU sorted it
+    /// (`check` replays it in the oracle); `false` leaves that empty (a GPU-sorted order
+    /// stays on the device), so that a caller holding many frames (`ptkit bench`) does
+    /// not hold their orders, 4 B per tet each.
     pub keep_order: bool,
     /// Draw pass 2's floor instead of pass 2 (`ptkit bench --floor`; the compacted draw
     /// only): the image is then no volume rendering.
@@ -129,8 +131,8 @@ pub struct StageTimings {
 pub struct GpuRender {
     pub image: Image,
     /// The visibility order (tet ids, back to front) of all tets; the culled ones in it
-    /// were left out of the draw (they would have changed no pixel). Empty for a GPU
-    /// sort with `keep_order: false`.
+    /// were left out of the draw (they would have changed no pixel). Empty with
+    /// `keep_order: false`.
     pub order: Vec<u32>,
     pub timings: StageTimings,
     pub adapter: AdapterSummary,
@@ -338,11 +340,11 @@ impl Visible {
         }
     }
 
-    /// The order of all tets, read back from a GPU sort where `keep` (else empty).
+    /// The order of all tets (read back from a GPU sort) where `keep`, else empty.
     fn into_order(self, ctx: &GpuDevice, keep: bool) -> Result<Vec<u32>> {
         match self.sorted {
-            Some(s) if keep => s.read_order(ctx),
-            Some(_) => Ok(Vec::new()),
+            _ if !keep => Ok(Vec::new()),
+            Some(s) => s.read_order(ctx),
             None => Ok(self.order),
         }
     }
