@@ -107,12 +107,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let super::common::Scene {
-        loaded,
-        camera: cam,
-        tf,
-    } = args.scene.load()?;
-    let mesh = &loaded.mesh;
+    let scene = args.scene.load()?;
+    let (loaded, mesh) = (&scene.loaded, &scene.loaded.mesh);
     let request = RenderRequest {
         backend: args.backend,
         method: args.method,
@@ -131,7 +127,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         eprintln!("adapter: {}", ctx.adapter);
         Ok(std::sync::Arc::new(ctx))
     };
-    let (image, mut summary) = render_image(mesh, &cam, &tf, &request, &new_context)?;
+    let (image, mut summary) =
+        render_image(mesh, &scene.camera, &scene.tf, &request, &new_context)?;
     summary["mesh"] = serde_json::json!(loaded.source);
     summary["seconds"] = serde_json::json!(t0.elapsed().as_secs_f64());
     crate::image_io::write_exr(&args.out, &image)
