@@ -34,6 +34,8 @@ pub mod mutants;
 pub mod order;
 /// The rasterizer's coverage rule (sub-pixel snapping), as the probe and the budget use it.
 pub mod raster_rule;
+/// One image as `ptkit render` makes it (GPU pipeline or oracle), with its summary.
+pub mod render;
 /// `ptkit report`: method (L4) and sort (L3) error over meshes, TFs and sweeps, with costs.
 pub mod report;
 /// The 81-row classification table (the fast path's data).
