@@ -58,47 +58,35 @@ impl GpuMesh {
             });
         }
         let frame = MeshFrame::for_mesh(mesh);
-        let resident = |label, bytes: u64| {
-            ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: bytes.max(16),
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let vertices = resident("vertices", vertex_bytes);
-        let tets = resident("tets", tet_bytes);
-        let per_slice = UPLOAD_SLICE_BYTES as usize / 16;
-        let points = mesh
+        let packed: Vec<[f32; 4]> = mesh
             .positions
-            .chunks(per_slice)
-            .zip(mesh.scalars.chunks(per_slice));
-        for (i, (p, s)) in points.enumerate() {
-            let packed: Vec<[f32; 4]> = p
-                .iter()
-                .zip(s)
-                .map(|(p, s)| {
-                    let q = frame.to_frame(p.map(f64::from));
-                    [q[0], q[1], q[2], *s]
-                })
-                .collect();
-            write_slice(
-                ctx,
-                &vertices,
-                (i * per_slice * 16) as u64,
-                bytemuck::cast_slice(&packed),
-            )?;
-        }
-        for (i, t) in mesh.tets.chunks(per_slice).enumerate() {
-            write_slice(
-                ctx,
-                &tets,
-                (i * per_slice * 16) as u64,
-                bytemuck::cast_slice(t),
-            )?;
-        }
+            .iter()
+            .zip(&mesh.scalars)
+            .map(|(p, s)| {
+                let q = frame.to_frame(p.map(f64::from));
+                [q[0], q[1], q[2], *s]
+            })
+            .collect();
+        let vertices = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("vertices"),
+                contents: bytemuck::cast_slice(&packed),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        let tets = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("tets"),
+                contents: bytemuck::cast_slice(&mesh.tets),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
         let align = u64::from(tets_per_alignment(ctx));
         let page_tets = (max_binding / 16 / align * align).min(mesh.tets.len() as u64) as u32;
+        // Buffers created with contents sit in wgpu's pending writes until a submission;
+        // submit now so that they, and any dropped earlier, are settled (without it a
+        // loop of uploads with no other work never frees the dropped meshes).
+        ctx.queue.submit([]);
         let max_edge = max_edge(mesh);
         Ok(GpuMesh {
             vertices,
@@ -131,19 +119,6 @@ impl GpuMesh {
     pub fn bytes_per_tet(&self) -> f64 {
         self.resident_bytes() as f64 / self.n_tets as f64
     }
-}
-
-/// Bytes of the mesh written to the GPU per queue submission: a write is staged in host
-/// memory until its submission completes, so the upload holds at most this much besides
-/// the mesh and its resident copy.
-const UPLOAD_SLICE_BYTES: u64 = 32 << 20;
-
-/// Writes `data` into `buffer` at `offset`, submits and waits, so that its staging copy
-/// is freed before the next slice is staged.
-fn write_slice(ctx: &GpuDevice, buffer: &api::Buffer, offset: u64, data: &[u8]) -> Result<()> {
-    ctx.queue.write_buffer(buffer, offset, data);
-    ctx.queue.submit([]);
-    ctx.wait()
 }
 
 /// Longest tet edge in f64: no chord of a tet is longer, so it bounds the thickness
